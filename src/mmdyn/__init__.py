@@ -1,0 +1,46 @@
+"""mmdyn: dynamics and control of wheeled mobile manipulators, built on Pinocchio.
+
+Start with :func:`mmdyn.load`::
+
+    import mmdyn
+    robot = mmdyn.load("diff")        # "omni", "tiago", or a URDF/xacro path
+    red = robot.reduced(robot.neutral(), robot.zero_velocity())
+
+Layers (each uses only the ones before it): :mod:`mmdyn.description` (URDF/xacro,
+parameters) → :mod:`mmdyn.dynamics` (Pinocchio M, C, G) → :mod:`mmdyn.reduction`
+(v = S(q) η, D̄, C̄, Ḡ, P) → :mod:`mmdyn.robot` (the :class:`MobileManipulator` facade).
+Conventions (frames, units, signs, q layout) are in :mod:`mmdyn.conventions`.
+"""
+
+from .description import MmdynWarning, known_robots
+from .exceptions import (
+    BaseDetectionError,
+    DescriptionError,
+    DimensionError,
+    InvalidStateError,
+    JointNotFoundError,
+    MmdynError,
+    NonPhysicalInertiaError,
+    ParameterError,
+    UnknownRobotError,
+)
+from .robot import MobileManipulator, load
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "BaseDetectionError",
+    "DescriptionError",
+    "DimensionError",
+    "InvalidStateError",
+    "JointNotFoundError",
+    "MmdynError",
+    "MmdynWarning",
+    "MobileManipulator",
+    "NonPhysicalInertiaError",
+    "ParameterError",
+    "UnknownRobotError",
+    "__version__",
+    "known_robots",
+    "load",
+]

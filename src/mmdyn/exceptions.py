@@ -1,0 +1,110 @@
+"""Exceptions raised by mmdyn.
+
+Every error mmdyn raises on purpose derives from :class:`MmdynError`, and its message
+says what is wrong and how to fix it.  Catch :class:`MmdynError` to handle them all.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+__all__ = [
+    "MmdynError",
+    "UnknownRobotError",
+    "DescriptionError",
+    "ParameterError",
+    "NonPhysicalInertiaError",
+    "JointNotFoundError",
+    "BaseDetectionError",
+    "DimensionError",
+    "InvalidStateError",
+    "close_matches",
+]
+
+
+def close_matches(name: str, candidates: Iterable[str], n: int = 3) -> list[str]:
+    """Names in ``candidates`` that look like ``name`` (for "did you mean" hints)."""
+    return difflib.get_close_matches(name, list(candidates), n=n, cutoff=0.6)
+
+
+def _did_you_mean(name: str, candidates: Iterable[str]) -> str:
+    matches = close_matches(name, candidates)
+    return f" Did you mean {', '.join(repr(m) for m in matches)}?" if matches else ""
+
+
+class MmdynError(Exception):
+    """Base class of the errors mmdyn raises on purpose."""
+
+
+class UnknownRobotError(MmdynError, KeyError):
+    """A robot name that is neither a built-in robot nor an existing file."""
+
+    def __init__(self, name: str, known: Iterable[str]):
+        self.name = name
+        self.known = sorted(known)
+        super().__init__(name)
+
+    def __str__(self) -> str:
+        return (
+            f"unknown robot {self.name!r}.{_did_you_mean(self.name, self.known)} "
+            f"Known robots: {', '.join(self.known)}; or give the path of a URDF "
+            f"(.urdf) or xacro (.xacro) file."
+        )
+
+
+class DescriptionError(MmdynError):
+    """A robot description (URDF or xacro) that cannot be read: says which file and what."""
+
+
+class ParameterError(MmdynError):
+    """A parameter file (or parameter override) with a missing, unknown or invalid entry."""
+
+
+class NonPhysicalInertiaError(ParameterError):
+    """An inertia no rigid body can have: names the link and the violated condition."""
+
+    def __init__(self, link: str, condition: str, detail: str, source: str | None = None):
+        self.link = link
+        self.condition = condition
+        self.detail = detail
+        self.source = source
+        super().__init__(link, condition, detail)
+
+    def __str__(self) -> str:
+        where = f"{self.source}: " if self.source else ""
+        return (
+            f"{where}link {self.link!r} has a non-physical inertia: {self.condition} "
+            f"violated ({self.detail}). Fix the inertia; or, to keep it deliberately "
+            f"(for example to reproduce a paper), list the link under "
+            f"'waive_physicality' in the parameter file with the reason."
+        )
+
+
+class JointNotFoundError(MmdynError, KeyError):
+    """A joint name that the model does not have; lists the joints it does have."""
+
+    def __init__(self, name: str, available: Iterable[str], role: str = "joint"):
+        self.name = name
+        self.available = list(available)
+        self.role = role
+        super().__init__(name)
+
+    def __str__(self) -> str:
+        return (
+            f"no {self.role} named {self.name!r} in the model."
+            f"{_did_you_mean(self.name, self.available)} "
+            f"Joints of the model: {', '.join(self.available)}."
+        )
+
+
+class BaseDetectionError(MmdynError):
+    """The wheeled base could not be identified from the description."""
+
+
+class DimensionError(MmdynError, ValueError):
+    """An array with the wrong shape for the robot (q, v, η, τ ...)."""
+
+
+class InvalidStateError(MmdynError, ValueError):
+    """A state that is not finite or not on the configuration manifold."""

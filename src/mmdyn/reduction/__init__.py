@@ -1,0 +1,23 @@
+"""The reduction layer: constraint-respecting velocities ``v = S(q) η`` and the reduced model.
+
+Layers: :mod:`.maps` (velocity-map blocks and their composition), :mod:`.wheels`
+(differential and omnidirectional bases read from a model's geometry), :mod:`.reduced`
+(``D̄ η̇ + C̄ η + Ḡ = P τ``).  Depends on :mod:`mmdyn.dynamics` only.
+"""
+
+from .maps import JointIdentity, LinearCoupling, Reduction, VelocityMap
+from .reduced import ReducedDynamics, ReducedTerms
+from .wheels import DifferentialDrive, OmniDrive, Wheel, wheel_geometry
+
+__all__ = [
+    "DifferentialDrive",
+    "JointIdentity",
+    "LinearCoupling",
+    "OmniDrive",
+    "ReducedDynamics",
+    "ReducedTerms",
+    "Reduction",
+    "VelocityMap",
+    "Wheel",
+    "wheel_geometry",
+]

@@ -1,0 +1,133 @@
+r"""The reduced model of a constrained mobile manipulator.
+
+With the tree dynamics :math:`M\dot v + C v + G = B\tau` and the constraint-respecting
+velocities :math:`v = S(q)\eta` (:mod:`.maps`), projecting onto the admissible motions
+(d'Alembert: the constraint forces do no work along :math:`S`, so :math:`S^T A^T = 0`)
+gives
+
+.. math::
+
+    \bar D(q)\,\dot\eta + \bar C(q,\eta)\,\eta + \bar G(q) = P(q)\,\tau, \qquad v = S(q)\,\eta,
+
+    \bar D = S^T M S, \quad \bar C = S^T M \dot S + S^T C S, \quad \bar G = S^T G,
+    \quad P = S^T B,
+
+which is the diff paper's eq. (11) and, for the omni base, the coupled model (23)/(26)
+with the wheel inertia folded in (the :math:`H` term arises as
+:math:`S_w^T \bar J S_w`).  :math:`\dot{\bar D} - 2\bar C` is skew-symmetric because
+:math:`\dot M - 2C` is.
+
+Implementation: one ``rnea(q, Sη, Ṡη)`` gives :math:`M\dot S\eta + C v + G` in a single
+pass, so :math:`\bar C\eta + \bar G = S^T\,\mathrm{rnea}(q, S\eta, \dot S\eta)`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+import scipy.linalg
+
+from ..dynamics import check_configuration, check_vector, mass_matrix
+from ..exceptions import MmdynError
+from .maps import Reduction
+
+__all__ = ["ReducedTerms", "ReducedDynamics"]
+
+
+@dataclass(frozen=True)
+class ReducedTerms:
+    """``D̄ η̇ + C̄ η + Ḡ = P τ`` at one state (SI units; η as in ``Reduction.names``)."""
+
+    D: np.ndarray  #: (nη, nη) D̄ = Sᵀ M S
+    C: np.ndarray | None  #: (nη, nη) C̄ = Sᵀ M Ṡ + Sᵀ C S (None unless asked for)
+    Ceta: np.ndarray  #: (nη,) C̄ η
+    G: np.ndarray  #: (nη,) Ḡ = Sᵀ G
+    P: np.ndarray  #: (nη, nu) P = Sᵀ B
+    S: np.ndarray  #: (nv, nη)
+    Sdot_eta: np.ndarray  #: (nv,) Ṡ η
+
+    @property
+    def h(self) -> np.ndarray:
+        """C̄ η + Ḡ: the reduced bias force."""
+        return self.Ceta + self.G
+
+
+class ReducedDynamics:
+    """Evaluate and integrate ``D̄ η̇ + C̄ η + Ḡ = P τ`` for a Pinocchio model.
+
+    Args:
+        model: the full tree (planar root joint first).
+        reduction: its velocity map ``v = S(q) η``.
+        B: (nv, nu) actuator map: tree generalized force = ``B τ``.
+    """
+
+    def __init__(self, model: pin.Model, reduction: Reduction, B: np.ndarray):
+        self.model = model
+        self.data = model.createData()
+        self.reduction = reduction
+        self.B = np.asarray(B, dtype=float)
+        if self.B.shape[0] != model.nv:
+            raise MmdynError(f"B must have {model.nv} rows (model.nv), got {self.B.shape}")
+        self.n_eta = reduction.n_eta
+        self.nu = self.B.shape[1]
+
+    def _check(self, q, eta):
+        q = check_configuration(self.model, q)
+        eta = check_vector(eta, self.n_eta, "eta", hint=f"reduced velocities {list(self.reduction.names)}")
+        return q, eta
+
+    def terms(self, q, eta, *, coriolis_matrix: bool = True) -> ReducedTerms:
+        """D̄, C̄ (if ``coriolis_matrix``), C̄η, Ḡ, P, S and Ṡη at ``(q, η)``."""
+        q, eta = self._check(q, eta)
+        model, data, red = self.model, self.data, self.reduction
+        S = red.S(q)
+        Sd_eta = red.Sdot_eta(q, eta)
+        v = S @ eta
+        M = mass_matrix(model, data, q)
+        D = S.T @ M @ S
+        h = S.T @ pin.rnea(model, data, q, v, Sd_eta)
+        G = S.T @ pin.computeGeneralizedGravity(model, data, q)
+        C = None
+        if coriolis_matrix:
+            Cfull = pin.computeCoriolisMatrix(model, data, q, v)
+            C = S.T @ M @ red.Sdot(q, eta) + S.T @ Cfull @ S
+        return ReducedTerms(D=D, C=C, Ceta=h - G, G=G, P=S.T @ self.B, S=S, Sdot_eta=Sd_eta)
+
+    def eta_dot(self, q, eta, tau) -> np.ndarray:
+        """Forward dynamics: η̇ = D̄⁻¹ (P τ - C̄ η - Ḡ)."""
+        tau = check_vector(tau, self.nu, "tau")
+        t = self.terms(q, eta, coriolis_matrix=False)
+        return self.solve(t.D, t.P @ tau - t.h)
+
+    def solve(self, D: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """D̄⁻¹ rhs by Cholesky; a clear error if D̄ is not positive definite."""
+        try:
+            factor = scipy.linalg.cho_factor(D, check_finite=False)
+        except np.linalg.LinAlgError:
+            w = np.linalg.eigvalsh((D + D.T) / 2)
+            raise MmdynError(
+                f"the reduced inertia D̄ is not positive definite (smallest eigenvalue {w[0]:.3g}): "
+                f"some reduced velocity moves no inertia; check the description's masses and inertias"
+            ) from None
+        return scipy.linalg.cho_solve(factor, rhs, check_finite=False)
+
+    def generalized_force(self, q, eta, eta_dot) -> np.ndarray:
+        """Inverse dynamics in reduced coordinates: D̄ η̇ + C̄ η + Ḡ (= P τ)."""
+        eta_dot = check_vector(eta_dot, self.n_eta, "eta_dot")
+        t = self.terms(q, eta, coriolis_matrix=False)
+        return t.D @ eta_dot + t.h
+
+    def v(self, q, eta) -> np.ndarray:
+        """Tree velocity v = S(q) η."""
+        q, eta = self._check(q, eta)
+        return self.reduction.S(q) @ eta
+
+    def kinetic_energy(self, q, eta) -> float:
+        """½ ηᵀ D̄ η = ½ vᵀ M v (J)."""
+        return float(pin.computeKineticEnergy(self.model, self.data, q, self.v(q, eta)))
+
+    def potential_energy(self, q) -> float:
+        """Gravitational potential energy (J)."""
+        return float(pin.computePotentialEnergy(self.model, self.data, check_configuration(self.model, q)))

@@ -1,0 +1,502 @@
+"""A wheeled mobile manipulator: description + Pinocchio model + reduction, in one object.
+
+Entry point::
+
+    import mmdyn
+    robot = mmdyn.load("diff")                 # or "omni", "tiago", or a URDF/xacro path
+    q, eta = robot.neutral(), robot.zero_velocity()
+    red = robot.reduced(q, eta)                # D̄, C̄, C̄η, Ḡ, P, S, Ṡη  (reduced coordinates η)
+    full = robot.full(q, robot.S(q) @ eta)     # M, C, G, nle of the full Pinocchio tree
+    etadot = robot.eta_dot(q, eta, tau)        # forward dynamics in η
+
+Coordinates (see :mod:`mmdyn.conventions`):
+
+* ``q``: Pinocchio configuration (``robot.nq``): planar base ``[x, y, cos θ, sin θ]`` in the
+  world frame, then every joint (continuous wheels as ``[cos φ, sin φ]``).
+* ``v``: Pinocchio velocity (``robot.nv``): body-frame base twist ``[v_x, v_y, ω]``, then
+  joint rates.
+* ``η``: reduced velocities (``robot.n_eta``), named by ``robot.eta_names``: the base's
+  (``[v, ω]`` for a differential drive; ``[ẋ, ẏ, θ̇]`` world-frame for an omni base by
+  default) followed by the independent joints' rates.
+* ``τ``: actuator torques (``robot.nu``), named by ``robot.actuator_names``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .description import CouplingSpec, Description, build_model, describe
+from .dynamics import FullTerms, check_configuration, check_vector, full_terms
+from .exceptions import BaseDetectionError, DimensionError, JointNotFoundError, MmdynError
+from .reduction import (
+    DifferentialDrive,
+    JointIdentity,
+    LinearCoupling,
+    OmniDrive,
+    ReducedDynamics,
+    ReducedTerms,
+    Reduction,
+    wheel_geometry,
+)
+
+__all__ = ["MobileManipulator", "load"]
+
+_BASE_KINDS = {"diff": "differential", "differential": "differential", "omni": "omni", "omnidirectional": "omni"}
+
+
+def load(
+    robot: str | Path = "diff",
+    *,
+    params: str | Path | Mapping[str, Any] | None = None,
+    base: str | None = None,
+    wheel_joints: Sequence[str] | None = None,
+    wheel_radius: float | Mapping[str, float] | None = None,
+    base_velocity: str | None = None,
+    couplings: Mapping[str, Mapping[str, float]] | None = None,
+    actuators: Sequence[str] | None = None,
+    strict_inertia: bool | None = None,
+) -> MobileManipulator:
+    """Load a mobile manipulator.
+
+    Args:
+        robot: a built-in name (``mmdyn.known_robots()``: diff, omni, tiago ...) or the
+            path of a ``.urdf`` or ``.xacro`` file.
+        params: built-in diff/omni only: a parameter file, or nested overrides such as
+            ``{"wheels": {"spin_inertia": 1e-3}}``.
+        base: ``"differential"`` or ``"omni"``; found from the description if omitted.
+        wheel_joints: the wheel joint names; found if omitted (``<mmdyn:base>``, else the
+            continuous joints named ``*wheel*`` on the base body).
+        wheel_radius: metres (one number, or per joint); read from the URDF if omitted.
+        base_velocity: omni bases: ``"world"`` (default, η_b = [ẋ, ẏ, θ̇]) or ``"body"``
+            (η_b = [v_x, v_y, ω]).
+        couplings: extra closed-loop couplings ``{dependent: {independent: gain}}``.
+        actuators: actuated joint names, in τ order (default: the URDF transmissions,
+            else the wheels and every independent joint).
+        strict_inertia: see :func:`mmdyn.description.describe`.
+    """
+    desc = describe(robot, params=params, strict_inertia=strict_inertia)
+    return MobileManipulator(
+        desc,
+        base=base,
+        wheel_joints=wheel_joints,
+        wheel_radius=wheel_radius,
+        base_velocity=base_velocity,
+        couplings=couplings,
+        actuators=actuators,
+    )
+
+
+class MobileManipulator:
+    """Pinocchio model of a wheeled mobile manipulator with its reduced dynamics."""
+
+    def __init__(
+        self,
+        description: Description,
+        *,
+        base: str | None = None,
+        wheel_joints: Sequence[str] | None = None,
+        wheel_radius: float | Mapping[str, float] | None = None,
+        base_velocity: str | None = None,
+        couplings: Mapping[str, Mapping[str, float]] | None = None,
+        actuators: Sequence[str] | None = None,
+    ):
+        self.description = description
+        self.name = description.name
+        self.model = build_model(description)
+        self.data = self.model.createData()
+        model = self.model
+        self.joint_names: tuple[str, ...] = tuple(model.names[j] for j in range(2, model.njoints))
+
+        kind, wheel_names = self._resolve_base(base, wheel_joints)
+        self.base_kind = kind
+        wheels = wheel_geometry(
+            model,
+            wheel_names,
+            cylinder_radii=description.cylinder_radii,
+            child_links=description.joint_children,
+            radius=wheel_radius,
+        )
+        if kind == "differential":
+            if base_velocity not in (None, "body"):
+                raise MmdynError(
+                    f"base_velocity={base_velocity!r}: a differential base's reduced velocities are "
+                    f"[v, ω] (forward speed, yaw rate); base_velocity applies to omni bases"
+                )
+            base_map = DifferentialDrive(wheels)
+        else:
+            if base_velocity not in (None, "world", "body"):
+                raise MmdynError(f"base_velocity must be 'world' or 'body', got {base_velocity!r}")
+            base_map = OmniDrive(wheels, frame=base_velocity or "world")
+        self.base_map = base_map
+        self.wheels = tuple(wheels)
+        self.wheel_joints = tuple(w.joint for w in wheels)
+
+        specs = list(description.couplings)
+        for dep, terms in (couplings or {}).items():
+            specs.append(CouplingSpec(dep, tuple((j, float(g)) for j, g in terms.items())))
+        maps = [base_map]
+        self.coupling = self._coupling(specs) if specs else None
+        if self.coupling is not None:
+            maps.append(self.coupling)
+        taken = set(self.wheel_joints)
+        if self.coupling is not None:
+            taken |= set(self.coupling.joints) | set(self.coupling.dependent)
+        free = [n for n in self.joint_names if n not in taken]
+        self.independent_joints: tuple[str, ...] = tuple(
+            n
+            for n in (description.joint_order or self.joint_names)
+            if n in free or (self.coupling is not None and n in self.coupling.joints)
+        )
+        if free:
+            v_idx, names, units = [], [], []
+            for n in free:
+                j = model.getJointId(n)
+                unit = "m/s" if "P" in model.joints[j].shortname().replace("Planar", "") else "rad/s"
+                for k in range(model.nvs[j]):
+                    v_idx.append(model.idx_vs[j] + k)
+                    names.append(n if model.nvs[j] == 1 else f"{n}[{k}]")
+                    units.append(unit)
+            ident = JointIdentity(names, v_idx, units)
+            ident.joints = tuple(nm.split("[")[0] for nm in names)
+            maps.append(ident)
+        self.reduction = Reduction(model.nv, maps, joint_order=description.joint_order or self.joint_names)
+
+        act = list(actuators) if actuators is not None else [a.joint for a in description.actuators]
+        gains = {a.joint: a.reduction for a in description.actuators}
+        if not act:
+            act = list(self.wheel_joints) + [n for n in self.independent_joints]
+        B = np.zeros((model.nv, len(act)))
+        for k, name in enumerate(act):
+            if not model.existJointName(name):
+                raise JointNotFoundError(name, self.joint_names, role="actuated joint")
+            j = model.getJointId(name)
+            if model.nvs[j] != 1:
+                raise MmdynError(f"actuated joint {name!r} has {model.nvs[j]} DOF; actuators drive 1-DOF joints")
+            B[model.idx_vs[j], k] = gains.get(name, 1.0) if actuators is None else 1.0
+        self.actuator_names: tuple[str, ...] = tuple(act)
+        self.effort_limits = np.array([description.effort_limits.get(n, np.inf) for n in act])
+        self.B = B
+        self.dynamics = ReducedDynamics(model, self.reduction, B)
+
+    # ------------------------------------------------------------------ construction
+    def _resolve_base(self, base, wheel_joints) -> tuple[str, tuple[str, ...]]:
+        desc, model = self.description, self.model
+        kind = None
+        if base is not None:
+            if base not in _BASE_KINDS:
+                raise MmdynError(f"base={base!r}: use 'differential' (or 'diff') or 'omni'")
+            kind = _BASE_KINDS[base]
+        if wheel_joints is not None:
+            names = tuple(wheel_joints)
+        elif desc.base is not None:
+            names = desc.base.wheels
+            kind = kind or desc.base.kind
+        else:
+            names = self._find_wheels()
+        for n in names:
+            if not model.existJointName(n):
+                raise JointNotFoundError(n, self.joint_names, role="wheel joint")
+        if kind is None:
+            if len(names) == 2:
+                kind = "differential"
+            elif len(names) >= 3:
+                kind = "omni"
+            else:
+                raise BaseDetectionError(f"cannot tell the base type from {len(names)} wheel(s) {list(names)}")
+        return kind, names
+
+    def _find_wheels(self) -> tuple[str, ...]:
+        model = self.model
+        data = model.createData()
+        pin.forwardKinematics(model, data, pin.neutral(model))
+        candidates = []
+        for j in range(2, model.njoints):
+            if model.parents[j] != 1 or model.nvs[j] != 1:
+                continue
+            motion = np.asarray(data.joints[j].S).reshape(6, -1)[:, 0]
+            axis = (data.oMi[1].inverse() * data.oMi[j]).rotation @ motion[3:]
+            if np.linalg.norm(motion[3:]) > 0.5 and abs(axis[2]) < 1e-6:
+                candidates.append(model.names[j])
+        named = [n for n in candidates if "wheel" in n.lower()]
+        pick = named if len(named) in (2, 3) else candidates if len(candidates) in (2, 3) else None
+        if pick is None:
+            raise BaseDetectionError(
+                f"{self.description.source}: cannot find the wheel joints (revolute joints with a "
+                f"horizontal axle on the base body: {candidates or 'none'}). Pass "
+                f"wheel_joints=[...] (and base='differential' or 'omni'); joints of the model: "
+                f"{', '.join(self.joint_names)}"
+            )
+        return tuple(sorted(pick, key=lambda n: self.description.joint_order.index(n)
+                            if n in self.description.joint_order else 0))
+
+    def _coupling(self, specs: list[CouplingSpec]) -> LinearCoupling:
+        model = self.model
+        order = list(self.description.joint_order or self.joint_names)
+        dependent = [s.joint for s in specs]
+        independent: list[str] = []
+        for s in specs:
+            for j, _ in s.terms:
+                if j not in independent:
+                    independent.append(j)
+        independent.sort(key=lambda n: order.index(n) if n in order else len(order))
+        for n in dependent + independent:
+            if not model.existJointName(n):
+                raise JointNotFoundError(n, self.joint_names, role="coupled joint")
+            j = model.getJointId(n)
+            if model.nqs[j] != 1 or model.nvs[j] != 1:
+                raise MmdynError(
+                    f"coupled joint {n!r} is a {model.joints[j].shortname()}; a linear coupling needs "
+                    f"joints with one position and one velocity (revolute with limits, or prismatic)"
+                )
+        clash = set(dependent) & set(independent)
+        if clash:
+            raise MmdynError(f"joints {sorted(clash)} are both dependent and independent in the couplings")
+        G = np.zeros((len(dependent), len(independent)))
+        for i, s in enumerate(specs):
+            for j, g in s.terms:
+                G[i, independent.index(j)] += g
+        jid = [model.getJointId(n) for n in independent]
+        jdep = [model.getJointId(n) for n in dependent]
+        return LinearCoupling(
+            independent,
+            dependent,
+            G,
+            [model.idx_vs[j] for j in jid],
+            [model.idx_vs[j] for j in jdep],
+            offsets=[s.offset for s in specs],
+            q_idx_independent=[model.idx_qs[j] for j in jid],
+            q_idx_dependent=[model.idx_qs[j] for j in jdep],
+        )
+
+    # ------------------------------------------------------------------ sizes & names
+    @property
+    def nq(self) -> int:
+        return self.model.nq
+
+    @property
+    def nv(self) -> int:
+        return self.model.nv
+
+    @property
+    def n_eta(self) -> int:
+        """Number of reduced velocities (the dimension of η)."""
+        return self.reduction.n_eta
+
+    @property
+    def nu(self) -> int:
+        """Number of actuators (the dimension of τ)."""
+        return self.B.shape[1]
+
+    @property
+    def eta_names(self) -> tuple[str, ...]:
+        return self.reduction.names
+
+    @property
+    def eta_units(self) -> tuple[str, ...]:
+        return self.reduction.units
+
+    @property
+    def dependent_joints(self) -> tuple[str, ...]:
+        """Joints whose motion follows from η: wheels and closed-loop passive joints."""
+        dep = self.coupling.dependent if self.coupling is not None else ()
+        return self.wheel_joints + tuple(dep)
+
+    @property
+    def total_mass(self) -> float:
+        """Sum of all body masses (kg)."""
+        return float(sum(inertia.mass for inertia in self.model.inertias))
+
+    # ------------------------------------------------------------------ configurations
+    def neutral(self) -> np.ndarray:
+        """Base at the world origin facing +x, every joint at zero (loops closed)."""
+        return self.close(pin.neutral(self.model))
+
+    def zero_velocity(self) -> np.ndarray:
+        """η = 0."""
+        return np.zeros(self.n_eta)
+
+    def close(self, q) -> np.ndarray:
+        """``q`` with closed-loop passive joints set from the independent ones (a copy)."""
+        q = np.array(q, dtype=float)
+        return self.coupling.close(q) if self.coupling is not None else q
+
+    def configuration(
+        self,
+        x: float = 0.0,
+        y: float = 0.0,
+        theta: float = 0.0,
+        joints: Mapping[str, float] | Sequence[float] | None = None,
+    ) -> np.ndarray:
+        """Pinocchio ``q`` from the base pose (m, m, rad; world frame) and joint positions.
+
+        ``joints``: a mapping name → position, or a sequence in the order of
+        ``robot.independent_joints``.  Wheels start at angle 0; closed loops are closed.
+        """
+        model = self.model
+        q = pin.neutral(model)
+        q[0:4] = [x, y, np.cos(theta), np.sin(theta)]
+        if joints is not None:
+            if not isinstance(joints, Mapping):
+                vals = np.asarray(joints, dtype=float).ravel()
+                if vals.shape != (len(self.independent_joints),):
+                    raise DimensionError(
+                        f"joints: give {len(self.independent_joints)} values for "
+                        f"{list(self.independent_joints)}, got {vals.shape[0]}"
+                    )
+                joints = dict(zip(self.independent_joints, vals))
+            for name, value in joints.items():
+                if name not in self.independent_joints:
+                    raise JointNotFoundError(name, self.independent_joints, role="independent joint")
+                j = model.getJointId(name)
+                if model.nqs[j] == 2:  # continuous
+                    q[model.idx_qs[j] : model.idx_qs[j] + 2] = [np.cos(value), np.sin(value)]
+                else:
+                    q[model.idx_qs[j]] = value
+        return self.close(q)
+
+    def coordinates(self, q) -> np.ndarray:
+        """Minimal coordinates ``[x, y, θ, independent joints...]`` (the papers' q)."""
+        q = check_configuration(self.model, q)
+        out = [q[0], q[1], np.arctan2(q[3], q[2])]
+        for name in self.independent_joints:
+            j = self.model.getJointId(name)
+            i = self.model.idx_qs[j]
+            out.append(np.arctan2(q[i + 1], q[i]) if self.model.nqs[j] == 2 else q[i])
+        return np.array(out)
+
+    def random_state(self, rng: np.random.Generator, *, velocity_scale: float = 1.0):
+        """A random ``(q, η)``: base pose anywhere in ±5 m, joints in ±π, η ~ N(0, scale²)."""
+        model = self.model
+        q = pin.neutral(model)
+        x, y, th = rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-np.pi, np.pi)
+        q[0:4] = [x, y, np.cos(th), np.sin(th)]
+        for j in range(2, model.njoints):
+            i = model.idx_qs[j]
+            if model.nqs[j] == 2:
+                a = rng.uniform(-np.pi, np.pi)
+                q[i : i + 2] = [np.cos(a), np.sin(a)]
+            elif model.nqs[j] == 1:
+                lo, hi = model.lowerPositionLimit[i], model.upperPositionLimit[i]
+                q[i] = rng.uniform(max(lo, -np.pi), min(hi, np.pi))
+            else:
+                q[i : i + model.nqs[j]] = pin.randomConfiguration(model)[i : i + model.nqs[j]]
+        return self.close(q), velocity_scale * rng.standard_normal(self.n_eta)
+
+    def integrate(self, q, v, dt: float = 1.0) -> np.ndarray:
+        """``q ⊕ v·dt`` on the configuration manifold (``pinocchio.integrate``)."""
+        return pin.integrate(self.model, q, np.asarray(v, dtype=float) * dt)
+
+    # ------------------------------------------------------------------ kinematics
+    def S(self, q) -> np.ndarray:
+        """S(q): v = S(q) η, shape (nv, n_eta)."""
+        return self.reduction.S(check_configuration(self.model, q))
+
+    def Sdot(self, q, eta) -> np.ndarray:
+        """Ṡ(q, η), shape (nv, n_eta)."""
+        q, eta = self.dynamics._check(q, eta)
+        return self.reduction.Sdot(q, eta)
+
+    def Sdot_eta(self, q, eta) -> np.ndarray:
+        """Ṡ(q, η) η, shape (nv,)."""
+        q, eta = self.dynamics._check(q, eta)
+        return self.reduction.Sdot_eta(q, eta)
+
+    def A(self, q) -> np.ndarray:
+        """Constraint matrix A(q) with A v = 0 for admissible v (A S = 0)."""
+        return self.reduction.A(check_configuration(self.model, q))
+
+    def v(self, q, eta) -> np.ndarray:
+        """Tree velocity v = S(q) η."""
+        return self.dynamics.v(q, eta)
+
+    def frame_id(self, frame: str) -> int:
+        """Pinocchio frame id of a URDF link or joint name."""
+        if not self.model.existFrame(frame):
+            names = [f.name for f in self.model.frames]
+            raise JointNotFoundError(frame, names, role="frame")
+        return self.model.getFrameId(frame)
+
+    def frame_placement(self, q, frame: str) -> pin.SE3:
+        """World placement of a frame (a URDF link or joint name) at ``q``."""
+        fid = self.frame_id(frame)
+        q = check_configuration(self.model, q)
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return pin.SE3(self.data.oMf[fid])
+
+    # ------------------------------------------------------------------ dynamics
+    def full(self, q, v) -> FullTerms:
+        """M, C, G, nle of the full tree at ``(q, v)`` (v: Pinocchio velocity, nv)."""
+        return full_terms(self.model, self.data, q, v)
+
+    def reduced(self, q, eta, *, coriolis_matrix: bool = True) -> ReducedTerms:
+        """D̄, C̄, C̄η, Ḡ, P, S, Ṡη at ``(q, η)``."""
+        return self.dynamics.terms(q, eta, coriolis_matrix=coriolis_matrix)
+
+    def eta_dot(self, q, eta, tau) -> np.ndarray:
+        """Forward dynamics η̇ = D̄⁻¹(P τ - C̄η - Ḡ); τ in ``actuator_names`` order."""
+        return self.dynamics.eta_dot(q, eta, tau)
+
+    def energy(self, q, eta) -> tuple[float, float]:
+        """(kinetic, potential) energy in J."""
+        return self.dynamics.kinetic_energy(q, eta), self.dynamics.potential_energy(q)
+
+    # ------------------------------------------------------------------ summary
+    def info(self) -> dict[str, Any]:
+        """A JSON-able summary: sizes, joints and their roles, η, actuators, mass."""
+        model = self.model
+        roles = {}
+        for n in self.joint_names:
+            if n in self.wheel_joints:
+                roles[n] = "wheel (follows η)"
+            elif self.coupling is not None and n in self.coupling.dependent:
+                roles[n] = "passive, closed loop (follows η)"
+            else:
+                roles[n] = "independent"
+        joints = []
+        for n in self.joint_names:
+            j = model.getJointId(n)
+            joints.append(
+                {"name": n, "type": model.joints[j].shortname(), "nq": int(model.nqs[j]),
+                 "nv": int(model.nvs[j]), "role": roles[n]}
+            )
+        base = {"kind": self.base_kind, "wheels": [
+            {"joint": w.joint, "radius_m": w.radius, "position_m": np.round(w.position, 9).tolist(),
+             "axis": np.round(w.axis, 9).tolist()} for w in self.wheels]}
+        if isinstance(self.base_map, DifferentialDrive):
+            base["half_track_m"] = self.base_map.half_track
+        else:
+            base["velocity_frame"] = self.base_map.frame
+            base["A_bar"] = np.round(self.base_map.A_bar, 12).tolist()
+        return {
+            "name": self.name,
+            "source": self.description.source,
+            "nq": model.nq,
+            "nv": model.nv,
+            "n_eta": self.n_eta,
+            "nu": self.nu,
+            "root_joint": "planar: q = [x, y, cos θ, sin θ] (world), v = [v_x, v_y, ω] (body frame)",
+            "base": base,
+            "joints": joints,
+            "eta": [{"name": n, "unit": u} for n, u in zip(self.eta_names, self.eta_units)],
+            "independent_coordinates": ["x", "y", "theta", *self.independent_joints],
+            "dependent_joints": list(self.dependent_joints),
+            "actuators": [
+                {"joint": n, "effort_limit": (None if not np.isfinite(lim) else float(lim))}
+                for n, lim in zip(self.actuator_names, self.effort_limits)
+            ],
+            "total_mass_kg": self.total_mass,
+            "waived_inertia_checks": [
+                {"link": v.link, "condition": v.condition, "detail": v.detail} for v in self.description.waived
+            ],
+        }
+
+    def __repr__(self) -> str:
+        return (
+            f"MobileManipulator({self.name!r}: {self.base_kind} base, nq={self.nq}, nv={self.nv}, "
+            f"n_eta={self.n_eta}, nu={self.nu})"
+        )
