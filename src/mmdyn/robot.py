@@ -70,7 +70,8 @@ def load(
             ``{"wheels": {"spin_inertia": 1e-3}}``.
         base: ``"differential"`` or ``"omni"``; found from the description if omitted.
         wheel_joints: the wheel joint names; found if omitted (``<mmdyn:base>``, else the
-            continuous joints named ``*wheel*`` on the base body).
+            continuous joints with a horizontal axle on the base body, preferring those
+            named ``*wheel*``).
         wheel_radius: metres (one number, or per joint); read from the URDF if omitted.
         base_velocity: omni bases: ``"world"`` (default, η_b = [ẋ, ẏ, θ̇]) or ``"body"``
             (η_b = [v_x, v_y, ω]).
@@ -216,8 +217,8 @@ class MobileManipulator:
         pin.forwardKinematics(model, data, pin.neutral(model))
         candidates = []
         for j in range(2, model.njoints):
-            if model.parents[j] != 1 or model.nvs[j] != 1:
-                continue
+            if model.parents[j] != 1 or model.nvs[j] != 1 or model.nqs[j] != 2:
+                continue  # wheels are continuous (unbounded) joints on the base body
             motion = np.asarray(data.joints[j].S).reshape(6, -1)[:, 0]
             axis = (data.oMi[1].inverse() * data.oMi[j]).rotation @ motion[3:]
             if np.linalg.norm(motion[3:]) > 0.5 and abs(axis[2]) < 1e-6:
@@ -226,7 +227,7 @@ class MobileManipulator:
         pick = named if len(named) in (2, 3) else candidates if len(candidates) in (2, 3) else None
         if pick is None:
             raise BaseDetectionError(
-                f"{self.description.source}: cannot find the wheel joints (revolute joints with a "
+                f"{self.description.source}: cannot find the wheel joints (continuous joints with a "
                 f"horizontal axle on the base body: {candidates or 'none'}). Pass "
                 f"wheel_joints=[...] (and base='differential' or 'omni'); joints of the model: "
                 f"{', '.join(self.joint_names)}"

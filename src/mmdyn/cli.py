@@ -1,0 +1,119 @@
+"""The ``mmdyn`` command line: ``mmdyn info ROBOT [--json]`` and friends.
+
+Every subcommand is a function ``cmd_<name>(args) -> int``; :func:`main` parses
+``argv`` (default: ``sys.argv[1:]``) and turns :class:`~mmdyn.MmdynError` into a one-line
+message on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+
+from .exceptions import MmdynError
+
+__all__ = ["main", "build_parser"]
+
+
+def _add_robot_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("robot", help="built-in robot name (diff, omni, tiago, ...) or a .urdf/.xacro path")
+    p.add_argument("--params", help="built-in robots: a parameter file to use instead of the default")
+    p.add_argument("--base", choices=["differential", "omni"], help="base type (found if omitted)")
+    p.add_argument("--wheel-joints", nargs="+", metavar="JOINT", help="wheel joint names (found if omitted)")
+    p.add_argument("--wheel-radius", type=float, metavar="M", help="wheel radius in m (read from the URDF if omitted)")
+    p.add_argument("--base-velocity", choices=["world", "body"], help="omni bases: frame of the base velocities η_b")
+
+
+def _load(args):
+    from . import load
+
+    return load(
+        args.robot,
+        params=args.params,
+        base=args.base,
+        wheel_joints=args.wheel_joints,
+        wheel_radius=args.wheel_radius,
+        base_velocity=args.base_velocity,
+    )
+
+
+def cmd_info(args) -> int:
+    robot = _load(args)
+    info = robot.info()
+    if args.json:
+        print(json.dumps(info, indent=2))
+        return 0
+    print(f"{info['name']}  ({info['source']})")
+    print(f"  nq = {info['nq']}   nv = {info['nv']}   reduced dimension n_eta = {info['n_eta']}   "
+          f"actuators nu = {info['nu']}")
+    print(f"  total mass = {info['total_mass_kg']:.6g} kg")
+    print(f"  root joint: {info['root_joint']}")
+    base = info["base"]
+    extra = f", half track {base['half_track_m']:.6g} m" if "half_track_m" in base else (
+        f", base velocities in the {base['velocity_frame']} frame")
+    print(f"  base: {base['kind']}{extra}")
+    for w in base["wheels"]:
+        print(f"    {w['joint']:<24} radius {w['radius_m']:.6g} m at {w['position_m']}  axle {w['axis']}")
+    print("  joints (Pinocchio order):")
+    for j in info["joints"]:
+        print(f"    {j['name']:<28} {j['type']:<22} nq={j['nq']} nv={j['nv']}  {j['role']}")
+    print("  independent coordinates: " + ", ".join(info["independent_coordinates"]))
+    print("  reduced velocities eta: " + ", ".join(f"{e['name']} [{e['unit']}]" for e in info["eta"]))
+    print("  actuators (tau order): " + ", ".join(
+        a["joint"] + (f" (|tau| <= {a['effort_limit']:g} N·m)" if a["effort_limit"] is not None else "")
+        for a in info["actuators"]))
+    for w in info["waived_inertia_checks"]:
+        print(f"  note: link {w['link']!r} violates the {w['condition']} ({w['detail']}); "
+              f"kept as printed in the paper (waived in the parameter file)")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="mmdyn", description="Dynamics and control of wheeled mobile manipulators (Pinocchio)."
+    )
+    parser.add_argument("--version", action="version", version=_version())
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    p = sub.add_parser("info", help="print a robot's sizes, joints, reduced coordinates, actuators, mass")
+    _add_robot_options(p)
+    p.add_argument("--json", action="store_true", help="print JSON instead of text")
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser("robots", help="list the built-in robots")
+    p.set_defaults(func=cmd_robots)
+    return parser
+
+
+def cmd_robots(args) -> int:
+    from .description import known_robots
+
+    for name, summary in known_robots().items():
+        print(f"{name:<14} {summary}")
+    return 0
+
+
+def _version() -> str:
+    from . import __version__
+
+    return f"mmdyn {__version__}"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except MmdynError as exc:
+        print(f"mmdyn {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"mmdyn {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

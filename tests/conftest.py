@@ -1,0 +1,44 @@
+"""Shared fixtures: the robots are loaded once per test session (loading renders xacro)."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import mmdyn
+
+
+@pytest.fixture(scope="session")
+def diff():
+    return mmdyn.load("diff")
+
+
+@pytest.fixture(scope="session")
+def omni():
+    return mmdyn.load("omni")
+
+
+@pytest.fixture(scope="session")
+def omni_body():
+    return mmdyn.load("omni", base_velocity="body")
+
+
+@pytest.fixture(scope="session")
+def tiago():
+    with warnings.catch_warnings():
+        # TIAGo's two antenna links have (1e-8-sized) non-PSD inertias; mmdyn warns.
+        warnings.simplefilter("ignore", mmdyn.MmdynWarning)
+        return mmdyn.load("tiago")
+
+
+@pytest.fixture(scope="session")
+def robots(diff, omni, omni_body, tiago):
+    return {"diff": diff, "omni": omni, "omni_body": omni_body, "tiago": tiago}
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(20261214)
+
