@@ -1,23 +1,39 @@
 """The ``mmdyn`` command line: ``mmdyn info ROBOT [--json]`` and friends.
 
-Every subcommand is a function ``cmd_<name>(args) -> int``; :func:`main` parses
-``argv`` (default: ``sys.argv[1:]``) and turns :class:`~mmdyn.MmdynError` into a one-line
-message on stderr and exit status 2.
+Every subcommand is a function ``cmd_<name>(args) -> int`` set as the parser's default
+``func``.  Subcommands that live with their layer (validate, reproduce, view, bench,
+sweep, tune) are registered by the modules in :data:`PLUGINS`, each exposing
+``add_parsers(subparsers)``; they import their heavy dependencies inside the command
+function, so ``mmdyn --help`` stays fast.  :func:`main` parses ``argv`` (default:
+``sys.argv[1:]``) and turns :class:`~mmdyn.MmdynError` into a one-line message on stderr
+and exit status 2.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import sys
+import warnings
 from collections.abc import Sequence
 
 from .exceptions import MmdynError
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "PLUGINS", "add_robot_options", "load_robot"]
+
+#: Modules that add subcommands (``add_parsers(subparsers)``); absent ones are skipped.
+PLUGINS = (
+    "mmdyn.validation.cli",
+    "mmdyn.reproduce.cli",
+    "mmdyn.viz.cli",
+    "mmdyn.perf.cli",
+    "mmdyn.sweep.cli",
+)
 
 
-def _add_robot_options(p: argparse.ArgumentParser) -> None:
+def add_robot_options(p: argparse.ArgumentParser) -> None:
+    """The ROBOT argument and the options of :func:`mmdyn.load`."""
     p.add_argument("robot", help="built-in robot name (diff, omni, tiago, ...) or a .urdf/.xacro path")
     p.add_argument("--params", help="built-in robots: a parameter file to use instead of the default")
     p.add_argument("--base", choices=["differential", "omni"], help="base type (found if omitted)")
@@ -26,7 +42,8 @@ def _add_robot_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--base-velocity", choices=["world", "body"], help="omni bases: frame of the base velocities η_b")
 
 
-def _load(args):
+def load_robot(args):
+    """:func:`mmdyn.load` with the options of :func:`add_robot_options`."""
     from . import load
 
     return load(
@@ -40,7 +57,7 @@ def _load(args):
 
 
 def cmd_info(args) -> int:
-    robot = _load(args)
+    robot = load_robot(args)
     info = robot.info()
     if args.json:
         print(json.dumps(info, indent=2))
@@ -79,12 +96,21 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
 
     p = sub.add_parser("info", help="print a robot's sizes, joints, reduced coordinates, actuators, mass")
-    _add_robot_options(p)
+    add_robot_options(p)
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=cmd_info)
 
     p = sub.add_parser("robots", help="list the built-in robots")
     p.set_defaults(func=cmd_robots)
+
+    for name in PLUGINS:
+        try:
+            module = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name and name.startswith(exc.name):
+                continue  # that layer is not there (yet)
+            raise
+        module.add_parsers(sub)
     return parser
 
 
@@ -102,9 +128,15 @@ def _version() -> str:
     return f"mmdyn {__version__}"
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"mmdyn: warning: {message}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = warnings.showwarning
+    warnings.showwarning = _show_warning
     try:
         return int(args.func(args) or 0)
     except MmdynError as exc:
@@ -113,6 +145,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"mmdyn {args.command}: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `mmdyn info tiago | head`
+        sys.stderr.close()
+        return 0
+    finally:
+        warnings.showwarning = previous
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -2,5 +2,6 @@
 
 from .coordinates import TreeCoordinates
 from .integrators import rk4_step
+from .observers import Observer
 
-__all__ = ["TreeCoordinates", "rk4_step"]
+__all__ = ["Observer", "TreeCoordinates", "rk4_step"]
