@@ -1,0 +1,33 @@
+"""The papers' closed-form models, transcribed as printed: a reference, not mmdyn's dynamics.
+
+mmdyn's dynamics come from Pinocchio (:mod:`mmdyn.dynamics`, :mod:`mmdyn.reduction`).
+This package holds the two papers' appendices exactly as printed (with OCR resolutions
+commented in place), for validation (``mmdyn validate``) and to run a paper's own
+equations as a simulation plant.  Nothing in mmdyn's library layers imports it.
+
+* :mod:`.diff`: Pérez-Fuentevilla et al., D (A.1), C (A.2), G (A.3), S (9), B (10), (11).
+* :mod:`.omni`: Villarreal-Cervantes et al., M, C, G of (23), Ā (20), H, (26).
+"""
+
+from __future__ import annotations
+
+from . import diff, omni
+from .diff import PaperDiffModel
+from .omni import PaperOmniModel
+
+__all__ = ["diff", "omni", "PaperDiffModel", "PaperOmniModel", "paper_model"]
+
+
+def paper_model(robot):
+    """The printed model matching ``robot`` (diff or omni), in the robot's η coordinates."""
+    from ..exceptions import MmdynError
+
+    params = robot.description.params
+    name = (params or {}).get("robot")
+    if name == "diff":
+        return PaperDiffModel(robot)
+    if name == "omni":
+        return PaperOmniModel(robot)
+    raise MmdynError(
+        f"no paper model for robot {robot.name!r}: the papers describe the built-in 'diff' and 'omni' robots"
+    )
