@@ -220,3 +220,21 @@ def test_tiago_reduced_model(tiago):
     for n in tiago.wheel_joints:
         assert S[m.idx_vs[m.getJointId(n)], 0] == pytest.approx(1 / 0.0985)
     assert red.D.shape == (tiago.n_eta, tiago.n_eta)
+
+
+# ------------------------------------------------------------------ compiled path
+@pytest.mark.parametrize("name", ["diff", "omni", "omni_body", "tiago"])
+def test_compiled_path_equals_the_generic_numpy_path(robots, name):
+    """The kernels of mmdyn.reduction.fast reproduce the plain numpy projection (≤ 1e-12)."""
+    from mmdyn.reduction import ReducedDynamics
+
+    robot = robots[name]
+    assert robot.dynamics.fast is not None
+    generic = ReducedDynamics(robot.model, robot.reduction, robot.B, generic=True)
+    rng = np.random.default_rng(30)
+    for q, eta in random_states(robot, 5, seed=31):
+        tau = rng.standard_normal(robot.nu)
+        a, b = robot.dynamics.terms(q, eta), generic.terms(q, eta)
+        for field in ("D", "C", "Ceta", "G", "P", "S", "Sdot_eta"):
+            assert rel_err(getattr(a, field), getattr(b, field)) < 1e-12, field
+        assert rel_err(robot.eta_dot(q, eta, tau), generic.eta_dot(q, eta, tau)) < 1e-12

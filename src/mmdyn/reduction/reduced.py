@@ -18,7 +18,9 @@ with the wheel inertia folded in (the :math:`H` term arises as
 :math:`\dot M - 2C` is.
 
 Implementation: one ``rnea(q, Sη, Ṡη)`` gives :math:`M\dot S\eta + C v + G` in a single
-pass, so :math:`\bar C\eta + \bar G = S^T\,\mathrm{rnea}(q, S\eta, \dot S\eta)`.
+pass, so :math:`\bar C\eta + \bar G = S^T\,\mathrm{rnea}(q, S\eta, \dot S\eta)`.  For the
+built-in velocity maps (``S(q) = S₀ R_b(θ)``) the projection runs in the compiled kernels of
+:mod:`.fast`; other maps use the same formulas in numpy (``generic=True`` forces that).
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ import scipy.linalg
 
 from ..dynamics import check_configuration, check_vector, mass_matrix
 from ..exceptions import MmdynError
+from .fast import FastReduced, fast_form
 from .maps import Reduction
 
 __all__ = ["ReducedTerms", "ReducedDynamics"]
@@ -63,7 +66,7 @@ class ReducedDynamics:
         B: (nv, nu) actuator map: tree generalized force = ``B τ``.
     """
 
-    def __init__(self, model: pin.Model, reduction: Reduction, B: np.ndarray):
+    def __init__(self, model: pin.Model, reduction: Reduction, B: np.ndarray, *, generic: bool = False):
         self.model = model
         self.data = model.createData()
         self.reduction = reduction
@@ -72,6 +75,7 @@ class ReducedDynamics:
             raise MmdynError(f"B must have {model.nv} rows (model.nv), got {self.B.shape}")
         self.n_eta = reduction.n_eta
         self.nu = self.B.shape[1]
+        self.fast = None if generic or fast_form(reduction) is None else FastReduced(model, reduction, self.B)
 
     def _check(self, q, eta):
         q = check_configuration(self.model, q)
@@ -82,22 +86,29 @@ class ReducedDynamics:
         """D̄, C̄ (if ``coriolis_matrix``), C̄η, Ḡ, P, S and Ṡη at ``(q, η)``."""
         q, eta = self._check(q, eta)
         model, data, red = self.model, self.data, self.reduction
-        S = red.S(q)
-        Sd_eta = red.Sdot_eta(q, eta)
-        v = S @ eta
-        M = mass_matrix(model, data, q)
-        D = S.T @ M @ S
-        h = S.T @ pin.rnea(model, data, q, v, Sd_eta)
+        if self.fast is not None:
+            M, D, h, P, S, v, Sd_eta = self.fast.terms(q, eta)
+        else:
+            S = red.S(q)
+            Sd_eta = red.Sdot_eta(q, eta)
+            v = S @ eta
+            M = mass_matrix(model, data, q)
+            D = S.T @ M @ S
+            h = S.T @ pin.rnea(model, data, q, v, Sd_eta)
+            P = S.T @ self.B
         G = S.T @ pin.computeGeneralizedGravity(model, data, q)
         C = None
         if coriolis_matrix:
             Cfull = pin.computeCoriolisMatrix(model, data, q, v)
             C = S.T @ M @ red.Sdot(q, eta) + S.T @ Cfull @ S
-        return ReducedTerms(D=D, C=C, Ceta=h - G, G=G, P=S.T @ self.B, S=S, Sdot_eta=Sd_eta)
+        return ReducedTerms(D=D, C=C, Ceta=h - G, G=G, P=P, S=S, Sdot_eta=Sd_eta)
 
     def eta_dot(self, q, eta, tau) -> np.ndarray:
         """Forward dynamics: η̇ = D̄⁻¹ (P τ - C̄ η - Ḡ)."""
         tau = check_vector(tau, self.nu, "tau")
+        if self.fast is not None:
+            q, eta = self._check(q, eta)
+            return self.fast.eta_dot(q, eta, tau)
         t = self.terms(q, eta, coriolis_matrix=False)
         return self.solve(t.D, t.P @ tau - t.h)
 
