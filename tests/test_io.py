@@ -24,3 +24,13 @@ def test_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
         io.write_json(target, {"bad": object()})
     assert json.loads(target.read_text()) == {"ok": 1}
     assert [p.name for p in tmp_path.iterdir()] == ["r.json"]
+
+
+def test_result_files_follow_the_umask(tmp_path):
+    import os
+    import stat
+
+    path = io.write_text(tmp_path / "r.md", "x")
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~mask

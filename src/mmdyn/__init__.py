@@ -8,7 +8,10 @@ Start with :func:`mmdyn.load`::
 
 Layers (each uses only the ones before it): :mod:`mmdyn.description` (URDF/xacro,
 parameters) → :mod:`mmdyn.dynamics` (Pinocchio M, C, G) → :mod:`mmdyn.reduction`
-(v = S(q) η, D̄, C̄, Ḡ, P) → :mod:`mmdyn.robot` (the :class:`MobileManipulator` facade).
+(v = S(q) η, D̄, C̄, Ḡ, P) → :mod:`mmdyn.robot` (the :class:`MobileManipulator` facade) →
+:mod:`mmdyn.trajectories`, :mod:`mmdyn.control` → :mod:`mmdyn.simulation` →
+:mod:`mmdyn.reproduce`, :mod:`mmdyn.viz`, :mod:`mmdyn.validation` (with the papers' printed
+models quarantined in :mod:`mmdyn.papers`).
 Conventions (frames, units, signs, q layout) are in :mod:`mmdyn.conventions`.
 """
 
@@ -17,12 +20,18 @@ from .exceptions import (
     BaseDetectionError,
     DescriptionError,
     DimensionError,
+    GainError,
     InvalidStateError,
     JointNotFoundError,
     MmdynError,
     NonPhysicalInertiaError,
     ParameterError,
+    SimulationDivergedError,
+    TrajectoryError,
+    UndefinedHeadingError,
+    UnknownCaseError,
     UnknownRobotError,
+    UnreachableTargetError,
 )
 from .robot import MobileManipulator, load
 
@@ -32,6 +41,7 @@ __all__ = [
     "BaseDetectionError",
     "DescriptionError",
     "DimensionError",
+    "GainError",
     "InvalidStateError",
     "JointNotFoundError",
     "MmdynError",
@@ -39,7 +49,12 @@ __all__ = [
     "MobileManipulator",
     "NonPhysicalInertiaError",
     "ParameterError",
+    "SimulationDivergedError",
+    "TrajectoryError",
+    "UndefinedHeadingError",
+    "UnknownCaseError",
     "UnknownRobotError",
+    "UnreachableTargetError",
     "__version__",
     "known_robots",
     "load",

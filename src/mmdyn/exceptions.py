@@ -19,6 +19,12 @@ __all__ = [
     "BaseDetectionError",
     "DimensionError",
     "InvalidStateError",
+    "TrajectoryError",
+    "UnreachableTargetError",
+    "UndefinedHeadingError",
+    "GainError",
+    "SimulationDivergedError",
+    "UnknownCaseError",
     "close_matches",
 ]
 
@@ -108,3 +114,58 @@ class DimensionError(MmdynError, ValueError):
 
 class InvalidStateError(MmdynError, ValueError):
     """A state that is not finite or not on the configuration manifold."""
+
+
+class TrajectoryError(MmdynError, ValueError):
+    """A reference trajectory that cannot be followed (base class of the two below)."""
+
+
+class UnreachableTargetError(TrajectoryError):
+    """An end-effector target outside the arm's reach: names the time and by how much."""
+
+    def __init__(self, message: str, *, t: float, excess: float):
+        self.t = float(t)
+        self.excess = float(excess)
+        super().__init__(message)
+
+
+class UndefinedHeadingError(TrajectoryError):
+    """A base reference that stops (v_d = 0), where the heading θ_d = atan2(ẏ_d, ẋ_d) and
+    its rate are undefined: names the time and the speed."""
+
+    def __init__(self, message: str, *, t: float, speed: float):
+        self.t = float(t)
+        self.speed = float(speed)
+        super().__init__(message)
+
+
+class GainError(MmdynError, ValueError):
+    """Controller gains that are not finite and positive (or have the wrong shape)."""
+
+
+class SimulationDivergedError(MmdynError):
+    """A simulation that blew up: says when (time and step), what, and by how much."""
+
+    def __init__(self, message: str, *, t: float, step: int, what: str, value: float | None = None,
+                 tolerance: float | None = None):
+        self.t = float(t)
+        self.step = int(step)
+        self.what = what
+        self.value = value
+        self.tolerance = tolerance
+        super().__init__(message)
+
+
+class UnknownCaseError(MmdynError, KeyError):
+    """A reproduction case name that does not exist; lists the cases that do."""
+
+    def __init__(self, name: str, known: Iterable[str]):
+        self.name = name
+        self.known = list(known)
+        super().__init__(name)
+
+    def __str__(self) -> str:
+        return (
+            f"unknown case {self.name!r}.{_did_you_mean(self.name, self.known)} "
+            f"Cases: {', '.join(self.known)}."
+        )

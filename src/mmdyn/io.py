@@ -18,6 +18,14 @@ from typing import Any
 
 import numpy as np
 
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _umask()
+
 __all__ = ["atomic_path", "write_bytes", "write_text", "write_json", "write_npz", "to_jsonable"]
 
 
@@ -27,6 +35,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.fchmod(fd, 0o666 & ~_UMASK)  # mkstemp makes 0600; results follow the umask like open() does
     os.close(fd)
     tmp_path = Path(tmp)
     try:

@@ -1,0 +1,136 @@
+r"""The controller interface, and the computed-torque step both papers' laws end with.
+
+A controller is a callable ``controller(t, q, eta) -> tau``: time (s), the measured
+Pinocchio configuration ``q`` and reduced velocity ``η`` (the robot's coordinates, see
+:mod:`mmdyn.conventions`), and it returns actuator torques ``τ`` (N·m, in
+``robot.actuator_names`` order).  :class:`Controller` adds:
+
+* ``command(t, q, eta)``: the unsaturated torque (what the law asks for);
+* ``control(t, q, eta) -> (tau_applied, tau_commanded)``; ``__call__`` returns the first;
+* optional saturation ``limits`` (N·m per actuator; ``robot.effort_limits``): the applied
+  torque is ``clip(τ_cmd, -limits, limits)``;
+* ``errors(t, q, eta)``: the law's tracking errors, as a dict of named arrays.
+
+The dynamics a controller uses come from its **model**: any object with
+``reduced(q, eta, coriolis_matrix=False)`` returning ``.D`` (D̄), ``.h`` (C̄η + Ḡ) and ``.P``
+(P = SᵀB), in the robot's η coordinates — the robot itself, a perturbed robot
+(``mmdyn.load("diff", params={...})``) or a paper's printed model
+(``mmdyn.papers.paper_model(robot)``).  Both papers' laws are computed torque: with a
+desired reduced acceleration ``a``,
+
+.. math:: \tau = P^{-1}\,(\bar D\, a + \bar C\eta + \bar G),
+
+which makes the closed loop ``η̇ = a`` exactly when the model is the plant
+(:func:`computed_torque`).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from typing import Any, Protocol
+
+import numpy as np
+
+from ..exceptions import DimensionError, GainError, MmdynError
+
+__all__ = ["Model", "Controller", "computed_torque", "check_gains", "coordinate_indices"]
+
+
+class Model(Protocol):
+    """What a controller needs from a dynamic model (see the module docstring)."""
+
+    def reduced(self, q: np.ndarray, eta: np.ndarray, *, coriolis_matrix: bool = False) -> Any: ...
+
+
+def computed_torque(model: Model, q: np.ndarray, eta: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """τ with P τ = D̄ a + C̄η + Ḡ (least squares / minimum norm if P is not square).
+
+    Raises :class:`MmdynError` if P cannot realise every reduced acceleration (rank < n_η:
+    an under-actuated robot, for which computed torque is undefined).
+    """
+    red = model.reduced(q, eta, coriolis_matrix=False)
+    rhs = red.D @ a + red.h
+    P = np.asarray(red.P, dtype=float)
+    if P.shape[0] == P.shape[1]:
+        try:
+            return np.linalg.solve(P, rhs)
+        except np.linalg.LinAlgError:
+            pass
+    tau, _, rank, _ = np.linalg.lstsq(P, rhs, rcond=None)
+    if rank < P.shape[0]:
+        raise MmdynError(
+            f"computed torque needs P = SᵀB of full row rank {P.shape[0]} (every reduced velocity "
+            f"actuated); this model's P {P.shape} has rank {rank}: the robot is under-actuated"
+        )
+    return tau
+
+
+def check_gains(values, n: int | None, what: str) -> np.ndarray:
+    """Gains as a float array; every entry must be finite and > 0 (:class:`GainError`)."""
+    arr = np.atleast_1d(np.asarray(values, dtype=float))
+    if n is not None:
+        if arr.size == 1:
+            arr = np.full(n, float(arr[0]))
+        if arr.shape != (n,):
+            raise GainError(f"{what}: need {n} gains (or one for all), got shape {arr.shape}")
+    bad = ~(np.isfinite(arr) & (arr > 0))
+    if np.any(bad):
+        idx = np.flatnonzero(bad).tolist()
+        raise GainError(
+            f"{what}: every gain must be finite and > 0 (the stability analysis needs k > 0); "
+            f"entries {idx} are {arr[idx].tolist()}"
+        )
+    return arr
+
+
+def coordinate_indices(robot) -> np.ndarray:
+    """Indices, in tree coordinates x (:class:`~mmdyn.simulation.TreeCoordinates`), of the
+    minimal coordinates ``[x, y, θ, independent joints]`` (``robot.coordinates`` order)."""
+    model = robot.model
+    return np.array([0, 1, 2] + [int(model.idx_vs[model.getJointId(n)]) for n in robot.independent_joints])
+
+
+class Controller(ABC):
+    """Base class: saturation, ``control``/``__call__``; subclasses implement ``command``.
+
+    Args:
+        robot: the robot whose q and η the controller reads (kinematics, coordinates).
+        model: the controller's dynamic model (default: ``robot``).
+        limits: saturation levels (N·m), one per actuator or one for all; None: no saturation.
+    """
+
+    def __init__(self, robot, *, model: Model | None = None, limits: Sequence[float] | float | None = None):
+        self.robot = robot
+        self.model = robot if model is None else model
+        self.nu = robot.nu
+        if limits is None:
+            self.limits = None
+        else:
+            lim = np.atleast_1d(np.asarray(limits, dtype=float))
+            if lim.size == 1:
+                lim = np.full(self.nu, float(lim[0]))
+            if lim.shape != (self.nu,):
+                raise DimensionError(f"limits: need {self.nu} values ({list(robot.actuator_names)}), got {lim.shape}")
+            if np.any(~(lim > 0)):
+                raise GainError(f"torque limits must be > 0 (N·m), got {lim.tolist()}")
+            self.limits = lim
+
+    @abstractmethod
+    def command(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """The unsaturated torque τ_cmd (N·m)."""
+
+    def errors(self, t: float, q: np.ndarray, eta: np.ndarray) -> dict[str, np.ndarray]:
+        """Named tracking errors at (t, q, η) (empty by default)."""
+        return {}
+
+    def saturate(self, tau: np.ndarray) -> np.ndarray:
+        return tau if self.limits is None else np.clip(tau, -self.limits, self.limits)
+
+    def control(self, t: float, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(applied τ, commanded τ)."""
+        cmd = np.asarray(self.command(t, q, eta), dtype=float)
+        return self.saturate(cmd), cmd
+
+    def __call__(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        return self.control(t, q, eta)[0]

@@ -1,0 +1,82 @@
+"""Reproduce both papers: ``mmdyn reproduce [CASE…] [--out DIR] [--quick]``.
+
+* :mod:`.scenarios` — the papers' runs (robot, reference, gains, step, duration, start).
+* :mod:`.cases` — what each case runs, writes and claims (:data:`CASES`).
+* :mod:`.metrics`, :mod:`.stability` — the measured numbers, Lyapunov P and V(z(t)).
+* :mod:`.figures` — the papers' figures (PNG); :mod:`.report` — the Markdown report.
+* :mod:`.robustness` — model error, saturation, noise.
+* :mod:`.cli` — the ``reproduce`` subcommand.
+
+From Python::
+
+    from mmdyn.reproduce import reproduce
+    report = reproduce(["omni"], out="results", quick=True)
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from .cases import CASE_TITLES, CASES, CaseOutcome, Claim, run_case
+from .runs import Context
+
+__all__ = ["CASES", "CASE_TITLES", "CaseOutcome", "Claim", "Context", "reproduce", "resolve_cases"]
+
+#: Names that stand for several cases.
+GROUPS = {
+    "all": tuple(CASES),
+    "paper": ("omni", "diff-circle", "diff-lemniscate", "diff-lissajous"),
+    "diff": ("diff-circle", "diff-lemniscate", "diff-lissajous"),
+    "robustness": ("robustness-omni", "robustness-diff"),
+}
+
+
+def resolve_cases(names: Sequence[str] | None) -> list[str]:
+    """Case names (groups expanded, order kept, duplicates dropped); unknown → UnknownCaseError."""
+    from ..exceptions import UnknownCaseError
+
+    if not names:
+        return list(CASES)
+    out: list[str] = []
+    for n in names:
+        if n in GROUPS:
+            out += [c for c in GROUPS[n] if c not in out]
+        elif n in CASES:
+            if n not in out:
+                out.append(n)
+        else:
+            raise UnknownCaseError(n, [*CASES, *GROUPS])
+    return out
+
+
+def reproduce(cases: Sequence[str] | None = None, *, out: str | Path = "reproduction", quick: bool = False,
+              meshcat: bool = False, progress: bool = True, command: str | None = None) -> Path:
+    """Run ``cases`` (default: all), write ``out/`` and return the report's path."""
+    from .report import write_report
+
+    names = resolve_cases(cases)
+    out = Path(out).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    ctx = Context(out=out, quick=quick, progress=progress, meshcat=meshcat)
+    t0 = time.perf_counter()
+    outcomes: list[CaseOutcome] = []
+    from .figures import resolution
+
+    try:
+        for name in names:
+            t1 = time.perf_counter()
+            with resolution(72 if quick else 110):
+                oc = run_case(ctx, name)
+            oc.extra["runtime_s"] = time.perf_counter() - t1
+            outcomes.append(oc)
+            if progress:
+                import sys
+
+                print(f"mmdyn reproduce: {name} done in {oc.extra['runtime_s']:.1f} s", file=sys.stderr, flush=True)
+    finally:
+        ctx.close()
+    cmd = command or ("mmdyn reproduce " + " ".join(list(cases or []) + (["--quick"] if quick else []))).strip()
+    return write_report(outcomes, out=out, quick=quick, notes=ctx.notes, runtime_s=time.perf_counter() - t0,
+                        command=cmd)

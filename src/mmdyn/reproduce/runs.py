@@ -1,0 +1,150 @@
+"""Running the simulations of a case, recording results, failures and files.
+
+A :class:`RunRecord` is one simulation of a case (nominal, continuous cross-check, paper
+model, robustness variant ...): its result, its metrics, or why it failed or was skipped.
+:class:`Context` carries what every case needs: output folder, quick/progress/meshcat
+flags, robots loaded once, the paper models (or why they are missing), notes.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import MmdynError
+
+__all__ = ["RunRecord", "Context", "execute", "ee_positions"]
+
+
+@dataclass
+class RunRecord:
+    key: str
+    label: str
+    plant: str = "true dynamics (Pinocchio)"
+    model: str = "exact (the plant)"
+    integrator: str = "RK4 + ZOH"
+    result: Any = None
+    metrics: dict | None = None
+    error: str | None = None
+    skipped: str | None = None
+    runtime_s: float = 0.0
+    files: list[Path] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return self.result is not None
+
+    def status(self) -> str:
+        if self.skipped:
+            return f"skipped: {self.skipped}"
+        if self.error:
+            return f"failed: {self.error}"
+        return "ok"
+
+    def summary(self) -> dict:
+        return {"key": self.key, "label": self.label, "plant": self.plant, "controller_model": self.model,
+                "integrator": self.integrator, "status": self.status(), "runtime_s": self.runtime_s,
+                "metrics": self.metrics, "files": [str(p) for p in self.files]}
+
+
+def execute(record: RunRecord, fn: Callable[[], Any], *, tolerate: bool) -> RunRecord:
+    """Run ``fn`` into ``record``; with ``tolerate``, an mmdyn error (divergence, a paper
+    model that cannot be evaluated ...) is recorded instead of raised."""
+    t0 = time.perf_counter()
+    try:
+        record.result = fn()
+    except MmdynError as exc:
+        if not tolerate:
+            raise
+        record.error = str(exc)
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+        if not tolerate:
+            raise
+        record.error = f"{type(exc).__name__}: {exc} ({traceback.extract_tb(exc.__traceback__)[-1].name})"
+    record.runtime_s = time.perf_counter() - t0
+    return record
+
+
+@dataclass
+class Context:
+    out: Path
+    quick: bool = False
+    progress: bool = True
+    meshcat: bool = False
+    notes: list[str] = field(default_factory=list)
+    _robots: dict = field(default_factory=dict)
+    _paper: dict = field(default_factory=dict)
+    _observer: Any = None
+    _observer_failed: bool = False
+
+    def robot(self, name: str):
+        if name not in self._robots:
+            import mmdyn
+
+            self._robots[name] = mmdyn.load(name)
+        return self._robots[name]
+
+    def paper_model(self, robot) -> tuple[Any, str | None]:
+        """(the paper's printed model, None) or (None, why it is not available)."""
+        if robot.name not in self._paper:
+            try:
+                from ..papers import paper_model
+            except ImportError as exc:
+                self._paper[robot.name] = (None, f"paper model not available (mmdyn.papers: {exc})")
+            else:
+                try:
+                    self._paper[robot.name] = (paper_model(robot), None)
+                except (MmdynError, NotImplementedError) as exc:
+                    self._paper[robot.name] = (None, f"paper model not available: {exc}")
+            why = self._paper[robot.name][1]
+            if why:
+                self.note(f"{robot.name}: {why}")
+        return self._paper[robot.name]
+
+    def observers(self) -> list:
+        """[MeshcatObserver] with ``--meshcat`` (made once), else []."""
+        if not self.meshcat or self._observer_failed:
+            return []
+        if self._observer is None:
+            try:
+                from ..viz import MeshcatObserver
+
+                robot = next(iter(self._robots.values()), None)
+                self._observer = MeshcatObserver(robot, open=False, rate_hz=30.0)
+            except (ImportError, MmdynError, OSError) as exc:
+                self._observer_failed = True
+                self.note(f"--meshcat: no live viewer ({type(exc).__name__}: {exc})")
+                return []
+        return [self._observer]
+
+    def close(self) -> None:
+        """Stop the meshcat server, if one was started (the replays stay)."""
+        if self._observer is not None and hasattr(self._observer, "shutdown"):
+            self._observer.shutdown()
+        self._observer = None
+
+    def note(self, text: str) -> None:
+        if text not in self.notes:
+            self.notes.append(text)
+
+
+def ee_positions(robot, qs: np.ndarray, frame: str = "end_effector", max_points: int = 3000) -> tuple[np.ndarray, np.ndarray]:
+    """(row indices, world positions (m)) of ``frame`` along configurations ``qs`` (thinned)."""
+    import pinocchio as pin
+
+    k = max(1, int(np.ceil(len(qs) / max_points)))
+    idx = np.arange(0, len(qs), k)
+    model = robot.model
+    data = model.createData()
+    fid = robot.frame_id(frame)
+    out = np.empty((len(idx), 3))
+    for j, i in enumerate(idx):
+        pin.framesForwardKinematics(model, data, qs[i])
+        out[j] = data.oMf[fid].translation
+    return idx, out

@@ -1,0 +1,255 @@
+r"""Closed-loop simulation: a robot, a controller, optionally a different plant.
+
+:func:`simulate` — fixed-step classical RK4 with the control held constant over each step
+(zero-order hold: the controller samples the (noisy) state at ``t_k`` and its torque is
+applied over ``[t_k, t_k + dt)``, as a digital controller does).  Observers are told
+about every step; a divergence (NaN/inf, runaway velocities, loop-closure drift) stops
+the run with :class:`~mmdyn.exceptions.SimulationDivergedError` saying when and what; a
+tqdm progress bar shows long runs (``progress=False`` hides it).
+
+:func:`simulate_continuous` — the adaptive cross-check: ``scipy.integrate.solve_ivp``
+with the control evaluated continuously, ``τ(t) = controller(t, q(t), η(t))``.
+
+Both return a :class:`~.result.SimulationResult`.  Conventions: t in s, the state is the
+tree coordinates ``x`` and ``η`` (:mod:`.step`); ``q0`` is a Pinocchio configuration
+(``robot.configuration(x, y, θ, joints=[...])``), ``eta0`` the initial η (default 0).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..dynamics import check_configuration, check_vector
+from ..exceptions import DimensionError, SimulationDivergedError
+from .monitor import DivergenceMonitor
+from .noise import MeasurementNoise
+from .observers import Observer
+from .result import SimulationResult
+from .step import StateRate, ZOHStep
+
+__all__ = ["simulate", "simulate_continuous"]
+
+
+def _control(controller, t, q, eta):
+    if hasattr(controller, "control"):
+        tau, cmd = controller.control(t, q, eta)
+    else:
+        tau = controller(t, q, eta)
+        cmd = tau
+    return np.asarray(tau, dtype=float), np.asarray(cmd, dtype=float)
+
+
+def _check_torque(tau, robot, t, step):
+    if tau.shape != (robot.nu,):
+        raise DimensionError(
+            f"the controller returned a torque of shape {tau.shape} at t = {t:.6g} s; the robot has "
+            f"{robot.nu} actuators {list(robot.actuator_names)}")
+    if not np.all(np.isfinite(tau)):
+        bad = [robot.actuator_names[i] for i in np.flatnonzero(~np.isfinite(tau))]
+        raise SimulationDivergedError(
+            f"simulation diverged at t = {t:.6g} s (step {step}): the controller returned non-finite torques "
+            f"for {bad}", t=t, step=step, what="non-finite torque")
+
+
+def _initial(robot, q0, eta0):
+    q0 = robot.close(check_configuration(robot.model, q0, "q0"))
+    eta0 = np.zeros(robot.n_eta) if eta0 is None else check_vector(eta0, robot.n_eta, "eta0")
+    return q0, eta0
+
+
+def _scalars(info) -> dict:
+    """The JSON-simple entries of ``info`` (paths and configurations stay out of the metadata)."""
+    return {k: v for k, v in (info or {}).items() if isinstance(v, (str, int, float, bool)) or v is None}
+
+
+def _describe(obj) -> str:
+    if obj is None:
+        return "robot"
+    name = getattr(obj, "name", None)
+    return f"{type(obj).__name__}({name})" if name else type(obj).__name__
+
+
+def simulate(
+    robot,
+    controller,
+    *,
+    t_final: float,
+    dt: float,
+    q0,
+    eta0=None,
+    plant=None,
+    noise: MeasurementNoise | None = None,
+    observers: Sequence[Observer] = (),
+    progress: bool = False,
+    desc: str | None = None,
+    info: dict[str, Any] | None = None,
+    drift_tol: float = 1e-6,
+    max_speed: float = 1e3,
+    step=None,
+) -> SimulationResult:
+    """Run ``controller`` on ``plant`` (default: ``robot``) from ``(q0, eta0)`` for ``t_final`` s.
+
+    Args:
+        robot: the robot (kinematics; default plant).
+        controller: ``controller(t, q, eta) -> tau`` (or a :class:`~mmdyn.control.Controller`,
+            whose commanded torque before saturation is recorded too).
+        t_final, dt: duration and step (s); ``t_final`` must be a whole number of steps.
+        plant: dynamics to integrate (``eta_dot(q, eta, tau)``), if not the robot's.
+        noise: :class:`MeasurementNoise` on what the controller sees.
+        observers: told ``start``/``update``/``close`` (close also on failure).
+        progress: show a tqdm progress bar (``desc`` labels it).
+        info: extra entries for the observers' ``start`` info and the result's meta.
+        drift_tol, max_speed: divergence thresholds (:class:`~.monitor.DivergenceMonitor`).
+        step: a replacement for the step function ``step(s, tau) -> s_next`` (default
+            :class:`~.step.ZOHStep`).
+    """
+    if not (np.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"t_final must be a positive number of seconds, got {t_final!r}")
+    if not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+    n = int(round(t_final / dt))
+    if n < 1 or abs(n * dt - t_final) > 1e-9 * max(1.0, t_final):
+        raise ValueError(f"t_final = {t_final} s is not a whole number of steps dt = {dt} s")
+    q0, eta0 = _initial(robot, q0, eta0)
+    rate = StateRate(robot, plant)
+    coords = rate.coords
+    nx = rate.nx
+    step = ZOHStep(rate, dt) if step is None else step
+    monitor = DivergenceMonitor(robot, coords, drift_tol=drift_tol, max_speed=max_speed)
+
+    T = np.arange(n + 1) * dt
+    X = np.empty((n + 1, nx))
+    Q = np.empty((n + 1, robot.nq))
+    E = np.empty((n + 1, robot.n_eta))
+    U = np.empty((n + 1, robot.nu))
+    Uc = np.empty((n + 1, robot.nu))
+    s = np.concatenate([coords.from_q(q0), eta0])
+    q = q0
+    meta = {
+        "method": "rk4-zoh", "dt": float(dt), "t_final": float(n * dt), "steps": n, "robot": robot.name,
+        "plant": _describe(plant), "controller": type(controller).__name__,
+        "controller_model": _describe(getattr(controller, "model", None) if getattr(controller, "model", None)
+                                      is not robot else None),
+        "noise": noise.as_dict() if noise is not None else None,
+        "saturation": (getattr(controller, "limits", None).tolist()
+                       if getattr(controller, "limits", None) is not None else None),
+        **_scalars(info),
+    }
+    from tqdm.auto import tqdm
+
+    started = []
+    t0 = time.perf_counter()
+    bar = tqdm(total=n, desc=desc or robot.name, unit="step", disable=not progress, mininterval=0.5, leave=False)
+    chunk = max(1, n // 200)
+    try:
+        for ob in observers:
+            ob.start(robot, {"dt": float(dt), "t_final": float(n * dt), **(info or {})})
+            started.append(ob)
+        for k in range(n):
+            t = T[k]
+            eta = s[nx:]
+            if noise is not None:
+                qm, em = noise.measure(robot, coords, s[:nx], eta)
+            else:
+                qm, em = q, eta
+            tau, cmd = _control(controller, t, qm, em)
+            _check_torque(tau, robot, t, k)
+            X[k], Q[k], E[k], U[k], Uc[k] = s[:nx], q, eta, tau, cmd
+            s = step(s, tau)
+            monitor.check(T[k + 1], k + 1, s)
+            q = coords.to_q(s[:nx])
+            for ob in observers:
+                ob.update(T[k + 1], q, s[nx:], tau)
+            if (k + 1) % chunk == 0:
+                bar.update(chunk)
+        eta = s[nx:]
+        qm, em = noise.measure(robot, coords, s[:nx], eta) if noise is not None else (q, eta)
+        tau, cmd = _control(controller, T[n], qm, em)
+        X[n], Q[n], E[n], U[n], Uc[n] = s[:nx], q, eta, tau, cmd
+    finally:
+        bar.close()
+        for ob in started:
+            ob.close()
+    meta["runtime_s"] = time.perf_counter() - t0
+    return SimulationResult(T, X, Q, E, U, Uc, tuple(robot.eta_names), tuple(robot.actuator_names), meta)
+
+
+def simulate_continuous(
+    robot,
+    controller,
+    *,
+    t_final: float,
+    q0,
+    eta0=None,
+    plant=None,
+    t_eval=None,
+    method: str = "DOP853",
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    max_step: float = np.inf,
+    progress: bool = False,
+    desc: str | None = None,
+    info: dict[str, Any] | None = None,
+    drift_tol: float = 1e-6,
+) -> SimulationResult:
+    """The adaptive cross-check: ``solve_ivp`` with continuous control τ(t, q(t), η(t)).
+
+    ``t_eval``: output times (default: 1001 points over [0, t_final]).  Raises
+    :class:`SimulationDivergedError` if the integrator fails or the state leaves the
+    finite / closed-chain set.
+    """
+    from scipy.integrate import solve_ivp
+    from tqdm.auto import tqdm
+
+    if not (np.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"t_final must be a positive number of seconds, got {t_final!r}")
+    q0, eta0 = _initial(robot, q0, eta0)
+    rate = StateRate(robot, plant)
+    coords, nx = rate.coords, rate.nx
+    monitor = DivergenceMonitor(robot, coords, drift_tol=drift_tol)
+    t_eval = np.linspace(0.0, t_final, 1001) if t_eval is None else np.asarray(t_eval, dtype=float)
+    bar = tqdm(total=float(t_final), desc=desc or robot.name, unit="s", disable=not progress, leave=False,
+               mininterval=0.5, bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} s")
+    state = {"t": 0.0}
+
+    def f(t, s):
+        if not np.all(np.isfinite(s)):
+            raise SimulationDivergedError(f"simulation diverged at t = {t:.6g} s: non-finite state",
+                                          t=t, step=-1, what="non-finite state")
+        q = coords.to_q(s[:nx])
+        tau, _ = _control(controller, t, q, s[nx:])
+        _check_torque(tau, robot, t, -1)
+        if progress and t > state["t"] + 0.01 * t_final:
+            bar.update(t - state["t"])
+            state["t"] = t
+        return rate(s, tau)
+
+    t0 = time.perf_counter()
+    try:
+        sol = solve_ivp(f, (0.0, float(t_final)), np.concatenate([coords.from_q(q0), eta0]), method=method,
+                        t_eval=t_eval, rtol=rtol, atol=atol, max_step=max_step)
+    finally:
+        bar.close()
+    if not sol.success:
+        t_fail = float(sol.t[-1]) if sol.t.size else 0.0
+        raise SimulationDivergedError(
+            f"the adaptive integrator ({method}) stopped at t = {t_fail:.6g} s of {t_final:g} s: {sol.message}",
+            t=t_fail, step=-1, what="integrator failure")
+    S = sol.y.T
+    X, E = S[:, :nx], S[:, nx:]
+    Q = np.array([coords.to_q(x) for x in X])
+    U = np.empty((len(sol.t), robot.nu))
+    Uc = np.empty_like(U)
+    for k, (t, s) in enumerate(zip(sol.t, S)):
+        monitor.check(float(t), k, s)
+        U[k], Uc[k] = _control(controller, float(t), Q[k], E[k])
+    meta = {
+        "method": f"solve_ivp-{method}", "rtol": rtol, "atol": atol, "t_final": float(t_final), "robot": robot.name,
+        "plant": _describe(plant), "controller": type(controller).__name__, "nfev": int(sol.nfev),
+        "runtime_s": time.perf_counter() - t0, **_scalars(info),
+    }
+    return SimulationResult(sol.t, X, Q, E, U, Uc, tuple(robot.eta_names), tuple(robot.actuator_names), meta)

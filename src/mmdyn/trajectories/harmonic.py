@@ -1,0 +1,85 @@
+r"""Sums of sinusoids with exact derivatives of any order.
+
+A :class:`Harmonic` is
+
+.. math:: f(t) = c + \sum_i a_i \sin(\omega_i t + \varphi_i),
+          \qquad f^{(k)}(t) = \sum_i a_i \omega_i^k \sin(\omega_i t + \varphi_i + k\pi/2),
+
+which covers every reference of the omni paper (39)-(44), the diff paper's circle (33),
+Lissajous figure (35) and end-effector references (36)-(37).  Units are whatever the
+signal's are (m, rad) per second\ :sup:`k` for the k-th derivative; ``t`` in s,
+``ω`` in rad/s, phases in rad.  Every method takes a scalar ``t`` or an array of times.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Harmonic"]
+
+
+@dataclass(frozen=True)
+class Harmonic:
+    """``offset + Σ amplitude·sin(omega·t + phase)``; ``terms`` = ((amplitude, omega, phase), ...)."""
+
+    offset: float = 0.0
+    terms: tuple[tuple[float, float, float], ...] = ()
+
+    def __post_init__(self):
+        terms = tuple((float(a), float(w), float(p)) for a, w, p in self.terms)
+        if not np.isfinite([self.offset, *np.ravel(terms)]).all():
+            raise ValueError(f"Harmonic: offset and terms must be finite, got {self.offset!r}, {terms!r}")
+        object.__setattr__(self, "offset", float(self.offset))
+        object.__setattr__(self, "terms", terms)
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def constant(cls, value: float) -> Harmonic:
+        return cls(offset=value)
+
+    @classmethod
+    def sin(cls, amplitude: float, omega: float, phase: float = 0.0, offset: float = 0.0) -> Harmonic:
+        """``offset + amplitude·sin(omega·t + phase)``."""
+        return cls(offset=offset, terms=((amplitude, omega, phase),))
+
+    @classmethod
+    def cos(cls, amplitude: float, omega: float, phase: float = 0.0, offset: float = 0.0) -> Harmonic:
+        """``offset + amplitude·cos(omega·t + phase)`` (= a sine shifted by π/2)."""
+        return cls(offset=offset, terms=((amplitude, omega, phase + np.pi / 2),))
+
+    def __add__(self, other: Harmonic | float) -> Harmonic:
+        if isinstance(other, Harmonic):
+            return Harmonic(self.offset + other.offset, self.terms + other.terms)
+        return Harmonic(self.offset + float(other), self.terms)
+
+    __radd__ = __add__
+
+    # ------------------------------------------------------------------ evaluation
+    def __call__(self, t, order: int = 0) -> np.ndarray:
+        """The ``order``-th time derivative at ``t`` (scalar or array)."""
+        if order < 0:
+            raise ValueError(f"derivative order must be >= 0, got {order}")
+        t = np.asarray(t, dtype=float)
+        out = np.full(t.shape, self.offset if order == 0 else 0.0)
+        for a, w, p in self.terms:
+            out = out + a * w**order * np.sin(w * t + p + order * np.pi / 2)
+        return out
+
+    def derivatives(self, t, order: int) -> list[np.ndarray]:
+        """``[f, f', ..., f^(order)]`` at ``t``."""
+        return [self(t, k) for k in range(order + 1)]
+
+    def bounds(self) -> tuple[float, float]:
+        """A guaranteed range ``offset ∓ Σ|a_i|`` (exact for one term)."""
+        s = float(sum(abs(a) for a, _, _ in self.terms))
+        return self.offset - s, self.offset + s
+
+
+def stack(signals: Iterable[Harmonic], t, order: int) -> list[np.ndarray]:
+    """``[F, F', ..., F^(order)]`` of a vector of signals, each of shape ``t.shape + (n,)``."""
+    signals = list(signals)
+    per = [s.derivatives(t, order) for s in signals]
+    return [np.stack([p[k] for p in per], axis=-1) for k in range(order + 1)]
