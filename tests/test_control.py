@@ -178,3 +178,22 @@ def test_controllers_refuse_the_wrong_robot(diff, omni):
         OmniComputedTorque(diff, omni_paper_reference())
     with pytest.raises(ValueError, match="differential base"):
         DiffLeaderFollower(omni, None, DiffGains.paper("circle"))
+
+
+def test_diff_scalar_acceleration_matches_the_vectorised_errors():
+    """DiffLeaderFollower.acceleration (scalar fast path) = the law written with leader_follower_errors."""
+    from mmdyn.control.diff import _sinc, leader_follower_errors
+    from mmdyn.reproduce.scenarios import scenario
+
+    scn = scenario("diff-circle")
+    ctl = scn.controller()
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        q, eta = scn.robot.random_state(rng)
+        t = float(rng.uniform(0, 10))
+        ref = scn.reference(t)
+        err = leader_follower_errors(scn.robot.coordinates(q), eta, ref)
+        k, er, ep = ctl.gains.k, err["e_r"], err["e_phi"]
+        u = np.array([k[0] * er[0], k[1] * ref.eta[0] * _sinc(er[2]) * er[1] + k[2] * er[2], k[3] * ep[0], k[4] * ep[1]])
+        expected = ref.eta_dot + ctl.gains.kp * err["e_eta"] + u
+        np.testing.assert_allclose(ctl.acceleration(t, q, eta), expected, rtol=1e-12, atol=1e-9)

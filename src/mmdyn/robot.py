@@ -360,15 +360,32 @@ class MobileManipulator:
                     q[model.idx_qs[j]] = value
         return self.close(q)
 
-    def coordinates(self, q) -> np.ndarray:
-        """Minimal coordinates ``[x, y, θ, independent joints...]`` (the papers' q)."""
-        q = check_configuration(self.model, q)
-        out = [q[0], q[1], np.arctan2(q[3], q[2])]
-        for name in self.independent_joints:
-            j = self.model.getJointId(name)
-            i = self.model.idx_qs[j]
-            out.append(np.arctan2(q[i + 1], q[i]) if self.model.nqs[j] == 2 else q[i])
-        return np.array(out)
+    def coordinates(self, q, *, check: bool = True) -> np.ndarray:
+        """Minimal coordinates ``[x, y, θ, independent joints...]`` (the papers' q).
+
+        ``check=False`` skips the input checks (for hot loops that build q themselves).
+        """
+        if check:
+            q = check_configuration(self.model, q)
+        idx, cont = self._coord_idx
+        out = q[idx]
+        out[2] = np.arctan2(q[3], q[2])
+        if cont.size:
+            out[cont] = np.arctan2(q[idx[cont] + 1], q[idx[cont]])
+        return out
+
+    @property
+    def _coord_idx(self):
+        cached = self.__dict__.get("_coord_idx_cache")
+        if cached is None:
+            idx, cont = [0, 1, 2], []
+            for k, name in enumerate(self.independent_joints, start=3):
+                j = self.model.getJointId(name)
+                idx.append(self.model.idx_qs[j])
+                if self.model.nqs[j] == 2:
+                    cont.append(k)
+            cached = self.__dict__["_coord_idx_cache"] = (np.array(idx, dtype=int), np.array(cont, dtype=int))
+        return cached
 
     def random_state(self, rng: np.random.Generator, *, velocity_scale: float = 1.0):
         """A random ``(q, η)``: base pose anywhere in ±5 m, joints in ±π, η ~ N(0, scale²)."""

@@ -49,6 +49,9 @@ def computed_torque(model: Model, q: np.ndarray, eta: np.ndarray, a: np.ndarray)
     Raises :class:`MmdynError` if P cannot realise every reduced acceleration (rank < n_η:
     an under-actuated robot, for which computed torque is undefined).
     """
+    fast = getattr(getattr(model, "dynamics", None), "fast", None)
+    if fast is not None and fast.layout.square:  # the robot itself: compiled, memoised
+        return fast.computed_torque(q, eta, a)
     red = model.reduced(q, eta, coriolis_matrix=False)
     rhs = red.D @ a + red.h
     P = np.asarray(red.P, dtype=float)
@@ -120,6 +123,29 @@ class Controller(ABC):
     def command(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
         """The unsaturated torque τ_cmd (N·m)."""
 
+    def prepare(self, times: np.ndarray) -> None:
+        """Evaluate the reference once on a simulation's time grid (s), vectorised.
+
+        The runner calls this before a fixed-step run; :meth:`ref` then returns the sample
+        of a grid time from the table, and evaluates any other time directly.  An
+        unreachable or undefined reference fails here, before the run, with its worst time.
+        """
+        reference = getattr(self, "reference", None)
+        if reference is None:
+            return
+        times = np.asarray(times, dtype=float)
+        table = reference(times)
+        self._table = (table, {float(t): k for k, t in enumerate(times)})
+
+    def ref(self, t: float):
+        """The reference sample at ``t`` (from the table of :meth:`prepare` when it has ``t``)."""
+        table = getattr(self, "_table", None)
+        if table is not None:
+            k = table[1].get(float(t))
+            if k is not None:
+                return table[0].row(k)
+        return self.reference(t)
+
     def errors(self, t: float, q: np.ndarray, eta: np.ndarray) -> dict[str, np.ndarray]:
         """Named tracking errors at (t, q, η) (empty by default)."""
         return {}
@@ -129,8 +155,10 @@ class Controller(ABC):
 
     def control(self, t: float, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(applied τ, commanded τ)."""
-        cmd = np.asarray(self.command(t, q, eta), dtype=float)
-        return self.saturate(cmd), cmd
+        cmd = self.command(t, q, eta)
+        if not isinstance(cmd, np.ndarray) or cmd.dtype != np.float64:
+            cmd = np.asarray(cmd, dtype=float)
+        return (cmd if self.limits is None else np.clip(cmd, -self.limits, self.limits)), cmd
 
     def __call__(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
         return self.control(t, q, eta)[0]

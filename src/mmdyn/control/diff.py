@@ -20,6 +20,7 @@ Stability conditions (30)-(31) along a run: :func:`stability_conditions`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -114,23 +115,33 @@ class DiffLeaderFollower(Controller):
             raise TypeError(f"gains must be a DiffGains, got {type(gains).__name__}")
         self.reference = reference
         self.gains = gains
+        self._k = tuple(float(x) for x in gains.k)
 
     def errors(self, t, q, eta):
-        return leader_follower_errors(self.robot.coordinates(q), eta, self.reference(t))
+        return leader_follower_errors(self.robot.coordinates(q, check=False), eta, self.ref(t))
 
     def acceleration(self, t, q, eta) -> np.ndarray:
-        """a = η̇_d + K_p e_η + (u1, u2, k4 e_φ1, k5 e_φ2)."""
-        ref = self.reference(t)
-        err = leader_follower_errors(self.robot.coordinates(q), eta, ref)
-        k = self.gains.k
-        er, e_phi = err["e_r"], err["e_phi"]
+        """a = η̇_d + K_p e_η + (u1, u2, k4 e_φ1, k5 e_φ2).
+
+        The errors are those of :func:`leader_follower_errors`, computed here with scalars
+        (this runs every control step; a test checks both give the same numbers).
+        """
+        ref = self.ref(t)
+        xi = self.robot.coordinates(q, check=False)
+        rq = ref.q
+        ex, ey = float(rq[0] - xi[0]), float(rq[1] - xi[1])
+        eth = wrap_angle(float(rq[2] - xi[2]))
+        c, s = math.cos(xi[2]), math.sin(xi[2])
+        erx, ery = c * ex + s * ey, -s * ex + c * ey
+        k1, k2, k3, k4, k5 = self._k
+        sinc = math.sin(eth) / eth if eth != 0.0 else 1.0
         u = np.array([
-            k[0] * er[0],
-            k[1] * ref.eta[0] * _sinc(er[2]) * er[1] + k[2] * er[2],
-            k[3] * e_phi[0],
-            k[4] * e_phi[1],
+            k1 * erx,
+            k2 * float(ref.eta[0]) * sinc * ery + k3 * eth,
+            k4 * float(rq[3] - xi[3]),
+            k5 * float(rq[4] - xi[4]),
         ])  # fmt: skip
-        return ref.eta_dot + self.gains.kp * err["e_eta"] + u
+        return ref.eta_dot + self.gains.kp * (ref.eta - eta) + u
 
     def command(self, t, q, eta):
         return computed_torque(self.model, q, eta, self.acceleration(t, q, eta))

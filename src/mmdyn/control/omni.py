@@ -93,16 +93,16 @@ class OmniComputedTorque(Controller):
         return out
 
     def errors(self, t, q, eta):
-        xi = self.robot.coordinates(q)
-        ref = self.reference(t)
+        xi = self.robot.coordinates(q, check=False)
+        ref = self.ref(t)
         e = ref.q - xi
         e[2] = wrap_angle(e[2])
         return {"e": e, "edot": ref.qdot - self.world_rates(xi, eta)}
 
     def acceleration(self, t, q, eta) -> np.ndarray:
         """The reduced acceleration a (robot's η coordinates) the law asks for."""
-        xi = self.robot.coordinates(q)
-        ref = self.reference(t)
+        xi = self.robot.coordinates(q, check=False)
+        ref = self.ref(t)
         xid = self.world_rates(xi, eta)
         e = ref.q - xi
         e[2] = wrap_angle(e[2])

@@ -13,10 +13,18 @@ unless an omni base uses world-frame velocities; ``η_b = R_b η``).  Then, with
     D_0\, y = S_0^T B\,\tau - h_0, \qquad \dot\eta = R_b^T y,
 
 which is the same projection as :class:`~.reduced.ReducedDynamics` (``D̄ = R_bᵀ D₀ R_b``,
-``C̄η + Ḡ = R_bᵀ h₀``, ``P = R_bᵀ S₀ᵀ B``), rearranged so that the rotation touches two
-numbers.  Per evaluation: one ``crba``, one ``rnea`` and two compiled kernels (numba)
-for the sparse projection and the Cholesky solve.  ``S₀`` is stored by columns (CSC), as
-it is mostly identity blocks.
+``C̄η + Ḡ = R_bᵀ h₀``, ``P = R_bᵀ P₀`` with ``P₀ = S₀ᵀ B``), rearranged so that the
+rotation touches two numbers.  Computed torque inverts it:
+``τ = P₀⁻¹ (D₀ R_b a + h₀)`` gives ``η̇ = a``.
+
+Per evaluation: one ``crba``, one ``rnea`` and a compiled kernel (numba).  A call into a
+compiled function costs about 50 ns per array argument, so the kernels take a **packed
+layout**: one int64 array ``ints`` (sizes, the rotation's indices, the tree-coordinate
+indices of :class:`~mmdyn.simulation.TreeCoordinates`, ``S₀`` in compressed columns) and
+one float64 array ``fl`` (``S₀``'s values, ``P₀``, ``P₀⁻¹``); see :class:`Layout`.
+
+The last evaluation is memoised: a computed-torque controller and the first RK4 stage at
+the same ``(q, η)`` share one ``crba`` and one ``rnea``.
 """
 
 from __future__ import annotations
@@ -26,74 +34,80 @@ import pinocchio as pin
 
 from ..exceptions import MmdynError
 
-__all__ = ["FastReduced", "fast_form"]
+__all__ = ["FastReduced", "Layout", "fast_form"]
 
 try:  # numba is a dependency; the fallback keeps mmdyn importable without a compiler
     from numba import njit
 except ImportError:  # pragma: no cover
+
     def njit(*args, **kwargs):
         return (lambda f: f) if not args or not callable(args[0]) else args[0]
 
 
+# header of the packed int layout
+_NX, _NQ, _NV, _M, _NU, _IX, _IY, _IT, _IC, _N1, _N2, _NNZ, _HEAD = range(13)
+
+
 @njit(cache=True)
-def _velocities(eta, ptr, rows, vals, ix, iy, it, c, s, v, a):
-    """v = S₀ R_b η and a = Ṡη = S₀ Ṙ_b η (ix < 0: no rotation)."""
-    n_eta = ptr.shape[0] - 1
+def _parts(ints):
+    """Views of the packed int layout: (iq1, jx1, iq2, jx2, ptr, rows)."""
+    n1, n2, m, nnz = ints[_N1], ints[_N2], ints[_M], ints[_NNZ]
+    o = _HEAD
+    iq1 = ints[o : o + n1]
+    jx1 = ints[o + n1 : o + 2 * n1]
+    o += 2 * n1
+    iq2 = ints[o : o + n2]
+    jx2 = ints[o + n2 : o + 2 * n2]
+    o += 2 * n2
+    ptr = ints[o : o + m + 1]
+    rows = ints[o + m + 1 : o + m + 1 + nnz]
+    return iq1, jx1, iq2, jx2, ptr, rows
+
+
+@njit(cache=True)
+def _velocities(eta, q, ints, fl, v, a):
+    """v = S₀ R_b η and a = Ṡη = S₀ Ṙ_b η."""
+    _, _, _, _, ptr, rows = _parts(ints)
+    ix, iy, it = ints[_IX], ints[_IY], ints[_IT]
+    cb, sb = 1.0, 0.0
+    if ix >= 0:
+        cb, sb = q[ints[_IC]], q[ints[_IC] + 1]
     v[:] = 0.0
     a[:] = 0.0
-    for j in range(n_eta):
+    for j in range(ints[_M]):
         e = eta[j]
         d = 0.0
         if j == ix:
-            e = c * eta[ix] + s * eta[iy]
-            d = eta[it] * (-s * eta[ix] + c * eta[iy])
+            e = cb * eta[ix] + sb * eta[iy]
+            d = eta[it] * (-sb * eta[ix] + cb * eta[iy])
         elif j == iy:
-            e = -s * eta[ix] + c * eta[iy]
-            d = eta[it] * (-c * eta[ix] - s * eta[iy])
+            e = -sb * eta[ix] + cb * eta[iy]
+            d = eta[it] * (-cb * eta[ix] - sb * eta[iy])
         for k in range(ptr[j], ptr[j + 1]):
-            v[rows[k]] += vals[k] * e
+            v[rows[k]] += fl[k] * e
             if d != 0.0:
-                a[rows[k]] += vals[k] * d
+                a[rows[k]] += fl[k] * d
 
 
 @njit(cache=True)
-def _project(M, hfull, ptr, rows, vals, D, h):
-    """D = S₀ᵀ M S₀ and h = S₀ᵀ hfull (S₀ in CSC)."""
-    n_eta = ptr.shape[0] - 1
-    for i in range(n_eta):
+def _project(M, hfull, ints, fl, D, h):
+    """D₀ = S₀ᵀ M S₀ and h₀ = S₀ᵀ hfull (S₀ in compressed columns)."""
+    _, _, _, _, ptr, rows = _parts(ints)
+    m = ints[_M]
+    for i in range(m):
         acc = 0.0
         for k in range(ptr[i], ptr[i + 1]):
-            acc += vals[k] * hfull[rows[k]]
+            acc += fl[k] * hfull[rows[k]]
         h[i] = acc
-        for j in range(i, n_eta):
+        for j in range(i, m):
             acc = 0.0
             for k in range(ptr[i], ptr[i + 1]):
                 r = rows[k]
-                sk = vals[k]
+                sk = fl[k]
                 for l in range(ptr[j], ptr[j + 1]):
-                    acc += sk * M[r, rows[l]] * vals[l]
+                    acc += sk * M[r, rows[l]] * fl[l]
             D[i, j] = acc
             D[j, i] = acc
-
-
-@njit(cache=True)
-def _solve_reduced(M, hfull, tau, P0, ptr, rows, vals, ix, iy, c, s, D, h, L, out):
-    """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``; False if D₀ is not positive definite."""
-    _project(M, hfull, ptr, rows, vals, D, h)
-    n = D.shape[0]
-    rhs = np.empty(n)
-    for i in range(n):
-        acc = -h[i]
-        for k in range(tau.shape[0]):
-            acc += P0[i, k] * tau[k]
-        rhs[i] = acc
-    if not _cholesky_solve(D, rhs, L, out):
-        return False
-    if ix >= 0:
-        yx, yy = out[ix], out[iy]
-        out[ix] = c * yx - s * yy
-        out[iy] = s * yx + c * yy
-    return True
 
 
 @njit(cache=True)
@@ -125,6 +139,67 @@ def _cholesky_solve(D, rhs, L, out):
     return True
 
 
+@njit(cache=True)
+def _work_views(ints, w):
+    """(D, h, L, rhs) views of the solver's float work buffer."""
+    m = ints[_M]
+    D = w[: m * m].reshape((m, m))
+    L = w[m * m : 2 * m * m].reshape((m, m))
+    h = w[2 * m * m : 2 * m * m + m]
+    rhs = w[2 * m * m + m : 2 * m * m + 2 * m]
+    return D, h, L, rhs
+
+
+@njit(cache=True)
+def _eta_dot(M, hfull, tau, q, ints, fl, w, out):
+    """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``; False if D₀ is not positive definite."""
+    D, h, L, rhs = _work_views(ints, w)
+    _project(M, hfull, ints, fl, D, h)
+    m, nu, nnz = ints[_M], ints[_NU], ints[_NNZ]
+    for i in range(m):
+        acc = -h[i]
+        for k in range(nu):
+            acc += fl[nnz + i * nu + k] * tau[k]
+        rhs[i] = acc
+    if not _cholesky_solve(D, rhs, L, out):
+        return False
+    ix, iy = ints[_IX], ints[_IY]
+    if ix >= 0:
+        c, s = q[ints[_IC]], q[ints[_IC] + 1]
+        yx, yy = out[ix], out[iy]
+        out[ix] = c * yx - s * yy
+        out[iy] = s * yx + c * yy
+    return True
+
+
+@njit(cache=True)
+def _computed_torque(M, hfull, acc, q, ints, fl, w, tau):
+    """τ = P₀⁻¹ (D₀ R_b a + h₀) (needs a square, invertible P₀: ``fl`` holds P₀⁻¹)."""
+    D, h, _, rhs = _work_views(ints, w)
+    _project(M, hfull, ints, fl, D, h)
+    m, nu, nnz = ints[_M], ints[_NU], ints[_NNZ]
+    ix, iy = ints[_IX], ints[_IY]
+    ab = rhs  # R_b a, then D₀ R_b a + h₀ below
+    for i in range(m):
+        ab[i] = acc[i]
+    if ix >= 0:
+        c, s = q[ints[_IC]], q[ints[_IC] + 1]
+        ab[ix] = c * acc[ix] + s * acc[iy]
+        ab[iy] = -s * acc[ix] + c * acc[iy]
+    r = np.empty(m)
+    for i in range(m):
+        total = h[i]
+        for j in range(m):
+            total += D[i, j] * ab[j]
+        r[i] = total
+    off = nnz + m * nu
+    for k in range(nu):
+        total = 0.0
+        for i in range(m):
+            total += fl[off + k * m + i] * r[i]
+        tau[k] = total
+
+
 def fast_form(reduction):
     """``(S0, rot)`` if ``S(q) = S0 R_b(θ)`` (see the module doc), else None.
 
@@ -148,6 +223,33 @@ def fast_form(reduction):
     return S0, rot
 
 
+class Layout:
+    """The packed arrays the kernels read (see the module docstring).
+
+    ``tree`` (optional): the 1-DOF joints' configuration indices as
+    ``(iq1, jx1, iq2, jx2)`` — bounded joints (one q entry) and continuous ones (cos, sin)
+    with their tree-coordinate indices — for the simulation prelude.
+    """
+
+    def __init__(self, model: pin.Model, S0: np.ndarray, rot, B: np.ndarray, tree=None):
+        m = S0.shape[1]
+        nu = B.shape[1]
+        cols = [np.flatnonzero(S0[:, j]) for j in range(m)]
+        ptr = np.concatenate([[0], np.cumsum([len(c) for c in cols])]).astype(np.int64)
+        rows = np.concatenate(cols).astype(np.int64)
+        vals = np.concatenate([S0[c, j] for j, c in enumerate(cols)])
+        iq1, jx1, iq2, jx2 = tree if tree is not None else (np.zeros(0, int),) * 4
+        ix, iy, it, ic = rot if rot is not None else (-1, -1, -1, 0)
+        head = [model.nv, model.nq, model.nv, m, nu, ix, iy, it, ic, len(iq1), len(iq2), len(rows)]
+        self.ints = np.concatenate([head, iq1, jx1, iq2, jx2, ptr, rows]).astype(np.int64)
+        P0 = np.ascontiguousarray(S0.T @ B)
+        self.square = P0.shape[0] == P0.shape[1] and np.linalg.matrix_rank(P0) == m
+        P0inv = np.linalg.inv(P0) if self.square else np.zeros((nu, m))
+        self.fl = np.concatenate([vals, P0.ravel(), P0inv.ravel()])
+        self.P0 = P0
+        self.work = np.zeros(2 * m * m + 2 * m)
+
+
 class FastReduced:
     """Compiled evaluation of the reduced model for reductions of the form S₀ R_b(θ)."""
 
@@ -155,70 +257,84 @@ class FastReduced:
         form = fast_form(reduction)
         if form is None:
             raise MmdynError("this reduction has a velocity map that is not of the form S0·R_b(θ)")
-        S0, rot = form
+        self.S0, self.rot = form
         self.model, self.data = model, model.createData()
-        self.S0 = S0
-        cols = [np.flatnonzero(S0[:, j]) for j in range(S0.shape[1])]
-        self.ptr = np.concatenate([[0], np.cumsum([len(c) for c in cols])]).astype(np.int64)
-        self.rows = np.concatenate(cols).astype(np.int64)
-        self.vals = np.concatenate([S0[c, j] for j, c in enumerate(cols)])
-        self.rot = rot
-        self.P0 = np.ascontiguousarray(S0.T @ B)
-        n, m = model.nv, S0.shape[1]
-        self._v, self._a = np.zeros(n), np.zeros(n)
-        self._D, self._h, self._L = np.zeros((m, m)), np.zeros(m), np.zeros((m, m))
-        self._y = np.zeros(m)
-        self.n_eta = m
+        self.B = np.asarray(B, dtype=float)
+        self.layout = Layout(model, self.S0, self.rot, self.B)
+        self.P0 = self.layout.P0
+        self.n_eta = self.S0.shape[1]
+        self._v, self._a = np.zeros(model.nv), np.zeros(model.nv)
+        self._key = None  # (q bytes, η bytes) of the memoised evaluation
+        self._M = self._hfull = None
 
-    def _cs(self, q):
-        if self.rot is None:
-            return -1, -1, -1, 1.0, 0.0
-        ix, iy, it, ic = self.rot
-        return ix, iy, it, q[ic], q[ic + 1]
-
-    def velocities(self, q, eta):
-        """(v, Ṡη) as new arrays."""
-        ix, iy, it, c, s = self._cs(q)
+    # -------------------------------------------------------------- evaluation
+    def evaluate(self, q, eta):
+        """``(M, rnea(q, v, Ṡη), v, Ṡη)`` at ``(q, η)``, memoised for the last state."""
+        key = (q.tobytes(), eta.tobytes())
+        if key == self._key:
+            return self._M, self._hfull, self._v, self._a
         v, a = np.empty(self.model.nv), np.empty(self.model.nv)
-        _velocities(eta, self.ptr, self.rows, self.vals, ix, iy, it, c, s, v, a)
-        return v, a
+        _velocities(eta, q, self.layout.ints, self.layout.fl, v, a)
+        self._M = pin.crba(self.model, self.data, q)
+        self._hfull = pin.rnea(self.model, self.data, q, v, a)
+        self._v, self._a, self._key = v, a, key
+        return self._M, self._hfull, v, a
+
+    def remember(self, q, eta, M, hfull, v, a) -> None:
+        """Memoise an evaluation made elsewhere (the simulation's first RK4 stage)."""
+        self._key = (q.tobytes(), eta.tobytes())
+        self._M, self._hfull, self._v, self._a = M, hfull, v, a
 
     def rotation(self, q) -> np.ndarray | None:
         """R_b(θ) (n_eta × n_eta), or None when there is no world-frame base column."""
         if self.rot is None:
             return None
-        ix, iy, _, c, s = self._cs(q)
+        ix, iy, _, ic = self.rot
+        c, s = q[ic], q[ic + 1]
         Rb = np.eye(self.n_eta)
         Rb[ix, ix], Rb[ix, iy], Rb[iy, ix], Rb[iy, iy] = c, s, -s, c
         return Rb
 
     def terms(self, q, eta):
         """``(M, D̄, C̄η + Ḡ, P, S, v, Ṡη)`` in the robot's coordinates (no input checks)."""
-        ix, iy, it, c, s = self._cs(q)
-        v, a = np.empty(self.model.nv), np.empty(self.model.nv)
-        _velocities(eta, self.ptr, self.rows, self.vals, ix, iy, it, c, s, v, a)
-        M = pin.crba(self.model, self.data, q)
-        hfull = pin.rnea(self.model, self.data, q, v, a)
+        M, hfull, v, a = self.evaluate(q, eta)
         D, h = np.empty((self.n_eta, self.n_eta)), np.empty(self.n_eta)
-        _project(M, hfull, self.ptr, self.rows, self.vals, D, h)
+        _project(M, hfull, self.layout.ints, self.layout.fl, D, h)
         Rb = self.rotation(q)
         if Rb is None:
             return M, D, h, self.P0.copy(), self.S0, v, a
         return M, Rb.T @ D @ Rb, Rb.T @ h, Rb.T @ self.P0, self.S0 @ Rb, v, a
 
+    def velocities(self, q, eta):
+        """(v, Ṡη) as new arrays."""
+        v, a = np.empty(self.model.nv), np.empty(self.model.nv)
+        _velocities(eta, q, self.layout.ints, self.layout.fl, v, a)
+        return v, a
+
     def eta_dot(self, q, eta, tau) -> np.ndarray:
         """η̇ in the robot's η coordinates (no input checks: the hot path)."""
-        ix, iy, it, c, s = self._cs(q)
-        v, a = self._v, self._a
-        _velocities(eta, self.ptr, self.rows, self.vals, ix, iy, it, c, s, v, a)
-        M = pin.crba(self.model, self.data, q)
-        hfull = pin.rnea(self.model, self.data, q, v, a)
+        M, hfull, _, _ = self.evaluate(q, eta)
         out = np.empty(self.n_eta)
-        if not _solve_reduced(M, hfull, tau, self.P0, self.ptr, self.rows, self.vals, ix, iy, c, s,
-                              self._D, self._h, self._L, out):  # fmt: skip
-            w = np.linalg.eigvalsh(self._D)
+        self.solve(M, hfull, tau, q, out)
+        return out
+
+    def solve(self, M, hfull, tau, q, out) -> None:
+        """η̇ from an evaluation, into ``out``."""
+        lay = self.layout
+        if not _eta_dot(M, hfull, tau, q, lay.ints, lay.fl, lay.work, out):
+            m = self.n_eta
+            w = np.linalg.eigvalsh(lay.work[: m * m].reshape(m, m))
             raise MmdynError(
                 f"the reduced inertia D̄ is not positive definite (smallest eigenvalue {w[0]:.3g}): some reduced "
                 f"velocity moves no inertia; check the description's masses and inertias"
             )
-        return out
+
+    def computed_torque(self, q, eta, acc) -> np.ndarray:
+        """τ with P τ = D̄ a + C̄η + Ḡ (square, invertible P); None if P is not square."""
+        if not self.layout.square:
+            return None
+        M, hfull, _, _ = self.evaluate(q, eta)
+        tau = np.empty(self.layout.P0.shape[1])
+        _computed_torque(M, hfull, np.asarray(acc, dtype=float), q, self.layout.ints, self.layout.fl,
+                         self.layout.work, tau)  # fmt: skip
+        return tau

@@ -20,8 +20,27 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import SimulationDivergedError
+from ..reduction.fast import njit
 
 __all__ = ["DivergenceMonitor"]
+
+
+@njit(cache=True)
+def _first_problem(s, nx, max_speed, dep, ind, G, c, drift_tol):
+    """0 if the state is fine, else 1 (non-finite), 2 (speed) or 3 (loop-closure drift)."""
+    for i in range(s.shape[0]):
+        if not np.isfinite(s[i]):
+            return 1
+    for i in range(nx, s.shape[0]):
+        if abs(s[i]) > max_speed:
+            return 2
+    for r in range(dep.shape[0]):
+        acc = s[dep[r]] - c[r]
+        for k in range(ind.shape[0]):
+            acc -= G[r, k] * s[ind[k]]
+        if abs(acc) > drift_tol:
+            return 3
+    return 0
 
 
 class DivergenceMonitor:
@@ -42,6 +61,11 @@ class DivergenceMonitor:
             self._G, self._c = cp.G, cp.offsets
         else:
             self._dep = None
+        empty = np.zeros(0, dtype=np.int64)
+        self._fast_args = (
+            (self._dep.astype(np.int64), self._ind.astype(np.int64), np.ascontiguousarray(self._G, float),
+             np.asarray(self._c, float)) if self._dep is not None else (empty, empty, np.zeros((0, 0)), np.zeros(0))
+        )  # fmt: skip
         self._closures = []
         for c in getattr(robot.description, "closures", ()):
             if model.existFrame(c.frame_a) and model.existFrame(c.frame_b):
@@ -68,6 +92,14 @@ class DivergenceMonitor:
 
     def check(self, t: float, step: int, s: np.ndarray) -> None:
         """Raise :class:`SimulationDivergedError` if state ``s`` at time ``t`` has diverged."""
+        if _first_problem(s, self.nx, self.max_speed, *self._fast_args, self.drift_tol) == 0:
+            if self._closures and step % self.closure_every == 0:
+                self._check_closure(t, step, s)
+            return
+        self._diagnose(t, step, s)
+
+    def _diagnose(self, t: float, step: int, s: np.ndarray) -> None:
+        """The detailed checks (run when the compiled check found something)."""
         if not np.all(np.isfinite(s)):
             bad = np.flatnonzero(~np.isfinite(s))
             names = self._state_names(bad)
@@ -93,6 +125,9 @@ class DivergenceMonitor:
                 f"{self.drift_tol:.3g} rad (by {drift - self.drift_tol:.3g} rad)",
                 t=t, step=step, what="loop-closure drift", value=drift, tolerance=self.drift_tol,
             )
+        self._check_closure(t, step, s)
+
+    def _check_closure(self, t: float, step: int, s: np.ndarray) -> None:
         if self._closures and step % self.closure_every == 0:
             gap, which = self.closure_gap(self.coords.to_q(s[: self.nx]))
             if gap > self.closure_tol:

@@ -28,6 +28,7 @@ from ..exceptions import DimensionError, SimulationDivergedError
 from .monitor import DivergenceMonitor
 from .noise import MeasurementNoise
 from .observers import Observer
+from .fast import fast_step_for
 from .result import SimulationResult
 from .step import StateRate, ZOHStep
 
@@ -43,12 +44,20 @@ def _control(controller, t, q, eta):
     return np.asarray(tau, dtype=float), np.asarray(cmd, dtype=float)
 
 
+def _controller_call(controller):
+    """``f(t, q, eta) -> (tau, cmd)`` for the controller, resolved once (hot loop)."""
+    control = getattr(controller, "control", None)
+    if control is None:
+        return lambda t, q, eta: _control(controller, t, q, eta)
+    return control
+
+
 def _check_torque(tau, robot, t, step):
-    if tau.shape != (robot.nu,):
+    if tau.ndim != 1 or tau.shape[0] != robot.B.shape[1]:
         raise DimensionError(
             f"the controller returned a torque of shape {tau.shape} at t = {t:.6g} s; the robot has "
             f"{robot.nu} actuators {list(robot.actuator_names)}")
-    if not np.all(np.isfinite(tau)):
+    if not np.isfinite(tau.dot(tau)) and not np.isfinite(tau).all():  # the cheap test first
         bad = [robot.actuator_names[i] for i in np.flatnonzero(~np.isfinite(tau))]
         raise SimulationDivergedError(
             f"simulation diverged at t = {t:.6g} s (step {step}): the controller returned non-finite torques "
@@ -104,8 +113,9 @@ def simulate(
         progress: show a tqdm progress bar (``desc`` labels it).
         info: extra entries for the observers' ``start`` info and the result's meta.
         drift_tol, max_speed: divergence thresholds (:class:`~.monitor.DivergenceMonitor`).
-        step: a replacement for the step function ``step(s, tau) -> s_next`` (default
-            :class:`~.step.ZOHStep`).
+        step: a replacement for the step function ``step(s, tau) -> s_next`` (default:
+            :class:`~.fast.FastZOHStep` when the plant is the robot itself and its reduction
+            has a compiled form, else :class:`~.step.ZOHStep`; both compute the same RK4 step).
     """
     if not (np.isfinite(t_final) and t_final > 0):
         raise ValueError(f"t_final must be a positive number of seconds, got {t_final!r}")
@@ -118,10 +128,14 @@ def simulate(
     rate = StateRate(robot, plant)
     coords = rate.coords
     nx = rate.nx
-    step = ZOHStep(rate, dt) if step is None else step
+    if step is None:
+        step = fast_step_for(robot, plant, dt) or ZOHStep(rate, dt)
+    q_of = getattr(step, "q_of", coords.to_q)  # the step's own q(s): shares the controller's evaluation
     monitor = DivergenceMonitor(robot, coords, drift_tol=drift_tol, max_speed=max_speed)
 
     T = np.arange(n + 1) * dt
+    if callable(getattr(controller, "prepare", None)):
+        controller.prepare(T)  # references evaluated once, vectorised, on the time grid
     X = np.empty((n + 1, nx))
     Q = np.empty((n + 1, robot.nq))
     E = np.empty((n + 1, robot.n_eta))
@@ -141,6 +155,7 @@ def simulate(
     }
     from tqdm.auto import tqdm
 
+    control = _controller_call(controller)
     started = []
     t0 = time.perf_counter()
     bar = tqdm(total=n, desc=desc or robot.name, unit="step", disable=not progress, mininterval=0.5, leave=False)
@@ -156,12 +171,12 @@ def simulate(
                 qm, em = noise.measure(robot, coords, s[:nx], eta)
             else:
                 qm, em = q, eta
-            tau, cmd = _control(controller, t, qm, em)
+            tau, cmd = control(t, qm, em)
             _check_torque(tau, robot, t, k)
             X[k], Q[k], E[k], U[k], Uc[k] = s[:nx], q, eta, tau, cmd
             s = step(s, tau)
             monitor.check(T[k + 1], k + 1, s)
-            q = coords.to_q(s[:nx])
+            q = q_of(s)
             for ob in observers:
                 ob.update(T[k + 1], q, s[nx:], tau)
             if (k + 1) % chunk == 0:

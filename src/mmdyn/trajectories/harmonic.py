@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Harmonic"]
+__all__ = ["Harmonic", "HarmonicBank", "stack"]
 
 
 @dataclass(frozen=True)
@@ -78,8 +78,37 @@ class Harmonic:
         return self.offset - s, self.offset + s
 
 
+class HarmonicBank:
+    """A vector of :class:`Harmonic` signals evaluated together (one numpy pass per call).
+
+    ``bank(t, order)`` returns ``[F, F', ..., F^(order)]``, each of shape ``t.shape + (n,)``,
+    the same numbers as evaluating each signal on its own.
+    """
+
+    def __init__(self, signals: Iterable[Harmonic]):
+        self.signals = tuple(signals)
+        n = len(self.signals)
+        terms = [(i, a, w, p) for i, sig in enumerate(self.signals) for a, w, p in sig.terms]
+        self.n = n
+        self.offsets = np.array([sig.offset for sig in self.signals], dtype=float)
+        self._amp = np.array([a for _, a, _, _ in terms], dtype=float)
+        self._omega = np.array([w for _, _, w, _ in terms], dtype=float)
+        self._phase = np.array([p for _, _, _, p in terms], dtype=float)
+        self._owner = np.zeros((len(terms), n))  # term -> signal assignment
+        for k, (i, _, _, _) in enumerate(terms):
+            self._owner[k, i] = 1.0
+
+    def __call__(self, t, order: int) -> list[np.ndarray]:
+        t = np.asarray(t, dtype=float)
+        angle = t[..., None] * self._omega + self._phase
+        out = []
+        for k in range(order + 1):
+            vals = (self._amp * self._omega**k) * np.sin(angle + k * np.pi / 2)
+            f = vals @ self._owner
+            out.append(f + self.offsets if k == 0 else f)
+        return out
+
+
 def stack(signals: Iterable[Harmonic], t, order: int) -> list[np.ndarray]:
     """``[F, F', ..., F^(order)]`` of a vector of signals, each of shape ``t.shape + (n,)``."""
-    signals = list(signals)
-    per = [s.derivatives(t, order) for s in signals]
-    return [np.stack([p[k] for p in per], axis=-1) for k in range(order + 1)]
+    return HarmonicBank(signals)(t, order)

@@ -21,7 +21,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .harmonic import Harmonic, stack
+from .harmonic import Harmonic, HarmonicBank
 from .sample import ReferenceSample
 
 __all__ = ["JointSpaceReference", "omni_paper_reference"]
@@ -43,6 +43,7 @@ class JointSpaceReference:
         if eta_frame not in ("world", "body"):
             raise ValueError(f"eta_frame must be 'world' or 'body', got {eta_frame!r}")
         self.signals = tuple(signals)
+        self._bank = HarmonicBank(self.signals)
         self.names = tuple(names)
         self.eta_frame = eta_frame
 
@@ -52,7 +53,7 @@ class JointSpaceReference:
 
     def __call__(self, t) -> ReferenceSample:
         t = np.asarray(t, dtype=float)
-        q, qd, qdd = stack(self.signals, t, 2)
+        q, qd, qdd = self._bank(t, 2)
         eta, eta_dot = qd, qdd
         if self.eta_frame == "body":
             th, w = q[..., 2], qd[..., 2]

@@ -11,6 +11,7 @@ times gives (N, n) arrays.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,8 +28,14 @@ class ReferenceSample:
     eta: np.ndarray  #: desired η_d in the robot's η coordinates
     eta_dot: np.ndarray  #: η̇_d
 
+    def row(self, k: int) -> ReferenceSample:
+        """The sample at the ``k``-th time of a sample over an array of times."""
+        return ReferenceSample(self.t[k], self.q[k], self.qdot[k], self.qddot[k], self.eta[k], self.eta_dot[k])
+
 
 def wrap_angle(a):
     """Angles wrapped into (-π, π] (rad); for heading errors θ_d - θ."""
+    if isinstance(a, (float, np.floating)):  # the controllers' scalar case, without array overhead
+        return math.pi - (math.pi - float(a)) % (2 * math.pi)
     a = np.asarray(a, dtype=float)
     return np.pi - np.mod(np.pi - a, 2 * np.pi)

@@ -1,0 +1,142 @@
+r"""The benchmark: mmdyn's simulation path against the reference path and bare Pinocchio.
+
+For each case (the omni paper run: 150 s at 5 ms, computed torque every step; the diff
+circle: 20 s at 1 ms) it measures, in one process, as medians over repetitions:
+
+(a) the straightforward reference loop (:mod:`.reference`: build S, form SᵀMS,
+    ``np.linalg.solve``, one RK4 step at a time) — on a shorter horizon, per step;
+(b) mmdyn's simulation path (:func:`mmdyn.simulation.simulate`, the compiled
+    :class:`~mmdyn.simulation.fast.FastZOHStep`), the whole run;
+(c) the bare Pinocchio calls a step needs: ``crba`` + ``rnea`` per RK4 stage, 4 per step,
+    called from Python in a loop over the run's states;
+
+and reports per-step costs and the ratios b/a and b/c.  Wall-clock numbers on a shared
+machine are noisy: compare ratios measured in the same run.  Benchmarks are not tests;
+nothing here asserts a time.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import statistics
+import time
+from collections.abc import Sequence
+
+import numpy as np
+import pinocchio as pin
+
+__all__ = ["CASES", "bench_case", "run_bench", "format_table"]
+
+#: name -> (scenario, horizon of the reference loop in s)
+CASES = {"omni": ("omni", 10.0), "diff": ("diff-circle", 2.0)}
+
+
+def _scenario(name: str):
+    from ..reproduce.scenarios import scenario
+
+    return scenario(name)
+
+
+def _controller(scn, model=None):
+    return scn.controller(model=model)
+
+
+def bench_case(name: str, repeat: int = 3) -> dict:
+    """Measure (a), (b), (c) for one case (see the module docstring).
+
+    The three are interleaved in each repetition, so every repetition's ratios compare
+    numbers taken under the same machine load; the medians over repetitions are reported.
+    """
+    from ..simulation import simulate
+    from .reference import StraightModel, reference_run
+
+    scn_name, ref_horizon = CASES[name]
+    scn = _scenario(scn_name)
+    robot = scn.robot
+    steps = int(round(scn.t_final / scn.dt))
+    ref_steps = int(round(ref_horizon / scn.dt))
+    # warm-up: compile the kernels and touch every path once
+    warm = simulate(robot, _controller(scn), t_final=scn.t_final, dt=scn.dt, q0=scn.q0, eta0=scn.eta0)
+    model, data = robot.model, robot.model.createData()
+    stride = max(1, steps // 4000)
+    Q, E = warm.q[::stride], warm.eta[::stride]
+    V = np.array([robot.v(q, e) for q, e in zip(Q, E)])
+    A = np.zeros_like(V)
+
+    def run_b():
+        t0 = time.perf_counter()
+        simulate(robot, _controller(scn), t_final=scn.t_final, dt=scn.dt, q0=scn.q0, eta0=scn.eta0)
+        return time.perf_counter() - t0
+
+    def run_a():
+        ctl = _controller(scn, model=StraightModel(robot))
+        t0 = time.perf_counter()
+        reference_run(robot, ctl, t_final=ref_steps * scn.dt, dt=scn.dt, q0=scn.q0, eta0=scn.eta0)
+        return (time.perf_counter() - t0) / ref_steps
+
+    def run_c():
+        t0 = time.perf_counter()
+        for q, v, a in zip(Q, V, A):
+            for _stage in range(4):
+                pin.crba(model, data, q)
+                pin.rnea(model, data, q, v, a)
+        return (time.perf_counter() - t0) / len(Q)
+
+    reps = []
+    for _ in range(repeat):
+        b_total = run_b()
+        a_step, c_step = run_a(), run_c()
+        reps.append({"a": a_step, "b": b_total / steps, "c": c_step, "b_total": b_total})
+    med = {k: statistics.median(r[k] for r in reps) for k in ("a", "b", "c", "b_total")}
+    return {
+        "case": name,
+        "scenario": scn_name,
+        "dt_s": scn.dt,
+        "t_final_s": scn.t_final,
+        "steps": steps,
+        "repeat": repeat,
+        "a_reference_step_us": med["a"] * 1e6,
+        "b_mmdyn_step_us": med["b"] * 1e6,
+        "c_bare_pinocchio_step_us": med["c"] * 1e6,
+        "b_over_a": statistics.median(r["b"] / r["a"] for r in reps),
+        "b_over_c": statistics.median(r["b"] / r["c"] for r in reps),
+        "b_full_run_s": med["b_total"],
+        "a_full_run_estimate_s": med["a"] * steps,
+        "real_time_factor": scn.t_final / med["b_total"],
+        "repetitions": reps,
+    }
+
+
+def machine() -> str:
+    """A one-line description of this machine."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    return (f"{cpu}, {os.cpu_count()} cores, load {load:.2f}; Python {platform.python_version()}, "
+            f"pin {pin.__version__}")  # fmt: skip
+
+
+def run_bench(cases: Sequence[str] = ("omni", "diff"), repeat: int = 3) -> dict:
+    return {"machine": machine(), "cases": [bench_case(c, repeat) for c in cases]}
+
+
+def format_table(res: dict) -> str:
+    lines = [f"machine: {res['machine']}", "",
+             "| case | steps | (a) reference µs/step | (b) mmdyn µs/step | (c) bare Pinocchio µs/step | b/a | b/c "
+             "| (b) full run | real time × |",
+             "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for c in res["cases"]:
+        lines.append(
+            f"| {c['case']} ({c['t_final_s']:g} s at {c['dt_s'] * 1e3:g} ms) | {c['steps']} | "
+            f"{c['a_reference_step_us']:.1f} | {c['b_mmdyn_step_us']:.1f} | {c['c_bare_pinocchio_step_us']:.1f} | "
+            f"{c['b_over_a']:.3f} | {c['b_over_c']:.2f} | {c['b_full_run_s']:.2f} s | {c['real_time_factor']:.0f} |"
+        )
+    return "\n".join(lines)

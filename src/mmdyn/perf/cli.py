@@ -1,0 +1,32 @@
+"""``mmdyn bench [CASE ...] [--repeat N] [--json FILE]``."""
+
+from __future__ import annotations
+
+__all__ = ["add_parsers", "cmd_bench"]
+
+
+def add_parsers(sub) -> None:
+    p = sub.add_parser(
+        "bench",
+        help="benchmark the simulation path against a straightforward numpy loop and bare Pinocchio",
+        description="Per-step costs of (a) a straightforward reference loop, (b) mmdyn's simulation "
+        "path and (c) the bare Pinocchio calls a step needs, with the ratios b/a and b/c, measured in one run.",
+    )
+    p.add_argument("cases", nargs="*", choices=["omni", "diff", []], metavar="CASE", help="omni and/or diff (default both)")
+    p.add_argument("--repeat", type=int, default=3, help="repetitions; medians are reported (default 3)")
+    p.add_argument("--json", metavar="FILE", help="also write the numbers as JSON (atomically)")
+    p.set_defaults(func=cmd_bench)
+
+
+def cmd_bench(args) -> int:
+    from .. import io
+    from ..exceptions import MmdynError
+    from .bench import format_table, run_bench
+
+    if args.repeat < 1:
+        raise MmdynError(f"--repeat must be >= 1, got {args.repeat}")
+    res = run_bench(tuple(args.cases) or ("omni", "diff"), repeat=args.repeat)
+    print(format_table(res))
+    if args.json:
+        io.write_json(args.json, res)
+    return 0

@@ -1,0 +1,163 @@
+r"""The fast simulation step: RK4 with zero-order hold, fused around Pinocchio's calls.
+
+Same physics as :class:`~.step.ZOHStep` over :class:`~.step.StateRate` with the robot as
+its own plant — ``ẋ = W(θ) S(q) η``, ``η̇ = D̄⁻¹(Pτ - C̄η - Ḡ)`` from
+:mod:`mmdyn.reduction.fast` — but each RK4 stage is four calls:
+
+``pinocchio.crba``, ``pinocchio.rnea(q, v, Ṡη)`` and one compiled kernel that solves the
+stage's ``η̇`` (projection + Cholesky) and prepares the next stage: its state
+``y = s + c·k``, configuration ``q = to_q(x)``, tree velocity ``v = S(q) η``, ``Ṡη`` and
+``ẋ = W(θ) v`` (the last kernel combines the four stages instead).
+
+The first stage is at the step's start state, where the controller has just evaluated
+the same ``crba``/``rnea`` (computed torque): that evaluation is shared through the
+memo of :class:`~mmdyn.reduction.fast.FastReduced`, provided the controller was given
+``q = step.q_of(s)`` (the runner does this).  Results equal the reference path
+(:class:`~.step.ZOHStep`) to rounding; tests check ≤ 1e-12.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from ..exceptions import MmdynError
+from ..reduction.fast import _NQ, _NV, _NX, Layout, _eta_dot, _parts, _velocities, njit
+from .coordinates import TreeCoordinates
+
+__all__ = ["FastZOHStep", "fast_step_for"]
+
+
+@njit(cache=True)
+def _to_q(y, ints, q):
+    """q = to_q(y[:nx]) (the numba twin of TreeCoordinates.to_q)."""
+    iq1, jx1, iq2, jx2, _, _ = _parts(ints)
+    q[0] = y[0]
+    q[1] = y[1]
+    q[2] = np.cos(y[2])
+    q[3] = np.sin(y[2])
+    for m in range(iq1.shape[0]):
+        q[iq1[m]] = y[jx1[m]]
+    for m in range(iq2.shape[0]):
+        q[iq2[m]] = np.cos(y[jx2[m]])
+        q[iq2[m] + 1] = np.sin(y[jx2[m]])
+
+
+@njit(cache=True)
+def _prelude(s, k, c, ints, fl, work, sdot):
+    """work = [y | q | v | a] with y = s + c k, q = to_q(y), v = S η, a = Ṡη; sdot[:nx] = W(θ) v."""
+    n = s.shape[0]
+    nx, nq, nv = ints[_NX], ints[_NQ], ints[_NV]
+    y = work[:n]
+    q = work[n : n + nq]
+    v = work[n + nq : n + nq + nv]
+    a = work[n + nq + nv : n + nq + 2 * nv]
+    for i in range(n):
+        y[i] = s[i] + c * k[i]
+    _to_q(y, ints, q)
+    _velocities(y[nx:], q, ints, fl, v, a)
+    for i in range(nx):
+        sdot[i] = v[i]
+    sdot[0] = q[2] * v[0] - q[3] * v[1]
+    sdot[1] = q[3] * v[0] + q[2] * v[1]
+
+
+@njit(cache=True)
+def _solve_then_prelude(M, hfull, tau, s, k, c, knext, ints, fl, work, wsolve):
+    """k[nx:] = η̇ at the current stage; then the next stage's prelude (y = s + c k ...).
+
+    Returns False if D̄ is not positive definite.
+    """
+    n = s.shape[0]
+    nx, nq = ints[_NX], ints[_NQ]
+    if not _eta_dot(M, hfull, tau, work[n : n + nq], ints, fl, wsolve, k[nx:]):
+        return False
+    _prelude(s, k, c, ints, fl, work, knext)
+    return True
+
+
+@njit(cache=True)
+def _solve_then_combine(M, hfull, tau, s, k1, k2, k3, k4, dt, ints, fl, work, wsolve, out, zero):
+    """k4[nx:] = η̇ at the last stage; out = s + dt/6 (k1 + 2 k2 + 2 k3 + k4); then the
+    next step's first prelude at ``out`` (so its q, v, Ṡη and k1[:nx] are ready)."""
+    n = s.shape[0]
+    nx, nq = ints[_NX], ints[_NQ]
+    if not _eta_dot(M, hfull, tau, work[n : n + nq], ints, fl, wsolve, k4[nx:]):
+        return False
+    for i in range(n):
+        out[i] = s[i] + (dt / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    _prelude(out, zero, 0.0, ints, fl, work, k1)
+    return True
+
+
+class FastZOHStep:
+    """``step(s, tau) -> s_next``: one RK4 step of the robot's own dynamics, τ held."""
+
+    def __init__(self, robot, dt: float):
+        fast = robot.dynamics.fast
+        if fast is None:
+            raise MmdynError("this robot's reduction has no compiled form; use simulation.step.ZOHStep")
+        if not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"the step dt must be a positive number of seconds, got {dt!r}")
+        coords = TreeCoordinates(robot)
+        self.robot, self.fast, self.dt = robot, fast, float(dt)
+        self.model, self.data = robot.model, robot.model.createData()
+        self.nx = coords.nx
+        self.layout = Layout(robot.model, fast.S0, fast.rot, fast.B,
+                             tree=(coords._iq1, coords._jx1, coords._iq2, coords._jx2))  # fmt: skip
+        n, nq, nv = self.nx + robot.n_eta, robot.nq, robot.nv
+        self._work = np.zeros(n + nq + 2 * nv)
+        self._y = self._work[:n]
+        self._q = self._work[n : n + nq]
+        self._v = self._work[n + nq : n + nq + nv]
+        self._a = self._work[n + nq + nv :]
+        self._k = [np.zeros(n) for _ in range(4)]
+        self._zero = np.zeros(n)
+        self._last = None  # the last state returned; work/k1 then hold its first prelude
+
+    def q_of(self, s: np.ndarray) -> np.ndarray:
+        """The configuration of state ``s``, computed exactly as the RK4 stages do."""
+        if s is self._last:
+            return self._q.copy()  # prepared by the last step's final kernel
+        q = np.empty(self.robot.nq)
+        _to_q(s, self.layout.ints, q)
+        return q
+
+    def __call__(self, s: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        k1, k2, k3, k4 = self._k
+        dt, model, data, fast = self.dt, self.model, self.data, self.fast
+        ints, fl, work, ws = self.layout.ints, self.layout.fl, self._work, self.layout.work
+        q, v, a = self._q, self._v, self._a
+        tau = np.asarray(tau, dtype=float)
+        if s is not self._last:
+            _prelude(s, self._zero, 0.0, ints, fl, work, k1)
+        if fast._key == (q.tobytes(), s[self.nx :].tobytes()):
+            M, hfull = fast._M, fast._hfull  # the controller's evaluation at this very state
+        else:
+            M, hfull = pin.crba(model, data, q), pin.rnea(model, data, q, v, a)
+        ok = _solve_then_prelude(M, hfull, tau, s, k1, 0.5 * dt, k2, ints, fl, work, ws)
+        M, hfull = pin.crba(model, data, q), pin.rnea(model, data, q, v, a)
+        ok &= _solve_then_prelude(M, hfull, tau, s, k2, 0.5 * dt, k3, ints, fl, work, ws)
+        M, hfull = pin.crba(model, data, q), pin.rnea(model, data, q, v, a)
+        ok &= _solve_then_prelude(M, hfull, tau, s, k3, dt, k4, ints, fl, work, ws)
+        M, hfull = pin.crba(model, data, q), pin.rnea(model, data, q, v, a)
+        out = np.empty_like(s)
+        ok &= _solve_then_combine(M, hfull, tau, s, k1, k2, k3, k4, dt, ints, fl, work, ws, out, self._zero)
+        if not ok:
+            self._last = None
+            raise MmdynError("the reduced inertia D̄ stopped being positive definite during the step")
+        self._last = out
+        return out
+
+
+def fast_step_for(robot, plant, dt: float):
+    """A :class:`FastZOHStep` when the plant is the robot itself and it has a compiled form."""
+    if plant is not None and plant is not robot:
+        return None
+    if getattr(getattr(robot, "dynamics", None), "fast", None) is None:
+        return None
+    try:
+        return FastZOHStep(robot, dt)
+    except MmdynError:
+        return None
+
