@@ -11,7 +11,8 @@ parameters) → :mod:`mmdyn.dynamics` (Pinocchio M, C, G) → :mod:`mmdyn.reduct
 (v = S(q) η, D̄, C̄, Ḡ, P) → :mod:`mmdyn.robot` (the :class:`MobileManipulator` facade) →
 :mod:`mmdyn.trajectories`, :mod:`mmdyn.control` → :mod:`mmdyn.simulation` →
 :mod:`mmdyn.reproduce`, :mod:`mmdyn.viz`, :mod:`mmdyn.validation` (with the papers' printed
-models quarantined in :mod:`mmdyn.papers`).
+models quarantined in :mod:`mmdyn.papers`), :mod:`mmdyn.perf` (benchmark),
+:mod:`mmdyn.sweep` (gain tuning and Monte Carlo on Dask).
 Conventions (frames, units, signs, q layout) are in :mod:`mmdyn.conventions`.
 """
 
@@ -27,9 +28,12 @@ from .exceptions import (
     NonPhysicalInertiaError,
     ParameterError,
     SimulationDivergedError,
+    SweepError,
+    SweepResumeError,
     TrajectoryError,
     UndefinedHeadingError,
     UnknownCaseError,
+    UnknownParameterError,
     UnknownRobotError,
     UnreachableTargetError,
 )
@@ -50,9 +54,12 @@ __all__ = [
     "NonPhysicalInertiaError",
     "ParameterError",
     "SimulationDivergedError",
+    "SweepError",
+    "SweepResumeError",
     "TrajectoryError",
     "UndefinedHeadingError",
     "UnknownCaseError",
+    "UnknownParameterError",
     "UnknownRobotError",
     "UnreachableTargetError",
     "__version__",

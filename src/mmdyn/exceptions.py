@@ -25,6 +25,9 @@ __all__ = [
     "GainError",
     "SimulationDivergedError",
     "UnknownCaseError",
+    "SweepError",
+    "UnknownParameterError",
+    "SweepResumeError",
     "close_matches",
 ]
 
@@ -169,3 +172,29 @@ class UnknownCaseError(MmdynError, KeyError):
             f"unknown case {self.name!r}.{_did_you_mean(self.name, self.known)} "
             f"Cases: {', '.join(self.known)}."
         )
+
+
+class SweepError(MmdynError, ValueError):
+    """A sweep or tuning request that cannot run as given (bad grid syntax, bounds, options):
+    says which option and what a valid one looks like."""
+
+
+class UnknownParameterError(SweepError, KeyError):
+    """A swept parameter name the case does not have; lists the ones it does have."""
+
+    def __init__(self, name: str, known: Iterable[str], case: str):
+        self.name = name
+        self.known = list(known)
+        self.case = case
+        super().__init__(name)
+
+    def __str__(self) -> str:
+        return (
+            f"case {self.case!r} has no parameter {self.name!r}.{_did_you_mean(self.name, self.known)} "
+            f"Parameters of {self.case}: {', '.join(self.known)} "
+            f"(`mmdyn sweep {self.case} --list-params` describes them)."
+        )
+
+
+class SweepResumeError(SweepError):
+    """``--resume`` of an output folder that holds a different sweep (or none that can be read)."""

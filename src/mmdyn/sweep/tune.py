@@ -1,0 +1,488 @@
+r"""Gain tuning: the smallest tracking-error band with the torque within a limit.
+
+:func:`tune` minimises ``objective`` (default ``band``: max |e| after convergence, m/rad;
+or ``band_position_m``, ``band_angles_rad``) over the chosen gains subject to
+``peak |τ_cmd,i| ≤ limit_i`` for every actuator over the whole run (unsaturated control:
+the omni paper tuned "so the control did not exceed 3 N·m"), and — by default — subject
+to the papers' stability conditions: diff (30) throughout the run (``stability_margin >
+0``) and (31) wherever it is defined (``c31_max_ratio ≤ 1``), as the diff paper tuned its
+gains per trajectory "to ensure their fulfilment"; omni's (34) is stable for any k > 0.
+``require_stability=False`` drops them (the diff band can then be made far smaller, with
+conditions that no longer certify the run).
+
+The optimiser is :func:`scipy.optimize.differential_evolution` (seeded, ``updating=
+"deferred"``, no gradient polish: the band is a max over time, not smooth), searching the
+**log10** of the gains within ``bounds`` (default: the paper's value ÷ 10 … × 10), with
+the paper's gains in the initial population when they are within the bounds.  Its
+``workers`` argument is a map that evaluates each generation as a batch of sweep points
+on the executor — Dask (all cores, or a cluster) or in-process — so a generation runs in
+parallel.  The objective is ``log10(band)`` for a feasible run, ``100 + peak/limit`` for
+one beyond the limit (or outside the stability conditions) and ``1000`` for a run that
+diverged or failed, so every feasible point beats every infeasible one.
+
+Every evaluation is a row of ``DIR/evaluations.csv`` (the sweep table, appended as runs
+finish) with ``DIR/tune.json`` as its sidecar.  Differential evolution is deterministic
+for a seed, so ``resume=True`` replays it and takes the evaluations already in the table
+instead of running them: an interrupted tuning continues where it stopped.
+
+The result: the best feasible gains and the paper's (Table I; Tables 2-4) with their
+metrics at the tuning horizon, and — when the tuning horizon is shorter than the
+scenario's — both re-run over the scenario's full horizon (``verification.csv``).
+Written to ``DIR/result.json``, ``DIR/tune.md`` and ``DIR/tune.png``.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import io
+from ..exceptions import MmdynError, SweepError
+from .execute import make_executor
+from .params import check_case, check_names, paper_values, parameters, robot_name
+from .plots import tune_plot
+from .run import row_columns
+from .space import Point, RandomRange, SweepSpec, scenario_defaults
+from .summary import fmt
+from .sweep import _open_table, evaluate
+from .table import FolderLock, ResultsTable, latest, read_rows, read_sidecar, write_sidecar
+
+__all__ = ["tune", "TuneResult", "DEFAULT_PARAMS", "TUNE_HORIZON", "default_bounds", "default_limit", "OBJECTIVES"]
+
+#: Gains tuned by default (the paper's structure: omni one k_p and one k_d for all).
+DEFAULT_PARAMS = {"omni": ("kp", "kd"), "diff": ("kp", "k1", "k2", "k3", "k4", "k5")}
+#: Default tuning horizon (s) and band start (s); the final check uses the scenario's full run.
+TUNE_HORIZON = {"omni": (40.0, 20.0), "diff": (15.0, 10.0)}
+OBJECTIVES = ("band", "band_position_m", "band_angles_rad")
+_INFEASIBLE = 100.0
+_STABILITY_TEXT = {"omni": " and a stable closed loop (34) (any k > 0)",
+                   "diff": " and the stability conditions: (30) throughout the run (margin > 0), (31) where defined"}
+_FAILED = 1000.0
+TABLE = "evaluations.csv"
+SIDECAR = "tune.json"
+VERIFY = "verification.csv"
+
+
+def default_bounds(case: str, names: Sequence[str]) -> dict[str, tuple[float, float]]:
+    """The paper's value ÷ 10 … × 10 for each name."""
+    pv = paper_values(case, names)
+    out = {}
+    for n in names:
+        if pv[n] is None:
+            raise SweepError(f"{n}: the paper's gains differ within this group; give its range with --bounds {n}=LO:HI")
+        out[n] = (pv[n] / 10.0, pv[n] * 10.0)
+    return out
+
+
+def default_limit(case: str) -> list[float]:
+    """omni: the paper's 3 N·m on every actuator; diff: ``robot.effort_limits`` (N·m)."""
+    d = scenario_defaults(case)
+    return [3.0] * len(d["actuators"]) if robot_name(case) == "omni" else list(d["effort_limits"])
+
+
+class _Abort(BaseException):
+    """Carries an mmdyn error out of differential_evolution (which rewraps ValueErrors)."""
+
+    def __init__(self, exc: BaseException):
+        self.exc = exc
+
+
+@dataclass
+class TuneResult:
+    """What :func:`tune` found (rows are sweep-table rows, see :mod:`.run`)."""
+
+    case: str
+    params: list[str]
+    limit: list[float]
+    objective: str
+    require_stability: bool
+    best: dict[str, Any] | None
+    paper: dict[str, Any] | None
+    verification: dict[str, dict[str, Any]]
+    n_evaluations: int
+    n_new: int
+    generations: int
+    message: str
+    out: Path
+    executor: str
+    wall_s: float
+    files: list[Path] = field(default_factory=list)
+
+    @property
+    def best_gains(self) -> dict[str, float] | None:
+        return {n: self.best[n] for n in self.params} if self.best else None
+
+
+class _Evaluator:
+    """Rows for parameter sets: from the table if there, else run as a batch (and appended)."""
+
+    def __init__(self, space: SweepSpec, table: ResultsTable, executor, progress: bool, desc: str):
+        self.space, self.table, self.executor, self.progress, self.desc = space, table, executor, progress, desc
+        rows = latest(table.rows)
+        self.cache = {r["key"]: r for r in rows}
+        self.next_id = 1 + max((r["point"] for r in rows), default=-1)
+        self.n_new = 0
+        self.order: list[str] = []
+
+    def rows(self, params_list: Sequence[Mapping[str, float]]) -> list[dict[str, Any]]:
+        pts = [Point(-1, {k: float(v) for k, v in p.items()}) for p in params_list]
+        todo: dict[str, Point] = {}
+        for p in pts:
+            if p.key not in self.cache and p.key not in todo:
+                todo[p.key] = Point(self.next_id, p.params)
+                self.next_id += 1
+        if todo:
+            new = evaluate(self.space, list(todo.values()), self.table, self.executor, progress=self.progress,
+                           desc=self.desc)  # fmt: skip
+            for r in new:
+                self.cache[r["key"]] = r
+            self.n_new += len(new)
+        for p in pts:
+            if p.key not in self.order:
+                self.order.append(p.key)
+        return [self.cache[p.key] for p in pts]
+
+
+def _limit_vector(limit, actuators: Sequence[str]) -> list[float]:
+    n = len(actuators)
+    lim = np.atleast_1d(np.asarray(limit, dtype=float))
+    if lim.size == 1:
+        lim = np.full(n, float(lim[0]))
+    if lim.shape != (n,):
+        raise SweepError(f"--limit {','.join(f'{v:g}' for v in lim)}: give one value (N·m) for all actuators or one "
+                         f"per actuator ({n}: {', '.join(actuators)})")
+    if not np.all(np.isfinite(lim) & (lim > 0)):
+        raise SweepError(f"--limit must be > 0 N·m, got {lim.tolist()}")
+    return lim.tolist()
+
+
+def tune(
+    case: str,
+    out: str | Path,
+    *,
+    params: Sequence[str] | None = None,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+    limit: float | Sequence[float] | None = None,
+    objective: str = "band",
+    require_stability: bool = True,
+    t_final: float | None = None,
+    band_after: float | None = None,
+    quick: bool = False,
+    seed: int = 0,
+    popsize: int = 8,
+    maxiter: int = 12,
+    tol: float = 0.01,
+    verify: bool = True,
+    resume: bool = False,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    in_process: bool = False,
+    executor=None,
+    progress: bool = True,
+    plots: bool = True,
+    command: str | None = None,
+) -> TuneResult:
+    """Tune ``case``'s gains (see the module docstring).
+
+    Args:
+        case: ``omni``, ``diff-circle``, ``diff-lemniscate`` or ``diff-lissajous``.
+        out: output folder.
+        params: gain names to tune (default :data:`DEFAULT_PARAMS`; names:
+            :mod:`mmdyn.sweep.params`); the other gains keep the paper's values.
+        bounds: ``{name: (lo, hi)}`` search ranges (> 0; default :func:`default_bounds`).
+        limit: torque limit, N·m: one for all actuators or one per actuator (default
+            :func:`default_limit`).
+        objective: the band to minimise (:data:`OBJECTIVES`).
+        require_stability: require the stability conditions (see the module docstring).
+        t_final, band_after: tuning horizon and band start, s (default
+            :data:`TUNE_HORIZON`, or the scenario's with ``quick``).
+        seed, popsize, maxiter, tol: differential evolution's (population = popsize ×
+            number of gains; at most (maxiter + 1) × population evaluations).
+        verify: re-run the paper's and the best gains over the scenario's full horizon
+            when the tuning horizon is shorter.
+        resume: continue the tuning in ``out`` (same options).
+        workers / scheduler / in_process / executor: where to run (as :func:`run_sweep`).
+        progress, plots, command: progress output, figure, the command line for the report.
+    """
+    from scipy.optimize import differential_evolution
+
+    t0 = time.perf_counter()
+    check_case(case)
+    name = robot_name(case)
+    params = list(DEFAULT_PARAMS[name] if not params else params)
+    check_names(case, params)
+    if len(set(params)) != len(params):
+        raise SweepError(f"--params {','.join(params)}: a name is repeated")
+    if objective not in OBJECTIVES:
+        raise SweepError(f"--objective {objective!r}: one of {', '.join(OBJECTIVES)}")
+    b = default_bounds(case, [p for p in params if p not in (bounds or {})]) if params else {}
+    for k, v in dict(bounds or {}).items():
+        if k not in params:
+            check_names(case, [k])
+            raise SweepError(f"--bounds {k}: {k} is not tuned (--params {','.join(params)})")
+        lo, hi = float(v[0]), float(v[1])
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
+            raise SweepError(f"--bounds {k}={lo:g}:{hi:g}: need 0 < LO < HI (gains must be > 0)")
+        b[k] = (lo, hi)
+    b = {k: b[k] for k in params}
+    if popsize < 1 or maxiter < 0:
+        raise SweepError("popsize must be ≥ 1 and maxiter ≥ 0")
+    defaults = scenario_defaults(case, quick)
+    lim = _limit_vector(default_limit(case) if limit is None else limit, defaults["actuators"])
+    if t_final is None and not quick:
+        t_final, default_after = TUNE_HORIZON[name]
+        t_final = min(t_final, defaults["t_final"])
+        if band_after is None:
+            band_after = default_after
+    space = SweepSpec(case, random={k: RandomRange(lo, hi, True) for k, (lo, hi) in b.items()}, samples=1, seed=seed,
+                      quick=quick, t_final=t_final, band_after=band_after)  # fmt: skip
+    options = {"tune": {"params": params, "limit_N_m": lim, "objective": objective, "require_stability": bool(require_stability),
+                        "seed": int(seed), "popsize": int(popsize), "maxiter": int(maxiter), "tol": float(tol),
+                        "verify": bool(verify)}}  # fmt: skip
+    out = Path(out)
+    columns = row_columns(space)
+    with FolderLock(out):  # one writer per folder
+        table = _open_table(space, out, columns, 0, resume=resume, extra=options, table_name=TABLE, sidecar_name=SIDECAR,
+                            what="tuning")  # fmt: skip
+        actuators = defaults["actuators"]
+
+        def ratio(row) -> float | None:
+            vals = [row.get(f"peak_tau_cmd.{a}") for a in actuators]
+            if any(v is None or not math.isfinite(v) for v in vals):
+                return None
+            return float(max(v / l for v, l in zip(vals, lim)))
+
+        def stable(row) -> bool:
+            margin, c31 = row.get("stability_margin"), row.get("c31_max_ratio")
+            return margin is not None and margin > 0 and (c31 is None or c31 <= 1.0)
+
+        def feasible(row) -> bool:
+            r = ratio(row)
+            return (row["status"] == "ok" and r is not None and r <= 1.0
+                    and (not require_stability or stable(row)))  # fmt: skip
+
+        def score(row) -> float:
+            v = row.get(objective)
+            if row["status"] != "ok" or v is None or not math.isfinite(v) or v <= 0:
+                return _FAILED
+            if not feasible(row):
+                r = ratio(row)
+                return _INFEASIBLE + (r if r is not None else 10.0)
+            return float(np.log10(v))
+
+        lo = np.log10([b[k][0] for k in params])
+        hi = np.log10([b[k][1] for k in params])
+        pv = paper_values(case, params)
+        x0 = None
+        if all(pv[k] is not None and b[k][0] <= pv[k] <= b[k][1] for k in params):
+            x0 = np.log10([pv[k] for k in params])
+
+        def to_params(x) -> dict[str, float]:
+            return {k: float(10.0 ** xi) for k, xi in zip(params, np.asarray(x, dtype=float))}
+
+        generations = 0
+        message = ""
+        desc = "in-process"
+        paper_row = best = None
+        verification: dict[str, dict[str, Any]] = {}
+        files: list[Path] = []
+        ev = None
+        try:
+            with (make_executor(workers=workers, scheduler=scheduler, in_process=in_process) if executor is None
+                  else _Entered(executor)) as ex:  # fmt: skip
+                desc = getattr(ex, "description", "")
+                if progress:
+                    print(f"mmdyn tune: {case}, gains {', '.join(params)} in "
+                          + ", ".join(f"[{b[k][0]:.3g}, {b[k][1]:.3g}]" for k in params)
+                          + f", peak |τ| ≤ {_limits_text(lim)} N·m, horizon {space.t_final:g} s (band after "
+                          f"{space.band_after:g} s); on {desc}", file=sys.stderr)
+                ev = _Evaluator(space, table, ex, progress, f"tune {case}")
+
+                class _Map:
+                    def __call__(self, func, iterable):
+                        xs = [np.array(x, dtype=float) for x in iterable]
+                        try:
+                            ev.rows([to_params(x) for x in xs])
+                        except MmdynError as exc:
+                            raise _Abort(exc) from exc
+                        return [func(x) for x in xs]
+
+                def objective_fn(x) -> float:
+                    return score(ev.cache[Point(-1, to_params(x)).key])
+
+                def callback(intermediate_result) -> None:
+                    nonlocal generations
+                    generations += 1
+                    if progress:
+                        f = float(intermediate_result.fun)
+                        text = f"{objective} {10 ** f:.4g}" if f < _INFEASIBLE else "no feasible gains yet"
+                        print(f"mmdyn tune: generation {generations}: best {text} at "
+                              + ", ".join(f"{k} = {v:.4g}" for k, v in to_params(intermediate_result.x).items())
+                              + f" ({len(ev.cache)} evaluations)", file=sys.stderr)
+
+                try:
+                    res = differential_evolution(
+                        objective_fn, list(zip(lo, hi)), strategy="best1bin", maxiter=int(maxiter), popsize=int(popsize),
+                        tol=float(tol), mutation=(0.5, 1.0), recombination=0.7, rng=np.random.default_rng(seed),
+                        callback=callback, polish=False, init="latinhypercube", updating="deferred", workers=_Map(),
+                        x0=x0,
+                    )  # fmt: skip
+                except _Abort as a:
+                    raise a.exc from None
+                message = str(res.message).rstrip(".")
+                paper_row = ev.rows([{k: pv[k] for k in params if pv[k] is not None}])[0]
+                evals = [ev.cache[k] for k in ev.order]
+                good = [r for r in evals if feasible(r) and score(r) < _INFEASIBLE]
+                best = min(good, key=score) if good else None
+                if verify and best is not None and space.t_final < defaults["t_final"] - 1e-9:
+                    vspace = SweepSpec(case, random=space.random, samples=1, seed=seed, quick=quick)
+                    vtable = _verify_table(vspace, out, resume)
+                    try:
+                        vev = _Evaluator(vspace, vtable, ex, progress, f"verify {case} ({vspace.t_final:g} s)")
+                        vp, vb = vev.rows([_params_of(paper_row, params), _params_of(best, params)])
+                    finally:
+                        vtable.close()
+                    verification = {"paper": vp, "best": vb, "t_final": vspace.t_final, "band_after": vspace.band_after}
+        except KeyboardInterrupt:
+            print(f"mmdyn tune: interrupted; {len(latest(table.rows))} evaluations are in {table.path}; continue with "
+                  f"the same command and --resume", file=sys.stderr)
+            raise
+        finally:
+            table.close()
+        evals = latest(read_rows(out / TABLE)[1])
+        result = TuneResult(case, params, lim, objective, bool(require_stability), best, paper_row, verification, len(evals),
+                            ev.n_new if ev is not None else 0, generations, message, out, desc, time.perf_counter() - t0)
+        payload = _payload(result, space, b, ratio, feasible, pv)
+        io.write_json(out / "result.json", payload)
+        if plots:
+            files.append(tune_plot(out / "tune.png", case, evals, params, objective=objective, feasible=feasible, best=best,
+                                   paper=pv, title=f"{case}: {objective} over the evaluations (peak |τ| ≤ "
+                                   f"{_limits_text(lim)} N·m; {len(evals)} runs)"))  # fmt: skip
+        io.write_text(out / "tune.md", _markdown(result, payload, command, [TABLE, SIDECAR, "result.json", "tune.md"]
+                                                 + ([VERIFY] if verification else []) + [f.name for f in files]))
+        sidecar = read_sidecar(out / SIDECAR)
+        sidecar.update(state="complete", evaluations=len(evals), finished=time.strftime("%Y-%m-%dT%H:%M:%S"))
+        write_sidecar(out / SIDECAR, sidecar)
+        result.files = files
+        result.wall_s = time.perf_counter() - t0
+        return result
+
+
+def _params_of(row, params) -> dict[str, float]:
+    return {k: row[k] for k in params if row.get(k) is not None}
+
+
+def _verify_table(vspace: SweepSpec, out: Path, resume: bool) -> ResultsTable:
+    cols = row_columns(vspace)
+    path = out / VERIFY
+    if path.exists():
+        return ResultsTable.resume(path, cols)
+    return ResultsTable.create(path, cols)
+
+
+class _Entered:
+    """An executor the caller has already entered (not closed here)."""
+
+    def __init__(self, ex):
+        self.ex = ex
+
+    def __enter__(self):
+        return self.ex
+
+    def __exit__(self, *exc):
+        return None
+
+
+def _limits_text(lim: Sequence[float]) -> str:
+    return f"{lim[0]:g}" if len(set(lim)) == 1 else "[" + ", ".join(f"{v:g}" for v in lim) + "]"
+
+
+def _summary_row(row, params, ratio, feasible) -> dict[str, Any] | None:
+    if row is None:
+        return None
+    worst = None
+    acts = [k for k in row if k.startswith("peak_tau_cmd.")]
+    if acts and all(row[k] is not None for k in acts):
+        worst = max(acts, key=lambda k: row[k])[len("peak_tau_cmd."):]
+    keep = ["status", "message", "band", "band_position_m", "band_angles_rad", "peak_tau_cmd", "stability_margin",
+            "c31_max_ratio", "wall_s"]  # fmt: skip
+    return {"gains": {k: row.get(k) for k in params}, "all_gains": {k[5:]: v for k, v in row.items() if k.startswith("gain.")},
+            **{k: row.get(k) for k in keep if k in row}, "peak_tau_actuator": worst, "peak_over_limit": ratio(row),
+            "feasible": feasible(row), "band_per_coordinate": {k[5:]: v for k, v in row.items()
+                                                                   if k.startswith("band.")}}  # fmt: skip
+
+
+def _payload(result: TuneResult, space: SweepSpec, bounds, ratio, feasible, pv) -> dict[str, Any]:
+    v = result.verification
+    return {
+        "case": result.case, "objective": result.objective, "tuned": result.params,
+        "bounds": {k: list(b) for k, b in bounds.items()}, "limit_N_m": result.limit,
+        "require_stability": result.require_stability,
+        "horizon": {"t_final_s": space.t_final, "band_after_s": space.band_after, "dt_s": space.dt},
+        "paper_values": pv,
+        "paper": _summary_row(result.paper, result.params, ratio, feasible),
+        "best": _summary_row(result.best, result.params, ratio, feasible),
+        "verification": ({"t_final_s": v["t_final"], "band_after_s": v["band_after"],
+                          "paper": _summary_row(v["paper"], result.params, ratio, feasible),
+                          "best": _summary_row(v["best"], result.params, ratio, feasible)} if v else None),
+        "optimiser": {"method": "scipy.optimize.differential_evolution (log10 gains, best1bin, deferred)",
+                      "generations": result.generations, "evaluations": result.n_evaluations,
+                      "new_evaluations": result.n_new, "message": result.message},
+        "executor": result.executor,
+    }  # fmt: skip
+
+
+def _markdown(result: TuneResult, p: Mapping[str, Any], command: str | None, files: Sequence[str]) -> str:
+    case = result.case
+    ref = "Table I" if case == "omni" else {"diff-circle": "Table 2", "diff-lemniscate": "Table 3",
+                                            "diff-lissajous": "Table 4"}[case]  # fmt: skip
+    units = parameters(case)
+    lines = [f"# Tuning {case}", ""]
+    if command:
+        lines += [f"Command: `{command}`", ""]
+    h = p["horizon"]
+    lines += [f"Minimise the {result.objective} (max |e| over the coordinates after {h['band_after_s']:g} s; m for "
+              f"positions, rad for angles) over {', '.join(f'{k} ({units[k].unit})' for k in result.params)}, "
+              f"subject to peak |τ| ≤ {_limits_text(result.limit)} N·m on every actuator (unsaturated control, whole "
+              f"run)" + (_STABILITY_TEXT[robot_name(case)] if result.require_stability else "")
+              + f"; runs of {h['t_final_s']:g} s at dt = {h['dt_s']:g} s.", "",
+              f"Optimiser: {p['optimiser']['method']}; {p['optimiser']['generations']} generations, "
+              f"{p['optimiser']['evaluations']} evaluations ({p['optimiser']['new_evaluations']} run now); "
+              f"{p['optimiser']['message']}. Executed on {result.executor}.", ""]  # fmt: skip
+    head = "| gains | " + " | ".join(result.params) + " | band (m/rad) | position band (m) | angle band (rad) | " \
+           "peak \\|τ\\| (N·m) | at | peak / limit | stability margin (1/s) | feasible |"
+    sep = "|" + "---|" * (len(result.params) + 9)
+
+    def line(label, s):
+        if s is None:
+            return f"| {label} | " + " | ".join("–" for _ in result.params) + " | " + " | ".join("–" for _ in range(8)) + " |"
+        if s["status"] != "ok":
+            return f"| {label} | " + " | ".join(fmt(s["gains"][k]) for k in result.params) + f" | {s['status']}: " \
+                   f"{s['message'][:80]} |" + " |" * 7
+        return (f"| {label} | " + " | ".join(fmt(s["gains"][k]) for k in result.params)
+                + f" | {fmt(s['band'])} | {fmt(s['band_position_m'])} | {fmt(s['band_angles_rad'])} | "
+                f"{fmt(s['peak_tau_cmd'])} | {s['peak_tau_actuator'] or '–'} | {fmt(s['peak_over_limit'])} | "
+                f"{fmt(s['stability_margin'])} | {fmt(s['feasible'])} |")
+
+    lines += [f"## At the tuning horizon ({h['t_final_s']:g} s)", "", head, sep,
+              line(f"paper ({ref})", p["paper"]), line("tuned", p["best"]), ""]
+    v = p["verification"]
+    if v:
+        lines += [f"## Over the scenario's full run ({v['t_final_s']:g} s, band after {v['band_after_s']:g} s)", "",
+                  head, sep, line(f"paper ({ref})", v["paper"]), line("tuned", v["best"]), ""]
+    if p["best"] is None:
+        lines += ["No evaluated gains were feasible (torque within the limit" + (", stability conditions" if
+                  result.require_stability else "") + "): widen --bounds, raise --limit or add generations.", ""]
+    else:
+        bb = p["best"]
+        pc = bb["band_per_coordinate"]
+        lines += ["Tuned band per coordinate: " + ", ".join(f"{k} {fmt(x)}" for k, x in pc.items()), ""]
+    lines += ["## Files", ""] + [f"- `{f}`" for f in files] + [""]
+    return "\n".join(lines)
