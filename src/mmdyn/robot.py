@@ -31,7 +31,7 @@ import numpy as np
 import pinocchio as pin
 
 from .description import CouplingSpec, Description, build_model, describe
-from .dynamics import FullTerms, check_configuration, check_vector, full_terms
+from .dynamics import FullTerms, check_configuration, full_terms
 from .exceptions import BaseDetectionError, DimensionError, JointNotFoundError, MmdynError
 from .reduction import (
     DifferentialDrive,

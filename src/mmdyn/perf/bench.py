@@ -26,7 +26,7 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["CASES", "bench_case", "run_bench", "format_table"]
+__all__ = ["CASES", "bench_case", "run_bench", "format_table", "machine", "machine_info"]
 
 #: name -> (scenario, horizon of the reference loop in s)
 CASES = {"omni": ("omni", 10.0), "diff": ("diff-circle", 2.0)}
@@ -108,20 +108,27 @@ def bench_case(name: str, repeat: int = 3) -> dict:
     }
 
 
-def machine() -> str:
-    """A one-line description of this machine."""
+def machine_info() -> dict:
+    """CPU model, logical cores, load average (1, 5, 15 min), Python, platform, Pinocchio."""
     cpu = platform.processor() or platform.machine()
     try:
-        with open("/proc/cpuinfo") as fh:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
             for line in fh:
                 if line.startswith("model name"):
                     cpu = line.split(":", 1)[1].strip()
                     break
     except OSError:
         pass
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    return (f"{cpu}, {os.cpu_count()} cores, load {load:.2f}; Python {platform.python_version()}, "
-            f"pin {pin.__version__}")  # fmt: skip
+    load = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
+    return {"cpu": cpu, "logical_cores": os.cpu_count(), "load_average": load, "python": platform.python_version(),
+            "platform": platform.platform(), "pinocchio": pin.__version__}  # fmt: skip
+
+
+def machine() -> str:
+    """A one-line description of this machine."""
+    m = machine_info()
+    load = f"{m['load_average'][0]:.2f}" if m["load_average"] else "n/a"
+    return f"{m['cpu']}, {m['logical_cores']} cores, load {load}; Python {m['python']}, pin {m['pinocchio']}"
 
 
 def run_bench(cases: Sequence[str] = ("omni", "diff"), repeat: int = 3) -> dict:

@@ -14,8 +14,6 @@ after is reported with them.
 
 from __future__ import annotations
 
-import os
-import platform
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -33,18 +31,9 @@ _VOLATILE = {"wall_s", "worker", "warnings"}
 
 def machine() -> dict[str, Any]:
     """CPU model, logical cores, load average (1, 5, 15 min), Python, platform."""
-    model = platform.processor() or ""
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    model = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    load = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
-    return {"cpu": model, "logical_cores": os.cpu_count(), "load_average": load, "python": platform.python_version(),
-            "platform": platform.platform()}  # fmt: skip
+    from ..perf.bench import machine_info
+
+    return machine_info()
 
 
 def _timed(executor, tasks, keys) -> tuple[float, list[dict]]:

@@ -17,7 +17,6 @@ global is touched).  Axes are labelled with the parameters' names and units.
 
 from __future__ import annotations
 
-import io as _io
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -25,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import io
+from ..reproduce.figures import _figure, _save  # one figure/atomic-PNG helper for all plots
 from .params import parameters
 
 __all__ = ["sweep_plots", "heatmap", "line_plot", "scatter_plot", "robustness_plot", "tune_plot"]
@@ -39,22 +38,6 @@ _TITLES = {
     "band": "error band, max |e| over the coordinates after convergence",
     "peak_tau_cmd": "peak |τ| commanded",
 }
-_DPI = 110
-
-
-def _figure(w: float, h: float):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(w, h), layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
-
-
-def _save(fig, path: Path) -> Path:
-    buf = _io.BytesIO()
-    fig.savefig(buf, format="png", dpi=_DPI)
-    return io.write_bytes(path, buf.getvalue())
 
 
 def _axis_label(case: str, name: str) -> str:

@@ -123,7 +123,7 @@ def _open_table(spec: SweepSpec, out: Path, columns: list[str], n_points: int, *
         if diffs:
             raise SweepResumeError(
                 f"{out} holds a different {what} than the one asked for, so it cannot be resumed:\n  "
-                + "\n  ".join(diffs) + f"\nRerun with the stored options to resume it, or use a new --out folder.")
+                + "\n  ".join(diffs) + "\nRerun with the stored options to resume it, or use a new --out folder.")
         return ResultsTable.resume(table_path, columns)
     out.mkdir(parents=True, exist_ok=True)
     write_sidecar(sidecar, {"kind": what, "mmdyn_version": mmdyn.__version__, "spec": spec.to_dict(),
