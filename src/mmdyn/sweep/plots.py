@@ -80,7 +80,7 @@ def heatmap(path, case: str, rows, xname: str, xs: Sequence[float], yname: str, 
             if v is not None:
                 Z[i, j] = v
             marks[(i, j)] = (v, status, lr)
-    fig = _figure(1.6 + 0.75 * max(4, len(xs)), 1.6 + 0.55 * max(4, len(ys)))
+    fig = _figure(max(6.0, 1.6 + 0.75 * len(xs)), 1.6 + 0.55 * max(4, len(ys)))  # wide enough for the title
     ax = fig.add_subplot()
     good = Z[np.isfinite(Z)]
     norm = None
