@@ -197,3 +197,32 @@ def test_diff_scalar_acceleration_matches_the_vectorised_errors():
         u = np.array([k[0] * er[0], k[1] * ref.eta[0] * _sinc(er[2]) * er[1] + k[2] * er[2], k[3] * ep[0], k[4] * ep[1]])
         expected = ref.eta_dot + ctl.gains.kp * err["e_eta"] + u
         np.testing.assert_allclose(ctl.acceleration(t, q, eta), expected, rtol=1e-12, atol=1e-9)
+
+
+@pytest.mark.parametrize("frame", ["world", "body"])
+def test_omni_compiled_law_matches_the_formula(frame):
+    """OmniComputedTorque.acceleration (compiled) = ξ̈_d + K_p e + K_d ė, converted for body η."""
+    import mmdyn
+    from mmdyn.control import OmniComputedTorque, OmniGains
+    from mmdyn.trajectories import omni_paper_reference
+    from mmdyn.trajectories.sample import wrap_angle
+
+    robot = mmdyn.load("omni", base_velocity=frame)
+    gains = OmniGains(kp=[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], kd=[0.5, 1.5, 2.5, 3.5, 4.5, 5.5])
+    ctl = OmniComputedTorque(robot, omni_paper_reference(), gains=gains)
+    rng = np.random.default_rng(6)
+    for _ in range(20):
+        q, eta = robot.random_state(rng)
+        t = float(rng.uniform(0, 50))
+        xi = robot.coordinates(q)
+        ref = ctl.reference(t)
+        xid = ctl.world_rates(xi, eta)
+        e = ref.q - xi
+        e[2] = wrap_angle(e[2])
+        v = ref.qddot + gains.kp * e + gains.kd * (ref.qdot - xid)
+        if frame == "body":
+            c, s, w = np.cos(xi[2]), np.sin(xi[2]), xid[2]
+            v0, v1 = v[0], v[1]
+            v[0] = c * v0 + s * v1 + w * (-s * xid[0] + c * xid[1])
+            v[1] = -s * v0 + c * v1 - w * (c * xid[0] + s * xid[1])
+        np.testing.assert_allclose(ctl.acceleration(t, q, eta), v, rtol=1e-12, atol=1e-12)

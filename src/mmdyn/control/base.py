@@ -50,8 +50,8 @@ def computed_torque(model: Model, q: np.ndarray, eta: np.ndarray, a: np.ndarray)
     an under-actuated robot, for which computed torque is undefined).
     """
     fast = getattr(getattr(model, "dynamics", None), "fast", None)
-    if fast is not None and fast.layout.square:  # the robot itself: compiled, memoised
-        return fast.computed_torque(q, eta, a)
+    if fast is not None and fast.square:  # the robot itself: compiled, memoised
+        return fast.computed_torque(q, eta, np.asarray(a, dtype=float))
     red = model.reduced(q, eta, coriolis_matrix=False)
     rhs = red.D @ a + red.h
     P = np.asarray(red.P, dtype=float)
@@ -137,13 +137,16 @@ class Controller(ABC):
         table = reference(times)
         self._table = (table, {float(t): k for k, t in enumerate(times)})
 
+    def ref_index(self, t: float) -> int | None:
+        """The row of ``t`` in the table of :meth:`prepare`, or None."""
+        table = getattr(self, "_table", None)
+        return None if table is None else table[1].get(float(t))
+
     def ref(self, t: float):
         """The reference sample at ``t`` (from the table of :meth:`prepare` when it has ``t``)."""
-        table = getattr(self, "_table", None)
-        if table is not None:
-            k = table[1].get(float(t))
-            if k is not None:
-                return table[0].row(k)
+        k = self.ref_index(t)
+        if k is not None:
+            return self._table[0].row(k)
         return self.reference(t)
 
     def errors(self, t: float, q: np.ndarray, eta: np.ndarray) -> dict[str, np.ndarray]:

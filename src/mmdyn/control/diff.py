@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..reduction.fast import njit
 from ..trajectories.sample import wrap_angle
 from .base import Controller, check_gains, computed_torque
 
@@ -68,6 +69,34 @@ PAPER_DIFF_GAINS = {
 def _sinc(x):
     """sin(x)/x with sinc(0) = 1."""
     return np.sinc(np.asarray(x, dtype=float) / np.pi)
+
+
+@njit(cache=True)
+def _law(q, eta, rq, reta, retad, kp, k, idx, cont, out):
+    """The law (14)-(18)'s reduced acceleration into ``out`` (see DiffLeaderFollower).
+
+    ξ = [x, y, θ, φ1, φ2] from the Pinocchio ``q`` (``idx``: q index of each coordinate,
+    ``cont``: continuous joints read from cos/sin); e (12), e_r = R(θ)ᵀ e (13), the heading
+    error wrapped to (-π, π]; u1 = k1 e_rx, u2 = k2 v_d sinc(e_θ) e_ry + k3 e_θ.
+    """
+    th = math.atan2(q[3], q[2])
+    c, s = math.cos(th), math.sin(th)
+    ex, ey = rq[0] - q[0], rq[1] - q[1]
+    eth = math.pi - (math.pi - (rq[2] - th)) % (2.0 * math.pi)
+    erx, ery = c * ex + s * ey, -s * ex + c * ey
+    sinc = math.sin(eth) / eth if eth != 0.0 else 1.0
+    phi = np.empty(2)
+    for j in range(2):
+        i = idx[3 + j]
+        phi[j] = math.atan2(q[i + 1], q[i]) if cont[3 + j] else q[i]
+    u0 = k[0] * erx
+    u1 = k[1] * reta[0] * sinc * ery + k[2] * eth
+    u2 = k[3] * (rq[3] - phi[0])
+    u3 = k[4] * (rq[4] - phi[1])
+    out[0] = retad[0] + kp[0] * (reta[0] - eta[0]) + u0
+    out[1] = retad[1] + kp[1] * (reta[1] - eta[1]) + u1
+    out[2] = retad[2] + kp[2] * (reta[2] - eta[2]) + u2
+    out[3] = retad[3] + kp[3] * (reta[3] - eta[3]) + u3
 
 
 def leader_follower_errors(xi, eta, ref) -> dict[str, np.ndarray]:
@@ -115,33 +144,30 @@ class DiffLeaderFollower(Controller):
             raise TypeError(f"gains must be a DiffGains, got {type(gains).__name__}")
         self.reference = reference
         self.gains = gains
-        self._k = tuple(float(x) for x in gains.k)
+        idx, cont = robot._coord_idx
+        self._cont_mask = np.zeros(len(idx), dtype=np.bool_)
+        self._cont_mask[cont] = True
 
     def errors(self, t, q, eta):
         return leader_follower_errors(self.robot.coordinates(q, check=False), eta, self.ref(t))
 
     def acceleration(self, t, q, eta) -> np.ndarray:
-        """a = η̇_d + K_p e_η + (u1, u2, k4 e_φ1, k5 e_φ2).
+        """a = η̇_d + K_p e_η + (u1, u2, k4 e_φ1, k5 e_φ2), by the compiled :func:`_law`.
 
-        The errors are those of :func:`leader_follower_errors`, computed here with scalars
-        (this runs every control step; a test checks both give the same numbers).
+        Its errors are those of :func:`leader_follower_errors` (a test checks they agree).
         """
-        ref = self.ref(t)
-        xi = self.robot.coordinates(q, check=False)
-        rq = ref.q
-        ex, ey = float(rq[0] - xi[0]), float(rq[1] - xi[1])
-        eth = wrap_angle(float(rq[2] - xi[2]))
-        c, s = math.cos(xi[2]), math.sin(xi[2])
-        erx, ery = c * ex + s * ey, -s * ex + c * ey
-        k1, k2, k3, k4, k5 = self._k
-        sinc = math.sin(eth) / eth if eth != 0.0 else 1.0
-        u = np.array([
-            k1 * erx,
-            k2 * float(ref.eta[0]) * sinc * ery + k3 * eth,
-            k4 * float(rq[3] - xi[3]),
-            k5 * float(rq[4] - xi[4]),
-        ])  # fmt: skip
-        return ref.eta_dot + self.gains.kp * (ref.eta - eta) + u
+        k = self.ref_index(t)
+        if k is None:
+            ref = self.reference(t)
+            rq, reta, retad = ref.q, ref.eta, ref.eta_dot
+        else:
+            table = self._table[0]
+            rq, reta, retad = table.q[k], table.eta[k], table.eta_dot[k]
+        idx, _ = self.robot._coord_idx
+        out = np.empty(4)
+        _law(np.asarray(q, dtype=float), np.asarray(eta, dtype=float), rq, reta, retad, self.gains.kp, self.gains.k,
+             idx, self._cont_mask, out)  # fmt: skip
+        return out
 
     def command(self, t, q, eta):
         return computed_torque(self.model, q, eta, self.acceleration(t, q, eta))

@@ -23,14 +23,51 @@ Gains (Table I): ``k_p = 1.5791``, ``k_d = 2.5133`` for every coordinate:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..reduction.fast import njit
 from ..trajectories.sample import wrap_angle
 from .base import Controller, check_gains, computed_torque
 
 __all__ = ["OmniGains", "OmniComputedTorque", "closed_loop_matrix"]
+
+
+@njit(cache=True)
+def _law(q, eta, rq, rqd, rqdd, kp, kd, idx, cont, body, out):
+    """v_ξ = ξ̈_d + K_p e + K_d ė into ``out`` (robot's η coordinates).
+
+    ξ = [x, y, θ, joints] is read from the Pinocchio ``q`` (``idx``: q index of each
+    coordinate; ``cont``: continuous joints, read from their cos/sin); ė uses world-frame
+    rates ξ̇ (η itself, or R(θ) η_b for body-frame η); the heading error is wrapped to
+    (-π, π].  For body-frame η the result is a_b = R(θ)ᵀ v_ξ,b + θ̇ (dR(θ)ᵀ/dθ) ξ̇_b.
+    """
+    th = math.atan2(q[3], q[2])
+    c, s = math.cos(th), math.sin(th)
+    xd0, xd1 = eta[0], eta[1]
+    if body:
+        xd0, xd1 = c * eta[0] - s * eta[1], s * eta[0] + c * eta[1]
+    for i in range(out.shape[0]):
+        if i == 0:
+            xi, xid = q[0], xd0
+        elif i == 1:
+            xi, xid = q[1], xd1
+        elif i == 2:
+            xi, xid = th, eta[2]
+        elif cont[i]:
+            xi, xid = math.atan2(q[idx[i] + 1], q[idx[i]]), eta[i]
+        else:
+            xi, xid = q[idx[i]], eta[i]
+        e = rq[i] - xi
+        if i == 2:
+            e = math.pi - (math.pi - e) % (2.0 * math.pi)
+        out[i] = rqdd[i] + kp[i] * e + kd[i] * (rqd[i] - xid)
+    if body:
+        v0, v1, w = out[0], out[1], eta[2]
+        out[0] = c * v0 + s * v1 + w * (-s * xd0 + c * xd1)
+        out[1] = -s * v0 + c * v1 - w * (c * xd0 + s * xd1)
 
 #: Table I's gains.
 PAPER_KP = 1.5791
@@ -79,6 +116,9 @@ class OmniComputedTorque(Controller):
             raise ValueError(f"gains are for {self.gains.kp.size} coordinates, the robot has {n}")
         self.reference = reference
         self.body = getattr(robot.base_map, "frame", "world") == "body"
+        idx, cont = robot._coord_idx
+        self._cont_mask = np.zeros(len(idx), dtype=np.bool_)
+        self._cont_mask[cont] = True
         if robot.base_kind != "omni":
             raise ValueError(f"OmniComputedTorque needs an omni base, {robot.name} has a {robot.base_kind} base")
 
@@ -100,20 +140,25 @@ class OmniComputedTorque(Controller):
         return {"e": e, "edot": ref.qdot - self.world_rates(xi, eta)}
 
     def acceleration(self, t, q, eta) -> np.ndarray:
-        """The reduced acceleration a (robot's η coordinates) the law asks for."""
-        xi = self.robot.coordinates(q, check=False)
-        ref = self.ref(t)
-        xid = self.world_rates(xi, eta)
-        e = ref.q - xi
-        e[2] = wrap_angle(e[2])
-        v = ref.qddot + self.gains.kp * e + self.gains.kd * (ref.qdot - xid)
-        if not self.body:
-            return v
-        c, s, w = np.cos(xi[2]), np.sin(xi[2]), xid[2]
-        a = v.copy()
-        a[0] = c * v[0] + s * v[1] + w * (-s * xid[0] + c * xid[1])
-        a[1] = -s * v[0] + c * v[1] - w * (c * xid[0] + s * xid[1])
-        return a
+        """The reduced acceleration a (robot's η coordinates) the law asks for.
+
+        a = v_ξ = ξ̈_d + K_p e + K_d ė (world-frame η), converted for body-frame η (see the
+        module docstring); computed by the compiled :func:`_law` (it runs every step).
+        """
+        k = self.ref_index(t)
+        if k is None:
+            ref = self.reference(t)
+            rq, rqd, rqdd = ref.q, ref.qdot, ref.qddot
+        else:
+            table = self._table[0]
+            rq, rqd, rqdd = table.q[k], table.qdot[k], table.qddot[k]
+        idx, cont = self.robot._coord_idx
+        out = np.empty(len(idx))
+        _law(np.asarray(q, dtype=float), np.asarray(eta, dtype=float), rq, rqd, rqdd, self.gains.kp, self.gains.kd,
+             idx, self._cont_mask, self.body, out)  # fmt: skip
+        return out
 
     def command(self, t, q, eta):
         return computed_torque(self.model, q, eta, self.acceleration(t, q, eta))
+
+    # (computed_torque takes the model's compiled, memoised path when the model is a robot)

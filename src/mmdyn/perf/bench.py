@@ -64,31 +64,31 @@ def bench_case(name: str, repeat: int = 3) -> dict:
     V = np.array([robot.v(q, e) for q, e in zip(Q, E)])
     A = np.zeros_like(V)
 
+    def timed(fn):
+        """(wall s, this thread's CPU s) of fn(): CPU time ignores other processes' load."""
+        w0, c0 = time.perf_counter(), time.thread_time()
+        fn()
+        return time.perf_counter() - w0, time.thread_time() - c0
+
     def run_b():
-        t0 = time.perf_counter()
         simulate(robot, _controller(scn), t_final=scn.t_final, dt=scn.dt, q0=scn.q0, eta0=scn.eta0)
-        return time.perf_counter() - t0
 
     def run_a():
         ctl = _controller(scn, model=StraightModel(robot))
-        t0 = time.perf_counter()
         reference_run(robot, ctl, t_final=ref_steps * scn.dt, dt=scn.dt, q0=scn.q0, eta0=scn.eta0)
-        return (time.perf_counter() - t0) / ref_steps
 
     def run_c():
-        t0 = time.perf_counter()
         for q, v, a in zip(Q, V, A):
             for _stage in range(4):
                 pin.crba(model, data, q)
                 pin.rnea(model, data, q, v, a)
-        return (time.perf_counter() - t0) / len(Q)
 
     reps = []
     for _ in range(repeat):
-        b_total = run_b()
-        a_step, c_step = run_a(), run_c()
-        reps.append({"a": a_step, "b": b_total / steps, "c": c_step, "b_total": b_total})
-    med = {k: statistics.median(r[k] for r in reps) for k in ("a", "b", "c", "b_total")}
+        (bw, bc), (aw, ac), (cw, cc) = timed(run_b), timed(run_a), timed(run_c)
+        reps.append({"a": aw / ref_steps, "b": bw / steps, "c": cw / len(Q), "b_total": bw,
+                     "a_cpu": ac / ref_steps, "b_cpu": bc / steps, "c_cpu": cc / len(Q)})  # fmt: skip
+    med = {k: statistics.median(r[k] for r in reps) for k in reps[0]}
     return {
         "case": name,
         "scenario": scn_name,
@@ -101,6 +101,9 @@ def bench_case(name: str, repeat: int = 3) -> dict:
         "c_bare_pinocchio_step_us": med["c"] * 1e6,
         "b_over_a": statistics.median(r["b"] / r["a"] for r in reps),
         "b_over_c": statistics.median(r["b"] / r["c"] for r in reps),
+        "cpu_b_over_a": statistics.median(r["b_cpu"] / r["a_cpu"] for r in reps),
+        "cpu_b_over_c": statistics.median(r["b_cpu"] / r["c_cpu"] for r in reps),
+        "b_full_run_cpu_s": med["b_cpu"] * steps,
         "b_full_run_s": med["b_total"],
         "a_full_run_estimate_s": med["a"] * steps,
         "real_time_factor": scn.t_final / med["b_total"],
@@ -146,4 +149,8 @@ def format_table(res: dict) -> str:
             f"{c['a_reference_step_us']:.1f} | {c['b_mmdyn_step_us']:.1f} | {c['c_bare_pinocchio_step_us']:.1f} | "
             f"{c['b_over_a']:.3f} | {c['b_over_c']:.2f} | {c['b_full_run_s']:.2f} s | {c['real_time_factor']:.0f} |"
         )
+    lines.append("")
+    lines.append("same, in this thread's CPU time (insensitive to other processes): " + "; ".join(
+        f"{c['case']}: b/a {c['cpu_b_over_a']:.3f}, b/c {c['cpu_b_over_c']:.2f}, full run {c['b_full_run_cpu_s']:.2f} s"
+        for c in res["cases"]))  # fmt: skip
     return "\n".join(lines)

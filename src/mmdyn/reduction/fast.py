@@ -266,6 +266,8 @@ class FastReduced:
         self._v, self._a = np.zeros(model.nv), np.zeros(model.nv)
         self._key = None  # (q bytes, η bytes) of the memoised evaluation
         self._M = self._hfull = None
+        self.square = self.layout.square
+        self._tau = np.zeros(self.B.shape[1])
 
     # -------------------------------------------------------------- evaluation
     def evaluate(self, q, eta):
@@ -273,11 +275,11 @@ class FastReduced:
         key = (q.tobytes(), eta.tobytes())
         if key == self._key:
             return self._M, self._hfull, self._v, self._a
-        v, a = np.empty(self.model.nv), np.empty(self.model.nv)
+        v, a = self._v, self._a  # reused: the memo below always describes their content
         _velocities(eta, q, self.layout.ints, self.layout.fl, v, a)
         self._M = pin.crba(self.model, self.data, q)
         self._hfull = pin.rnea(self.model, self.data, q, v, a)
-        self._v, self._a, self._key = v, a, key
+        self._key = key
         return self._M, self._hfull, v, a
 
     def remember(self, q, eta, M, hfull, v, a) -> None:
@@ -298,6 +300,7 @@ class FastReduced:
     def terms(self, q, eta):
         """``(M, D̄, C̄η + Ḡ, P, S, v, Ṡη)`` in the robot's coordinates (no input checks)."""
         M, hfull, v, a = self.evaluate(q, eta)
+        v, a = v.copy(), a.copy()
         D, h = np.empty((self.n_eta, self.n_eta)), np.empty(self.n_eta)
         _project(M, hfull, self.layout.ints, self.layout.fl, D, h)
         Rb = self.rotation(q)
@@ -331,10 +334,10 @@ class FastReduced:
 
     def computed_torque(self, q, eta, acc) -> np.ndarray:
         """τ with P τ = D̄ a + C̄η + Ḡ (square, invertible P); None if P is not square."""
-        if not self.layout.square:
+        if not self.square:
             return None
         M, hfull, _, _ = self.evaluate(q, eta)
-        tau = np.empty(self.layout.P0.shape[1])
-        _computed_torque(M, hfull, np.asarray(acc, dtype=float), q, self.layout.ints, self.layout.fl,
-                         self.layout.work, tau)  # fmt: skip
+        lay = self.layout
+        tau = np.empty(self._tau.shape[0])
+        _computed_torque(M, hfull, acc, q, lay.ints, lay.fl, lay.work, tau)
         return tau

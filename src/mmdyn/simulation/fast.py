@@ -63,30 +63,28 @@ def _prelude(s, k, c, ints, fl, work, sdot):
 
 
 @njit(cache=True)
-def _solve_then_prelude(M, hfull, tau, s, k, c, knext, ints, fl, work, wsolve):
-    """k[nx:] = η̇ at the current stage; then the next stage's prelude (y = s + c k ...).
-
-    Returns False if D̄ is not positive definite.
-    """
+def _solve_then_prelude(M, hfull, tau, s, K, i, c, ints, fl, W):
+    """K[i, nx:] = η̇ at the current stage; then the next stage's prelude (y = s + c K[i] ...)
+    into W = [y | q | v | a | solver work] and K[i + 1, :nx].  False if D̄ is not SPD."""
     n = s.shape[0]
-    nx, nq = ints[_NX], ints[_NQ]
-    if not _eta_dot(M, hfull, tau, work[n : n + nq], ints, fl, wsolve, k[nx:]):
+    nx, nq, nv = ints[_NX], ints[_NQ], ints[_NV]
+    if not _eta_dot(M, hfull, tau, W[n : n + nq], ints, fl, W[n + nq + 2 * nv :], K[i, nx:]):
         return False
-    _prelude(s, k, c, ints, fl, work, knext)
+    _prelude(s, K[i], c, ints, fl, W, K[i + 1])
     return True
 
 
 @njit(cache=True)
-def _solve_then_combine(M, hfull, tau, s, k1, k2, k3, k4, dt, ints, fl, work, wsolve, out, zero):
-    """k4[nx:] = η̇ at the last stage; out = s + dt/6 (k1 + 2 k2 + 2 k3 + k4); then the
-    next step's first prelude at ``out`` (so its q, v, Ṡη and k1[:nx] are ready)."""
+def _solve_then_combine(M, hfull, tau, s, K, dt, ints, fl, W, out):
+    """K[3, nx:] = η̇ at the last stage; out = s + dt/6 (k1 + 2 k2 + 2 k3 + k4); then the
+    next step's first prelude at ``out`` (so its q, v, Ṡη and K[0, :nx] are ready)."""
     n = s.shape[0]
-    nx, nq = ints[_NX], ints[_NQ]
-    if not _eta_dot(M, hfull, tau, work[n : n + nq], ints, fl, wsolve, k4[nx:]):
+    nx, nq, nv = ints[_NX], ints[_NQ], ints[_NV]
+    if not _eta_dot(M, hfull, tau, W[n : n + nq], ints, fl, W[n + nq + 2 * nv :], K[3, nx:]):
         return False
-    for i in range(n):
-        out[i] = s[i] + (dt / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    _prelude(out, zero, 0.0, ints, fl, work, k1)
+    for j in range(n):
+        out[j] = s[j] + (dt / 6.0) * (K[0, j] + 2.0 * K[1, j] + 2.0 * K[2, j] + K[3, j])
+    _prelude(out, out, 0.0, ints, fl, W, K[0])  # y = out + 0·out = out
     return True
 
 
@@ -106,12 +104,12 @@ class FastZOHStep:
         self.layout = Layout(robot.model, fast.S0, fast.rot, fast.B,
                              tree=(coords._iq1, coords._jx1, coords._iq2, coords._jx2))  # fmt: skip
         n, nq, nv = self.nx + robot.n_eta, robot.nq, robot.nv
-        self._work = np.zeros(n + nq + 2 * nv)
+        self._work = np.zeros(n + nq + 2 * nv + self.layout.work.shape[0])  # [y | q | v | a | solver]
         self._y = self._work[:n]
         self._q = self._work[n : n + nq]
         self._v = self._work[n + nq : n + nq + nv]
-        self._a = self._work[n + nq + nv :]
-        self._k = [np.zeros(n) for _ in range(4)]
+        self._a = self._work[n + nq + nv : n + nq + 2 * nv]
+        self._K = np.zeros((4, n))  # the RK4 stage rates k1..k4
         self._zero = np.zeros(n)
         self._last = None  # the last state returned; work/k1 then hold its first prelude
 
@@ -124,25 +122,24 @@ class FastZOHStep:
         return q
 
     def __call__(self, s: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        k1, k2, k3, k4 = self._k
-        dt, model, data, fast = self.dt, self.model, self.data, self.fast
-        ints, fl, work, ws = self.layout.ints, self.layout.fl, self._work, self.layout.work
+        K, dt, model, data, fast = self._K, self.dt, self.model, self.data, self.fast
+        ints, fl, W = self.layout.ints, self.layout.fl, self._work
         q, v, a = self._q, self._v, self._a
         tau = np.asarray(tau, dtype=float)
         if s is not self._last:
-            _prelude(s, self._zero, 0.0, ints, fl, work, k1)
+            _prelude(s, self._zero, 0.0, ints, fl, W, K[0])
         if fast._key == (q.tobytes(), s[self.nx :].tobytes()):
             M, hfull = fast._M, fast._hfull  # the controller's evaluation at this very state
         else:
             M, hfull = pin.crba(model, data, q), pin.rnea(model, data, q, v, a)
-        ok = _solve_then_prelude(M, hfull, tau, s, k1, 0.5 * dt, k2, ints, fl, work, ws)
+        ok = _solve_then_prelude(M, hfull, tau, s, K, 0, 0.5 * dt, ints, fl, W)
         M, hfull = pin.crba(model, data, q), pin.rnea(model, data, q, v, a)
-        ok &= _solve_then_prelude(M, hfull, tau, s, k2, 0.5 * dt, k3, ints, fl, work, ws)
+        ok &= _solve_then_prelude(M, hfull, tau, s, K, 1, 0.5 * dt, ints, fl, W)
         M, hfull = pin.crba(model, data, q), pin.rnea(model, data, q, v, a)
-        ok &= _solve_then_prelude(M, hfull, tau, s, k3, dt, k4, ints, fl, work, ws)
+        ok &= _solve_then_prelude(M, hfull, tau, s, K, 2, dt, ints, fl, W)
         M, hfull = pin.crba(model, data, q), pin.rnea(model, data, q, v, a)
         out = np.empty_like(s)
-        ok &= _solve_then_combine(M, hfull, tau, s, k1, k2, k3, k4, dt, ints, fl, work, ws, out, self._zero)
+        ok &= _solve_then_combine(M, hfull, tau, s, K, dt, ints, fl, W, out)
         if not ok:
             self._last = None
             raise MmdynError("the reduced inertia D̄ stopped being positive definite during the step")

@@ -17,6 +17,7 @@ tree coordinates ``x`` and ``η`` (:mod:`.step`); ``q0`` is a Pinocchio configur
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -57,7 +58,7 @@ def _check_torque(tau, robot, t, step):
         raise DimensionError(
             f"the controller returned a torque of shape {tau.shape} at t = {t:.6g} s; the robot has "
             f"{robot.nu} actuators {list(robot.actuator_names)}")
-    if not np.isfinite(tau.dot(tau)) and not np.isfinite(tau).all():  # the cheap test first
+    if not math.isfinite(tau.dot(tau)) and not np.isfinite(tau).all():  # the cheap test first
         bad = [robot.actuator_names[i] for i in np.flatnonzero(~np.isfinite(tau))]
         raise SimulationDivergedError(
             f"simulation diverged at t = {t:.6g} s (step {step}): the controller returned non-finite torques "
