@@ -142,6 +142,23 @@ class Controller(ABC):
         table = getattr(self, "_table", None)
         return None if table is None else table[1].get(float(t))
 
+    def ref_fields(self, t: float, names: Sequence[str]) -> tuple[np.ndarray, ...]:
+        """The fields ``names`` of the reference sample at ``t`` (table rows when prepared)."""
+        k = self.ref_index(t)
+        if k is None:
+            sample = self.reference(t)
+            return tuple(getattr(sample, n) for n in names)
+        table = self._table[0]
+        return tuple(getattr(table, n)[k] for n in names)
+
+    @property
+    def coordinate_layout(self) -> tuple[np.ndarray, np.ndarray]:
+        """(q index of each minimal coordinate, mask of the continuous ones), for compiled laws."""
+        idx, cont = self.robot._coord_idx
+        mask = np.zeros(len(idx), dtype=np.bool_)
+        mask[cont] = True
+        return idx, mask
+
     def ref(self, t: float):
         """The reference sample at ``t`` (from the table of :meth:`prepare` when it has ``t``)."""
         k = self.ref_index(t)

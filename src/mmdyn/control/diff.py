@@ -144,9 +144,7 @@ class DiffLeaderFollower(Controller):
             raise TypeError(f"gains must be a DiffGains, got {type(gains).__name__}")
         self.reference = reference
         self.gains = gains
-        idx, cont = robot._coord_idx
-        self._cont_mask = np.zeros(len(idx), dtype=np.bool_)
-        self._cont_mask[cont] = True
+        self._layout = self.coordinate_layout
 
     def errors(self, t, q, eta):
         return leader_follower_errors(self.robot.coordinates(q, check=False), eta, self.ref(t))
@@ -156,17 +154,11 @@ class DiffLeaderFollower(Controller):
 
         Its errors are those of :func:`leader_follower_errors` (a test checks they agree).
         """
-        k = self.ref_index(t)
-        if k is None:
-            ref = self.reference(t)
-            rq, reta, retad = ref.q, ref.eta, ref.eta_dot
-        else:
-            table = self._table[0]
-            rq, reta, retad = table.q[k], table.eta[k], table.eta_dot[k]
-        idx, _ = self.robot._coord_idx
+        r0, r1, r2 = self.ref_fields(t, ("q", "eta", "eta_dot"))
+        idx, cont = self._layout
         out = np.empty(4)
-        _law(np.asarray(q, dtype=float), np.asarray(eta, dtype=float), rq, reta, retad, self.gains.kp, self.gains.k,
-             idx, self._cont_mask, out)  # fmt: skip
+        _law(np.asarray(q, dtype=float), np.asarray(eta, dtype=float), r0, r1, r2, self.gains.kp, self.gains.k, idx, cont,
+             out)  # fmt: skip
         return out
 
     def command(self, t, q, eta):

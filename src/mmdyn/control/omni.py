@@ -116,9 +116,7 @@ class OmniComputedTorque(Controller):
             raise ValueError(f"gains are for {self.gains.kp.size} coordinates, the robot has {n}")
         self.reference = reference
         self.body = getattr(robot.base_map, "frame", "world") == "body"
-        idx, cont = robot._coord_idx
-        self._cont_mask = np.zeros(len(idx), dtype=np.bool_)
-        self._cont_mask[cont] = True
+        self._layout = self.coordinate_layout
         if robot.base_kind != "omni":
             raise ValueError(f"OmniComputedTorque needs an omni base, {robot.name} has a {robot.base_kind} base")
 
@@ -145,17 +143,11 @@ class OmniComputedTorque(Controller):
         a = v_ξ = ξ̈_d + K_p e + K_d ė (world-frame η), converted for body-frame η (see the
         module docstring); computed by the compiled :func:`_law` (it runs every step).
         """
-        k = self.ref_index(t)
-        if k is None:
-            ref = self.reference(t)
-            rq, rqd, rqdd = ref.q, ref.qdot, ref.qddot
-        else:
-            table = self._table[0]
-            rq, rqd, rqdd = table.q[k], table.qdot[k], table.qddot[k]
-        idx, cont = self.robot._coord_idx
+        r0, r1, r2 = self.ref_fields(t, ("q", "qdot", "qddot"))
+        idx, cont = self._layout
         out = np.empty(len(idx))
-        _law(np.asarray(q, dtype=float), np.asarray(eta, dtype=float), rq, rqd, rqdd, self.gains.kp, self.gains.kd,
-             idx, self._cont_mask, self.body, out)  # fmt: skip
+        _law(np.asarray(q, dtype=float), np.asarray(eta, dtype=float), r0, r1, r2, self.gains.kp, self.gains.kd, idx, cont,
+             self.body, out)  # fmt: skip
         return out
 
     def command(self, t, q, eta):
