@@ -63,3 +63,32 @@ def test_the_controller_and_the_first_stage_share_one_evaluation(omni):
     finally:
         pin.crba = original
     assert len(calls) == 3  # stages 2-4 only
+
+
+@pytest.mark.parametrize("case,t_final,limits", [("omni", 2.0, None), ("omni", 2.0, 0.5), ("diff-circle", 0.5, 5.0)])
+def test_compiled_closed_loop_equals_the_general_loop(case, t_final, limits):
+    scn = scenario(case)
+    lim = None if limits is None else [limits] * scn.robot.nu
+
+    def run(closed_loop):
+        return simulate(scn.robot, scn.controller(limits=lim), t_final=t_final, dt=scn.dt, q0=scn.q0, eta0=scn.eta0,
+                        closed_loop=closed_loop)
+
+    fast, general = run(None), run(False)
+    assert fast.meta.get("loop") == "compiled" and general.meta.get("loop") is None
+    for f in ("x", "q", "eta", "tau", "tau_cmd"):
+        a, b = getattr(fast, f), getattr(general, f)
+        assert np.abs(a - b).max() <= 1e-12 * max(1.0, np.abs(b).max()), f
+    if limits is not None:  # saturation really acted
+        assert np.abs(fast.tau).max() == pytest.approx(limits) and np.abs(fast.tau_cmd).max() > limits
+
+
+def test_compiled_closed_loop_reports_divergence():
+    import mmdyn
+    from mmdyn.control import OmniComputedTorque, OmniGains
+    from mmdyn.trajectories import omni_paper_reference
+
+    scn = scenario("omni")
+    ctl = OmniComputedTorque(scn.robot, omni_paper_reference(), gains=OmniGains(kp=1e7, kd=1e4))
+    with pytest.raises(mmdyn.SimulationDivergedError, match=r"diverged at t = "):
+        simulate(scn.robot, ctl, t_final=1.0, dt=scn.dt, q0=scn.q0, eta0=scn.eta0)

@@ -153,11 +153,42 @@ class Controller(ABC):
 
     @property
     def coordinate_layout(self) -> tuple[np.ndarray, np.ndarray]:
-        """(q index of each minimal coordinate, mask of the continuous ones), for compiled laws."""
+        """(q index of each minimal coordinate, 1 for the continuous ones), for compiled laws."""
         idx, cont = self.robot._coord_idx
-        mask = np.zeros(len(idx), dtype=np.bool_)
-        mask[cont] = True
+        mask = np.zeros(len(idx), dtype=np.int64)
+        mask[cont] = 1
         return idx, mask
+
+    #: A compiled law ``law(q, eta, r0, r1, r2, pf, pi, out)`` writing the reduced acceleration
+    #: the law asks for, with ``r0..r2`` the reference fields ``law_fields`` at the time and
+    #: ``(pf, pi) = self.law_params`` (float and int parameters).  None: no compiled law.
+    law_kernel = None
+    law_fields: tuple[str, ...] = ()
+
+    def acceleration(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """The reduced acceleration ``a`` the law asks for (robot's η coordinates)."""
+        if self.law_kernel is None:
+            raise NotImplementedError(f"{type(self).__name__} has no acceleration law")
+        r0, r1, r2 = self.ref_fields(t, self.law_fields)
+        out = np.empty(self.robot.n_eta)
+        pf, pi = self.law_params
+        self.law_kernel(np.asarray(q, dtype=float), np.asarray(eta, dtype=float), r0, r1, r2, pf, pi, out)
+        return out
+
+    def compiled(self):
+        """``(law, reference tables, pf, pi, lo, hi)`` for the compiled closed loop, or None.
+
+        Available when the law is compiled, :meth:`prepare` has tabulated the reference and
+        the controller's model is the robot itself (computed torque from the plant's own
+        evaluation).  ``lo``/``hi``: saturation bounds (±inf without limits).
+        """
+        fast = getattr(getattr(self.model, "dynamics", None), "fast", None)
+        table = getattr(self, "_table", None)
+        if self.law_kernel is None or table is None or self.model is not self.robot or fast is None or not fast.square:
+            return None
+        lim = np.full(self.nu, np.inf) if self.limits is None else self.limits
+        tables = tuple(np.ascontiguousarray(getattr(table[0], f)) for f in self.law_fields)
+        return (self.law_kernel, tables, *self.law_params, -lim, lim)
 
     def ref(self, t: float):
         """The reference sample at ``t`` (from the table of :meth:`prepare` when it has ``t``)."""

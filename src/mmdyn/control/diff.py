@@ -72,13 +72,16 @@ def _sinc(x):
 
 
 @njit(cache=True)
-def _law(q, eta, rq, reta, retad, kp, k, idx, cont, out):
+def _law(q, eta, rq, reta, retad, pf, pi, out):
     """The law (14)-(18)'s reduced acceleration into ``out`` (see DiffLeaderFollower).
 
-    ξ = [x, y, θ, φ1, φ2] from the Pinocchio ``q`` (``idx``: q index of each coordinate,
-    ``cont``: continuous joints read from cos/sin); e (12), e_r = R(θ)ᵀ e (13), the heading
-    error wrapped to (-π, π]; u1 = k1 e_rx, u2 = k2 v_d sinc(e_θ) e_ry + k3 e_θ.
+    ``rq, reta, retad`` = q_d, η_d, η̇_d; ``pf`` = [k_p1..k_p4, k1..k5]; ``pi`` = [q index of
+    each of the 5 coordinates, continuous? (5)].  ξ = [x, y, θ, φ1, φ2] from the Pinocchio
+    ``q``; e (12), e_r = R(θ)ᵀ e (13), the heading error wrapped to (-π, π];
+    u1 = k1 e_rx, u2 = k2 v_d sinc(e_θ) e_ry + k3 e_θ.
     """
+    kp, k = pf[:4], pf[4:9]
+    idx, cont = pi[:5], pi[5:10]
     th = math.atan2(q[3], q[2])
     c, s = math.cos(th), math.sin(th)
     ex, ey = rq[0] - q[0], rq[1] - q[1]
@@ -88,7 +91,7 @@ def _law(q, eta, rq, reta, retad, kp, k, idx, cont, out):
     phi = np.empty(2)
     for j in range(2):
         i = idx[3 + j]
-        phi[j] = math.atan2(q[i + 1], q[i]) if cont[3 + j] else q[i]
+        phi[j] = math.atan2(q[i + 1], q[i]) if cont[3 + j] != 0 else q[i]
     u0 = k[0] * erx
     u1 = k[1] * reta[0] * sinc * ery + k[2] * eth
     u2 = k[3] * (rq[3] - phi[0])
@@ -144,22 +147,16 @@ class DiffLeaderFollower(Controller):
             raise TypeError(f"gains must be a DiffGains, got {type(gains).__name__}")
         self.reference = reference
         self.gains = gains
-        self._layout = self.coordinate_layout
+        idx, cont = self.coordinate_layout
+        self.law_params = (np.concatenate([gains.kp, gains.k]), np.concatenate([idx, cont]).astype(np.int64))
 
     def errors(self, t, q, eta):
         return leader_follower_errors(self.robot.coordinates(q, check=False), eta, self.ref(t))
 
-    def acceleration(self, t, q, eta) -> np.ndarray:
-        """a = η̇_d + K_p e_η + (u1, u2, k4 e_φ1, k5 e_φ2), by the compiled :func:`_law`.
-
-        Its errors are those of :func:`leader_follower_errors` (a test checks they agree).
-        """
-        r0, r1, r2 = self.ref_fields(t, ("q", "eta", "eta_dot"))
-        idx, cont = self._layout
-        out = np.empty(4)
-        _law(np.asarray(q, dtype=float), np.asarray(eta, dtype=float), r0, r1, r2, self.gains.kp, self.gains.k, idx, cont,
-             out)  # fmt: skip
-        return out
+    #: the law, compiled: ``_law(q, η, q_d, η_d, η̇_d, pf, pi, out)``; its errors are those of
+    #: :func:`leader_follower_errors` (a test checks they agree)
+    law_kernel = staticmethod(_law)
+    law_fields = ("q", "eta", "eta_dot")
 
     def command(self, t, q, eta):
         return computed_torque(self.model, q, eta, self.acceleration(t, q, eta))

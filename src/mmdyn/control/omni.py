@@ -36,14 +36,19 @@ __all__ = ["OmniGains", "OmniComputedTorque", "closed_loop_matrix"]
 
 
 @njit(cache=True)
-def _law(q, eta, rq, rqd, rqdd, kp, kd, idx, cont, body, out):
+def _law(q, eta, rq, rqd, rqdd, pf, pi, out):
     """v_ξ = ξ̈_d + K_p e + K_d ė into ``out`` (robot's η coordinates).
 
-    ξ = [x, y, θ, joints] is read from the Pinocchio ``q`` (``idx``: q index of each
-    coordinate; ``cont``: continuous joints, read from their cos/sin); ė uses world-frame
-    rates ξ̇ (η itself, or R(θ) η_b for body-frame η); the heading error is wrapped to
-    (-π, π].  For body-frame η the result is a_b = R(θ)ᵀ v_ξ,b + θ̇ (dR(θ)ᵀ/dθ) ξ̇_b.
+    ``rq, rqd, rqdd`` = ξ_d, ξ̇_d, ξ̈_d; ``pf`` = [k_p (n), k_d (n)]; ``pi`` = [body frame?,
+    q index of each coordinate (n), continuous? (n)].  ξ = [x, y, θ, joints] is read from the
+    Pinocchio ``q`` (continuous joints from their cos/sin); ė uses world-frame rates ξ̇
+    (η itself, or R(θ) η_b for body-frame η); the heading error is wrapped to (-π, π].  For
+    body-frame η the result is a_b = R(θ)ᵀ v_ξ,b + θ̇ (dR(θ)ᵀ/dθ) ξ̇_b.
     """
+    n = out.shape[0]
+    body = pi[0] != 0
+    idx, cont = pi[1 : 1 + n], pi[1 + n : 1 + 2 * n]
+    kp, kd = pf[:n], pf[n : 2 * n]
     th = math.atan2(q[3], q[2])
     c, s = math.cos(th), math.sin(th)
     xd0, xd1 = eta[0], eta[1]
@@ -56,7 +61,7 @@ def _law(q, eta, rq, rqd, rqdd, kp, kd, idx, cont, body, out):
             xi, xid = q[1], xd1
         elif i == 2:
             xi, xid = th, eta[2]
-        elif cont[i]:
+        elif cont[i] != 0:
             xi, xid = math.atan2(q[idx[i] + 1], q[idx[i]]), eta[i]
         else:
             xi, xid = q[idx[i]], eta[i]
@@ -116,7 +121,9 @@ class OmniComputedTorque(Controller):
             raise ValueError(f"gains are for {self.gains.kp.size} coordinates, the robot has {n}")
         self.reference = reference
         self.body = getattr(robot.base_map, "frame", "world") == "body"
-        self._layout = self.coordinate_layout
+        idx, cont = self.coordinate_layout
+        self.law_params = (np.concatenate([self.gains.kp, self.gains.kd]),
+                           np.concatenate([[int(self.body)], idx, cont]).astype(np.int64))  # fmt: skip
         if robot.base_kind != "omni":
             raise ValueError(f"OmniComputedTorque needs an omni base, {robot.name} has a {robot.base_kind} base")
 
@@ -137,20 +144,9 @@ class OmniComputedTorque(Controller):
         e[2] = wrap_angle(e[2])
         return {"e": e, "edot": ref.qdot - self.world_rates(xi, eta)}
 
-    def acceleration(self, t, q, eta) -> np.ndarray:
-        """The reduced acceleration a (robot's η coordinates) the law asks for.
-
-        a = v_ξ = ξ̈_d + K_p e + K_d ė (world-frame η), converted for body-frame η (see the
-        module docstring); computed by the compiled :func:`_law` (it runs every step).
-        """
-        r0, r1, r2 = self.ref_fields(t, ("q", "qdot", "qddot"))
-        idx, cont = self._layout
-        out = np.empty(len(idx))
-        _law(np.asarray(q, dtype=float), np.asarray(eta, dtype=float), r0, r1, r2, self.gains.kp, self.gains.kd, idx, cont,
-             self.body, out)  # fmt: skip
-        return out
+    #: the law, compiled: ``_law(q, η, ξ_d, ξ̇_d, ξ̈_d, pf, pi, out)`` (see Controller.acceleration)
+    law_kernel = staticmethod(_law)
+    law_fields = ("q", "qdot", "qddot")
 
     def command(self, t, q, eta):
         return computed_torque(self.model, q, eta, self.acceleration(t, q, eta))
-
-    # (computed_torque takes the model's compiled, memoised path when the model is a robot)

@@ -75,17 +75,38 @@ def _solve_then_prelude(M, hfull, tau, s, K, i, c, ints, fl, W):
 
 
 @njit(cache=True)
-def _solve_then_combine(M, hfull, tau, s, K, dt, ints, fl, W, out):
+def _problem(s, nx, mon_f, mon_i):
+    """The divergence checks of :class:`~.monitor.DivergenceMonitor`, packed:
+    0 fine, 1 non-finite state, 2 |η_i| above mon_f[0], 3 loop-closure drift above mon_f[1]."""
+    for i in range(s.shape[0]):
+        if not np.isfinite(s[i]):
+            return 1
+    for i in range(nx, s.shape[0]):
+        if abs(s[i]) > mon_f[0]:
+            return 2
+    nd, ni = mon_i[0], mon_i[1]
+    for r in range(nd):
+        acc = s[mon_i[2 + r]] - mon_f[2 + r]
+        for k in range(ni):
+            acc -= mon_f[2 + nd + r * ni + k] * s[mon_i[2 + nd + k]]
+        if abs(acc) > mon_f[1]:
+            return 3
+    return 0
+
+
+@njit(cache=True)
+def _solve_then_combine(M, hfull, tau, s, K, dt, ints, fl, W, out, mon_f, mon_i):
     """K[3, nx:] = η̇ at the last stage; out = s + dt/6 (k1 + 2 k2 + 2 k3 + k4); then the
-    next step's first prelude at ``out`` (so its q, v, Ṡη and K[0, :nx] are ready)."""
+    next step's first prelude at ``out`` (so its q, v, Ṡη and K[0, :nx] are ready) and the
+    divergence checks of ``out``.  Returns -1 if D̄ is not SPD, else :func:`_problem`'s code."""
     n = s.shape[0]
     nx, nq, nv = ints[_NX], ints[_NQ], ints[_NV]
     if not _eta_dot(M, hfull, tau, W[n : n + nq], ints, fl, W[n + nq + 2 * nv :], K[3, nx:]):
-        return False
+        return -1
     for j in range(n):
         out[j] = s[j] + (dt / 6.0) * (K[0, j] + 2.0 * K[1, j] + 2.0 * K[2, j] + K[3, j])
     _prelude(out, out, 0.0, ints, fl, W, K[0])  # y = out + 0·out = out
-    return True
+    return _problem(out, nx, mon_f, mon_i)
 
 
 class FastZOHStep:
@@ -111,6 +132,7 @@ class FastZOHStep:
         self._a = self._work[n + nq + nv : n + nq + 2 * nv]
         self._K = np.zeros((4, n))  # the RK4 stage rates k1..k4
         self._zero = np.zeros(n)
+        self.watch(None)
         self._last = None  # the last state returned; work/k1 then hold its first prelude
 
     def q_of(self, s: np.ndarray) -> np.ndarray:
@@ -121,26 +143,49 @@ class FastZOHStep:
         _to_q(s, self.layout.ints, q)
         return q
 
-    def __call__(self, s: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        K, dt, model, data, fast = self._K, self.dt, self.model, self.data, self.fast
-        ints, fl, W = self.layout.ints, self.layout.fl, self._work
-        q, v, a = self._q, self._v, self._a
-        tau = np.asarray(tau, dtype=float)
+    def watch(self, monitor) -> None:
+        """Check every new state as :class:`~.monitor.DivergenceMonitor` ``monitor`` does
+        (finite, bounded η, loop closure), inside the last kernel; ``self.problem`` is then
+        its code (0: fine) and the monitor explains a non-zero one.  None: finiteness only."""
+        if monitor is None:
+            self._mon_f, self._mon_i = np.array([np.inf, np.inf]), np.zeros(2, dtype=np.int64)
+        else:
+            dep, ind, G, c = monitor._fast_args
+            self._mon_f = np.concatenate([[monitor.max_speed, monitor.drift_tol], c, np.ravel(G)])
+            self._mon_i = np.concatenate([[len(dep), len(ind)], dep, ind]).astype(np.int64)
+        self.problem = 0
+        # everything advance() reads, in one tuple (a single unpacking in the hot path)
+        self._hot = (self._K, 0.5 * self.dt, self.dt, self.model, self.data, self.layout.ints, self.layout.fl,
+                     self._work, self._q, self._v, self._a, self._mon_f, self._mon_i)  # fmt: skip
+
+    def prime(self, s: np.ndarray) -> None:
+        """Prepare the first stage at ``s`` (its q, v, Ṡη in ``self._q/_v/_a``)."""
         if s is not self._last:
-            _prelude(s, self._zero, 0.0, ints, fl, W, K[0])
+            _prelude(s, self._zero, 0.0, self.layout.ints, self.layout.fl, self._work, self._K[0])
+            self._last = s
+
+    def __call__(self, s: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        self.prime(s)
+        q, fast = self._q, self.fast
         if fast._key == (q.tobytes(), s[self.nx :].tobytes()):
             M, hfull = fast._M, fast._hfull  # the controller's evaluation at this very state
         else:
-            M, hfull = pin.crba(model, data, q), pin.rnea(model, data, q, v, a)
-        ok = _solve_then_prelude(M, hfull, tau, s, K, 0, 0.5 * dt, ints, fl, W)
-        M, hfull = pin.crba(model, data, q), pin.rnea(model, data, q, v, a)
-        ok &= _solve_then_prelude(M, hfull, tau, s, K, 1, 0.5 * dt, ints, fl, W)
-        M, hfull = pin.crba(model, data, q), pin.rnea(model, data, q, v, a)
-        ok &= _solve_then_prelude(M, hfull, tau, s, K, 2, dt, ints, fl, W)
-        M, hfull = pin.crba(model, data, q), pin.rnea(model, data, q, v, a)
+            M = pin.crba(self.model, self.data, q)
+            hfull = pin.rnea(self.model, self.data, q, self._v, self._a)
+        return self.advance(s, np.asarray(tau, dtype=float), M, hfull)
+
+    def advance(self, s: np.ndarray, tau: np.ndarray, M: np.ndarray, hfull: np.ndarray) -> np.ndarray:
+        """The RK4 step from a primed ``s`` whose first-stage ``crba``/``rnea`` are ``M``, ``hfull``."""
+        K, half, dt, model, data, ints, fl, W, q, v, a, mon_f, mon_i = self._hot
+        crba, rnea = pin.crba, pin.rnea
+        ok = _solve_then_prelude(M, hfull, tau, s, K, 0, half, ints, fl, W)
+        ok = _solve_then_prelude(crba(model, data, q), rnea(model, data, q, v, a), tau, s, K, 1, half, ints, fl, W) and ok
+        ok = _solve_then_prelude(crba(model, data, q), rnea(model, data, q, v, a), tau, s, K, 2, dt, ints, fl, W) and ok
         out = np.empty_like(s)
-        ok &= _solve_then_combine(M, hfull, tau, s, K, dt, ints, fl, W, out)
-        if not ok:
+        code = _solve_then_combine(crba(model, data, q), rnea(model, data, q, v, a), tau, s, K, dt, ints, fl, W, out,
+                                   mon_f, mon_i)  # fmt: skip
+        self.problem = code if code > 0 else 0
+        if not ok or code < 0:
             self._last = None
             raise MmdynError("the reduced inertia D̄ stopped being positive definite during the step")
         self._last = out

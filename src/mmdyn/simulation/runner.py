@@ -29,7 +29,8 @@ from ..exceptions import DimensionError, SimulationDivergedError
 from .monitor import DivergenceMonitor
 from .noise import MeasurementNoise
 from .observers import Observer
-from .fast import fast_step_for
+from .closed_loop import LAWS, run_compiled
+from .fast import FastZOHStep, fast_step_for
 from .result import SimulationResult
 from .step import StateRate, ZOHStep
 
@@ -63,6 +64,15 @@ def _check_torque(tau, robot, t, step):
         raise SimulationDivergedError(
             f"simulation diverged at t = {t:.6g} s (step {step}): the controller returned non-finite torques "
             f"for {bad}", t=t, step=step, what="non-finite torque")
+
+
+def _compiled_loop(controller, step, noise, observers, closed_loop):
+    """The controller's compiled form when the compiled closed loop applies, else None."""
+    if closed_loop is False or noise is not None or observers or not isinstance(step, FastZOHStep):
+        return None
+    compiled = getattr(controller, "compiled", None)
+    compiled = compiled() if callable(compiled) else None
+    return compiled if compiled is not None and compiled[0] in LAWS else None
 
 
 def _initial(robot, q0, eta0):
@@ -100,6 +110,7 @@ def simulate(
     drift_tol: float = 1e-6,
     max_speed: float = 1e3,
     step=None,
+    closed_loop: bool | None = None,
 ) -> SimulationResult:
     """Run ``controller`` on ``plant`` (default: ``robot``) from ``(q0, eta0)`` for ``t_final`` s.
 
@@ -117,6 +128,9 @@ def simulate(
         step: a replacement for the step function ``step(s, tau) -> s_next`` (default:
             :class:`~.fast.FastZOHStep` when the plant is the robot itself and its reduction
             has a compiled form, else :class:`~.step.ZOHStep`; both compute the same RK4 step).
+        closed_loop: False forces the general loop; by default the compiled closed loop
+            (:mod:`.closed_loop`) runs whenever it applies (no observers or noise, a compiled
+            law on the robot's own model, the fast step) — same results, less Python.
     """
     if not (np.isfinite(t_final) and t_final > 0):
         raise ValueError(f"t_final must be a positive number of seconds, got {t_final!r}")
@@ -165,7 +179,11 @@ def simulate(
         for ob in observers:
             ob.start(robot, {"dt": float(dt), "t_final": float(n * dt), **(info or {})})
             started.append(ob)
-        for k in range(n):
+        compiled = _compiled_loop(controller, step, noise, observers, closed_loop)
+        if compiled is not None:
+            meta["loop"] = "compiled"
+            run_compiled(robot, compiled, step, monitor, T, s, X, Q, E, U, Uc, bar, chunk)
+        for k in range(n if compiled is None else 0):
             t = T[k]
             eta = s[nx:]
             if noise is not None:
@@ -182,10 +200,11 @@ def simulate(
                 ob.update(T[k + 1], q, s[nx:], tau)
             if (k + 1) % chunk == 0:
                 bar.update(chunk)
-        eta = s[nx:]
-        qm, em = noise.measure(robot, coords, s[:nx], eta) if noise is not None else (q, eta)
-        tau, cmd = _control(controller, T[n], qm, em)
-        X[n], Q[n], E[n], U[n], Uc[n] = s[:nx], q, eta, tau, cmd
+        if compiled is None:
+            eta = s[nx:]
+            qm, em = noise.measure(robot, coords, s[:nx], eta) if noise is not None else (q, eta)
+            tau, cmd = _control(controller, T[n], qm, em)
+            X[n], Q[n], E[n], U[n], Uc[n] = s[:nx], q, eta, tau, cmd
     finally:
         bar.close()
         for ob in started:
