@@ -1,7 +1,7 @@
 r"""The benchmark: mmdyn's simulation path against the reference path and bare Pinocchio.
 
 For each case (the omni paper run: 150 s at 5 ms, computed torque every step; the diff
-circle: 20 s at 1 ms) it measures, in one process, as medians over repetitions:
+circle: 20 s at the reproduction's 1 ms, and at the omni paper's 5 ms) it measures, in one process, as medians over repetitions:
 
 (a) the straightforward reference loop (:mod:`.reference`: build S, form SᵀMS,
     ``np.linalg.solve``, one RK4 step at a time) — on a shorter horizon, per step;
@@ -28,8 +28,12 @@ import pinocchio as pin
 
 __all__ = ["CASES", "bench_case", "run_bench", "format_table", "machine", "machine_info"]
 
-#: name -> (scenario, horizon of the reference loop in s)
-CASES = {"omni": ("omni", 10.0), "diff": ("diff-circle", 2.0)}
+#: name -> (scenario, horizon of the reference loop in s, step in s or None for the scenario's)
+CASES = {
+    "omni": ("omni", 10.0, None),
+    "diff": ("diff-circle", 2.0, None),  # the reproduction's 1 ms step
+    "diff-5ms": ("diff-circle", 10.0, 0.005),  # the omni paper's 5 ms step
+}
 
 
 def _scenario(name: str):
@@ -51,8 +55,10 @@ def bench_case(name: str, repeat: int = 3) -> dict:
     from ..simulation import simulate
     from .reference import StraightModel, reference_run
 
-    scn_name, ref_horizon = CASES[name]
+    scn_name, ref_horizon, dt = CASES[name]
     scn = _scenario(scn_name)
+    if dt is not None:
+        scn.dt = dt
     robot = scn.robot
     steps = int(round(scn.t_final / scn.dt))
     ref_steps = int(round(ref_horizon / scn.dt))
@@ -134,7 +140,7 @@ def machine() -> str:
     return f"{m['cpu']}, {m['logical_cores']} cores, load {load}; Python {m['python']}, pin {m['pinocchio']}"
 
 
-def run_bench(cases: Sequence[str] = ("omni", "diff"), repeat: int = 3) -> dict:
+def run_bench(cases: Sequence[str] = ("omni", "diff", "diff-5ms"), repeat: int = 3) -> dict:
     return {"machine": machine(), "cases": [bench_case(c, repeat) for c in cases]}
 
 

@@ -12,7 +12,8 @@ def add_parsers(sub) -> None:
         description="Per-step costs of (a) a straightforward reference loop, (b) mmdyn's simulation "
         "path and (c) the bare Pinocchio calls a step needs, with the ratios b/a and b/c, measured in one run.",
     )
-    p.add_argument("cases", nargs="*", choices=["omni", "diff", []], metavar="CASE", help="omni and/or diff (default both)")
+    p.add_argument("cases", nargs="*", choices=["omni", "diff", "diff-5ms", []], metavar="CASE",
+                   help="omni, diff (1 ms) and/or diff-5ms (default: all three)")  # fmt: skip
     p.add_argument("--repeat", type=int, default=3, help="repetitions; medians are reported (default 3)")
     p.add_argument("--json", metavar="FILE", help="also write the numbers as JSON (atomically)")
     p.set_defaults(func=cmd_bench)
@@ -25,7 +26,7 @@ def cmd_bench(args) -> int:
 
     if args.repeat < 1:
         raise MmdynError(f"--repeat must be >= 1, got {args.repeat}")
-    res = run_bench(tuple(args.cases) or ("omni", "diff"), repeat=args.repeat)
+    res = run_bench(tuple(args.cases) or ("omni", "diff", "diff-5ms"), repeat=args.repeat)
     print(format_table(res))
     if args.json:
         io.write_json(args.json, res)
