@@ -211,6 +211,8 @@ def test_tiago_reduced_model(tiago):
     assert tiago.base_kind == "differential"
     assert set(tiago.wheel_joints) == {"wheel_left_joint", "wheel_right_joint"}
     assert tiago.eta_names[:2] == ("v", "omega")
+    units = dict(zip(tiago.eta_names, tiago.eta_units))
+    assert units["torso_lift_joint"] == "m/s" and units["arm_1_joint"] == "rad/s"  # prismatic vs revolute
     assert tiago.n_eta == tiago.nv - 3  # 3 base + 2 wheel velocities -> (v, ω)
     q, eta = random_states(tiago, 1, seed=16)[0]
     red = tiago.reduced(q, eta)

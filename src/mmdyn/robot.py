@@ -49,6 +49,14 @@ __all__ = ["MobileManipulator", "load"]
 _BASE_KINDS = {"diff": "differential", "differential": "differential", "omni": "omni", "omnidirectional": "omni"}
 
 
+def _rate_unit(model: pin.Model, j: int) -> str:
+    """"m/s" for a translational 1-DOF joint, else "rad/s" (from its motion subspace)."""
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    motion = np.asarray(data.joints[j].S).reshape(6, -1)
+    return "m/s" if model.nvs[j] == 1 and np.linalg.norm(motion[3:, 0]) < 1e-12 else "rad/s"
+
+
 def load(
     robot: str | Path = "diff",
     *,
@@ -157,7 +165,7 @@ class MobileManipulator:
             v_idx, names, units = [], [], []
             for n in free:
                 j = model.getJointId(n)
-                unit = "m/s" if "P" in model.joints[j].shortname().replace("Planar", "") else "rad/s"
+                unit = _rate_unit(model, j)
                 for k in range(model.nvs[j]):
                     v_idx.append(model.idx_vs[j] + k)
                     names.append(n if model.nvs[j] == 1 else f"{n}[{k}]")
