@@ -111,8 +111,8 @@ def omni_errors(path, t, e, *, t_conv: float, band_paper: float = 1e-3, title: s
     return _save(fig, Path(path))
 
 
-def omni_controls(path, t, tau, names: Sequence[str], *, limit: float = 3.0, title: str | None = None) -> Path:
-    """Fig. 4: control signals u (N·m): (a) wheels τ4..τ6, (b) arm τ1..τ3, with ±limit."""
+def _torque_panels(t, tau, names: Sequence[str]):
+    """A figure with wheel torques (top) and arm torques (bottom) plotted; (fig, axes, n_wheels)."""
     fig = _figure(9, 6.5)
     ax = fig.subplots(2, 1, sharex=True)
     tt, uu = _thin(t, tau)
@@ -120,6 +120,12 @@ def omni_controls(path, t, tau, names: Sequence[str], *, limit: float = 3.0, tit
     for i, n in enumerate(names):
         a = ax[0] if i < nw else ax[1]
         a.plot(tt, uu[:, i], color=_COLORS[i], lw=0.9, label=n)
+    return fig, ax, nw
+
+
+def omni_controls(path, t, tau, names: Sequence[str], *, limit: float = 3.0, title: str | None = None) -> Path:
+    """Fig. 4: control signals u (N·m): (a) wheels τ4..τ6, (b) arm τ1..τ3, with ±limit."""
+    fig, ax, nw = _torque_panels(t, tau, names)
     for a, what in zip(ax, ("wheel torques τ4..τ6", "arm torques τ1..τ3")):
         a.axhline(limit, color="k", ls="--", lw=0.8)
         a.axhline(-limit, color="k", ls="--", lw=0.8, label=f"±{limit:g} N·m (paper's design limit)")
@@ -284,13 +290,7 @@ def errors_with_zoom(path, t, err, labels: Sequence[str], *, ylabel: str, t_zoom
 
 def torques_plot(path, t, tau, names: Sequence[str], *, limits=None, title=None) -> Path:
     """Figs. 10/17/24: τ_red(t) (N·m), with the actuators' effort limits if given."""
-    fig = _figure(9, 6.5)
-    ax = fig.subplots(2, 1, sharex=True)
-    tt, uu = _thin(t, tau)
-    nw = sum("wheel" in n for n in names)
-    for i, n in enumerate(names):
-        a = ax[0] if i < nw else ax[1]
-        a.plot(tt, uu[:, i], color=_COLORS[i], lw=0.9, label=n)
+    fig, ax, nw = _torque_panels(t, tau, names)
     for a, what, idx in zip(ax, ("wheel torques τ_d, τ_i", "arm torques τ_1, τ_2"), (range(nw), range(nw, len(names)))):
         if limits is not None and len(idx):
             lim = float(np.max(np.asarray(limits)[list(idx)]))

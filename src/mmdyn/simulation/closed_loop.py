@@ -69,7 +69,6 @@ def run_compiled(robot, compiled, step, monitor, T, s, X, Q, E, U, Uc, bar, chun
     ints, fl, W = step.layout.ints, step.layout.fl, step._work
     n = len(T) - 1
     step.watch(monitor)  # the divergence checks run inside the step's last kernel
-    closure_every = monitor.closure_every if monitor._closures else 0
     step.prime(s)
     q, v, a = step._q, step._v, step._a
     crba, rnea, advance, record = pin.crba, pin.rnea, step.advance, _control_and_record
@@ -84,10 +83,7 @@ def run_compiled(robot, compiled, step, monitor, T, s, X, Q, E, U, Uc, bar, chun
         if k == n:
             break
         s = advance(s, U[k], M, hfull)
-        if step.problem:
-            monitor._diagnose(T[k + 1], k + 1, s)  # raises, saying when and what
-        if closure_every and (k + 1) % closure_every == 0:
-            monitor._check_closure(T[k + 1], k + 1, s)
+        monitor.check_after(T[k + 1], k + 1, s, step.problem)
         if (k + 1) % chunk == 0:
             bar.update(chunk)
     return s

@@ -98,6 +98,16 @@ class DivergenceMonitor:
             return
         self._diagnose(t, step, s)
 
+    def check_after(self, t: float, step: int, s: np.ndarray, problem: int | None = None) -> None:
+        """:meth:`check`, or — when the step already ran the compiled checks and reports their
+        ``problem`` code (:meth:`mmdyn.simulation.fast.FastZOHStep.watch`) — only the rest."""
+        if problem is None:
+            self.check(t, step, s)
+            return
+        if problem:
+            self._diagnose(t, step, s)  # raises, saying when and what
+        self._check_closure(t, step, s)
+
     def _diagnose(self, t: float, step: int, s: np.ndarray) -> None:
         """The detailed checks (run when the compiled check found something)."""
         if not np.all(np.isfinite(s)):

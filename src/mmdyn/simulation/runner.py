@@ -66,6 +66,11 @@ def _check_torque(tau, robot, t, step):
             f"for {bad}", t=t, step=step, what="non-finite torque")
 
 
+def problem(step) -> int | None:
+    """The divergence code a watching step reports for its last state, or None."""
+    return step.problem if isinstance(step, FastZOHStep) else None
+
+
 def _compiled_loop(controller, step, noise, observers, closed_loop):
     """The controller's compiled form when the compiled closed loop applies, else None."""
     if closed_loop is False or noise is not None or observers or not isinstance(step, FastZOHStep):
@@ -147,6 +152,8 @@ def simulate(
         step = fast_step_for(robot, plant, dt) or ZOHStep(rate, dt)
     q_of = getattr(step, "q_of", coords.to_q)  # the step's own q(s): shares the controller's evaluation
     monitor = DivergenceMonitor(robot, coords, drift_tol=drift_tol, max_speed=max_speed)
+    if isinstance(step, FastZOHStep):
+        step.watch(monitor)  # the step's last kernel runs the compiled checks: not twice
 
     T = np.arange(n + 1) * dt
     if callable(getattr(controller, "prepare", None)):
@@ -194,7 +201,7 @@ def simulate(
             _check_torque(tau, robot, t, k)
             X[k], Q[k], E[k], U[k], Uc[k] = s[:nx], q, eta, tau, cmd
             s = step(s, tau)
-            monitor.check(T[k + 1], k + 1, s)
+            monitor.check_after(T[k + 1], k + 1, s, problem(step))
             q = q_of(s)
             for ob in observers:
                 ob.update(T[k + 1], q, s[nx:], tau)
