@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..reduction.fast import njit
+from ..reduction.fast import kernel
 from ..trajectories.sample import wrap_angle
 from .base import Controller, check_gains, computed_torque
 
@@ -71,7 +71,7 @@ def _sinc(x):
     return np.sinc(np.asarray(x, dtype=float) / np.pi)
 
 
-@njit(cache=True)
+@kernel
 def _law(q, eta, rq, reta, retad, pf, pi, out):
     """The law (14)-(18)'s reduced acceleration into ``out`` (see DiffLeaderFollower).
 

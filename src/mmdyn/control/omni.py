@@ -28,14 +28,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..reduction.fast import njit
+from ..reduction.fast import kernel
 from ..trajectories.sample import wrap_angle
 from .base import Controller, check_gains, computed_torque
 
 __all__ = ["OmniGains", "OmniComputedTorque", "closed_loop_matrix"]
 
 
-@njit(cache=True)
+@kernel
 def _law(q, eta, rq, rqd, rqdd, pf, pi, out):
     """v_ξ = ξ̈_d + K_p e + K_d ė into ``out`` (robot's η coordinates).
 

@@ -34,7 +34,7 @@ import pinocchio as pin
 
 from ..exceptions import MmdynError
 
-__all__ = ["FastReduced", "Layout", "fast_form"]
+__all__ = ["FastReduced", "Layout", "fast_form", "kernel"]
 
 try:  # numba is a dependency; the fallback keeps mmdyn importable without a compiler
     from numba import njit
@@ -44,36 +44,50 @@ except ImportError:  # pragma: no cover
         return (lambda f: f) if not args or not callable(args[0]) else args[0]
 
 
+def kernel(fn=None, *, inline: bool = False):
+    """Compile ``fn`` as one of mmdyn's kernels: cached next to the package (a fresh install
+    compiles on first use), and numpy's error model (no Python-style zero-division checks:
+    a zero pivot is tested explicitly where it matters, the rest propagates inf/NaN, which the
+    divergence checks catch).  ``inline=True`` (``@kernel(inline=True)``): inlined into its
+    callers at compile time — for the small helpers that make views, whose results would
+    otherwise cost reference counting at every call."""
+    if fn is None:
+        return lambda f: kernel(f, inline=inline)
+    return njit(cache=True, error_model="numpy", inline="always" if inline else "never")(fn)
+
+
 # header of the packed int layout
 _NX, _NQ, _NV, _M, _NU, _IX, _IY, _IT, _IC, _N1, _N2, _NNZ, _HEAD = range(13)
 
 
-@njit(cache=True)
-def _parts(ints):
-    """Views of the packed int layout: (iq1, jx1, iq2, jx2, ptr, rows)."""
-    n1, n2, m, nnz = ints[_N1], ints[_N2], ints[_M], ints[_NNZ]
-    o = _HEAD
-    iq1 = ints[o : o + n1]
-    jx1 = ints[o + n1 : o + 2 * n1]
-    o += 2 * n1
-    iq2 = ints[o : o + n2]
-    jx2 = ints[o + n2 : o + 2 * n2]
-    o += 2 * n2
-    ptr = ints[o : o + m + 1]
-    rows = ints[o + m + 1 : o + m + 1 + nnz]
-    return iq1, jx1, iq2, jx2, ptr, rows
+@kernel(inline=True)
+def _offsets(ints):
+    """Where the packed int layout's arrays start: (iq1, jx1, iq2, jx2, ptr, rows).
+
+    The kernels index ``ints`` at these offsets directly: a view (slice) costs ~10 ns in a
+    compiled function (reference counting), more than the loops it would serve here.
+    """
+    n1, n2, m = ints[_N1], ints[_N2], ints[_M]
+    o_iq1 = _HEAD
+    o_jx1 = o_iq1 + n1
+    o_iq2 = o_jx1 + n1
+    o_jx2 = o_iq2 + n2
+    o_ptr = o_jx2 + n2
+    o_rows = o_ptr + m + 1
+    return o_iq1, o_jx1, o_iq2, o_jx2, o_ptr, o_rows
 
 
-@njit(cache=True)
+@kernel
 def _velocities(eta, q, ints, fl, v, a):
     """v = S₀ R_b η and a = Ṡη = S₀ Ṙ_b η."""
-    _, _, _, _, ptr, rows = _parts(ints)
+    o_ptr, o_rows = _offsets(ints)[4:]
     ix, iy, it = ints[_IX], ints[_IY], ints[_IT]
     cb, sb = 1.0, 0.0
     if ix >= 0:
         cb, sb = q[ints[_IC]], q[ints[_IC] + 1]
-    v[:] = 0.0
-    a[:] = 0.0
+    for r in range(v.shape[0]):
+        v[r] = 0.0
+        a[r] = 0.0
     for j in range(ints[_M]):
         e = eta[j]
         d = 0.0
@@ -83,36 +97,48 @@ def _velocities(eta, q, ints, fl, v, a):
         elif j == iy:
             e = -sb * eta[ix] + cb * eta[iy]
             d = eta[it] * (-cb * eta[ix] - sb * eta[iy])
-        for k in range(ptr[j], ptr[j + 1]):
-            v[rows[k]] += fl[k] * e
+        for k in range(ints[o_ptr + j], ints[o_ptr + j + 1]):
+            r = ints[o_rows + k]
+            v[r] += fl[k] * e
             if d != 0.0:
-                a[rows[k]] += fl[k] * d
+                a[r] += fl[k] * d
 
 
-@njit(cache=True)
-def _project(M, hfull, ints, fl, D, h):
-    """D₀ = S₀ᵀ M S₀ and h₀ = S₀ᵀ hfull (S₀ in compressed columns)."""
-    _, _, _, _, ptr, rows = _parts(ints)
-    m = ints[_M]
+@kernel
+def _project(M, hfull, ints, fl, D, h, T):
+    """D₀ = S₀ᵀ M S₀ into ``D`` and h₀ = S₀ᵀ hfull into ``h``.
+
+    Through ``T = S₀ᵀ M`` (m × nv scratch; rows of the symmetric M, so the inner loops run
+    over contiguous memory), then ``D₀ = T S₀`` (upper triangle, mirrored).
+    """
+    o_ptr, o_rows = _offsets(ints)[4:]
+    m, nv = ints[_M], ints[_NV]
+    for j in range(m):
+        for c in range(nv):
+            T[j, c] = 0.0
+        hj = 0.0
+        for k in range(ints[o_ptr + j], ints[o_ptr + j + 1]):
+            r, val = ints[o_rows + k], fl[k]
+            hj += val * hfull[r]
+            for c in range(nv):
+                T[j, c] += val * M[r, c]
+        h[j] = hj
     for i in range(m):
-        acc = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            acc += fl[k] * hfull[rows[k]]
-        h[i] = acc
         for j in range(i, m):
             acc = 0.0
-            for k in range(ptr[i], ptr[i + 1]):
-                r = rows[k]
-                sk = fl[k]
-                for l in range(ptr[j], ptr[j + 1]):
-                    acc += sk * M[r, rows[l]] * fl[l]
+            for k in range(ints[o_ptr + j], ints[o_ptr + j + 1]):
+                acc += T[i, ints[o_rows + k]] * fl[k]
             D[i, j] = acc
             D[j, i] = acc
 
 
-@njit(cache=True)
+@kernel
 def _cholesky_solve(D, rhs, L, out):
-    """Solve D out = rhs for symmetric positive definite D; False if D is not SPD."""
+    """Solve D out = rhs for symmetric positive definite D; False if D is not SPD.
+
+    ``L`` holds the factor below its diagonal and the pivots' reciprocals 1/L_jj on it
+    (multiplications instead of divisions on the critical path).
+    """
     n = D.shape[0]
     for j in range(n):
         acc = D[j, j]
@@ -120,41 +146,45 @@ def _cholesky_solve(D, rhs, L, out):
             acc -= L[j, k] * L[j, k]
         if not acc > 0.0:
             return False
-        L[j, j] = np.sqrt(acc)
+        inv = 1.0 / np.sqrt(acc)
+        L[j, j] = inv
         for i in range(j + 1, n):
             acc = D[i, j]
             for k in range(j):
                 acc -= L[i, k] * L[j, k]
-            L[i, j] = acc / L[j, j]
+            L[i, j] = acc * inv
     for i in range(n):  # L z = rhs
         acc = rhs[i]
         for k in range(i):
             acc -= L[i, k] * out[k]
-        out[i] = acc / L[i, i]
+        out[i] = acc * L[i, i]
     for i in range(n - 1, -1, -1):  # Lᵀ out = z
         acc = out[i]
         for k in range(i + 1, n):
             acc -= L[k, i] * out[k]
-        out[i] = acc / L[i, i]
+        out[i] = acc * L[i, i]
     return True
 
 
-@njit(cache=True)
+def work_shape(m: int, nv: int) -> tuple[int, int]:
+    """Shape of the solver's float work buffer (see :func:`_work_views`)."""
+    return 3 * m + 2, max(m, nv)
+
+
+@kernel(inline=True)
 def _work_views(ints, w):
-    """(D, h, L, rhs) views of the solver's float work buffer."""
+    """(D, h, L, rhs, T) views of the solver's work buffer ``w`` (2-D, :func:`work_shape`):
+    D₀ and h₀ of the last projection, the Cholesky factor, a right-hand side and the m × nv
+    scratch T = S₀ᵀ M.  Blocks of whole rows (m × the buffer's width, of which the first m,
+    or nv for T, are used): views without a reshape, and C-contiguous for the compiler."""
     m = ints[_M]
-    D = w[: m * m].reshape((m, m))
-    L = w[m * m : 2 * m * m].reshape((m, m))
-    h = w[2 * m * m : 2 * m * m + m]
-    rhs = w[2 * m * m + m : 2 * m * m + 2 * m]
-    return D, h, L, rhs
+    return w[:m], w[3 * m, :m], w[m : 2 * m], w[3 * m + 1, :m], w[2 * m : 3 * m]
 
 
-@njit(cache=True)
-def _eta_dot(M, hfull, tau, q, ints, fl, w, out):
-    """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``; False if D₀ is not positive definite."""
-    D, h, L, rhs = _work_views(ints, w)
-    _project(M, hfull, ints, fl, D, h)
+@kernel
+def _solve_projected(tau, q, ints, fl, D, h, L, rhs, out):
+    """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``, from a projection (:func:`_project`);
+    False if D₀ is not positive definite."""
     m, nu, nnz = ints[_M], ints[_NU], ints[_NNZ]
     for i in range(m):
         acc = -h[i]
@@ -172,21 +202,28 @@ def _eta_dot(M, hfull, tau, q, ints, fl, w, out):
     return True
 
 
-@njit(cache=True)
-def _computed_torque(M, hfull, acc, q, ints, fl, w, tau):
-    """τ = P₀⁻¹ (D₀ R_b a + h₀) (needs a square, invertible P₀: ``fl`` holds P₀⁻¹)."""
-    D, h, _, rhs = _work_views(ints, w)
-    _project(M, hfull, ints, fl, D, h)
+@kernel
+def _eta_dot(M, hfull, tau, q, ints, fl, w, out):
+    """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``; False if D₀ is not positive definite."""
+    D, h, L, rhs, T = _work_views(ints, w)
+    _project(M, hfull, ints, fl, D, h, T)
+    return _solve_projected(tau, q, ints, fl, D, h, L, rhs, out)
+
+
+@kernel
+def _torque_projected(acc, q, ints, fl, D, h, L, rhs, tau):
+    """τ = P₀⁻¹ (D₀ R_b a + h₀) from a projection (needs a square, invertible P₀: ``fl``
+    holds P₀⁻¹).  Uses ``L`` and ``rhs`` as scratch; leaves D₀, h₀ as they were."""
     m, nu, nnz = ints[_M], ints[_NU], ints[_NNZ]
     ix, iy = ints[_IX], ints[_IY]
-    ab = rhs  # R_b a, then D₀ R_b a + h₀ below
+    ab = rhs  # R_b a
     for i in range(m):
         ab[i] = acc[i]
     if ix >= 0:
         c, s = q[ints[_IC]], q[ints[_IC] + 1]
         ab[ix] = c * acc[ix] + s * acc[iy]
         ab[iy] = -s * acc[ix] + c * acc[iy]
-    r = np.empty(m)
+    r = L[0]  # D₀ R_b a + h₀ (L is free until the next Cholesky)
     for i in range(m):
         total = h[i]
         for j in range(m):
@@ -198,6 +235,14 @@ def _computed_torque(M, hfull, acc, q, ints, fl, w, tau):
         for i in range(m):
             total += fl[off + k * m + i] * r[i]
         tau[k] = total
+
+
+@kernel
+def _computed_torque(M, hfull, acc, q, ints, fl, w, tau):
+    """τ = P₀⁻¹ (D₀ R_b a + h₀) (needs a square, invertible P₀: ``fl`` holds P₀⁻¹)."""
+    D, h, L, rhs, T = _work_views(ints, w)
+    _project(M, hfull, ints, fl, D, h, T)
+    _torque_projected(acc, q, ints, fl, D, h, L, rhs, tau)
 
 
 def fast_form(reduction):
@@ -247,7 +292,7 @@ class Layout:
         P0inv = np.linalg.inv(P0) if self.square else np.zeros((nu, m))
         self.fl = np.concatenate([vals, P0.ravel(), P0inv.ravel()])
         self.P0 = P0
-        self.work = np.zeros(2 * m * m + 2 * m)
+        self.work = np.zeros(work_shape(m, model.nv))
 
 
 class FastReduced:
@@ -301,8 +346,9 @@ class FastReduced:
         """``(M, D̄, C̄η + Ḡ, P, S, v, Ṡη)`` in the robot's coordinates (no input checks)."""
         M, hfull, v, a = self.evaluate(q, eta)
         v, a = v.copy(), a.copy()
-        D, h = np.empty((self.n_eta, self.n_eta)), np.empty(self.n_eta)
-        _project(M, hfull, self.layout.ints, self.layout.fl, D, h)
+        D, h, _, _, T = _work_views(self.layout.ints, np.empty_like(self.layout.work))
+        _project(M, hfull, self.layout.ints, self.layout.fl, D, h, T)
+        D = D[:, : self.n_eta].copy()
         Rb = self.rotation(q)
         if Rb is None:
             return M, D, h, self.P0.copy(), self.S0, v, a
@@ -326,7 +372,7 @@ class FastReduced:
         lay = self.layout
         if not _eta_dot(M, hfull, tau, q, lay.ints, lay.fl, lay.work, out):
             m = self.n_eta
-            w = np.linalg.eigvalsh(lay.work[: m * m].reshape(m, m))
+            w = np.linalg.eigvalsh(lay.work[:m, :m])
             raise MmdynError(
                 f"the reduced inertia D̄ is not positive definite (smallest eigenvalue {w[0]:.3g}): some reduced "
                 f"velocity moves no inertia; check the description's masses and inertias"

@@ -6,12 +6,15 @@ measurement noise) and the controller has a compiled law whose model is the robo
 
 * ``crba`` and ``rnea`` at the step's start (the first RK4 stage's, prepared by the previous
   step's last kernel, which also ran the divergence checks),
-* one kernel: the law's reduced acceleration, computed torque
-  ``τ = P₀⁻¹ (D₀ R_b a + h₀)``, saturation, and the recording of the state and torques,
-* :meth:`~.fast.FastZOHStep.advance` (three more ``crba``/``rnea`` and their kernels).
+* one kernel (:func:`_control_record_stage`): the law's reduced acceleration, computed
+  torque ``τ = P₀⁻¹ (D₀ R_b a + h₀)``, saturation, the recording of the state and torques,
+  and — from the same projection ``D₀, h₀`` — the first RK4 stage,
+* the three other stages of :class:`~.fast.FastZOHStep` (``crba``, ``rnea`` and a kernel each).
 
-It computes exactly what the general loop computes (the same kernels in the same order;
-``tests/test_perf.py`` checks ≤ 1e-12); the general loop serves every other case.
+The run is recorded into one array of rows ``[x | η | q | τ | τ_cmd]`` (one argument instead
+of five), split into the result's arrays at the end.  It computes exactly what the general
+loop computes (the same kernels in the same order; ``tests/test_perf.py`` checks ≤ 1e-12);
+the general loop serves every other case.
 """
 
 from __future__ import annotations
@@ -23,8 +26,9 @@ import pinocchio as pin
 
 from ..control.diff import _law as _diff_law
 from ..control.omni import _law as _omni_law
-from ..exceptions import SimulationDivergedError
-from ..reduction.fast import _NQ, _NV, _NX, _computed_torque, njit
+from ..exceptions import MmdynError, SimulationDivergedError
+from ..reduction.fast import _M, _NQ, _NU, _NX, _project, _torque_projected, _work_views, kernel
+from .fast import _combine, _stage, _stage_projected, _views
 
 __all__ = ["run_compiled", "LAWS"]
 
@@ -33,57 +37,91 @@ __all__ = ["run_compiled", "LAWS"]
 LAWS = (_omni_law, _diff_law)
 
 
-@njit(cache=True)
-def _control_and_record(law_id, M, hfull, s, k, R0, R1, R2, pf, pi, lo, hi, ints, fl, W, X, Q, E, U, Uc):
-    """Row k: a = law(...), τ_cmd by computed torque, τ = clip(τ_cmd); record s, q, η, τ, τ_cmd."""
-    n = s.shape[0]
-    nx, nq, nv = ints[_NX], ints[_NQ], ints[_NV]
-    q = W[n : n + nq]
-    eta = s[nx:]
-    acc = np.empty(eta.shape[0])
+@kernel
+def _control_record_stage(law_id, M, hfull, k, half, ints, fl, W, ref, cf, ci, rec):
+    """Row k of the run, then its first RK4 stage.  Returns 0, 1 (non-finite torque) or
+    2 (D̄ not positive definite).
+
+    ``a = law(q, η, r₀, r₁, r₂)`` with ``ref[k] = [r₀ | r₁ | r₂]`` (widths ``ci[0]``, ``ci[1]``,
+    the rest), ``pf = cf[2 nu:]``, ``pi = ci[2:]``; ``τ_cmd`` by computed torque;
+    ``τ = clip(τ_cmd, cf[:nu], cf[nu:2 nu])``; ``rec[k] = [s | q | τ | τ_cmd]``.
+    """
+    s, tau, _, _, q, _, _, w = _views(ints, W)
+    D, h, L, rhs, T = _work_views(ints, w)
+    n, nq, nu, m = s.shape[0], ints[_NQ], ints[_NU], ints[_M]
+    eta = s[ints[_NX] :]
+    w0, w1 = ci[0], ci[0] + ci[1]
+    r = ref[k]
+    acc = np.empty(m)
     if law_id == 0:
-        _omni_law(q, eta, R0[k], R1[k], R2[k], pf, pi, acc)
+        _omni_law(q, eta, r[:w0], r[w0:w1], r[w1:], cf[2 * nu :], ci[2:], acc)
     else:
-        _diff_law(q, eta, R0[k], R1[k], R2[k], pf, pi, acc)
-    cmd = Uc[k]
-    _computed_torque(M, hfull, acc, q, ints, fl, W[n + nq + 2 * nv :], cmd)
+        _diff_law(q, eta, r[:w0], r[w0:w1], r[w1:], cf[2 * nu :], ci[2:], acc)
+    row = rec[k]
+    cmd = row[n + nq + nu :]
+    _project(M, hfull, ints, fl, D, h, T)
+    _torque_projected(acc, q, ints, fl, D, h, L, rhs, cmd)
     finite = True
-    for i in range(cmd.shape[0]):
-        U[k, i] = min(max(cmd[i], lo[i]), hi[i])
+    for i in range(nu):
+        tau[i] = min(max(cmd[i], cf[i]), cf[nu + i])
+        row[n + nq + i] = tau[i]
         if not math.isfinite(cmd[i]):
             finite = False
-    for i in range(nx):
-        X[k, i] = s[i]
+    for i in range(n):
+        row[i] = s[i]
     for i in range(nq):
-        Q[k, i] = q[i]
-    for i in range(eta.shape[0]):
-        E[k, i] = eta[i]
-    return finite
+        row[n + i] = q[i]
+    if not finite:
+        return 1
+    if not _stage_projected(0, half, ints, fl, W, D, h, L, rhs):
+        return 2
+    return 0
 
 
 def run_compiled(robot, compiled, step, monitor, T, s, X, Q, E, U, Uc, bar, chunk) -> np.ndarray:
-    """Run the steps ``0 … n-1`` and record row ``n``; returns the final state (see module doc)."""
-    law, (R0, R1, R2), pf, pi, lo, hi = compiled
+    """Run the steps ``0 … n-1`` from ``s`` and fill rows ``0 … n`` of X, Q, E, U, Uc;
+    returns the final state (see the module doc)."""
+    law, tables, pf, pi, lo, hi = compiled
     law_id = LAWS.index(law)
     model, data = step.model, step.data
-    ints, fl, W = step.layout.ints, step.layout.fl, step._work
-    n = len(T) - 1
+    ints, fl, W = step.layout.ints, step.layout.fl, step.work
+    n, nx, nq, nu = len(T) - 1, X.shape[1], Q.shape[1], U.shape[1]
+    ns = nx + E.shape[1]
+    ref = np.ascontiguousarray(np.hstack(tables))
+    cf = np.concatenate([lo, hi, pf]).astype(float)
+    ci = np.concatenate([[tables[0].shape[1], tables[1].shape[1]], pi]).astype(np.int64)
+    rec = np.empty((n + 1, ns + nq + 2 * nu))
     step.watch(monitor)  # the divergence checks run inside the step's last kernel
     step.prime(s)
+    state = step.state
     q, v, a = step._q, step._v, step._a
-    crba, rnea, advance, record = pin.crba, pin.rnea, step.advance, _control_and_record
+    mon_f, mon_i = step.mon_f, step.mon_i
+    half, dt = 0.5 * step.dt, step.dt
+    crba, rnea, first, stage, combine = pin.crba, pin.rnea, _control_record_stage, _stage, _combine
+    every = monitor.closure_every if monitor.has_closures else n + 1  # the Python-side checks
     for k in range(n + 1):
-        M = crba(model, data, q)
-        hfull = rnea(model, data, q, v, a)
-        if not record(law_id, M, hfull, s, k, R0, R1, R2, pf, pi, lo, hi, ints, fl, W, X, Q, E, U, Uc):
-            bad = [robot.actuator_names[i] for i in np.flatnonzero(~np.isfinite(Uc[k]))]
+        code = first(law_id, crba(model, data, q), rnea(model, data, q, v, a), k, half, ints, fl, W, ref, cf, ci, rec)
+        if code == 1:
+            bad = [robot.actuator_names[i] for i in np.flatnonzero(~np.isfinite(rec[k, ns + nq + nu :]))]
             raise SimulationDivergedError(
                 f"simulation diverged at t = {T[k]:.6g} s (step {k}): the controller returned non-finite torques "
                 f"for {bad}", t=float(T[k]), step=k, what="non-finite torque")  # fmt: skip
         if k == n:
             break
-        s = advance(s, U[k], M, hfull)
-        monitor.check_after(T[k + 1], k + 1, s, step.problem)
+        if code or not stage(crba(model, data, q), rnea(model, data, q, v, a), 1, half, ints, fl, W) \
+                or not stage(crba(model, data, q), rnea(model, data, q, v, a), 2, dt, ints, fl, W):  # fmt: skip
+            code = -1
+        else:
+            code = combine(crba(model, data, q), rnea(model, data, q, v, a), dt, ints, fl, W, mon_f, mon_i)
+        if code < 0:
+            step._last = None
+            raise MmdynError(f"the reduced inertia D̄ stopped being positive definite during step {k} "
+                             f"(t = {T[k]:.6g} s)")  # fmt: skip
+        if code or (k + 1) % every == 0:
+            monitor.check_after(T[k + 1], k + 1, state, code)
         if (k + 1) % chunk == 0:
             bar.update(chunk)
-    return s
+    step._last = None  # the work buffer's state is not an array the caller holds
+    X[:], E[:], Q[:] = rec[:, :nx], rec[:, nx:ns], rec[:, ns : ns + nq]
+    U[:], Uc[:] = rec[:, ns + nq : ns + nq + nu], rec[:, ns + nq + nu :]
+    return state.copy()

@@ -2,12 +2,18 @@ r"""The fast simulation step: RK4 with zero-order hold, fused around Pinocchio's
 
 Same physics as :class:`~.step.ZOHStep` over :class:`~.step.StateRate` with the robot as
 its own plant — ``ẋ = W(θ) S(q) η``, ``η̇ = D̄⁻¹(Pτ - C̄η - Ḡ)`` from
-:mod:`mmdyn.reduction.fast` — but each RK4 stage is four calls:
+:mod:`mmdyn.reduction.fast` — but each RK4 stage is three calls:
 
-``pinocchio.crba``, ``pinocchio.rnea(q, v, Ṡη)`` and one compiled kernel that solves the
-stage's ``η̇`` (projection + Cholesky) and prepares the next stage: its state
-``y = s + c·k``, configuration ``q = to_q(x)``, tree velocity ``v = S(q) η``, ``Ṡη`` and
-``ẋ = W(θ) v`` (the last kernel combines the four stages instead).
+``pinocchio.crba``, ``pinocchio.rnea(q, v, Ṡη)`` and one compiled kernel (:func:`_stage`)
+that solves the stage's ``η̇`` (projection + Cholesky) and prepares the next stage: its
+state ``y = s + c·k``, configuration ``q = to_q(y)``, tree velocity ``v = S(q) η``, ``Ṡη``
+and ``ẋ = W(θ) v``.  The last kernel (:func:`_combine`) combines the four stages into the
+new state, prepares the next step's first stage and runs the divergence checks.
+
+Everything the kernels read and write lives in **one work buffer** (a compiled call costs
+about 50 ns per array argument), laid out by :func:`_views` as
+``[s | τ | k₁ k₂ k₃ k₄ | y | q | v | Ṡη | solver work]``; Pinocchio reads ``q``, ``v``,
+``Ṡη`` from their views in place.
 
 The first stage is at the step's start state, where the controller has just evaluated
 the same ``crba``/``rnea`` (computed torque): that evaluation is shared through the
@@ -22,59 +28,97 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import MmdynError
-from ..reduction.fast import _NQ, _NV, _NX, Layout, _eta_dot, _parts, _velocities, njit
+from ..reduction.fast import (_M, _N1, _N2, _NQ, _NU, _NV, _NX, Layout, _offsets, _project, _solve_projected,
+                              _velocities, _work_views, kernel)  # fmt: skip
 from .coordinates import TreeCoordinates
 
 __all__ = ["FastZOHStep", "fast_step_for"]
 
 
-@njit(cache=True)
+#: Rows of the step's work buffer (2-D, :func:`work_shape`): the state, the held torque,
+#: the four stage rates, the stage's state and its Pinocchio inputs; the solver's rows follow.
+_ROW_S, _ROW_TAU, _ROW_K, _ROW_Y, _ROW_Q, _ROW_V, _ROW_A, _ROW_SOLVER = 0, 1, 2, 6, 7, 8, 9, 10
+
+
+@kernel(inline=True)
+def _views(ints, W):
+    """(s, τ, K, y, q, v, a, solver work): the views of the step's work buffer ``W`` (one
+    row each, K four rows; n = nx + n_eta).  Rows, so no view needs a reshape."""
+    nq, nv, nu = ints[_NQ], ints[_NV], ints[_NU]
+    n = ints[_NX] + ints[_M]
+    return (W[_ROW_S, :n], W[_ROW_TAU, :nu], W[_ROW_K : _ROW_K + 4, :n], W[_ROW_Y, :n], W[_ROW_Q, :nq],
+            W[_ROW_V, :nv], W[_ROW_A, :nv], W[_ROW_SOLVER:, :])  # fmt: skip
+
+
+def work_shape(ints: np.ndarray, solver: tuple[int, int]) -> tuple[int, int]:
+    """Shape of the work buffer of :func:`_views` (``solver``: the solver work's shape)."""
+    n = int(ints[_NX] + ints[_M])
+    return _ROW_SOLVER + solver[0], max(n, int(ints[_NQ]), int(ints[_NV]), int(ints[_NU]), solver[1])
+
+
+@kernel
 def _to_q(y, ints, q):
     """q = to_q(y[:nx]) (the numba twin of TreeCoordinates.to_q)."""
-    iq1, jx1, iq2, jx2, _, _ = _parts(ints)
+    o_iq1, o_jx1, o_iq2, o_jx2 = _offsets(ints)[:4]
     q[0] = y[0]
     q[1] = y[1]
     q[2] = np.cos(y[2])
     q[3] = np.sin(y[2])
-    for m in range(iq1.shape[0]):
-        q[iq1[m]] = y[jx1[m]]
-    for m in range(iq2.shape[0]):
-        q[iq2[m]] = np.cos(y[jx2[m]])
-        q[iq2[m] + 1] = np.sin(y[jx2[m]])
+    for m in range(ints[_N1]):
+        q[ints[o_iq1 + m]] = y[ints[o_jx1 + m]]
+    for m in range(ints[_N2]):
+        th = y[ints[o_jx2 + m]]
+        q[ints[o_iq2 + m]] = np.cos(th)
+        q[ints[o_iq2 + m] + 1] = np.sin(th)
 
 
-@njit(cache=True)
-def _prelude(s, k, c, ints, fl, work, sdot):
-    """work = [y | q | v | a] with y = s + c k, q = to_q(y), v = S η, a = Ṡη; sdot[:nx] = W(θ) v."""
-    n = s.shape[0]
-    nx, nq, nv = ints[_NX], ints[_NQ], ints[_NV]
-    y = work[:n]
-    q = work[n : n + nq]
-    v = work[n + nq : n + nq + nv]
-    a = work[n + nq + nv : n + nq + 2 * nv]
-    for i in range(n):
-        y[i] = s[i] + c * k[i]
+@kernel
+def _prelude(s, K, y, q, v, a, i, c, j, ints, fl):
+    """The stage at ``y = s + c K[i]`` (y = s when c = 0): its q = to_q(y), v = S η, a = Ṡη,
+    and ``K[j, :nx] = W(θ) v``."""
+    nx, n = ints[_NX], s.shape[0]
+    if c == 0.0:
+        for r in range(n):
+            y[r] = s[r]
+    else:
+        for r in range(n):
+            y[r] = s[r] + c * K[i, r]
     _to_q(y, ints, q)
     _velocities(y[nx:], q, ints, fl, v, a)
-    for i in range(nx):
-        sdot[i] = v[i]
-    sdot[0] = q[2] * v[0] - q[3] * v[1]
-    sdot[1] = q[3] * v[0] + q[2] * v[1]
+    for r in range(nx):
+        K[j, r] = v[r]
+    K[j, 0] = q[2] * v[0] - q[3] * v[1]
+    K[j, 1] = q[3] * v[0] + q[2] * v[1]
 
 
-@njit(cache=True)
-def _solve_then_prelude(M, hfull, tau, s, K, i, c, ints, fl, W):
-    """K[i, nx:] = η̇ at the current stage; then the next stage's prelude (y = s + c K[i] ...)
-    into W = [y | q | v | a | solver work] and K[i + 1, :nx].  False if D̄ is not SPD."""
-    n = s.shape[0]
-    nx, nq, nv = ints[_NX], ints[_NQ], ints[_NV]
-    if not _eta_dot(M, hfull, tau, W[n : n + nq], ints, fl, W[n + nq + 2 * nv :], K[i, nx:]):
+@kernel
+def _prime(s_in, ints, fl, W):
+    """s = s_in and the first stage's prelude at it."""
+    s, _, K, y, q, v, a, _ = _views(ints, W)
+    s[:] = s_in
+    _prelude(s, K, y, q, v, a, 0, 0.0, 0, ints, fl)
+
+
+@kernel
+def _stage_projected(i, c, ints, fl, W, D, h, L, rhs):
+    """K[i, nx:] = η̇ of stage i from its projection ``D``, ``h`` (:func:`_project`); then the
+    prelude of stage i + 1 at ``y = s + c K[i]``.  False if D̄ is not positive definite."""
+    s, tau, K, y, q, v, a, _ = _views(ints, W)
+    if not _solve_projected(tau, q, ints, fl, D, h, L, rhs, K[i, ints[_NX] :]):
         return False
-    _prelude(s, K[i], c, ints, fl, W, K[i + 1])
+    _prelude(s, K, y, q, v, a, i, c, i + 1, ints, fl)
     return True
 
 
-@njit(cache=True)
+@kernel
+def _stage(M, hfull, i, c, ints, fl, W):
+    """:func:`_stage_projected` from stage i's ``crba``/``rnea``."""
+    D, h, L, rhs, T = _work_views(ints, _views(ints, W)[7])
+    _project(M, hfull, ints, fl, D, h, T)
+    return _stage_projected(i, c, ints, fl, W, D, h, L, rhs)
+
+
+@kernel
 def _problem(s, nx, mon_f, mon_i):
     """The divergence checks of :class:`~.monitor.DivergenceMonitor`, packed:
     0 fine, 1 non-finite state, 2 |η_i| above mon_f[0], 3 loop-closure drift above mon_f[1]."""
@@ -94,19 +138,21 @@ def _problem(s, nx, mon_f, mon_i):
     return 0
 
 
-@njit(cache=True)
-def _solve_then_combine(M, hfull, tau, s, K, dt, ints, fl, W, out, mon_f, mon_i):
-    """K[3, nx:] = η̇ at the last stage; out = s + dt/6 (k1 + 2 k2 + 2 k3 + k4); then the
-    next step's first prelude at ``out`` (so its q, v, Ṡη and K[0, :nx] are ready) and the
-    divergence checks of ``out``.  Returns -1 if D̄ is not SPD, else :func:`_problem`'s code."""
-    n = s.shape[0]
-    nx, nq, nv = ints[_NX], ints[_NQ], ints[_NV]
-    if not _eta_dot(M, hfull, tau, W[n : n + nq], ints, fl, W[n + nq + 2 * nv :], K[3, nx:]):
+@kernel
+def _combine(M, hfull, dt, ints, fl, W, mon_f, mon_i):
+    """K[3, nx:] = η̇ at the last stage; ``s ← s + dt/6 (k₁ + 2k₂ + 2k₃ + k₄)``; then the
+    next step's first prelude at the new ``s`` and its divergence checks.  Returns -1 if D̄
+    is not positive definite, else :func:`_problem`'s code."""
+    s, tau, K, y, q, v, a, w = _views(ints, W)
+    D, h, L, rhs, T = _work_views(ints, w)
+    nx = ints[_NX]
+    _project(M, hfull, ints, fl, D, h, T)
+    if not _solve_projected(tau, q, ints, fl, D, h, L, rhs, K[3, nx:]):
         return -1
-    for j in range(n):
-        out[j] = s[j] + (dt / 6.0) * (K[0, j] + 2.0 * K[1, j] + 2.0 * K[2, j] + K[3, j])
-    _prelude(out, out, 0.0, ints, fl, W, K[0])  # y = out + 0·out = out
-    return _problem(out, nx, mon_f, mon_i)
+    for j in range(s.shape[0]):
+        s[j] += (dt / 6.0) * (K[0, j] + 2.0 * K[1, j] + 2.0 * K[2, j] + K[3, j])
+    _prelude(s, K, y, q, v, a, 0, 0.0, 0, ints, fl)
+    return _problem(s, nx, mon_f, mon_i)
 
 
 class FastZOHStep:
@@ -124,16 +170,17 @@ class FastZOHStep:
         self.nx = coords.nx
         self.layout = Layout(robot.model, fast.S0, fast.rot, fast.B,
                              tree=(coords._iq1, coords._jx1, coords._iq2, coords._jx2))  # fmt: skip
-        n, nq, nv = self.nx + robot.n_eta, robot.nq, robot.nv
-        self._work = np.zeros(n + nq + 2 * nv + self.layout.work.shape[0])  # [y | q | v | a | solver]
-        self._y = self._work[:n]
-        self._q = self._work[n : n + nq]
-        self._v = self._work[n + nq : n + nq + nv]
-        self._a = self._work[n + nq + nv : n + nq + 2 * nv]
-        self._K = np.zeros((4, n))  # the RK4 stage rates k1..k4
-        self._zero = np.zeros(n)
+        ints = self.layout.ints
+        self.work = np.zeros(work_shape(ints, self.layout.work.shape))
+        # persistent views of the work buffer (Pinocchio reads q, v, Ṡη from them in place)
+        self._s, self._tau, self._K, _, self._q, self._v, self._a, _ = _views(ints, self.work)
         self.watch(None)
-        self._last = None  # the last state returned; work/k1 then hold its first prelude
+        self._last = None  # the last state returned; the work buffer then holds its first prelude
+
+    @property
+    def state(self) -> np.ndarray:
+        """The work buffer's current state ``s`` (a view: the next step overwrites it)."""
+        return self._s
 
     def q_of(self, s: np.ndarray) -> np.ndarray:
         """The configuration of state ``s``, computed exactly as the RK4 stages do."""
@@ -148,46 +195,46 @@ class FastZOHStep:
         (finite, bounded η, loop closure), inside the last kernel; ``self.problem`` is then
         its code (0: fine) and the monitor explains a non-zero one.  None: finiteness only."""
         if monitor is None:
-            self._mon_f, self._mon_i = np.array([np.inf, np.inf]), np.zeros(2, dtype=np.int64)
+            self.mon_f, self.mon_i = np.array([np.inf, np.inf]), np.zeros(2, dtype=np.int64)
         else:
             dep, ind, G, c = monitor._fast_args
-            self._mon_f = np.concatenate([[monitor.max_speed, monitor.drift_tol], c, np.ravel(G)])
-            self._mon_i = np.concatenate([[len(dep), len(ind)], dep, ind]).astype(np.int64)
+            self.mon_f = np.concatenate([[monitor.max_speed, monitor.drift_tol], c, np.ravel(G)])
+            self.mon_i = np.concatenate([[len(dep), len(ind)], dep, ind]).astype(np.int64)
         self.problem = 0
-        # everything advance() reads, in one tuple (a single unpacking in the hot path)
-        self._hot = (self._K, 0.5 * self.dt, self.dt, self.model, self.data, self.layout.ints, self.layout.fl,
-                     self._work, self._q, self._v, self._a, self._mon_f, self._mon_i)  # fmt: skip
 
     def prime(self, s: np.ndarray) -> None:
-        """Prepare the first stage at ``s`` (its q, v, Ṡη in ``self._q/_v/_a``)."""
+        """Load ``s`` into the work buffer and prepare its first stage (q, v, Ṡη)."""
         if s is not self._last:
-            _prelude(s, self._zero, 0.0, self.layout.ints, self.layout.fl, self._work, self._K[0])
+            _prime(np.asarray(s, dtype=float), self.layout.ints, self.layout.fl, self.work)
             self._last = s
 
     def __call__(self, s: np.ndarray, tau: np.ndarray) -> np.ndarray:
         self.prime(s)
         q, fast = self._q, self.fast
-        if fast._key == (q.tobytes(), s[self.nx :].tobytes()):
+        if fast._key == (q.tobytes(), self._s[self.nx :].tobytes()):
             M, hfull = fast._M, fast._hfull  # the controller's evaluation at this very state
         else:
             M = pin.crba(self.model, self.data, q)
             hfull = pin.rnea(self.model, self.data, q, self._v, self._a)
-        return self.advance(s, np.asarray(tau, dtype=float), M, hfull)
+        self._tau[:] = tau
+        return self.advance(M, hfull)
 
-    def advance(self, s: np.ndarray, tau: np.ndarray, M: np.ndarray, hfull: np.ndarray) -> np.ndarray:
-        """The RK4 step from a primed ``s`` whose first-stage ``crba``/``rnea`` are ``M``, ``hfull``."""
-        K, half, dt, model, data, ints, fl, W, q, v, a, mon_f, mon_i = self._hot
-        crba, rnea = pin.crba, pin.rnea
-        ok = _solve_then_prelude(M, hfull, tau, s, K, 0, half, ints, fl, W)
-        ok = _solve_then_prelude(crba(model, data, q), rnea(model, data, q, v, a), tau, s, K, 1, half, ints, fl, W) and ok
-        ok = _solve_then_prelude(crba(model, data, q), rnea(model, data, q, v, a), tau, s, K, 2, dt, ints, fl, W) and ok
-        out = np.empty_like(s)
-        code = _solve_then_combine(crba(model, data, q), rnea(model, data, q, v, a), tau, s, K, dt, ints, fl, W, out,
-                                   mon_f, mon_i)  # fmt: skip
-        self.problem = code if code > 0 else 0
-        if not ok or code < 0:
-            self._last = None
+    def advance(self, M: np.ndarray, hfull: np.ndarray) -> np.ndarray:
+        """The RK4 step from the loaded state and torque, whose first-stage ``crba``/``rnea``
+        are ``M``, ``hfull``; returns the new state (a new array)."""
+        model, data, ints, fl, W, q, v, a = self.model, self.data, self.layout.ints, self.layout.fl, self.work, \
+            self._q, self._v, self._a  # fmt: skip
+        half, dt, crba, rnea = 0.5 * self.dt, self.dt, pin.crba, pin.rnea
+        self._last = None
+        ok = _stage(M, hfull, 0, half, ints, fl, W)
+        ok = ok and _stage(crba(model, data, q), rnea(model, data, q, v, a), 1, half, ints, fl, W)
+        ok = ok and _stage(crba(model, data, q), rnea(model, data, q, v, a), 2, dt, ints, fl, W)
+        code = _combine(crba(model, data, q), rnea(model, data, q, v, a), dt, ints, fl, W, self.mon_f, self.mon_i) \
+            if ok else -1  # fmt: skip
+        if code < 0:
             raise MmdynError("the reduced inertia D̄ stopped being positive definite during the step")
+        self.problem = code
+        out = self._s.copy()
         self._last = out
         return out
 

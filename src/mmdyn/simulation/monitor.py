@@ -20,12 +20,12 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import SimulationDivergedError
-from ..reduction.fast import njit
+from ..reduction.fast import kernel
 
 __all__ = ["DivergenceMonitor"]
 
 
-@njit(cache=True)
+@kernel
 def _first_problem(s, nx, max_speed, dep, ind, G, c, drift_tol):
     """0 if the state is fine, else 1 (non-finite), 2 (speed) or 3 (loop-closure drift)."""
     for i in range(s.shape[0]):
@@ -71,6 +71,11 @@ class DivergenceMonitor:
             if model.existFrame(c.frame_a) and model.existFrame(c.frame_b):
                 self._closures.append((c.frame_a, c.frame_b, model.getFrameId(c.frame_a), model.getFrameId(c.frame_b)))
         self._data = model.createData()
+
+    @property
+    def has_closures(self) -> bool:
+        """Whether there are frame closures to check (every ``closure_every`` steps, in Python)."""
+        return bool(self._closures)
 
     def coupling_drift(self, x: np.ndarray) -> float:
         """max |θ_dep - (G θ_ind + c)| (rad); 0 without closed chains."""
