@@ -32,31 +32,32 @@ from .fast import _combine, _stage, _stage_projected, _views
 
 __all__ = ["run_compiled", "LAWS"]
 
-#: The compiled laws the closed loop knows, by id.  (A compiled function passed as an
+#: The compiled laws the closed loop knows, by id (``ci[0]``).  (A compiled function passed as an
 #: argument costs several µs per call to dispatch; a static choice by id costs nothing.)
 LAWS = (_omni_law, _diff_law)
 
 
 @kernel
-def _control_record_stage(law_id, M, hfull, k, half, ints, fl, W, ref, cf, ci, rec):
+def _control_record_stage(M, hfull, k, ints, W, ref, cf, ci, rec):
     """Row k of the run, then its first RK4 stage.  Returns 0, 1 (non-finite torque) or
     2 (D̄ not positive definite).
 
-    ``a = law(q, η, r₀, r₁, r₂)`` with ``ref[k] = [r₀ | r₁ | r₂]`` (widths ``ci[0]``, ``ci[1]``,
-    the rest), ``pf = cf[2 nu:]``, ``pi = ci[2:]``; ``τ_cmd`` by computed torque;
-    ``τ = clip(τ_cmd, cf[:nu], cf[nu:2 nu])``; ``rec[k] = [s | q | τ | τ_cmd]``.
+    ``a = law(q, η, r₀, r₁, r₂)`` — the law ``LAWS[ci[0]]``, ``ref[k] = [r₀ | r₁ | r₂]``
+    (widths ``ci[1]``, ``ci[2]``, the rest), parameters ``pf = cf[2 nu:]``, ``pi = ci[3:]`` —
+    then ``τ_cmd`` by computed torque, ``τ = clip(τ_cmd, cf[:nu], cf[nu:2 nu])`` and
+    ``rec[k] = [s | q | τ | τ_cmd]``.
     """
-    s, tau, _, _, q, _, _, w = _views(ints, W)
+    s, tau, _, _, q, _, _, fl, w = _views(ints, W)
     D, h, L, rhs, T = _work_views(ints, w)
     n, nq, nu, m = s.shape[0], ints[_NQ], ints[_NU], ints[_M]
     eta = s[ints[_NX] :]
-    w0, w1 = ci[0], ci[0] + ci[1]
+    w0, w1 = ci[1], ci[1] + ci[2]
     r = ref[k]
     acc = np.empty(m)
-    if law_id == 0:
-        _omni_law(q, eta, r[:w0], r[w0:w1], r[w1:], cf[2 * nu :], ci[2:], acc)
+    if ci[0] == 0:
+        _omni_law(q, eta, r[:w0], r[w0:w1], r[w1:], cf[2 * nu :], ci[3:], acc)
     else:
-        _diff_law(q, eta, r[:w0], r[w0:w1], r[w1:], cf[2 * nu :], ci[2:], acc)
+        _diff_law(q, eta, r[:w0], r[w0:w1], r[w1:], cf[2 * nu :], ci[3:], acc)
     row = rec[k]
     cmd = row[n + nq + nu :]
     _project(M, hfull, ints, fl, D, h, T)
@@ -73,7 +74,7 @@ def _control_record_stage(law_id, M, hfull, k, half, ints, fl, W, ref, cf, ci, r
         row[n + i] = q[i]
     if not finite:
         return 1
-    if not _stage_projected(0, half, ints, fl, W, D, h, L, rhs):
+    if not _stage_projected(0, ints, W, D, h, L, rhs):
         return 2
     return 0
 
@@ -82,25 +83,20 @@ def run_compiled(robot, compiled, step, monitor, T, s, X, Q, E, U, Uc, bar, chun
     """Run the steps ``0 … n-1`` from ``s`` and fill rows ``0 … n`` of X, Q, E, U, Uc;
     returns the final state (see the module doc)."""
     law, tables, pf, pi, lo, hi = compiled
-    law_id = LAWS.index(law)
-    model, data = step.model, step.data
-    ints, fl, W = step.layout.ints, step.layout.fl, step.work
+    model, data, ints = step.model, step.data, step.layout.ints
     n, nx, nq, nu = len(T) - 1, X.shape[1], Q.shape[1], U.shape[1]
     ns = nx + E.shape[1]
     ref = np.ascontiguousarray(np.hstack(tables))
     cf = np.concatenate([lo, hi, pf]).astype(float)
-    ci = np.concatenate([[tables[0].shape[1], tables[1].shape[1]], pi]).astype(np.int64)
+    ci = np.concatenate([[LAWS.index(law), tables[0].shape[1], tables[1].shape[1]], pi]).astype(np.int64)
     rec = np.empty((n + 1, ns + nq + 2 * nu))
     step.watch(monitor)  # the divergence checks run inside the step's last kernel
     step.prime(s)
-    state = step.state
-    q, v, a = step._q, step._v, step._a
-    mon_f, mon_i = step.mon_f, step.mon_i
-    half, dt = 0.5 * step.dt, step.dt
+    W, state, q, v, a = step.work, step.state, step._q, step._v, step._a
     crba, rnea, first, stage, combine = pin.crba, pin.rnea, _control_record_stage, _stage, _combine
     every = monitor.closure_every if monitor.has_closures else n + 1  # the Python-side checks
     for k in range(n + 1):
-        code = first(law_id, crba(model, data, q), rnea(model, data, q, v, a), k, half, ints, fl, W, ref, cf, ci, rec)
+        code = first(crba(model, data, q), rnea(model, data, q, v, a), k, ints, W, ref, cf, ci, rec)
         if code == 1:
             bad = [robot.actuator_names[i] for i in np.flatnonzero(~np.isfinite(rec[k, ns + nq + nu :]))]
             raise SimulationDivergedError(
@@ -108,11 +104,11 @@ def run_compiled(robot, compiled, step, monitor, T, s, X, Q, E, U, Uc, bar, chun
                 f"for {bad}", t=float(T[k]), step=k, what="non-finite torque")  # fmt: skip
         if k == n:
             break
-        if code or not stage(crba(model, data, q), rnea(model, data, q, v, a), 1, half, ints, fl, W) \
-                or not stage(crba(model, data, q), rnea(model, data, q, v, a), 2, dt, ints, fl, W):  # fmt: skip
+        if code or not stage(crba(model, data, q), rnea(model, data, q, v, a), 1, ints, W) \
+                or not stage(crba(model, data, q), rnea(model, data, q, v, a), 2, ints, W):  # fmt: skip
             code = -1
         else:
-            code = combine(crba(model, data, q), rnea(model, data, q, v, a), dt, ints, fl, W, mon_f, mon_i)
+            code = combine(crba(model, data, q), rnea(model, data, q, v, a), ints, W)
         if code < 0:
             step._last = None
             raise MmdynError(f"the reduced inertia D̄ stopped being positive definite during step {k} "

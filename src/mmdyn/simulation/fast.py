@@ -31,29 +31,35 @@ from ..exceptions import MmdynError
 from ..reduction.fast import (_M, _N1, _N2, _NQ, _NU, _NV, _NX, Layout, _offsets, _project, _solve_projected,
                               _velocities, _work_views, kernel)  # fmt: skip
 from .coordinates import TreeCoordinates
+from .monitor import _NO_CHECKS, _problem
 
 __all__ = ["FastZOHStep", "fast_step_for"]
 
 
 #: Rows of the step's work buffer (2-D, :func:`work_shape`): the state, the held torque,
-#: the four stage rates, the stage's state and its Pinocchio inputs; the solver's rows follow.
-_ROW_S, _ROW_TAU, _ROW_K, _ROW_Y, _ROW_Q, _ROW_V, _ROW_A, _ROW_SOLVER = 0, 1, 2, 6, 7, 8, 9, 10
+#: the four stage rates, the stage's state and its Pinocchio inputs, the constants
+#: ``[dt/2, dt]``, the packed divergence checks (:func:`~.monitor._problem`), the layout's
+#: floats ``fl``; the solver's rows follow.
+_ROW_S, _ROW_TAU, _ROW_K, _ROW_Y, _ROW_Q, _ROW_V, _ROW_A, _ROW_DT, _ROW_MON, _ROW_FL, _ROW_SOLVER = (
+    0, 1, 2, 6, 7, 8, 9, 10, 11, 12, 13)  # fmt: skip
 
 
 @kernel(inline=True)
 def _views(ints, W):
-    """(s, τ, K, y, q, v, a, solver work): the views of the step's work buffer ``W`` (one
-    row each, K four rows; n = nx + n_eta).  Rows, so no view needs a reshape."""
+    """(s, τ, K, y, q, v, a, fl, solver work): the views of the step's work buffer ``W``
+    (one row each, K four rows; n = nx + n_eta).  Rows, so no view needs a reshape."""
     nq, nv, nu = ints[_NQ], ints[_NV], ints[_NU]
     n = ints[_NX] + ints[_M]
     return (W[_ROW_S, :n], W[_ROW_TAU, :nu], W[_ROW_K : _ROW_K + 4, :n], W[_ROW_Y, :n], W[_ROW_Q, :nq],
-            W[_ROW_V, :nv], W[_ROW_A, :nv], W[_ROW_SOLVER:, :])  # fmt: skip
+            W[_ROW_V, :nv], W[_ROW_A, :nv], W[_ROW_FL], W[_ROW_SOLVER:, :])  # fmt: skip
 
 
-def work_shape(ints: np.ndarray, solver: tuple[int, int]) -> tuple[int, int]:
-    """Shape of the work buffer of :func:`_views` (``solver``: the solver work's shape)."""
+def work_shape(ints: np.ndarray, fl: np.ndarray, solver: tuple[int, int], mon: int) -> tuple[int, int]:
+    """Shape of the work buffer of :func:`_views` (``solver``: the solver work's shape,
+    ``mon``: the packed checks' length)."""
     n = int(ints[_NX] + ints[_M])
-    return _ROW_SOLVER + solver[0], max(n, int(ints[_NQ]), int(ints[_NV]), int(ints[_NU]), solver[1])
+    width = max(n, int(ints[_NQ]), int(ints[_NV]), int(ints[_NU]), solver[1], 2, mon, fl.shape[0])
+    return _ROW_SOLVER + solver[0], width
 
 
 @kernel
@@ -92,67 +98,48 @@ def _prelude(s, K, y, q, v, a, i, c, j, ints, fl):
 
 
 @kernel
-def _prime(s_in, ints, fl, W):
+def _prime(s_in, ints, W):
     """s = s_in and the first stage's prelude at it."""
-    s, _, K, y, q, v, a, _ = _views(ints, W)
+    s, _, K, y, q, v, a, fl, _ = _views(ints, W)
     s[:] = s_in
     _prelude(s, K, y, q, v, a, 0, 0.0, 0, ints, fl)
 
 
 @kernel
-def _stage_projected(i, c, ints, fl, W, D, h, L, rhs):
-    """K[i, nx:] = η̇ of stage i from its projection ``D``, ``h`` (:func:`_project`); then the
-    prelude of stage i + 1 at ``y = s + c K[i]``.  False if D̄ is not positive definite."""
-    s, tau, K, y, q, v, a, _ = _views(ints, W)
+def _stage_projected(i, ints, W, D, h, L, rhs):
+    """K[i, nx:] = η̇ of stage i (0, 1, 2) from its projection ``D``, ``h`` (:func:`_project`);
+    then the prelude of stage i + 1 at ``y = s + c K[i]`` (c = dt/2, dt/2, dt).  False if D̄
+    is not positive definite."""
+    s, tau, K, y, q, v, a, fl, _ = _views(ints, W)
     if not _solve_projected(tau, q, ints, fl, D, h, L, rhs, K[i, ints[_NX] :]):
         return False
-    _prelude(s, K, y, q, v, a, i, c, i + 1, ints, fl)
+    _prelude(s, K, y, q, v, a, i, W[_ROW_DT, 1 if i == 2 else 0], i + 1, ints, fl)
     return True
 
 
 @kernel
-def _stage(M, hfull, i, c, ints, fl, W):
+def _stage(M, hfull, i, ints, W):
     """:func:`_stage_projected` from stage i's ``crba``/``rnea``."""
-    D, h, L, rhs, T = _work_views(ints, _views(ints, W)[7])
-    _project(M, hfull, ints, fl, D, h, T)
-    return _stage_projected(i, c, ints, fl, W, D, h, L, rhs)
+    D, h, L, rhs, T = _work_views(ints, W[_ROW_SOLVER:])
+    _project(M, hfull, ints, W[_ROW_FL], D, h, T)
+    return _stage_projected(i, ints, W, D, h, L, rhs)
 
 
 @kernel
-def _problem(s, nx, mon_f, mon_i):
-    """The divergence checks of :class:`~.monitor.DivergenceMonitor`, packed:
-    0 fine, 1 non-finite state, 2 |η_i| above mon_f[0], 3 loop-closure drift above mon_f[1]."""
-    for i in range(s.shape[0]):
-        if not np.isfinite(s[i]):
-            return 1
-    for i in range(nx, s.shape[0]):
-        if abs(s[i]) > mon_f[0]:
-            return 2
-    nd, ni = mon_i[0], mon_i[1]
-    for r in range(nd):
-        acc = s[mon_i[2 + r]] - mon_f[2 + r]
-        for k in range(ni):
-            acc -= mon_f[2 + nd + r * ni + k] * s[mon_i[2 + nd + k]]
-        if abs(acc) > mon_f[1]:
-            return 3
-    return 0
-
-
-@kernel
-def _combine(M, hfull, dt, ints, fl, W, mon_f, mon_i):
+def _combine(M, hfull, ints, W):
     """K[3, nx:] = η̇ at the last stage; ``s ← s + dt/6 (k₁ + 2k₂ + 2k₃ + k₄)``; then the
     next step's first prelude at the new ``s`` and its divergence checks.  Returns -1 if D̄
-    is not positive definite, else :func:`_problem`'s code."""
-    s, tau, K, y, q, v, a, w = _views(ints, W)
+    is not positive definite, else :func:`~.monitor._problem`'s code."""
+    s, tau, K, y, q, v, a, fl, w = _views(ints, W)
     D, h, L, rhs, T = _work_views(ints, w)
-    nx = ints[_NX]
+    nx, dt = ints[_NX], W[_ROW_DT, 1]
     _project(M, hfull, ints, fl, D, h, T)
     if not _solve_projected(tau, q, ints, fl, D, h, L, rhs, K[3, nx:]):
         return -1
     for j in range(s.shape[0]):
         s[j] += (dt / 6.0) * (K[0, j] + 2.0 * K[1, j] + 2.0 * K[2, j] + K[3, j])
     _prelude(s, K, y, q, v, a, 0, 0.0, 0, ints, fl)
-    return _problem(s, nx, mon_f, mon_i)
+    return _problem(s, nx, W[_ROW_MON])
 
 
 class FastZOHStep:
@@ -170,12 +157,24 @@ class FastZOHStep:
         self.nx = coords.nx
         self.layout = Layout(robot.model, fast.S0, fast.rot, fast.B,
                              tree=(coords._iq1, coords._jx1, coords._iq2, coords._jx2))  # fmt: skip
-        ints = self.layout.ints
-        self.work = np.zeros(work_shape(ints, self.layout.work.shape))
-        # persistent views of the work buffer (Pinocchio reads q, v, Ṡη from them in place)
-        self._s, self._tau, self._K, _, self._q, self._v, self._a, _ = _views(ints, self.work)
+        self.work = None
         self.watch(None)
         self._last = None  # the last state returned; the work buffer then holds its first prelude
+
+    def _allocate(self, mon: np.ndarray) -> None:
+        """(Re)build the work buffer wide enough for the packed checks ``mon``, keeping its content."""
+        ints, fl = self.layout.ints, self.layout.fl
+        shape = work_shape(ints, fl, self.layout.work.shape, mon.shape[0])
+        if self.work is None or self.work.shape[1] < shape[1]:
+            old, self.work = self.work, np.zeros(shape)
+            if old is not None:
+                self.work[:, : old.shape[1]] = old
+            self.work[_ROW_DT, :2] = 0.5 * self.dt, self.dt
+            self.work[_ROW_FL, : fl.shape[0]] = fl
+            # persistent views (Pinocchio reads q, v, Ṡη from them in place)
+            self._s, self._tau, self._K, _, self._q, self._v, self._a, _, _ = _views(ints, self.work)
+        self.work[_ROW_MON] = 0.0
+        self.work[_ROW_MON, : mon.shape[0]] = mon
 
     @property
     def state(self) -> np.ndarray:
@@ -194,18 +193,13 @@ class FastZOHStep:
         """Check every new state as :class:`~.monitor.DivergenceMonitor` ``monitor`` does
         (finite, bounded η, loop closure), inside the last kernel; ``self.problem`` is then
         its code (0: fine) and the monitor explains a non-zero one.  None: finiteness only."""
-        if monitor is None:
-            self.mon_f, self.mon_i = np.array([np.inf, np.inf]), np.zeros(2, dtype=np.int64)
-        else:
-            dep, ind, G, c = monitor._fast_args
-            self.mon_f = np.concatenate([[monitor.max_speed, monitor.drift_tol], c, np.ravel(G)])
-            self.mon_i = np.concatenate([[len(dep), len(ind)], dep, ind]).astype(np.int64)
+        self._allocate(_NO_CHECKS if monitor is None else monitor.packed)
         self.problem = 0
 
     def prime(self, s: np.ndarray) -> None:
         """Load ``s`` into the work buffer and prepare its first stage (q, v, Ṡη)."""
         if s is not self._last:
-            _prime(np.asarray(s, dtype=float), self.layout.ints, self.layout.fl, self.work)
+            _prime(np.asarray(s, dtype=float), self.layout.ints, self.work)
             self._last = s
 
     def __call__(self, s: np.ndarray, tau: np.ndarray) -> np.ndarray:
@@ -222,15 +216,13 @@ class FastZOHStep:
     def advance(self, M: np.ndarray, hfull: np.ndarray) -> np.ndarray:
         """The RK4 step from the loaded state and torque, whose first-stage ``crba``/``rnea``
         are ``M``, ``hfull``; returns the new state (a new array)."""
-        model, data, ints, fl, W, q, v, a = self.model, self.data, self.layout.ints, self.layout.fl, self.work, \
-            self._q, self._v, self._a  # fmt: skip
-        half, dt, crba, rnea = 0.5 * self.dt, self.dt, pin.crba, pin.rnea
+        model, data, ints, W, q, v, a = self.model, self.data, self.layout.ints, self.work, self._q, self._v, self._a
+        crba, rnea = pin.crba, pin.rnea
         self._last = None
-        ok = _stage(M, hfull, 0, half, ints, fl, W)
-        ok = ok and _stage(crba(model, data, q), rnea(model, data, q, v, a), 1, half, ints, fl, W)
-        ok = ok and _stage(crba(model, data, q), rnea(model, data, q, v, a), 2, dt, ints, fl, W)
-        code = _combine(crba(model, data, q), rnea(model, data, q, v, a), dt, ints, fl, W, self.mon_f, self.mon_i) \
-            if ok else -1  # fmt: skip
+        ok = _stage(M, hfull, 0, ints, W)
+        ok = ok and _stage(crba(model, data, q), rnea(model, data, q, v, a), 1, ints, W)
+        ok = ok and _stage(crba(model, data, q), rnea(model, data, q, v, a), 2, ints, W)
+        code = _combine(crba(model, data, q), rnea(model, data, q, v, a), ints, W) if ok else -1
         if code < 0:
             raise MmdynError("the reduced inertia D̄ stopped being positive definite during the step")
         self.problem = code

@@ -26,21 +26,30 @@ __all__ = ["DivergenceMonitor"]
 
 
 @kernel
-def _first_problem(s, nx, max_speed, dep, ind, G, c, drift_tol):
-    """0 if the state is fine, else 1 (non-finite), 2 (speed) or 3 (loop-closure drift)."""
+def _problem(s, nx, mon):
+    """0 if state ``s`` is fine, else 1 (non-finite), 2 (|η_i| too large) or 3 (loop-closure
+    drift), from the packed checks ``mon`` (:attr:`DivergenceMonitor.packed`):
+    ``[max_speed, drift_tol, nd, ni, dep (nd), ind (ni), c (nd), G (nd × ni, by rows)]``,
+    indices as floats (exact below 2⁵³)."""
     for i in range(s.shape[0]):
         if not np.isfinite(s[i]):
             return 1
     for i in range(nx, s.shape[0]):
-        if abs(s[i]) > max_speed:
+        if abs(s[i]) > mon[0]:
             return 2
-    for r in range(dep.shape[0]):
-        acc = s[dep[r]] - c[r]
-        for k in range(ind.shape[0]):
-            acc -= G[r, k] * s[ind[k]]
-        if abs(acc) > drift_tol:
+    nd, ni = int(mon[2]), int(mon[3])
+    o_dep, o_ind, o_c, o_G = 4, 4 + nd, 4 + nd + ni, 4 + 2 * nd + ni
+    for r in range(nd):
+        acc = s[int(mon[o_dep + r])] - mon[o_c + r]
+        for k in range(ni):
+            acc -= mon[o_G + r * ni + k] * s[int(mon[o_ind + k])]
+        if abs(acc) > mon[1]:
             return 3
     return 0
+
+
+#: The packed checks of :func:`_problem` that only test finiteness.
+_NO_CHECKS = np.array([np.inf, np.inf, 0.0, 0.0])
 
 
 class DivergenceMonitor:
@@ -61,11 +70,10 @@ class DivergenceMonitor:
             self._G, self._c = cp.G, cp.offsets
         else:
             self._dep = None
-        empty = np.zeros(0, dtype=np.int64)
-        self._fast_args = (
-            (self._dep.astype(np.int64), self._ind.astype(np.int64), np.ascontiguousarray(self._G, float),
-             np.asarray(self._c, float)) if self._dep is not None else (empty, empty, np.zeros((0, 0)), np.zeros(0))
-        )  # fmt: skip
+        dep, ind = (self._dep, self._ind) if self._dep is not None else (np.zeros(0), np.zeros(0))
+        G, c = (np.ravel(self._G), np.ravel(self._c)) if self._dep is not None else (np.zeros(0), np.zeros(0))
+        #: the checks, packed for :func:`_problem` (and the simulation step's last kernel)
+        self.packed = np.concatenate([[self.max_speed, self.drift_tol, len(dep), len(ind)], dep, ind, c, G]).astype(float)
         self._closures = []
         for c in getattr(robot.description, "closures", ()):
             if model.existFrame(c.frame_a) and model.existFrame(c.frame_b):
@@ -97,7 +105,7 @@ class DivergenceMonitor:
 
     def check(self, t: float, step: int, s: np.ndarray) -> None:
         """Raise :class:`SimulationDivergedError` if state ``s`` at time ``t`` has diverged."""
-        if _first_problem(s, self.nx, self.max_speed, *self._fast_args, self.drift_tol) == 0:
+        if _problem(s, self.nx, self.packed) == 0:
             if self._closures and step % self.closure_every == 0:
                 self._check_closure(t, step, s)
             return
