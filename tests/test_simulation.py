@@ -197,3 +197,30 @@ def test_bad_run_settings(diff):
 def test_progress_bar_can_be_shown(diff, capsys):
     simulate(diff, constant(np.zeros(4)), t_final=0.4, dt=0.001, q0=diff.neutral(), progress=True, desc="unit")
     assert "unit" in capsys.readouterr().err
+
+
+def test_the_fast_step_runs_the_monitors_checks(omni, omni_start):
+    """The step's last kernel reads the monitor's packed checks: drift and speed are caught there."""
+    from mmdyn.simulation import DivergenceMonitor
+    from mmdyn.simulation.fast import FastZOHStep
+
+    coords = TreeCoordinates(omni)
+    mon = DivergenceMonitor(omni, coords, drift_tol=1e-4, max_speed=50.0)
+    step = FastZOHStep(omni, 0.001)
+    step.watch(mon)
+    j = int(omni.model.idx_vs[omni.model.getJointId("link3_joint")])
+    s = np.concatenate([coords.from_q(omni_start), np.zeros(omni.n_eta)])
+    step(s, np.zeros(omni.nu))
+    assert step.problem == 0
+    s[j] += 1e-3  # off the closed chain's constraint
+    out = step(s, np.zeros(omni.nu))
+    assert step.problem == 3
+    with pytest.raises(SimulationDivergedError, match="loop-closure drift"):
+        mon.check_after(0.001, 1, out, step.problem)
+    s[j] -= 1e-3
+    s[coords.nx] = 60.0  # a reduced velocity above the bound
+    step(s, np.zeros(omni.nu))
+    assert step.problem == 2
+    step.watch(None)  # finiteness only
+    step(s, np.zeros(omni.nu))
+    assert step.problem == 0

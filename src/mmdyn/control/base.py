@@ -135,12 +135,17 @@ class Controller(ABC):
             return
         times = np.asarray(times, dtype=float)
         table = reference(times)
-        self._table = (table, {float(t): k for k, t in enumerate(times)})
+        self._table = (table, times)
+        self._rows = None  # grid time -> row, built on the first lookup (the compiled loop needs none)
 
     def ref_index(self, t: float) -> int | None:
         """The row of ``t`` in the table of :meth:`prepare`, or None."""
         table = getattr(self, "_table", None)
-        return None if table is None else table[1].get(float(t))
+        if table is None:
+            return None
+        if self._rows is None:
+            self._rows = dict(zip(table[1].tolist(), range(table[1].shape[0])))
+        return self._rows.get(float(t))
 
     def ref_fields(self, t: float, names: Sequence[str]) -> tuple[np.ndarray, ...]:
         """The fields ``names`` of the reference sample at ``t`` (table rows when prepared)."""
