@@ -21,7 +21,12 @@ Per evaluation: one ``crba``, one ``rnea`` and a compiled kernel (numba).  A cal
 compiled function costs about 50 ns per array argument, so the kernels take a **packed
 layout**: one int64 array ``ints`` (sizes, the rotation's indices, the tree-coordinate
 indices of :class:`~mmdyn.simulation.TreeCoordinates`, ``S₀`` in compressed columns) and
-one float64 array ``fl`` (``S₀``'s values, ``P₀``, ``P₀⁻¹``); see :class:`Layout`.
+one float64 array ``fl`` (``S₀``'s values, ``P₀``, ``P₀⁻¹``); see :class:`Layout`.  Inside a
+kernel, a view (slice) costs ~10 ns of reference counting unless the compiler inlines it,
+and a reshape more: the kernels index ``ints`` at offsets (:func:`_offsets`), take their
+matrices as blocks of rows of one 2-D work buffer (:func:`_work_views`) and make their
+views once, at the top, in inlined helpers.  ``tests/test_perf.py`` checks every path
+against the straightforward numpy one.
 
 The last evaluation is memoised: a computed-torque controller and the first RK4 stage at
 the same ``(q, η)`` share one ``crba`` and one ``rnea``.
