@@ -92,3 +92,35 @@ def test_compiled_closed_loop_reports_divergence():
     ctl = OmniComputedTorque(scn.robot, omni_paper_reference(), gains=OmniGains(kp=1e7, kd=1e4))
     with pytest.raises(mmdyn.SimulationDivergedError, match=r"diverged at t = "):
         simulate(scn.robot, ctl, t_final=1.0, dt=scn.dt, q0=scn.q0, eta0=scn.eta0)
+
+
+def test_kernel_cache_modules_are_listed_and_refreshed(tmp_path):
+    """Every module with kernels is hashed, and a changed one drops the cached kernels."""
+    import re
+    from pathlib import Path
+
+    import mmdyn
+    from mmdyn.kernel_cache import KERNEL_MODULES, refresh
+
+    root = Path(mmdyn.__file__).parent
+    decorated = re.compile(r"^@kernel\b", re.MULTILINE)
+    using = {p.relative_to(root).as_posix() for p in root.rglob("*.py") if decorated.search(p.read_text("utf-8"))}
+    assert using == set(KERNEL_MODULES)
+    # a toy package: two kernel modules with cached files, and an unrelated cache file
+    (tmp_path / "a").mkdir()
+    (tmp_path / "a" / "k.py").write_text("x = 1\n")
+    (tmp_path / "b.py").write_text("y = 1\n")
+    for d, name in ((tmp_path / "a", "k._f-3.py311.nbi"), (tmp_path / "a", "k._f-3.py311.1.nbc"),
+                    (tmp_path, "b._g-1.py311.nbi"), (tmp_path, "other._h-1.py311.nbi")):
+        (d / "__pycache__").mkdir(exist_ok=True)
+        (d / "__pycache__" / name).write_text("")
+    mods = ("a/k.py", "b.py")
+    assert refresh(tmp_path, mods)  # first look: records the sources (and clears)
+    assert not list((tmp_path / "a" / "__pycache__").glob("*.nb?"))
+    (tmp_path / "a" / "__pycache__" / "k._f-3.py311.nbi").write_text("")
+    assert not refresh(tmp_path, mods)  # unchanged sources: the cache stays
+    assert (tmp_path / "a" / "__pycache__" / "k._f-3.py311.nbi").exists()
+    (tmp_path / "b.py").write_text("y = 2\n")  # a callee changes
+    assert refresh(tmp_path, mods)
+    assert not (tmp_path / "a" / "__pycache__" / "k._f-3.py311.nbi").exists()
+    assert (tmp_path / "__pycache__" / "other._h-1.py311.nbi").exists()  # not ours: kept

@@ -38,6 +38,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import MmdynError
+from ..kernel_cache import ensure_fresh
 
 __all__ = ["FastReduced", "Layout", "fast_form", "kernel"]
 
@@ -55,9 +56,11 @@ def kernel(fn=None, *, inline: bool = False):
     a zero pivot is tested explicitly where it matters, the rest propagates inf/NaN, which the
     divergence checks catch).  ``inline=True`` (``@kernel(inline=True)``): inlined into its
     callers at compile time — for the small helpers that make views, whose results would
-    otherwise cost reference counting at every call."""
+    otherwise cost reference counting at every call.  Every module that uses it must be
+    listed in :data:`mmdyn.kernel_cache.KERNEL_MODULES` (a test checks)."""
     if fn is None:
         return lambda f: kernel(f, inline=inline)
+    ensure_fresh()  # numba's cache does not notice a changed kernel in another module
     return njit(cache=True, error_model="numpy", inline="always" if inline else "never")(fn)
 
 

@@ -1,0 +1,72 @@
+"""Keep numba's on-disk kernel cache consistent with mmdyn's sources.
+
+mmdyn's kernels are compiled with ``cache=True``: the machine code is stored in the
+``__pycache__`` folder next to each module and reused by later processes.  Numba checks
+only the *calling* function's own file when it decides whether a cached kernel is still
+valid; a kernel that calls (or inlines) a kernel of another module keeps the old code of
+that callee after the callee's file changes.  Users of an installed release never see
+this (an upgrade rewrites every file), but anyone editing the kernels would get silently
+stale machine code.
+
+So, before the first kernel is compiled or loaded, :func:`ensure_fresh` hashes the source
+of every module that defines kernels (:data:`KERNEL_MODULES`) and, when the hash differs
+from the one recorded at the last check, removes those modules' cached kernels; numba then
+recompiles them (a few seconds, once).  Failures to read or write (a read-only install)
+leave the cache as it is.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+__all__ = ["KERNEL_MODULES", "ensure_fresh", "refresh"]
+
+#: The modules (relative to the package) that define mmdyn kernels (``@kernel``).
+#: ``tests/test_perf.py`` checks that this list names every one of them.
+KERNEL_MODULES = (
+    "reduction/fast.py",
+    "simulation/fast.py",
+    "simulation/closed_loop.py",
+    "simulation/monitor.py",
+    "control/omni.py",
+    "control/diff.py",
+)
+
+_STAMP = "mmdyn-kernels.sha256"
+_checked = False
+
+
+def refresh(root: Path, modules=KERNEL_MODULES) -> bool:
+    """Remove the cached kernels of ``modules`` under package folder ``root`` if their
+    sources changed since the last call (recorded in ``root/__pycache__``).  Returns whether
+    it removed anything (or would have: the first call on a fresh folder records only)."""
+    root = Path(root)
+    try:
+        digest = hashlib.sha256()
+        for rel in modules:
+            digest.update(rel.encode() + b"\0" + (root / rel).read_bytes() + b"\0")
+        now = digest.hexdigest()
+        stamp = root / "__pycache__" / _STAMP
+        before = stamp.read_text(encoding="ascii").strip() if stamp.exists() else None
+        if before == now:
+            return False
+        for rel in modules:
+            src = root / rel
+            for cached in (src.parent / "__pycache__").glob(f"{src.stem}.*.nb[ic]"):
+                cached.unlink(missing_ok=True)
+        stamp.parent.mkdir(exist_ok=True)
+        tmp = stamp.with_suffix(".tmp")
+        tmp.write_text(now + "\n", encoding="ascii")
+        tmp.replace(stamp)
+        return True
+    except OSError:  # read-only install or a vanished file: numba's own checks still apply
+        return False
+
+
+def ensure_fresh() -> None:
+    """:func:`refresh` mmdyn's own package folder, once per process."""
+    global _checked
+    if not _checked:
+        _checked = True
+        refresh(Path(__file__).resolve().parent)
