@@ -224,3 +224,14 @@ def test_the_fast_step_runs_the_monitors_checks(omni, omni_start):
     step.watch(None)  # finiteness only
     step(s, np.zeros(omni.nu))
     assert step.problem == 0
+
+
+def test_the_fast_step_names_wrong_sizes(diff):
+    from mmdyn.simulation.fast import FastZOHStep
+
+    step = FastZOHStep(diff, 0.001)
+    n = step.nx + diff.n_eta
+    with pytest.raises(ValueError, match=rf"the state must have {n} entries .* got shape \({n - 1},\)"):
+        step(np.zeros(n - 1), np.zeros(diff.nu))
+    with pytest.raises(ValueError, match=r"the torque must have 4 entries \['wheel_right_joint', 'wheel_left_joint'"):
+        step(np.zeros(n), np.zeros(diff.nu + 1))

@@ -199,7 +199,12 @@ class FastZOHStep:
     def prime(self, s: np.ndarray) -> None:
         """Load ``s`` into the work buffer and prepare its first stage (q, v, Ṡη)."""
         if s is not self._last:
-            _prime(np.asarray(s, dtype=float), self.layout.ints, self.work)
+            s_arr = np.asarray(s, dtype=float)
+            if s_arr.shape != self._s.shape:
+                raise ValueError(
+                    f"the state must have {self._s.shape[0]} entries (the {self.nx} tree coordinates x, y, θ, "
+                    f"joints, then the {self.robot.n_eta} reduced velocities η), got shape {s_arr.shape}")  # fmt: skip
+            _prime(s_arr, self.layout.ints, self.work)
             self._last = s
 
     def __call__(self, s: np.ndarray, tau: np.ndarray) -> np.ndarray:
@@ -210,6 +215,10 @@ class FastZOHStep:
         else:
             M = pin.crba(self.model, self.data, q)
             hfull = pin.rnea(self.model, self.data, q, self._v, self._a)
+        tau = np.asarray(tau, dtype=float)
+        if tau.shape != self._tau.shape:
+            raise ValueError(f"the torque must have {self.robot.nu} entries {list(self.robot.actuator_names)}, "
+                             f"got shape {tau.shape}")  # fmt: skip
         self._tau[:] = tau
         return self.advance(M, hfull)
 
