@@ -124,3 +124,19 @@ def test_kernel_cache_modules_are_listed_and_refreshed(tmp_path):
     assert refresh(tmp_path, mods)
     assert not (tmp_path / "a" / "__pycache__" / "k._f-3.py311.nbi").exists()
     assert (tmp_path / "__pycache__" / "other._h-1.py311.nbi").exists()  # not ours: kept
+
+
+def test_benchmark_runs_and_reports_against_the_targets():
+    """A smoke run of one case (no timing asserted: only that every number is there and sane)."""
+    from mmdyn.perf.bench import bench_case, format_table, format_targets
+
+    c = bench_case("diff-5ms", repeat=1)
+    for key in ("a_reference_step_us", "b_mmdyn_step_us", "c_bare_pinocchio_step_us", "b_over_a", "b_over_c",
+                "b_full_run_s", "real_time_factor", "bare_calls_real_time_factor"):
+        assert np.isfinite(c[key]) and c[key] > 0, key
+    assert c["steps"] == 4000 and c["bare_calls_real_time_factor"] > c["real_time_factor"]
+    # the marks follow the numbers
+    fake = dict(c, b_full_run_s=1.5, real_time_factor=40.0, bare_calls_real_time_factor=120.0, b_over_c=1.5)
+    line = format_targets({"cases": [fake]}).splitlines()[1]
+    assert line == "  diff-5ms: 1.50 s ✗, 40× ✗ (the bare calls alone allow 120×), b/c 1.50 ✓"
+    assert "| diff-5ms (20 s at 5 ms) | 4000 |" in format_table({"machine": "m", "cases": [c]})

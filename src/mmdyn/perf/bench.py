@@ -26,7 +26,12 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["CASES", "bench_case", "run_bench", "format_table", "machine", "machine_info"]
+__all__ = ["CASES", "TARGETS", "bench_case", "run_bench", "format_table", "format_targets", "machine", "machine_info"]
+
+#: The targets the benchmark reports against (printed, never asserted): a whole run within
+#: ``full_run_s`` wall seconds and ``real_time`` × faster than real time, and mmdyn's step
+#: within ``b_over_c`` × the bare Pinocchio calls it needs.
+TARGETS = {"full_run_s": 1.0, "real_time": 150.0, "b_over_c": 2.0}
 
 #: name -> (scenario, horizon of the reference loop in s, step in s or None for the scenario's)
 CASES = {
@@ -113,6 +118,7 @@ def bench_case(name: str, repeat: int = 3) -> dict:
         "b_full_run_s": med["b_total"],
         "a_full_run_estimate_s": med["a"] * steps,
         "real_time_factor": scn.t_final / med["b_total"],
+        "bare_calls_real_time_factor": scn.t_final / (med["c"] * steps),  # the cap with zero overhead
         "repetitions": reps,
     }
 
@@ -156,7 +162,27 @@ def format_table(res: dict) -> str:
             f"{c['b_over_a']:.3f} | {c['b_over_c']:.2f} | {c['b_full_run_s']:.2f} s | {c['real_time_factor']:.0f} |"
         )
     lines.append("")
+    lines.append(format_targets(res))
+    lines.append("")
     lines.append("same, in this thread's CPU time (insensitive to other processes): " + "; ".join(
         f"{c['case']}: b/a {c['cpu_b_over_a']:.3f}, b/c {c['cpu_b_over_c']:.2f}, full run {c['b_full_run_cpu_s']:.2f} s"
         for c in res["cases"]))  # fmt: skip
+    return "\n".join(lines)
+
+
+def format_targets(res: dict) -> str:
+    """One line per case: each number against :data:`TARGETS` (✓ met, ✗ not), and — where
+    the real-time target is missed — the factor the bare Pinocchio calls alone would allow."""
+    t = TARGETS
+    lines = [f"targets: whole run ≤ {t['full_run_s']:g} s, ≥ {t['real_time']:g}× real time, b/c ≤ {t['b_over_c']:g}"]
+    for c in res["cases"]:
+        def mark(ok):
+            return "✓" if ok else "✗"
+
+        rt = c["real_time_factor"]
+        cap = "" if rt >= t["real_time"] else f" (the bare calls alone allow {c['bare_calls_real_time_factor']:.0f}×)"
+        lines.append(
+            f"  {c['case']}: {c['b_full_run_s']:.2f} s {mark(c['b_full_run_s'] <= t['full_run_s'])}, "
+            f"{rt:.0f}× {mark(rt >= t['real_time'])}{cap}, b/c {c['b_over_c']:.2f} {mark(c['b_over_c'] <= t['b_over_c'])}"
+        )
     return "\n".join(lines)
