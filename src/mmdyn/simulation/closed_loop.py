@@ -28,7 +28,7 @@ from ..control.diff import _law as _diff_law
 from ..control.omni import _law as _omni_law
 from ..exceptions import MmdynError, SimulationDivergedError
 from ..reduction.fast import _M, _NQ, _NU, _NX, _project, _torque_projected, _work_views, kernel
-from .fast import _combine, _stage, _stage_projected, _views
+from .fast import _ROW_DT, _combine, _stage, _stage_projected, _views
 
 __all__ = ["run_compiled", "LAWS"]
 
@@ -47,7 +47,7 @@ def _control_record_stage(M, hfull, k, ints, W, ref, cf, ci, rec):
     then ``τ_cmd`` by computed torque, ``τ = clip(τ_cmd, cf[:nu], cf[nu:2 nu])`` and
     ``rec[k] = [s | q | τ | τ_cmd]``.
     """
-    s, tau, _, _, q, _, _, fl, w = _views(ints, W)
+    s, tau, K, _, q, _, _, fl, w = _views(ints, W)
     D, h, L, rhs, T = _work_views(ints, w)
     n, nq, nu, m = s.shape[0], ints[_NQ], ints[_NU], ints[_M]
     eta = s[ints[_NX] :]
@@ -74,7 +74,7 @@ def _control_record_stage(M, hfull, k, ints, W, ref, cf, ci, rec):
         row[n + i] = q[i]
     if not finite:
         return 1
-    if not _stage_projected(0, ints, W, D, h, L, rhs):
+    if not _stage_projected(K[0], W[_ROW_DT, 0], K[1], ints, W, D, h, L, rhs):
         return 2
     return 0
 

@@ -49,11 +49,14 @@ _ROW_S, _ROW_TAU, _ROW_K, _ROW_Y, _ROW_Q, _ROW_V, _ROW_A, _ROW_DT, _ROW_MON, _RO
 @kernel(inline=True)
 def _views(ints, W):
     """(s, τ, K, y, q, v, a, fl, solver work): the views of the step's work buffer ``W``
-    (one row each, K four rows; n = nx + n_eta).  Rows, so no view needs a reshape."""
+    (one row each, K four whole rows of which the first n = nx + n_eta entries are used, the
+    solver's rows whole).  Rows, so no view needs a reshape; whole rows keep the 2-D views
+    C-contiguous, so every caller hands the helpers the same array types (one compiled
+    version each, not one per layout)."""
     nq, nv, nu = ints[_NQ], ints[_NV], ints[_NU]
     n = ints[_NX] + ints[_M]
-    return (W[_ROW_S, :n], W[_ROW_TAU, :nu], W[_ROW_K : _ROW_K + 4, :n], W[_ROW_Y, :n], W[_ROW_Q, :nq],
-            W[_ROW_V, :nv], W[_ROW_A, :nv], W[_ROW_FL], W[_ROW_SOLVER:, :])  # fmt: skip
+    return (W[_ROW_S, :n], W[_ROW_TAU, :nu], W[_ROW_K : _ROW_K + 4], W[_ROW_Y, :n], W[_ROW_Q, :nq],
+            W[_ROW_V, :nv], W[_ROW_A, :nv], W[_ROW_FL], W[_ROW_SOLVER:])  # fmt: skip
 
 
 def work_shape(ints: np.ndarray, fl: np.ndarray, solver: tuple[int, int], mon: int) -> tuple[int, int]:
@@ -81,22 +84,22 @@ def _to_q(y, ints, q):
 
 
 @kernel
-def _prelude(s, K, y, q, v, a, i, c, j, ints, fl):
-    """The stage at ``y = s + c K[i]`` (y = s when c = 0): its q = to_q(y), v = S η, a = Ṡη,
-    and ``K[j, :nx] = W(θ) v``."""
+def _prelude(s, k_in, c, k_out, y, q, v, a, ints, fl):
+    """The stage at ``y = s + c k_in`` (y = s when c = 0): its q = to_q(y), v = S η, a = Ṡη,
+    and ``k_out[:nx] = W(θ) v`` (``k_in``, ``k_out``: rows of K)."""
     nx, n = ints[_NX], s.shape[0]
     if c == 0.0:
         for r in range(n):
             y[r] = s[r]
     else:
         for r in range(n):
-            y[r] = s[r] + c * K[i, r]
+            y[r] = s[r] + c * k_in[r]
     _to_q(y, ints, q)
     _velocities(y[nx:], q, ints, fl, v, a)
     for r in range(nx):
-        K[j, r] = v[r]
-    K[j, 0] = q[2] * v[0] - q[3] * v[1]
-    K[j, 1] = q[3] * v[0] + q[2] * v[1]
+        k_out[r] = v[r]
+    k_out[0] = q[2] * v[0] - q[3] * v[1]
+    k_out[1] = q[3] * v[0] + q[2] * v[1]
 
 
 @kernel
@@ -104,27 +107,31 @@ def _prime(s_in, ints, W):
     """s = s_in and the first stage's prelude at it."""
     s, _, K, y, q, v, a, fl, _ = _views(ints, W)
     s[:] = s_in
-    _prelude(s, K, y, q, v, a, 0, 0.0, 0, ints, fl)
+    _prelude(s, K[0], 0.0, K[0], y, q, v, a, ints, fl)
 
 
 @kernel
-def _stage_projected(i, ints, W, D, h, L, rhs):
-    """K[i, nx:] = η̇ of stage i (0, 1, 2) from its projection ``D``, ``h`` (:func:`_project`);
-    then the prelude of stage i + 1 at ``y = s + c K[i]`` (c = dt/2, dt/2, dt).  False if D̄
-    is not positive definite."""
-    s, tau, K, y, q, v, a, fl, _ = _views(ints, W)
-    if not _solve_projected(tau, q, ints, fl, D, h, L, rhs, K[i, ints[_NX] :]):
+def _stage_projected(k_i, c, k_next, ints, W, D, h, L, rhs):
+    """``k_i[nx:]`` = η̇ of the stage from its projection ``D``, ``h`` (:func:`_project`); then
+    the prelude of the next stage at ``y = s + c k_i`` into ``k_next``.  False if D̄ is not
+    positive definite.  (Rows instead of a stage index: a constant index would make numba
+    compile one version per value.)"""
+    s, tau, _, y, q, v, a, fl, _ = _views(ints, W)
+    nx = ints[_NX]
+    if not _solve_projected(tau, q, ints, fl, D, h, L, rhs, k_i[nx : nx + ints[_M]]):
         return False
-    _prelude(s, K, y, q, v, a, i, W[_ROW_DT, 1 if i == 2 else 0], i + 1, ints, fl)
+    _prelude(s, k_i, c, k_next, y, q, v, a, ints, fl)
     return True
 
 
 @kernel
 def _stage(M, hfull, i, ints, W):
-    """:func:`_stage_projected` from stage i's ``crba``/``rnea``."""
+    """:func:`_stage_projected` for stage i (0, 1, 2: c = dt/2, dt/2, dt) from its
+    ``crba``/``rnea``."""
     D, h, L, rhs, T = _work_views(ints, W[_ROW_SOLVER:])
     _project(M, hfull, ints, W[_ROW_FL], D, h, T)
-    return _stage_projected(i, ints, W, D, h, L, rhs)
+    K = W[_ROW_K : _ROW_K + 4]
+    return _stage_projected(K[i], W[_ROW_DT, 1 if i == 2 else 0], K[i + 1], ints, W, D, h, L, rhs)
 
 
 @kernel
@@ -136,11 +143,11 @@ def _combine(M, hfull, ints, W):
     D, h, L, rhs, T = _work_views(ints, w)
     nx, dt = ints[_NX], W[_ROW_DT, 1]
     _project(M, hfull, ints, fl, D, h, T)
-    if not _solve_projected(tau, q, ints, fl, D, h, L, rhs, K[3, nx:]):
+    if not _solve_projected(tau, q, ints, fl, D, h, L, rhs, K[3, nx : nx + ints[_M]]):
         return -1
     for j in range(s.shape[0]):
         s[j] += (dt / 6.0) * (K[0, j] + 2.0 * K[1, j] + 2.0 * K[2, j] + K[3, j])
-    _prelude(s, K, y, q, v, a, 0, 0.0, 0, ints, fl)
+    _prelude(s, K[0], 0.0, K[0], y, q, v, a, ints, fl)
     return _problem(s, nx, W[_ROW_MON])
 
 
@@ -174,7 +181,7 @@ class FastZOHStep:
             self.work[_ROW_DT, :2] = 0.5 * self.dt, self.dt
             self.work[_ROW_FL, : fl.shape[0]] = fl
             # persistent views (Pinocchio reads q, v, Ṡη from them in place)
-            self._s, self._tau, self._K, _, self._q, self._v, self._a, _, _ = _views(ints, self.work)
+            self._s, self._tau, _, _, self._q, self._v, self._a, _, _ = _views(ints, self.work)
         self.work[_ROW_MON] = 0.0
         self.work[_ROW_MON, : mon.shape[0]] = mon
 
