@@ -88,14 +88,13 @@ def _law(q, eta, rq, reta, retad, pf, pi, out):
     eth = math.pi - (math.pi - (rq[2] - th)) % (2.0 * math.pi)
     erx, ery = c * ex + s * ey, -s * ex + c * ey
     sinc = math.sin(eth) / eth if eth != 0.0 else 1.0
-    phi = np.empty(2)
-    for j in range(2):
-        i = idx[3 + j]
-        phi[j] = math.atan2(q[i + 1], q[i]) if cont[3 + j] != 0 else q[i]
+    i1, i2 = idx[3], idx[4]
+    phi1 = math.atan2(q[i1 + 1], q[i1]) if cont[3] != 0 else q[i1]
+    phi2 = math.atan2(q[i2 + 1], q[i2]) if cont[4] != 0 else q[i2]
     u0 = k[0] * erx
     u1 = k[1] * reta[0] * sinc * ery + k[2] * eth
-    u2 = k[3] * (rq[3] - phi[0])
-    u3 = k[4] * (rq[4] - phi[1])
+    u2 = k[3] * (rq[3] - phi1)
+    u3 = k[4] * (rq[4] - phi2)
     out[0] = retad[0] + kp[0] * (reta[0] - eta[0]) + u0
     out[1] = retad[1] + kp[1] * (reta[1] - eta[1]) + u1
     out[2] = retad[2] + kp[2] * (reta[2] - eta[2]) + u2

@@ -28,7 +28,7 @@ from ..control.diff import _law as _diff_law
 from ..control.omni import _law as _omni_law
 from ..exceptions import MmdynError, SimulationDivergedError
 from ..reduction.fast import _M, _NQ, _NU, _NX, _project, _torque_projected, _work_views, kernel
-from .fast import _ROW_DT, _combine, _stage, _stage_projected, _views
+from .fast import _ROW_ACC, _ROW_DT, _combine, _stage, _stage_projected, _views
 
 __all__ = ["run_compiled", "LAWS"]
 
@@ -53,7 +53,7 @@ def _control_record_stage(M, hfull, k, ints, W, ref, cf, ci, rec):
     eta = s[ints[_NX] :]
     w0, w1 = ci[1], ci[1] + ci[2]
     r = ref[k]
-    acc = np.empty(m)
+    acc = W[_ROW_ACC, :m]
     if ci[0] == 0:
         _omni_law(q, eta, r[:w0], r[w0:w1], r[w1:], cf[2 * nu :], ci[3:], acc)
     else:

@@ -41,9 +41,10 @@ __all__ = ["FastZOHStep", "fast_step_for"]
 #: Rows of the step's work buffer (2-D, :func:`work_shape`): the state, the held torque,
 #: the four stage rates, the stage's state and its Pinocchio inputs, the constants
 #: ``[dt/2, dt]``, the packed divergence checks (:func:`~.monitor._problem`), the layout's
-#: floats ``fl``; the solver's rows follow.
-_ROW_S, _ROW_TAU, _ROW_K, _ROW_Y, _ROW_Q, _ROW_V, _ROW_A, _ROW_DT, _ROW_MON, _ROW_FL, _ROW_SOLVER = (
-    0, 1, 2, 6, 7, 8, 9, 10, 11, 12, 13)  # fmt: skip
+#: floats ``fl``, a control law's reduced acceleration (the compiled closed loop's); the
+#: solver's rows follow.
+_ROW_S, _ROW_TAU, _ROW_K, _ROW_Y, _ROW_Q, _ROW_V, _ROW_A, _ROW_DT, _ROW_MON, _ROW_FL, _ROW_ACC, _ROW_SOLVER = (
+    0, 1, 2, 6, 7, 8, 9, 10, 11, 12, 13, 14)  # fmt: skip
 
 
 @kernel(inline=True)
