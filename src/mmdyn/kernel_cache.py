@@ -18,6 +18,7 @@ leave the cache as it is.
 from __future__ import annotations
 
 import hashlib
+import os
 from pathlib import Path
 
 __all__ = ["KERNEL_MODULES", "ensure_fresh", "refresh"]
@@ -56,7 +57,7 @@ def refresh(root: Path, modules=KERNEL_MODULES) -> bool:
             for cached in (src.parent / "__pycache__").glob(f"{src.stem}.*.nb[ic]"):
                 cached.unlink(missing_ok=True)
         stamp.parent.mkdir(exist_ok=True)
-        tmp = stamp.with_suffix(".tmp")
+        tmp = stamp.with_name(f"{stamp.name}.{os.getpid()}.tmp")  # per process: workers may start together
         tmp.write_text(now + "\n", encoding="ascii")
         tmp.replace(stamp)
         return True
