@@ -132,11 +132,30 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     print(f"mmdyn: warning: {message}", file=sys.stderr)
 
 
+#: The subcommands that simulate (and so may first compile the kernels).
+_SIMULATING = ("reproduce", "bench", "sweep", "tune", "view")
+
+
+def first_use_note(command: str, compiled: bool | None = None) -> str | None:
+    """The line to print before a simulating ``command`` runs while the kernels are not yet
+    compiled (the first simulation after an install pauses for that), else None."""
+    if command not in _SIMULATING:
+        return None
+    if compiled is None:
+        from .kernel_cache import compiled_on_disk
+
+        compiled = compiled_on_disk()
+    return None if compiled else "mmdyn: compiling the simulation kernels first (numba; once per install, about 10 s)"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     previous = warnings.showwarning
     warnings.showwarning = _show_warning
+    note = first_use_note(args.command)
+    if note:
+        print(note, file=sys.stderr)
     try:
         return int(args.func(args) or 0)
     except MmdynError as exc:

@@ -21,7 +21,7 @@ import hashlib
 import os
 from pathlib import Path
 
-__all__ = ["KERNEL_MODULES", "ensure_fresh", "refresh"]
+__all__ = ["KERNEL_MODULES", "compiled_on_disk", "ensure_fresh", "refresh"]
 
 #: The modules (relative to the package) that define mmdyn kernels (``@kernel``).
 #: ``tests/test_perf.py`` checks that this list names every one of them.
@@ -71,3 +71,10 @@ def ensure_fresh() -> None:
     if not _checked:
         _checked = True
         refresh(Path(__file__).resolve().parent)
+
+
+def compiled_on_disk(root: Path | None = None) -> bool:
+    """Whether the simulation step's kernels are cached under package folder ``root``
+    (default: mmdyn's own); False means the first simulation compiles them (about 10 s)."""
+    root = Path(__file__).resolve().parent if root is None else Path(root)
+    return any((root / "simulation" / "__pycache__").glob("fast.*.nbi"))
