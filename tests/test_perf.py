@@ -31,13 +31,17 @@ def test_simulation_path_equals_the_straightforward_reference(case, t_final):
 @pytest.mark.parametrize("name", ["diff", "omni", "omni_body", "tiago"])
 def test_fast_step_equals_the_reference_step(robots, name):
     robot = robots[name]
+    _assert_steps_agree(robot, ZOHStep(StateRate(robot), 1e-3), FastZOHStep(robot, 1e-3), seed=8, steps=20)
+
+
+def _assert_steps_agree(robot, ref, fast, seed: int, steps: int) -> None:
+    """From 3 random states with random held torques, ``steps`` steps of each agree to 1e-12."""
     coords = TreeCoordinates(robot)
-    ref, fast = ZOHStep(StateRate(robot), 1e-3), FastZOHStep(robot, 1e-3)
-    rng = np.random.default_rng(8)
-    for q, eta in random_states(robot, 3, seed=9, velocity_scale=0.2):
+    rng = np.random.default_rng(seed)
+    for q, eta in random_states(robot, 3, seed=seed + 1, velocity_scale=0.2):
         tau = 0.05 * rng.standard_normal(robot.nu)
         a = b = np.concatenate([coords.from_q(q), eta])
-        for _ in range(20):
+        for _ in range(steps):
             a, b = ref(a, tau), fast(b, tau)
         assert np.abs(a - b).max() <= 1e-12 * max(1.0, np.abs(a).max())
 
@@ -140,3 +144,49 @@ def test_benchmark_runs_and_reports_against_the_targets():
     line = format_targets({"cases": [fake]}).splitlines()[1]
     assert line == "  diff-5ms: 1.50 s ✗, 40× ✗ (the bare calls alone allow 120×), b/c 1.50 ✓"
     assert "| diff-5ms (20 s at 5 ms) | 4000 |" in format_table({"machine": "m", "cases": [c]})
+
+
+@pytest.fixture(scope="module")
+def omni_perturbed():
+    """The omni robot with every body's mass and inertia 10 % off (signs seeded)."""
+    import mmdyn
+    from mmdyn.reproduce.robustness import perturbed_params
+
+    robot = scenario("omni").robot
+    return mmdyn.load("omni", params=perturbed_params(robot)[0])
+
+
+def test_a_perturbed_copy_has_the_same_structure_and_a_fast_step(omni, diff, omni_perturbed):
+    from mmdyn.simulation.fast import fast_step_for, same_structure
+
+    assert same_structure(omni, omni_perturbed) and not same_structure(omni, diff)
+    import pinocchio as pin
+
+    q = omni.neutral()
+    assert not np.allclose(pin.crba(omni.model, omni.model.createData(), q),
+                           pin.crba(omni_perturbed.model, omni_perturbed.model.createData(), q))  # fmt: skip
+    step = fast_step_for(omni, omni_perturbed, 1e-3)
+    assert isinstance(step, FastZOHStep) and step.robot is omni_perturbed
+    assert fast_step_for(omni, diff, 1e-3) is None  # another robot: the general step
+    # it integrates the plant's dynamics, with the robot's kinematics: as the reference step does
+    _assert_steps_agree(omni, ZOHStep(StateRate(omni, omni_perturbed), 1e-3), step, seed=3, steps=10)
+
+
+@pytest.mark.parametrize("which", ["model", "plant"])
+def test_compiled_closed_loop_with_a_model_error_equals_the_general_loop(omni_perturbed, which):
+    """Model-error studies (a perturbed controller model, or a perturbed plant) take the compiled loop too."""
+    scn = scenario("omni")
+    kw = {"plant": omni_perturbed} if which == "plant" else {}
+    ctl_model = omni_perturbed if which == "model" else None
+
+    def run(closed_loop):
+        return simulate(scn.robot, scn.controller(model=ctl_model), t_final=2.0, dt=scn.dt, q0=scn.q0,
+                        eta0=scn.eta0, closed_loop=closed_loop, **kw)  # fmt: skip
+
+    fast, general = run(None), run(False)
+    nominal = simulate(scn.robot, scn.controller(), t_final=2.0, dt=scn.dt, q0=scn.q0, eta0=scn.eta0)
+    assert fast.meta.get("loop") == "compiled" and general.meta.get("loop") is None
+    for f in ("x", "eta", "tau", "tau_cmd"):
+        a, b = getattr(fast, f), getattr(general, f)
+        assert np.abs(a - b).max() <= 1e-12 * max(1.0, np.abs(b).max()), f
+    assert np.abs(fast.tau - nominal.tau).max() > 1e-3  # the model error really acted

@@ -181,19 +181,20 @@ class Controller(ABC):
         return out
 
     def compiled(self):
-        """``(law, reference tables, pf, pi, lo, hi)`` for the compiled closed loop, or None.
+        """``(law, reference tables, pf, pi, lo, hi, model)`` for the compiled closed loop, or None.
 
         Available when the law is compiled, :meth:`prepare` has tabulated the reference and
-        the controller's model is the robot itself (computed torque from the plant's own
-        evaluation).  ``lo``/``hi``: saturation bounds (±inf without limits).
+        the controller's model has a compiled reduction with a square, invertible input
+        map (computed torque in a kernel); ``model`` is that model (the loop checks that it
+        fits the plant).  ``lo``/``hi``: saturation bounds (±inf without limits).
         """
         fast = getattr(getattr(self.model, "dynamics", None), "fast", None)
         table = getattr(self, "_table", None)
-        if self.law_kernel is None or table is None or self.model is not self.robot or fast is None or not fast.square:
+        if self.law_kernel is None or table is None or fast is None or not fast.square:
             return None
         lim = np.full(self.nu, np.inf) if self.limits is None else self.limits
         tables = tuple(np.ascontiguousarray(getattr(table[0], f)) for f in self.law_fields)
-        return (self.law_kernel, tables, *self.law_params, -lim, lim)
+        return (self.law_kernel, tables, *self.law_params, -lim, lim, self.model)
 
     def ref(self, t: float):
         """The reference sample at ``t`` (from the table of :meth:`prepare` when it has ``t``)."""

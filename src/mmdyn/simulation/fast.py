@@ -35,7 +35,7 @@ from ..reduction.fast import (_M, _N1, _N2, _NQ, _NU, _NV, _NX, Layout, _offsets
 from .coordinates import TreeCoordinates
 from .monitor import _NO_CHECKS, _problem
 
-__all__ = ["FastZOHStep", "fast_step_for"]
+__all__ = ["FastZOHStep", "fast_step_for", "same_structure"]
 
 
 #: Rows of the step's work buffer (2-D, :func:`work_shape`): the state, the held torque,
@@ -250,14 +250,40 @@ class FastZOHStep:
         return out
 
 
-def fast_step_for(robot, plant, dt: float):
-    """A :class:`FastZOHStep` when the plant is the robot itself and it has a compiled form."""
-    if plant is not None and plant is not robot:
-        return None
-    if getattr(getattr(robot, "dynamics", None), "fast", None) is None:
+def _structure(robot):
+    """What the compiled kernels assume of a robot besides its inertias: sizes, velocity map
+    S₀ and base rotation, input matrix, tree coordinates (the packed layout), or None."""
+    fast = getattr(getattr(robot, "dynamics", None), "fast", None)
+    if fast is None:
         return None
     try:
-        return FastZOHStep(robot, dt)
+        c = TreeCoordinates(robot)
     except MmdynError:
         return None
+    lay = Layout(robot.model, fast.S0, fast.rot, fast.B, tree=(c._iq1, c._jx1, c._iq2, c._jx2))
+    return lay.ints, lay.fl
 
+
+def same_structure(a, b) -> bool:
+    """Whether robots ``a`` and ``b`` differ at most in masses and inertias (same joints,
+    wheels, velocity map and actuators): then one's compiled step and kernels serve the other."""
+    if a is b:
+        return True
+    sa, sb = _structure(a), _structure(b)
+    return (sa is not None and sb is not None and sa[0].shape == sb[0].shape and sa[1].shape == sb[1].shape
+            and bool(np.array_equal(sa[0], sb[0])) and bool(np.array_equal(sa[1], sb[1])))  # fmt: skip
+
+
+def fast_step_for(robot, plant, dt: float):
+    """A :class:`FastZOHStep` of the plant (default: the robot) when it has a compiled form
+    and, if it is another robot, the same structure as ``robot`` (:func:`same_structure`:
+    a perturbed copy); else None."""
+    target = robot if plant is None else plant
+    if target is not robot and not same_structure(robot, target):
+        return None
+    if getattr(getattr(target, "dynamics", None), "fast", None) is None:
+        return None
+    try:
+        return FastZOHStep(target, dt)
+    except MmdynError:
+        return None

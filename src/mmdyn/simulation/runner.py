@@ -30,7 +30,7 @@ from .monitor import DivergenceMonitor
 from .noise import MeasurementNoise
 from .observers import Observer
 from .closed_loop import LAWS, run_compiled
-from .fast import FastZOHStep, fast_step_for
+from .fast import FastZOHStep, fast_step_for, same_structure
 from .result import SimulationResult
 from .step import StateRate, ZOHStep
 
@@ -72,12 +72,16 @@ def problem(step) -> int | None:
 
 
 def _compiled_loop(controller, step, noise, observers, closed_loop):
-    """The controller's compiled form when the compiled closed loop applies, else None."""
+    """The controller's compiled form when the compiled closed loop applies, else None: no
+    noise or observers, the fast step, a compiled law known to the loop, and a controller
+    model that is the plant or differs from it only in inertias."""
     if closed_loop is False or noise is not None or observers or not isinstance(step, FastZOHStep):
         return None
     compiled = getattr(controller, "compiled", None)
     compiled = compiled() if callable(compiled) else None
-    return compiled if compiled is not None and compiled[0] in LAWS else None
+    if compiled is None or compiled[0] not in LAWS or not same_structure(step.robot, compiled[-1]):
+        return None
+    return compiled
 
 
 def _initial(robot, q0, eta0):
@@ -131,11 +135,13 @@ def simulate(
         info: extra entries for the observers' ``start`` info and the result's meta.
         drift_tol, max_speed: divergence thresholds (:class:`~.monitor.DivergenceMonitor`).
         step: a replacement for the step function ``step(s, tau) -> s_next`` (default:
-            :class:`~.fast.FastZOHStep` when the plant is the robot itself and its reduction
-            has a compiled form, else :class:`~.step.ZOHStep`; both compute the same RK4 step).
+            :class:`~.fast.FastZOHStep` when the plant — the robot, or a copy of it with other
+            inertias — has a compiled form, else :class:`~.step.ZOHStep`; both compute the
+            same RK4 step).
         closed_loop: False forces the general loop; by default the compiled closed loop
             (:mod:`.closed_loop`) runs whenever it applies (no observers or noise, a compiled
-            law on the robot's own model, the fast step) — same results, less Python.
+            law whose model is the plant or a copy with other inertias, the fast step) — same
+            results, less Python.
     """
     if not (np.isfinite(t_final) and t_final > 0):
         raise ValueError(f"t_final must be a positive number of seconds, got {t_final!r}")
