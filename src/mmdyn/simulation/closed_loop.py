@@ -33,7 +33,7 @@ from ..control.diff import _law as _diff_law
 from ..control.omni import _law as _omni_law
 from ..exceptions import MmdynError, SimulationDivergedError
 from ..reduction.fast import _M, _NQ, _NU, _NX, _project, _torque_projected, _work_views, kernel
-from .fast import _ROW_ACC, _ROW_DT, _ROW_FL, _combine, _stage, _stage_projected, _views
+from .fast import _ROW_ACC, _ROW_DT, _combine, _stage, _stage_projected, _views
 
 __all__ = ["run_compiled", "LAWS"]
 
@@ -84,8 +84,8 @@ def _control_record_stage(M, hfull, k, ints, W, ref, cf, ci, rec):
     """:func:`_control_record` with the plant as the controller's model, then the first RK4
     stage from the same projection.  Returns 0, 1 (non-finite torque) or 2 (D̄ not positive
     definite)."""
-    K = _views(ints, W)[2]
-    D, h, L, rhs, T = _work_views(ints, _views(ints, W)[8])
+    _, _, K, _, _, _, _, _, w = _views(ints, W)
+    D, h, L, rhs, T = _work_views(ints, w)
     if not _control_record(M, hfull, k, ints, W, ref, cf, ci, rec, D, h, L, rhs, T):
         return 1
     if not _stage_projected(K[0], W[_ROW_DT, 0], K[1], ints, W, D, h, L, rhs):
@@ -98,11 +98,11 @@ def _control_record_then_stage(Mc, hc, M, hfull, k, ints, W, ref, cf, ci, rec):
     """:func:`_control_record` on a controller model of the plant's structure (``Mc``,
     ``hc``: its ``crba``/``rnea`` at the same q, v, Ṡη), then the plant's first RK4 stage
     (``M``, ``hfull``).  Returns as :func:`_control_record_stage`."""
-    K = _views(ints, W)[2]
-    D, h, L, rhs, T = _work_views(ints, _views(ints, W)[8])
+    _, _, K, _, _, _, _, fl, w = _views(ints, W)
+    D, h, L, rhs, T = _work_views(ints, w)
     if not _control_record(Mc, hc, k, ints, W, ref, cf, ci, rec, D, h, L, rhs, T):
         return 1
-    _project(M, hfull, ints, W[_ROW_FL], D, h, T)
+    _project(M, hfull, ints, fl, D, h, T)
     if not _stage_projected(K[0], W[_ROW_DT, 0], K[1], ints, W, D, h, L, rhs):
         return 2
     return 0
