@@ -21,7 +21,7 @@ import psutil
 import pytest
 
 from mmdyn.cli import build_parser, main
-from mmdyn.exceptions import GainError, SweepError, SweepResumeError, UnknownCaseError, UnknownParameterError
+from mmdyn.exceptions import FolderBusyError, GainError, SweepError, SweepResumeError, UnknownCaseError, UnknownParameterError
 from mmdyn.reproduce.robustness import PERTURBATION_SEED, perturbed_params
 from mmdyn.sweep import InProcessExecutor, SweepSpec, parse_grid, parse_random, read_rows, run_sweep, tune
 from mmdyn.sweep.table import FolderLock, ResultsTable
@@ -189,7 +189,7 @@ def test_resume_refuses_another_spec(tmp_path):
 def test_one_writer_per_folder(tmp_path):
     spec = SweepSpec("diff-circle", grid={"kp": [30.0]}, **DIFF)
     with FolderLock(tmp_path):  # another process writing this folder (a second open file description)
-        with pytest.raises(SweepError, match=f"being written by another mmdyn process \\(pid {os.getpid()}\\)"):
+        with pytest.raises(FolderBusyError, match=f"being written by another mmdyn process \\(pid {os.getpid()}\\)"):
             run_sweep(spec, tmp_path, resume=True, in_process=True, progress=False)
     assert run_sweep(spec, tmp_path, resume=True, in_process=True, progress=False).counts["ok"] == 1
 

@@ -5,8 +5,9 @@ Every subcommand is a function ``cmd_<name>(args) -> int`` set as the parser's d
 sweep, tune) are registered by the modules in :data:`PLUGINS`, each exposing
 ``add_parsers(subparsers)``; they import their heavy dependencies inside the command
 function, so ``mmdyn --help`` stays fast.  :func:`main` parses ``argv`` (default:
-``sys.argv[1:]``) and turns :class:`~mmdyn.MmdynError` into a one-line message on stderr
-and exit status 2.
+``sys.argv[1:]``) and turns :class:`~mmdyn.MmdynError` — and an :class:`OSError`
+(permission denied, disk full …, naming the path) — into a one-line message on stderr and
+exit status 2.
 """
 
 from __future__ import annotations
@@ -148,6 +149,14 @@ def first_use_note(command: str, compiled: bool | None = None) -> str | None:
     return None if compiled else "mmdyn: compiling the simulation kernels first (numba; once per install, about 10 s)"
 
 
+def _os_error_text(exc: OSError) -> str:
+    """One line for an OSError: the path(s), what went wrong, what to do."""
+    what = exc.strerror or str(exc) or type(exc).__name__
+    paths = " -> ".join(str(p) for p in (exc.filename, exc.filename2) if p is not None)
+    where = f"{paths}: " if paths else ""
+    return " ".join(f"{where}{what}; check the path, its permissions and the free disk space, or give another path".split())
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -167,6 +176,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # e.g. `mmdyn info tiago | head`
         sys.stderr.close()
         return 0
+    except OSError as exc:  # permission denied, disk full, is a directory …: one line naming the path
+        print(f"mmdyn {args.command}: error: {_os_error_text(exc)}", file=sys.stderr)
+        return 2
     finally:
         warnings.showwarning = previous
 

@@ -28,6 +28,11 @@ __all__ = [
     "SweepError",
     "UnknownParameterError",
     "SweepResumeError",
+    "OutputPathError",
+    "ForeignFilesError",
+    "FolderBusyError",
+    "ResourceLimitError",
+    "AddressError",
     "close_matches",
 ]
 
@@ -198,3 +203,27 @@ class UnknownParameterError(SweepError, KeyError):
 
 class SweepResumeError(SweepError):
     """``--resume`` of an output folder that holds a different sweep (or none that can be read)."""
+
+
+class OutputPathError(MmdynError):
+    """An output path that cannot be written: it is a file, sits under a file, or the folder
+    cannot be created or written (names the path and the option to change)."""
+
+
+class ForeignFilesError(OutputPathError):
+    """An output folder holding files mmdyn did not write there (not in its manifest):
+    refused unless ``--force`` / ``force=True``, so nothing of the user's is overwritten."""
+
+
+class FolderBusyError(OutputPathError):
+    """An output folder another mmdyn process is writing (its lock is held): names the pid."""
+
+
+class ResourceLimitError(MmdynError, ValueError):
+    """A request that would allocate or run more than a cap (a sweep's number of runs …):
+    gives the size, the cap and the option that raises it."""
+
+
+class AddressError(MmdynError, ValueError):
+    """A network address mmdyn cannot use: a Dask scheduler that is not ``tcp://`` /
+    ``tls://`` / ``HOST:PORT``, a ``--host`` this machine cannot listen on."""

@@ -26,6 +26,8 @@ def cmd_bench(args) -> int:
 
     if args.repeat < 1:
         raise MmdynError(f"--repeat must be >= 1, got {args.repeat}")
+    if args.json:
+        io.check_output_file(args.json)  # before the benchmark, not after it
     res = run_bench(tuple(args.cases) or ("omni", "diff", "diff-5ms"), repeat=args.repeat)
     print(format_table(res))
     if args.json:

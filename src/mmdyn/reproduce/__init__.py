@@ -52,13 +52,24 @@ def resolve_cases(names: Sequence[str] | None) -> list[str]:
 
 
 def reproduce(cases: Sequence[str] | None = None, *, out: str | Path = "reproduction", quick: bool = False,
-              meshcat: bool = False, progress: bool = True, command: str | None = None) -> Path:
-    """Run ``cases`` (default: all), write ``out/`` and return the report's path."""
-    from .report import write_report
+              meshcat: bool = False, progress: bool = True, command: str | None = None, force: bool = False) -> Path:
+    """Run ``cases`` (default: all), write ``out/`` and return the report's path.
+
+    ``out`` is an :class:`mmdyn.io.OutputFolder`, checked before anything runs: one writer
+    at a time (a second run into it fails at once, naming the first's pid), and a folder
+    holding files mmdyn did not write there is refused unless ``force``.
+    """
+    from ..io import OutputFolder
 
     names = resolve_cases(cases)
-    out = Path(out).resolve()
-    out.mkdir(parents=True, exist_ok=True)
+    with OutputFolder(Path(out).resolve(), force=force):
+        return _reproduce(names, cases, Path(out).resolve(), quick, meshcat, progress, command)
+
+
+def _reproduce(names: list[str], cases, out: Path, quick: bool, meshcat: bool, progress: bool,
+               command: str | None) -> Path:
+    from .report import write_report
+
     ctx = Context(out=out, quick=quick, progress=progress, meshcat=meshcat)
     t0 = time.perf_counter()
     outcomes: list[CaseOutcome] = []

@@ -28,10 +28,14 @@ def _where(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("where the runs execute (default: an embedded Dask LocalCluster on all cores)")
     m = g.add_mutually_exclusive_group()
     m.add_argument("--workers", type=int, metavar="N", help="worker processes of the embedded LocalCluster (1 thread each)")
-    m.add_argument("--scheduler", metavar="URL", help="run on an existing Dask cluster, e.g. tcp://10.0.0.5:8786")
+    m.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on an existing Dask cluster: tcp://HOST:PORT, tls://HOST:PORT or HOST:PORT, e.g. "
+                   "tcp://10.0.0.5:8786 (the embedded cluster listens on 127.0.0.1 only)")
     m.add_argument("--in-process", action="store_true", help="run here, one after the other, without Dask (debugging)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar / messages on stderr")
     p.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
+    p.add_argument("--force", action="store_true",
+                   help="write into an --out folder that holds files mmdyn did not write there (same names replaced)")
 
 
 def _horizon(p: argparse.ArgumentParser) -> None:
@@ -75,6 +79,8 @@ def add_parsers(subparsers) -> None:
     p.add_argument("--resume", action="store_true", help="continue the sweep in DIR (same options): run only what is missing")
     p.add_argument("--retry-failed", action="store_true", help="with --resume: run the failed points again")
     p.add_argument("--list-params", action="store_true", help="list CASE's gain names, units and paper values, and exit")
+    p.add_argument("--max-runs", type=int, default=None, metavar="N",
+                   help="refuse a sweep of more than N runs (default 100000), checked before anything is allocated")
     _where(p)
     p.set_defaults(func=cmd_sweep)
 
@@ -147,15 +153,34 @@ def _command(argv_name: str) -> str:
     return "mmdyn " + " ".join([argv_name] + sys.argv[2:]) if len(sys.argv) > 1 else f"mmdyn {argv_name}"
 
 
+def _check_early(args) -> None:
+    """What can be checked before any work: the scheduler's address and the --out path."""
+    from .. import io
+    from .execute import scheduler_address
+
+    if args.scheduler is not None:
+        args.scheduler = scheduler_address(args.scheduler)
+    if args.out is not None:
+        io.check_output_dir(args.out)
+
+
 def cmd_sweep(args) -> int:
     from ..exceptions import SweepError
-    from .space import SweepSpec, parse_grid, parse_random
+    from .space import MAX_RUNS, SweepSpec, check_run_count, grid_size, parse_grid, parse_random, run_count
 
     if args.list_params:
         return _list_params(args.case)
+    _check_early(args)
+    perturb_samples = args.perturb_samples if args.perturb_samples is not None else (20 if args.perturb else 0)
+    max_runs = MAX_RUNS if args.max_runs is None else args.max_runs
+    if max_runs < 1:
+        raise SweepError(f"--max-runs {max_runs}: must be ≥ 1")
+    # the size from the specs alone, before any grid is made
+    check_run_count(run_count([grid_size(g) for g in args.grid], args.samples if args.random else 0,
+                              perturb_samples), max_runs)
     grid, random = {}, {}
     for g in args.grid:
-        name, vals = parse_grid(g)
+        name, vals = parse_grid(g, max_runs)
         if name in grid:
             raise SweepError(f"--grid {name} given twice: give all its values in one --grid {name}=a,b,c")
         grid[name] = vals
@@ -166,12 +191,11 @@ def cmd_sweep(args) -> int:
         random[name] = rng
     if args.retry_failed and not args.resume:
         raise SweepError("--retry-failed goes with --resume")
-    perturb_samples = args.perturb_samples if args.perturb_samples is not None else (20 if args.perturb else 0)
     spec = SweepSpec(
         args.case, grid=grid, random=random, samples=args.samples, seed=args.seed, perturb=args.perturb,
         perturb_samples=perturb_samples, perturb_seed=args.perturb_seed, perturb_dist=args.perturb_dist,
         perturb_target=args.perturb_target, quick=args.quick, t_final=args.t_final, band_after=args.band_after,
-        saturate=args.saturate, noise=args.noise,
+        saturate=args.saturate, noise=args.noise, max_runs=max_runs,
     )  # fmt: skip
     from .summary import fmt
     from .sweep import run_sweep
@@ -180,7 +204,7 @@ def cmd_sweep(args) -> int:
     with _sigterm_as_interrupt():
         res = run_sweep(spec, out, resume=args.resume, retry_failed=args.retry_failed, workers=args.workers,
                         scheduler=args.scheduler, in_process=args.in_process, progress=not args.no_progress,
-                        plots=not args.no_plots, command=_command("sweep"))  # fmt: skip
+                        plots=not args.no_plots, command=_command("sweep"), force=args.force)  # fmt: skip
     c = res.counts
     print(f"mmdyn sweep: {spec.describe()}")
     print(f"  {res.n_points} point{'s' if res.n_points != 1 else ''}: {res.n_run} run now, {res.n_skipped} already done"
@@ -213,6 +237,7 @@ def cmd_tune(args) -> int:
     from .summary import fmt
     from .tune import tune
 
+    _check_early(args)
     limit = None
     if args.limit is not None:
         try:
@@ -231,13 +256,15 @@ def cmd_tune(args) -> int:
                    quick=args.quick, seed=args.seed, popsize=args.popsize, maxiter=args.maxiter, tol=args.tol,
                    verify=not args.no_verify, resume=args.resume, workers=args.workers, scheduler=args.scheduler,
                    in_process=args.in_process, progress=not args.no_progress, plots=not args.no_plots,
-                   command=_command("tune"))  # fmt: skip
+                   command=_command("tune"), force=args.force)  # fmt: skip
     print(f"mmdyn tune {res.case}: {res.n_evaluations} evaluations ({res.n_new} run now), {res.generations} "
           f"generations, {res.wall_s:.0f} s on {res.executor}")
     rows = [("paper", res.paper), ("tuned", res.best)]
     if res.verification:
         rows += [(f"paper, {res.verification['t_final']:g} s", res.verification["paper"]),
                  (f"tuned, {res.verification['t_final']:g} s", res.verification["best"])]
+    if res.outcome == "infeasible":
+        rows = [("paper", res.paper), ("closest (infeasible)", res.closest)]
     for label, r in rows:
         if r is None:
             print(f"  {label:<16} none within the limit")
@@ -246,4 +273,9 @@ def cmd_tune(args) -> int:
         print(f"  {label:<16} {gains}: {res.objective} {fmt(r.get(res.objective))}, peak |u| "
               f"{fmt(r.get('peak_tau_cmd'))} N·m, margin {fmt(r.get('stability_margin'))} 1/s ({r['status']})")
     print(f"  report {res.out / 'tune.md'}")
-    return 0 if res.best is not None else 1
+    if res.outcome == "infeasible":
+        print(f"mmdyn tune {res.case}: infeasible: no evaluated gains within --bounds meet the limit"
+              + (" and the stability conditions" if res.require_stability else "") + f"; closest: {res.why}; widen "
+              f"--bounds, raise --limit or add generations (exit status 1)", file=sys.stderr)
+        return 1
+    return 0

@@ -15,6 +15,8 @@ it and goes on.
   about two per worker thread, so a long sweep keeps a short queue and a resumed one
   starts at once.  On exit — normal, error or Ctrl-C — pending tasks are cancelled, the
   client closed and an embedded cluster shut down (its worker processes end with it).
+  The embedded cluster listens on 127.0.0.1 only: its scheduler, nannies, workers and
+  their HTTP servers (the dashboard is off unless asked, and then on 127.0.0.1 too).
 
 :func:`make_executor` picks one from the command-line options.
 """
@@ -28,9 +30,37 @@ import uuid
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
-from ..exceptions import SweepError
+from ..exceptions import AddressError, SweepError
 
-__all__ = ["InProcessExecutor", "DaskExecutor", "make_executor", "worker_info"]
+__all__ = ["InProcessExecutor", "DaskExecutor", "make_executor", "worker_info", "scheduler_address",
+           "LOCAL_HOST", "SCHEDULER_PROTOCOLS"]
+
+#: The address every socket of the embedded LocalCluster binds.
+LOCAL_HOST = "127.0.0.1"
+#: The protocols of a Dask scheduler address mmdyn accepts (``HOST:PORT`` means tcp://).
+SCHEDULER_PROTOCOLS = ("tcp", "tls", "ucx", "ws", "wss")
+
+
+def scheduler_address(text: str) -> str:
+    """A ``--scheduler`` value as Dask's address: ``tcp://HOST:PORT``, ``tls://HOST:PORT``
+    (also ucx, ws, wss) kept, ``HOST:PORT`` → ``tcp://HOST:PORT``; anything else (an
+    ``http://`` dashboard address, no port …) raises :class:`~mmdyn.exceptions.AddressError`."""
+    forms = "tcp://HOST:PORT, tls://HOST:PORT or HOST:PORT (e.g. tcp://10.0.0.5:8786)"
+    t = str(text).strip()
+    proto, sep, rest = t.partition("://")
+    if sep:
+        if proto.lower() not in SCHEDULER_PROTOCOLS:
+            hint = " (that is a web address, e.g. the dashboard's; the scheduler's port is usually 8786)" if \
+                proto.lower() in ("http", "https") else ""
+            raise AddressError(f"--scheduler {text!r}: {proto}:// is not a Dask scheduler protocol{hint}; give "
+                               f"{forms}")
+        if not rest or rest.startswith(":") or "/" in rest.rstrip("/"):
+            raise AddressError(f"--scheduler {text!r}: no host; give {forms}")
+        return t.rstrip("/")
+    host, colon, port = t.rpartition(":")
+    if not colon or not host or not port.isdigit() or not 0 < int(port) < 65536 or "/" in t:
+        raise AddressError(f"--scheduler {text!r}: not a scheduler address; give {forms}")
+    return f"tcp://{t}"
 
 
 def worker_info() -> dict[str, Any]:
@@ -96,9 +126,8 @@ class DaskExecutor:
                              "run the tasks: give one of the two")
         if workers is not None and int(workers) < 1:
             raise SweepError(f"--workers {workers}: need at least 1 worker (or --in-process to run without Dask)")
-        if scheduler is not None and "://" not in scheduler:
-            raise SweepError(f"--scheduler {scheduler!r}: give the scheduler's address with its protocol, "
-                             f"e.g. tcp://10.0.0.5:8786")
+        if scheduler is not None:
+            scheduler = scheduler_address(scheduler)
         self.workers = None if workers is None else int(workers)
         self.scheduler = scheduler
         self.timeout = float(timeout)
@@ -132,8 +161,11 @@ class DaskExecutor:
             with dask.config.set(_LOCAL_CONFIG):
                 self.cluster = LocalCluster(
                     n_workers=n, threads_per_worker=1, processes=True, silence_logs=logging.ERROR,
-                    # the scheduler's HTTP server (health, metrics; the dashboard if asked) on a free port
-                    dashboard_address=":0", scheduler_kwargs=None if self.dashboard else {"dashboard": False},
+                    # every socket on loopback: scheduler, nannies, workers (host=), the scheduler's HTTP server
+                    # (health, metrics; the dashboard if asked) and the workers' on a free local port
+                    # (dashboard_address=":0" alone would serve on every interface)
+                    host=LOCAL_HOST, dashboard_address=f"{LOCAL_HOST}:0", worker_dashboard_address=f"{LOCAL_HOST}:0",
+                    scheduler_kwargs=None if self.dashboard else {"dashboard": False},
                 )  # fmt: skip
             self.client = Client(self.cluster, timeout=self.timeout)
             where = "embedded LocalCluster"

@@ -26,10 +26,16 @@ A :class:`SweepSpec` is a case (``omni``, ``diff-circle`` …), and:
 order, then draws; perturbation samples inside), each with a stable ``key``.
 :meth:`SweepSpec.to_dict` is what the JSON sidecar stores and what ``--resume`` compares.
 The parsers :func:`parse_grid` and :func:`parse_random` read the command-line syntax.
+
+A sweep has at most ``max_runs`` runs (default :data:`MAX_RUNS`, ``--max-runs N``): the
+number is computed from the sizes before any grid, draw or point is allocated
+(:func:`grid_size`, :func:`run_count`), and a larger space raises
+:class:`~mmdyn.exceptions.ResourceLimitError` with the count.
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import itertools
@@ -41,14 +47,16 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import GainError, SweepError
+from ..exceptions import GainError, ResourceLimitError, SweepError
 from .params import check_case, check_names, gains_for, parameters, robot_name
 
 __all__ = ["RandomRange", "SweepSpec", "Point", "parse_grid", "parse_random", "scenario_defaults",
-           "body_names", "SPEC_VERSION"]  # fmt: skip
+           "body_names", "SPEC_VERSION", "MAX_RUNS", "grid_size", "run_count", "check_run_count"]  # fmt: skip
 
 #: Version of the spec's JSON form (bumped when its meaning changes).
 SPEC_VERSION = 1
+#: Default cap on the number of runs of a sweep (``--max-runs`` raises it).
+MAX_RUNS = 100_000
 _DISTS = ("uniform", "corners")
 _TARGETS = ("model", "plant")
 
@@ -133,9 +141,43 @@ def _split(spec: str, option: str, example: str) -> tuple[str, str]:
     return name, rest.strip()
 
 
-def parse_grid(spec: str) -> tuple[str, tuple[float, ...]]:
+def run_count(grid_sizes: Sequence[int], samples: int = 0, perturb_samples: int = 0) -> int:
+    """The number of runs of a sweep from its sizes alone: ∏ grid sizes × (samples, if
+    drawn) × (1 + perturbation samples)."""
+    n = math.prod(int(k) for k in grid_sizes)
+    if samples:
+        n *= int(samples)
+    return n * (1 + max(0, int(perturb_samples)))
+
+
+def check_run_count(n: int, max_runs: int | None = None) -> None:
+    """:class:`~mmdyn.exceptions.ResourceLimitError` if ``n`` runs exceed ``max_runs``
+    (default :data:`MAX_RUNS`)."""
+    cap = MAX_RUNS if max_runs is None else int(max_runs)
+    if n > cap:
+        raise ResourceLimitError(f"the sweep has {n:,} runs, more than the cap of {cap:,}: give fewer grid values, "
+                                 f"--samples or --perturb-samples, or raise the cap with --max-runs {n}")
+
+
+def grid_size(spec: str) -> int:
+    """The number of values of a ``--grid`` spec (as :func:`parse_grid` would give),
+    without making them (``kp=1:4:100000000`` → 100000000)."""
+    name, rest = _split(spec, "--grid", "kp=1,2,4 (or kp=1:4:7, kp=0.1:10:5:log)")
+    if ":" in rest and "," not in rest:
+        parts = rest.split(":")
+        if parts[-1].strip() == "log":
+            parts = parts[:-1]
+        if len(parts) == 3:
+            with contextlib.suppress(ValueError):
+                return max(0, int(parts[2]))
+        return 0  # malformed: parse_grid says why
+    return rest.count(",") + 1
+
+
+def parse_grid(spec: str, max_values: int | None = None) -> tuple[str, tuple[float, ...]]:
     """``"kp=1,2,4"`` → ``("kp", (1.0, 2.0, 4.0))``; also ``"kp=1:4:7"`` (7 values from 1 to
-    4, linear) and ``"kp=0.1:10:5:log"`` (log-spaced)."""
+    4, linear) and ``"kp=0.1:10:5:log"`` (log-spaced).  A range of more than
+    ``max_values`` (default :data:`MAX_RUNS`) values is refused before it is made."""
     name, rest = _split(spec, "--grid", "kp=1,2,4 (or kp=1:4:7, kp=0.1:10:5:log)")
     what = f"--grid {spec!r}"
     if ":" in rest and "," not in rest:
@@ -152,6 +194,10 @@ def parse_grid(spec: str) -> tuple[str, tuple[float, ...]]:
             raise SweepError(f"{what}: N = {parts[2]!r} must be a whole number of values") from None
         if n < 1:
             raise SweepError(f"{what}: N must be ≥ 1")
+        cap = MAX_RUNS if max_values is None else int(max_values)
+        if n > cap:
+            raise ResourceLimitError(f"{what}: {n:,} values, more than the cap of {cap:,} runs; give fewer values, "
+                                     f"or raise the cap with --max-runs {n}")
         if log:
             if lo <= 0 or hi <= 0:
                 raise SweepError(f"{what}: a log range needs LO, HI > 0")
@@ -200,6 +246,8 @@ class SweepSpec:
     band_after: float | None = None
     saturate: bool = False
     noise: bool = False
+    #: Cap on the number of runs (None: :data:`MAX_RUNS`); not part of the spec's JSON form.
+    max_runs: int | None = None
     dt: float = field(init=False)
 
     def __post_init__(self):
@@ -235,6 +283,8 @@ class SweepSpec:
             raise SweepError("a perturbation needs a number of samples ≥ 1 (--perturb-samples N)")
         if self.perturb == 0 and self.perturb_samples:
             raise SweepError("--perturb-samples without --perturb P: give the relative error, e.g. --perturb 0.1")
+        check_run_count(run_count([len(v) for v in self.grid.values()], self.samples if self.random else 0,
+                                  self.perturb_samples), self.max_runs)  # before any draw or point is made
         self.perturb_seed = self.seed if self.perturb_seed is None else int(self.perturb_seed)
         if self.perturb_dist not in _DISTS:
             raise SweepError(f"perturb_dist {self.perturb_dist!r}: one of {', '.join(_DISTS)}")
@@ -324,6 +374,7 @@ class SweepSpec:
             raise SweepError(f"sweep spec version {d.get('version')!r}; this mmdyn reads version {SPEC_VERSION}")
         kw = {k: v for k, v in d.items() if k not in ("version", "dt")}
         kw["random"] = {k: RandomRange(*v) for k, v in d.get("random", {}).items()}
+        kw.setdefault("max_runs", 2**62)  # a stored spec was accepted when it was written
         return cls(**kw)
 
     def differences(self, other: Mapping[str, Any]) -> list[str]:

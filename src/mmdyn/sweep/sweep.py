@@ -13,7 +13,9 @@ r"""Running a sweep: points → executor → table, summary and plots in one fol
 With ``resume=True`` an existing folder is continued: the stored spec must equal this
 one (else :class:`~mmdyn.exceptions.SweepResumeError` lists the differences), torn or
 unreadable rows are dropped and only the points not in the table run.  Without it, a
-folder that already holds a sweep is refused (nothing is overwritten).  Ctrl-C stops
+folder that already holds a sweep is refused (nothing is overwritten).  The folder is an
+:class:`mmdyn.io.OutputFolder`: locked (one writer), and refused if it holds files mmdyn
+did not write there unless ``force=True``.  Ctrl-C stops
 the sweep cleanly: finished rows stay, the executor shuts down, and the message says how
 to resume.
 
@@ -37,7 +39,7 @@ from .plots import sweep_plots
 from .run import row_columns, run_point
 from .space import Point, SweepSpec
 from .summary import summarise, summary_markdown
-from .table import FolderLock, ResultsTable, latest, read_sidecar, write_sidecar
+from .table import ResultsTable, latest, read_sidecar, write_sidecar
 
 __all__ = ["SweepResult", "run_sweep", "evaluate", "failure_row", "TABLE", "SIDECAR"]
 
@@ -105,7 +107,7 @@ def _open_table(spec: SweepSpec, out: Path, columns: list[str], n_points: int, *
                 extra: dict | None = None, table_name: str = TABLE, sidecar_name: str = SIDECAR,
                 what: str = "sweep") -> ResultsTable:  # fmt: skip
     """The folder's table: created, or resumed if the stored spec matches (call with the
-    folder's :class:`~.table.FolderLock` held)."""
+    folder open as an :class:`mmdyn.io.OutputFolder`)."""
     import mmdyn
 
     table_path, sidecar = out / table_name, out / sidecar_name
@@ -135,7 +137,8 @@ def _open_table(spec: SweepSpec, out: Path, columns: list[str], n_points: int, *
 
 def run_sweep(spec: SweepSpec, out: str | Path, *, resume: bool = False, retry_failed: bool = False,
               workers: int | None = None, scheduler: str | None = None, in_process: bool = False,
-              executor=None, progress: bool = True, plots: bool = True, command: str | None = None) -> SweepResult:
+              executor=None, progress: bool = True, plots: bool = True, command: str | None = None,
+              force: bool = False) -> SweepResult:
     """Run every point of ``spec`` not yet in ``out`` (see the module docstring).
 
     Args:
@@ -147,8 +150,9 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, resume: bool = False, retry_f
             or pass an entered ``executor``.
         progress: progress bar on stderr; plots: write the PNG figures.
         command: the command line, for the summary.
+        force: write into ``out`` even if it holds files mmdyn did not write there.
     """
-    with FolderLock(out):  # one writer per folder
+    with io.OutputFolder(out, force=force):  # one writer per folder; nobody else's files overwritten
         return _run_sweep(spec, out, resume=resume, retry_failed=retry_failed, workers=workers, scheduler=scheduler,
                           in_process=in_process, executor=executor, progress=progress, plots=plots, command=command)
 

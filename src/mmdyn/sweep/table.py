@@ -11,10 +11,10 @@ r"""The results table: a CSV written one row at a time, and its JSON sidecar.
 * :func:`read_rows` parses a table into typed dicts (floats, ints, bools, None for empty).
 * :func:`write_sidecar` / :func:`read_sidecar`: the JSON next to the table (spec, columns,
   versions), written atomically with :mod:`mmdyn.io`.
-* :class:`FolderLock`: one writer per output folder (an exclusive ``flock`` on
+* :class:`FolderLock` (from :mod:`mmdyn.io`, where every writing command takes it through
+  :class:`mmdyn.io.OutputFolder`): one writer per output folder (an exclusive ``flock`` on
   ``DIR/.mmdyn.lock``, released when the process ends, however it ends): a second sweep
   or ``--resume`` on a folder still being written is refused instead of duplicating rows.
-  POSIX only; elsewhere it does nothing.
 """
 
 from __future__ import annotations
@@ -29,12 +29,8 @@ from pathlib import Path
 from typing import Any
 
 from .. import io
-from ..exceptions import SweepError, SweepResumeError
-
-try:
-    import fcntl
-except ImportError:  # pragma: no cover - Windows
-    fcntl = None
+from ..exceptions import SweepResumeError
+from ..io import FolderLock
 
 __all__ = ["ResultsTable", "FolderLock", "latest", "read_rows", "parse_value", "write_sidecar", "read_sidecar", "STRING_COLUMNS"]
 
@@ -193,45 +189,3 @@ def read_sidecar(path: str | Path) -> dict[str, Any]:
     except (OSError, ValueError) as exc:
         raise SweepResumeError(f"cannot read the sweep's sidecar {path} ({exc}); it is written atomically, so "
                                f"this is not an interrupted sweep: use a new --out folder") from None
-
-
-class FolderLock:
-    """An exclusive, non-blocking lock on an output folder (see the module docstring)."""
-
-    NAME = ".mmdyn.lock"
-
-    def __init__(self, folder: str | Path):
-        self.folder = Path(folder)
-        self._fh = None
-
-    def acquire(self) -> FolderLock:
-        self.folder.mkdir(parents=True, exist_ok=True)
-        if fcntl is None:
-            return self
-        fh = open(self.folder / self.NAME, "a+", encoding="utf-8")
-        try:
-            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            fh.seek(0)
-            owner = fh.read().strip() or "unknown"
-            fh.close()
-            raise SweepError(f"{self.folder} is being written by another mmdyn process (pid {owner}); wait for it to "
-                             f"finish or stop it (Ctrl-C), then continue with --resume") from None
-        fh.seek(0)
-        fh.truncate()
-        fh.write(f"{os.getpid()}\n")
-        fh.flush()
-        self._fh = fh
-        return self
-
-    def __enter__(self) -> FolderLock:
-        return self.acquire()
-
-    def __exit__(self, *exc) -> None:
-        self.release()
-
-    def release(self) -> None:
-        if self._fh is not None:
-            fcntl.flock(self._fh.fileno(), fcntl.LOCK_UN)
-            self._fh.close()
-            self._fh = None

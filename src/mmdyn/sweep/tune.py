@@ -25,10 +25,15 @@ finish) with ``DIR/tune.json`` as its sidecar.  Differential evolution is determ
 for a seed, so ``resume=True`` replays it and takes the evaluations already in the table
 instead of running them: an interrupted tuning continues where it stopped.
 
-The result: the best feasible gains and the paper's (Table I; Tables 2-4) with their
-metrics at the tuning horizon, and — when the tuning horizon is shorter than the
+The result: the best feasible gains *within the bounds* and the paper's (Table I; Tables
+2-4) with their metrics at the tuning horizon, and — when the tuning horizon is shorter than the
 scenario's — both re-run over the scenario's full horizon (``verification.csv``).
-Written to ``DIR/result.json``, ``DIR/tune.md`` and ``DIR/tune.png``.
+Written to ``DIR/result.json``, ``DIR/tune.md`` and ``DIR/tune.png``.  The paper's gains
+are evaluated for comparison only: they are never the tuned result when they lie outside
+the bounds.  When no evaluated gains within the bounds are feasible, the outcome is
+``"infeasible"`` (``TuneResult.best`` is None; ``mmdyn tune`` exits with status 1): the
+report gives the in-bounds candidate closest to feasible and why it fails (peak |u| over
+the limit and by how much, the stability condition violated, or the divergence).
 """
 
 from __future__ import annotations
@@ -52,7 +57,7 @@ from .run import row_columns
 from .space import Point, RandomRange, SweepSpec, scenario_defaults
 from .summary import fmt
 from .sweep import _open_table, evaluate
-from .table import FolderLock, ResultsTable, latest, read_rows, read_sidecar, write_sidecar
+from .table import ResultsTable, latest, read_rows, read_sidecar, write_sidecar
 
 __all__ = ["tune", "TuneResult", "DEFAULT_PARAMS", "TUNE_HORIZON", "default_bounds", "default_limit", "OBJECTIVES"]
 
@@ -114,6 +119,11 @@ class TuneResult:
     executor: str
     wall_s: float
     files: list[Path] = field(default_factory=list)
+    #: ``"tuned"`` (``best`` is feasible and within the bounds) or ``"infeasible"``.
+    outcome: str = "tuned"
+    #: When infeasible: the in-bounds evaluation closest to feasible, and why it fails.
+    closest: dict[str, Any] | None = None
+    why: str | None = None
 
     @property
     def best_gains(self) -> dict[str, float] | None:
@@ -188,6 +198,7 @@ def tune(
     progress: bool = True,
     plots: bool = True,
     command: str | None = None,
+    force: bool = False,
 ) -> TuneResult:
     """Tune ``case``'s gains (see the module docstring).
 
@@ -210,6 +221,11 @@ def tune(
         resume: continue the tuning in ``out`` (same options).
         workers / scheduler / in_process / executor: where to run (as :func:`run_sweep`).
         progress, plots, command: progress output, figure, the command line for the report.
+        force: write into ``out`` even if it holds files mmdyn did not write there.
+
+    Returns:
+        a :class:`TuneResult`; ``outcome == "infeasible"`` (and ``best`` None) when no
+        evaluated gains within ``bounds`` meet the limit (and stability conditions).
     """
     from scipy.optimize import differential_evolution
 
@@ -248,7 +264,7 @@ def tune(
                         "verify": bool(verify)}}  # fmt: skip
     out = Path(out)
     columns = row_columns(space)
-    with FolderLock(out):  # one writer per folder
+    with io.OutputFolder(out, force=force):  # one writer per folder; nobody else's files overwritten
         table = _open_table(space, out, columns, 0, resume=resume, extra=options, table_name=TABLE, sidecar_name=SIDECAR,
                             what="tuning")  # fmt: skip
         actuators = defaults["actuators"]
@@ -267,6 +283,35 @@ def tune(
             r = ratio(row)
             return (row["status"] == "ok" and r is not None and r <= 1.0
                     and (not require_stability or stable(row)))  # fmt: skip
+
+        def in_bounds(row) -> bool:
+            vals = [row.get(k) for k in params]
+            return all(v is not None and b[k][0] * (1 - 1e-9) <= v <= b[k][1] * (1 + 1e-9)
+                       for k, v in zip(params, vals))  # fmt: skip
+
+        def why(row) -> str:
+            if row["status"] != "ok":
+                return f"the run {row['status']}: {row.get('message') or 'non-finite metrics'}"
+            reasons = []
+            r = ratio(row)
+            if r is None:
+                reasons.append("no finite peak |u|")
+            elif r > 1.0:
+                over = max(((row[f"peak_tau_cmd.{a}"] / l, a, row[f"peak_tau_cmd.{a}"], l)
+                            for a, l in zip(actuators, lim)))  # fmt: skip
+                reasons.append(f"peak |u| {over[2]:.4g} N·m on {over[1]} is over the limit {over[3]:g} N·m by "
+                               f"{over[2] - over[3]:.4g} N·m ({over[0]:.3g} × the limit)")
+            if require_stability and not stable(row):
+                margin, c31 = row.get("stability_margin"), row.get("c31_max_ratio")
+                if margin is None or not margin > 0:
+                    cond = "(30)" if name == "diff" else "(34)"
+                    reasons.append(f"stability condition {cond} violated (margin {fmt(margin)} 1/s, needs > 0)")
+                if c31 is not None and c31 > 1.0:
+                    reasons.append(f"stability condition (31) violated (max ratio {c31:.4g}, needs ≤ 1)")
+            v = row.get(objective)
+            if v is None or not math.isfinite(v) or v <= 0:
+                reasons.append(f"no finite positive {objective}")
+            return "; ".join(reasons) or "not feasible"
 
         def score(row) -> float:
             v = row.get(objective)
@@ -290,7 +335,7 @@ def tune(
         generations = 0
         message = ""
         desc = "in-process"
-        paper_row = best = None
+        paper_row = best = closest = None
         verification: dict[str, dict[str, Any]] = {}
         files: list[Path] = []
         ev = None
@@ -338,9 +383,12 @@ def tune(
                     raise a.exc from None
                 message = str(res.message).rstrip(".")
                 paper_row = ev.rows([{k: pv[k] for k in params if pv[k] is not None}])[0]
-                evals = [ev.cache[k] for k in ev.order]
+                # the paper's gains are a comparison, not a candidate, when outside the bounds
+                evals = [r for r in (ev.cache[k] for k in ev.order) if in_bounds(r)]
                 good = [r for r in evals if feasible(r) and score(r) < _INFEASIBLE]
                 best = min(good, key=score) if good else None
+                if best is None and evals:
+                    closest = min(evals, key=score)
                 if verify and best is not None and space.t_final < defaults["t_final"] - 1e-9:
                     vspace = SweepSpec(case, random=space.random, samples=1, seed=seed, quick=quick)
                     vtable = _verify_table(vspace, out, resume)
@@ -358,7 +406,10 @@ def tune(
             table.close()
         evals = latest(read_rows(out / TABLE)[1])
         result = TuneResult(case, params, lim, objective, bool(require_stability), best, paper_row, verification, len(evals),
-                            ev.n_new if ev is not None else 0, generations, message, out, desc, time.perf_counter() - t0)
+                            ev.n_new if ev is not None else 0, generations, message, out, desc, time.perf_counter() - t0,
+                            outcome="tuned" if best is not None else "infeasible", closest=closest,
+                            why=why(closest) if closest is not None else (None if best is not None else
+                                                                          "no gains within the bounds were evaluated"))
         payload = _payload(result, space, b, ratio, feasible, pv)
         io.write_json(out / "result.json", payload)
         if plots:
@@ -422,13 +473,16 @@ def _summary_row(row, params, ratio, feasible) -> dict[str, Any] | None:
 def _payload(result: TuneResult, space: SweepSpec, bounds, ratio, feasible, pv) -> dict[str, Any]:
     v = result.verification
     return {
-        "case": result.case, "objective": result.objective, "tuned": result.params,
+        "case": result.case, "outcome": result.outcome, "objective": result.objective, "tuned": result.params,
         "bounds": {k: list(b) for k, b in bounds.items()}, "limit_N_m": result.limit,
         "require_stability": result.require_stability,
         "horizon": {"t_final_s": space.t_final, "band_after_s": space.band_after, "dt_s": space.dt},
         "paper_values": pv,
         "paper": _summary_row(result.paper, result.params, ratio, feasible),
         "best": _summary_row(result.best, result.params, ratio, feasible),
+        "closest_infeasible": (dict(_summary_row(result.closest, result.params, ratio, feasible), why=result.why)
+                               if result.closest is not None else None),
+        "infeasible_reason": result.why if result.outcome == "infeasible" else None,
         "verification": ({"t_final_s": v["t_final"], "band_after_s": v["band_after"],
                           "paper": _summary_row(v["paper"], result.params, ratio, feasible),
                           "best": _summary_row(v["best"], result.params, ratio, feasible)} if v else None),
@@ -447,6 +501,15 @@ def _markdown(result: TuneResult, p: Mapping[str, Any], command: str | None, fil
     lines = [f"# Tuning {case}", ""]
     if command:
         lines += [f"Command: `{command}`", ""]
+    if result.outcome == "infeasible":
+        c = p["closest_infeasible"]
+        lines += ["**Outcome: infeasible.** No evaluated gains within the bounds ("
+                  + ", ".join(f"{k} ∈ [{fmt(lo)}, {fmt(hi)}]" for k, (lo, hi) in p["bounds"].items())
+                  + ") meet the constraints; nothing here is tuned."
+                  + (" Closest to feasible: " + ", ".join(f"{k} = {fmt(v)}" for k, v in c["gains"].items())
+                     + f" — {c['why']}." if c else f" {result.why}."), ""]
+    else:
+        lines += ["**Outcome: tuned** (feasible gains within the bounds).", ""]
     h = p["horizon"]
     lines += [f"Minimise the {result.objective} (max |e| over the coordinates after {h['band_after_s']:g} s; m for "
               f"positions, rad for angles) over {', '.join(f'{k} ({units[k].unit})' for k in result.params)}, "
@@ -472,7 +535,9 @@ def _markdown(result: TuneResult, p: Mapping[str, Any], command: str | None, fil
                 f"{fmt(s['stability_margin'])} | {fmt(s['feasible'])} |")
 
     lines += [f"## At the tuning horizon ({h['t_final_s']:g} s)", "", head, sep,
-              line(f"paper ({ref})", p["paper"]), line("tuned", p["best"]), ""]
+              line(f"paper ({ref})", p["paper"]),
+              line("tuned", p["best"]) if p["best"] is not None or p["closest_infeasible"] is None
+              else line("closest (infeasible)", p["closest_infeasible"]), ""]
     v = p["verification"]
     if v:
         lines += [f"## Over the scenario's full run ({v['t_final_s']:g} s, band after {v['band_after_s']:g} s)", "",

@@ -23,15 +23,25 @@ def add_parsers(sub) -> None:
     p.add_argument("--no-symbolic", action="store_true", help="skip the exact sympy derivations (faster)")
     p.add_argument("--no-engine", action="store_true", help="skip the MuJoCo cross-check")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--force", action="store_true",
+                   help="write into an --out folder that holds files mmdyn did not write there (same names replaced)")
     p.set_defaults(func=cmd_validate)
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
     from ..exceptions import MmdynError
-    from .report import ROBOTS, run_validation, write_report
+    from ..io import OutputFolder
 
     if args.samples < 1:
         raise MmdynError(f"--samples must be >= 1, got {args.samples}")
+    # the folder is checked, locked and kept for the whole run: no work is lost to a bad --out
+    with OutputFolder(args.out, force=args.force):
+        return _validate(args)
+
+
+def _validate(args: argparse.Namespace) -> int:
+    from .report import ROBOTS, run_validation, write_report
+
     progress = None
     if not args.no_progress:
         from tqdm import tqdm

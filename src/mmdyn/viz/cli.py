@@ -50,6 +50,10 @@ def cmd_view(args) -> int:
     from ..exceptions import MmdynError
     from .view import show
 
+    if args.host is not None:
+        from .server import check_host
+
+        check_host(args.host)  # one clear error before anything starts
     robot = load_robot(args)
     live, _ = show(robot, open=args.open, host=args.host)
     try:

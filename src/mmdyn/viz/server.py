@@ -2,7 +2,9 @@
 
 * :class:`MeshcatServer` starts meshcat's ZMQ/WebSocket bridge in a child process whose
   web server binds **127.0.0.1** unless asked otherwise (``host=``, or the environment
-  variable ``MMDYN_MESHCAT_HOST``), and which exits with its parent.
+  variable ``MMDYN_MESHCAT_HOST``), and which exits with its parent.  A host this machine
+  cannot listen on is refused first (:func:`check_host`) with one
+  :class:`~mmdyn.exceptions.AddressError`, instead of the server trying port after port.
 * :class:`ServerWindow` is the client side used by ``meshcat.Visualizer(window=...)``:
   meshcat's own ``ViewerWindow`` waits without limit for the server's reply to every
   command; this one gives up after ``timeout`` seconds with a :class:`ServerTimeout`, and
@@ -16,6 +18,7 @@ from __future__ import annotations
 import atexit
 import os
 import selectors
+import socket
 import subprocess
 import sys
 import tempfile
@@ -23,14 +26,34 @@ import time
 import webbrowser
 from pathlib import Path
 
-from ..exceptions import MmdynError
+from ..exceptions import AddressError, MmdynError
 from .deps import require_meshcat
 
-__all__ = ["MeshcatServer", "ServerWindow", "ServerTimeout", "DEFAULT_HOST", "open_browser"]
+__all__ = ["MeshcatServer", "ServerWindow", "ServerTimeout", "DEFAULT_HOST", "open_browser", "check_host"]
 
 #: The address the web server binds when nobody asks for another.
 DEFAULT_HOST = "127.0.0.1"
 _SCRIPT = Path(__file__).with_name("_meshcat_server.py")
+
+
+def check_host(host: str) -> str:
+    """Raise :class:`~mmdyn.exceptions.AddressError` unless this machine can listen on
+    ``host`` (a name or address: a free port is bound there and released); returns it."""
+    fix = ("give an address of this machine: 127.0.0.1 (the default, this machine only), 0.0.0.0 (every "
+           "interface) or one of its network addresses")
+    try:
+        infos = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+    except (socket.gaierror, UnicodeError) as exc:
+        raise AddressError(f"--host {host!r}: not a known host name or address ({exc}); {fix}") from None
+    err: OSError | None = None
+    for family, kind, proto, _, addr in infos:
+        try:
+            with socket.socket(family, kind, proto) as s:
+                s.bind(addr)
+            return host
+        except OSError as exc:
+            err = exc
+    raise AddressError(f"--host {host!r}: cannot listen there ({err.strerror if err else 'no address'}); {fix}")
 
 
 class ServerTimeout(MmdynError, TimeoutError):
@@ -49,7 +72,7 @@ class MeshcatServer:
 
     def __init__(self, host: str | None = None, *, timeout: float = 30.0):
         require_meshcat()
-        self.host = host or os.environ.get("MMDYN_MESHCAT_HOST") or DEFAULT_HOST
+        self.host = check_host(host or os.environ.get("MMDYN_MESHCAT_HOST") or DEFAULT_HOST)
         self._log = tempfile.TemporaryFile()
         cmd = [sys.executable, "-u", str(_SCRIPT), "--host", self.host, "--parent-pid", str(os.getpid())]
         self.process = subprocess.Popen(
