@@ -369,3 +369,17 @@ def test_check_output_dir_api(tmp_path):
     assert not (tmp_path / "new").exists()  # checking creates nothing
     with pytest.raises(SweepError):  # unrelated: the old class still guards the other sweep options
         SweepSpec("omni", perturb=1.5)
+
+
+def test_force_does_not_walk_or_touch_foreign_subfolders(tmp_path):
+    out = tmp_path / "o"
+    with io.OutputFolder(out):
+        io.write_text(out / "run" / "a.json", "{}")
+    (out / "home" / "deep").mkdir(parents=True)
+    theirs = out / "home" / "deep" / ".draft.abcdefgh.tmp"  # looks like ours, but in a folder mmdyn never wrote
+    theirs.write_text("user")
+    ours = out / "run" / ".a.json.abcdefgh.tmp"
+    ours.write_text("torn")
+    with io.OutputFolder(out, force=True) as f:
+        assert [p.name for p in f.removed] == [ours.name]
+    assert theirs.read_text() == "user" and not ours.exists()

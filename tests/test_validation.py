@@ -144,6 +144,7 @@ def test_validate_command_writes_the_report(tmp_path, capsys):
     assert all(m["diagnosis"] for m in sec["mismatches"])
     md = (tmp_path / "validation.md").read_text()
     assert "C_63" in md and "Does the paper's C make" in md
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["validation.json", "validation.md"]
+    mmdyn_own = (".mmdyn-manifest.json", ".mmdyn.lock")  # the output folder's manifest and lock (mmdyn.io)
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name not in mmdyn_own) == ["validation.json", "validation.md"]
     with pytest.raises(SystemExit):
         main(["validate", "tiago"])

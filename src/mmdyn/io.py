@@ -285,13 +285,21 @@ class OutputFolder:
 
     def _scan(self, clean: bool = True) -> list[str]:
         """Relative paths of the files in the folder (stale temporary files removed if
-        ``clean``, else skipped)."""
+        ``clean``, else skipped).  Without ``force`` it stops at the first foreign file (it
+        is refused anyway); with ``force`` it only descends into the subfolders mmdyn wrote
+        to (a big foreign tree, e.g. ``--out ~ --force``, is not walked)."""
         out = []
+        known = {"."}
+        for f in self.files:
+            known.update(p.as_posix() for p in Path(f).parents)
         for root, dirs, names in os.walk(self.path):
+            base = Path(root).relative_to(self.path)
             dirs.sort()
+            if self.force:
+                dirs[:] = [d for d in dirs if (base / d).as_posix() in known]
             for n in sorted(names):
                 f = Path(root) / n
-                rel = f.relative_to(self.path).as_posix()
+                rel = (base / n).as_posix()
                 if rel in (MANIFEST, LOCK):
                     continue
                 if _TMP_NAME.match(n) and f.is_file():
@@ -302,14 +310,15 @@ class OutputFolder:
                         self.removed.append(f)
                     continue
                 out.append(rel)
+                if not self.force and rel not in self.files:
+                    return out
         return out
 
     def _check_foreign(self, present: list[str]) -> None:
         foreign = [f for f in present if f not in self.files]
         if foreign and not self.force:
-            more = f" and {len(foreign) - 1} more" if len(foreign) > 1 else ""
             raise ForeignFilesError(
-                f"{self.path} holds files mmdyn did not write there ({foreign[0]}{more}); choose a new or "
+                f"{self.path} holds files mmdyn did not write there (e.g. {foreign[0]}); choose a new or "
                 f"empty {self.option} folder, or pass --force to write into it anyway (files of the same name "
                 f"are replaced)")
 

@@ -90,7 +90,8 @@ def add_parsers(subparsers) -> None:
         "--limit on every actuator (default: omni the paper's 3 N·m, diff the robot's effort limits), with scipy's "
         "differential evolution evaluating each generation in parallel. Reports the best gains against the paper's "
         "(Table I, Tables 2-4) in DIR/tune.md, DIR/result.json and DIR/tune.png; every evaluation is a row of "
-        "DIR/evaluations.csv, and --resume continues an interrupted tuning.",
+        "DIR/evaluations.csv, and --resume continues an interrupted tuning. Only gains within --bounds can be the result; "
+        "when none there is feasible the outcome is 'infeasible' (exit status 1) with the closest candidate and why.",
         epilog="examples:\n  mmdyn tune omni                      # k_p, k_d for 3 N·m, ~2 min on 2 cores\n"
         "  mmdyn tune omni --params kp_base,kd_base,kp_arm,kd_arm --limit 3\n"
         "  mmdyn tune diff-lemniscate --no-require-stability",
