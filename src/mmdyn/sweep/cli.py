@@ -154,15 +154,14 @@ def _command(argv_name: str) -> str:
     return "mmdyn " + " ".join([argv_name] + sys.argv[2:]) if len(sys.argv) > 1 else f"mmdyn {argv_name}"
 
 
-def _check_early(args) -> None:
+def _check_early(args, default_out: str) -> None:
     """What can be checked before any work: the scheduler's address and the --out path."""
     from .. import io
     from .execute import scheduler_address
 
     if args.scheduler is not None:
         args.scheduler = scheduler_address(args.scheduler)
-    if args.out is not None:
-        io.check_output_dir(args.out)
+    io.check_output_dir(args.out or default_out)
 
 
 def cmd_sweep(args) -> int:
@@ -171,7 +170,7 @@ def cmd_sweep(args) -> int:
 
     if args.list_params:
         return _list_params(args.case)
-    _check_early(args)
+    _check_early(args, f"sweeps/{args.case}")
     perturb_samples = args.perturb_samples if args.perturb_samples is not None else (20 if args.perturb else 0)
     max_runs = MAX_RUNS if args.max_runs is None else args.max_runs
     if max_runs < 1:
@@ -238,7 +237,7 @@ def cmd_tune(args) -> int:
     from .summary import fmt
     from .tune import tune
 
-    _check_early(args)
+    _check_early(args, f"tuning/{args.case}")
     limit = None
     if args.limit is not None:
         try:
