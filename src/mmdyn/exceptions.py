@@ -28,6 +28,9 @@ __all__ = [
     "SweepError",
     "UnknownParameterError",
     "SweepResumeError",
+    "SimulationSetupError",
+    "ResourceLimitError",
+    "NumericOverflowError",
     "close_matches",
 ]
 
@@ -198,3 +201,30 @@ class UnknownParameterError(SweepError, KeyError):
 
 class SweepResumeError(SweepError):
     """``--resume`` of an output folder that holds a different sweep (or none that can be read)."""
+
+
+class SimulationSetupError(MmdynError, ValueError):
+    """Arguments of :func:`mmdyn.simulation.simulate` that cannot make a run (dt, t_final,
+    state sizes): says which and what a valid one looks like."""
+
+
+class ResourceLimitError(SimulationSetupError):
+    """A run whose arrays would exceed the memory or step cap: gives the estimate, the cap and
+    the keyword that raises it."""
+
+    def __init__(self, message: str, *, steps: int, nbytes: int, cap: str):
+        self.steps = int(steps)
+        self.nbytes = int(nbytes)
+        self.cap = cap
+        super().__init__(message)
+
+
+class NumericOverflowError(MmdynError, ArithmeticError):
+    """Finite inputs whose result overflows the floating-point range (η̇ = ±inf or NaN):
+    names the quantity at fault (``"tau"``, ``"eta"``, ``"q"``), its entry and value."""
+
+    def __init__(self, message: str, *, quantity: str, name: str | None = None, value: float | None = None):
+        self.quantity = quantity
+        self.name = name
+        self.value = value
+        super().__init__(message)

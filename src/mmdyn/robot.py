@@ -32,7 +32,7 @@ import pinocchio as pin
 
 from .description import CouplingSpec, Description, build_model, describe
 from .dynamics import FullTerms, check_configuration, full_terms
-from .exceptions import BaseDetectionError, DimensionError, JointNotFoundError, MmdynError
+from .exceptions import BaseDetectionError, DimensionError, JointNotFoundError, MmdynError, NumericOverflowError
 from .reduction import (
     DifferentialDrive,
     JointIdentity,
@@ -460,12 +460,36 @@ class MobileManipulator:
         return full_terms(self.model, self.data, q, v)
 
     def reduced(self, q, eta, *, coriolis_matrix: bool = True) -> ReducedTerms:
-        """D̄, C̄, C̄η, Ḡ, P, S, Ṡη at ``(q, η)``."""
-        return self.dynamics.terms(q, eta, coriolis_matrix=coriolis_matrix)
+        """D̄, C̄, C̄η, Ḡ, P, S, Ṡη at ``(q, η)``.
+
+        Raises :class:`~mmdyn.exceptions.NumericOverflowError` naming the η entry if the
+        velocity terms C̄η (quadratic in η) overflow to inf/NaN from a finite, huge η.
+        """
+        terms = self.dynamics.terms(q, eta, coriolis_matrix=coriolis_matrix)
+        if not (np.isfinite(terms.Ceta).all() and (terms.C is None or np.isfinite(terms.C).all())):
+            from .overflow import largest
+
+            k, name, value = largest(np.asarray(eta, dtype=float), self.eta_names)
+            raise NumericOverflowError(
+                f"reduced: the reduced velocity {name} = {value:.4g} {self.eta_units[k]} is too large — the "
+                f"velocity terms C̄η (quadratic in η) leave the floating-point range (|x| ≤ 1.8e308); a physical "
+                f"robot's reduced velocities are below about 1e3: check the state",
+                quantity="eta", name=name, value=value)
+        return terms
 
     def eta_dot(self, q, eta, tau) -> np.ndarray:
-        """Forward dynamics η̇ = D̄⁻¹(P τ - C̄η - Ḡ); τ in ``actuator_names`` order."""
-        return self.dynamics.eta_dot(q, eta, tau)
+        """Forward dynamics η̇ = D̄⁻¹(P τ - C̄η - Ḡ); τ in ``actuator_names`` order.
+
+        Raises :class:`~mmdyn.exceptions.NumericOverflowError` if finite but huge τ or η
+        overflow the result (η̇ inf/NaN), naming the τ or η entry at fault and its value.
+        """
+        out = self.dynamics.eta_dot(q, eta, tau)
+        if not np.isfinite(out).all():  # the only cost on the hot path; the diagnosis only on failure
+            from .overflow import eta_dot_overflow
+
+            q, eta = self.dynamics._check(q, eta)
+            raise eta_dot_overflow(self, q, eta, np.asarray(tau, dtype=float)) from None
+        return out
 
     def energy(self, q, eta) -> tuple[float, float]:
         """(kinetic, potential) energy in J."""

@@ -148,8 +148,12 @@ def run_compiled(robot, compiled, step, monitor, T, s, X, Q, E, U, Uc, bar, chun
             code = combine(crba(model, data, q), rnea(model, data, q, v, a), ints, W)
         if code < 0:
             step._last = None
-            raise MmdynError(f"the reduced inertia D̄ stopped being positive definite during step {k} "
-                             f"(t = {T[k]:.6g} s)")  # fmt: skip
+            from .failure import step_failure  # why: the torque, the velocities or the plant's D̄
+
+            err = step_failure(robot, step.robot, monitor.coords, state.copy(), rec[k, ns + nq : ns + nq + nu].copy(),
+                               step.dt, float(T[k]), k)
+            raise err or MmdynError(f"the reduced inertia D̄ stopped being positive definite during step {k} "
+                                    f"(t = {T[k]:.6g} s)")  # fmt: skip
         if code or (k + 1) % every == 0:
             monitor.check_after(T[k + 1], k + 1, state, code)
         if (k + 1) % chunk == 0:

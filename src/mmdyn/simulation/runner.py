@@ -5,7 +5,15 @@ r"""Closed-loop simulation: a robot, a controller, optionally a different plant.
 applied over ``[t_k, t_k + dt)``, as a digital controller does).  Observers are told
 about every step; a divergence (NaN/inf, runaway velocities, loop-closure drift) stops
 the run with :class:`~mmdyn.exceptions.SimulationDivergedError` saying when and what; a
-tqdm progress bar shows long runs (``progress=False`` hides it).
+tqdm progress bar shows long runs (``progress=False`` hides it).  A step that overflows
+(a huge torque, runaway velocities) or meets a singular plant inertia D̄ is explained by
+:func:`~.failure.step_failure`: the time, the step and the quantity at fault.
+
+Before allocating, :func:`simulate` estimates the run's size: more than ``max_steps``
+(default :data:`MAX_STEPS` = 10⁸) steps, or result arrays (t, x, q, η, τ, τ_cmd) over
+``max_bytes`` (default :data:`MAX_BYTES` = 2 GiB; about as much again is needed while
+running), is refused with :class:`~mmdyn.exceptions.ResourceLimitError` giving the
+estimate; pass a larger ``max_steps=``/``max_bytes=`` to run it anyway.
 
 :func:`simulate_continuous` — the adaptive cross-check: ``scipy.integrate.solve_ivp``
 with the control evaluated continuously, ``τ(t) = controller(t, q(t), η(t))``.
@@ -25,7 +33,14 @@ from typing import Any
 import numpy as np
 
 from ..dynamics import check_configuration, check_vector
-from ..exceptions import DimensionError, SimulationDivergedError
+from ..exceptions import (
+    DimensionError,
+    MmdynError,
+    ResourceLimitError,
+    SimulationDivergedError,
+    SimulationSetupError,
+)
+from .failure import step_failure
 from .monitor import DivergenceMonitor
 from .noise import MeasurementNoise
 from .observers import Observer
@@ -34,7 +49,56 @@ from .fast import FastZOHStep, fast_step_for, same_structure
 from .result import SimulationResult
 from .step import StateRate, ZOHStep
 
-__all__ = ["simulate", "simulate_continuous"]
+__all__ = ["simulate", "simulate_continuous", "MAX_STEPS", "MAX_BYTES"]
+
+#: Default cap on a run's number of steps (``simulate(..., max_steps=)``).
+MAX_STEPS = 10**8
+#: Default cap on a run's result arrays, bytes (``simulate(..., max_bytes=)``): 2 GiB.
+MAX_BYTES = 2 * 1024**3
+
+
+def _size(nbytes: float) -> str:
+    for unit, scale in (("TiB", 1024**4), ("GiB", 1024**3), ("MiB", 1024**2), ("KiB", 1024)):
+        if nbytes >= scale:
+            return f"{nbytes / scale:.3g} {unit}"
+    return f"{nbytes:.0f} B"
+
+
+def _check_times(t_final, dt=None) -> None:
+    for name, val in (("t_final", t_final), ("dt", dt)):
+        if val is None and name == "dt":
+            continue
+        try:
+            ok = math.isfinite(float(val)) and float(val) > 0
+        except (TypeError, ValueError):
+            ok = False
+        if not ok:
+            raise SimulationSetupError(f"{name} must be a positive number of seconds, got {val!r}")
+
+
+def _check_size(steps: float, rows: float, per_row: int, max_steps, max_bytes, what: str) -> None:
+    """Refuse a run of ``steps`` steps whose arrays have ``rows`` rows of ``per_row`` floats."""
+    nbytes = 8.0 * per_row * rows
+    if steps > max_steps:
+        raise ResourceLimitError(
+            f"{what} is {steps:.4g} steps, over the cap max_steps = {max_steps:.4g} (its result arrays would take "
+            f"about {_size(nbytes)}); use a larger dt or a shorter t_final, or raise the cap with "
+            f"max_steps=...", steps=int(min(steps, 2**62)), nbytes=int(min(nbytes, 2**62)), cap="max_steps")
+    if nbytes > max_bytes:
+        raise ResourceLimitError(
+            f"{what} is {steps:.4g} steps; their result arrays ({per_row} numbers per step: t, x, q, η, τ, τ_cmd) "
+            f"would take about {_size(nbytes)} (and about as much again while running), over the cap "
+            f"max_bytes = {_size(max_bytes)}; use a larger dt or a shorter t_final, or raise the cap with "
+            f"max_bytes=...", steps=int(min(steps, 2**62)), nbytes=int(min(nbytes, 2**62)), cap="max_bytes")
+
+
+def _step_failed(exc, robot, plant, coords, s, tau, dt, t, k):
+    """The error to raise for a step that raised ``exc`` (see :mod:`.failure`)."""
+    err = step_failure(robot, plant, coords, s, tau, dt, t, k)
+    if err is not None:
+        return err
+    return SimulationDivergedError(f"simulation failed at t = {t:.6g} s (step {k}): {exc}", t=t, step=k,
+                                   what=type(exc).__name__)
 
 
 def _control(controller, t, q, eta):
@@ -120,6 +184,8 @@ def simulate(
     max_speed: float = 1e3,
     step=None,
     closed_loop: bool | None = None,
+    max_steps: int = MAX_STEPS,
+    max_bytes: float = MAX_BYTES,
 ) -> SimulationResult:
     """Run ``controller`` on ``plant`` (default: ``robot``) from ``(q0, eta0)`` for ``t_final`` s.
 
@@ -142,14 +208,23 @@ def simulate(
             (:mod:`.closed_loop`) runs whenever it applies (no observers or noise, a compiled
             law whose model is the plant or a copy with other inertias, the fast step) — same
             results, less Python.
+        max_steps, max_bytes: caps checked before anything is allocated (defaults
+            :data:`MAX_STEPS` = 10⁸ steps, :data:`MAX_BYTES` = 2 GiB of result arrays);
+            over either, :class:`~mmdyn.exceptions.ResourceLimitError` gives the estimate.
+
+    Raises :class:`~mmdyn.exceptions.SimulationSetupError` for a non-positive or non-finite
+    ``dt``/``t_final``, :class:`~mmdyn.exceptions.DimensionError` for a ``q0``/``eta0`` of
+    the wrong size, :class:`~mmdyn.exceptions.SimulationDivergedError` (time, step, what)
+    for a run that blows up.
     """
-    if not (np.isfinite(t_final) and t_final > 0):
-        raise ValueError(f"t_final must be a positive number of seconds, got {t_final!r}")
-    if not (np.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
-    n = int(round(t_final / dt))
+    _check_times(t_final, dt)
+    t_final, dt = float(t_final), float(dt)
+    ratio = t_final / dt
+    per_row = 1 + robot.nv + robot.nq + robot.n_eta + 2 * robot.nu
+    _check_size(ratio, ratio + 1, per_row, max_steps, max_bytes, f"t_final = {t_final:g} s at dt = {dt:g} s")
+    n = int(round(ratio))
     if n < 1 or abs(n * dt - t_final) > 1e-9 * max(1.0, t_final):
-        raise ValueError(f"t_final = {t_final} s is not a whole number of steps dt = {dt} s")
+        raise SimulationSetupError(f"t_final = {t_final} s is not a whole number of steps dt = {dt} s")
     q0, eta0 = _initial(robot, q0, eta0)
     rate = StateRate(robot, plant)
     coords = rate.coords
@@ -170,6 +245,7 @@ def simulate(
     U = np.empty((n + 1, robot.nu))
     Uc = np.empty((n + 1, robot.nu))
     s = np.concatenate([coords.from_q(q0), eta0])
+    monitor.check(0.0, 0, s)  # an initial η beyond max_speed is refused before the run
     q = q0
     meta = {
         "method": "rk4-zoh", "dt": float(dt), "t_final": float(n * dt), "steps": n, "robot": robot.name,
@@ -206,7 +282,12 @@ def simulate(
             tau, cmd = control(t, qm, em)
             _check_torque(tau, robot, t, k)
             X[k], Q[k], E[k], U[k], Uc[k] = s[:nx], q, eta, tau, cmd
-            s = step(s, tau)
+            try:
+                s = step(s, tau)
+            except (SimulationDivergedError, DimensionError):
+                raise
+            except MmdynError as exc:  # e.g. "D̄ not positive definite": say why, when and what
+                raise _step_failed(exc, robot, plant, coords, s, tau, dt, float(t), k) from exc
             monitor.check_after(T[k + 1], k + 1, s, problem(step))
             q = q_of(s)
             for ob in observers:
@@ -217,6 +298,7 @@ def simulate(
             eta = s[nx:]
             qm, em = noise.measure(robot, coords, s[:nx], eta) if noise is not None else (q, eta)
             tau, cmd = _control(controller, T[n], qm, em)
+            _check_torque(tau, robot, T[n], n)
             X[n], Q[n], E[n], U[n], Uc[n] = s[:nx], q, eta, tau, cmd
     finally:
         bar.close()
@@ -243,18 +325,33 @@ def simulate_continuous(
     desc: str | None = None,
     info: dict[str, Any] | None = None,
     drift_tol: float = 1e-6,
+    max_steps: int = MAX_STEPS,
+    max_bytes: float = MAX_BYTES,
 ) -> SimulationResult:
     """The adaptive cross-check: ``solve_ivp`` with continuous control τ(t, q(t), η(t)).
 
-    ``t_eval``: output times (default: 1001 points over [0, t_final]).  Raises
-    :class:`SimulationDivergedError` if the integrator fails or the state leaves the
-    finite / closed-chain set.
+    ``t_eval``: output times (default: 1001 points over [0, t_final]; finite, increasing,
+    within [0, t_final]).  Raises :class:`SimulationDivergedError` if the integrator fails
+    or the state leaves the finite / closed-chain set; :class:`ResourceLimitError` if
+    ``t_final / max_step`` exceeds ``max_steps`` or the output arrays ``max_bytes`` (as
+    :func:`simulate`).
     """
     from scipy.integrate import solve_ivp
     from tqdm.auto import tqdm
 
-    if not (np.isfinite(t_final) and t_final > 0):
-        raise ValueError(f"t_final must be a positive number of seconds, got {t_final!r}")
+    _check_times(t_final)
+    if not (max_step > 0):
+        raise SimulationSetupError(f"max_step must be a positive number of seconds (or inf), got {max_step!r}")
+    per_row = 1 + robot.nv + robot.nq + robot.n_eta + 2 * robot.nu
+    if t_eval is not None:
+        t_eval = np.asarray(t_eval, dtype=float)
+        if t_eval.ndim != 1 or not np.isfinite(t_eval).all() or np.any(np.diff(t_eval) <= 0) \
+                or (t_eval.size and (t_eval[0] < 0 or t_eval[-1] > t_final)):  # fmt: skip
+            raise SimulationSetupError(
+                f"t_eval must be finite, strictly increasing times within [0, t_final = {t_final:g}] s")
+    rows = 1001 if t_eval is None else t_eval.size
+    _check_size(float(t_final) / max_step, rows, per_row, max_steps, max_bytes,
+                f"t_final = {float(t_final):g} s at max_step = {max_step:g} s")
     q0, eta0 = _initial(robot, q0, eta0)
     rate = StateRate(robot, plant)
     coords, nx = rate.coords, rate.nx
@@ -274,7 +371,13 @@ def simulate_continuous(
         if progress and t > state["t"] + 0.01 * t_final:
             bar.update(t - state["t"])
             state["t"] = t
-        return rate(s, tau)
+        try:
+            return rate(s, tau)
+        except (SimulationDivergedError, DimensionError):
+            raise
+        except MmdynError as exc:  # an overflow or a singular D̄ at this state: say when
+            raise SimulationDivergedError(f"simulation diverged at t = {t:.6g} s: {exc}", t=t, step=-1,
+                                          what=getattr(exc, "quantity", type(exc).__name__)) from exc
 
     t0 = time.perf_counter()
     try:
@@ -295,6 +398,7 @@ def simulate_continuous(
     for k, (t, s) in enumerate(zip(sol.t, S)):
         monitor.check(float(t), k, s)
         U[k], Uc[k] = _control(controller, float(t), Q[k], E[k])
+        _check_torque(U[k], robot, float(t), k)
     meta = {
         "method": f"solve_ivp-{method}", "rtol": rtol, "atol": atol, "t_final": float(t_final), "robot": robot.name,
         "plant": _describe(plant), "controller": type(controller).__name__, "nfev": int(sol.nfev),

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..exceptions import UnreachableTargetError
+from ..exceptions import TrajectoryError, UnreachableTargetError
 from .harmonic import Harmonic
 from .planar import Lemniscate, PlanarPath, circle, heading, lissajous
 from .sample import ReferenceSample
@@ -61,6 +61,15 @@ class ArmGeometry:
     L2: float
     Lx: float = 0.0
     Ly: float = 0.0
+
+    def __post_init__(self):
+        vals = {k: getattr(self, k) for k in ("R", "h", "L1", "L2", "Lx", "Ly")}
+        bad = {k: v for k, v in vals.items() if not np.isfinite(float(v))}
+        if bad:
+            raise TrajectoryError(f"ArmGeometry: lengths must be finite (m), got {bad}")
+        if not self.L1 > 0:
+            raise TrajectoryError(f"ArmGeometry: the first link length L1 must be > 0 (m) (the IK (5) divides "
+                                  f"by it), got {self.L1!r}")
 
     @classmethod
     def from_robot(cls, robot) -> ArmGeometry:
@@ -162,6 +171,8 @@ class DiffReference:
     def __init__(self, path: PlanarPath, z: Harmonic, psi: Harmonic, arm: ArmGeometry, *,
                  v_min: float = 1e-6, name: str = "diff"):
         self.path, self.z, self.psi, self.arm = path, z, psi, arm
+        if not (np.isfinite(v_min) and v_min > 0):
+            raise TrajectoryError(f"v_min must be a finite speed > 0 (m/s), got {v_min!r}")
         self.v_min = float(v_min)
         self.name = name
         self.names = ("x", "y", "theta", "phi1", "phi2")

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..exceptions import TrajectoryError
+
 __all__ = ["Harmonic", "HarmonicBank", "stack"]
 
 
@@ -31,7 +33,8 @@ class Harmonic:
     def __post_init__(self):
         terms = tuple((float(a), float(w), float(p)) for a, w, p in self.terms)
         if not np.isfinite([self.offset, *np.ravel(terms)]).all():
-            raise ValueError(f"Harmonic: offset and terms must be finite, got {self.offset!r}, {terms!r}")
+            raise TrajectoryError(f"Harmonic: offset and terms (amplitude, omega, phase) must be finite, got "
+                                  f"offset = {self.offset!r}, terms = {terms!r}")
         object.__setattr__(self, "offset", float(self.offset))
         object.__setattr__(self, "terms", terms)
 

@@ -21,6 +21,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..exceptions import TrajectoryError
 from .harmonic import Harmonic, HarmonicBank
 from .sample import ReferenceSample
 
@@ -39,9 +40,9 @@ class JointSpaceReference:
 
     def __init__(self, signals: Sequence[Harmonic], names: Sequence[str], eta_frame: str = "world"):
         if len(signals) != len(names):
-            raise ValueError(f"{len(signals)} signals for {len(names)} names")
+            raise TrajectoryError(f"{len(signals)} signals for {len(names)} names: give one name per signal")
         if eta_frame not in ("world", "body"):
-            raise ValueError(f"eta_frame must be 'world' or 'body', got {eta_frame!r}")
+            raise TrajectoryError(f"eta_frame must be 'world' or 'body', got {eta_frame!r}")
         self.signals = tuple(signals)
         self._bank = HarmonicBank(self.signals)
         self.names = tuple(names)

@@ -20,7 +20,13 @@ derivative of atan2(ẏ_d, ẋ_d) (a misprint: on a straight line at constant sp
 ẋ_d ẏ_d / v_d² = ½ sin 2θ_d instead of 0); mmdyn uses the true derivative above, tested
 against finite differences of atan2.
 All of it is undefined where the path stops (v_d = 0): :func:`heading` refuses with
-:class:`~mmdyn.exceptions.UndefinedHeadingError`, naming the time and the speed.
+:class:`~mmdyn.exceptions.UndefinedHeadingError`, naming the time and the speed.  On an
+increasing grid of times (a simulation's, a plot's) it also looks *between* the samples
+(:func:`grid_speed_minimum`): a path whose speed passes through zero between two grid
+times would flip θ_d by π from one sample to the next with no sample near v_d = 0; that
+is refused the same way, at the time where the speed vanishes.  A heading that turns by
+more than π/2 between two samples at a speed above ``v_min`` gives a
+:class:`~mmdyn.description.MmdynWarning` (the law is defined, but the grid cannot follow it).
 """
 
 from __future__ import annotations
@@ -28,12 +34,17 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
+import math
+import warnings
+
 import numpy as np
 
-from ..exceptions import UndefinedHeadingError
+from ..description.robots import MmdynWarning
+from ..exceptions import TrajectoryError, UndefinedHeadingError
 from .harmonic import Harmonic
 
-__all__ = ["PlanarPath", "HarmonicPath", "Lemniscate", "circle", "lissajous", "Heading", "heading"]
+__all__ = ["PlanarPath", "HarmonicPath", "Lemniscate", "circle", "lissajous", "Heading", "heading",
+           "grid_speed_minimum"]
 
 
 class PlanarPath(ABC):
@@ -60,16 +71,24 @@ class HarmonicPath(PlanarPath):
 
 def circle(center=(2.0, 3.0), radius: float = 1.5, omega: float = 1.0) -> HarmonicPath:
     """Diff paper (33): x_d = x_c + r cos(ωt), y_d = y_c + r sin(ωt) (ω = 1 rad/s in the paper)."""
-    if not radius > 0 or not omega != 0:
-        raise ValueError(f"circle: radius must be > 0 and omega != 0, got {radius!r}, {omega!r}")
-    xc, yc = center
+    if not (math.isfinite(radius) and radius > 0) or not (math.isfinite(omega) and omega != 0):
+        raise TrajectoryError(f"circle: the radius must be a finite number > 0 (m) and omega a finite, non-zero "
+                              f"rate (rad/s), got radius = {radius!r}, omega = {omega!r}")
+    xc, yc = _center("circle", center)
     return HarmonicPath(Harmonic.cos(radius, omega, offset=xc), Harmonic.sin(radius, omega, offset=yc), "circle")
 
 
 def lissajous(center=(2.0, 3.0), ax: float = 2.0, ay: float = 1.0, wx: float = 2.0, wy: float = 3.0,
               delta: float = 0.0) -> HarmonicPath:
     """Diff paper (35): x_d = x_c + A_x sin(ω_x t), y_d = y_c + A_y sin(ω_y t + δ)."""
-    xc, yc = center
+    vals = {"ax": ax, "ay": ay, "wx": wx, "wy": wy, "delta": delta}
+    bad = {k: v for k, v in vals.items() if not math.isfinite(float(v))}
+    if bad:
+        raise TrajectoryError(f"lissajous: parameters must be finite, got {bad}")
+    if (ax == 0 or wx == 0) and (ay == 0 or wy == 0):
+        raise TrajectoryError(f"lissajous: the path does not move (ax·wx = {ax * wx:g}, ay·wy = {ay * wy:g}); "
+                              f"give a non-zero amplitude and frequency on at least one axis")
+    xc, yc = _center("lissajous", center)
     return HarmonicPath(Harmonic.sin(ax, wx, offset=xc), Harmonic.sin(ay, wy, delta, offset=yc), "lissajous")
 
 
@@ -87,6 +106,12 @@ class Lemniscate(PlanarPath):
     a: float = 2.0
     omega: float = 1.0
     name: str = "lemniscate"
+
+    def __post_init__(self):
+        _center("Lemniscate", self.center)
+        if not (math.isfinite(self.a) and self.a > 0) or not (math.isfinite(self.omega) and self.omega != 0):
+            raise TrajectoryError(f"Lemniscate: the size a must be a finite number > 0 (m) and omega a finite, "
+                                  f"non-zero rate (rad/s), got a = {self.a!r}, omega = {self.omega!r}")
 
     def derivatives(self, t, order: int = 3):
         if order > 3:
@@ -108,6 +133,16 @@ class Lemniscate(PlanarPath):
         return [np.stack([out[0][k], out[1][k]], axis=-1) for k in range(order + 1)]
 
 
+def _center(what: str, center) -> tuple[float, float]:
+    try:
+        xc, yc = (float(c) for c in center)
+    except (TypeError, ValueError):
+        raise TrajectoryError(f"{what}: center must be two numbers (x, y) in m, got {center!r}") from None
+    if not (math.isfinite(xc) and math.isfinite(yc)):
+        raise TrajectoryError(f"{what}: center must be finite, got {center!r}")
+    return xc, yc
+
+
 @dataclass(frozen=True)
 class Heading:
     """θ_d (rad, wrapped to (-π, π]), θ̇_d (rad/s), θ̈_d (rad/s²), v_d (m/s), v̇_d (m/s²)."""
@@ -126,11 +161,19 @@ def heading(path: PlanarPath, t, *, v_min: float = 1e-6) -> Heading:
     at some time in ``t`` (θ_d and θ̇_d are undefined where v_d = 0).
     """
     t = np.asarray(t, dtype=float)
+    if not (math.isfinite(v_min) and v_min > 0):
+        raise TrajectoryError(f"v_min must be a finite speed > 0 (m/s), got {v_min!r}")
     _, d1, d2, d3 = path.derivatives(t, 3)
     xd, yd = d1[..., 0], d1[..., 1]
     xdd, ydd = d2[..., 0], d2[..., 1]
     xddd, yddd = d3[..., 0], d3[..., 1]
     v = np.hypot(xd, yd)
+    if not np.isfinite(v).all():
+        k = int(np.flatnonzero(~np.isfinite(np.ravel(v)))[0])
+        tk = float(np.ravel(np.broadcast_to(t, v.shape))[k])
+        raise TrajectoryError(
+            f"the base reference's velocity is not finite at t = {tk:.6g} s (v_d = {float(np.ravel(v)[k])}); "
+            f"check the time (it must be finite) and the path's parameters")
     if np.any(v < v_min):
         flat = np.ravel(v)
         k = int(np.argmin(flat))
@@ -142,10 +185,89 @@ def heading(path: PlanarPath, t, *, v_min: float = 1e-6) -> Heading:
             f"with v_d > 0 at all times (reparametrise it, or shift its time window)",
             t=tk, speed=float(flat[k]),
         )
+    theta = np.arctan2(yd, xd)
+    if t.ndim == 1 and t.shape[0] >= 2:
+        _check_between_samples(path, t, v, d2, d3, theta, v_min)
     v2 = v * v
     cross = xd * ydd - xdd * yd
     dot = xd * xdd + yd * ydd
     theta_dot = cross / v2
     v_dot = dot / v
     theta_ddot = (xd * yddd - xddd * yd) / v2 - 2.0 * theta_dot * v_dot / v
-    return Heading(np.arctan2(yd, xd), theta_dot, theta_ddot, v, v_dot)
+    return Heading(theta, theta_dot, theta_ddot, v, v_dot)
+
+
+def _speed2(path: PlanarPath, t: float) -> float:
+    d1 = path.derivatives(np.asarray(t, dtype=float), 1)[1]
+    return float(d1[0] * d1[0] + d1[1] * d1[1])
+
+
+def grid_speed_minimum(path: PlanarPath, t0: float, t1: float, *, samples: int = 16) -> tuple[float, float]:
+    """The path's smallest speed on ``[t0, t1]`` and when: ``(t_min, v_min)`` (s, m/s).
+
+    Dense sampling (``samples`` points) and a bounded scalar minimisation of ``|ṗ|²`` (smooth,
+    unlike ``|ṗ|``) on the sub-interval around the best sample; the minimum of the exact
+    derivative, not of the samples.
+    """
+    from scipy.optimize import minimize_scalar
+
+    ts = np.linspace(t0, t1, samples + 1)
+    d1 = path.derivatives(ts, 1)[1]
+    s2 = (d1 * d1).sum(axis=-1)
+    j = int(np.argmin(s2))
+    lo, hi = ts[max(j - 1, 0)], ts[min(j + 1, samples)]
+    best_t, best = float(ts[j]), float(s2[j])
+    if hi > lo:
+        res = minimize_scalar(lambda tt: _speed2(path, tt), bounds=(lo, hi), method="bounded",
+                              options={"xatol": 1e-12 * max(1.0, abs(hi))})
+        if res.fun < best:
+            best_t, best = float(res.x), float(res.fun)
+    return best_t, math.sqrt(max(best, 0.0))
+
+
+def _check_between_samples(path, t, v, d2, d3, theta, v_min) -> None:
+    """Refuse a speed that vanishes between consecutive grid times, warn on a heading that turns
+    by more than π/2 from one sample to the next (an increasing 1-D ``t``; else nothing)."""
+    h = np.diff(t)
+    if not (h > 0).all():
+        return  # not a grid: the samples are all there is
+    # |ṗ(τ)| ≥ min(v_k, v_k+1) - (h/2) max|p̈| on the interval (to first order; the second-order
+    # term with p⃛ and a factor 2 of margin cover the rest): only intervals that could dip below
+    # v_min are refined.
+    acc = np.hypot(d2[:, 0], d2[:, 1])
+    jerk = np.hypot(d3[:, 0], d3[:, 1])
+    reach = 0.5 * h * np.maximum(acc[:-1], acc[1:]) + 0.125 * h * h * np.maximum(jerk[:-1], jerk[1:])
+    near = np.flatnonzero(np.minimum(v[:-1], v[1:]) <= 2.0 * reach + v_min)
+    worst = None
+    for k in near:
+        tm, vm = grid_speed_minimum(path, float(t[k]), float(t[k + 1]))
+        if vm < v_min:
+            worst = (tm, vm, k)
+            break  # the first stop is the one to report
+    if worst is not None:
+        tm, vm, k = worst
+        raise UndefinedHeadingError(
+            f"the base reference stops between the time samples t = {t[k]:.6g} s and {t[k + 1]:.6g} s: its speed "
+            f"v_d falls to {vm:.3g} m/s (below v_min = {v_min:g} m/s) at t = {tm:.6g} s, where the heading "
+            f"θ_d = atan2(ẏ_d, ẋ_d) is undefined — it flips by {abs(_wrap(theta[k + 1] - theta[k])):.3g} rad from "
+            f"one sample to the next and the torque needed to follow it is unbounded. A differential base needs a "
+            f"path that never stops: shift or scale the path (a phase, a different amplitude or frequency), start "
+            f"at a different time, or split the motion at t = {tm:.6g} s",
+            t=tm, speed=vm,
+        )
+    turn = np.abs(_wrap(np.diff(theta)))
+    for k in np.flatnonzero(turn > np.pi / 2):
+        tm, vm = grid_speed_minimum(path, float(t[k]), float(t[k + 1]))
+        if vm < 0.5 * min(v[k], v[k + 1]):  # a near-stop between the samples, not only a coarse grid
+            warnings.warn(
+                f"the base reference nearly stops between the time samples t = {t[k]:.6g} s and {t[k + 1]:.6g} s: its "
+                f"speed dips to {vm:.3g} m/s at t = {tm:.6g} s and the heading θ_d turns by {turn[k]:.3g} rad from one "
+                f"sample to the next, so expect a torque spike there; shift or scale the path so its speed stays "
+                f"further from 0, or use a smaller step",
+                MmdynWarning, stacklevel=3,
+            )
+            break
+
+
+def _wrap(a):
+    return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2 * np.pi)
