@@ -25,6 +25,7 @@ tree coordinates ``x`` and ``η`` (:mod:`.step`); ``q0`` is a Pinocchio configur
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Sequence
@@ -64,10 +65,8 @@ def _size(nbytes: float) -> str:
     return f"{nbytes:.0f} B"
 
 
-def _check_times(t_final, dt=None) -> None:
-    for name, val in (("t_final", t_final), ("dt", dt)):
-        if val is None and name == "dt":
-            continue
+def _check_times(**values) -> None:
+    for name, val in values.items():
         try:
             ok = math.isfinite(float(val)) and float(val) > 0
         except (TypeError, ValueError):
@@ -118,12 +117,21 @@ def _controller_call(controller):
     return control
 
 
-def _check_torque(tau, robot, t, step):
+@functools.lru_cache(maxsize=None)
+def _weights(n: int) -> np.ndarray:
+    """2⁻⁴⁰ each: ``τ · w`` is finite iff every τ_i is (NaN/inf propagate) and cannot overflow
+    (|τ_i| ≤ 1.8e308), so a huge but finite torque passes this test without a warning."""
+    return np.full(n, 2.0**-40)
+
+
+def _check_torque(tau, robot, t, step, w=None):
     if tau.ndim != 1 or tau.shape[0] != robot.B.shape[1]:
         raise DimensionError(
             f"the controller returned a torque of shape {tau.shape} at t = {t:.6g} s; the robot has "
             f"{robot.nu} actuators {list(robot.actuator_names)}")
-    if not math.isfinite(tau.dot(tau)) and not np.isfinite(tau).all():  # the cheap test first
+    if w is None:
+        w = _weights(tau.shape[0])
+    if not math.isfinite(tau.dot(w)) and not np.isfinite(tau).all():  # the cheap test first
         bad = [robot.actuator_names[i] for i in np.flatnonzero(~np.isfinite(tau))]
         raise SimulationDivergedError(
             f"simulation diverged at t = {t:.6g} s (step {step}): the controller returned non-finite torques "
@@ -217,7 +225,7 @@ def simulate(
     the wrong size, :class:`~mmdyn.exceptions.SimulationDivergedError` (time, step, what)
     for a run that blows up.
     """
-    _check_times(t_final, dt)
+    _check_times(t_final=t_final, dt=dt)
     t_final, dt = float(t_final), float(dt)
     ratio = t_final / dt
     per_row = 1 + robot.nv + robot.nq + robot.n_eta + 2 * robot.nu
@@ -260,6 +268,7 @@ def simulate(
     from tqdm.auto import tqdm
 
     control = _controller_call(controller)
+    w = _weights(robot.nu)
     started = []
     t0 = time.perf_counter()
     bar = tqdm(total=n, desc=desc or robot.name, unit="step", disable=not progress, mininterval=0.5, leave=False)
@@ -280,7 +289,7 @@ def simulate(
             else:
                 qm, em = q, eta
             tau, cmd = control(t, qm, em)
-            _check_torque(tau, robot, t, k)
+            _check_torque(tau, robot, t, k, w)
             X[k], Q[k], E[k], U[k], Uc[k] = s[:nx], q, eta, tau, cmd
             try:
                 s = step(s, tau)
@@ -339,7 +348,7 @@ def simulate_continuous(
     from scipy.integrate import solve_ivp
     from tqdm.auto import tqdm
 
-    _check_times(t_final)
+    _check_times(t_final=t_final)
     if not (max_step > 0):
         raise SimulationSetupError(f"max_step must be a positive number of seconds (or inf), got {max_step!r}")
     per_row = 1 + robot.nv + robot.nq + robot.n_eta + 2 * robot.nu

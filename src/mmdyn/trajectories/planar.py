@@ -205,23 +205,34 @@ def _speed2(path: PlanarPath, t: float) -> float:
 def grid_speed_minimum(path: PlanarPath, t0: float, t1: float, *, samples: int = 16) -> tuple[float, float]:
     """The path's smallest speed on ``[t0, t1]`` and when: ``(t_min, v_min)`` (s, m/s).
 
-    Dense sampling (``samples`` points) and a bounded scalar minimisation of ``|ṗ|²`` (smooth,
-    unlike ``|ṗ|``) on the sub-interval around the best sample; the minimum of the exact
-    derivative, not of the samples.
+    Dense sampling (``samples`` points), then on the sub-interval around the best sample the
+    root of the exact derivative ``d|ṗ|²/dt = 2 ṗ·p̈`` where it changes sign (Brent), else a
+    bounded scalar minimisation of ``|ṗ|²``; the minimum of the path's own derivatives, not
+    of the samples.
     """
-    from scipy.optimize import minimize_scalar
+    from scipy.optimize import brentq, minimize_scalar
 
     ts = np.linspace(t0, t1, samples + 1)
     d1 = path.derivatives(ts, 1)[1]
     s2 = (d1 * d1).sum(axis=-1)
     j = int(np.argmin(s2))
-    lo, hi = ts[max(j - 1, 0)], ts[min(j + 1, samples)]
+    lo, hi = float(ts[max(j - 1, 0)]), float(ts[min(j + 1, samples)])
     best_t, best = float(ts[j]), float(s2[j])
     if hi > lo:
-        res = minimize_scalar(lambda tt: _speed2(path, tt), bounds=(lo, hi), method="bounded",
-                              options={"xatol": 1e-12 * max(1.0, abs(hi))})
-        if res.fun < best:
-            best_t, best = float(res.x), float(res.fun)
+
+        def slope(tt):
+            _, p1, p2 = path.derivatives(np.asarray(tt, dtype=float), 2)
+            return float(p1[0] * p2[0] + p1[1] * p2[1])
+
+        if slope(lo) < 0 < slope(hi):
+            tt = brentq(slope, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps)
+            cand = _speed2(path, tt)
+        else:
+            res = minimize_scalar(lambda tt: _speed2(path, tt), bounds=(lo, hi), method="bounded",
+                                  options={"xatol": 1e-12 * max(1.0, abs(hi))})
+            tt, cand = float(res.x), float(res.fun)
+        if cand < best:
+            best_t, best = float(tt), cand
     return best_t, math.sqrt(max(best, 0.0))
 
 
