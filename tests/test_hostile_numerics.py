@@ -195,11 +195,12 @@ def test_a_tiny_step_is_refused_with_the_estimate_not_a_memory_error(diff, q0):
 
 
 def test_result_arrays_over_the_byte_cap_are_refused_and_the_cap_can_be_raised(diff, q0):
-    with pytest.raises(ResourceLimitError, match=r"1e\+07 steps; .* about 2\.24 GiB .* max_bytes = 2 GiB"):
-        simulate(diff, zero, t_final=100.0, dt=1e-5, q0=q0)
+    # the small cap first: with the check broken this fails at once instead of running 1e7 steps
     with pytest.raises(ResourceLimitError, match=r"over the cap max_bytes = 1000 B") as err:
         simulate(diff, zero, t_final=0.01, dt=1e-3, q0=q0, max_bytes=1000)
     assert err.value.nbytes == 11 * 30 * 8  # 11 rows of t, x (7), q (10), η (4), τ, τ_cmd (4 + 4)
+    with pytest.raises(ResourceLimitError, match=r"1e\+07 steps; .* about 2\.24 GiB .* max_bytes = 2 GiB"):
+        simulate(diff, zero, t_final=100.0, dt=1e-5, q0=q0)
     res = simulate(diff, zero, t_final=0.01, dt=1e-3, q0=q0, max_bytes=3000)
     assert res.n_steps == 10
 
@@ -227,6 +228,8 @@ def test_bad_durations_and_state_sizes(diff, q0):
 def test_the_adaptive_run_checks_its_output_grid_and_step_cap(diff, q0):
     with pytest.raises(SimulationSetupError, match=r"t_eval must be finite, strictly increasing times within"):
         simulate_continuous(diff, zero, t_final=0.1, q0=q0, t_eval=[0.0, 0.2])
+    with pytest.raises(ResourceLimitError, match=r"max_step = 0\.001 s is 100 steps, over the cap max_steps = 10"):
+        simulate_continuous(diff, zero, t_final=0.1, q0=q0, max_step=1e-3, max_steps=10)
     with pytest.raises(ResourceLimitError, match=r"max_step = 1e-12 s is 1e\+11 steps"):
         simulate_continuous(diff, zero, t_final=0.1, q0=q0, max_step=1e-12)
 
