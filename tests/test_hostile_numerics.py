@@ -25,7 +25,7 @@ from mmdyn.exceptions import (
     TrajectoryError,
     UndefinedHeadingError,
 )
-from mmdyn.simulation import simulate, simulate_continuous
+from mmdyn.simulation import StateRate, ZOHStep, simulate, simulate_continuous
 from mmdyn.trajectories import (
     ArmGeometry,
     DiffReference,
@@ -126,12 +126,14 @@ def test_a_huge_velocity_is_named_in_eta_dot_and_reduced(diff, q0):
 
 
 # ---------------------------------------------------------------- overflow in simulations
-def test_a_torque_overflow_in_a_run_names_time_step_and_torque(diff, q0):
+@pytest.mark.parametrize("generic", [False, True], ids=["compiled-step", "numpy-step"])
+def test_a_torque_overflow_in_a_run_names_time_step_and_torque(diff, q0, generic):
     def ctl(t, q, eta):
         return np.full(4, 1e300 if t >= 0.005 else 0.0)
 
+    step = ZOHStep(StateRate(diff), 1e-3) if generic else None
     with pytest.raises(SimulationDivergedError) as err:
-        simulate(diff, ctl, t_final=0.02, dt=1e-3, q0=q0)
+        simulate(diff, ctl, t_final=0.02, dt=1e-3, q0=q0, step=step)
     e = err.value
     assert (e.t, e.step, e.what, e.value) == (0.005, 5, "torque overflow", 1e300)
     assert "t = 0.005 s (step 5)" in str(e) and "held torque wheel_right_joint = 1e+300 N·m" in str(e)

@@ -6,6 +6,7 @@
   :class:`ZOHStep` (RK4 with τ held over the step).
 * :mod:`.runner` — :func:`simulate` (RK4 + zero-order hold, observers, divergence
   detection, progress bar) and :func:`simulate_continuous` (solve_ivp cross-check).
+* :mod:`.failure` — why a step failed (the torque, the velocities or a singular plant D̄).
 * :mod:`.noise` — :class:`MeasurementNoise`; :mod:`.monitor` — :class:`DivergenceMonitor`;
   :mod:`.result` — :class:`SimulationResult` (atomic npz + JSON).
 * :mod:`.observers` — the :class:`Observer` protocol.

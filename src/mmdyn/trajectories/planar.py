@@ -39,7 +39,7 @@ import warnings
 
 import numpy as np
 
-from ..description.robots import MmdynWarning
+from ..description import MmdynWarning
 from ..exceptions import TrajectoryError, UndefinedHeadingError
 from .harmonic import Harmonic
 
