@@ -33,6 +33,8 @@ __all__ = [
     "FolderBusyError",
     "ResourceLimitError",
     "AddressError",
+    "SimulationSetupError",
+    "NumericOverflowError",
     "close_matches",
 ]
 
@@ -219,11 +221,35 @@ class FolderBusyError(OutputPathError):
     """An output folder another mmdyn process is writing (its lock is held): names the pid."""
 
 
-class ResourceLimitError(MmdynError, ValueError):
-    """A request that would allocate or run more than a cap (a sweep's number of runs …):
-    gives the size, the cap and the option that raises it."""
-
-
 class AddressError(MmdynError, ValueError):
     """A network address mmdyn cannot use: a Dask scheduler that is not ``tcp://`` /
     ``tls://`` / ``HOST:PORT``, a ``--host`` this machine cannot listen on."""
+
+
+class SimulationSetupError(MmdynError, ValueError):
+    """Arguments of :func:`mmdyn.simulation.simulate` that cannot make a run (dt, t_final,
+    state sizes): says which and what a valid one looks like."""
+
+
+class ResourceLimitError(SimulationSetupError):
+    """A request that would allocate or run more than a cap — a run whose arrays exceed the
+    memory or step cap, a sweep's number of runs — gives the size, the cap and the option or
+    keyword that raises it (``steps``/``nbytes``/``cap`` are set for simulation runs)."""
+
+    def __init__(self, message: str, *, steps: int | None = None, nbytes: int | None = None,
+                 cap: str | None = None):
+        self.steps = None if steps is None else int(steps)
+        self.nbytes = None if nbytes is None else int(nbytes)
+        self.cap = cap
+        super().__init__(message)
+
+
+class NumericOverflowError(MmdynError, ArithmeticError):
+    """Finite inputs whose result overflows the floating-point range (η̇ = ±inf or NaN):
+    names the quantity at fault (``"tau"``, ``"eta"``, ``"q"``), its entry and value."""
+
+    def __init__(self, message: str, *, quantity: str, name: str | None = None, value: float | None = None):
+        self.quantity = quantity
+        self.name = name
+        self.value = value
+        super().__init__(message)
