@@ -40,6 +40,9 @@ def add_robot_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--wheel-joints", nargs="+", metavar="JOINT", help="wheel joint names (found if omitted)")
     p.add_argument("--wheel-radius", type=float, metavar="M", help="wheel radius in m (read from the URDF if omitted)")
     p.add_argument("--base-velocity", choices=["world", "body"], help="omni bases: frame of the base velocities η_b")
+    p.add_argument("--trust-xacro", action="store_true",
+                   help="run a .xacro from outside mmdyn's urdf/ as the program it is (full Python, "
+                        "environment, any file); by default it is expanded under restricted, bounded rules")
 
 
 def load_robot(args):
@@ -53,6 +56,7 @@ def load_robot(args):
         wheel_joints=args.wheel_joints,
         wheel_radius=args.wheel_radius,
         base_velocity=args.base_velocity,
+        trusted=bool(getattr(args, "trust_xacro", False)),
     )
 
 

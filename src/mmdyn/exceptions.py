@@ -28,6 +28,10 @@ __all__ = [
     "SweepError",
     "UnknownParameterError",
     "SweepResumeError",
+    "DescriptionFileNotFoundError",
+    "UntrustedXacroError",
+    "MeshNotFoundError",
+    "NonPhysicalDescriptionError",
     "close_matches",
 ]
 
@@ -198,3 +202,57 @@ class UnknownParameterError(SweepError, KeyError):
 
 class SweepResumeError(SweepError):
     """``--resume`` of an output folder that holds a different sweep (or none that can be read)."""
+
+
+class DescriptionFileNotFoundError(UnknownRobotError, DescriptionError):
+    """A robot given by a path (``/x/robot.urdf``, ``arm.xacro``) that does not exist.
+
+    A subclass of :class:`UnknownRobotError` (what mmdyn raised for it before) and of
+    :class:`DescriptionError`."""
+
+    def __init__(self, path, what: str = "robot file"):
+        self.path = str(path)
+        self.what = what
+        super().__init__(self.path, ())
+
+    def __str__(self) -> str:
+        return (
+            f"file not found: {self.path} ({self.what}); check the path, or give a built-in "
+            f"robot name (`mmdyn robots` lists them)"
+        )
+
+
+class UntrustedXacroError(DescriptionError):
+    """A xacro from outside mmdyn's own ``urdf/`` that tried what an untrusted file may not
+    (Python builtins, the environment, files outside its folder tree) or exceeded the time
+    or memory bound of its expansion; says what, and how to opt in (``trusted=True``)."""
+
+
+class MeshNotFoundError(DescriptionError):
+    """A mesh of the description (``package://...`` or a path) that is not on disk; names
+    the mesh, where mmdyn looked, and how to fix it (``package_dirs``, or the path)."""
+
+
+class NonPhysicalDescriptionError(NonPhysicalInertiaError):
+    """A link no rigid body can be (NaN/inf or negative mass, an inertia that is not
+    positive semi-definite), in any description: names the link, the condition, and the
+    fix — or the explicit per-link opt-out ``allow_nonphysical={link: reason}`` (never
+    for a NaN or infinite value)."""
+
+    def __init__(self, link: str, condition: str, detail: str, source: str | None = None, *,
+                 waived_by_file: bool = False):
+        self.waived_by_file = waived_by_file
+        super().__init__(link, condition, detail, source)
+
+    def __str__(self) -> str:
+        where = f"{self.source}: " if self.source else ""
+        head = f"{where}link {self.link!r} is not physical: {self.condition} violated ({self.detail})."
+        if self.condition == "finiteness":
+            return f"{head} Fix the value in the link's <inertial>; NaN and infinity cannot be simulated."
+        note = (
+            " (Its waive_physicality entry covers the triangle inequality only.)" if self.waived_by_file else ""
+        )
+        return (
+            f"{head}{note} Fix the link's <inertial>; or, to load it anyway, pass "
+            f"allow_nonphysical={{{self.link!r}: 'why'}} to mmdyn.load."
+        )

@@ -68,6 +68,8 @@ def load(
     couplings: Mapping[str, Mapping[str, float]] | None = None,
     actuators: Sequence[str] | None = None,
     strict_inertia: bool | None = None,
+    trusted: bool = False,
+    allow_nonphysical: Mapping[str, str] | None = None,
 ) -> MobileManipulator:
     """Load a mobile manipulator.
 
@@ -87,8 +89,17 @@ def load(
         actuators: actuated joint names, in τ order (default: the URDF transmissions,
             else the wheels and every independent joint).
         strict_inertia: see :func:`mmdyn.description.describe`.
+        trusted: run a ``.xacro`` from outside mmdyn's own ``urdf/`` as the program it is
+            (full Python, environment, any file).  By default such a file is expanded
+            under restricted rules in a bounded child process (no Python builtins, no
+            ``$(env)``, no file outside its folder tree, 20 s / 1 GB); only pass True for
+            files you trust.
+        allow_nonphysical: ``{link: reason}``: load these links although their mass or
+            inertia is not physical (negative mass, not positive semi-definite, triangle
+            inequality); never a NaN or infinite value.
     """
-    desc = describe(robot, params=params, strict_inertia=strict_inertia)
+    desc = describe(robot, params=params, strict_inertia=strict_inertia, trusted=trusted,
+                    allow_nonphysical=allow_nonphysical)
     return MobileManipulator(
         desc,
         base=base,

@@ -1,6 +1,9 @@
 """Parameter files of the built-in robots (``urdf/<robot>.yaml``).
 
-A parameter file is a YAML mapping of SI values with their provenance in comments.  The
+A parameter file is a YAML mapping of SI values with their provenance in comments; it is
+data, and mmdyn parses it with a private loader (:func:`.sandbox.safe_load_yaml`) that knows
+only the standard YAML tags, whatever else the process has registered on
+``yaml.SafeLoader`` (xacro adds evaluating ``!degrees``-style tags there).  The
 robot's xacro reads it with ``xacro.load_yaml``; mmdyn reads the same file to check it
 before the xacro sees it.  Users change parameters either with a whole file of the same
 shape (``mmdyn.load("diff", params="my.yaml")``) or with a nested mapping of overrides
@@ -19,6 +22,7 @@ from typing import Any
 import yaml
 
 from ..exceptions import ParameterError, close_matches
+from .sandbox import RestrictedError, safe_load_yaml
 
 __all__ = ["load_params", "merge_params", "check_params", "dump_params"]
 
@@ -41,9 +45,19 @@ def load_params(path: str | Path) -> dict[str, Any]:
     except OSError as exc:
         raise ParameterError(f"cannot read parameter file {path}: {exc.strerror or exc}") from None
     try:
-        data = yaml.safe_load(text)
+        data = safe_load_yaml(text)
+    except yaml.constructor.ConstructorError as exc:
+        tag = (exc.problem or "").rsplit(" ", 1)[-1]
+        mark = exc.problem_mark
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise ParameterError(
+            f"parameter file {path} uses the YAML tag {tag}{at}, which mmdyn does not accept: a "
+            f"parameter file is data; write plain numbers, strings, lists and mappings"
+        ) from None
     except yaml.YAMLError as exc:
         raise ParameterError(f"parameter file {path} is not valid YAML: {exc}") from None
+    except RestrictedError as exc:
+        raise ParameterError(f"parameter file {path}: {exc}") from None
     if not isinstance(data, dict):
         raise ParameterError(f"parameter file {path} must hold a mapping, not {type(data).__name__}")
     return _numbers(data)

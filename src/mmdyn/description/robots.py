@@ -15,6 +15,8 @@ Built-in robots:
 
 from __future__ import annotations
 
+import os
+import sys
 import tempfile
 import warnings
 from collections.abc import Mapping
@@ -23,15 +25,52 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import DescriptionError, NonPhysicalInertiaError, ParameterError, UnknownRobotError
+from ..exceptions import (
+    DescriptionError,
+    DescriptionFileNotFoundError,
+    NonPhysicalDescriptionError,
+    NonPhysicalInertiaError,
+    ParameterError,
+    UnknownRobotError,
+)
 from .params import check_params, dump_params, load_params, merge_params
 from .urdf import Description, parse_description, read_description_file
 
-__all__ = ["MmdynWarning", "urdf_dir", "known_robots", "describe"]
+__all__ = ["MmdynWarning", "urdf_dir", "known_robots", "describe", "warn_user"]
 
 
 class MmdynWarning(UserWarning):
     """Something the user should know, that does not stop the computation."""
+
+
+_PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def warn_user(message: str, category: type[Warning] = MmdynWarning) -> None:
+    """``warnings.warn`` pointing at the first caller outside mmdyn (the user's line)."""
+    level = 2
+    frame = sys._getframe(1)
+    while frame is not None and frame.f_code.co_filename.startswith(_PACKAGE_DIR + os.sep):
+        frame = frame.f_back
+        level += 1
+    warnings.warn(message, category, stacklevel=level)
+
+
+#: Conditions a ``waive_physicality`` entry of a parameter file covers (the papers' tables).
+_PARAM_WAIVABLE = ("triangle inequality",)
+#: Conditions ``allow_nonphysical`` covers; a NaN or infinite value ("finiteness") never.
+_ALLOWABLE = ("mass", "symmetry", "positive definiteness", "triangle inequality")
+#: What a robot argument looks like when it is meant as a file.
+_FILE_SUFFIXES = (".urdf", ".xacro", ".xml", ".sdf", ".yaml")
+
+
+def _looks_like_path(key: str) -> bool:
+    return (
+        os.sep in key
+        or "/" in key
+        or key.startswith(("~", "."))
+        or key.lower().endswith(_FILE_SUFFIXES)
+    )
 
 
 @dataclass(frozen=True)
@@ -85,37 +124,68 @@ def describe(
     *,
     params: str | Path | Mapping[str, Any] | None = None,
     strict_inertia: bool | None = None,
+    trusted: bool = False,
+    allow_nonphysical: Mapping[str, str] | None = None,
 ) -> Description:
     """The :class:`Description` of a built-in robot name or of a URDF/xacro path.
 
     ``params`` (built-in xacro robots only): a parameter file of the same shape as the
-    robot's own, or a nested mapping of overrides.  ``strict_inertia``: raise
-    :class:`NonPhysicalInertiaError` for a link whose inertia is not physically valid
-    (default: True for built-in parameter files, whose waivers are honoured; False for
-    other files, which get a :class:`MmdynWarning`).
+    robot's own, or a nested mapping of overrides.
+
+    Physical validity (every description): a NaN/inf mass or inertia entry, a negative
+    mass or an inertia tensor that is not positive semi-definite is refused with
+    :class:`NonPhysicalInertiaError` naming the link and the condition (violations within
+    :data:`.inertia.ATOL` / :data:`.inertia.RTOL`, rounding, are accepted).  A violated
+    triangle inequality is an error for built-in parameter files (``waive_physicality``
+    in the file waives it, and only it) and with ``strict_inertia=True``; otherwise a
+    :class:`MmdynWarning`.  ``allow_nonphysical={"link": "reason"}`` is the explicit,
+    per-link opt-out of every condition but finiteness.
+
+    ``trusted``: a ``.xacro`` from outside mmdyn's own ``urdf/`` is expanded under
+    restricted rules in a bounded child process unless ``trusted=True`` (see
+    :func:`.urdf.render_xacro`).
     """
+    allow = _allowances(allow_nonphysical)
     key = str(robot)
     if key in _BUILTIN:
         spec = _BUILTIN[key]
         if isinstance(spec, _Builtin):
-            return _describe_builtin(key, spec, params, True if strict_inertia is None else strict_inertia)
+            return _describe_builtin(key, spec, params, True if strict_inertia is None else strict_inertia, allow)
         if params is not None:
             raise ParameterError(f"robot {key!r} has no parameter file; params= applies to diff and omni")
-        return _describe_erd(key, spec, bool(strict_inertia))
-    path = Path(robot)
+        return _describe_erd(key, spec, bool(strict_inertia), allow)
+    path = Path(robot).expanduser()
     if not path.exists():
+        if _looks_like_path(key):
+            raise DescriptionFileNotFoundError(key)
         raise UnknownRobotError(key, _BUILTIN)
+    if path.is_dir():
+        raise DescriptionError(f"{path} is a folder; give the path of a .urdf or .xacro file in it")
     if params is not None:
         raise ParameterError(
             f"params= applies to the built-in robots diff and omni; for {path}, pass xacro "
             f"arguments in the file or edit its parameters"
         )
-    urdf = read_description_file(path)
+    urdf = read_description_file(path, trusted=True if trusted else None)
     desc = parse_description(urdf, source=str(path), package_dirs=(str(path.resolve().parent),))
-    return _checked(desc, bool(strict_inertia), waivers={})
+    return _checked(desc, bool(strict_inertia), waivers={}, allow=allow)
 
 
-def _describe_builtin(name: str, spec: _Builtin, params, strict: bool) -> Description:
+def _allowances(allow: Mapping[str, str] | None) -> dict[str, str]:
+    if allow is None:
+        return {}
+    if not isinstance(allow, Mapping):
+        raise ParameterError(
+            f"allow_nonphysical must map link names to the reason, e.g. {{'link1': 'as printed in "
+            f"the paper'}}, not {allow!r}"
+        )
+    for link, reason in allow.items():
+        if not isinstance(reason, str) or not reason.strip():
+            raise ParameterError(f"allow_nonphysical[{link!r}] needs a reason (a non-empty string)")
+    return dict(allow)
+
+
+def _describe_builtin(name: str, spec: _Builtin, params, strict: bool, allow: Mapping[str, str]) -> Description:
     folder = urdf_dir()
     default_file = folder / spec.params
     defaults = load_params(default_file)
@@ -140,10 +210,10 @@ def _describe_builtin(name: str, spec: _Builtin, params, strict: bool) -> Descri
         param_file=param_file,
         params=values,
     )
-    return _checked(desc, strict, waivers=values.get("waive_physicality") or {}, source=source)
+    return _checked(desc, strict, waivers=values.get("waive_physicality") or {}, source=source, allow=allow)
 
 
-def _describe_erd(name: str, spec: _ExampleRobotData, strict: bool) -> Description:
+def _describe_erd(name: str, spec: _ExampleRobotData, strict: bool, allow: Mapping[str, str]) -> Description:
     try:
         from example_robot_data.robots_loader import getModelPath
     except ImportError as exc:  # pragma: no cover - it is a hard dependency
@@ -158,27 +228,50 @@ def _describe_erd(name: str, spec: _ExampleRobotData, strict: bool) -> Descripti
     desc = parse_description(
         urdf, source=str(path), name=name, package_dirs=(str(robots.parent.parent), str(robots.parent))
     )
-    return _checked(desc, strict, waivers={})
+    return _checked(desc, strict, waivers={}, allow=allow)
 
 
-def _checked(desc: Description, strict: bool, *, waivers: Mapping[str, str], source: str | None = None) -> Description:
+def _checked(
+    desc: Description,
+    strict: bool,
+    *,
+    waivers: Mapping[str, str],
+    source: str | None = None,
+    allow: Mapping[str, str] | None = None,
+) -> Description:
+    allow = dict(allow or {})
     violations = desc.inertia_violations()
-    unknown = sorted(set(waivers) - set(desc.links))
-    if unknown:
-        raise ParameterError(
-            f"{source or desc.source}: waive_physicality names {', '.join(map(repr, unknown))}, "
-            f"which are not links of the robot (links: {', '.join(desc.links)})"
+    for what, names in (("waive_physicality", waivers), ("allow_nonphysical", allow)):
+        unknown = sorted(set(names) - set(desc.links))
+        if unknown:
+            where = f"{source or desc.source}: {what}" if what == "waive_physicality" else what
+            raise ParameterError(
+                f"{where} names {', '.join(map(repr, unknown))}, which are not links with an "
+                f"<inertial> in {desc.source} (links: {', '.join(desc.links)})"
+            )
+    waived, hard, soft = [], [], []
+    for v in violations:
+        if v.link in allow and v.condition in _ALLOWABLE:
+            waived.append(v)
+        elif v.link in waivers and v.condition in _PARAM_WAIVABLE:
+            waived.append(v)
+        elif v.condition == "triangle inequality":
+            soft.append(v)
+        else:
+            hard.append(v)
+    if hard:
+        first = hard[0]
+        raise NonPhysicalDescriptionError(
+            first.link, first.condition, first.detail, source or desc.source,
+            waived_by_file=first.link in waivers,
         )
-    waived = tuple(v for v in violations if v.link in waivers)
-    open_ = [v for v in violations if v.link not in waivers]
-    if open_:
+    if soft:
         if strict:
-            first = open_[0]
+            first = soft[0]
             raise NonPhysicalInertiaError(first.link, first.condition, first.detail, source or desc.source)
-        listing = "; ".join(f"{v.link}: {v.condition} ({v.detail})" for v in open_)
-        warnings.warn(
-            f"{desc.source}: {len(open_)} link inertia(s) are not physically valid: {listing}",
-            MmdynWarning,
-            stacklevel=3,
+        listing = "; ".join(f"{v.link}: {v.condition} ({v.detail})" for v in soft)
+        warn_user(
+            f"{desc.source}: {len(soft)} link inertia(s) are not physically valid: {listing}. "
+            f"Fix them, or pass allow_nonphysical={{link: reason}} to keep them deliberately."
         )
-    return replace(desc, waived=waived)
+    return replace(desc, waived=tuple(waived))

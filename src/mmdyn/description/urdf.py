@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import math
 import os
 import sys
 import tempfile
@@ -30,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import DescriptionError
+from ..exceptions import DescriptionError, DescriptionFileNotFoundError, UntrustedXacroError
 from .inertia import InertiaViolation, check_inertia
 
 __all__ = [
@@ -122,6 +123,9 @@ class Description:
         """Every link inertia that is not physically valid (see :mod:`.inertia`)."""
         out: list[InertiaViolation] = []
         for name, inertial in self.links.items():
+            if not np.all(np.isfinite(inertial.com)):
+                out.append(InertiaViolation(
+                    name, "finiteness", f"centre of mass = {inertial.com.tolist()!r} m is not finite"))
             out.extend(check_inertia(name, inertial.mass, inertial.inertia))
         return out
 
@@ -144,37 +148,157 @@ def captured_stderr() -> Iterator[dict[str, str]]:
             out["text"] = tmp.read().decode("utf-8", errors="replace")
 
 
-def render_xacro(path: str | Path, mappings: Mapping[str, str] | None = None) -> str:
-    """Expand a xacro file with the ``xacro`` package; errors name the file and the cause."""
-    import xacro  # heavy-ish import, only needed here
+#: Default bounds of an untrusted xacro expansion (child process CPU seconds, address space).
+XACRO_MAX_SECONDS = 20
+XACRO_MAX_MB = 1024
 
+
+def _is_builtin_file(path: Path) -> bool:
+    """Whether ``path`` lies in mmdyn's own ``urdf/`` folder (our files: trusted)."""
+    from .robots import urdf_dir  # same layer; lazily, robots imports this module
+
+    try:
+        folder = urdf_dir().resolve()
+    except DescriptionError:
+        return False
+    return path.resolve().is_relative_to(folder)
+
+
+@contextlib.contextmanager
+def _yaml_safe_loader_restored() -> Iterator[None]:
+    """Undo what xacro does to ``yaml.SafeLoader`` (it adds evaluating unit tags such as
+    ``!degrees`` for the whole process) once the rendering is over."""
+    import yaml
+
+    had_own = "yaml_constructors" in yaml.SafeLoader.__dict__
+    saved = dict(yaml.SafeLoader.yaml_constructors) if had_own else None
+    try:
+        yield
+    finally:
+        if had_own:
+            yaml.SafeLoader.yaml_constructors = saved
+        elif "yaml_constructors" in yaml.SafeLoader.__dict__:
+            del yaml.SafeLoader.yaml_constructors  # back to SafeConstructor's table
+
+
+def _find_hint(path: Path, msg: str) -> str:
+    try:
+        text = path.read_text(errors="replace")
+    except OSError:
+        text = ""
+    if "substitution args not supported" in msg or "$(find" in text:
+        return (
+            " Hint: $(find pkg) needs ROS, which mmdyn does not use; replace it with a "
+            "path relative to the xacro file."
+        )
+    return ""
+
+
+def _xacro_failure(path: Path, exc_type: str, message: str) -> DescriptionError:
+    msg = " ".join(message.split())
+    return DescriptionError(f"{path}: xacro could not expand the file: {exc_type}: {msg}.{_find_hint(path, msg)}")
+
+
+def render_xacro(
+    path: str | Path,
+    mappings: Mapping[str, str] | None = None,
+    *,
+    trusted: bool | None = None,
+    max_seconds: float = XACRO_MAX_SECONDS,
+    max_mb: int = XACRO_MAX_MB,
+) -> str:
+    """Expand a xacro file with the ``xacro`` package; errors name the file and the cause.
+
+    A xacro is a program (its ``${...}`` are Python expressions).  ``trusted`` (default:
+    True for mmdyn's own ``urdf/`` files, False for any other file) runs xacro as it is,
+    in this process.  An untrusted file is expanded in a child process by
+    :mod:`mmdyn.description.sandbox`'s restricted rules — no Python builtins or
+    attributes beyond a whitelist, no ``$(env)``/``$(optenv)``/``$(eval)``, no file outside
+    the xacro's own folder tree — within ``max_seconds`` of CPU (and 2 × that of wall
+    time) and ``max_mb`` MB of address space; whatever breaks a rule or a bound is a
+    :class:`DescriptionError` (:class:`UntrustedXacroError`) that says which and how to
+    opt in (``trusted=True``, ``--trust-xacro``).
+    """
     path = Path(path)
     if not path.is_file():
-        raise DescriptionError(f"xacro file {path} does not exist")
+        raise DescriptionFileNotFoundError(path, "xacro file")
+    if trusted is None:
+        trusted = _is_builtin_file(path)
+    if not trusted:
+        return _render_untrusted(path, mappings, max_seconds=max_seconds, max_mb=max_mb)
+    import xacro  # heavy-ish import, only needed here
+
     try:
-        with captured_stderr():
+        with captured_stderr(), _yaml_safe_loader_restored():
             doc = xacro.process_file(str(path), mappings=dict(mappings or {}))
     except Exception as exc:  # xacro raises XacroException, ExpatError, NameError ...
-        msg = " ".join(str(exc).split())
-        hint = ""
-        if "substitution args not supported" in msg or "$(find" in path.read_text(errors="replace"):
-            hint = (
-                " Hint: $(find pkg) needs ROS, which mmdyn does not use; replace it with a "
-                "path relative to the xacro file."
-            )
-        raise DescriptionError(
-            f"{path}: xacro could not expand the file: {type(exc).__name__}: {msg}.{hint}"
-        ) from None
+        raise _xacro_failure(path, type(exc).__name__, str(exc)) from None
     return doc.toprettyxml(indent="  ")
 
 
-def read_description_file(path: str | Path, mappings: Mapping[str, str] | None = None) -> str:
-    """The URDF text of a ``.urdf`` file, or of a ``.xacro`` file after expansion."""
+_OPT_IN = "if you trust this file, load it with mmdyn.load(path, trusted=True) or --trust-xacro"
+
+
+def _render_untrusted(path: Path, mappings: Mapping[str, str] | None, *, max_seconds: float, max_mb: int) -> str:
+    import json
+    import subprocess
+
+    from . import sandbox
+
+    request = {
+        "path": str(path),
+        "mappings": dict(mappings or {}),
+        "max_seconds": max(1, int(math.ceil(max_seconds))),
+        "max_mb": int(max_mb),
+    }
+    limits = f"{request['max_seconds']} s / {max_mb} MB"
+    wall = 2 * request["max_seconds"] + 5
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-I", sandbox.__file__],
+            input=json.dumps(request),
+            capture_output=True,
+            text=True,
+            timeout=wall,
+            cwd=str(path.resolve().parent),
+        )
+    except subprocess.TimeoutExpired:
+        raise UntrustedXacroError(
+            f"{path}: xacro expansion exceeded {limits} (no result after {wall} s of wall time); "
+            f"simplify the file, or {_OPT_IN}"
+        ) from None
+    try:
+        answer = json.loads(proc.stdout) if proc.stdout.strip() else None
+    except ValueError:
+        answer = None
+    if answer is None:  # killed by RLIMIT_CPU (SIGXCPU/SIGKILL) or out of memory outside Python
+        how = {-24: "stopped at the CPU-time limit", -9: "killed at the hard limit"}.get(
+            proc.returncode, f"the expanding process ended with status {proc.returncode}")
+        raise UntrustedXacroError(f"{path}: xacro expansion exceeded {limits} ({how}); simplify the file, or {_OPT_IN}")
+    if answer["ok"]:
+        return answer["urdf"]
+    if answer["kind"] == "memory":
+        raise UntrustedXacroError(
+            f"{path}: xacro expansion exceeded {limits} (out of memory); simplify the file, or {_OPT_IN}"
+        )
+    if answer["kind"] == "refused":
+        raise UntrustedXacroError(
+            f"{path}: untrusted xacro refused: {answer['message']}. {_OPT_IN[0].upper()}{_OPT_IN[1:]}."
+            + _find_hint(path, answer["message"])
+        )
+    raise _xacro_failure(path, answer.get("type", "Error"), answer["message"])
+
+
+def read_description_file(
+    path: str | Path, mappings: Mapping[str, str] | None = None, *, trusted: bool | None = None
+) -> str:
+    """The URDF text of a ``.urdf`` file, or of a ``.xacro`` file after expansion
+    (``trusted``: see :func:`render_xacro`)."""
     path = Path(path)
     if path.suffix == ".xacro" or path.name.endswith(".urdf.xacro"):
-        return render_xacro(path, mappings)
+        return render_xacro(path, mappings, trusted=trusted)
     if not path.is_file():
-        raise DescriptionError(f"URDF file {path} does not exist")
+        raise DescriptionFileNotFoundError(path, "URDF file")
     try:
         return path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
@@ -193,10 +317,16 @@ def _float(el: ET.Element, attr: str, source: str, default: float | None = None)
         raise DescriptionError(f"{source}: <{el.tag} {attr}={text!r}> is not a number") from None
 
 
-def _vec(text: str | None, n: int = 3) -> np.ndarray:
+def _vec(text: str | None, n: int = 3, where: str = "") -> np.ndarray:
     if not text:
         return np.zeros(n)
-    return np.array([float(x) for x in text.split()], dtype=float)
+    try:
+        out = np.array([float(x) for x in text.split()], dtype=float)
+    except ValueError:
+        out = None
+    if out is None or out.shape != (n,):
+        raise DescriptionError(f"{where}{text!r} is not {n} numbers")
+    return out
 
 
 def parse_description(
@@ -236,16 +366,27 @@ def parse_description(
                 tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
             else:
                 tensor = np.zeros((3, 3))
-            com = _vec(origin.get("xyz") if origin is not None else None)
-            if origin is not None and np.any(_vec(origin.get("rpy"))):
+            where = f"{source}: link {lname!r}: <inertial><origin> "
+            com = _vec(origin.get("xyz") if origin is not None else None, where=where + "xyz=")
+            rpy = _vec(origin.get("rpy") if origin is not None else None, where=where + "rpy=")
+            if not np.all(np.isfinite(rpy)):
+                raise DescriptionError(f"{where}rpy={origin.get('rpy')!r} is not finite")
+            if np.any(rpy):
                 from scipy.spatial.transform import Rotation
 
-                rot = Rotation.from_euler("xyz", _vec(origin.get("rpy"))).as_matrix()
+                rot = Rotation.from_euler("xyz", rpy).as_matrix()
                 tensor = rot @ tensor @ rot.T
             links[lname] = LinkInertial(mass, com, tensor)
         for tag in ("collision", "visual"):
             for geo in link.findall(f"{tag}/geometry/cylinder"):
-                radii.setdefault(lname, _float(geo, "radius", source))
+                radius = _float(geo, "radius", source)
+                if not (math.isfinite(radius) and radius > 0):
+                    raise DescriptionError(
+                        f"{source}: link {lname!r}: <{tag}><cylinder radius={geo.get('radius')!r}>: a "
+                        f"cylinder's radius must be a finite length > 0 m (a wheel's radius is read "
+                        f"from it); fix the geometry, or pass wheel_radius= for a wheel"
+                    )
+                radii.setdefault(lname, radius)
 
     joint_order: list[str] = []
     types: dict[str, str] = {}
