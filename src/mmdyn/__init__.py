@@ -20,11 +20,14 @@ from .description import MmdynWarning, known_robots
 from .exceptions import (
     BaseDetectionError,
     DescriptionError,
+    DescriptionFileNotFoundError,
     DimensionError,
     GainError,
     InvalidStateError,
     JointNotFoundError,
+    MeshNotFoundError,
     MmdynError,
+    NonPhysicalDescriptionError,
     NonPhysicalInertiaError,
     ParameterError,
     SimulationDivergedError,
@@ -36,6 +39,7 @@ from .exceptions import (
     UnknownParameterError,
     UnknownRobotError,
     UnreachableTargetError,
+    UntrustedXacroError,
 )
 from .robot import MobileManipulator, load
 
@@ -44,13 +48,16 @@ __version__ = "0.1.0"
 __all__ = [
     "BaseDetectionError",
     "DescriptionError",
+    "DescriptionFileNotFoundError",
     "DimensionError",
     "GainError",
     "InvalidStateError",
     "JointNotFoundError",
+    "MeshNotFoundError",
     "MmdynError",
     "MmdynWarning",
     "MobileManipulator",
+    "NonPhysicalDescriptionError",
     "NonPhysicalInertiaError",
     "ParameterError",
     "SimulationDivergedError",
@@ -62,6 +69,7 @@ __all__ = [
     "UnknownParameterError",
     "UnknownRobotError",
     "UnreachableTargetError",
+    "UntrustedXacroError",
     "__version__",
     "known_robots",
     "load",

@@ -43,6 +43,8 @@ def add_robot_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--trust-xacro", action="store_true",
                    help="run a .xacro from outside mmdyn's urdf/ as the program it is (full Python, "
                         "environment, any file); by default it is expanded under restricted, bounded rules")
+    p.add_argument("--package-dir", action="append", metavar="DIR",
+                   help="a folder in which to find package:// meshes (repeatable)")
 
 
 def load_robot(args):
@@ -57,6 +59,7 @@ def load_robot(args):
         wheel_radius=args.wheel_radius,
         base_velocity=args.base_velocity,
         trusted=bool(getattr(args, "trust_xacro", False)),
+        package_dirs=getattr(args, "package_dir", None),
     )
 
 

@@ -70,6 +70,7 @@ def load(
     strict_inertia: bool | None = None,
     trusted: bool = False,
     allow_nonphysical: Mapping[str, str] | None = None,
+    package_dirs: Sequence[str | Path] | None = None,
 ) -> MobileManipulator:
     """Load a mobile manipulator.
 
@@ -97,9 +98,10 @@ def load(
         allow_nonphysical: ``{link: reason}``: load these links although their mass or
             inertia is not physical (negative mass, not positive semi-definite, triangle
             inequality); never a NaN or infinite value.
+        package_dirs: folders in which to find ``package://`` meshes (for viewing).
     """
     desc = describe(robot, params=params, strict_inertia=strict_inertia, trusted=trusted,
-                    allow_nonphysical=allow_nonphysical)
+                    allow_nonphysical=allow_nonphysical, package_dirs=package_dirs)
     return MobileManipulator(
         desc,
         base=base,

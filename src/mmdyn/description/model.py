@@ -9,15 +9,18 @@ The URDF's root link is attached to the world by a Pinocchio planar joint
 
 from __future__ import annotations
 
+import os
 import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import DescriptionError
+from ..exceptions import DescriptionError, MeshNotFoundError
 from .urdf import Description, captured_stderr
 
-__all__ = ["build_model", "build_geometry"]
+__all__ = ["build_model", "build_geometry", "missing_meshes"]
 
 
 def build_model(desc: Description) -> pin.Model:
@@ -56,7 +59,60 @@ def build_geometry(desc: Description, model: pin.Model, kind: str = "visual") ->
         except (ValueError, RuntimeError) as exc:
             failure = exc
     if failure is not None:
+        tag = "visual" if kind == "visual" else "collision"
+        missing = [m for m in missing_meshes(desc) if m[2] == tag]
+        if missing:
+            link, mesh, _ = missing[0]
+            dirs = _search_dirs(desc)
+            more = f" (and {len(missing) - 1} more)" if len(missing) > 1 else ""
+            raise MeshNotFoundError(
+                f"{desc.source}: the {kind} mesh {mesh!r} of link {link!r}{more} is not on disk; looked "
+                f"in {', '.join(dirs) or 'no package folder'}. Fix: pass package_dirs=[folder] to "
+                f"mmdyn.load (--package-dir on the command line) with the folder that holds the "
+                f"package {_package(mesh)!r}" + (f" (so that folder/{mesh[len('package://'):]} exists)"
+                                                   if mesh.startswith("package://") else "")
+                + ", or write the mesh's path (relative to the URDF, or absolute) in its filename"
+            ) from None
         raise DescriptionError(
             f"{desc.source}: cannot load its {kind} geometry: {failure} {err['text'].strip()}"
         ) from None
     return geom
+
+
+def _package(mesh: str) -> str:
+    return mesh[len("package://"):].split("/", 1)[0] if mesh.startswith("package://") else mesh
+
+
+def _search_dirs(desc: Description) -> list[str]:
+    env = [d for var in ("ROS_PACKAGE_PATH",) for d in os.environ.get(var, "").split(os.pathsep) if d]
+    return list(dict.fromkeys([*desc.package_dirs, *env]))
+
+
+def missing_meshes(desc: Description) -> list[tuple[str, str, str]]:
+    """The meshes of ``desc`` that are not on disk: ``(link, filename, "visual"|"collision")``.
+
+    ``package://pkg/rest`` is looked for as ``dir/pkg/rest`` (and ``dir/rest``) in the
+    description's package dirs and ``ROS_PACKAGE_PATH``; a relative path next to the URDF.
+    """
+    try:
+        root = ET.fromstring(desc.urdf)
+    except ET.ParseError:
+        return []
+    base = Path(desc.source).parent
+    dirs = [Path(d) for d in _search_dirs(desc)]
+    out = []
+    for link in root.findall("link"):
+        for tag in ("visual", "collision"):
+            for mesh in link.findall(f"{tag}/geometry/mesh"):
+                name = mesh.get("filename", "")
+                if name.startswith("package://"):
+                    rest = name[len("package://"):]
+                    tail = rest.split("/", 1)[1] if "/" in rest else rest
+                    candidates = [d / rest for d in dirs] + [d / tail for d in dirs]
+                elif name.startswith("file://"):
+                    candidates = [Path(name[len("file://"):])]
+                else:
+                    candidates = [Path(name)] if os.path.isabs(name) else [base / name, *(d / name for d in dirs)]
+                if not any(c.is_file() for c in candidates):
+                    out.append((link.get("name", "?"), name, tag))
+    return out

@@ -19,7 +19,7 @@ import os
 import sys
 import tempfile
 import warnings
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from importlib import resources
 from pathlib import Path
@@ -126,6 +126,7 @@ def describe(
     strict_inertia: bool | None = None,
     trusted: bool = False,
     allow_nonphysical: Mapping[str, str] | None = None,
+    package_dirs: Sequence[str | Path] | None = None,
 ) -> Description:
     """The :class:`Description` of a built-in robot name or of a URDF/xacro path.
 
@@ -144,8 +145,19 @@ def describe(
     ``trusted``: a ``.xacro`` from outside mmdyn's own ``urdf/`` is expanded under
     restricted rules in a bounded child process unless ``trusted=True`` (see
     :func:`.urdf.render_xacro`).
+
+    ``package_dirs``: more folders in which to resolve ``package://`` meshes (searched
+    before the robot's own).
     """
     allow = _allowances(allow_nonphysical)
+    desc = _describe(robot, params, strict_inertia, trusted, allow)
+    if package_dirs:
+        extra = tuple(str(Path(d).expanduser().resolve()) for d in package_dirs)
+        desc = replace(desc, package_dirs=extra + tuple(desc.package_dirs))
+    return desc
+
+
+def _describe(robot, params, strict_inertia, trusted, allow) -> Description:
     key = str(robot)
     if key in _BUILTIN:
         spec = _BUILTIN[key]

@@ -61,6 +61,8 @@ MAX_INT_BITS = 4096
 MAX_SEQ = 1_000_000
 #: Most nodes a YAML document may expand to through aliases.
 MAX_YAML_NODES = 100_000
+#: Largest URDF text (characters) an untrusted xacro may expand to.
+MAX_URDF_CHARS = 64_000_000
 
 
 class RestrictedError(Exception):
@@ -381,6 +383,12 @@ def restricted_eval(text: str, symbols: Any, allowed: dict[int, Any] | None = No
     """
     if allowed is None:
         allowed = _default_allowed()
+    if type(symbols) is dict:  # a plain mapping (not xacro's table): add the safe builtins
+        import collections
+
+        names = {f.__name__: f for f in _SAFE_BUILTINS}
+        names.update((k, v) for k, v in vars(math).items() if not k.startswith("_"))
+        symbols = collections.ChainMap(symbols, names, {"True": True, "False": False})
     return _Evaluator(symbols, allowed, tuple(namespaces)).run(text)
 
 
@@ -493,7 +501,12 @@ def render_restricted(path: str, mappings: dict[str, str] | None = None) -> str:
 
     _install_restrictions(os.path.dirname(os.path.abspath(path)))
     doc = xacro.process_file(path, mappings=dict(mappings or {}))
-    return doc.toprettyxml(indent="  ")
+    text = doc.toprettyxml(indent="  ")
+    if len(text) > MAX_URDF_CHARS:
+        raise RestrictedError(
+            f"the expanded URDF has {len(text)} characters, more than the {MAX_URDF_CHARS} allowed"
+        )
+    return text
 
 
 def _cause(exc: BaseException) -> BaseException | None:

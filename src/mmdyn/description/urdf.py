@@ -260,7 +260,6 @@ def _render_untrusted(path: Path, mappings: Mapping[str, str] | None, *, max_sec
             capture_output=True,
             text=True,
             timeout=wall,
-            cwd=str(path.resolve().parent),
         )
     except subprocess.TimeoutExpired:
         raise UntrustedXacroError(
