@@ -532,6 +532,7 @@ def _child_main() -> int:  # pragma: no cover - runs in the child process
     resource.setrlimit(resource.RLIMIT_AS, (max_mb * 2**20, max_mb * 2**20))
     resource.setrlimit(resource.RLIMIT_CPU, (max_s, max_s + 1))
     answer: dict[str, Any]
+    real_stdout, sys.stdout = sys.stdout, sys.stderr  # whatever the file prints stays off the answer
     try:
         answer = {"ok": True, "urdf": render_restricted(request["path"], request.get("mappings"))}
     except MemoryError:
@@ -549,6 +550,7 @@ def _child_main() -> int:  # pragma: no cover - runs in the child process
             answer = {"ok": False, "kind": "memory", "message": ""}
         else:
             answer = {"ok": False, "kind": "error", "type": type(exc).__name__, "message": str(exc)}
+    sys.stdout = real_stdout
     sys.stdout.write(json.dumps(answer))
     sys.stdout.flush()
     return 0
