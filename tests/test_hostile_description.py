@@ -334,6 +334,8 @@ def test_triangle_warning_in_a_user_file_points_at_the_callers_line(tmp_path):
     assert ours[0].filename == __file__
     robot = mmdyn.load(path, allow_nonphysical={"link1": "Table 1", "link2": "Table 1"})
     assert len(robot.description.waived) == 2
+    with pytest.raises(mmdyn.NonPhysicalDescriptionError, match=r"'link1'.*triangle inequality.*allow_nonphysical="):
+        mmdyn.load(path, strict_inertia=True)
 
 
 @pytest.mark.parametrize("radius", ["0", "-0.05", "nan"])
@@ -356,6 +358,8 @@ def test_missing_file_says_file_not_found(tmp_path, capsys):
             mmdyn.load(name)
     with pytest.raises(mmdyn.UnknownRobotError, match="unknown robot 'dif'"):
         mmdyn.load("dif")
+    with pytest.raises(mmdyn.DescriptionError, match="is a folder; give the path of a .urdf or .xacro file"):
+        mmdyn.load(tmp_path)
     r = subprocess.run([sys.executable, "-m", "mmdyn", "info", "/no/such.urdf"], capture_output=True, text=True)
     assert r.returncode == 2 and r.stderr.strip() == (
         "mmdyn info: error: file not found: /no/such.urdf (robot file); check the path, or give a "

@@ -280,7 +280,9 @@ def _checked(
     if soft:
         if strict:
             first = soft[0]
-            raise NonPhysicalInertiaError(first.link, first.condition, first.detail, source or desc.source)
+            # a built-in robot's parameter file can waive it; any other file: allow_nonphysical
+            cls = NonPhysicalInertiaError if source is not None else NonPhysicalDescriptionError
+            raise cls(first.link, first.condition, first.detail, source or desc.source)
         listing = "; ".join(f"{v.link}: {v.condition} ({v.detail})" for v in soft)
         warn_user(
             f"{desc.source}: {len(soft)} link inertia(s) are not physically valid: {listing}. "

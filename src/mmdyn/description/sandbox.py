@@ -525,12 +525,15 @@ def _cause(exc: BaseException) -> BaseException | None:
 
 
 def _child_main() -> int:  # pragma: no cover - runs in the child process
-    import resource
-
     request = json.loads(sys.stdin.read())
     max_mb, max_s = int(request["max_mb"]), int(request["max_seconds"])
-    resource.setrlimit(resource.RLIMIT_AS, (max_mb * 2**20, max_mb * 2**20))
-    resource.setrlimit(resource.RLIMIT_CPU, (max_s, max_s + 1))
+    try:
+        import resource
+    except ImportError:  # not POSIX: only the parent's wall-clock timeout bounds the expansion
+        resource = None
+    if resource is not None:
+        resource.setrlimit(resource.RLIMIT_AS, (max_mb * 2**20, max_mb * 2**20))
+        resource.setrlimit(resource.RLIMIT_CPU, (max_s, max_s + 1))
     answer: dict[str, Any]
     real_stdout, sys.stdout = sys.stdout, sys.stderr  # whatever the file prints stays off the answer
     try:
