@@ -37,7 +37,6 @@ import re
 import sys
 from typing import Any
 
-import yaml
 from yaml.composer import Composer
 from yaml.constructor import SafeConstructor
 from yaml.parser import Parser
