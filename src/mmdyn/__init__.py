@@ -16,7 +16,12 @@ models quarantined in :mod:`mmdyn.papers`), :mod:`mmdyn.perf` (benchmark),
 Conventions (frames, units, signs, q layout) are in :mod:`mmdyn.conventions`.
 """
 
-from .description import MmdynWarning, known_robots
+from ._lazy import lazy_exports
+
+lazy_exports(__name__, {
+    ".description": ("MmdynWarning", "known_robots"),
+    ".robot": ("MobileManipulator", "load"),
+})  # fmt: skip
 from .exceptions import (
     BaseDetectionError,
     DescriptionError,
@@ -37,7 +42,6 @@ from .exceptions import (
     UnknownRobotError,
     UnreachableTargetError,
 )
-from .robot import MobileManipulator, load
 
 __version__ = "0.1.0"
 

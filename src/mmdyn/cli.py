@@ -95,12 +95,21 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
-    p = sub.add_parser("info", help="print a robot's sizes, joints, reduced coordinates, actuators, mass")
+    p = sub.add_parser(
+        "info", help="print a robot's sizes, joints, reduced coordinates, actuators, mass",
+        description="Load ROBOT (a built-in name or a URDF/xacro path) and print nq, nv, every joint and its "
+        "role, the base and its wheels, the reduced dimension and independent coordinates, the actuators "
+        "(with their effort limits) and the total mass; --json prints the same as JSON.",
+    )  # fmt: skip
     add_robot_options(p)
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=cmd_info)
 
-    p = sub.add_parser("robots", help="list the built-in robots")
+    p = sub.add_parser(
+        "robots", help="list the built-in robots",
+        description="List the built-in robots (names for `mmdyn info`, `mmdyn view` and mmdyn.load) with a "
+        "one-line summary of each; any other .urdf/.xacro path works too.",
+    )  # fmt: skip
     p.set_defaults(func=cmd_robots)
 
     for name in PLUGINS:
@@ -132,6 +141,9 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     print(f"mmdyn: warning: {message}", file=sys.stderr)
 
 
+#: How long the first compile takes (measured: a fresh numba cache, a 2-vCPU VM).
+COMPILE_SECONDS = "@@ s"
+
 #: The subcommands that simulate (and so may first compile the kernels).
 _SIMULATING = ("reproduce", "bench", "sweep", "tune", "view")
 
@@ -145,7 +157,8 @@ def first_use_note(command: str, compiled: bool | None = None) -> str | None:
         from .kernel_cache import compiled_on_disk
 
         compiled = compiled_on_disk()
-    return None if compiled else "mmdyn: compiling the simulation kernels first (numba; once per install, about 10 s)"
+    return None if compiled else (f"mmdyn: compiling the simulation kernels first (numba; once per install, "
+                                  f"about {COMPILE_SECONDS})")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -15,18 +15,21 @@ From Python::
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from .cases import CASE_TITLES, CASES, CaseOutcome, Claim, run_case
-from .runs import Context
+from .._lazy import lazy_exports
+from .titles import CASE_TITLES
+
+lazy_exports(__name__, {".cases": ("CASES", "CaseOutcome", "Claim", "run_case"), ".runs": ("Context",)})
 
 __all__ = ["CASES", "CASE_TITLES", "CaseOutcome", "Claim", "Context", "reproduce", "resolve_cases"]
 
 #: Names that stand for several cases.
 GROUPS = {
-    "all": tuple(CASES),
+    "all": tuple(CASE_TITLES),
     "paper": ("omni", "diff-circle", "diff-lemniscate", "diff-lissajous"),
     "diff": ("diff-circle", "diff-lemniscate", "diff-lissajous"),
     "robustness": ("robustness-omni", "robustness-diff"),
@@ -36,6 +39,7 @@ GROUPS = {
 def resolve_cases(names: Sequence[str] | None) -> list[str]:
     """Case names (groups expanded, order kept, duplicates dropped); unknown → UnknownCaseError."""
     from ..exceptions import UnknownCaseError
+    from .cases import CASES
 
     if not names:
         return list(CASES)
@@ -54,7 +58,9 @@ def resolve_cases(names: Sequence[str] | None) -> list[str]:
 def reproduce(cases: Sequence[str] | None = None, *, out: str | Path = "reproduction", quick: bool = False,
               meshcat: bool = False, progress: bool = True, command: str | None = None) -> Path:
     """Run ``cases`` (default: all), write ``out/`` and return the report's path."""
+    from .cases import run_case
     from .report import write_report
+    from .runs import Context
 
     names = resolve_cases(cases)
     out = Path(out).resolve()
@@ -62,19 +68,21 @@ def reproduce(cases: Sequence[str] | None = None, *, out: str | Path = "reproduc
     ctx = Context(out=out, quick=quick, progress=progress, meshcat=meshcat)
     t0 = time.perf_counter()
     outcomes: list[CaseOutcome] = []
-    from .figures import resolution
+    from .figures import DPI, resolution
 
     try:
-        for name in names:
+        for k, name in enumerate(names, 1):
             t1 = time.perf_counter()
-            with resolution(72 if quick else 110):
+            ctx.position = f"case {k} of {len(names)}"
+            if progress:
+                print(f"mmdyn reproduce: {ctx.position}: {name} …", file=sys.stderr, flush=True)
+            with resolution(DPI):
                 oc = run_case(ctx, name)
             oc.extra["runtime_s"] = time.perf_counter() - t1
             outcomes.append(oc)
             if progress:
-                import sys
-
-                print(f"mmdyn reproduce: {name} done in {oc.extra['runtime_s']:.1f} s", file=sys.stderr, flush=True)
+                print(f"mmdyn reproduce: {ctx.position}: {name} done in {oc.extra['runtime_s']:.1f} s "
+                      f"({time.perf_counter() - t0:.0f} s so far)", file=sys.stderr, flush=True)
     finally:
         ctx.close()
     cmd = command or ("mmdyn reproduce " + " ".join(list(cases or []) + (["--quick"] if quick else []))).strip()

@@ -31,8 +31,9 @@ from ..simulation import simulate, simulate_continuous
 from . import figures
 from .metrics import diff_metrics, omni_metrics, torque_metrics
 from .robustness import NOISE, PERTURBATION, VARIANTS, noise, perturbed_params
-from .runs import Context, RunRecord, ee_positions, execute
+from .runs import Context, RunRecord, ee_positions, execute, relative_path
 from .scenarios import DiffScenario, OmniScenario
+from .titles import CASE_TITLES
 
 __all__ = ["Claim", "CaseOutcome", "CASES", "CASE_TITLES", "run_case"]
 
@@ -60,12 +61,14 @@ class CaseOutcome:
     tables: list[tuple[str, list[str], list[list[str]]]] = field(default_factory=list)
     extra: dict = field(default_factory=dict)
 
-    def summary(self) -> dict:
+    def summary(self, root: Path | None = None) -> dict:
+        """The outcome as JSON-ready data; file paths relative to ``root`` (the result folder)."""
+        extra = {k: relative_path(v, root) if k == "replay" else v for k, v in self.extra.items()}
         return {
             "name": self.name, "title": self.title, "settings": self.settings,
-            "runs": {k: r.summary() for k, r in self.runs.items()},
-            "claims": [c.__dict__ for c in self.claims], "notes": self.notes, "extra": self.extra,
-            "figures": {cap: str(p) for cap, p in self.figures},
+            "runs": {k: r.summary(root) for k, r in self.runs.items()},
+            "claims": [c.__dict__ for c in self.claims], "notes": self.notes, "extra": extra,
+            "figures": {cap: relative_path(p, root) for cap, p in self.figures},
         }  # fmt: skip
 
 
@@ -96,7 +99,8 @@ def _replay(ctx: Context, outcome: CaseOutcome, robot, result, paths) -> None:
         outcome.notes.append(f"no replay.html: mmdyn.viz is not available ({exc})")
         return
     try:
-        p = save_replay(robot, result.t, result.q, outcome.directory / "replay.html", paths=paths, fps=30)
+        p = save_replay(robot, result.t, result.q, outcome.directory / "replay.html", paths=paths, fps=30,
+                        title=f"{outcome.name}: {CASE_TITLES.get(outcome.name, outcome.title)}")
         outcome.extra["replay"] = str(p)
     except ImportError as exc:
         outcome.notes.append(f"no replay.html: {exc}")
@@ -116,7 +120,7 @@ def _run_paper_models(ctx, scn, runs, make):
             rec.skipped = why
         else:
             plant = pm if key == "paper" else None
-            execute(rec, lambda plant=plant, key=key: make(model=pm, plant=plant, desc=f"{scn.name}:{key}"),
+            execute(rec, lambda plant=plant, key=key: make(model=pm, plant=plant, desc=ctx.desc(f"{scn.name}:{key}")),
                     tolerate=True)
         runs[key] = rec
     return pm
@@ -154,16 +158,16 @@ def run_omni(ctx: Context) -> CaseOutcome:
 
     runs = outcome.runs
     runs["nominal"] = execute(RunRecord("nominal", "true dynamics, exact model (the paper's setting)"),
-                              lambda: make(desc="omni:nominal", observers=ctx.observers()), tolerate=False)
+                              lambda: make(desc=ctx.desc("omni:nominal"), observers=ctx.observers()), tolerate=False)
     rec = RunRecord("continuous", "adaptive cross-check, continuous control", integrator="solve_ivp DOP853, "
                     "rtol 1e-10, continuous control")
     runs["continuous"] = execute(rec, lambda: simulate_continuous(
         robot, scn.controller(), t_final=scn.t_final, q0=scn.q0, eta0=scn.eta0,
-        t_eval=np.arange(0.0, scn.t_final + 1e-9, 0.05), progress=ctx.progress, desc="omni:continuous"), tolerate=False)
+        t_eval=np.arange(0.0, scn.t_final + 1e-9, 0.05), progress=ctx.progress, desc=ctx.desc("omni:continuous")), tolerate=False)
     _run_paper_models(ctx, scn, runs, make)
     if not ctx.quick:
         rec = RunRecord("half_step", "nominal with dt = 2.5 ms, 40 s", integrator="RK4 + ZOH, dt = 2.5 ms")
-        runs["half_step"] = execute(rec, lambda: make(dt=scn.dt / 2, t_final=40.0, desc="omni:half_step"),
+        runs["half_step"] = execute(rec, lambda: make(dt=scn.dt / 2, t_final=40.0, desc=ctx.desc("omni:half_step")),
                                     tolerate=True)
     errors = {}
     for key, r in runs.items():
@@ -205,7 +209,7 @@ def run_omni(ctx: Context) -> CaseOutcome:
     norms = {runs[k].label: (runs[k].result.t, np.linalg.norm(errors[k]["e"][:, :2], axis=1),
                              np.linalg.norm(errors[k]["e"][:, 2:], axis=1)) for k in errors}
     F.append(("Tracking errors, all runs compared", figures.error_norms(
-        d / "runs_compared.png", norms, title="omni: error norms, true vs paper's model, ZOH vs continuous")))
+        d / "runs_compared.png", norms, title="omni: error norms, true vs paper's model, ZOH vs continuous (no paper figure)")))
     _replay(ctx, outcome, robot, nom, paths)
     outcome.claims = omni_claims(scn, runs, outcome, ee, paths, nom, idx)
     return outcome
@@ -301,12 +305,12 @@ def run_diff(ctx: Context, trajectory: str) -> CaseOutcome:
 
     runs = outcome.runs
     runs["nominal"] = execute(RunRecord("nominal", "true dynamics, exact model"),
-                              lambda: make(desc=f"{scn.name}:nominal", observers=ctx.observers()), tolerate=False)
+                              lambda: make(desc=ctx.desc(f"{scn.name}:nominal"), observers=ctx.observers()), tolerate=False)
     rec = RunRecord("continuous", "adaptive cross-check, continuous control",
                     integrator="solve_ivp DOP853, rtol 1e-10, continuous control")
     runs["continuous"] = execute(rec, lambda: simulate_continuous(
         robot, scn.controller(), t_final=scn.t_final, q0=scn.q0, eta0=scn.eta0,
-        t_eval=np.arange(0.0, scn.t_final + 1e-9, 0.01), progress=ctx.progress, desc=f"{scn.name}:continuous"),
+        t_eval=np.arange(0.0, scn.t_final + 1e-9, 0.01), progress=ctx.progress, desc=ctx.desc(f"{scn.name}:continuous")),
         tolerate=False)
     _run_paper_models(ctx, scn, runs, make)
     errors = {}
@@ -322,35 +326,39 @@ def run_diff(ctx: Context, trajectory: str) -> CaseOutcome:
     tw = scn.times(400)
     rw = scn.reference(tw)
     F.append((f"Fig. {fig_no[0]} — reachable workspace of the end effector", figures.workspace_map(
-        d / "workspace.png", rw.q[:, :2], rw.q[:, 2], scn.reference.psi(tw), scn.reference.z(tw), scn.arm,
-        ee_desired=scn.arm.end_effector(rw.q), t=tw, title=f"{trajectory}: reachable space of the end effector")))
+        d / f"fig{fig_no[0]}_workspace.png", rw.q[:, :2], rw.q[:, 2], scn.reference.psi(tw), scn.reference.z(tw), scn.arm,
+        ee_desired=scn.arm.end_effector(rw.q), t=tw,
+        title=f"{trajectory}: reachable space of the end effector (diff paper, Fig. {fig_no[0]})")))
     idx, ee = ee_positions(robot, nom.q)
     base = np.column_stack([nom.x[idx, 0], nom.x[idx, 1], np.zeros(len(idx))])
     F.append((f"Fig. {fig_no[1]} — trajectory in space", figures.trajectory_space(
-        d / "trajectory_space.png", base, paths["base_desired"], ee, paths["ee_desired"],
-        title=f"{trajectory}: trajectory in space")))
+        d / f"fig{fig_no[1]}_trajectory_space.png", base, paths["base_desired"], ee, paths["ee_desired"],
+        title=f"{trajectory}: trajectory in space (diff paper, Fig. {fig_no[1]})")))
     F.append((f"Fig. {fig_no[2]} — trajectory in the plane", figures.trajectory_plane(
-        d / "trajectory_plane.png", base, paths["base_desired"], ee, paths["ee_desired"],
-        title=f"{trajectory}: trajectory in the plane")))
+        d / f"fig{fig_no[2]}_trajectory_plane.png", base, paths["base_desired"], ee, paths["ee_desired"],
+        title=f"{trajectory}: trajectory in the plane (diff paper, Fig. {fig_no[2]})")))
     eq = np.column_stack([err["e"], err["e_phi"]])
     tz = min(scn.t_conv / 2, scn.t_final / 2) if not ctx.quick else scn.t_final / 2
     F.append((f"Fig. {fig_no[3]} — errors in q", figures.errors_with_zoom(
-        d / "errors_q.png", nom.t, eq, ["e_x (m)", "e_y (m)", "e_θ (rad)", "e_φ1 (rad)", "e_φ2 (rad)"],
-        ylabel="e_q = q_d - q (m, rad)", t_zoom=tz, title=f"{trajectory}: errors in q = [x, y, θ, φ1, φ2]")))
+        d / f"fig{fig_no[3]}_errors_q.png", nom.t, eq, ["e_x (m)", "e_y (m)", "e_θ (rad)", "e_φ1 (rad)", "e_φ2 (rad)"],
+        ylabel="e_q = q_d - q (m, rad)", t_zoom=tz,
+        title=f"{trajectory}: errors in q = [x, y, θ, φ1, φ2] (diff paper, Fig. {fig_no[3]})")))
     F.append((f"Fig. {fig_no[4]} — errors in η", figures.errors_with_zoom(
-        d / "errors_eta.png", nom.t, err["e_eta"], ["e_v (m/s)", "e_θ̇ (rad/s)", "e_φ̇1 (rad/s)", "e_φ̇2 (rad/s)"],
-        ylabel="e_η = η_d - η (m/s, rad/s)", t_zoom=tz, title=f"{trajectory}: errors in η = [v, θ̇, φ̇1, φ̇2]")))
+        d / f"fig{fig_no[4]}_errors_eta.png", nom.t, err["e_eta"], ["e_v (m/s)", "e_θ̇ (rad/s)", "e_φ̇1 (rad/s)", "e_φ̇2 (rad/s)"],
+        ylabel="e_η = η_d - η (m/s, rad/s)", t_zoom=tz,
+        title=f"{trajectory}: errors in η = [v, θ̇, φ̇1, φ̇2] (diff paper, Fig. {fig_no[4]})")))
     F.append((f"Fig. {fig_no[5]} — control τ_red", figures.torques_plot(
-        d / "torques.png", nom.t, nom.tau, nom.actuator_names, limits=robot.effort_limits,
-        title=f"{trajectory}: control τ_red = [τ_d, τ_i, τ_1, τ_2]")))
+        d / f"fig{fig_no[5]}_torques.png", nom.t, nom.tau, nom.actuator_names, limits=robot.effort_limits,
+        title=f"{trajectory}: control τ_red = [τ_d, τ_i, τ_1, τ_2] (diff paper, Fig. {fig_no[5]})")))
     sc = stability_conditions(scn.gains, ref.eta, err["e_gamma"], err["e_r"])
     F.append((f"Fig. {fig_no[6]} — stability conditions (30), (31)", figures.diff_stability(
-        d / "stability.png", nom.t, sc, title=f"{trajectory}: stability conditions")))
+        d / f"fig{fig_no[6]}_stability.png", nom.t, sc,
+        title=f"{trajectory}: stability conditions (30), (31) (diff paper, Fig. {fig_no[6]})")))
     norms = {runs[k].label: (runs[k].result.t, np.linalg.norm(errors[k]["e"][:, :2], axis=1),
                              np.linalg.norm(np.column_stack([errors[k]["e"][:, 2:], errors[k]["e_phi"]]), axis=1))
              for k in errors}
     F.append(("Tracking errors, all runs compared", figures.error_norms(
-        d / "runs_compared.png", norms, title=f"{trajectory}: error norms, true vs paper's model, ZOH vs continuous")))
+        d / "runs_compared.png", norms, title=f"{trajectory}: error norms, true vs paper's model, ZOH vs continuous (no paper figure)")))
     _replay(ctx, outcome, robot, nom, paths)
     outcome.claims = diff_claims(scn, runs)
     return outcome
@@ -456,7 +464,7 @@ def run_robustness(ctx: Context, robot_name: str) -> CaseOutcome:
         def fn(m_err=m_err, sat=sat, noisy=noisy, key=key):
             ctl = scn.controller(model=model if m_err else None, limits=robot.effort_limits if sat else None)
             return simulate(robot, ctl, t_final=scn.t_final, dt=scn.dt, q0=scn.q0, eta0=scn.eta0,
-                            noise=noise() if noisy else None, progress=ctx.progress, desc=f"{name}:{key}",
+                            noise=noise() if noisy else None, progress=ctx.progress, desc=ctx.desc(f"{name}:{key}"),
                             info={"case": name, "variant": key})
 
         execute(rec, fn, tolerate=True)
@@ -500,14 +508,14 @@ def run_robustness(ctx: Context, robot_name: str) -> CaseOutcome:
             norms[outcome.runs[k].label] = (outcome.runs[k].result.t, np.linalg.norm(e["e"][:, :2], axis=1),
                                             np.linalg.norm(np.column_stack([e["e"][:, 2:], e["e_phi"]]), axis=1))
     outcome.figures.append(("Error norms per variant", figures.error_norms(
-        d / "errors_by_variant.png", norms, title=f"{robot_name}: how the errors degrade")))
+        d / "errors_by_variant.png", norms, title=f"{robot_name}: how the errors degrade (robustness study; no paper figure)")))
     worst = outcome.runs["all"]
     if worst.ok:
         r = worst.result
         fn = figures.omni_controls if robot_name == "omni" else figures.torques_plot
         kw = {"limit": 3.0} if robot_name == "omni" else {"limits": robot.effort_limits}
         outcome.figures.append(("Torques with everything on (saturated)", fn(
-            d / "torques_all.png", r.t, r.tau, r.actuator_names, title=f"{robot_name}: applied torques, all three", **kw)))
+            d / "torques_all.png", r.t, r.tau, r.actuator_names, title=f"{robot_name}: applied torques, model error + saturation + noise (no paper figure)", **kw)))
         _replay(ctx, outcome, robot, r, paths)
     outcome.extra["factors"] = factors
     return outcome
@@ -547,15 +555,6 @@ CASES: dict[str, Callable[[Context], CaseOutcome]] = {
     "diff-lissajous": lambda ctx: run_diff(ctx, "lissajous"),
     "robustness-omni": lambda ctx: run_robustness(ctx, "omni"),
     "robustness-diff": lambda ctx: run_robustness(ctx, "diff"),
-}
-
-CASE_TITLES = {
-    "omni": "omni paper run: 5 ms, 150 s, χ(0) = [0, 0, 0, π/2, π, 0, 0…]",
-    "diff-circle": "diff paper, circle (33), Table 2 gains",
-    "diff-lemniscate": "diff paper, lemniscate (34), Table 3 gains",
-    "diff-lissajous": "diff paper, Lissajous (35)-(37), Table 4 gains",
-    "robustness-omni": "omni: ±10 % model error, 3 N·m saturation, measurement noise",
-    "robustness-diff": "diff (lemniscate): ±10 % model error, saturation, measurement noise",
 }
 
 

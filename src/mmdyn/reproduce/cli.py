@@ -9,7 +9,7 @@ __all__ = ["add_parsers", "cmd_reproduce"]
 
 
 def add_parsers(subparsers) -> None:
-    from .cases import CASE_TITLES
+    from .titles import CASE_TITLES
 
     cases = "\n".join(f"  {k:<17} {v}" for k, v in CASE_TITLES.items())
     p = subparsers.add_parser(

@@ -27,21 +27,28 @@ from .. import io
 
 __all__ = [
     "resolution", "omni_errors", "omni_controls", "end_effector_paths", "lyapunov_plot", "workspace_map", "trajectory_space",
-    "trajectory_plane", "errors_with_zoom", "torques_plot", "diff_stability", "error_norms",
+    "trajectory_plane", "errors_with_zoom", "torques_plot", "diff_stability", "error_norms", "torque_symbols",
+    "log_floor", "coinciding", "DPI", "LEGEND_PT",
 ]  # fmt: skip
 
 _MAX_POINTS = 4000
-_DPI: contextvars.ContextVar[int] = contextvars.ContextVar("mmdyn_figure_dpi", default=110)
+#: Resolution of every figure (quick runs too): at 110 dpi an 8 pt legend is 12 px tall.
+DPI = 110
+#: Font sizes (pt) at the written size: legends, panel titles, figure titles.
+LEGEND_PT, PANEL_PT, TITLE_PT = 8, 9, 11
+_DPI: contextvars.ContextVar[int] = contextvars.ContextVar("mmdyn_figure_dpi", default=DPI)
 
 
 @contextlib.contextmanager
 def resolution(dpi: int) -> Iterator[None]:
-    """Figures written inside the block use ``dpi`` (quick runs use a low one)."""
+    """Figures written inside the block use ``dpi`` (default :data:`DPI`)."""
     token = _DPI.set(int(dpi))
     try:
         yield
     finally:
         _DPI.reset(token)
+
+
 _COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:gray"]
 
 
@@ -82,13 +89,79 @@ def _envelope(t, y, n: int = 1500):
 
 def _title(fig, title: str | None):
     if title:
-        fig.suptitle(title, fontsize=11)
+        fig.suptitle(title, fontsize=TITLE_PT)
+
+
+def _legend(ax, *, outside: bool = False, **kw):
+    """A legend at the readable size; ``outside``: right of the axes, so that it hides no curve."""
+    if outside:
+        kw = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "borderaxespad": 0.0, **kw}
+    return ax.legend(fontsize=LEGEND_PT, **kw)
+
+
+def log_floor(t, values, *, at_most: float | None = None) -> float:
+    """Lower limit of a log axis: the decade below the 1st percentile of the positive values
+    after the first sample (an error that is exactly zero at t = 0, or a zero crossing, would
+    otherwise stretch the axis to the 1e-16 clip), at most ``at_most`` (a line to keep in view)."""
+    t = np.asarray(t, dtype=float)
+    v = np.asarray(values, dtype=float).reshape(len(t), -1)[t > t[0]]
+    v = v[np.isfinite(v) & (v > 0)]
+    lo = float(np.percentile(v, 1)) if v.size else 1e-16
+    floor = 10.0 ** np.floor(np.log10(lo))
+    if at_most is not None and at_most > 0:
+        floor = min(floor, 10.0 ** (np.floor(np.log10(at_most)) - 1))
+    return float(max(floor, 1e-16))
+
+
+#: Styles that tell overlapping curves apart (line style, width, alpha), in turn.
+_STYLES = [dict(ls="-", lw=2.6, alpha=0.45), dict(ls="-", lw=1.0), dict(ls="--", lw=1.2), dict(ls=":", lw=1.6),
+           dict(ls="-.", lw=1.2), dict(ls=(0, (5, 1, 1, 1)), lw=1.0)]
+
+
+def coinciding(curves: Mapping[str, tuple[np.ndarray, np.ndarray]], rel: float = 0.02) -> dict[str, str]:
+    """label → the earlier label whose curve it follows within ``rel`` (relative) wherever
+    both are defined — curves a reader could not tell apart at a figure's size."""
+    out: dict[str, str] = {}
+    items = list(curves.items())
+    for j, (lj, (tj, yj)) in enumerate(items):
+        for li, (ti, yi) in items[:j]:
+            lo, hi = max(ti[0], tj[0]), min(ti[-1], tj[-1])
+            w = (tj >= lo) & (tj <= hi)
+            if hi <= lo or w.sum() < 2:
+                continue
+            a = np.interp(tj[w], ti, yi)
+            b = np.asarray(yj)[w]
+            scale = np.maximum(np.abs(a), np.abs(b))
+            d = np.abs(a - b) <= rel * np.where(scale > 0, scale, 1.0)
+            if d.all():
+                out[lj] = li
+                break
+    return out
+
+
+def _numbered(labels: Sequence[str], panels: Sequence[Mapping[str, str]], names: Sequence[str] = ("",)) -> list[str]:
+    """Legend texts "[k] label", with "— on top of [j] (in (a))" for a curve that coincides
+    with an earlier one (``panels``: one :func:`coinciding` result per panel, ``names`` theirs)."""
+    num = {lab: i + 1 for i, lab in enumerate(labels)}
+    out = []
+    for lab in labels:
+        notes = {}
+        for same, name in zip(panels, names):
+            if lab in same:
+                notes.setdefault(num[same[lab]], []).append(name)
+        text = f"[{num[lab]}] {lab}"
+        for j, where in notes.items():
+            where = [w for w in where if w]
+            text += f" — on top of [{j}]" + (f" in {' and '.join(where)}" if where and len(where) < len(names) else "")
+            text += " (within 2 %)"
+        out.append(text)
+    return out
 
 
 # ---------------------------------------------------------------------------- omni
 def omni_errors(path, t, e, *, t_conv: float, band_paper: float = 1e-3, title: str | None = None) -> Path:
     """Fig. 3: position errors e = ξ_d - ξ: (a) base x, y (m); (b) θ, q1..q3 (rad); (c) |e| (log)."""
-    fig = _figure(9, 9)
+    fig = _figure(11, 9)
     ax = fig.subplots(3, 1, sharex=True)
     tt, ee = _thin(t, e)
     for i, name in enumerate(("e_x", "e_y")):
@@ -97,43 +170,63 @@ def omni_errors(path, t, e, *, t_conv: float, band_paper: float = 1e-3, title: s
     for i, name in enumerate((r"e_\phi", "e_{q1}", "e_{q2}", "e_{q3}")):
         ax[1].plot(tt, ee[:, i + 2], color=_COLORS[i + 2], label=f"${name}$")
     ax[1].set_ylabel("angle error (rad)")
+    floor = log_floor(t, np.abs(e[:, :6]), at_most=band_paper)
     for i, name in enumerate(("x (m)", "y (m)", "φ (rad)", "q1 (rad)", "q2 (rad)", "q3 (rad)")):
         tc, _, hi = _envelope(t, np.abs(e[:, i]))
-        ax[2].semilogy(tc, np.maximum(hi, 1e-16), color=_COLORS[i], lw=0.8, label=f"|e| {name}")
-    ax[2].axhline(band_paper, color="k", ls="--", lw=1, label="paper: band ≈ 1e-3")
+        ax[2].semilogy(tc, np.maximum(hi, floor), color=_COLORS[i], lw=0.8, label=f"|e| {name}")
+    ax[2].set_ylim(bottom=floor)
+    ax[2].axhline(band_paper, color="k", ls="--", lw=1, label=f"paper: band ≈ {band_paper:g}")
     ax[2].axvline(t_conv, color="0.5", ls=":", lw=1, label=f"band measured after {t_conv:g} s")
     ax[2].set_ylabel("|error| (m or rad)")
     ax[2].set_xlabel("time t (s)")
-    for a in ax:
+    for a, what in zip(ax, ("(a) base position", "(b) heading and joint angles", "(c) |error|, log scale")):
         a.grid(True, alpha=0.3)
-        a.legend(fontsize=7, ncol=4, loc="upper right")
-    _title(fig, title or "Position error in trajectory tracking (omni, cf. paper Fig. 3)")
+        a.set_title(what, fontsize=PANEL_PT, loc="left")
+        _legend(a, outside=True)
+    _title(fig, title or "Position error in trajectory tracking (omni paper, Fig. 3)")
     return _save(fig, Path(path))
 
 
-def _torque_panels(t, tau, names: Sequence[str]):
-    """A figure with wheel torques (top) and arm torques (bottom) plotted; (fig, axes, n_wheels)."""
-    fig = _figure(9, 6.5)
+def torque_symbols(names: Sequence[str], paper: str) -> list[str]:
+    """The papers' symbols of the actuators ``names`` (wheels first, then the arm): omni
+    wheels τ4..τ6 and arm τ1..τ3; diff wheels τ_d (right), τ_i (left) and arm τ_1, τ_2."""
+    nw = sum("wheel" in n for n in names)
+    out = []
+    for i, n in enumerate(names):
+        if i >= nw:
+            out.append(f"τ{i - nw + 1}" if paper == "omni" else f"τ_{i - nw + 1}")
+        elif paper == "omni":
+            out.append(f"τ{len(names) - nw + i + 1}")
+        else:
+            out.append("τ_d" if "right" in n else "τ_i" if "left" in n else f"τ_w{i + 1}")
+    return out
+
+
+def _torque_panels(t, tau, names: Sequence[str], paper: str):
+    """A figure with wheel torques (top) and arm torques (bottom) plotted, labelled with the
+    paper's symbol and the joint; (fig, axes, n_wheels, symbols)."""
+    fig = _figure(11, 6.5)
     ax = fig.subplots(2, 1, sharex=True)
     tt, uu = _thin(t, tau)
     nw = sum("wheel" in n for n in names)
+    sym = torque_symbols(names, paper)
     for i, n in enumerate(names):
         a = ax[0] if i < nw else ax[1]
-        a.plot(tt, uu[:, i], color=_COLORS[i], lw=0.9, label=n)
-    return fig, ax, nw
+        a.plot(tt, uu[:, i], color=_COLORS[i], lw=0.9, label=f"{sym[i]} ({n})")
+    return fig, ax, nw, sym
 
 
 def omni_controls(path, t, tau, names: Sequence[str], *, limit: float = 3.0, title: str | None = None) -> Path:
     """Fig. 4: control signals u (N·m): (a) wheels τ4..τ6, (b) arm τ1..τ3, with ±limit."""
-    fig, ax, nw = _torque_panels(t, tau, names)
-    for a, what in zip(ax, ("wheel torques τ4..τ6", "arm torques τ1..τ3")):
+    fig, ax, nw, sym = _torque_panels(t, tau, names, "omni")
+    for a, idx, what in zip(ax, (range(nw), range(nw, len(names))), ("(a) wheel", "(b) arm")):
         a.axhline(limit, color="k", ls="--", lw=0.8)
         a.axhline(-limit, color="k", ls="--", lw=0.8, label=f"±{limit:g} N·m (paper's design limit)")
-        a.set_ylabel(f"{what} (N·m)")
+        a.set_ylabel(f"{what} torques {', '.join(sym[i] for i in idx)} (N·m)")
         a.grid(True, alpha=0.3)
-        a.legend(fontsize=7, ncol=4, loc="upper right")
+        _legend(a, outside=True)
     ax[1].set_xlabel("time t (s)")
-    _title(fig, title or "Control signal in trajectory tracking (omni, cf. paper Fig. 4)")
+    _title(fig, title or "Control signal in trajectory tracking (omni paper, Fig. 4)")
     return _save(fig, Path(path))
 
 
@@ -153,8 +246,8 @@ def end_effector_paths(path, actual: np.ndarray, desired: np.ndarray, *, base: n
     a3.set_ylabel("y (m)")
     a3.set_zlabel("z (m)")
     a3.view_init(elev=30, azim=-60)
-    a3.set_title("(a) isometric view", fontsize=9)
-    a3.legend(fontsize=7)
+    a3.set_title("(a) isometric view", fontsize=PANEL_PT)
+    _legend(a3)
     a2.plot(des[:, 0], des[:, 1], "k--", lw=0.8, label="end effector, desired")
     a2.plot(act[:, 0], act[:, 1], color="tab:blue", lw=1.0, label="end effector, simulated")
     if base is not None:
@@ -167,24 +260,29 @@ def end_effector_paths(path, actual: np.ndarray, desired: np.ndarray, *, base: n
     a2.set_ylabel("y (m)")
     a2.set_aspect("equal", adjustable="datalim")
     a2.grid(True, alpha=0.3)
-    a2.legend(fontsize=7)
-    a2.set_title("(b) from above", fontsize=9)
-    _title(fig, title or "End-effector trajectory in Cartesian space (omni, cf. paper Fig. 5)")
+    _legend(a2)
+    a2.set_title("(b) from above", fontsize=PANEL_PT)
+    _title(fig, title or "End-effector trajectory in Cartesian space (omni paper, Fig. 5)")
     return _save(fig, Path(path))
 
 
 def lyapunov_plot(path, runs: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: str | None = None) -> Path:
-    """V(z(t)) = ½ zᵀPz along runs (label → (t, V)), log scale."""
-    fig = _figure(9, 4.5)
+    """V(z(t)) = ½ zᵀPz along runs (label → (t, V)), log scale.  Each run has its own line
+    style (the first wide and pale), so that runs that coincide stay visible; the legend
+    says which ones coincide."""
+    fig = _figure(11, 4.8)
     ax = fig.subplots()
+    same = coinciding({k: (np.asarray(t), np.asarray(V)) for k, (t, V) in runs.items()})
+    texts = _numbered(list(runs), [same])
     for i, (label, (t, V)) in enumerate(runs.items()):
         tc, _, hi = _envelope(t, V)
-        ax.semilogy(tc, np.maximum(hi, 1e-300), color=_COLORS[i], lw=1, label=label)
+        ax.semilogy(tc, np.maximum(hi, 1e-300), color=_COLORS[i % len(_COLORS)], **_STYLES[i % len(_STYLES)],
+                    label=texts[i])
     ax.set_xlabel("time t (s)")
-    ax.set_ylabel("V(z) = ½ zᵀPz (mixed units: m², rad², (m/s)², (rad/s)²)")
+    ax.set_ylabel("V(z) = ½ zᵀPz\n(mixed: m², rad², (m/s)², (rad/s)²)")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    _title(fig, title or "Lyapunov function (36) with P from (38), Q = I")
+    _legend(ax, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2)
+    _title(fig, title or "Lyapunov function (36) with P from (38), Q = I (omni paper; no figure there)")
     return _save(fig, Path(path))
 
 
@@ -204,16 +302,16 @@ def workspace_map(path, base_xy, theta, psi, z_target, arm, *, ee_desired=None, 
         coords = np.column_stack([np.full_like(f1, base_xy[j, 0]), np.full_like(f1, base_xy[j, 1]),
                                   np.full_like(f1, theta[j]), f1, psi[j] - f1])  # fmt: skip
         p = arm.end_effector(coords)
-        a3.plot(p[:, 0], p[:, 1], p[:, 2], color="tab:green", lw=0.4, alpha=0.5)
+        a3.plot(p[:, 0], p[:, 1], p[:, 2], color="tab:green", lw=0.4 if j else 1.0, alpha=0.5 if j else 0.9,
+                label=None if j else "reachable (φ1 ∈ [-π/2, π/2], φ1+φ2 = ψ_ef,d)")
     if ee_desired is not None:
         a3.plot(ee_desired[:, 0], ee_desired[:, 1], ee_desired[:, 2], "k", lw=1.2, label="desired end effector")
     a3.plot(base_xy[:, 0], base_xy[:, 1], 0 * base_xy[:, 0], color="tab:orange", lw=1, label="base path")
-    a3.plot([], [], color="tab:green", lw=1, label="reachable (φ1 ∈ [-π/2, π/2], φ1+φ2 = ψ_ef,d)")
     a3.set_xlabel("x (m)")
     a3.set_ylabel("y (m)")
     a3.set_zlabel("z (m)")
-    a3.legend(fontsize=7)
-    a3.set_title("(a) reachable set along the path", fontsize=9)
+    _legend(a3)
+    a3.set_title("(a) reachable set along the path", fontsize=PANEL_PT)
     if t is not None:
         lo, hi = arm.z_range(psi)
         a2.fill_between(t, lo, hi, color="tab:green", alpha=0.25, label="reachable z at ψ_ef,d(t)")
@@ -221,8 +319,8 @@ def workspace_map(path, base_xy, theta, psi, z_target, arm, *, ee_desired=None, 
         a2.set_xlabel("time t (s)")
         a2.set_ylabel("end-effector height z (m)")
         a2.grid(True, alpha=0.3)
-        a2.legend(fontsize=7)
-        a2.set_title("(b) target height inside the reachable interval", fontsize=9)
+        _legend(a2)
+        a2.set_title("(b) target height inside the reachable interval", fontsize=PANEL_PT)
     _title(fig, title)
     return _save(fig, Path(path))
 
@@ -243,7 +341,7 @@ def trajectory_space(path, base, base_desired, ee, ee_desired, *, title=None) ->
     a.set_xlabel("x (m)")
     a.set_ylabel("y (m)")
     a.set_zlabel("z (m)")
-    a.legend(fontsize=7)
+    _legend(a)
     _title(fig, title)
     return _save(fig, Path(path))
 
@@ -263,42 +361,42 @@ def trajectory_plane(path, base, base_desired, ee, ee_desired, *, title=None) ->
     a.set_ylabel("y (m)")
     a.set_aspect("equal", adjustable="datalim")
     a.grid(True, alpha=0.3)
-    a.legend(fontsize=7)
+    _legend(a)
     _title(fig, title)
     return _save(fig, Path(path))
 
 
 def errors_with_zoom(path, t, err, labels: Sequence[str], *, ylabel: str, t_zoom: float, title=None) -> Path:
     """Figs. 8/9 (15/16, 22/23): (a) errors over the run, (b) zoom on t ≥ t_zoom."""
-    fig = _figure(9, 7)
+    fig = _figure(11, 7)
     ax = fig.subplots(2, 1)
     tt, ee = _thin(t, err)
     late = tt >= t_zoom
     for i, lab in enumerate(labels):
         ax[0].plot(tt, ee[:, i], color=_COLORS[i], lw=0.9, label=lab)
         ax[1].plot(tt[late], ee[late, i], color=_COLORS[i], lw=0.9, label=lab)
-    ax[0].set_title("(a) whole run", fontsize=9)
-    ax[1].set_title(f"(b) zoom: t ≥ {t_zoom:g} s", fontsize=9)
+    ax[0].set_title("(a) whole run", fontsize=PANEL_PT)
+    ax[1].set_title(f"(b) zoom: t ≥ {t_zoom:g} s", fontsize=PANEL_PT)
     for a in ax:
         a.set_xlabel("time t (s)")
         a.set_ylabel(ylabel)
         a.grid(True, alpha=0.3)
-        a.legend(fontsize=7, ncol=5, loc="upper right")
+        _legend(a, outside=True)
     _title(fig, title)
     return _save(fig, Path(path))
 
 
 def torques_plot(path, t, tau, names: Sequence[str], *, limits=None, title=None) -> Path:
     """Figs. 10/17/24: τ_red(t) (N·m), with the actuators' effort limits if given."""
-    fig, ax, nw = _torque_panels(t, tau, names)
-    for a, what, idx in zip(ax, ("wheel torques τ_d, τ_i", "arm torques τ_1, τ_2"), (range(nw), range(nw, len(names)))):
+    fig, ax, nw, sym = _torque_panels(t, tau, names, "diff")
+    for a, what, idx in zip(ax, ("(a) wheel", "(b) arm"), (range(nw), range(nw, len(names)))):
         if limits is not None and len(idx):
             lim = float(np.max(np.asarray(limits)[list(idx)]))
             a.axhline(lim, color="k", ls="--", lw=0.7, label=f"±{lim:g} N·m (effort limit, chosen)")
             a.axhline(-lim, color="k", ls="--", lw=0.7)
-        a.set_ylabel(f"{what} (N·m)")
+        a.set_ylabel(f"{what} torques {', '.join(sym[i] for i in idx)} (N·m)")
         a.grid(True, alpha=0.3)
-        a.legend(fontsize=7, ncol=3, loc="upper right")
+        _legend(a, outside=True)
     ax[1].set_xlabel("time t (s)")
     _title(fig, title)
     return _save(fig, Path(path))
@@ -306,7 +404,7 @@ def torques_plot(path, t, tau, names: Sequence[str], *, limits=None, title=None)
 
 def diff_stability(path, t, sc, *, title=None) -> Path:
     """Figs. 11/18/25: (a) k2‖v_d‖ - k_p2 - k_p1 < 0 (30); (b) ‖e_Γ‖ vs the bound (31)."""
-    fig = _figure(9, 7)
+    fig = _figure(11, 7)
     ax = fig.subplots(2, 1, sharex=True)
     tt, c30 = _thin(t, sc.c30)
     ax[0].plot(tt, c30, color="tab:blue", lw=1, label="k2‖v_d‖ - k_p2 - k_p1")
@@ -315,19 +413,21 @@ def diff_stability(path, t, sc, *, title=None) -> Path:
     if bad.any():
         ax[0].fill_between(tt, 0, c30, where=bad, color="tab:red", alpha=0.3, label="(30) violated")
     ax[0].set_ylabel("condition (30) (1/s)")
-    ax[0].set_title("(a) k2‖v_d‖ - k_p2 - k_p1 < 0", fontsize=9)
+    ax[0].set_title("(a) k2‖v_d‖ - k_p2 - k_p1 < 0", fontsize=PANEL_PT)
+    floor = log_floor(t, np.column_stack([sc.norm_e_gamma, sc.norm_e_r]))
     tc, _, ng = _envelope(t, sc.norm_e_gamma)
-    ax[1].semilogy(tc, np.maximum(ng, 1e-16), color="tab:blue", lw=1, label="‖e_Γ‖ (20)")
+    ax[1].semilogy(tc, np.maximum(ng, floor), color="tab:blue", lw=1, label="‖e_Γ‖ (20)")
     tt, b31, bc, ner = _thin(t, sc.bound31, sc.bound31_caption, sc.norm_e_r)
     ax[1].semilogy(tt, b31, "k--", lw=1, label="bound (31): 3k1‖η_1d‖/(k_p1+k_p2-k2‖v_d‖)")
-    ax[1].semilogy(tt, np.maximum(ner, 1e-16), color="tab:green", lw=0.8, alpha=0.8, label="‖e_r‖ (13)")
+    ax[1].semilogy(tt, np.maximum(ner, floor), color="tab:green", lw=0.8, alpha=0.8, label="‖e_r‖ (13)")
     ax[1].semilogy(tt, bc, ":", color="tab:green", lw=1, label="caption's bound: 3k1‖η_d‖/(…)")
-    ax[1].set_ylabel("norm (mixed units)")
+    ax[1].set_ylim(bottom=floor)
+    ax[1].set_ylabel("norm (mixed: m, rad, m/s, rad/s)")
     ax[1].set_xlabel("time t (s)")
-    ax[1].set_title("(b) ‖e‖ ≤ 3k1‖η_d‖ / (k_p2 + k_p1 - k2‖v_d‖)  (undefined where (30) fails)", fontsize=9)
+    ax[1].set_title("(b) ‖e‖ ≤ 3k1‖η_d‖ / (k_p2 + k_p1 - k2‖v_d‖)  (undefined where (30) fails)", fontsize=PANEL_PT)
     for a in ax:
         a.grid(True, alpha=0.3)
-        a.legend(fontsize=7, loc="upper right")
+        _legend(a, outside=True)
     _title(fig, title)
     return _save(fig, Path(path))
 
@@ -335,19 +435,24 @@ def diff_stability(path, t, sc, *, title=None) -> Path:
 # ---------------------------------------------------------------------------- both
 def error_norms(path, runs: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]], *, title=None,
                 labels=("position error ‖(e_x, e_y)‖ (m)", "angle errors ‖(e_θ, joints)‖ (rad)")) -> Path:
-    """Runs compared: label → (t, position error norm, angle error norm), log scale."""
-    fig = _figure(9, 7)
+    """Runs compared: label → (t, position error norm, angle error norm), log scale.  Each
+    run has its own line style (the first, the reference one, wide and pale) so that runs
+    that coincide stay visible; the legends say which ones coincide."""
+    fig = _figure(11, 8)
     ax = fig.subplots(2, 1, sharex=True)
-    for i, (lab, (t, ep, ea)) in enumerate(runs.items()):
-        for a, y in zip(ax, (ep, ea)):
-            tc, _, hi = _envelope(t, y)
-            # the first run (the reference one) wide and pale, so runs that coincide with it stay visible
-            a.semilogy(tc, np.maximum(hi, 1e-16), color=_COLORS[i % len(_COLORS)], lw=2.6 if i == 0 else 0.9,
-                       alpha=0.45 if i == 0 else 1.0, label=lab)
-    for a, lab in zip(ax, labels):
+    same = [coinciding({lab: (np.asarray(r[0]), np.asarray(r[1 + k])) for lab, r in runs.items()}) for k in (0, 1)]
+    texts = _numbered(list(runs), same, ("(a)", "(b)"))
+    for k, a in enumerate(ax):
+        for i, (lab, r) in enumerate(runs.items()):
+            tc, _, hi = _envelope(r[0], r[1 + k])
+            a.semilogy(tc, np.maximum(hi, 1e-16), color=_COLORS[i % len(_COLORS)], **_STYLES[i % len(_STYLES)],
+                       label=texts[i])
+    for a, lab, panel in zip(ax, labels, ("(a) position", "(b) angles")):
         a.set_ylabel(lab)
+        a.set_title(panel, fontsize=PANEL_PT, loc="left")
         a.grid(True, alpha=0.3)
-        a.legend(fontsize=7, loc="upper right")
+    # one legend for both panels, under them
+    _legend(ax[1], loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
     ax[1].set_xlabel("time t (s)")
     _title(fig, title)
     return _save(fig, Path(path))

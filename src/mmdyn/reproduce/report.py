@@ -148,5 +148,5 @@ def write_report(outcomes: Sequence[CaseOutcome], *, out: Path, quick: bool, not
                  runtime_s: float, command: str) -> Path:
     text = render_report(outcomes, out=out, quick=quick, notes=notes, runtime_s=runtime_s, command=command)
     io.write_json(out / "metrics.json", {"quick": quick, "runtime_s": runtime_s, "notes": list(notes),
-                                         "cases": {oc.name: oc.summary() for oc in outcomes}})
+                                         "cases": {oc.name: oc.summary(out) for oc in outcomes}})
     return io.write_text(out / "report.md", text)

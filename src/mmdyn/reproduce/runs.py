@@ -19,7 +19,7 @@ import numpy as np
 
 from ..exceptions import MmdynError
 
-__all__ = ["RunRecord", "Context", "execute", "ee_positions"]
+__all__ = ["RunRecord", "Context", "execute", "ee_positions", "relative_path"]
 
 
 @dataclass
@@ -47,10 +47,23 @@ class RunRecord:
             return f"failed: {self.error}"
         return "ok"
 
-    def summary(self) -> dict:
+    def summary(self, root: Path | None = None) -> dict:
+        """The record as JSON-ready data; file paths relative to ``root`` (the result folder)."""
         return {"key": self.key, "label": self.label, "plant": self.plant, "controller_model": self.model,
                 "integrator": self.integrator, "status": self.status(), "runtime_s": self.runtime_s,
-                "metrics": self.metrics, "files": [str(p) for p in self.files]}
+                "metrics": self.metrics, "files": [relative_path(p, root) for p in self.files]}
+
+
+def relative_path(path, root: Path | None) -> str:
+    """``path`` relative to ``root`` (POSIX separators) when it lies inside it, so that a
+    moved result folder keeps its links; else as given."""
+    p = Path(path)
+    if root is not None:
+        try:
+            return p.resolve().relative_to(Path(root).resolve()).as_posix()
+        except ValueError:
+            pass
+    return str(p)
 
 
 def execute(record: RunRecord, fn: Callable[[], Any], *, tolerate: bool) -> RunRecord:
@@ -78,6 +91,8 @@ class Context:
     progress: bool = True
     meshcat: bool = False
     notes: list[str] = field(default_factory=list)
+    #: where the running case stands in the whole reproduction, e.g. "case 3 of 6"
+    position: str = ""
     _robots: dict = field(default_factory=dict)
     _paper: dict = field(default_factory=dict)
     _observer: Any = None
@@ -128,6 +143,10 @@ class Context:
         if self._observer is not None and hasattr(self._observer, "shutdown"):
             self._observer.shutdown()
         self._observer = None
+
+    def desc(self, run: str) -> str:
+        """A progress bar's label: ``run`` prefixed with the case's place ("case 3 of 6")."""
+        return f"{self.position} {run}" if self.position else run
 
     def note(self, text: str) -> None:
         if text not in self.notes:

@@ -23,14 +23,18 @@ Example::
     best = tune("omni", "tuning/omni", limit=3.0)          # k_p, k_d for 3 N·m
 """
 
-from .execute import DaskExecutor, InProcessExecutor, make_executor
-from .params import CASES, GainParameter, gains_for, parameters
-from .run import row_columns, run_point
-from .space import Point, RandomRange, SweepSpec, parse_grid, parse_random
-from .summary import summarise
-from .sweep import SweepResult, run_sweep
-from .table import ResultsTable, read_rows
-from .tune import TuneResult, tune
+from .._lazy import lazy_exports
+
+lazy_exports(__name__, {
+    ".execute": ("DaskExecutor", "InProcessExecutor", "make_executor"),
+    ".params": ("CASES", "GainParameter", "gains_for", "parameters"),
+    ".run": ("row_columns", "run_point"),
+    ".space": ("Point", "RandomRange", "SweepSpec", "parse_grid", "parse_random"),
+    ".summary": ("summarise",),
+    ".sweep": ("SweepResult", "run_sweep"),
+    ".table": ("ResultsTable", "read_rows"),
+    ".tune": ("TuneResult", "tune"),
+})  # fmt: skip
 
 __all__ = [
     "CASES",

@@ -34,9 +34,9 @@ def _where(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
 
 
-def _horizon(p: argparse.ArgumentParser) -> None:
+def _horizon(p: argparse.ArgumentParser, default: str = "the scenario's: omni 150, diff 20") -> None:
     p.add_argument("--quick", action="store_true", help="the scenario's short run (omni 6 s, diff 1 s)")
-    p.add_argument("--t-final", type=float, metavar="T", help="run length in s (default: the scenario's; tune: omni 40, diff 15)")
+    p.add_argument("--t-final", type=float, metavar="T", help=f"run length in s (default: {default})")
     p.add_argument("--band-after", type=float, metavar="S", help="measure the error band on [S, T] (default: the scenario's t_conv)")
 
 
@@ -100,7 +100,7 @@ def add_parsers(subparsers) -> None:
     t.add_argument("--require-stability", action=argparse.BooleanOptionalAction, default=True,
                    help="require the papers' stability conditions (diff: (30) throughout, (31) where defined; "
                    "default: yes)")
-    _horizon(t)
+    _horizon(t, default="omni 40, diff 15")
     t.add_argument("--seed", type=int, default=0, metavar="S", help="optimiser seed (default 0)")
     t.add_argument("--popsize", type=int, default=8, metavar="M", help="population = M × number of gains (default 8)")
     t.add_argument("--maxiter", type=int, default=12, metavar="G", help="at most G generations after the first (default 12)")

@@ -9,9 +9,13 @@
 * :mod:`.report` — the Markdown/JSON report; :mod:`.cli` — ``mmdyn validate``.
 """
 
-from .compare import mismatches, summarize, validate_diff, validate_omni
-from .diagnoses import DIAGNOSES, Diagnosis
-from .report import run_validation, write_report
+from .._lazy import lazy_exports
+
+lazy_exports(__name__, {
+    ".compare": ("mismatches", "summarize", "validate_diff", "validate_omni"),
+    ".diagnoses": ("DIAGNOSES", "Diagnosis"),
+    ".report": ("run_validation", "write_report"),
+})  # fmt: skip
 
 __all__ = [
     "DIAGNOSES",

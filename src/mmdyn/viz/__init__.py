@@ -11,15 +11,19 @@ meshcat is imported only when a viewer is made; without it these raise a
 here bind 127.0.0.1 unless asked otherwise.
 """
 
-from .deps import MESHCAT_REQUIREMENT, MissingDependencyError, require_meshcat
-from .live import LiveViewer
-from .observer import MeshcatObserver
-from .poses import start_configuration
-from .recorder import RecordingWindow
-from .replay import replay_html, resample, save_replay
-from .scene import PATH_COLORS, RobotScene
-from .server import MeshcatServer, ServerTimeout, ServerWindow
-from .view import close_views, show, view
+from .._lazy import lazy_exports
+
+lazy_exports(__name__, {
+    ".deps": ("MESHCAT_REQUIREMENT", "MissingDependencyError", "require_meshcat"),
+    ".live": ("LiveViewer",),
+    ".observer": ("MeshcatObserver",),
+    ".poses": ("start_configuration",),
+    ".recorder": ("RecordingWindow",),
+    ".replay": ("replay_html", "resample", "save_replay"),
+    ".scene": ("PATH_COLORS", "RobotScene"),
+    ".server": ("MeshcatServer", "ServerTimeout", "ServerWindow"),
+    ".view": ("close_views", "show", "view"),
+})  # fmt: skip
 
 __all__ = [
     "MESHCAT_REQUIREMENT",

@@ -15,6 +15,7 @@ from __future__ import annotations
 import base64
 import html
 import json
+from collections.abc import Sequence
 from pathlib import Path
 
 from .deps import require_meshcat
@@ -85,13 +86,21 @@ class RecordingWindow:
                 animations.append(node.animation)
         return out + animations
 
-    def static_html(self, title: str = "mmdyn", caption: str | None = None) -> str:
-        """A self-contained HTML page showing the recorded scene (and playing its animation)."""
+    def static_html(self, title: str = "mmdyn", caption: str | None = None,
+                    legend: Sequence[tuple[str, str]] = ()) -> str:
+        """A self-contained HTML page showing the recorded scene (and playing its animation),
+        with ``caption`` at the bottom and a ``legend`` of (label, CSS colour) at the top left."""
         script = viewer_script().replace("</script", "<\\/script")
         cmds = json.dumps([base64.b64encode(c).decode("ascii") for c in self.commands()])
         caption_html = (
             f'<div id="mmdyn-caption">{html.escape(caption)}</div>' if caption else ""
         )
+        if legend:
+            items = "".join(
+                f'<li><span class="swatch" style="background:{html.escape(color)}"></span>{html.escape(label)}</li>'
+                for label, color in legend
+            )
+            caption_html += f'\n<ul id="mmdyn-legend">{items}</ul>'
         return _PAGE.format(
             title=html.escape(title), script=script, commands=cmds, caption=caption_html
         )
@@ -105,8 +114,12 @@ _PAGE = """<!DOCTYPE html>
 <style>
 body {{ margin: 0; }}
 #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
-#mmdyn-caption {{ position: absolute; left: 8px; bottom: 6px; font: 12px sans-serif;
-  color: #fff; opacity: 0.8; pointer-events: none; }}
+#mmdyn-caption {{ position: absolute; left: 8px; bottom: 6px; font: 12px sans-serif; color: #fff;
+  background: rgba(0, 0, 0, 0.55); padding: 2px 6px; border-radius: 3px; pointer-events: none; }}
+#mmdyn-legend {{ position: absolute; left: 8px; top: 6px; margin: 0; padding: 4px 8px; list-style: none;
+  font: 12px sans-serif; color: #fff; background: rgba(0, 0, 0, 0.55); border-radius: 3px; pointer-events: none; }}
+#mmdyn-legend .swatch {{ display: inline-block; width: 18px; height: 3px; margin: 0 6px 3px 0;
+  vertical-align: middle; }}
 </style>
 </head>
 <body>

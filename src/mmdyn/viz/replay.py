@@ -25,9 +25,25 @@ from .deps import require_meshcat
 from .recorder import RecordingWindow
 from .scene import ROOT, RobotScene, as_points, path_color
 
-__all__ = ["save_replay", "resample", "replay_html", "focus_points"]
+__all__ = ["save_replay", "resample", "replay_html", "focus_points", "LINE_LABELS", "legend_entries"]
 
 _MAX_TRACE_CHUNKS = 200
+
+#: What the replay's lines show (legend text), by path name.
+LINE_LABELS = {
+    "base_desired": "base, desired",
+    "ee_desired": "end effector, desired",
+    "ee_actual": "end effector, actual",
+    "base_actual": "base, actual",
+}
+
+
+def legend_entries(paths: Mapping[str, np.ndarray], traces=("ee_actual", "base_actual")) -> list[tuple[str, str]]:
+    """(label, CSS colour) of each line a replay draws: the ``paths`` of two points or more
+    (coloured as :meth:`RobotScene.draw_paths` does), then the actual ``traces``."""
+    out = [(LINE_LABELS.get(n, n.replace("_", " ")), f"#{path_color(n, k):06x}")
+           for k, (n, pts) in enumerate(paths.items()) if len(pts) >= 2]
+    return out + [(LINE_LABELS.get(n, n.replace("_", " ")), f"#{path_color(n):06x}") for n in traces]
 
 
 def resample(robot, times, qs, fps: float) -> tuple[np.ndarray, np.ndarray]:
@@ -62,7 +78,8 @@ def resample(robot, times, qs, fps: float) -> tuple[np.ndarray, np.ndarray]:
     return frame_t, frames
 
 
-def replay_html(robot, times, qs, *, paths: Mapping[str, np.ndarray] | None = None, fps: float = 30) -> str:
+def replay_html(robot, times, qs, *, paths: Mapping[str, np.ndarray] | None = None, fps: float = 30,
+                title: str | None = None) -> str:
     """The replay page of :func:`save_replay`, as a string."""
     mc = require_meshcat()
     frame_t, frames = resample(robot, times, qs, fps)
@@ -88,11 +105,13 @@ def replay_html(robot, times, qs, *, paths: Mapping[str, np.ndarray] | None = No
     vis.set_animation(anim, play=True, repetitions=1)
 
     duration = float(frame_t[-1] - frame_t[0])
+    what = title or robot.name
     caption = (
-        f"mmdyn replay: {robot.name}, {duration:.3g} s at {fps:g} fps. Drag to orbit, scroll to zoom; "
-        f"Open Controls > Animations to play, pause, scrub or change the speed."
+        f"mmdyn replay: {what} (robot {robot.name}), {duration:.3g} s at {fps:g} fps. Drag to orbit, scroll to "
+        f"zoom; Open Controls > Animations to play, pause, scrub or change the speed."
     )
-    return window.static_html(title=f"mmdyn replay: {robot.name}", caption=caption)
+    legend = legend_entries(drawn, [n for n in ("ee_actual", "base_actual") if n in traces and len(traces[n]) >= 2])
+    return window.static_html(title=f"mmdyn replay: {what}", caption=caption, legend=legend)
 
 
 def focus_points(scene: RobotScene, frames: np.ndarray, paths: Mapping[str, np.ndarray] | None) -> np.ndarray:
@@ -124,7 +143,8 @@ def _animated_trace(scene: RobotScene, anim, vis, name: str, points: np.ndarray)
             frame[node].set_property("visible", "boolean", True)
 
 
-def save_replay(robot, times, qs, path, *, paths: Mapping[str, np.ndarray] | None = None, fps: float = 30) -> Path:
+def save_replay(robot, times, qs, path, *, paths: Mapping[str, np.ndarray] | None = None, fps: float = 30,
+                title: str | None = None) -> Path:
     """Write a self-contained, offline-playable HTML replay of a recorded trajectory.
 
     Args:
@@ -135,7 +155,10 @@ def save_replay(robot, times, qs, path, *, paths: Mapping[str, np.ndarray] | Non
         paths: named (N_i, 3) world points drawn as lines (e.g. ``"base_desired"``,
             ``"ee_desired"``).
         fps: frames per second of the animation (the trajectory is resampled to it).
+        title: what the replay shows (e.g. the case, ``"diff-circle: …"``), in the page's
+            title and caption (default: the robot's name).
 
+    The page has a legend of its line colours (desired paths, actual traces).
     Returns the path written.
     """
-    return write_text(Path(path), replay_html(robot, times, qs, paths=paths, fps=fps))
+    return write_text(Path(path), replay_html(robot, times, qs, paths=paths, fps=fps, title=title))
