@@ -116,8 +116,9 @@ def test_reproduce_quick_end_to_end(tmp_path, capsys):
         assert (out / case / "nominal.npz").exists() or (out / case / "exact.npz").exists()
     for fig in ("fig3_position_errors", "fig4_controls", "fig5_end_effector", "lyapunov"):
         assert (out / "omni" / f"{fig}.png").exists()
-    for fig in ("workspace", "trajectory_space", "trajectory_plane", "errors_q", "errors_eta", "torques", "stability"):
-        assert (out / "diff-lissajous" / f"{fig}.png").exists()
+    for n, fig in zip(range(19, 26), ("workspace", "trajectory_space", "trajectory_plane", "errors_q", "errors_eta",
+                                      "torques", "stability")):
+        assert (out / "diff-lissajous" / f"fig{n}_{fig}.png").exists()  # the diff paper's Figs. 19-25
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["quick"] is True and set(metrics["cases"]) == set(CASES)
     omni = metrics["cases"]["omni"]["runs"]

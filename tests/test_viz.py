@@ -175,6 +175,43 @@ def test_replay_has_robot_animation_lines_and_traces(replay):
     assert anim["options"]["play"] is True
 
 
+def _legend(html: str) -> list[tuple[str, str]]:
+    """(label, colour) of the replay page's legend, in order."""
+    (block,) = re.findall(r'<ul id="mmdyn-legend">(.*?)</ul>', html, re.S)
+    return re.findall(r'<li><span class="swatch" style="background:(#[0-9a-f]{6})"></span>([^<]*)</li>', block)
+
+
+def test_replay_has_a_legend_of_its_line_colours(replay):
+    robot, ts, qs, paths, path = replay
+    html = path.read_text(encoding="utf-8")
+    legend = [(label, colour) for colour, label in _legend(html)]
+    assert legend[:2] == [("base, desired", "#00c853"), ("end effector, desired", "#ff1744")]
+    assert legend[-2:] == [("end effector, actual", "#ffd600"), ("base, actual", "#ffffff")]
+    assert [lab for lab, _ in legend] == ["base, desired", "end effector, desired", "flat", "end effector, actual",
+                                          "base, actual"]
+    # each legend colour is the colour of the line it names, as drawn in the scene
+    cmds = decode_commands(html)
+    objects = {c["path"]: c for c in cmds if c["type"] == "set_object"}
+    drawn = {n: f"/meshcat/mmdyn/paths/{n}" for n in paths}
+    drawn.update({n: f"/meshcat/mmdyn/traces/{n}/0" for n in ("ee_actual", "base_actual")})
+    for (label, colour), name in zip(legend, [*paths, "ee_actual", "base_actual"]):
+        obj = objects[drawn[name]]["object"]
+        mat = next(m for m in obj["materials"]) if "materials" in obj else obj["material"]
+        assert f"#{mat['color']:06x}" == colour, (label, name)
+    # no case given: the caption names the robot
+    assert "mmdyn replay: diff (robot diff)" in html
+
+
+def test_replay_caption_names_the_case(diff, tmp_path):
+    ts, qs = diff_trajectory(diff, n=5)
+    page = save_replay(diff, ts, qs, tmp_path / "r.html", title="diff-lemniscate: diff paper, lemniscate (34)")
+    html = page.read_text(encoding="utf-8")
+    assert "<title>mmdyn replay: diff-lemniscate: diff paper, lemniscate (34)</title>" in html
+    assert '<div id="mmdyn-caption">mmdyn replay: diff-lemniscate: diff paper, lemniscate (34) (robot diff)' in html
+    # without reference paths the legend has the two actual traces only
+    assert [lab for _, lab in _legend(html)] == ["end effector, actual", "base, actual"]
+
+
 def test_recorded_page_holds_what_meshcats_static_html_holds(diff):
     """The same commands sent to a real meshcat server and to a RecordingWindow: the
     recorder's page embeds exactly the commands of the server's ``static_html()``."""

@@ -141,8 +141,10 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     print(f"mmdyn: warning: {message}", file=sys.stderr)
 
 
-#: How long the first compile takes (measured: a fresh numba cache, a 2-vCPU VM).
-COMPILE_SECONDS = "@@ s"
+#: How long the first compile takes: `mmdyn reproduce --quick` with an empty numba cache
+#: minus the same with a warm one, on a 2-vCPU VM: 20 s of wall time with the machine
+#: otherwise idle, 20.5-21.3 s of CPU time in two runs under load (wall 35-63 s then).
+COMPILE_SECONDS = "20 s, longer on a busy machine"
 
 #: The subcommands that simulate (and so may first compile the kernels).
 _SIMULATING = ("reproduce", "bench", "sweep", "tune", "view")

@@ -215,7 +215,7 @@ def robustness_plot(path, case: str, rows, *, title: str = "", limits: Sequence[
             ax.axvline(min(limits), color="tab:red", ls="--", lw=1, label=f"effort limit {min(limits):g} N·m")
         ax.set_xlabel(_LABELS[metric])
         ax.set_ylabel("runs")
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=8)
     fig.suptitle(title or f"{case}: distribution over {len(pert)} perturbed samples", fontsize=9)
     return _save(fig, Path(path))
 
