@@ -182,7 +182,9 @@ def test_coinciding_curves_get_their_own_style_and_a_note(tmp_path):
     t = np.linspace(0, 5, 500)
     V = np.exp(-t)
     runs = {"exact": (t, V), "printed model": (t, V * 1.001), "other": (t, 2 * V)}
-    assert figures.coinciding(runs) == {"printed model": "exact"}
+    same = figures.coinciding(runs)
+    assert list(same) == ["printed model"] and same["printed model"][0] == "exact"
+    assert same["printed model"][1] == pytest.approx(0.001, rel=1e-6)
     captured = {}
     original = figures._save
     figures._save = lambda fig, path: captured.setdefault("fig", fig) and original(fig, path)
@@ -193,7 +195,7 @@ def test_coinciding_curves_get_their_own_style_and_a_note(tmp_path):
         figures._save = original
     fig = captured["fig"]
     labels = [lab for _, lab in _legend_artists(fig.axes[0])]
-    assert labels[1] == "[2] printed model — on top of [1] (within 2 %)", labels
+    assert labels[1] == "[2] printed model — on top of [1] (≤ 0.1 % apart)", labels
     assert check_legends(fig, "lyapunov") == 3
 
 

@@ -118,44 +118,54 @@ _STYLES = [dict(ls="-", lw=2.6, alpha=0.45), dict(ls="-", lw=1.0), dict(ls="--",
            dict(ls="-.", lw=1.2), dict(ls=(0, (5, 1, 1, 1)), lw=1.0)]
 
 
-def coinciding(curves: Mapping[str, tuple[np.ndarray, np.ndarray]], rel: float = 0.02) -> dict[str, str]:
-    """label → the earlier label whose curve it follows within ``rel`` (relative) wherever
-    both are defined — curves a reader could not tell apart at a figure's size."""
-    out: dict[str, str] = {}
-    items = list(curves.items())
+def coinciding(curves: Mapping[str, tuple[np.ndarray, np.ndarray]], *, height: float = 0.02,
+               floor: float = 1e-300) -> dict[str, tuple[str, float]]:
+    """label → (the earlier label whose curve it follows, their largest relative difference)
+    for curves a reader could not tell apart on a log axis: wherever both are defined, they
+    are less than ``height`` (2 %) of the axis' height apart (the axis spans all curves,
+    values clipped at ``floor``)."""
+    logs = {k: (np.asarray(t, dtype=float), np.log10(np.maximum(np.asarray(y, dtype=float), floor)))
+            for k, (t, y) in curves.items()}
+    allv = np.concatenate([v[np.isfinite(v)] for _, v in logs.values()]) if logs else np.zeros(1)
+    tol = height * max(float(allv.max() - allv.min()), 1e-12) if allv.size else 0.0
+    out: dict[str, tuple[str, float]] = {}
+    items = list(logs.items())
     for j, (lj, (tj, yj)) in enumerate(items):
         for li, (ti, yi) in items[:j]:
             lo, hi = max(ti[0], tj[0]), min(ti[-1], tj[-1])
             w = (tj >= lo) & (tj <= hi)
             if hi <= lo or w.sum() < 2:
                 continue
-            a = np.interp(tj[w], ti, yi)
-            b = np.asarray(yj)[w]
-            scale = np.maximum(np.abs(a), np.abs(b))
-            d = np.abs(a - b) <= rel * np.where(scale > 0, scale, 1.0)
-            if d.all():
-                out[lj] = li
+            d = np.abs(np.interp(tj[w], ti, yi) - yj[w])
+            if np.all(d <= tol):
+                out[lj] = (li, float(10.0 ** d.max() - 1.0))
                 break
     return out
 
 
-def _numbered(labels: Sequence[str], panels: Sequence[Mapping[str, str]], names: Sequence[str] = ("",)) -> list[str]:
-    """Legend texts "[k] label", with "— on top of [j] (in (a))" for a curve that coincides
-    with an earlier one (``panels``: one :func:`coinciding` result per panel, ``names`` theirs)."""
+def _numbered(labels: Sequence[str], panels: Sequence[Mapping[str, tuple[str, float]]],
+              names: Sequence[str] = ("",)) -> list[str]:
+    """Legend texts "[k] label", with "— on top of [j] in (a) (≤ 3 % apart)" for a curve
+    that coincides with an earlier one (``panels``: one :func:`coinciding` result per
+    panel, ``names`` theirs)."""
     num = {lab: i + 1 for i, lab in enumerate(labels)}
     out = []
     for lab in labels:
-        notes = {}
+        notes: dict[int, list[tuple[str, float]]] = {}
         for same, name in zip(panels, names):
             if lab in same:
-                notes.setdefault(num[same[lab]], []).append(name)
+                notes.setdefault(num[same[lab][0]], []).append((name, same[lab][1]))
         text = f"[{num[lab]}] {lab}"
-        for j, where in notes.items():
-            where = [w for w in where if w]
+        for j, hits in notes.items():
+            where = [w for w, _ in hits if w]
             text += f" — on top of [{j}]" + (f" in {' and '.join(where)}" if where and len(where) < len(names) else "")
-            text += " (within 2 %)"
+            text += f" (≤ {_percent(max(r for _, r in hits))} apart)"
         out.append(text)
     return out
+
+
+def _percent(r: float) -> str:
+    return f"{100 * r:.2g} %" if r < 1 else f"×{1 + r:.2g}"
 
 
 # ---------------------------------------------------------------------------- omni
@@ -272,7 +282,7 @@ def lyapunov_plot(path, runs: Mapping[str, tuple[np.ndarray, np.ndarray]], *, ti
     says which ones coincide."""
     fig = _figure(11, 4.8)
     ax = fig.subplots()
-    same = coinciding({k: (np.asarray(t), np.asarray(V)) for k, (t, V) in runs.items()})
+    same = coinciding({k: (np.asarray(t), np.asarray(V)) for k, (t, V) in runs.items()}, floor=1e-300)
     texts = _numbered(list(runs), [same])
     for i, (label, (t, V)) in enumerate(runs.items()):
         tc, _, hi = _envelope(t, V)
@@ -440,7 +450,8 @@ def error_norms(path, runs: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarra
     that coincide stay visible; the legends say which ones coincide."""
     fig = _figure(11, 8)
     ax = fig.subplots(2, 1, sharex=True)
-    same = [coinciding({lab: (np.asarray(r[0]), np.asarray(r[1 + k])) for lab, r in runs.items()}) for k in (0, 1)]
+    same = [coinciding({lab: (np.asarray(r[0]), np.asarray(r[1 + k])) for lab, r in runs.items()}, floor=1e-16)
+            for k in (0, 1)]
     texts = _numbered(list(runs), same, ("(a)", "(b)"))
     for k, a in enumerate(ax):
         for i, (lab, r) in enumerate(runs.items()):
