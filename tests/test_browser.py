@@ -361,9 +361,18 @@ def test_replay_draws_robot_and_plays(browser, artifacts, diff, tmp_path):
     ee = np.array([diff.frame_placement(q, "end_effector").translation for q in qs])
     base = np.column_stack([qs[:, 0], qs[:, 1], np.zeros(len(qs))])
     paths = {"base_desired": base + [0.0, 0.05, 0.0], "ee_desired": ee + [0.0, 0.0, 0.05]}
-    html = save_replay(diff, ts, qs, tmp_path / "replay.html", paths=paths, fps=30)
+    html = save_replay(diff, ts, qs, tmp_path / "replay.html", paths=paths, fps=30, title="diff-circle: test")
     browser.goto(html.as_uri())
     browser.evaluate("viewer.animator.pause(); true")
+    # the legend of the line colours is shown (then hidden: its yellow swatch is not the trace)
+    legend = browser.evaluate(
+        "(() => { const l = document.getElementById('mmdyn-legend'); const r = l.getBoundingClientRect();"
+        " const out = {w: r.width, h: r.height, items: [...l.querySelectorAll('li')].map(li => li.textContent)};"
+        " l.style.display = 'none'; return out; })()"
+    )
+    assert legend["w"] > 50 and legend["h"] > 40, legend
+    assert legend["items"] == ["base, desired", "end effector, desired", "end effector, actual", "base, actual"]
+    assert "diff-circle: test" in browser.evaluate("document.getElementById('mmdyn-caption').textContent")
     # the scene's camera exactly as save_replay frames it
     frames_t, frames = resample(diff, ts, qs, 30)
     scene = RobotScene(diff, meshcat.Visualizer(window=RecordingWindow()))
