@@ -94,10 +94,10 @@ def heatmap(path, case: str, rows, xname: str, xs: Sequence[float], yname: str, 
     for (i, j), (v, status, lr) in marks.items():
         if v is None:
             ax.text(j, i, {"diverged": "div.", "failed": "fail", "missing": "–"}.get(status, status), ha="center",
-                    va="center", fontsize=7, color="0.3")
+                    va="center", fontsize=8, color="0.3")
         else:
             ax.text(j, i, f"{v:.3g}" + ("!" if lr is not None and lr > 1 else ""), ha="center", va="center",
-                    fontsize=7, color="black", bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.6))
+                    fontsize=8, color="black", bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.6))
     ax.set_xticks(range(len(xs)), [f"{x:.3g}" for x in xs])
     ax.set_yticks(range(len(ys)), [f"{y:.3g}" for y in ys])
     ax.set_xlabel(_axis_label(case, xname))
