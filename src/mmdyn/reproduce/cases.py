@@ -192,13 +192,13 @@ def run_omni(ctx: Context) -> CaseOutcome:
     # figures
     F = outcome.figures
     e = errors["nominal"]["e"]
-    F.append(("Fig. 3 — position errors (exact model, RK4 + ZOH, 5 ms)",
+    F.append(("Omni paper, Fig. 3 — position errors (exact model, RK4 + ZOH, 5 ms)",
               figures.omni_errors(d / "fig3_position_errors.png", nom.t, e, t_conv=scn.t_conv)))
-    F.append(("Fig. 4 — control signals", figures.omni_controls(d / "fig4_controls.png", nom.t, nom.tau,
+    F.append(("Omni paper, Fig. 4 — control signals", figures.omni_controls(d / "fig4_controls.png", nom.t, nom.tau,
                                                                  nom.actuator_names, limit=3.0)))
     idx, ee = ee_positions(robot, nom.q)
     base = np.column_stack([nom.x[idx, 0], nom.x[idx, 1], np.zeros(len(idx))])
-    F.append(("Fig. 5 — end-effector path", figures.end_effector_paths(
+    F.append(("Omni paper, Fig. 5 — end-effector path", figures.end_effector_paths(
         d / "fig5_end_effector.png", ee, paths["ee_desired"], base=base, base_desired=paths["base_desired"])))
     from .stability import lyapunov_values, omni_lyapunov
 
@@ -325,33 +325,33 @@ def run_diff(ctx: Context, trajectory: str) -> CaseOutcome:
     F = outcome.figures
     tw = scn.times(400)
     rw = scn.reference(tw)
-    F.append((f"Fig. {fig_no[0]} — reachable workspace of the end effector", figures.workspace_map(
+    F.append((f"Diff paper, Fig. {fig_no[0]} — reachable workspace of the end effector", figures.workspace_map(
         d / f"fig{fig_no[0]}_workspace.png", rw.q[:, :2], rw.q[:, 2], scn.reference.psi(tw), scn.reference.z(tw), scn.arm,
         ee_desired=scn.arm.end_effector(rw.q), t=tw,
         title=f"{trajectory}: reachable space of the end effector (diff paper, Fig. {fig_no[0]})")))
     idx, ee = ee_positions(robot, nom.q)
     base = np.column_stack([nom.x[idx, 0], nom.x[idx, 1], np.zeros(len(idx))])
-    F.append((f"Fig. {fig_no[1]} — trajectory in space", figures.trajectory_space(
+    F.append((f"Diff paper, Fig. {fig_no[1]} — trajectory in space", figures.trajectory_space(
         d / f"fig{fig_no[1]}_trajectory_space.png", base, paths["base_desired"], ee, paths["ee_desired"],
         title=f"{trajectory}: trajectory in space (diff paper, Fig. {fig_no[1]})")))
-    F.append((f"Fig. {fig_no[2]} — trajectory in the plane", figures.trajectory_plane(
+    F.append((f"Diff paper, Fig. {fig_no[2]} — trajectory in the plane", figures.trajectory_plane(
         d / f"fig{fig_no[2]}_trajectory_plane.png", base, paths["base_desired"], ee, paths["ee_desired"],
         title=f"{trajectory}: trajectory in the plane (diff paper, Fig. {fig_no[2]})")))
     eq = np.column_stack([err["e"], err["e_phi"]])
     tz = min(scn.t_conv / 2, scn.t_final / 2) if not ctx.quick else scn.t_final / 2
-    F.append((f"Fig. {fig_no[3]} — errors in q", figures.errors_with_zoom(
+    F.append((f"Diff paper, Fig. {fig_no[3]} — errors in q", figures.errors_with_zoom(
         d / f"fig{fig_no[3]}_errors_q.png", nom.t, eq, ["e_x (m)", "e_y (m)", "e_θ (rad)", "e_φ1 (rad)", "e_φ2 (rad)"],
         ylabel="e_q = q_d - q (m, rad)", t_zoom=tz,
         title=f"{trajectory}: errors in q = [x, y, θ, φ1, φ2] (diff paper, Fig. {fig_no[3]})")))
-    F.append((f"Fig. {fig_no[4]} — errors in η", figures.errors_with_zoom(
+    F.append((f"Diff paper, Fig. {fig_no[4]} — errors in η", figures.errors_with_zoom(
         d / f"fig{fig_no[4]}_errors_eta.png", nom.t, err["e_eta"], ["e_v (m/s)", "e_θ̇ (rad/s)", "e_φ̇1 (rad/s)", "e_φ̇2 (rad/s)"],
         ylabel="e_η = η_d - η (m/s, rad/s)", t_zoom=tz,
         title=f"{trajectory}: errors in η = [v, θ̇, φ̇1, φ̇2] (diff paper, Fig. {fig_no[4]})")))
-    F.append((f"Fig. {fig_no[5]} — control τ_red", figures.torques_plot(
+    F.append((f"Diff paper, Fig. {fig_no[5]} — control τ_red", figures.torques_plot(
         d / f"fig{fig_no[5]}_torques.png", nom.t, nom.tau, nom.actuator_names, limits=robot.effort_limits,
         title=f"{trajectory}: control τ_red = [τ_d, τ_i, τ_1, τ_2] (diff paper, Fig. {fig_no[5]})")))
     sc = stability_conditions(scn.gains, ref.eta, err["e_gamma"], err["e_r"])
-    F.append((f"Fig. {fig_no[6]} — stability conditions (30), (31)", figures.diff_stability(
+    F.append((f"Diff paper, Fig. {fig_no[6]} — stability conditions (30), (31)", figures.diff_stability(
         d / f"fig{fig_no[6]}_stability.png", nom.t, sc,
         title=f"{trajectory}: stability conditions (30), (31) (diff paper, Fig. {fig_no[6]})")))
     norms = {runs[k].label: (runs[k].result.t, np.linalg.norm(errors[k]["e"][:, :2], axis=1),
