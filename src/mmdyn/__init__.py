@@ -16,12 +16,20 @@ models quarantined in :mod:`mmdyn.papers`), :mod:`mmdyn.perf` (benchmark),
 Conventions (frames, units, signs, q layout) are in :mod:`mmdyn.conventions`.
 """
 
-from .description import MmdynWarning, known_robots
+from ._lazy import lazy_exports
+
+lazy_exports(__name__, {
+    ".description": ("MmdynWarning", "known_robots"),
+    ".robot": ("MobileManipulator", "load"),
+})  # fmt: skip
 from .exceptions import (
+    AddressError,
     BaseDetectionError,
     DescriptionError,
     DescriptionFileNotFoundError,
     DimensionError,
+    FolderBusyError,
+    ForeignFilesError,
     GainError,
     InvalidStateError,
     JointNotFoundError,
@@ -29,8 +37,12 @@ from .exceptions import (
     MmdynError,
     NonPhysicalDescriptionError,
     NonPhysicalInertiaError,
+    NumericOverflowError,
+    OutputPathError,
     ParameterError,
+    ResourceLimitError,
     SimulationDivergedError,
+    SimulationSetupError,
     SweepError,
     SweepResumeError,
     TrajectoryError,
@@ -41,15 +53,17 @@ from .exceptions import (
     UnreachableTargetError,
     UntrustedXacroError,
 )
-from .robot import MobileManipulator, load
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "AddressError",
     "BaseDetectionError",
     "DescriptionError",
     "DescriptionFileNotFoundError",
     "DimensionError",
+    "FolderBusyError",
+    "ForeignFilesError",
     "GainError",
     "InvalidStateError",
     "JointNotFoundError",
@@ -59,8 +73,12 @@ __all__ = [
     "MobileManipulator",
     "NonPhysicalDescriptionError",
     "NonPhysicalInertiaError",
+    "NumericOverflowError",
+    "OutputPathError",
     "ParameterError",
+    "ResourceLimitError",
     "SimulationDivergedError",
+    "SimulationSetupError",
     "SweepError",
     "SweepResumeError",
     "TrajectoryError",
