@@ -526,3 +526,17 @@ class MobileManipulator:
             f"MobileManipulator({self.name!r}: {self.base_kind} base, nq={self.nq}, nv={self.nv}, "
             f"n_eta={self.n_eta}, nu={self.nu})"
         )
+
+    def eta_dot_derivatives(self, q, eta, tau):
+        """η̇ = f(q, η, τ) and its analytic Jacobians ∂f/∂q (nv columns: tangent coordinates of
+        ``pinocchio.integrate``, the base's body-frame twist), ∂f/∂η and ∂f/∂τ.
+
+        Returns a :class:`mmdyn.reduction.derivatives.ForwardDerivatives` with fields
+        ``eta_dot``, ``dq``, ``deta``, ``dtau`` (see that module for the chain rule).
+        """
+        deriv = self.__dict__.get("_derivatives")
+        if deriv is None:
+            from .reduction.derivatives import ReducedDerivatives
+
+            deriv = self.__dict__["_derivatives"] = ReducedDerivatives(self.dynamics)
+        return deriv(q, eta, tau)

@@ -5,15 +5,18 @@ Layers: :mod:`.maps` (velocity-map blocks and their composition), :mod:`.wheels`
 (``D̄ η̇ + C̄ η + Ḡ = P τ``).  Depends on :mod:`mmdyn.dynamics` only.
 """
 
+from .derivatives import ForwardDerivatives, ReducedDerivatives
 from .maps import JointIdentity, LinearCoupling, Reduction, VelocityMap
 from .reduced import ReducedDynamics, ReducedTerms
 from .wheels import DifferentialDrive, OmniDrive, Wheel, wheel_geometry
 
 __all__ = [
     "DifferentialDrive",
+    "ForwardDerivatives",
     "JointIdentity",
     "LinearCoupling",
     "OmniDrive",
+    "ReducedDerivatives",
     "ReducedDynamics",
     "ReducedTerms",
     "Reduction",

@@ -63,6 +63,28 @@ class VelocityMap(ABC):
     def constraints(self, q: np.ndarray) -> np.ndarray:
         """Constraint rows ``A_b`` on ``v[v_idx]``, ``A_b S_b = 0``: shape ``(k, len(v_idx))``."""
 
+    def dS_dq(self, q: np.ndarray) -> dict[int, np.ndarray] | None:
+        """∂S_b/∂q along the tree's tangent directions (``pinocchio.integrate(model, q, ε e_j)``).
+
+        Returns ``{j: ∂S_b/∂q_j}`` for the tree velocity indices ``j`` that S_b depends on
+        (each the shape of :meth:`S`; absent directions are zero): ``{}`` for a constant
+        map.  ``None`` means "no analytic form": :mod:`.derivatives` then takes a central
+        finite difference on the manifold.
+        """
+        return {} if self.constant else None
+
+    def dSdot_eta(self, q: np.ndarray, eta: np.ndarray) -> tuple[dict[int, np.ndarray], np.ndarray] | None:
+        """Derivatives of ``c_b = Ṡ_b(q, η_b) η_b`` (``eta``: this block's η_b).
+
+        Returns ``({j: ∂c_b/∂q_j}, ∂c_b/∂η_b)``: vectors of length ``len(v_idx)`` for the
+        tangent directions ``j`` c_b depends on, and a ``(len(v_idx), n_eta)`` array.
+        Zero for a constant map; ``None``: no analytic form (finite difference, as
+        :meth:`dS_dq`).
+        """
+        if self.constant:
+            return {}, np.zeros((len(self.v_idx), self.n_eta))
+        return None
+
 
 class JointIdentity(VelocityMap):
     """Independent joints: their velocities are reduced velocities as they are."""

@@ -280,3 +280,26 @@ class OmniDrive(VelocityMap):
 
     def constraints(self, q):
         return self._A
+
+    def dS_dq(self, q):
+        r"""∂S_b/∂θ (the planar joint's ω direction, ``v_idx[2]``): ``[R'; W R']`` with
+        ``R' = d(R(θ)ᵀ)/dθ``; S_b depends on no other coordinate (``{}`` in the body frame)."""
+        if self.constant:
+            return {}
+        c, s = q[self._c], q[self._c + 1]
+        Rp = np.array([[-s, c, 0.0], [-c, -s, 0.0], [0.0, 0.0, 0.0]])
+        return {int(self.v_idx[2]): np.vstack([Rp, self._W @ Rp])}
+
+    def dSdot_eta(self, q, eta):
+        r"""``c_b = [I; W] θ̇ R' η_b``: ``∂c_b/∂θ = [I; W] θ̇ R'' η_b`` and
+        ``∂c_b/∂η_b = [I; W] (θ̇ R' + (R' η_b) e_3ᵀ)``, ``R'' = d²(R(θ)ᵀ)/dθ² = -blockdiag(R(θ)ᵀ, 0)``."""
+        if self.constant:
+            return {}, np.zeros((len(self.v_idx), 3))
+        c, s = q[self._c], q[self._c + 1]
+        w = eta[2]
+        Rp = np.array([[-s, c, 0.0], [-c, -s, 0.0], [0.0, 0.0, 0.0]])
+        Rpp = np.array([[-c, -s, 0.0], [s, -c, 0.0], [0.0, 0.0, 0.0]])
+        lift = np.vstack([np.eye(3), self._W])
+        d_eta = w * Rp
+        d_eta[:, 2] += Rp @ eta
+        return {int(self.v_idx[2]): lift @ (w * (Rpp @ eta))}, lift @ d_eta
