@@ -45,10 +45,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-import scipy.linalg
+from scipy.linalg import lapack
 
 from ..dynamics import check_configuration, check_vector
-from ..exceptions import MmdynError
+from .fast import fast_form
 from .reduced import ReducedDynamics
 
 __all__ = ["FD_EPS", "ForwardDerivatives", "ReducedDerivatives"]
@@ -73,9 +73,13 @@ class ReducedDerivatives:
     Args:
         dynamics: the reduced model (``robot.dynamics``).
         fd_eps: finite-difference step for velocity maps without analytic derivatives.
+        generic: take the derivatives of S and Ṡη from the velocity maps' own methods
+            (:meth:`~.maps.VelocityMap.dS_dq`, :meth:`~.maps.VelocityMap.dSdot_eta`, or
+            finite differences) even when S has the form ``S₀ R_b(θ)``, for which a closed
+            form is used by default (every built-in robot).
     """
 
-    def __init__(self, dynamics: ReducedDynamics, *, fd_eps: float = FD_EPS):
+    def __init__(self, dynamics: ReducedDynamics, *, fd_eps: float = FD_EPS, generic: bool = False):
         self.dynamics = dynamics
         self.model = dynamics.model
         self.data = self.model.createData()
@@ -83,10 +87,20 @@ class ReducedDerivatives:
         self.B = dynamics.B
         self.fd_eps = float(fd_eps)
         red = self.reduction
-        self.nv, self.n_eta = red.nv, red.n_eta
+        self.nv, self.n_eta, self.nu = red.nv, red.n_eta, self.B.shape[1]
         #: the maps whose S depends on q: (map, its η columns)
         self._varying = [(m, cols) for m, cols in zip(red.maps, red._eta_idx) if not m.constant]
-        self._S_const = red.S(None) if red.constant else None
+        self._form = None if generic else fast_form(red)
+        if self._form is not None:
+            S0, rot = self._form
+            self._S0 = S0
+            self._P0 = S0.T @ self.B
+            self._sparse = _SparseColumns(S0) if rot is None and self.nv > _DENSE_NV else None
+            if rot is not None:
+                ix, iy, it, ic = rot
+                omni = next(m for m in red.maps if not m.constant)
+                self._rot = (ix, iy, it, ic, int(omni.v_idx[2]))  # + the θ tangent direction
+                self._s0x, self._s0y = S0[:, ix].copy(), S0[:, iy].copy()
 
     # -------------------------------------------------------------- kinematic terms
     def S_derivatives(self, q: np.ndarray, eta: np.ndarray):
@@ -167,20 +181,87 @@ class ReducedDerivatives:
             eta_dot = dyn.fast.eta_dot(q, eta, tau)
         else:
             eta_dot = dyn.eta_dot(q, eta, tau)
-        model, red, B = self.model, self.reduction, self.B
-        if self._S_const is not None:
-            S = self._S_const
-            v = S @ eta
-            a = S @ eta_dot
-            dtau_dq, dtau_dv, M = pin.computeRNEADerivatives(model, self.data, q, v, a)
-            gq = S.T @ dtau_dq
-            geta = (S.T @ dtau_dv) @ S
+        if self._form is None:
+            rhs, D = self._generic(q, eta, eta_dot, tau)
+        elif self._form[1] is None:
+            rhs, D = self._constant(q, eta, eta_dot)
         else:
-            S = red.S(q)
+            rhs, D = self._rotating(q, eta, eta_dot, tau)
+        nv, ne = self.nv, self.n_eta
+        rhs[:, : nv + ne] *= -1.0
+        X = _spd_solve(D, rhs)
+        return ForwardDerivatives(eta_dot=eta_dot, dq=X[:, :nv], deta=X[:, nv : nv + ne], dtau=X[:, nv + ne :])
+
+
+    # the three ways to ∂g: each returns (rhs = [∂g/∂q, ∂g/∂η, P], D̄)
+    def _constant(self, q, eta, eta_dot):
+        """S = S₀ constant: ∂g/∂q = Sᵀ ∂_q rnea, ∂g/∂η = Sᵀ ∂_v rnea S."""
+        S, nv, ne = self._S0, self.nv, self.n_eta
+        dtau_dq, dtau_dv, M = pin.computeRNEADerivatives(self.model, self.data, q, S @ eta, S @ eta_dot)
+        rhs = np.empty((ne, nv + ne + self.nu))
+        sp = self._sparse
+        if sp is None:
+            rhs[:, :nv] = S.T @ dtau_dq
+            rhs[:, nv : nv + ne] = (S.T @ dtau_dv) @ S
+            D = (S.T @ M) @ S
+        else:
+            sp.StX(dtau_dq, rhs[:, :nv])
+            sp.XS(sp.StX(dtau_dv), rhs[:, nv : nv + ne])
+            D = sp.XS(sp.StX(M))
+        rhs[:, nv + ne :] = self._P0
+        return rhs, D
+
+    def _rotating(self, q, eta, eta_dot, tau):
+        r"""S = S₀ R_b(θ) (world-frame omni base): closed forms of ∂S/∂θ and of ``c = Ṡη``.
+
+        With ``(η_x, η_y, ω)`` the world-frame base rates, ``S₀ᵢ`` S₀'s columns for η_x,
+        η_y and ``Sᵢ`` S's: ``∂S/∂θ`` has the columns ``∂S_x = -s S₀ₓ - c S₀ᵧ``,
+        ``∂S_y = c S₀ₓ - s S₀ᵧ``; ``c = ω ∂S/∂θ η``, ``∂c/∂θ = -ω (S_x η_x + S_y η_y)``,
+        ``∂c/∂η = ω ∂S/∂θ + (∂S/∂θ η) e_ωᵀ``.
+        """
+        ix, iy, it, ic, jt = self._rot
+        nv, ne = self.nv, self.n_eta
+        cs, sn = q[ic], q[ic + 1]
+        s0x, s0y = self._s0x, self._s0y
+        S = self._S0.copy()
+        S[:, ix] = cs * s0x - sn * s0y
+        S[:, iy] = sn * s0x + cs * s0y
+        dSx = -sn * s0x - cs * s0y
+        dSy = cs * s0x - sn * s0y
+        ex, ey, w = eta[ix], eta[iy], eta[it]
+        dS_eta = ex * dSx + ey * dSy
+        v = S @ eta
+        a = S @ eta_dot + w * dS_eta
+        dtau_dq, dtau_dv, M = pin.computeRNEADerivatives(self.model, self.data, q, v, a)
+        r = self.data.tau - self.B @ tau  # the constraint force Aᵀλ: Sᵀr = 0, r ≠ 0
+        dc_dth = -w * (S[:, ix] * ex + S[:, iy] * ey)
+        col = M @ (dc_dth + eta_dot[ix] * dSx + eta_dot[iy] * dSy) + dtau_dv @ dS_eta
+        rhs = np.empty((ne, nv + ne + self.nu))
+        ST = S.T
+        gq = rhs[:, :nv]
+        gq[:] = ST @ dtau_dq
+        gq[:, jt] += ST @ col
+        gq[ix, jt] += dSx @ r
+        gq[iy, jt] += dSy @ r
+        SM = ST @ M
+        dc_deta = np.zeros((nv, ne))
+        dc_deta[:, ix] = w * dSx
+        dc_deta[:, iy] = w * dSy
+        dc_deta[:, it] += dS_eta
+        rhs[:, nv : nv + ne] = (ST @ dtau_dv) @ S + SM @ dc_deta
+        rhs[:, nv + ne :] = ST @ self.B
+        return rhs, SM @ S
+
+    def _generic(self, q, eta, eta_dot, tau):
+        """Any reduction: S, Ṡη and their derivatives from the velocity maps."""
+        red, B, nv, ne = self.reduction, self.B, self.nv, self.n_eta
+        S = red.S(q)
+        v = S @ eta
+        a = S @ eta_dot + red.Sdot_eta(q, eta)
+        dtau_dq, dtau_dv, M = pin.computeRNEADerivatives(self.model, self.data, q, v, a)
+        rhs = np.empty((ne, nv + ne + self.nu))
+        if self._varying:
             dS, dc_dq, dc_deta = self.S_derivatives(q, eta)
-            v = S @ eta
-            a = S @ eta_dot + red.Sdot_eta(q, eta)
-            dtau_dq, dtau_dv, M = pin.computeRNEADerivatives(model, self.data, q, v, a)
             r = self.data.tau - B @ tau  # the constraint force Aᵀλ: Sᵀr = 0, r ≠ 0
             Gq = dtau_dq + M @ dc_dq
             for j, dSj in dS.items():
@@ -188,19 +269,64 @@ class ReducedDerivatives:
             gq = S.T @ Gq
             for j, dSj in dS.items():
                 gq[:, j] += dSj.T @ r
-            geta = S.T @ (dtau_dv @ S + M @ dc_deta)
-        MS = M @ S
-        D = S.T @ MS
-        P = S.T @ B
-        nv, ne = self.nv, self.n_eta
-        rhs = np.hstack([gq, geta, P])
-        rhs[:, : nv + ne] *= -1.0
-        try:
-            factor = scipy.linalg.cho_factor(D, check_finite=False)
-        except np.linalg.LinAlgError:
-            raise MmdynError(
-                "the reduced inertia D̄ is not positive definite: some reduced velocity moves no inertia; "
-                "check the description's masses and inertias"
-            ) from None
-        X = scipy.linalg.cho_solve(factor, rhs, check_finite=False)
-        return ForwardDerivatives(eta_dot=eta_dot, dq=X[:, :nv], deta=X[:, nv : nv + ne], dtau=X[:, nv + ne :])
+            rhs[:, :nv] = gq
+            rhs[:, nv : nv + ne] = S.T @ (dtau_dv @ S + M @ dc_deta)
+        else:
+            rhs[:, :nv] = S.T @ dtau_dq
+            rhs[:, nv : nv + ne] = S.T @ dtau_dv @ S
+        rhs[:, nv + ne :] = S.T @ B
+        return rhs, S.T @ (M @ S)
+
+
+#: Above this many tree velocities a constant S is applied by index gathers (:class:`_SparseColumns`).
+_DENSE_NV = 24
+
+
+class _SparseColumns:
+    """Products with a constant S whose columns are mostly unit vectors (independent joints).
+
+    ``Sᵀ X`` and ``X S`` gather the rows/columns of the unit columns and multiply only the
+    others (base, wheels, couplings): for TIAGo (51 × 48, 46 unit columns) this replaces
+    three dense products by index copies.
+    """
+
+    def __init__(self, S: np.ndarray):
+        unit = [
+            j for j in range(S.shape[1]) if np.count_nonzero(S[:, j]) == 1 and S[np.flatnonzero(S[:, j])[0], j] == 1.0
+        ]
+        self.unit_cols = np.array(unit, dtype=int)
+        self.unit_rows = np.array([int(np.flatnonzero(S[:, j])[0]) for j in unit], dtype=int)
+        self.rest_cols = np.array([j for j in range(S.shape[1]) if j not in unit], dtype=int)
+        self.S_rest = np.ascontiguousarray(S[:, self.rest_cols])
+        self.n = S.shape[1]
+
+    def StX(self, X: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Sᵀ X (into ``out`` if given)."""
+        if out is None:
+            out = np.empty((self.n, X.shape[1]))
+        out[self.unit_cols] = X[self.unit_rows]
+        out[self.rest_cols] = self.S_rest.T @ X
+        return out
+
+    def XS(self, X: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """X S (into ``out`` if given)."""
+        if out is None:
+            out = np.empty((X.shape[0], self.n))
+        out[:, self.unit_cols] = X[:, self.unit_rows]
+        out[:, self.rest_cols] = X @ self.S_rest
+        return out
+
+
+#: Up to this size D̄ X = rhs is solved by LAPACK's Cholesky (dposv, ~2 µs); beyond it by an
+#: explicit inverse and one matrix product (numpy), which on a loaded multi-core machine stays
+#: far faster than the triangular solves (their BLAS threads stall).
+_SMALL = 16
+
+
+def _spd_solve(D: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """D⁻¹ rhs for the symmetric positive definite D̄ (eta_dot has just factorised it, or raised)."""
+    if D.shape[0] <= _SMALL:
+        _, x, info = lapack.dposv(D, rhs, lower=1)
+        if info == 0:
+            return x
+    return np.linalg.inv(D) @ rhs

@@ -1,0 +1,145 @@
+r"""Benchmark of the derivatives: ``robot.eta_dot_derivatives`` against one ``robot.eta_dot``.
+
+Per robot, over a fixed set of seeded random states ``(q, η, τ)`` (each call at another
+state, so no memoised evaluation is reused), it times, interleaved in every repetition:
+
+* ``f``: ``robot.eta_dot(q, η, τ)`` — the reduced forward dynamics;
+* ``df``: ``robot.eta_dot_derivatives(q, η, τ)`` — f and its three Jacobians;
+* for context, bare Pinocchio on the unconstrained tree: ``pin.aba`` and
+  ``pin.computeABADerivatives`` (its own derivative-to-value ratio);
+* one ``ZOHStep`` of the simulator and its :class:`~mmdyn.simulation.derivatives.StepDerivatives`.
+
+It reports per-call wall-clock medians (µs) and the medians over repetitions of the
+ratios ``df/f`` (target: at most :data:`TARGET_RATIO`), ``dABA/ABA`` and ``dstep/step``;
+``process_time`` ratios too (CPU of the whole process, all BLAS threads, less sensitive
+to the other processes on a shared machine).  Benchmarks are not tests: nothing asserts a
+time.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+import warnings
+from collections.abc import Sequence
+
+import numpy as np
+import pinocchio as pin
+
+__all__ = ["TARGET_RATIO", "bench_derivatives", "format_derivatives_table"]
+
+#: The issue's target: the derivatives cost at most this many evaluations of f.
+TARGET_RATIO = 4.0
+
+
+def _load(name: str):
+    from .. import load
+    from ..description import MmdynWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MmdynWarning)  # TIAGo's antenna inertias
+        return load(name)
+
+
+def bench_derivatives(
+    robots: Sequence[str] = ("diff", "omni", "tiago"), *, states: int = 200, repeat: int = 7, seed: int = 14
+) -> list[dict]:
+    """Time f, its derivatives, Pinocchio's ABA and its derivatives, a step and its
+    derivatives, per robot (see the module docstring); returns one dict per robot."""
+    from ..simulation import StateRate, TreeCoordinates, ZOHStep
+    from ..simulation.derivatives import StepDerivatives
+
+    rows = []
+    for name in robots:
+        robot = _load(name)
+        model, data = robot.model, robot.model.createData()
+        rng = np.random.default_rng(seed)
+        X = []
+        for _ in range(states):
+            q, eta = robot.random_state(rng)
+            X.append((q, eta, rng.uniform(-5, 5, robot.nu)))
+        V = [robot.v(q, eta) for q, eta, _ in X]
+        T = [rng.uniform(-5, 5, model.nv) for _ in X]
+        step = ZOHStep(StateRate(robot), 0.005)
+        dstep = StepDerivatives(step)
+        coords = TreeCoordinates(robot)
+        n_step = max(10, states // 10)
+        Sx = [(np.concatenate([coords.from_q(q), eta]), tau) for q, eta, tau in X[:n_step]]
+
+        def f():
+            for q, eta, tau in X:
+                robot.eta_dot(q, eta, tau)
+
+        def df():
+            for q, eta, tau in X:
+                robot.eta_dot_derivatives(q, eta, tau)
+
+        def aba():
+            for (q, _, _), v, t in zip(X, V, T):
+                pin.aba(model, data, q, v, t)
+
+        def daba():
+            for (q, _, _), v, t in zip(X, V, T):
+                pin.computeABADerivatives(model, data, q, v, t)
+
+        def st():
+            for s, tau in Sx:
+                step(s, tau)
+
+        def dst():
+            for s, tau in Sx:
+                dstep(s, tau)
+
+        fns = {"f": (f, states), "df": (df, states), "aba": (aba, states), "daba": (daba, states),
+               "step": (st, n_step), "dstep": (dst, n_step)}  # fmt: skip
+        for fn, _ in fns.values():  # warm-up (compiled kernels, caches)
+            fn()
+        reps = []
+        for _ in range(repeat):
+            rep = {}
+            for key, (fn, n) in fns.items():
+                w0, c0 = time.perf_counter(), time.process_time()
+                fn()
+                rep[key] = (time.perf_counter() - w0) / n
+                rep[key + "_cpu"] = (time.process_time() - c0) / n
+            reps.append(rep)
+
+        def med(key):
+            return statistics.median(r[key] for r in reps)
+
+        def ratio(a, b):
+            return statistics.median(r[a] / r[b] for r in reps)
+
+        rows.append({
+            "robot": name, "nv": model.nv, "n_eta": robot.n_eta, "nu": robot.nu, "states": states,
+            "repeat": repeat,
+            "f_us": med("f") * 1e6, "df_us": med("df") * 1e6, "df_over_f": ratio("df", "f"),
+            "cpu_df_over_f": ratio("df_cpu", "f_cpu"),
+            "aba_us": med("aba") * 1e6, "daba_us": med("daba") * 1e6, "daba_over_aba": ratio("daba", "aba"),
+            "step_us": med("step") * 1e6, "dstep_us": med("dstep") * 1e6, "dstep_over_step": ratio("dstep", "step"),
+            "target_df_over_f": TARGET_RATIO,
+        })  # fmt: skip
+    return rows
+
+
+def format_derivatives_table(rows: list[dict]) -> str:
+    """A plain-text table of :func:`bench_derivatives`' rows."""
+    head = (
+        f"{'robot':<7}{'nv':>4}{'nη':>4}{'f µs':>9}{'∂f µs':>9}{'∂f/f':>7}{'(cpu)':>7}"
+        f"{'ABA µs':>9}{'∂ABA µs':>9}{'∂ABA/ABA':>9}{'step µs':>9}{'∂step µs':>10}{'∂step/step':>11}"
+    )
+    lines = [head]
+    for r in rows:
+        lines.append(
+            f"{r['robot']:<7}{r['nv']:>4}{r['n_eta']:>4}{r['f_us']:>9.1f}{r['df_us']:>9.1f}{r['df_over_f']:>7.2f}"
+            f"{r['cpu_df_over_f']:>7.2f}{r['aba_us']:>9.1f}{r['daba_us']:>9.1f}{r['daba_over_aba']:>9.2f}"
+            f"{r['step_us']:>9.1f}{r['dstep_us']:>10.1f}{r['dstep_over_step']:>11.2f}"
+        )
+    met = [r["robot"] for r in rows if r["df_over_f"] <= TARGET_RATIO]
+    missed = [f"{r['robot']} ({r['df_over_f']:.2f}×)" for r in rows if r["df_over_f"] > TARGET_RATIO]
+    lines.append(
+        f"target ∂f ≤ {TARGET_RATIO:g}× f: met by {', '.join(met) or 'none'}"
+        + (f"; missed by {', '.join(missed)}" if missed else "")
+        + f"  (medians of {rows[0]['repeat'] if rows else 0} interleaved repetitions, wall clock)"
+    )
+    return "\n".join(lines)

@@ -1,0 +1,219 @@
+"""Analytic derivatives of the reduced dynamics and of one ZOH RK4 step, against central
+finite differences on the configuration manifold.
+
+Error measure (every Jacobian block separately): ``max|J - J_fd| / max(1, max|J_fd|)``,
+tolerance 1e-6.  Finite-difference steps: q along the tangent, ``pin.integrate(model, q,
+±1e-5 e_j)`` (truncation ~1e-10, round-off ~1e-11 relative); η with 1e-3 and τ with 1e-2
+— f is quadratic in η and linear in τ, so a central difference is exact there up to
+round-off.  For the step (nonlinear in τ through the stages) τ uses 1e-4.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from mmdyn.exceptions import DimensionError, InvalidStateError, MmdynError
+from mmdyn.reduction import OmniDrive, ReducedDerivatives, ReducedDynamics, Reduction
+from mmdyn.simulation import StateRate, TreeCoordinates, ZOHStep
+from mmdyn.simulation.derivatives import StepDerivatives
+from mmdyn.simulation.fast import FastZOHStep
+
+TOL = 1e-6
+EPS_Q, EPS_ETA, EPS_TAU = 1e-5, 1e-3, 1e-2
+N_STATES = 100
+
+
+def _rel(J, J_fd) -> float:
+    return float(np.abs(J - J_fd).max() / max(1.0, np.abs(J_fd).max()))
+
+
+def _fd_forward(robot, q, eta, tau):
+    """Central differences of robot.eta_dot: (∂f/∂q tangent, ∂f/∂η, ∂f/∂τ).
+
+    Through the compiled path without input checks (``robot.eta_dot`` minus its checks:
+    tested equal elsewhere), to keep TIAGo's 100 states × 294 evaluations quick."""
+    model = robot.model
+    fast = robot.dynamics.fast
+    f = robot.eta_dot if fast is None else fast.eta_dot
+
+    def col(fp, fm, h):
+        return (fp - fm) / (2 * h)
+
+    Jq = np.column_stack(
+        [col(f(pin.integrate(model, q, EPS_Q * e), eta, tau), f(pin.integrate(model, q, -EPS_Q * e), eta, tau), EPS_Q)
+         for e in np.eye(model.nv)]
+    )
+    Je = np.column_stack([col(f(q, eta + EPS_ETA * e, tau), f(q, eta - EPS_ETA * e, tau), EPS_ETA) for e in np.eye(robot.n_eta)])
+    Jt = np.column_stack([col(f(q, eta, tau + EPS_TAU * e), f(q, eta, tau - EPS_TAU * e), EPS_TAU) for e in np.eye(robot.nu)])
+    return Jq, Je, Jt
+
+
+def _worst(robot, deriv, n, seed):
+    rng = np.random.default_rng(seed)
+    worst = np.zeros(3)
+    for _ in range(n):
+        q, eta = robot.random_state(rng)
+        tau = rng.uniform(-5, 5, robot.nu)
+        d = deriv(q, eta, tau)
+        for k, (J, J_fd) in enumerate(zip((d.dq, d.deta, d.dtau), _fd_forward(robot, q, eta, tau))):
+            worst[k] = max(worst[k], _rel(J, J_fd))
+    return worst
+
+
+@pytest.mark.parametrize("name", ["diff", "omni", "omni_body", "tiago"])
+def test_forward_derivatives_equal_manifold_fd(robots, name):
+    robot = robots[name]
+    worst = _worst(robot, robot.eta_dot_derivatives, N_STATES, seed=1400 + len(name))
+    assert worst.max() <= TOL, f"{name}: worst relative error (dq, deta, dtau) = {worst}"
+
+
+def test_derivatives_shapes_value_and_generic_path(robots, rng):
+    for name, robot in robots.items():
+        q, eta = robot.random_state(rng)
+        tau = rng.uniform(-5, 5, robot.nu)
+        d = robot.eta_dot_derivatives(q, eta, tau)
+        assert d.dq.shape == (robot.n_eta, robot.nv)
+        assert d.deta.shape == (robot.n_eta, robot.n_eta)
+        assert d.dtau.shape == (robot.n_eta, robot.nu)
+        np.testing.assert_allclose(d.eta_dot, robot.eta_dot(q, eta, tau), rtol=0, atol=1e-12)
+        # the numpy (non-compiled) reduced model, with S's derivatives from the velocity maps'
+        # own methods (instead of the closed form for S = S₀ R_b(θ)), gives the same numbers
+        generic = ReducedDynamics(robot.model, robot.reduction, robot.B, generic=True)
+        g = ReducedDerivatives(generic, generic=True)(q, eta, tau)
+        for a, b in zip((d.eta_dot, d.dq, d.deta, d.dtau), (g.eta_dot, g.dq, g.deta, g.dtau)):
+            assert _rel(a, b) <= 1e-9, name
+
+
+def test_dtau_is_Dinv_P_and_sdot_eta_term_matters(omni, rng):
+    q, eta = omni.random_state(rng)
+    tau = rng.uniform(-3, 3, omni.nu)
+    d = omni.eta_dot_derivatives(q, eta, tau)
+    t = omni.reduced(q, eta, coriolis_matrix=False)
+    np.testing.assert_allclose(d.dtau, np.linalg.solve(t.D, t.P), rtol=1e-10, atol=1e-12)
+    # the constraint force r = rnea - Bτ is not zero at the solution (only Sᵀr is), which is
+    # why the (∂S/∂q)ᵀ r term is needed
+    v = t.S @ eta
+    a = t.S @ d.eta_dot + t.Sdot_eta
+    r = pin.rnea(omni.model, omni.model.createData(), q, v, a) - omni.B @ tau
+    assert np.abs(t.S.T @ r).max() < 1e-9 * max(1.0, np.abs(r).max())
+    assert np.abs(r).max() > 1e-3
+
+
+class _NoAnalytic(OmniDrive):
+    """An omni base whose map does not provide analytic derivatives (finite-difference fallback)."""
+
+    def dS_dq(self, q):
+        return None
+
+    def dSdot_eta(self, q, eta):
+        return None
+
+
+def test_finite_difference_fallback_for_maps_without_analytic_derivatives(omni, rng):
+    base = copy.copy(omni.base_map)
+    base.__class__ = _NoAnalytic
+    maps = [base if m is omni.base_map else m for m in omni.reduction.maps]
+    red = Reduction(omni.nv, maps, joint_order=omni.description.joint_order or omni.joint_names)
+    assert red.names == omni.reduction.names
+    fallback = ReducedDerivatives(ReducedDynamics(omni.model, red, omni.B), generic=True)
+    for _ in range(10):
+        q, eta = omni.random_state(rng)
+        tau = rng.uniform(-3, 3, omni.nu)
+        a, b = omni.eta_dot_derivatives(q, eta, tau), fallback(q, eta, tau)
+        assert _rel(b.dq, a.dq) <= 1e-7
+        assert _rel(b.deta, a.deta) <= 1e-7
+        assert _rel(b.dtau, a.dtau) <= 1e-12
+
+
+@pytest.mark.parametrize(
+    "method, broken",
+    [("dS_dq", lambda self, q: {}), ("dSdot_eta", lambda self, q, eta: ({}, np.zeros((len(self.v_idx), 3))))],
+)
+def test_negative_control_dropped_chain_rule_term_is_caught(omni, monkeypatch, method, broken):
+    """Zero one analytic map derivative of the world-frame omni base: the FD check must fail
+    (the map-based path; the closed form for S₀ R_b(θ) was broken by hand, see the report)."""
+    monkeypatch.setattr(OmniDrive, method, broken)
+    deriv = ReducedDerivatives(omni.dynamics, generic=True)
+    worst = _worst(omni, deriv, 5, seed=7)
+    assert worst.max() > 1e3 * TOL
+
+
+def test_derivatives_bad_input(diff):
+    q, eta, tau = diff.neutral(), diff.zero_velocity(), np.zeros(diff.nu)
+    with pytest.raises(DimensionError, match="eta"):
+        diff.eta_dot_derivatives(q, np.zeros(diff.n_eta + 1), tau)
+    with pytest.raises(DimensionError, match="tau"):
+        diff.eta_dot_derivatives(q, eta, np.zeros(diff.nu + 2))
+    bad = q.copy()
+    bad[2] = 2.0
+    with pytest.raises(InvalidStateError, match="manifold"):
+        diff.eta_dot_derivatives(bad, eta, tau)
+    with pytest.raises(InvalidStateError, match="non-finite"):
+        diff.eta_dot_derivatives(q, np.full(diff.n_eta, np.nan), tau)
+
+
+# ---------------------------------------------------------------------------------- the step
+
+
+def _fd_step(step, s, tau, eps_s=1e-5, eps_tau=1e-4):
+    Js = np.column_stack([(step(s + eps_s * e, tau) - step(s - eps_s * e, tau)) / (2 * eps_s) for e in np.eye(s.size)])
+    Jt = np.column_stack([(step(s, tau + eps_tau * e) - step(s, tau - eps_tau * e)) / (2 * eps_tau) for e in np.eye(tau.size)])
+    return Js, Jt
+
+
+@pytest.mark.parametrize("name", ["diff", "omni", "omni_body"])
+def test_step_derivatives_equal_fd_of_zoh_step(robots, name):
+    robot = robots[name]
+    step = ZOHStep(StateRate(robot), 0.005)
+    deriv = StepDerivatives(step)
+    coords = TreeCoordinates(robot)
+    rng = np.random.default_rng(2026 + len(name))
+    worst = np.zeros(2)
+    for _ in range(20):
+        q, eta = robot.random_state(rng)
+        tau = rng.uniform(-5, 5, robot.nu)
+        s = np.concatenate([coords.from_q(q), eta])
+        J = deriv(s, tau)
+        assert np.array_equal(J.s_next, step(s, tau))  # the step's own arithmetic
+        Js, Jt = _fd_step(step, s, tau)
+        worst = np.maximum(worst, [_rel(J.ds, Js), _rel(J.dtau, Jt)])
+    assert worst.max() <= TOL, f"{name}: worst relative error (ds, dtau) = {worst}"
+
+
+def test_step_rate_jacobian_includes_the_kinematics(omni, rng):
+    """∂ẋ/∂θ of ẋ = W(θ) S(q) η is not zero: dropping it (or W) would fail the step test."""
+    deriv = StepDerivatives(ZOHStep(StateRate(omni), 0.005))
+    q, eta = omni.random_state(rng)
+    s = np.concatenate([TreeCoordinates(omni).from_q(q), eta])
+    tau = np.zeros(omni.nu)
+    sdot, J, _ = deriv.rate_jacobians(s, tau)
+    h = 1e-6
+    e = np.zeros(s.size)
+    e[2] = h
+    col = (deriv.rate(s + e, tau) - deriv.rate(s - e, tau)) / (2 * h)
+    assert np.abs(col[: omni.nv]).max() > 1e-3
+    np.testing.assert_allclose(J[:, 2], col, rtol=0, atol=1e-6 * max(1.0, np.abs(col).max()))
+
+
+def test_step_derivatives_of_the_fast_step_and_bad_plants(diff, rng):
+    fast = FastZOHStep(diff, 0.005)
+    ref = StepDerivatives(ZOHStep(StateRate(diff), 0.005))
+    q, eta = diff.random_state(rng)
+    s = np.concatenate([TreeCoordinates(diff).from_q(q), eta])
+    tau = rng.uniform(-5, 5, diff.nu)
+    a, b = StepDerivatives(fast)(s, tau), ref(s, tau)
+    np.testing.assert_array_equal(a.ds, b.ds)
+    np.testing.assert_allclose(a.s_next, fast(s, tau), rtol=0, atol=1e-12)
+
+    class Printed:  # a plant with only eta_dot (e.g. a paper's printed model)
+        def eta_dot(self, q, eta, tau):
+            return diff.eta_dot(q, eta, tau)
+
+    with pytest.raises(MmdynError, match="eta_dot_derivatives"):
+        StepDerivatives(ZOHStep(StateRate(diff, plant=Printed()), 0.005))
+    with pytest.raises(MmdynError, match="shape"):
+        ref(s[:-1], tau)
