@@ -16,8 +16,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from mmdyn.dynamics import mass_matrix
 from mmdyn.exceptions import DimensionError, InvalidStateError, MmdynError
-from mmdyn.reduction import OmniDrive, ReducedDerivatives, ReducedDynamics, Reduction
+from mmdyn.reduction import LinearCoupling, OmniDrive, ReducedDerivatives, ReducedDynamics, Reduction
 from mmdyn.simulation import StateRate, TreeCoordinates, ZOHStep
 from mmdyn.simulation.derivatives import StepDerivatives
 from mmdyn.simulation.fast import FastZOHStep
@@ -31,14 +32,14 @@ def _rel(J, J_fd) -> float:
     return float(np.abs(J - J_fd).max() / max(1.0, np.abs(J_fd).max()))
 
 
-def _fd_forward(robot, q, eta, tau):
-    """Central differences of robot.eta_dot: (∂f/∂q tangent, ∂f/∂η, ∂f/∂τ).
+def _fd_forward(robot, q, eta, tau, dynamics=None):
+    """Central differences of robot.eta_dot (or ``dynamics.eta_dot``): (∂f/∂q tangent, ∂f/∂η, ∂f/∂τ).
 
     Through the compiled path without input checks (``robot.eta_dot`` minus its checks:
     tested equal elsewhere), to keep TIAGo's 100 states × 294 evaluations quick."""
     model = robot.model
-    fast = robot.dynamics.fast
-    f = robot.eta_dot if fast is None else fast.eta_dot
+    dyn = robot.dynamics if dynamics is None else dynamics
+    f = dyn.eta_dot if dyn.fast is None else dyn.fast.eta_dot
 
     def col(fp, fm, h):
         return (fp - fm) / (2 * h)
@@ -127,6 +128,60 @@ def test_finite_difference_fallback_for_maps_without_analytic_derivatives(omni, 
         assert _rel(b.dq, a.dq) <= 1e-7
         assert _rel(b.deta, a.deta) <= 1e-7
         assert _rel(b.dtau, a.dtau) <= 1e-12
+
+
+class _WavyCoupling(LinearCoupling):
+    """A coupling whose gains depend on q (``G(q) = G₀ (1 + k sin q₁)``): S(q) and the
+    constraint A(q) = [-G(q), I] both vary, so the constraint force r = Aᵀλ has a component
+    along ∂S/∂q — the ``(∂S/∂q)ᵀ r`` term of the chain rule is not zero (for the built-in maps
+    A is constant and ``A ∂S = -∂A S = 0`` makes it vanish).  No analytic ``dS_dq``: the
+    finite-difference fallback supplies ∂S and ∂(Ṡη)."""
+
+    k = 0.4
+    constant = False
+
+    def _gain(self, q):
+        return 1.0 + self.k * np.sin(q[self.q_idx_independent[0]])
+
+    def S(self, q):
+        return np.vstack([np.eye(len(self.names)), self.G * self._gain(q)])
+
+    def Sdot(self, q, eta):
+        rate = self.k * np.cos(q[self.q_idx_independent[0]]) * eta[0]
+        return np.vstack([np.zeros((len(self.names), len(self.names))), self.G * rate])
+
+    def constraints(self, q):
+        return np.hstack([-self.G * self._gain(q), np.eye(len(self.dependent))])
+
+
+def test_chain_rule_through_q_dependent_constraints(omni):
+    """Generic path (no S₀ R_b form) with a q-dependent coupling on the omni arm."""
+    wavy = copy.copy(omni.coupling)
+    wavy.__class__ = _WavyCoupling
+    maps = [wavy if m is omni.coupling else m for m in omni.reduction.maps]
+    red = Reduction(omni.nv, maps, joint_order=omni.description.joint_order or omni.joint_names)
+    dyn = ReducedDynamics(omni.model, red, omni.B)
+    assert dyn.fast is None
+    deriv = ReducedDerivatives(dyn)
+    rng = np.random.default_rng(31)
+    worst, term = 0.0, 0.0
+    for _ in range(20):
+        q, eta = omni.random_state(rng)
+        tau = rng.uniform(-3, 3, omni.nu)
+        d = deriv(q, eta, tau)
+        for J, J_fd in zip((d.dq, d.deta, d.dtau), _fd_forward(omni, q, eta, tau, dynamics=dyn)):
+            worst = max(worst, _rel(J, J_fd))
+        # the (∂S/∂q)ᵀ r term is large here: dropping it would fail the comparison above
+        S = red.S(q)
+        v, a = S @ eta, S @ d.eta_dot + red.Sdot_eta(q, eta)
+        r = pin.rnea(omni.model, omni.model.createData(), q, v, a) - omni.B @ tau
+        dS = deriv.S_derivatives(q, eta)[0]
+        assert dS  # S depends on q₁
+        Dinv_term = np.linalg.solve(S.T @ mass_matrix(omni.model, omni.model.createData(), q) @ S,
+                                    np.column_stack([dS[j].T @ r for j in dS]))
+        term = max(term, np.abs(Dinv_term).max() / max(1.0, np.abs(d.dq).max()))
+    assert worst <= TOL, worst
+    assert term > 1e3 * TOL, term
 
 
 @pytest.mark.parametrize(

@@ -22,7 +22,10 @@ so ``∂η̇/∂x = -D̄⁻¹ ∂g/∂x`` for ``x ∈ {q, η, τ}``.  Pinocchio'
     \qquad \partial g/\partial\tau = -S^T B = -P,
 
 where ``r = rnea(q, v, v̇) - Bτ`` is **not** zero at the solution (it is the constraint
-force ``Aᵀλ``; only ``Sᵀr`` vanishes), so the ``(∂_j S)ᵀ r`` term matters.
+force ``Aᵀλ``; only ``Sᵀr`` vanishes), so the ``(∂_j S)ᵀ r`` term is kept.  It equals
+``(A ∂_j S)ᵀ λ = -(∂_j A S)ᵀ λ``: zero when the constraint matrix A does not depend on q, as
+for every built-in map (their A is constant in the body frame), and not zero for maps with
+q-dependent constraints (``tests/test_derivatives.py`` checks one).
 
 Conventions: ``∂f/∂q`` has ``nv`` columns, the tangent directions of Pinocchio's
 configuration manifold — column ``j`` is ``d/dε f(integrate(model, q, ε e_j), η, τ)`` at
@@ -32,11 +35,18 @@ joints included (f is defined on the whole tree manifold; an admissible motion
 ``δq = S(q) δη`` combines them).  ``∂f/∂η`` is ``(n_η, n_η)`` in ``Reduction.names`` order,
 ``∂f/∂τ = D̄⁻¹ P`` is ``(n_η, n_u)`` in the actuators' order.
 
-The derivatives of S and ``Ṡη`` come from each velocity map's :meth:`~.maps.VelocityMap.dS_dq`
-and :meth:`~.maps.VelocityMap.dSdot_eta` — analytic for every built-in map (zero for the
-constant ones; ``S = S₀ R_b(θ)`` for a world-frame omni base).  A map that returns ``None``
-(no analytic form) is differentiated by central finite differences on the manifold, step
-:data:`FD_EPS` (truncation error ~ ε², round-off ~ 1e-16/ε: about 1e-10 relative).
+Three paths, the same numbers (tested to 1e-9): a constant S (differential bases, body-frame
+omni bases, TIAGo) needs only Pinocchio's derivatives projected (large S by index gathers);
+``S = S₀ R_b(θ)`` (a world-frame omni base, :mod:`.fast`) has closed forms for ``∂S/∂θ``,
+``Ṡη`` and their derivatives (:meth:`ReducedDerivatives._rotating`); any other reduction
+takes them from each velocity map's :meth:`~.maps.VelocityMap.dS_dq` and
+:meth:`~.maps.VelocityMap.dSdot_eta` (analytic for every built-in map).  A map that returns
+``None`` there (no analytic form) is differentiated by central finite differences on the
+manifold, step :data:`FD_EPS` (truncation ~ ε², round-off ~ 1e-16/ε: about 1e-10 relative).
+
+Cost: one ``eta_dot`` (crba + rnea + the compiled projection), one
+``computeRNEADerivatives``, a few products and one solve with ``nv + nη + nu`` right-hand
+sides; see :mod:`mmdyn.perf.derivatives` for the measured ratio to one ``eta_dot``.
 """
 
 from __future__ import annotations
@@ -94,7 +104,8 @@ class ReducedDerivatives:
         if self._form is not None:
             S0, rot = self._form
             self._S0 = S0
-            self._P0 = S0.T @ self.B
+            self._S0T = np.ascontiguousarray(S0.T)
+            self._mP0 = -(S0.T @ self.B)  # the solve negates [∂g/∂q, ∂g/∂η, -P] at once
             self._sparse = _SparseColumns(S0) if rot is None and self.nv > _DENSE_NV else None
             if rot is not None:
                 ix, iy, it, ic = rot
@@ -188,28 +199,28 @@ class ReducedDerivatives:
         else:
             rhs, D = self._rotating(q, eta, eta_dot, tau)
         nv, ne = self.nv, self.n_eta
-        rhs[:, : nv + ne] *= -1.0
         X = _spd_solve(D, rhs)
+        X *= -1.0  # ∂η̇/∂x = -D̄⁻¹ ∂g/∂x, with ∂g/∂τ = -P
         return ForwardDerivatives(eta_dot=eta_dot, dq=X[:, :nv], deta=X[:, nv : nv + ne], dtau=X[:, nv + ne :])
 
 
-    # the three ways to ∂g: each returns (rhs = [∂g/∂q, ∂g/∂η, P], D̄)
+    # the three ways to ∂g: each returns (rhs = [∂g/∂q, ∂g/∂η, ∂g/∂τ = -P], D̄)
     def _constant(self, q, eta, eta_dot):
         """S = S₀ constant: ∂g/∂q = Sᵀ ∂_q rnea, ∂g/∂η = Sᵀ ∂_v rnea S."""
         S, nv, ne = self._S0, self.nv, self.n_eta
         dtau_dq, dtau_dv, M = pin.computeRNEADerivatives(self.model, self.data, q, S @ eta, S @ eta_dot)
-        rhs = np.empty((ne, nv + ne + self.nu))
         sp = self._sparse
-        if sp is None:
-            rhs[:, :nv] = S.T @ dtau_dq
-            rhs[:, nv : nv + ne] = (S.T @ dtau_dv) @ S
-            D = (S.T @ M) @ S
+        if sp is None:  # small: few, dense products (each numpy call costs ~1 µs)
+            T = self._S0T @ np.hstack([dtau_dq, dtau_dv, M])
+            U = T[:, nv:].reshape(ne, 2, nv) @ S
+            return np.hstack([T[:, :nv], U[:, 0], self._mP0]), U[:, 1]
         else:
+            rhs = np.empty((ne, nv + ne + self.nu))
             sp.StX(dtau_dq, rhs[:, :nv])
             sp.XS(sp.StX(dtau_dv), rhs[:, nv : nv + ne])
             D = sp.XS(sp.StX(M))
-        rhs[:, nv + ne :] = self._P0
-        return rhs, D
+            rhs[:, nv + ne :] = self._mP0
+            return rhs, D
 
     def _rotating(self, q, eta, eta_dot, tau):
         r"""S = S₀ R_b(θ) (world-frame omni base): closed forms of ∂S/∂θ and of ``c = Ṡη``.
@@ -249,7 +260,7 @@ class ReducedDerivatives:
         dc_deta[:, iy] = w * dSy
         dc_deta[:, it] += dS_eta
         rhs[:, nv : nv + ne] = (ST @ dtau_dv) @ S + SM @ dc_deta
-        rhs[:, nv + ne :] = ST @ self.B
+        rhs[:, nv + ne :] = -(ST @ self.B)
         return rhs, SM @ S
 
     def _generic(self, q, eta, eta_dot, tau):
@@ -274,7 +285,7 @@ class ReducedDerivatives:
         else:
             rhs[:, :nv] = S.T @ dtau_dq
             rhs[:, nv : nv + ne] = S.T @ dtau_dv @ S
-        rhs[:, nv + ne :] = S.T @ B
+        rhs[:, nv + ne :] = -(S.T @ B)
         return rhs, S.T @ (M @ S)
 
 
