@@ -272,3 +272,21 @@ def test_step_derivatives_of_the_fast_step_and_bad_plants(diff, rng):
         StepDerivatives(ZOHStep(StateRate(diff, plant=Printed()), 0.005))
     with pytest.raises(MmdynError, match="shape"):
         ref(s[:-1], tau)
+
+
+@pytest.mark.parametrize("name", ["diff", "omni", "tiago"])
+def test_dS_eta_dq_equals_manifold_fd(robots, name):
+    """∂(S(q)η)/∂q of the step's kinematics, closed form and map-based, against FD."""
+    robot = robots[name]
+    rng = np.random.default_rng(77)
+    closed, generic = ReducedDerivatives(robot.dynamics), ReducedDerivatives(robot.dynamics, generic=True)
+    for _ in range(5):
+        q, eta = robot.random_state(rng)
+        h = 1e-6
+        fd = np.column_stack(
+            [(robot.S(robot.integrate(q, h * e)) @ eta - robot.S(robot.integrate(q, -h * e)) @ eta) / (2 * h)
+             for e in np.eye(robot.nv)]
+        )
+        a, b = closed.dS_eta_dq(q, eta), generic.dS_eta_dq(q, eta)
+        assert _rel(a, fd) <= TOL and _rel(b, a) <= 1e-12
+        assert (np.abs(a).max() > 0.1) == (name == "omni")  # only the world-frame omni S moves

@@ -172,14 +172,32 @@ class ReducedDerivatives:
             deta[:, k] = (m.Sdot(q, ep) @ ep - m.Sdot(q, em) @ em) / (2 * h)
         return out, deta
 
+    def kinematics(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, dict[int, np.ndarray]]:
+        """``(S(q), {j: ∂(S η)/∂q_j})`` at ``(q, η)`` (no input checks; only the tangent
+        directions S depends on).  The kinematics ``v = S(q) η`` of a simulation step."""
+        if self._form is not None:
+            S0, rot = self._form
+            if rot is None:
+                return S0, {}
+            ix, iy, it, ic, jt = self._rot
+            cs, sn = q[ic], q[ic + 1]
+            s0x, s0y = self._s0x, self._s0y
+            S = S0.copy()
+            S[:, ix] = cs * s0x - sn * s0y
+            S[:, iy] = sn * s0x + cs * s0y
+            return S, {jt: eta[ix] * (-sn * s0x - cs * s0y) + eta[iy] * (cs * s0x - sn * s0y)}
+        S = self.reduction.S(q)
+        if not self._varying:
+            return S, {}
+        return S, {j: dSj @ eta for j, dSj in self.S_derivatives(q, eta)[0].items()}
+
     def dS_eta_dq(self, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
         """``∂(S(q) η)/∂q`` (nv, nv), tangent coordinates: how ``v`` moves with q at fixed η."""
         q = check_configuration(self.model, q)
         eta = check_vector(eta, self.n_eta, "eta")
         out = np.zeros((self.nv, self.nv))
-        if self._varying:
-            for j, dSj in self.S_derivatives(q, eta)[0].items():
-                out[:, j] = dSj @ eta
+        for j, col in self.kinematics(q, eta)[1].items():
+            out[:, j] = col
         return out
 
     # -------------------------------------------------------------- forward dynamics

@@ -80,7 +80,6 @@ class StepDerivatives:
         self.n = self.nx + self.n_eta
         self.nu = self.robot.nu
         self._kin = ReducedDerivatives(self.robot.dynamics)
-        self._varying = bool(self._kin._varying)
 
     def rate_jacobians(self, s: np.ndarray, tau: np.ndarray):
         """``(ṡ, ∂ṡ/∂s, ∂ṡ/∂τ)`` at one state (``ṡ`` exactly the step's ``rate(s, τ)``)."""
@@ -93,16 +92,15 @@ class StepDerivatives:
         x, eta = s[:nx], s[nx:]
         q = self.rate.coords.to_q(x)
         fd = self.plant.eta_dot_derivatives(q, eta, tau)
-        red = self.robot.reduction
-        S = red.S(q)
+        S, dv = self._kin.kinematics(q, eta)
         v = S @ eta
         c, sn = np.cos(x[2]), np.sin(x[2])
         J = np.empty((self.n, self.n))
         # ∂ẋ/∂x = W (∂v/∂q) W⁻¹ + (dW/dθ v) e_θᵀ
         Jxx = np.zeros((nx, nx))
-        if self._varying:
-            for j, dSj in self._kin.S_derivatives(q, eta)[0].items():
-                Jxx[:, j] = dSj @ eta
+        if dv:
+            for j, col in dv.items():
+                Jxx[:, j] = col
             _left_W(Jxx, c, sn)
             _right_Winv(Jxx, c, sn)
         Jxx[0, 2] += -sn * v[0] - c * v[1]
