@@ -210,13 +210,13 @@ class ReducedDerivatives:
             eta_dot = dyn.fast.eta_dot(q, eta, tau)
         else:
             eta_dot = dyn.eta_dot(q, eta, tau)
+        nv, ne = self.nv, self.n_eta
         if self._form is None:
             rhs, D = self._generic(q, eta, eta_dot, tau)
         elif self._form[1] is None:
             rhs, D = self._constant(q, eta, eta_dot)
         else:
-            rhs, D = self._rotating(q, eta, eta_dot, tau)
-        nv, ne = self.nv, self.n_eta
+            return self._rotating(q, eta, eta_dot)
         X = _spd_solve(D, rhs)
         X *= -1.0  # ∂η̇/∂x = -D̄⁻¹ ∂g/∂x, with ∂g/∂τ = -P
         return ForwardDerivatives(eta_dot=eta_dot, dq=X[:, :nv], deta=X[:, nv : nv + ne], dtau=X[:, nv + ne :])
@@ -240,46 +240,55 @@ class ReducedDerivatives:
             rhs[:, nv + ne :] = self._mP0
             return rhs, D
 
-    def _rotating(self, q, eta, eta_dot, tau):
-        r"""S = S₀ R_b(θ) (world-frame omni base): closed forms of ∂S/∂θ and of ``c = Ṡη``.
+    def _rotating(self, q, eta, eta_dot) -> ForwardDerivatives:
+        r"""S = S₀ R_b(θ) (world-frame omni base), through the body-frame system.
 
-        With ``(η_x, η_y, ω)`` the world-frame base rates, ``S₀ᵢ`` S₀'s columns for η_x,
-        η_y and ``Sᵢ`` S's: ``∂S/∂θ`` has the columns ``∂S_x = -s S₀ₓ - c S₀ᵧ``,
-        ``∂S_y = c S₀ₓ - s S₀ᵧ``; ``c = ω ∂S/∂θ η``, ``∂c/∂θ = -ω (S_x η_x + S_y η_y)``,
-        ``∂c/∂η = ω ∂S/∂θ + (∂S/∂θ η) e_ωᵀ``.
+        With ``η_b = R_b η`` the system is the constant-S₀ one, ``η̇_b = f₀(q, η_b, τ)``
+        (v = S₀ η_b, v̇ = S₀ η̇_b), and ``R_bᵀ Ṙ_b = ω K`` is constant (``Kη = (η_y, -η_x)`` on
+        the base's world-frame columns, ω = θ̇), so
+
+        .. math::
+            f = R_b^T f_0(q, R_b\eta, \tau) - \omega K\eta, \qquad
+            \partial_\tau f = R_b^T \partial_\tau f_0, \qquad
+            \partial_\eta f = R_b^T \partial_{\eta_b} f_0\, R_b - \omega K - (K\eta)\, e_\omega^T,
+
+            \partial_q f = R_b^T \partial_q f_0 \;+\; e_\theta\text{-column: }
+            R_b'^T f_0 + R_b^T \partial_{\eta_b} f_0\, R_b'\eta .
+
+        (Equal to the map-based chain rule through ∂S/∂θ and Ṡη, tested to 1e-9.)
         """
         ix, iy, it, ic, jt = self._rot
         nv, ne = self.nv, self.n_eta
         cs, sn = q[ic], q[ic + 1]
-        s0x, s0y = self._s0x, self._s0y
-        S = self._S0.copy()
-        S[:, ix] = cs * s0x - sn * s0y
-        S[:, iy] = sn * s0x + cs * s0y
-        dSx = -sn * s0x - cs * s0y
-        dSy = cs * s0x - sn * s0y
         ex, ey, w = eta[ix], eta[iy], eta[it]
-        dS_eta = ex * dSx + ey * dSy
-        v = S @ eta
-        a = S @ eta_dot + w * dS_eta
-        dtau_dq, dtau_dv, M = pin.computeRNEADerivatives(self.model, self.data, q, v, a)
-        r = self.data.tau - self.B @ tau  # the constraint force Aᵀλ: Sᵀr = 0, r ≠ 0
-        dc_dth = -w * (S[:, ix] * ex + S[:, iy] * ey)
-        col = M @ (dc_dth + eta_dot[ix] * dSx + eta_dot[iy] * dSy) + dtau_dv @ dS_eta
-        rhs = np.empty((ne, nv + ne + self.nu))
-        ST = S.T
-        gq = rhs[:, :nv]
-        gq[:] = ST @ dtau_dq
-        gq[:, jt] += ST @ col
-        gq[ix, jt] += dSx @ r
-        gq[iy, jt] += dSy @ r
-        SM = ST @ M
-        dc_deta = np.zeros((nv, ne))
-        dc_deta[:, ix] = w * dSx
-        dc_deta[:, iy] = w * dSy
-        dc_deta[:, it] += dS_eta
-        rhs[:, nv : nv + ne] = (ST @ dtau_dv) @ S + SM @ dc_deta
-        rhs[:, nv + ne :] = -(ST @ self.B)
-        return rhs, SM @ S
+        eb = eta.copy()
+        eb[ix], eb[iy] = cs * ex + sn * ey, -sn * ex + cs * ey
+        fx, fy = eta_dot[ix] + w * ey, eta_dot[iy] - w * ex  # f + ωKη
+        f0 = eta_dot.copy()
+        f0[ix], f0[iy] = cs * fx + sn * fy, -sn * fx + cs * fy
+        rhs, D = self._constant(q, eb, f0)
+        X = _spd_solve(D, rhs)
+        X *= -1.0  # [∂f₀/∂q, ∂f₀/∂η_b, ∂f₀/∂τ]
+        # the θ column's extra terms, from ∂f₀/∂η_b before any rotation
+        Z = X[:, nv : nv + ne]
+        ux, uy = -sn * ex + cs * ey, -cs * ex - sn * ey  # R_b' η
+        extra = Z[:, ix] * ux + Z[:, iy] * uy  # ∂f₀/∂η_b R_b' η (rotated by R_bᵀ below)
+        extra[ix] -= f0[iy]  # + R_b R_b'ᵀ f₀ = (-f₀_y, f₀_x): R_b'ᵀ f₀ once rotated by R_bᵀ
+        extra[iy] += f0[ix]
+        X[:, jt] += extra
+        # rows: R_bᵀ
+        rx, ry = X[ix].copy(), X[iy]
+        X[ix] = cs * rx - sn * ry
+        X[iy] = sn * rx + cs * ry
+        # ∂f/∂η: right factor R_b, then -ωK - (Kη) e_ωᵀ
+        cx, cy = Z[:, ix].copy(), Z[:, iy]
+        Z[:, ix] = cs * cx - sn * cy
+        Z[:, iy] = sn * cx + cs * cy
+        Z[ix, iy] -= w
+        Z[iy, ix] += w
+        Z[ix, it] -= ey
+        Z[iy, it] += ex
+        return ForwardDerivatives(eta_dot=eta_dot, dq=X[:, :nv], deta=Z, dtau=X[:, nv + ne :])
 
     def _generic(self, q, eta, eta_dot, tau):
         """Any reduction: S, Ṡη and their derivatives from the velocity maps."""
