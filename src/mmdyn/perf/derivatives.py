@@ -10,10 +10,11 @@ state, so no memoised evaluation is reused), it times, interleaved in every repe
 * one ``ZOHStep`` of the simulator and its :class:`~mmdyn.simulation.derivatives.StepDerivatives`.
 
 It reports per-call wall-clock medians (µs) and the medians over repetitions of the
-ratios ``df/f`` (target: at most :data:`TARGET_RATIO`), ``dABA/ABA`` and ``dstep/step``;
-``process_time`` ratios too (CPU of the whole process, all BLAS threads, less sensitive
-to the other processes on a shared machine).  Benchmarks are not tests: nothing asserts a
-time.
+ratios ``df/f`` (target: at most :data:`TARGET_RATIO`), ``dABA/ABA`` and ``dstep/step``,
+and the same ratio in CPU time of the calling thread (``time.thread_time``: insensitive to
+the other processes of a shared machine, which can stretch wall-clock ratios 2× from one
+run to the next; the computations are single-threaded at these sizes).  Benchmarks are not
+tests: nothing asserts a time.
 """
 
 from __future__ import annotations
@@ -98,10 +99,10 @@ def bench_derivatives(
         for _ in range(repeat):
             rep = {}
             for key, (fn, n) in fns.items():
-                w0, c0 = time.perf_counter(), time.process_time()
+                w0, c0 = time.perf_counter(), time.thread_time()
                 fn()
                 rep[key] = (time.perf_counter() - w0) / n
-                rep[key + "_cpu"] = (time.process_time() - c0) / n
+                rep[key + "_cpu"] = (time.thread_time() - c0) / n
             reps.append(rep)
 
         def med(key):
@@ -116,30 +117,36 @@ def bench_derivatives(
             "f_us": med("f") * 1e6, "df_us": med("df") * 1e6, "df_over_f": ratio("df", "f"),
             "cpu_df_over_f": ratio("df_cpu", "f_cpu"),
             "aba_us": med("aba") * 1e6, "daba_us": med("daba") * 1e6, "daba_over_aba": ratio("daba", "aba"),
+            "f_cpu_us": med("f_cpu") * 1e6, "df_cpu_us": med("df_cpu") * 1e6,
+            "cpu_daba_over_aba": ratio("daba_cpu", "aba_cpu"),
             "step_us": med("step") * 1e6, "dstep_us": med("dstep") * 1e6, "dstep_over_step": ratio("dstep", "step"),
+            "cpu_dstep_over_step": ratio("dstep_cpu", "step_cpu"),
             "target_df_over_f": TARGET_RATIO,
         })  # fmt: skip
     return rows
 
 
 def format_derivatives_table(rows: list[dict]) -> str:
-    """A plain-text table of :func:`bench_derivatives`' rows."""
+    """A plain-text table of :func:`bench_derivatives`' rows (thread CPU time, then wall clock)."""
     head = (
-        f"{'robot':<7}{'nv':>4}{'nη':>4}{'f µs':>9}{'∂f µs':>9}{'∂f/f':>7}{'(cpu)':>7}"
-        f"{'ABA µs':>9}{'∂ABA µs':>9}{'∂ABA/ABA':>9}{'step µs':>9}{'∂step µs':>10}{'∂step/step':>11}"
+        f"{'robot':<7}{'nv':>4}{'nη':>4}{'f µs':>8}{'∂f µs':>8}{'∂f/f':>7}{'wall':>7}"
+        f"{'ABA µs':>8}{'∂ABA µs':>9}{'∂ABA/ABA':>10}{'step µs':>9}{'∂step µs':>10}{'∂step/step':>11}"
     )
     lines = [head]
     for r in rows:
         lines.append(
-            f"{r['robot']:<7}{r['nv']:>4}{r['n_eta']:>4}{r['f_us']:>9.1f}{r['df_us']:>9.1f}{r['df_over_f']:>7.2f}"
-            f"{r['cpu_df_over_f']:>7.2f}{r['aba_us']:>9.1f}{r['daba_us']:>9.1f}{r['daba_over_aba']:>9.2f}"
-            f"{r['step_us']:>9.1f}{r['dstep_us']:>10.1f}{r['dstep_over_step']:>11.2f}"
+            f"{r['robot']:<7}{r['nv']:>4}{r['n_eta']:>4}{r['f_cpu_us']:>8.1f}{r['df_cpu_us']:>8.1f}"
+            f"{r['cpu_df_over_f']:>7.2f}{r['df_over_f']:>7.2f}{r['aba_us']:>8.1f}{r['daba_us']:>9.1f}"
+            f"{r['cpu_daba_over_aba']:>10.2f}{r['step_us']:>9.1f}{r['dstep_us']:>10.1f}{r['cpu_dstep_over_step']:>11.2f}"
         )
-    met = [r["robot"] for r in rows if r["df_over_f"] <= TARGET_RATIO]
-    missed = [f"{r['robot']} ({r['df_over_f']:.2f}×)" for r in rows if r["df_over_f"] > TARGET_RATIO]
+    met = [r["robot"] for r in rows if r["cpu_df_over_f"] <= TARGET_RATIO]
+    missed = [f"{r['robot']} ({r['cpu_df_over_f']:.2f}×)" for r in rows if r["cpu_df_over_f"] > TARGET_RATIO]
+    lines.append(
+        f"f, ∂f: CPU µs per call (thread time); ∂f/f: CPU ratio, 'wall': wall-clock ratio; ratios are medians of "
+        f"{rows[0]['repeat'] if rows else 0} interleaved repetitions; ABA and step columns: wall µs, CPU ratio"
+    )
     lines.append(
         f"target ∂f ≤ {TARGET_RATIO:g}× f: met by {', '.join(met) or 'none'}"
         + (f"; missed by {', '.join(missed)}" if missed else "")
-        + f"  (medians of {rows[0]['repeat'] if rows else 0} interleaved repetitions, wall clock)"
     )
     return "\n".join(lines)

@@ -111,6 +111,7 @@ class ReducedDerivatives:
                 ix, iy, it, ic = rot
                 omni = next(m for m in red.maps if not m.constant)
                 self._rot = (ix, iy, it, ic, int(omni.v_idx[2]))  # + the θ tangent direction
+                self._xy = slice(ix, ix + 2) if iy == ix + 1 else [ix, iy]
                 self._s0x, self._s0y = S0[:, ix].copy(), S0[:, iy].copy()
 
     # -------------------------------------------------------------- kinematic terms
@@ -204,43 +205,51 @@ class ReducedDerivatives:
     def __call__(self, q, eta, tau) -> ForwardDerivatives:
         """``f`` and ``∂f/∂q`` (tangent), ``∂f/∂η``, ``∂f/∂τ`` at ``(q, η, τ)``."""
         dyn = self.dynamics
+        nv, ne = self.nv, self.n_eta
         q, eta = dyn._check(q, eta)
         tau = check_vector(tau, dyn.nu, "tau")
         if dyn.fast is not None:
             eta_dot = dyn.fast.eta_dot(q, eta, tau)
+            # the kernel has just projected D₀ = S₀ᵀ M S₀ into its work buffer (rows :nη, see
+            # fast._work_views): reuse it (for S₀ R_b(θ), D₀ is what the body-frame system needs)
+            D0 = dyn.fast.layout.work[:ne, :ne].copy()
         else:
             eta_dot = dyn.eta_dot(q, eta, tau)
-        nv, ne = self.nv, self.n_eta
+            D0 = None
         if self._form is None:
             rhs, D = self._generic(q, eta, eta_dot, tau)
         elif self._form[1] is None:
-            rhs, D = self._constant(q, eta, eta_dot)
+            rhs, D = self._constant(q, eta, eta_dot, D0)
         else:
-            return self._rotating(q, eta, eta_dot)
+            return self._rotating(q, eta, eta_dot, D0)
         X = _spd_solve(D, rhs)
         X *= -1.0  # ∂η̇/∂x = -D̄⁻¹ ∂g/∂x, with ∂g/∂τ = -P
         return ForwardDerivatives(eta_dot=eta_dot, dq=X[:, :nv], deta=X[:, nv : nv + ne], dtau=X[:, nv + ne :])
 
 
     # the three ways to ∂g: each returns (rhs = [∂g/∂q, ∂g/∂η, ∂g/∂τ = -P], D̄)
-    def _constant(self, q, eta, eta_dot):
-        """S = S₀ constant: ∂g/∂q = Sᵀ ∂_q rnea, ∂g/∂η = Sᵀ ∂_v rnea S."""
+    def _constant(self, q, eta, eta_dot, D=None):
+        """S = S₀ constant: ∂g/∂q = Sᵀ ∂_q rnea, ∂g/∂η = Sᵀ ∂_v rnea S (``D``: D₀ if known)."""
         S, nv, ne = self._S0, self.nv, self.n_eta
         dtau_dq, dtau_dv, M = pin.computeRNEADerivatives(self.model, self.data, q, S @ eta, S @ eta_dot)
         sp = self._sparse
         if sp is None:  # small: few, dense products (each numpy call costs ~1 µs)
-            T = self._S0T @ np.hstack([dtau_dq, dtau_dv, M])
-            U = T[:, nv:].reshape(ne, 2, nv) @ S
-            return np.hstack([T[:, :nv], U[:, 0], self._mP0]), U[:, 1]
+            if D is None:
+                T = self._S0T @ np.hstack([dtau_dq, dtau_dv, M])
+                U = T[:, nv:].reshape(ne, 2, nv) @ S
+                return np.hstack([T[:, :nv], U[:, 0], self._mP0]), U[:, 1]
+            T = self._S0T @ np.hstack([dtau_dq, dtau_dv])
+            return np.hstack([T[:, :nv], T[:, nv:] @ S, self._mP0]), D
         else:
             rhs = np.empty((ne, nv + ne + self.nu))
             sp.StX(dtau_dq, rhs[:, :nv])
             sp.XS(sp.StX(dtau_dv), rhs[:, nv : nv + ne])
-            D = sp.XS(sp.StX(M))
+            if D is None:
+                D = sp.XS(sp.StX(M))
             rhs[:, nv + ne :] = self._mP0
             return rhs, D
 
-    def _rotating(self, q, eta, eta_dot) -> ForwardDerivatives:
+    def _rotating(self, q, eta, eta_dot, D0=None) -> ForwardDerivatives:
         r"""S = S₀ R_b(θ) (world-frame omni base), through the body-frame system.
 
         With ``η_b = R_b η`` the system is the constant-S₀ one, ``η̇_b = f₀(q, η_b, τ)``
@@ -259,31 +268,29 @@ class ReducedDerivatives:
         """
         ix, iy, it, ic, jt = self._rot
         nv, ne = self.nv, self.n_eta
-        cs, sn = q[ic], q[ic + 1]
-        ex, ey, w = eta[ix], eta[iy], eta[it]
+        cs, sn = q[ic : ic + 2].tolist()  # Python floats: cheaper scalar arithmetic
+        el, fl = eta.tolist(), eta_dot.tolist()
+        ex, ey, w = el[ix], el[iy], el[it]
         eb = eta.copy()
         eb[ix], eb[iy] = cs * ex + sn * ey, -sn * ex + cs * ey
-        fx, fy = eta_dot[ix] + w * ey, eta_dot[iy] - w * ex  # f + ωKη
+        fx, fy = fl[ix] + w * ey, fl[iy] - w * ex  # f + ωKη
         f0 = eta_dot.copy()
-        f0[ix], f0[iy] = cs * fx + sn * fy, -sn * fx + cs * fy
-        rhs, D = self._constant(q, eb, f0)
+        f0x, f0y = cs * fx + sn * fy, -sn * fx + cs * fy
+        f0[ix], f0[iy] = f0x, f0y
+        rhs, D = self._constant(q, eb, f0, D0)
         X = _spd_solve(D, rhs)
         X *= -1.0  # [∂f₀/∂q, ∂f₀/∂η_b, ∂f₀/∂τ]
-        # the θ column's extra terms, from ∂f₀/∂η_b before any rotation
+        xy = self._xy  # the base's (η_x, η_y) rows/columns: a slice when adjacent
         Z = X[:, nv : nv + ne]
-        ux, uy = -sn * ex + cs * ey, -cs * ex - sn * ey  # R_b' η
-        extra = Z[:, ix] * ux + Z[:, iy] * uy  # ∂f₀/∂η_b R_b' η (rotated by R_bᵀ below)
-        extra[ix] -= f0[iy]  # + R_b R_b'ᵀ f₀ = (-f₀_y, f₀_x): R_b'ᵀ f₀ once rotated by R_bᵀ
-        extra[iy] += f0[ix]
+        # the θ column's extra terms (before the rotations): ∂f₀/∂η_b R_b'η, and R_b R_b'ᵀ f₀
+        # = (-f₀_y, f₀_x), which is R_b'ᵀ f₀ once the rows are rotated by R_bᵀ below
+        extra = Z[:, xy] @ np.array([-sn * ex + cs * ey, -cs * ex - sn * ey])
+        extra[ix] -= f0y
+        extra[iy] += f0x
         X[:, jt] += extra
-        # rows: R_bᵀ
-        rx, ry = X[ix].copy(), X[iy]
-        X[ix] = cs * rx - sn * ry
-        X[iy] = sn * rx + cs * ry
-        # ∂f/∂η: right factor R_b, then -ωK - (Kη) e_ωᵀ
-        cx, cy = Z[:, ix].copy(), Z[:, iy]
-        Z[:, ix] = cs * cx - sn * cy
-        Z[:, iy] = sn * cx + cs * cy
+        Rt = np.array([[cs, -sn], [sn, cs]])  # R_bᵀ on the (x, y) block
+        X[xy] = Rt @ X[xy]  # rows: R_bᵀ
+        Z[:, xy] = Z[:, xy] @ Rt.T  # ∂f/∂η: right factor R_b, then -ωK - (Kη) e_ωᵀ
         Z[ix, iy] -= w
         Z[iy, ix] += w
         Z[ix, it] -= ey
