@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Benchmark the analytic derivatives against one evaluation of the reduced dynamics.
 
-    python scripts/derivatives_bench.py [diff omni tiago ...] [--states 200] [--repeat 7] [--json out.json]
+    python scripts/derivatives_bench.py [diff omni omni-body tiago ...] [--states 200] [--repeat 7] [--json out.json]
 
 Prints, per robot, the cost of ``robot.eta_dot`` (f) and ``robot.eta_dot_derivatives``
 (∂f), their ratio (target ≤ 4), Pinocchio's own ABA / ABA-derivatives on the tree for
@@ -17,7 +17,7 @@ from mmdyn.perf.derivatives import bench_derivatives, format_derivatives_table
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("robots", nargs="*", default=["diff", "omni", "tiago"])
+    ap.add_argument("robots", nargs="*", default=["diff", "omni", "omni-body", "tiago"])
     ap.add_argument("--states", type=int, default=200)
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--json", default=None, help="also write the rows to this JSON file")

@@ -290,3 +290,15 @@ def test_dS_eta_dq_equals_manifold_fd(robots, name):
         a, b = closed.dS_eta_dq(q, eta), generic.dS_eta_dq(q, eta)
         assert _rel(a, fd) <= TOL and _rel(b, a) <= 1e-12
         assert (np.abs(a).max() > 0.1) == (name == "omni")  # only the world-frame omni S moves
+
+
+def test_derivatives_benchmark_runs_and_formats():
+    """The benchmark's plumbing (no timing is asserted)."""
+    from mmdyn.perf.derivatives import TARGET_RATIO, bench_derivatives, format_derivatives_table
+
+    rows = bench_derivatives(["diff"], states=3, repeat=1)
+    assert rows[0]["robot"] == "diff" and rows[0]["nv"] == 7 and rows[0]["n_eta"] == 4
+    for key in ("f_us", "df_us", "df_over_f", "cpu_df_over_f", "daba_over_aba", "dstep_over_step"):
+        assert np.isfinite(rows[0][key]) and rows[0][key] > 0
+    text = format_derivatives_table(rows)
+    assert "diff" in text and f"{TARGET_RATIO:g}×" in text

@@ -34,16 +34,20 @@ TARGET_RATIO = 4.0
 
 
 def _load(name: str):
+    """A built-in robot; ``"omni-body"``: the omni robot with body-frame base velocities."""
     from .. import load
     from ..description import MmdynWarning
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", MmdynWarning)  # TIAGo's antenna inertias
+        if name == "omni-body":
+            return load("omni", base_velocity="body")
         return load(name)
 
 
 def bench_derivatives(
-    robots: Sequence[str] = ("diff", "omni", "tiago"), *, states: int = 200, repeat: int = 7, seed: int = 14
+    robots: Sequence[str] = ("diff", "omni", "omni-body", "tiago"), *, states: int = 200, repeat: int = 7,
+    seed: int = 14,
 ) -> list[dict]:
     """Time f, its derivatives, Pinocchio's ABA and its derivatives, a step and its
     derivatives, per robot (see the module docstring); returns one dict per robot."""
@@ -129,13 +133,13 @@ def bench_derivatives(
 def format_derivatives_table(rows: list[dict]) -> str:
     """A plain-text table of :func:`bench_derivatives`' rows (thread CPU time, then wall clock)."""
     head = (
-        f"{'robot':<7}{'nv':>4}{'nη':>4}{'f µs':>8}{'∂f µs':>8}{'∂f/f':>7}{'wall':>7}"
+        f"{'robot':<10}{'nv':>4}{'nη':>4}{'f µs':>8}{'∂f µs':>8}{'∂f/f':>7}{'wall':>7}"
         f"{'ABA µs':>8}{'∂ABA µs':>9}{'∂ABA/ABA':>10}{'step µs':>9}{'∂step µs':>10}{'∂step/step':>11}"
     )
     lines = [head]
     for r in rows:
         lines.append(
-            f"{r['robot']:<7}{r['nv']:>4}{r['n_eta']:>4}{r['f_cpu_us']:>8.1f}{r['df_cpu_us']:>8.1f}"
+            f"{r['robot']:<10}{r['nv']:>4}{r['n_eta']:>4}{r['f_cpu_us']:>8.1f}{r['df_cpu_us']:>8.1f}"
             f"{r['cpu_df_over_f']:>7.2f}{r['df_over_f']:>7.2f}{r['aba_us']:>8.1f}{r['daba_us']:>9.1f}"
             f"{r['cpu_daba_over_aba']:>10.2f}{r['step_us']:>9.1f}{r['dstep_us']:>10.1f}{r['cpu_dstep_over_step']:>11.2f}"
         )
