@@ -527,15 +527,16 @@ class MobileManipulator:
             f"n_eta={self.n_eta}, nu={self.nu})"
         )
 
-    def eta_dot_derivatives(self, q, eta, tau):
+    def eta_dot_derivatives(self, q, eta, tau) -> Any:
         """η̇ = f(q, η, τ) and its analytic Jacobians ∂f/∂q (nv columns: tangent coordinates of
         ``pinocchio.integrate``, the base's body-frame twist), ∂f/∂η and ∂f/∂τ.
 
         Returns a :class:`mmdyn.reduction.derivatives.ForwardDerivatives` with fields
-        ``eta_dot``, ``dq``, ``deta``, ``dtau`` (see that module for the chain rule).
+        ``eta_dot``, ``dq``, ``deta``, ``dtau`` (see that module for the chain rule and
+        ``README.md``'s Derivatives section for the conventions).
         """
         deriv = self.__dict__.get("_derivatives")
-        if deriv is None:
+        if deriv is None or deriv.dynamics is not self.dynamics:  # (a copy with new dynamics)
             from .reduction.derivatives import ReducedDerivatives
 
             deriv = self.__dict__["_derivatives"] = ReducedDerivatives(self.dynamics)
