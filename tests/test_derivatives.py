@@ -2,20 +2,24 @@
 finite differences on the configuration manifold.
 
 Error measure (every Jacobian block separately): ``max|J - J_fd| / max(1, max|J_fd|)``,
-tolerance 1e-6.  Finite-difference steps: q along the tangent, ``pin.integrate(model, q,
-±1e-5 e_j)`` (truncation ~1e-10, round-off ~1e-11 relative); η with 1e-3 and τ with 1e-2
-— f is quadratic in η and linear in τ, so a central difference is exact there up to
-round-off.  For the step (nonlinear in τ through the stages) τ uses 1e-4.
+tolerance 1e-6.  Finite differences: q along the tangent, ``pin.integrate(model, q,
+k h e_j)`` for k = ±1, ±2, h = 1e-3, the fourth-order central stencil (a second-order one
+needs h ~ 1e-5 and then loses ~1e-7 to round-off: TIAGo's light links reach |η̇| ~ 1e6
+rad/s² at random states); η with 0.1 and τ with 1e-2, two-point — f is quadratic in η and
+linear in τ, so a central difference is exact there up to round-off, which a larger step
+shrinks.  For the step (nonlinear in τ through the stages) s uses 1e-5 and τ 1e-4.
 """
 
 from __future__ import annotations
 
 import copy
+import warnings
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
+import mmdyn
 from mmdyn.dynamics import mass_matrix
 from mmdyn.exceptions import DimensionError, InvalidStateError, MmdynError
 from mmdyn.reduction import LinearCoupling, OmniDrive, ReducedDerivatives, ReducedDynamics, Reduction
@@ -24,7 +28,7 @@ from mmdyn.simulation.derivatives import StepDerivatives
 from mmdyn.simulation.fast import FastZOHStep
 
 TOL = 1e-6
-EPS_Q, EPS_ETA, EPS_TAU = 1e-5, 1e-3, 1e-2
+EPS_Q, EPS_ETA, EPS_TAU = 1e-3, 1e-1, 1e-2
 N_STATES = 100
 
 
@@ -33,7 +37,8 @@ def _rel(J, J_fd) -> float:
 
 
 def _fd_forward(robot, q, eta, tau, dynamics=None):
-    """Central differences of robot.eta_dot (or ``dynamics.eta_dot``): (∂f/∂q tangent, ∂f/∂η, ∂f/∂τ).
+    """Central differences of robot.eta_dot (or ``dynamics.eta_dot``): (∂f/∂q tangent, ∂f/∂η, ∂f/∂τ)
+    (see the module docstring for the steps).
 
     Through the compiled path without input checks (``robot.eta_dot`` minus its checks:
     tested equal elsewhere), to keep TIAGo's 100 states × 294 evaluations quick."""
@@ -44,10 +49,11 @@ def _fd_forward(robot, q, eta, tau, dynamics=None):
     def col(fp, fm, h):
         return (fp - fm) / (2 * h)
 
-    Jq = np.column_stack(
-        [col(f(pin.integrate(model, q, EPS_Q * e), eta, tau), f(pin.integrate(model, q, -EPS_Q * e), eta, tau), EPS_Q)
-         for e in np.eye(model.nv)]
-    )
+    def dq(e):  # fourth-order central difference along the tangent direction e
+        fq = [f(pin.integrate(model, q, k * EPS_Q * e), eta, tau) for k in (2, 1, -1, -2)]
+        return (8.0 * (fq[1] - fq[2]) - (fq[0] - fq[3])) / (12.0 * EPS_Q)
+
+    Jq = np.column_stack([dq(e) for e in np.eye(model.nv)])
     Je = np.column_stack([col(f(q, eta + EPS_ETA * e, tau), f(q, eta - EPS_ETA * e, tau), EPS_ETA) for e in np.eye(robot.n_eta)])
     Jt = np.column_stack([col(f(q, eta, tau + EPS_TAU * e), f(q, eta, tau - EPS_TAU * e), EPS_TAU) for e in np.eye(robot.nu)])
     return Jq, Je, Jt
@@ -65,9 +71,16 @@ def _worst(robot, deriv, n, seed):
     return worst
 
 
-@pytest.mark.parametrize("name", ["diff", "omni", "omni_body", "tiago"])
-def test_forward_derivatives_equal_manifold_fd(robots, name):
-    robot = robots[name]
+@pytest.fixture(scope="module")
+def all_robots(robots):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mmdyn.MmdynWarning)
+        return {**robots, "tiago_no_hand": mmdyn.load("tiago_no_hand")}
+
+
+@pytest.mark.parametrize("name", ["diff", "omni", "omni_body", "tiago", "tiago_no_hand"])
+def test_forward_derivatives_equal_manifold_fd(all_robots, name):
+    robot = all_robots[name]
     worst = _worst(robot, robot.eta_dot_derivatives, N_STATES, seed=1400 + len(name))
     assert worst.max() <= TOL, f"{name}: worst relative error (dq, deta, dtau) = {worst}"
 
