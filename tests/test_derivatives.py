@@ -315,3 +315,16 @@ def test_derivatives_benchmark_runs_and_formats():
         assert np.isfinite(rows[0][key]) and rows[0][key] > 0
     text = format_derivatives_table(rows)
     assert "diff" in text and f"{TARGET_RATIO:g}×" in text
+
+
+def test_sparse_column_products_equal_dense(tiago):
+    """The index-gather products used for large constant S (TIAGo's S and P = SᵀB)."""
+    from mmdyn.reduction.derivatives import _SparseColumns
+
+    rng = np.random.default_rng(5)
+    S = tiago.reduction.S(tiago.neutral())
+    for M in (S, S.T @ tiago.B, 3.0 * np.eye(5), rng.standard_normal((6, 4))):
+        sp = _SparseColumns(M)
+        X, Y = rng.standard_normal((M.shape[0], 7)), rng.standard_normal((7, M.shape[0]))
+        np.testing.assert_allclose(sp.StX(X), M.T @ X, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(sp.XS(Y), Y @ M, rtol=0, atol=1e-14)

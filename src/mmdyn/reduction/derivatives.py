@@ -107,6 +107,7 @@ class ReducedDerivatives:
             self._S0T = np.ascontiguousarray(S0.T)
             self._mP0 = -(S0.T @ self.B)  # the solve negates [∂g/∂q, ∂g/∂η, -P] at once
             self._sparse = _SparseColumns(S0) if rot is None and self.nv > _DENSE_NV else None
+            self._sparse_P = None if self._sparse is None else _SparseColumns(S0.T @ self.B)
             if rot is not None:
                 ix, iy, it, ic = rot
                 omni = next(m for m in red.maps if not m.constant)
@@ -220,6 +221,12 @@ class ReducedDerivatives:
             rhs, D = self._generic(q, eta, eta_dot, tau)
         elif self._form[1] is None:
             rhs, D = self._constant(q, eta, eta_dot, D0)
+            if self._sparse is not None:  # rhs = [∂g/∂q, ∂g/∂η]; ∂f/∂τ = D̄⁻¹ P with P = S₀ᵀB sparse
+                Dinv = np.linalg.inv(D)
+                X = Dinv @ rhs
+                X *= -1.0
+                dtau = self._sparse_P.XS(Dinv)
+                return ForwardDerivatives(eta_dot=eta_dot, dq=X[:, :nv], deta=X[:, nv:], dtau=dtau)
         else:
             return self._rotating(q, eta, eta_dot, D0)
         X = _spd_solve(D, rhs)
@@ -240,13 +247,12 @@ class ReducedDerivatives:
                 return np.hstack([T[:, :nv], U[:, 0], self._mP0]), U[:, 1]
             T = self._S0T @ np.hstack([dtau_dq, dtau_dv])
             return np.hstack([T[:, :nv], T[:, nv:] @ S, self._mP0]), D
-        else:
-            rhs = np.empty((ne, nv + ne + self.nu))
+        else:  # large: index gathers; P is left to __call__ (D̄⁻¹P by gathers too)
+            rhs = np.empty((ne, nv + ne))
             sp.StX(dtau_dq, rhs[:, :nv])
-            sp.XS(sp.StX(dtau_dv), rhs[:, nv : nv + ne])
+            sp.XS(sp.StX(dtau_dv), rhs[:, nv:])
             if D is None:
                 D = sp.XS(sp.StX(M))
-            rhs[:, nv + ne :] = self._mP0
             return rhs, D
 
     def _rotating(self, q, eta, eta_dot, D0=None) -> ForwardDerivatives:
@@ -328,20 +334,20 @@ _DENSE_NV = 24
 
 
 class _SparseColumns:
-    """Products with a constant S whose columns are mostly unit vectors (independent joints).
+    """Products with a constant matrix S whose columns mostly have one non-zero entry.
 
-    ``Sᵀ X`` and ``X S`` gather the rows/columns of the unit columns and multiply only the
-    others (base, wheels, couplings): for TIAGo (51 × 48, 46 unit columns) this replaces
-    three dense products by index copies.
+    ``Sᵀ X`` and ``X S`` gather (and scale) the rows/columns of those columns and multiply
+    only the others (base, wheels, couplings): for TIAGo's S (51 × 48, 46 unit columns) and
+    P = SᵀB (48 × 48, its transmissions' gains) this replaces dense products by index copies.
     """
 
     def __init__(self, S: np.ndarray):
-        unit = [
-            j for j in range(S.shape[1]) if np.count_nonzero(S[:, j]) == 1 and S[np.flatnonzero(S[:, j])[0], j] == 1.0
-        ]
-        self.unit_cols = np.array(unit, dtype=int)
-        self.unit_rows = np.array([int(np.flatnonzero(S[:, j])[0]) for j in unit], dtype=int)
-        self.rest_cols = np.array([j for j in range(S.shape[1]) if j not in unit], dtype=int)
+        single = [j for j in range(S.shape[1]) if np.count_nonzero(S[:, j]) == 1]
+        self.unit_cols = np.array(single, dtype=int)
+        self.unit_rows = np.array([int(np.flatnonzero(S[:, j])[0]) for j in single], dtype=int)
+        vals = S[self.unit_rows, self.unit_cols]
+        self.scale = None if np.all(vals == 1.0) else vals  # None: plain copies
+        self.rest_cols = np.array([j for j in range(S.shape[1]) if j not in single], dtype=int)
         self.S_rest = np.ascontiguousarray(S[:, self.rest_cols])
         self.n = S.shape[1]
 
@@ -349,16 +355,24 @@ class _SparseColumns:
         """Sᵀ X (into ``out`` if given)."""
         if out is None:
             out = np.empty((self.n, X.shape[1]))
-        out[self.unit_cols] = X[self.unit_rows]
-        out[self.rest_cols] = self.S_rest.T @ X
+        if self.scale is None:
+            out[self.unit_cols] = X[self.unit_rows]
+        else:
+            out[self.unit_cols] = X[self.unit_rows] * self.scale[:, None]
+        if self.rest_cols.size:
+            out[self.rest_cols] = self.S_rest.T @ X
         return out
 
     def XS(self, X: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """X S (into ``out`` if given)."""
         if out is None:
             out = np.empty((X.shape[0], self.n))
-        out[:, self.unit_cols] = X[:, self.unit_rows]
-        out[:, self.rest_cols] = X @ self.S_rest
+        if self.scale is None:
+            out[:, self.unit_cols] = X[:, self.unit_rows]
+        else:
+            out[:, self.unit_cols] = X[:, self.unit_rows] * self.scale
+        if self.rest_cols.size:
+            out[:, self.rest_cols] = X @ self.S_rest
         return out
 
 
