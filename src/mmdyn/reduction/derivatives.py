@@ -233,8 +233,8 @@ class ReducedDerivatives:
         X *= -1.0  # ∂η̇/∂x = -D̄⁻¹ ∂g/∂x, with ∂g/∂τ = -P
         return ForwardDerivatives(eta_dot=eta_dot, dq=X[:, :nv], deta=X[:, nv : nv + ne], dtau=X[:, nv + ne :])
 
-
-    # the three ways to ∂g: each returns (rhs = [∂g/∂q, ∂g/∂η, ∂g/∂τ = -P], D̄)
+    # the three paths: _constant and _generic return (rhs = [∂g/∂q, ∂g/∂η, ∂g/∂τ = -P], D̄)
+    # (_constant without the P block for large S), _rotating the derivatives themselves
     def _constant(self, q, eta, eta_dot, D=None):
         """S = S₀ constant: ∂g/∂q = Sᵀ ∂_q rnea, ∂g/∂η = Sᵀ ∂_v rnea S (``D``: D₀ if known)."""
         S, nv, ne = self._S0, self.nv, self.n_eta
