@@ -16,6 +16,8 @@ def add_parsers(sub) -> None:
                    help="omni, diff (1 ms) and/or diff-5ms (default: all three)")  # fmt: skip
     p.add_argument("--repeat", type=int, default=3, help="repetitions; medians are reported (default 3)")
     p.add_argument("--json", metavar="FILE", help="also write the numbers as JSON (atomically)")
+    p.add_argument("--no-observer", action="store_true",
+                   help="skip the live observer's slowdown (a meshcat server streaming a stand-in loop)")
     p.set_defaults(func=cmd_bench)
 
 
@@ -28,6 +30,14 @@ def cmd_bench(args) -> int:
         raise MmdynError(f"--repeat must be >= 1, got {args.repeat}")
     res = run_bench(tuple(args.cases) or ("omni", "diff", "diff-5ms"), repeat=args.repeat)
     print(format_table(res))
+    if not args.no_observer:
+        from .observer import format_observer, observer_slowdown
+
+        try:
+            res["observer"] = observer_slowdown()
+            print(format_observer(res["observer"]))
+        except MmdynError as exc:  # meshcat missing or its server cannot start: say so, keep the rest
+            print(f"live observer: not measured ({exc})")
     if args.json:
         io.write_json(args.json, res)
     return 0
