@@ -223,3 +223,20 @@ def test_omni_compiled_run_torques_are_inverse_dynamics():
         e, ed = _omni_errors(robot, ref, t, q, eta)
         want = expected_torque(robot, q, eta, ref(t).qddot + OMNI_KP * e + OMNI_KD * ed)
         assert np.abs(res.tau[k] - want).max() < 1e-7 * max(1.0, np.abs(want).max())
+
+
+def test_computed_torque_on_a_numpy_model_is_inverse_dynamics():
+    """computed_torque on a model without the compiled form (the diff paper's printed model,
+    which agrees with Pinocchio): the same torque as Pinocchio's RNEA, gravity included."""
+    from mmdyn.control import computed_torque
+    from mmdyn.papers import PaperDiffModel
+
+    robot = mmdyn.load("diff")
+    paper = PaperDiffModel(robot)
+    rng = np.random.default_rng(10)
+    for _ in range(4):
+        q, eta = robot.random_state(rng)
+        a = rng.standard_normal(robot.n_eta)
+        want = expected_torque(robot, q, eta, a)
+        got = computed_torque(paper, q, eta, a)
+        assert np.abs(got - want).max() < 1e-7 * max(1.0, np.abs(want).max()), (got, want)

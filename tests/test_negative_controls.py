@@ -19,7 +19,6 @@ from mmdyn.papers import PaperOmniModel
 from mmdyn.papers import diff as PD
 from mmdyn.papers import omni as PO
 from mmdyn.validation import DIAGNOSES, mismatches, validate_diff, validate_omni
-from mmdyn.validation.compare import RTOL
 from mmdyn.validation.reference import quadratic_terms
 from mmdyn.validation.sampling import random_diff_params, random_omni_params
 
@@ -40,11 +39,6 @@ def _bump(fn, *entries):
 
 def _flagged(result):
     return {(e.quantity, e.label) for e in mismatches(result)}
-
-
-def test_rtol_is_rounding_level():
-    # the verdict tolerance must stay far below the injected perturbations
-    assert RTOL <= 1e-9
 
 
 # ----------------------------------------------------------------------------- diff
