@@ -15,7 +15,6 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-import mmdyn
 from mmdyn.control import DiffGains, OmniComputedTorque, OmniGains
 from mmdyn.exceptions import SimulationDivergedError
 from mmdyn.reduction import ReducedDynamics
