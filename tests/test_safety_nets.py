@@ -158,8 +158,6 @@ def test_fast_step_does_not_reuse_a_stale_evaluation(diff):
         assert np.abs(step(s2, tau) - ZOHStep(rate, 1e-3)(s2, tau)).max() < 1e-12
 
 
-@pytest.mark.xfail(strict=True, reason="FastZOHStep remembers its last returned state by identity: a caller that "
-                   "changes that array in place and passes it back is stepped from the old state (reported)")
 def test_fast_step_follows_a_returned_state_changed_in_place(diff):
     rate = StateRate(diff)
     q0 = diff.configuration(1.0, 2.0, 0.3, joints=[0.4, -0.2])

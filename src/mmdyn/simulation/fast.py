@@ -193,11 +193,17 @@ class FastZOHStep:
 
     def q_of(self, s: np.ndarray) -> np.ndarray:
         """The configuration of state ``s``, computed exactly as the RK4 stages do."""
-        if s is self._last:
+        if self._is_last(s):
             return self._q.copy()  # prepared by the last step's final kernel
         q = np.empty(self.robot.nq)
         _to_q(s, self.layout.ints, q)
         return q
+
+    def _is_last(self, s: np.ndarray) -> bool:
+        """Whether ``s`` is the state the last step returned, unchanged (the work buffer then
+        holds its first prelude): the same array *and* the same values, so a caller that edits
+        the returned array in place is stepped from what it holds now."""
+        return s is self._last and bool((s == self._s).all())
 
     def watch(self, monitor) -> None:
         """Check every new state as :class:`~.monitor.DivergenceMonitor` ``monitor`` does
@@ -208,7 +214,7 @@ class FastZOHStep:
 
     def prime(self, s: np.ndarray) -> None:
         """Load ``s`` into the work buffer and prepare its first stage (q, v, Ṡη)."""
-        if s is not self._last:
+        if not self._is_last(s):
             s_arr = np.asarray(s, dtype=float)
             if s_arr.shape != self._s.shape:
                 raise ValueError(
