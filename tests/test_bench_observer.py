@@ -1,4 +1,4 @@
-"""The live observer's slowdown is a benchmark number (``mmdyn bench``), not a test assertion."""
+"""The benchmark command: the live observer's slowdown and the derivatives' cost are benchmark numbers (``mmdyn bench``), not test assertions."""
 
 from __future__ import annotations
 
@@ -23,3 +23,14 @@ def test_bench_command_has_the_observer_switch():
     add_parsers(parser.add_subparsers())
     args = parser.parse_args(["bench", "diff", "--no-observer"])
     assert args.no_observer is True and args.cases == ["diff"]
+
+
+def test_bench_command_has_the_derivatives_switch():
+    import argparse
+
+    from mmdyn.perf.cli import add_parsers
+
+    parser = argparse.ArgumentParser()
+    add_parsers(parser.add_subparsers())
+    assert parser.parse_args(["bench", "diff", "--no-derivatives"]).no_derivatives is True
+    assert parser.parse_args(["bench", "diff"]).no_derivatives is False

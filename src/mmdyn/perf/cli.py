@@ -1,4 +1,4 @@
-"""``mmdyn bench [CASE ...] [--repeat N] [--json FILE]``."""
+"""``mmdyn bench [CASE ...] [--repeat N] [--json FILE] [--no-observer] [--no-derivatives]``."""
 
 from __future__ import annotations
 
@@ -18,6 +18,8 @@ def add_parsers(sub) -> None:
     p.add_argument("--json", metavar="FILE", help="also write the numbers as JSON (atomically)")
     p.add_argument("--no-observer", action="store_true",
                    help="skip the live observer's slowdown (a meshcat server streaming a stand-in loop)")
+    p.add_argument("--no-derivatives", action="store_true",
+                   help="skip the cost of the reduced dynamics' derivatives against one forward-dynamics call")
     p.set_defaults(func=cmd_bench)
 
 
@@ -40,6 +42,11 @@ def cmd_bench(args) -> int:
             print(format_observer(res["observer"]))
         except MmdynError as exc:  # meshcat missing or its server cannot start: say so, keep the rest
             print(f"live observer: not measured ({exc})")
+    if not args.no_derivatives:
+        from .derivatives import bench_derivatives, format_derivatives_table
+
+        res["derivatives"] = bench_derivatives(repeat=max(3, args.repeat))
+        print(format_derivatives_table(res["derivatives"]))
     if args.json:
         io.write_json(args.json, res)
     return 0
