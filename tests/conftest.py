@@ -28,7 +28,8 @@ def omni_body():
 @pytest.fixture(scope="session")
 def tiago():
     with warnings.catch_warnings():
-        # TIAGo's two antenna links have (1e-8-sized) non-PSD inertias; mmdyn warns.
+        # TIAGo's two antenna links have (1e-8-sized) non-PSD inertias, within mmdyn's rounding
+        # tolerance (accepted without a warning); the filter keeps the fixture quiet regardless.
         warnings.simplefilter("ignore", mmdyn.MmdynWarning)
         return mmdyn.load("tiago")
 

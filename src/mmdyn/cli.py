@@ -91,7 +91,7 @@ def cmd_info(args) -> int:
         for a in info["actuators"]))
     for w in info["waived_inertia_checks"]:
         print(f"  note: link {w['link']!r} violates the {w['condition']} ({w['detail']}); "
-              f"kept as printed in the paper (waived in the parameter file)")
+              f"kept deliberately (waived by the parameter file's waive_physicality or by allow_nonphysical)")
     return 0
 
 
