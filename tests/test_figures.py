@@ -244,3 +244,22 @@ def test_replays_name_their_case(written):
         page = (out / case / "replay.html").read_text(encoding="utf-8")
         assert f"<title>mmdyn replay: {case}: " in page, case
         assert f"mmdyn replay: {case}: {CASE_TITLES[case]}" in page.replace("&#x27;", "'"), case
+
+
+def test_reproduce_command_logs_a_line_per_case_also_without_a_terminal(monkeypatch, tmp_path):
+    """Bars need a terminal; the "case k of n" lines do not (a CI log gets them too)."""
+    import mmdyn.reproduce as rp
+    from mmdyn.cli import main
+
+    seen = {}
+
+    def fake(cases, **kw):
+        seen.update(kw)
+        return tmp_path / "report.md"
+
+    monkeypatch.setattr(rp, "reproduce", fake)
+    monkeypatch.setattr("sys.stderr.isatty", lambda: False, raising=False)
+    assert main(["reproduce", "omni", "--quick", "--out", str(tmp_path)]) == 0
+    assert seen["log"] is True and seen["progress"] is False
+    assert main(["reproduce", "omni", "--quick", "--no-progress", "--out", str(tmp_path)]) == 0
+    assert seen["log"] is False

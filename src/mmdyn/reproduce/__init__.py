@@ -56,8 +56,12 @@ def resolve_cases(names: Sequence[str] | None) -> list[str]:
 
 
 def reproduce(cases: Sequence[str] | None = None, *, out: str | Path = "reproduction", quick: bool = False,
-              meshcat: bool = False, progress: bool = True, command: str | None = None, force: bool = False) -> Path:
+              meshcat: bool = False, progress: bool = True, command: str | None = None, force: bool = False,
+              log: bool | None = None) -> Path:
     """Run ``cases`` (default: all), write ``out/`` and return the report's path.
+
+    ``progress``: progress bars per run; ``log`` (default: as ``progress``): one line per
+    case on stderr ("case 3 of 6: NAME …", "… done in X s"), also when stderr is no terminal.
 
     ``out`` is an :class:`mmdyn.io.OutputFolder`, checked before anything runs: one writer
     at a time (a second run into it fails at once, naming the first's pid), and a folder
@@ -67,11 +71,12 @@ def reproduce(cases: Sequence[str] | None = None, *, out: str | Path = "reproduc
 
     names = resolve_cases(cases)
     with OutputFolder(Path(out).resolve(), force=force):
-        return _reproduce(names, cases, Path(out).resolve(), quick, meshcat, progress, command)
+        return _reproduce(names, cases, Path(out).resolve(), quick, meshcat, progress, command,
+                          progress if log is None else log)
 
 
 def _reproduce(names: list[str], cases, out: Path, quick: bool, meshcat: bool, progress: bool,
-               command: str | None) -> Path:
+               command: str | None, log: bool) -> Path:
     from .cases import CaseOutcome, run_case
     from .figures import DPI, resolution
     from .report import write_report
@@ -84,13 +89,13 @@ def _reproduce(names: list[str], cases, out: Path, quick: bool, meshcat: bool, p
         for k, name in enumerate(names, 1):
             t1 = time.perf_counter()
             ctx.position = f"case {k} of {len(names)}"
-            if progress:
+            if log:
                 print(f"mmdyn reproduce: {ctx.position}: {name} …", file=sys.stderr, flush=True)
             with resolution(DPI):
                 oc = run_case(ctx, name)
             oc.extra["runtime_s"] = time.perf_counter() - t1
             outcomes.append(oc)
-            if progress:
+            if log:
                 print(f"mmdyn reproduce: {ctx.position}: {name} done in {oc.extra['runtime_s']:.1f} s "
                       f"({time.perf_counter() - t0:.0f} s so far)", file=sys.stderr, flush=True)
     finally:
