@@ -1,0 +1,97 @@
+r"""A crocoddyl state on the simulator's state ``s = [x, η]``.
+
+``x`` are the tree coordinates of :class:`~mmdyn.simulation.TreeCoordinates` (world-frame
+base pose ``[x, y, θ]``, then every joint angle: nv entries) and ``η`` the reduced
+velocities (nη entries), so ``nx = ndx = nv + nη``: the same vector the simulator
+integrates and :class:`~mmdyn.simulation.derivatives.StepDerivatives` differentiates.
+Tree coordinates are Euclidean, so
+
+* ``integrate(s, δs) = s + δs`` (Jacobians: identity);
+* ``diff(s0, s1) = s1 - s0`` with the **angular** entries (θ and every continuous joint)
+  wrapped to (-π, π]: the shortest rotation, so a heading measured as π - ε and a predicted
+  -π + ε differ by 2ε, not 2π (Jacobians: ∓ identity, exact away from the wrap point, where
+  the difference jumps by 2π and has no derivative).
+
+``integrate(s0, diff(s0, s1)) = s1`` up to multiples of 2π on the angular entries (the same
+configuration), tested.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..simulation.coordinates import TreeCoordinates
+from .errors import crocoddyl
+
+croc = crocoddyl()
+
+__all__ = ["TreeState", "angular_mask", "wrap"]
+
+
+def wrap(a: np.ndarray) -> np.ndarray:
+    """Angles wrapped to (-π, π]."""
+    return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+
+
+def angular_mask(robot) -> np.ndarray:
+    """Boolean mask over s = [x, η]: True for θ and the continuous joints' angles."""
+    coords = TreeCoordinates(robot)
+    mask = np.zeros(coords.nx + robot.n_eta, dtype=bool)
+    mask[2] = True
+    mask[coords._jx2] = True
+    return mask
+
+
+class TreeState(croc.StateAbstract):
+    """crocoddyl state on ``s = [x, η]`` (see the module docstring).
+
+    Args:
+        robot: a :class:`~mmdyn.MobileManipulator` whose joints after the planar root have one
+            degree of freedom each (as :class:`~mmdyn.simulation.TreeCoordinates` needs).
+    """
+
+    def __init__(self, robot):
+        self.coords = TreeCoordinates(robot)
+        n = self.coords.nx + robot.n_eta
+        croc.StateAbstract.__init__(self, n, n)
+        self.robot = robot
+        self.n_x = self.coords.nx
+        self.mask = angular_mask(robot)
+        self._ang = np.flatnonzero(self.mask)
+
+    def zero(self) -> np.ndarray:
+        return np.zeros(self.nx)
+
+    def rand(self) -> np.ndarray:
+        s = np.random.uniform(-1.0, 1.0, self.nx)
+        s[self._ang] *= np.pi
+        return s
+
+    def diff(self, x0, x1) -> np.ndarray:
+        d = np.asarray(x1, dtype=float) - np.asarray(x0, dtype=float)
+        d[self._ang] = wrap(d[self._ang])
+        return d
+
+    def integrate(self, x, dx) -> np.ndarray:
+        return np.asarray(x, dtype=float) + np.asarray(dx, dtype=float)
+
+    def Jdiff(self, x0, x1, firstsecond=croc.Jcomponent.both):
+        eye = np.eye(self.ndx)
+        if firstsecond == croc.Jcomponent.first:
+            return [-eye]
+        if firstsecond == croc.Jcomponent.second:
+            return [eye]
+        return [-eye, eye.copy()]
+
+    def Jintegrate(self, x, dx, firstsecond=croc.Jcomponent.both):
+        eye = np.eye(self.ndx)
+        if firstsecond == croc.Jcomponent.both:
+            return [eye, eye.copy()]
+        return [eye]
+
+    def JintegrateTransport(self, x, dx, Jin, firstsecond):
+        return Jin  # the tangent spaces are the same everywhere: nothing to transport
+
+    def state_of(self, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """s = [x(q), η] (θ and continuous angles in (-π, π])."""
+        return np.concatenate([self.coords.from_q(np.asarray(q, dtype=float)), np.asarray(eta, dtype=float)])
