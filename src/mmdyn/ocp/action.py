@@ -14,6 +14,11 @@ plant's step.  Costs (:mod:`.costs`) read the node's :class:`~.costs.NodeReferen
 (``model.ref``), which the MPC updates every control step.  A terminal node
 (``terminal=True``) has no control and no transition; its costs are the state costs.
 
+A step that fails at a trial point of the line search (D̄ no longer positive definite, an
+overflow) is not raised through crocoddyl (which would abort the process): the trial gets a
+NaN cost, which the line search rejects; a failing derivative gives NaN Jacobians, which
+crocoddyl's backward pass refuses (it raises the regulariser).
+
 Torque boxes: ``u_lb = -limits``, ``u_ub = limits`` (Box-FDDP respects them).
 """
 
@@ -107,8 +112,13 @@ class ReducedStepAction(croc.ActionModelAbstract):
             data.cost = self._cost(s, None)
             return
         u = np.asarray(u, dtype=float)
-        data.xnext = self.step(s, u)
-        data.cost = self._cost(s, u)
+        try:
+            with np.errstate(all="ignore"):
+                data.xnext = self.step(s, u)
+                data.cost = self._cost(s, u)
+        except Exception:  # noqa: BLE001 — never raise through crocoddyl (it aborts): reject the trial
+            data.xnext = s
+            data.cost = np.nan  # crocoddyl's line search rejects a NaN cost and tries a shorter step
 
     def calcDiff(self, data, x, u=None):
         s = np.asarray(x, dtype=float)
@@ -118,9 +128,14 @@ class ReducedStepAction(croc.ActionModelAbstract):
             data.Fx = np.eye(self.n)
             return
         u = np.asarray(u, dtype=float)
-        J = self.derivatives(s, u)
-        data.Fx, data.Fu = J.ds, J.dtau
-        data.Lx, data.Lu, data.Lxx, data.Luu, data.Lxu = self._cost_derivatives(s, u)
+        try:
+            with np.errstate(all="ignore"):
+                J = self.derivatives(s, u)
+                data.Fx, data.Fu = J.ds, J.dtau
+                data.Lx, data.Lu, data.Lxx, data.Luu, data.Lxu = self._cost_derivatives(s, u)
+        except Exception:  # noqa: BLE001 — never raise through crocoddyl: NaN makes its backward pass fail
+            data.Fx = np.full((self.n, self.n), np.nan)
+            data.Fu = np.full((self.n, self.nu), np.nan)
 
     def createData(self):
         return croc.ActionDataAbstract(self)
