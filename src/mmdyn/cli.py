@@ -30,6 +30,7 @@ PLUGINS = (
     "mmdyn.viz.cli",
     "mmdyn.perf.cli",
     "mmdyn.sweep.cli",
+    "mmdyn.reproduce.mpc_cli",
 )
 
 

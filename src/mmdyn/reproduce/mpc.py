@@ -1,0 +1,334 @@
+r"""MPC cases: receding-horizon Box-FDDP (:mod:`mmdyn.ocp`) on the papers' tasks, beside
+computed torque, through mmdyn's own simulator (``mmdyn mpc [CASE…]``).
+
+Cases (:data:`MPC_CASES`):
+
+* ``mpc-omni`` — the omni paper's task (references (39)-(44), χ(0) of the paper), every
+  actuator boxed to |u| ≤ 3 N·m, 25 s simulated, band after 20 s; beside the same run with
+  computed torque, tuned gains (k_p = 4.017, k_d = 1.715: ``mmdyn tune omni``) and Table I's
+  gains, both saturated at 3 N·m, over the same 25 s through the same simulator loop;
+* ``mpc-diff-circle``, ``mpc-diff-lemniscate`` — the diff paper's paths (start offset as in
+  ``mmdyn reproduce``), the box at the robot's effort limits, 10 s, band after 5 s; beside
+  the paper's law (Tables 2/3) at the same 5 ms step.
+
+Every run: RK4 with the torque held over each 5 ms step (zero-order hold), the plant the
+robot's Pinocchio dynamics.  ``quick=True``: 2 s (omni, band after 1.5 s) and 1 s (diff,
+after 0.75 s), a shorter horizon — for CI; the numbers are then not the comparison's.
+
+Files: ``DIR/<case>/<run>.npz`` + ``.json``, figures (errors, torques with the limit,
+solve time per step, MPC vs CT errors), ``replay.html``; ``DIR/mpc.md`` and ``DIR/mpc.json``.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["MPC_CASES", "MPC_TITLES", "OMNI_TUNED", "run_mpc", "run_mpc_case", "case_settings"]
+
+MPC_TITLES = {
+    "mpc-omni": "omni paper task, |u| ≤ 3 N·m: MPC vs computed torque (tuned, Table I)",
+    "mpc-diff-circle": "diff paper circle: MPC vs the paper's law (Table 2)",
+    "mpc-diff-lemniscate": "diff paper lemniscate: MPC vs the paper's law (Table 3)",
+}
+MPC_CASES = tuple(MPC_TITLES)
+
+#: ``mmdyn tune omni``'s gains (README, "Sweeps and tuning"): band 0.037 rad on q3, 2.97 N·m over 150 s.
+OMNI_TUNED = (4.017, 1.715)
+DT = 0.005
+
+
+def case_settings(name: str, quick: bool = False):
+    """(MPCSettings, t_final, band_after) of a case, and why (a sentence)."""
+    from ..ocp import MPCSettings
+
+    if name == "mpc-omni":
+        st = MPCSettings(horizon=4 if quick else 6, node_dt=0.04, w_base=100.0, w_joints=100.0, w_eta=1.0,
+                         w_tau=1e-2, terminal_scale=10.0, max_iter=2, th_stop=1e-4)
+        why = ("horizon 6 nodes (5 ms, then 5 × 40 ms: 0.205 s look-ahead; 40 ms is below the RK4 stability "
+               "limit of the light arm's fastest mode — 50 ms nodes diverge); weights 100 on every pose "
+               "coordinate (1 cm or 0.01 rad costs like 0.1 N·m of torque beyond the feed-forward), 1 on η, "
+               "1e-2 on u − τ_ff; terminal ×10; at most 2 Box-FDDP iterations per 5 ms step")
+        return st, (2.0 if quick else 25.0), (1.5 if quick else 20.0), why
+    st = MPCSettings(horizon=4 if quick else 6, node_dt=0.04, w_base=[1000.0, 1000.0, 100.0], w_joints=100.0,
+                     w_eta=1.0, w_tau=1e-2, terminal_scale=10.0, max_iter=2, th_stop=1e-4)
+    why = ("as omni, with the base position weighted 1000 (the nonholonomic base corrects a lateral error "
+           "only by turning: a heavier position weight makes the horizon plan that turn)")
+    return st, (1.0 if quick else 10.0), (0.75 if quick else 5.0), why
+
+
+@dataclass
+class _Run:
+    key: str
+    label: str
+    result: object
+    wall_s: float
+    band: dict
+    peak_u: float
+    peak_u_after: float
+    mpc: dict | None = None
+    log: object = None
+    files: list = field(default_factory=list)
+
+    def row(self) -> dict:
+        out = {"run": self.key, "label": self.label, "band": self.band, "peak_abs_u": self.peak_u,
+               "peak_abs_u_after_band_start": self.peak_u_after, "wall_s": self.wall_s,
+               "real_time_factor": float(self.result.t[-1] / self.wall_s)}
+        if self.mpc is not None:
+            out["mpc"] = self.mpc
+        return out
+
+
+def _bands(scn, res, after: float) -> dict:
+    late = res.t >= after
+    err = scn.errors(res)
+    if scn.name == "omni":
+        names, e = ("x", "y", "theta", "q1", "q2", "q3"), err["e"]
+    else:
+        names, e = ("x", "y", "theta", "phi1", "phi2"), np.hstack([err["e"], err["e_phi"]])
+    return dict(zip(names, np.abs(e[late]).max(axis=0).tolist()))
+
+
+def _simulate(scn, controller, t_final: float, progress: bool, desc: str):
+    from ..simulation import simulate
+
+    t0 = time.perf_counter()
+    res = simulate(scn.robot, controller, t_final=t_final, dt=DT, q0=scn.q0, eta0=scn.eta0, closed_loop=False,
+                   progress=progress, desc=desc)
+    return res, time.perf_counter() - t0
+
+
+def run_mpc_case(name: str, out: Path, *, quick: bool = False, progress: bool = False, limit: float | None = None):
+    """Run case ``name`` into ``out/<name>/``; returns its summary dict."""
+    from ..control import OmniComputedTorque, OmniGains
+    from ..ocp import MPCController, check_box
+    from .scenarios import DiffScenario, OmniScenario
+
+    if name not in MPC_TITLES:
+        from ..exceptions import UnknownCaseError
+
+        raise UnknownCaseError(name, list(MPC_CASES))
+    directory = Path(out) / name
+    directory.mkdir(parents=True, exist_ok=True)
+    scn = OmniScenario(quick=quick) if name == "mpc-omni" else DiffScenario(name[len("mpc-diff-"):], quick=quick)
+    robot = scn.robot
+    if limit is not None:
+        box = np.full(robot.nu, float(limit))
+    else:
+        box = np.full(robot.nu, 3.0) if name == "mpc-omni" else np.asarray(robot.effort_limits, dtype=float)
+    check_box(robot, scn.q0, box)  # an infeasible box fails here, before anything runs or is solved
+    st, t_final, after, why = case_settings(name, quick)
+    runs: list[_Run] = []
+
+    def record(key, label, ctrl, mpc=None):
+        res, wall = _simulate(scn, ctrl, t_final, progress, f"{name}:{key}")
+        late = res.t >= after
+        run = _Run(key, label, res, wall, _bands(scn, res, after), float(np.abs(res.tau).max()),
+                   float(np.abs(res.tau[late]).max()), mpc.summary() if mpc is not None else None,
+                   mpc.log if mpc is not None else None)
+        run.files.append(res.save(directory / f"{key}.npz", metrics=run.row()))
+        runs.append(run)
+        return run
+
+    mpc = MPCController(robot, scn.reference, dt=DT, limits=box, settings=st)
+    record("mpc", "MPC (Box-FDDP, receding horizon)", mpc, mpc)
+    if name == "mpc-omni":
+        record("ct_tuned", f"computed torque, tuned gains k_p = {OMNI_TUNED[0]}, k_d = {OMNI_TUNED[1]}",
+               OmniComputedTorque(robot, scn.reference, gains=OmniGains(*OMNI_TUNED), limits=box))
+        record("ct_table1", "computed torque, Table I gains", scn.controller(limits=box))
+    else:
+        record("ct_paper", f"the paper's law, Table {2 if 'circle' in name else 3} gains", scn.controller(limits=box))
+    figs = _figures(scn, runs, directory, box, after, name)
+    summary = {"name": name, "title": MPC_TITLES[name], "t_final_s": t_final, "band_after_s": after, "dt_s": DT,
+               "box_Nm": box.tolist(), "settings": st.as_dict(), "why": why, "runs": [r.row() for r in runs],
+               "events": [e.__dict__ for e in mpc.events[:50]], "figures": figs}
+    try:
+        from ..viz import save_replay
+
+        p = save_replay(robot, runs[0].result.t, runs[0].result.q, directory / "replay.html",
+                        paths=scn.desired_paths(), fps=30, title=f"{name}: {MPC_TITLES[name]}")
+        summary["replay"] = str(Path(p).relative_to(Path(out)))
+    except ImportError as exc:
+        summary["replay"] = None
+        summary["replay_note"] = f"no replay.html: {exc}"
+    from .. import io
+
+    io.write_json(directory / "summary.json", summary)
+    return summary
+
+
+# ---------------------------------------------------------------------------- figures
+def solve_time_plot(path, t, solve_s, iterations, *, dt: float, title=None) -> Path:
+    """Solve time per control step (ms) with the control period, and iterations per step."""
+    from .figures import PANEL_PT, _figure, _legend, _save, _title
+
+    fig = _figure(11, 5.5)
+    ax = fig.subplots(2, 1, sharex=True)
+    ms = 1e3 * np.asarray(solve_s)
+    ax[0].plot(t, ms, lw=0.6, color="tab:blue", label="solve time per step")
+    ax[0].axhline(1e3 * dt, color="k", ls="--", lw=0.8, label=f"control period {1e3 * dt:g} ms (real time)")
+    ax[0].axhline(float(np.median(ms)), color="tab:orange", lw=0.8, label=f"median {np.median(ms):.1f} ms")
+    ax[0].set_ylabel("solve time (ms)")
+    ax[0].set_yscale("log")
+    ax[1].step(t, iterations, where="post", lw=0.6, color="tab:green", label="Box-FDDP iterations")
+    ax[1].set_ylabel("iterations")
+    ax[1].set_xlabel("time t (s)")
+    for a, what in zip(ax, ("(a) wall-clock solve time per 5 ms control step", "(b) iterations per step")):
+        a.grid(True, alpha=0.3)
+        a.set_title(what, fontsize=PANEL_PT, loc="left")
+        _legend(a, outside=True)
+    _title(fig, title)
+    return _save(fig, Path(path))
+
+
+def comparison_plot(path, curves, *, ylabel: str, after: float, title=None) -> Path:
+    """|error| of one quantity for several runs, log scale (``curves``: label → (t, |e|))."""
+    from .figures import _envelope, _figure, _legend, _save, _title, log_floor
+
+    fig = _figure(11, 4.5)
+    ax = fig.subplots(1, 1)
+    colors = ["tab:blue", "tab:red", "tab:gray"]
+    floor = min(log_floor(t, e) for t, e in curves.values())
+    for (label, (t, e)), c in zip(curves.items(), colors):
+        tc, _, hi = _envelope(t, e)
+        ax.semilogy(tc, np.maximum(hi, floor), lw=0.9, color=c, label=label)
+    ax.axvline(after, color="0.5", ls=":", lw=1, label=f"band measured after {after:g} s")
+    ax.set_ylim(bottom=floor)
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    _legend(ax, outside=True)
+    _title(fig, title)
+    return _save(fig, Path(path))
+
+
+def _figures(scn, runs, directory: Path, box, after: float, name: str) -> dict:
+    from . import figures
+
+    mpc = runs[0]
+    res = mpc.result
+    out = {}
+    names = list(res.actuator_names)
+    if name == "mpc-omni":
+        e = scn.errors(res)["e"]
+        p = figures.omni_errors(directory / "errors.png", res.t, e, t_conv=after,
+                                title="MPC: position error, omni paper task (cf. omni paper Fig. 3)")
+        out["MPC tracking errors"] = p.name
+        p = figures.omni_controls(directory / "torques.png", res.t, res.tau, names, limit=float(box.max()),
+                                  title="MPC: torques within the 3 N·m box (cf. omni paper Fig. 4)")
+        out["MPC torques, ±3 N·m box"] = p.name
+        curves = {r.label: (r.result.t, np.abs(scn.errors(r.result)["e"][:, 5])) for r in runs}
+        p = comparison_plot(directory / "compare_q3.png", curves, ylabel="|e_q3| (rad)", after=after,
+                            title="Last link q3: MPC vs computed torque, |u| ≤ 3 N·m")
+        out["|e_q3|: MPC vs computed torque"] = p.name
+    else:
+        err = scn.errors(res)
+        e = np.hstack([err["e"], err["e_phi"]])
+        p = figures.errors_with_zoom(directory / "errors.png", res.t, e,
+                                     ["e_x (m)", "e_y (m)", "e_θ (rad)", "e_φ1 (rad)", "e_φ2 (rad)"],
+                                     ylabel="error (m or rad)", t_zoom=after, title=f"MPC: tracking errors, {name}")
+        out["MPC tracking errors"] = p.name
+        p = figures.torques_plot(directory / "torques.png", res.t, res.tau, names, limits=box,
+                                 title=f"MPC: torques within the box, {name}")
+        out["MPC torques with the box"] = p.name
+        curves = {}
+        for r in runs:
+            er = scn.errors(r.result)
+            curves[r.label] = (r.result.t, np.linalg.norm(er["e"][:, :2], axis=1))
+        p = comparison_plot(directory / "compare_position.png", curves, ylabel="base position error ‖e_xy‖ (m)",
+                            after=after, title=f"Base position error: MPC vs the paper's law, {name}")
+        out["‖e_xy‖: MPC vs the paper's law"] = p.name
+    log = mpc.log
+    p = solve_time_plot(directory / "solve_time.png", np.asarray(log.t), log.solve_time, log.iterations, dt=DT,
+                        title=f"MPC solve time per control step, {name}")
+    out["MPC solve time per step"] = p.name
+    return out
+
+
+# ---------------------------------------------------------------------------- report
+def _fmt(x, p=3) -> str:
+    if x is None:
+        return "–"
+    x = float(x)
+    return f"{x:.{p}g}" if x != 0 else "0"
+
+
+def _report(summaries: Sequence[dict], command: str, runtime_s: float, quick: bool) -> str:
+    lines = ["# MPC on the reduced dynamics vs computed torque", "",
+             f"Command: `{command}` — {runtime_s:.0f} s in all." + (" **Quick run: short horizons, the numbers are "
+                                                                   "not the comparison's.**" if quick else ""), "",
+             "Every run: mmdyn's simulator (RK4, torque held over each 5 ms step — zero-order hold), the plant "
+             "the robot's Pinocchio dynamics; MPC = crocoddyl Box-FDDP on `mmdyn.ocp.ReducedStepAction` (the "
+             "same RK4 + ZOH step, analytic derivatives).  Band = max |error| after the stated time.  Solve "
+             "time = wall clock of one MPC solve on the shared 2-core machine; real-time factor = simulated "
+             "time / wall time of the whole run (≥ 1: faster than real time).  Not converged = control steps "
+             "whose solve stopped on its budget before crocoddyl's stopping criterion (the torque applied "
+             "then is the solver's last iterate — the previous solution shifted if no iteration was "
+             "accepted; see `mmdyn/ocp/mpc.py`).", ""]
+    for s in summaries:
+        lines += [f"## {s['name']}: {s['title']}", "",
+                  f"{s['t_final_s']:g} s simulated, band after {s['band_after_s']:g} s, box |u_i| ≤ "
+                  f"{', '.join(_fmt(b) for b in s['box_Nm'])} N·m.  MPC settings: horizon {s['settings']['horizon']} "
+                  f"nodes, node step {s['settings']['node_dt']:g} s, max {s['settings']['max_iter']} iterations, "
+                  f"th_stop {s['settings']['th_stop']:g} — {s['why']}.", ""]
+        coords = list(s["runs"][0]["band"])
+        head = ["run"] + [f"band {c}" for c in coords] + ["peak abs u (N·m)", "peak after band start",
+                                                           "solve median / p95 / max (ms)", "real-time factor",
+                                                           "not converged"]
+        lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        for r in s["runs"]:
+            m = r.get("mpc")
+            solve = (f"{1e3 * m['solve_time_median_s']:.1f} / {1e3 * m['solve_time_p95_s']:.1f} / "
+                     f"{1e3 * m['solve_time_max_s']:.1f}") if m else "–"
+            nc = f"{m['not_converged']} of {m['steps']}" + (f" (+{m['solver_failure']} failures)"
+                                                            if m["solver_failure"] else "") if m else "–"
+            cells = [r["label"]] + [_fmt(r["band"][c]) for c in coords] + [
+                _fmt(r["peak_abs_u"]), _fmt(r["peak_abs_u_after_band_start"]), solve, _fmt(r["real_time_factor"]),
+                nc]
+            lines.append("| " + " | ".join(cells) + " |")
+        lines.append("")
+        if s["name"] == "mpc-omni":
+            mpc, ct = s["runs"][0], s["runs"][1]
+            a, b = mpc["band"]["q3"], ct["band"]["q3"]
+            verdict = (f"MPC's q3 band {_fmt(a)} rad is {b / a:.3g}× smaller than tuned computed torque's "
+                       f"{_fmt(b)} rad" if a < b else
+                       f"MPC's q3 band {_fmt(a)} rad does **not** beat tuned computed torque's {_fmt(b)} rad "
+                       f"(by {_fmt(a - b)} rad)")
+            lines += [f"q3: {verdict}, within |u| ≤ {_fmt(max(s['box_Nm']))} N·m (MPC peak {_fmt(mpc['peak_abs_u'])} "
+                      f"N·m).", ""]
+        for cap, f in s["figures"].items():
+            lines.append(f"![{cap}]({s['name']}/{f})")
+        if s.get("replay"):
+            lines.append(f"\nReplay: [{s['replay']}]({s['replay']})")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def run_mpc(cases: Sequence[str] | None = None, *, out: str | Path = "mpc", quick: bool = False,
+            progress: bool = False, command: str | None = None, force: bool = False,
+            limit: float | None = None) -> Path:
+    """Run the MPC ``cases`` (default: all) into ``out/``; returns the report's path (``mpc.md``)."""
+    from .. import io
+    from ..exceptions import UnknownCaseError
+    from ..io import OutputFolder
+
+    names = list(cases) if cases else list(MPC_CASES)
+    for n in names:
+        if n not in MPC_TITLES:
+            raise UnknownCaseError(n, list(MPC_CASES))
+    out = Path(out).resolve()
+    t0 = time.perf_counter()
+    with OutputFolder(out, force=force):
+        summaries = []
+        for k, n in enumerate(names, 1):
+            if progress:
+                print(f"mmdyn mpc: case {k} of {len(names)}: {n} …", file=sys.stderr, flush=True)
+            summaries.append(run_mpc_case(n, out, quick=quick, progress=progress, limit=limit))
+        cmd = command or "mmdyn mpc " + " ".join(names)
+        io.write_json(out / "mpc.json", {"command": cmd, "quick": quick, "cases": summaries})
+        return io.write_text(out / "mpc.md", _report(summaries, cmd, time.perf_counter() - t0, quick))
