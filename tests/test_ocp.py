@@ -240,3 +240,32 @@ def test_missing_crocoddyl_names_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "crocoddyl", None)
     with pytest.raises(OCPDependencyError, match=r'pip install "mmdyn\[ocp\]"'):
         load()
+
+
+def test_cli_infeasible_box_and_unknown_case_exit_2(tmp_path, capsys):
+    from mmdyn.cli import main
+
+    assert main(["mpc", "mpc-omni", "--limit", "0.01", "--out", str(tmp_path / "a")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "infeasible torque box" in err and "q3_joint" in err and "\n" not in err and "Traceback" not in err
+    assert not (tmp_path / "a" / "mpc.md").exists()
+    assert main(["mpc", "mpc-nope", "--out", str(tmp_path / "b")]) == 2
+    assert "mpc-nope" in capsys.readouterr().err
+
+
+def test_cli_mpc_quick_case_end_to_end(tmp_path, capsys):
+    import json
+
+    from mmdyn.cli import main
+
+    out = tmp_path / "mpc"
+    assert main(["mpc", "mpc-diff-circle", "--quick", "--out", str(out), "--no-progress"]) == 0
+    report = (out / "mpc.md").read_text()
+    assert "| MPC (Box-FDDP, receding horizon) |" in report and "not converged" in report
+    summary = json.loads((out / "mpc.json").read_text())["cases"][0]
+    mpc = summary["runs"][0]
+    assert mpc["mpc"]["steps"] == 201 and mpc["peak_abs_u"] <= 50.0 + 1e-9
+    assert mpc["mpc"]["not_converged"] == sum(e["kind"] == "not_converged" for e in summary["events"]) or \
+        len(summary["events"]) == 50
+    for f in ("mpc.npz", "ct_paper.npz", "errors.png", "torques.png", "solve_time.png", "compare_position.png"):
+        assert (out / "mpc-diff-circle" / f).is_file(), f

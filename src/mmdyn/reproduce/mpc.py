@@ -50,7 +50,8 @@ def case_settings(name: str, quick: bool = False):
     if name == "mpc-omni":
         st = MPCSettings(horizon=4 if quick else 6, node_dt=0.04, w_base=100.0, w_joints=100.0, w_eta=1.0,
                          w_tau=1e-2, terminal_scale=10.0, max_iter=2, th_stop=1e-4)
-        why = ("horizon 6 nodes (5 ms, then 5 × 40 ms: 0.205 s look-ahead; 40 ms is below the RK4 stability "
+        why = (f"horizon {st.horizon} nodes (5 ms, then {st.horizon - 1} × 40 ms: {0.005 + 0.04 * (st.horizon - 1):.3g} s look-ahead;"
+               " 40 ms is below the RK4 stability "
                "limit of the light arm's fastest mode — 50 ms nodes diverge); weights 100 on every pose "
                "coordinate (1 cm or 0.01 rad costs like 0.1 N·m of torque beyond the feed-forward), 1 on η, "
                "1e-2 on u − τ_ff; terminal ×10; at most 2 Box-FDDP iterations per 5 ms step")
@@ -177,6 +178,7 @@ def solve_time_plot(path, t, solve_s, iterations, *, dt: float, title=None) -> P
     ax[0].set_yscale("log")
     ax[1].step(t, iterations, where="post", lw=0.6, color="tab:green", label="Box-FDDP iterations")
     ax[1].set_ylabel("iterations")
+    ax[1].set_ylim(0, max(iterations, default=1) + 0.5)
     ax[1].set_xlabel("time t (s)")
     for a, what in zip(ax, ("(a) wall-clock solve time per 5 ms control step", "(b) iterations per step")):
         a.grid(True, alpha=0.3)
