@@ -54,7 +54,8 @@ def check_box(robot, q: np.ndarray, limits) -> np.ndarray:
 
 @dataclass
 class SolveStats:
-    """One solve: ``converged``, ``iterations``, wall time ``time_s``, crocoddyl's stopping
+    """One solve: ``converged``, ``iterations`` (search directions computed: a solve that
+    converges after one accepted step counts 2), wall time ``time_s``, crocoddyl's stopping
     value ``stop``, final ``cost``, and ``reason`` (converged / max_iter / time_budget /
     regularisation)."""
 
