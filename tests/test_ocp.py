@@ -269,3 +269,19 @@ def test_cli_mpc_quick_case_end_to_end(tmp_path, capsys):
         len(summary["events"]) == 50
     for f in ("mpc.npz", "ct_paper.npz", "errors.png", "torques.png", "solve_time.png", "compare_position.png"):
         assert (out / "mpc-diff-circle" / f).is_file(), f
+
+
+def test_mpc_help_imports_no_heavy_package():
+    import os
+    import subprocess
+    from pathlib import Path
+
+    src = Path(__file__).resolve().parents[1] / "src"
+    code = ("import sys, runpy\nsys.argv = ['mmdyn', 'mpc', '--help']\n"
+            "try:\n    runpy.run_module('mmdyn', run_name='__main__')\nexcept SystemExit:\n    pass\n"
+            "print('HEAVY', [m for m in ('numpy', 'pinocchio', 'matplotlib', 'crocoddyl') if m in sys.modules])")
+    env = {**os.environ, "PYTHONPATH": str(src) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip().endswith("HEAVY []"), r.stdout[-300:]
+    assert "mpc-omni" in r.stdout
