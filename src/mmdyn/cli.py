@@ -37,15 +37,38 @@ def add_robot_options(p: argparse.ArgumentParser) -> None:
     """The ROBOT argument and the options of :func:`mmdyn.load`."""
     p.add_argument("robot", help="built-in robot name (diff, omni, tiago, ...) or a .urdf/.xacro path")
     p.add_argument("--params", help="built-in robots: a parameter file to use instead of the default")
-    p.add_argument("--base", choices=["differential", "omni"], help="base type (found if omitted)")
+    p.add_argument("--base", choices=["differential", "diff", "skid", "omni", "mecanum", "mecanum_o", "swedish",
+                                      "planar"],
+                   help="base kind (found if omitted; needed for 4 or more wheels): differential, skid "
+                        "(skid-steer, ICR model), omni, mecanum (X arrangement), mecanum_o, swedish "
+                        "(with --roller-angle-deg), planar (no wheels: body-frame forces)")
+    p.add_argument("--roller-angle-deg", metavar="DEG|JOINT=DEG,...", type=_roller_angles,
+                   help="Swedish wheels' roller angle in degrees: one number, or JOINT=DEG,... per wheel")
+    p.add_argument("--icr-offset", type=float, metavar="M",
+                   help="skid-steer bases: the instantaneous centre of rotation's offset x_ICR (m, default 0)")
     p.add_argument("--wheel-joints", nargs="+", metavar="JOINT", help="wheel joint names (found if omitted)")
     p.add_argument("--wheel-radius", type=float, metavar="M", help="wheel radius in m (read from the URDF if omitted)")
-    p.add_argument("--base-velocity", choices=["world", "body"], help="omni bases: frame of the base velocities η_b")
+    p.add_argument("--base-velocity", choices=["world", "body"],
+                   help="holonomic bases (omni, mecanum, swedish, planar): frame of the base velocities η_b")
     p.add_argument("--trust-xacro", action="store_true",
                    help="run a .xacro from outside mmdyn's urdf/ as the program it is (full Python, "
                         "environment, any file); by default it is expanded under restricted, bounded rules")
     p.add_argument("--package-dir", action="append", metavar="DIR",
                    help="a folder in which to find package:// meshes (repeatable)")
+
+
+def _roller_angles(text: str):
+    """``--roller-angle-deg``: "45" or "joint_a=45,joint_b=-45"."""
+    try:
+        if "=" not in text:
+            return float(text)
+        out = {}
+        for item in text.split(","):
+            name, _, value = item.partition("=")
+            out[name.strip()] = float(value)
+        return out
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: give degrees (45) or JOINT=DEG,JOINT=DEG ...") from None
 
 
 def load_robot(args):
@@ -59,6 +82,8 @@ def load_robot(args):
         wheel_joints=args.wheel_joints,
         wheel_radius=args.wheel_radius,
         base_velocity=args.base_velocity,
+        roller_angle_deg=getattr(args, "roller_angle_deg", None),
+        icr_offset=getattr(args, "icr_offset", None),
         trusted=bool(getattr(args, "trust_xacro", False)),
         package_dirs=getattr(args, "package_dir", None),
     )
@@ -78,9 +103,17 @@ def cmd_info(args) -> int:
     base = info["base"]
     extra = f", half track {base['half_track_m']:.6g} m" if "half_track_m" in base else (
         f", base velocities in the {base['velocity_frame']} frame")
+    if "arrangement" in base:
+        extra += f", {base['arrangement']} arrangement"
     print(f"  base: {base['kind']}{extra}")
-    for w in base["wheels"]:
-        print(f"    {w['joint']:<24} radius {w['radius_m']:.6g} m at {w['position_m']}  axle {w['axis']}")
+    print(f"    found: {base['found']}")
+    for key in ("model", "actuation"):
+        if key in base:
+            print(f"    {key}: {base[key]}")
+    gammas = base.get("roller_angles_deg") or [None] * len(base["wheels"])
+    for w, g in zip(base["wheels"], gammas):
+        roller = f"  roller {g:g}°" if g is not None else ""
+        print(f"    {w['joint']:<24} radius {w['radius_m']:.6g} m at {w['position_m']}  axle {w['axis']}{roller}")
     print("  joints (Pinocchio order):")
     for j in info["joints"]:
         print(f"    {j['name']:<28} {j['type']:<22} nq={j['nq']} nv={j['nv']}  {j['role']}")

@@ -38,15 +38,46 @@ from .reduction import (
     JointIdentity,
     LinearCoupling,
     OmniDrive,
+    PlanarBase,
     ReducedDynamics,
     ReducedTerms,
     Reduction,
+    SkidSteer,
+    SwedishDrive,
+    check_mecanum_angles,
+    mecanum_roller_angles,
     wheel_geometry,
 )
 
-__all__ = ["MobileManipulator", "load"]
+__all__ = ["BASE_KINDS", "MobileManipulator", "load"]
 
-_BASE_KINDS = {"diff": "differential", "differential": "differential", "omni": "omni", "omnidirectional": "omni"}
+_BASE_KINDS = {
+    "diff": "differential",
+    "differential": "differential",
+    "omni": "omni",
+    "omnidirectional": "omni",
+    "swedish": "swedish",
+    "mecanum": "mecanum",
+    "mecanum_x": "mecanum",
+    "mecanum_o": "mecanum_o",
+    "skid": "skid",
+    "skid_steer": "skid",
+    "planar": "planar",
+}
+#: the base kinds (``base=`` / ``--base``), with what each needs
+BASE_KINDS = {
+    "differential": "two coaxial standard wheels; η_b = [v, ω]",
+    "skid": "2k ≥ 4 standard wheels on parallel axles, same-side wheels turn together (ICR model); η_b = [v, ω]",
+    "omni": "N ≥ 3 omniwheels (Swedish, rollers at 90°); η_b = [ẋ, ẏ, θ̇] (or body frame)",
+    "mecanum": "4 mecanum wheels at the corners, X arrangement (rollers at ±45°); η_b as omni",
+    "mecanum_o": "4 mecanum wheels at the corners, O arrangement; η_b as omni",
+    "swedish": "N ≥ 3 Swedish wheels with roller angles roller_angle_deg=...; η_b as omni",
+    "planar": "no wheels: body-frame forces and yaw torque drive the planar base; η_b as omni",
+}
+
+
+def _kinds_hint() -> str:
+    return ", ".join(f"{k!r}" for k in BASE_KINDS)
 
 
 def _rate_unit(model: pin.Model, j: int) -> str:
@@ -71,6 +102,8 @@ def load(
     trusted: bool = False,
     allow_nonphysical: Mapping[str, str] | None = None,
     package_dirs: Sequence[str | Path] | None = None,
+    roller_angle_deg: float | Mapping[str, float] | None = None,
+    icr_offset: float | None = None,
 ) -> MobileManipulator:
     """Load a mobile manipulator.
 
@@ -79,13 +112,23 @@ def load(
             path of a ``.urdf`` or ``.xacro`` file.
         params: built-in diff/omni only: a parameter file, or nested overrides such as
             ``{"wheels": {"spin_inertia": 1e-3}}``.
-        base: ``"differential"`` or ``"omni"``; found from the description if omitted.
+        base: the base kind (:data:`BASE_KINDS`): ``"differential"`` (``"diff"``), ``"skid"``,
+            ``"omni"``, ``"mecanum"`` (X arrangement; ``"mecanum_o"``), ``"swedish"`` (with
+            ``roller_angle_deg``) or ``"planar"``; found from the description if omitted
+            (``<mmdyn:base type=...>``; else 2 wheels: differential, 3: omni; 4 or more:
+            only if the wheel joints' or links' names say "mecanum"/"omni", else an error).
         wheel_joints: the wheel joint names; found if omitted (``<mmdyn:base>``, else the
             continuous joints with a horizontal axle on the base body, preferring those
             named ``*wheel*``).
         wheel_radius: metres (one number, or per joint); read from the URDF if omitted.
-        base_velocity: omni bases: ``"world"`` (default, η_b = [ẋ, ẏ, θ̇]) or ``"body"``
-            (η_b = [v_x, v_y, ω]).
+        base_velocity: holonomic bases (omni, mecanum, swedish, planar): ``"world"``
+            (default, η_b = [ẋ, ẏ, θ̇]) or ``"body"`` (η_b = [v_x, v_y, ω]).
+        roller_angle_deg: Swedish wheels' roller angle γ in degrees (one number, or per
+            joint), see :class:`~mmdyn.reduction.wheels.SwedishDrive`; needed for
+            ``base="swedish"``; for mecanum bases checked against the X/O arrangement.
+        icr_offset: skid-steered bases: the instantaneous centre of rotation's offset x_ICR
+            (m, forward of the wheels' centroid; default 0), see
+            :class:`~mmdyn.reduction.wheels.SkidSteer`.
         couplings: extra closed-loop couplings ``{dependent: {independent: gain}}``.
         actuators: actuated joint names, in τ order (default: the URDF transmissions,
             else the wheels and every independent joint).
@@ -110,6 +153,8 @@ def load(
         base_velocity=base_velocity,
         couplings=couplings,
         actuators=actuators,
+        roller_angle_deg=roller_angle_deg,
+        icr_offset=icr_offset,
     )
 
 
@@ -126,6 +171,8 @@ class MobileManipulator:
         base_velocity: str | None = None,
         couplings: Mapping[str, Mapping[str, float]] | None = None,
         actuators: Sequence[str] | None = None,
+        roller_angle_deg: float | Mapping[str, float] | None = None,
+        icr_offset: float | None = None,
     ):
         self.description = description
         self.name = description.name
@@ -134,8 +181,9 @@ class MobileManipulator:
         model = self.model
         self.joint_names: tuple[str, ...] = tuple(model.names[j] for j in range(2, model.njoints))
 
-        kind, wheel_names = self._resolve_base(base, wheel_joints)
+        kind, wheel_names, how = self._resolve_base(base, wheel_joints)
         self.base_kind = kind
+        self.base_detection = how
         wheels = wheel_geometry(
             model,
             wheel_names,
@@ -143,17 +191,7 @@ class MobileManipulator:
             child_links=description.joint_children,
             radius=wheel_radius,
         )
-        if kind == "differential":
-            if base_velocity not in (None, "body"):
-                raise MmdynError(
-                    f"base_velocity={base_velocity!r}: a differential base's reduced velocities are "
-                    f"[v, ω] (forward speed, yaw rate); base_velocity applies to omni bases"
-                )
-            base_map = DifferentialDrive(wheels)
-        else:
-            if base_velocity not in (None, "world", "body"):
-                raise MmdynError(f"base_velocity must be 'world' or 'body', got {base_velocity!r}")
-            base_map = OmniDrive(wheels, frame=base_velocity or "world")
+        base_map = self._base_map(kind, wheels, base_velocity, roller_angle_deg, icr_offset)
         self.base_map = base_map
         self.wheels = tuple(wheels)
         self.wheel_joints = tuple(w.joint for w in wheels)
@@ -192,8 +230,13 @@ class MobileManipulator:
         gains = {a.joint: a.reduction for a in description.actuators}
         if not act:
             act = list(self.wheel_joints) + [n for n in self.independent_joints]
+        if kind == "planar" and actuators is None:
+            act = [*PlanarBase.ACTUATORS, *(a for a in act if a not in PlanarBase.ACTUATORS)]
         B = np.zeros((model.nv, len(act)))
         for k, name in enumerate(act):
+            if kind == "planar" and name in PlanarBase.ACTUATORS:
+                B[PlanarBase.ACTUATORS.index(name), k] = 1.0  # the planar joint's body-frame force/torque
+                continue
             if not model.existJointName(name):
                 raise JointNotFoundError(name, self.joint_names, role="actuated joint")
             j = model.getJointId(name)
@@ -206,31 +249,125 @@ class MobileManipulator:
         self.dynamics = ReducedDynamics(model, self.reduction, B)
 
     # ------------------------------------------------------------------ construction
-    def _resolve_base(self, base, wheel_joints) -> tuple[str, tuple[str, ...]]:
+    def _resolve_base(self, base, wheel_joints) -> tuple[str, tuple[str, ...], str]:
+        """(kind, wheel joints, how they were found) from ``base=``, ``wheel_joints=``, the
+        description's ``<mmdyn:base>`` and, failing those, the model's geometry."""
         desc, model = self.description, self.model
         kind = None
+        how = []
         if base is not None:
             if base not in _BASE_KINDS:
-                raise MmdynError(f"base={base!r}: use 'differential' (or 'diff') or 'omni'")
+                raise BaseDetectionError(
+                    f"base={base!r} is not a base kind; use one of {_kinds_hint()} (or 'diff'); "
+                    f"on the command line: --base KIND"
+                )
             kind = _BASE_KINDS[base]
+            how.append(f"kind from base={base!r}")
+        if kind == "planar":
+            if wheel_joints:
+                raise BaseDetectionError(
+                    f"base='planar' has no wheels (the planar joint is driven by body-frame forces), but "
+                    f"wheel_joints={list(wheel_joints)} was given; drop one of the two"
+                )
+            return kind, (), "; ".join(how)
         if wheel_joints is not None:
             names = tuple(wheel_joints)
+            how.append("wheels from wheel_joints=")
         elif desc.base is not None:
             names = desc.base.wheels
-            kind = kind or desc.base.kind
+            if kind is None:
+                kind = _BASE_KINDS.get(desc.base.kind, desc.base.kind)
+                how.append(f"kind from <mmdyn:base type={desc.base.kind!r}>")
+            how.append("wheels from <mmdyn:base wheels=...>")
+            if kind == "planar":
+                return kind, (), "; ".join(how)
         else:
             names = self._find_wheels()
+            how.append(
+                f"wheels found: {len(names)} continuous joint(s) with a horizontal axle on the base body"
+            )
         for n in names:
             if not model.existJointName(n):
                 raise JointNotFoundError(n, self.joint_names, role="wheel joint")
         if kind is None:
             if len(names) == 2:
                 kind = "differential"
-            elif len(names) >= 3:
+                how.append("kind: 2 wheels → differential")
+            elif len(names) == 3:
                 kind = "omni"
+                how.append("kind: 3 wheels → omni")
+            elif len(names) >= 4:
+                words = " ".join([*names, *(desc.joint_children.get(n, "") for n in names)]).lower()
+                if "mecanum" in words:
+                    kind = "mecanum"
+                    how.append("kind: 4+ wheels named 'mecanum' → mecanum (X)")
+                elif "omni" in words:
+                    kind = "omni"
+                    how.append("kind: 4+ wheels named 'omni' → omni")
+                else:
+                    raise BaseDetectionError(
+                        f"{desc.source}: {len(names)} wheel joints {list(names)}: the description does not say "
+                        f"which kind of base this is (skid-steer, mecanum, omni ...). Pass base=KIND "
+                        f"(on the command line --base KIND), one of {_kinds_hint()}, or declare "
+                        f"<mmdyn:base type=KIND wheels=...> in the URDF"
+                    )
             else:
-                raise BaseDetectionError(f"cannot tell the base type from {len(names)} wheel(s) {list(names)}")
-        return kind, names
+                raise BaseDetectionError(
+                    f"cannot tell the base type from {len(names)} wheel(s) {list(names)}; pass base=KIND "
+                    f"(--base KIND), one of {_kinds_hint()}"
+                )
+        return kind, names, "; ".join(how)
+
+    def _base_map(self, kind, wheels, base_velocity, roller_angle_deg, icr_offset):
+        """The base's velocity map for ``kind`` (see :data:`BASE_KINDS`)."""
+        spec = self.description.base
+        if roller_angle_deg is None and spec is not None and spec.roller_angles_deg:
+            roller_angle_deg = dict(zip(spec.wheels, spec.roller_angles_deg)) if len(
+                spec.roller_angles_deg) > 1 else spec.roller_angles_deg[0]
+        if icr_offset is None and spec is not None and spec.icr_offset is not None:
+            icr_offset = spec.icr_offset
+        if roller_angle_deg is not None and kind not in ("swedish", "mecanum", "mecanum_o"):
+            raise BaseDetectionError(
+                f"roller_angle_deg applies to Swedish wheels (base='swedish', 'mecanum'); this base is {kind!r}"
+            )
+        if icr_offset is not None and kind != "skid":
+            raise BaseDetectionError(f"icr_offset applies to skid-steered bases (base='skid'); this base is {kind!r}")
+        if kind in ("differential", "skid"):
+            if base_velocity not in (None, "body"):
+                raise MmdynError(
+                    f"base_velocity={base_velocity!r}: a {kind} base's reduced velocities are "
+                    f"[v, ω] (forward speed, yaw rate); base_velocity applies to holonomic bases"
+                )
+            if kind == "differential":
+                return DifferentialDrive(wheels)
+            return SkidSteer(wheels, icr_offset=0.0 if icr_offset is None else icr_offset)
+        if base_velocity not in (None, "world", "body"):
+            raise MmdynError(f"base_velocity must be 'world' or 'body', got {base_velocity!r}")
+        frame = base_velocity or "world"
+        if kind == "omni":
+            return OmniDrive(wheels, frame=frame)
+        if kind == "planar":
+            return PlanarBase(frame=frame)
+        if kind in ("mecanum", "mecanum_o"):
+            arrangement = "X" if kind == "mecanum" else "O"
+            angles = mecanum_roller_angles(wheels, arrangement)
+            if roller_angle_deg is not None:
+                given = (roller_angle_deg if isinstance(roller_angle_deg, Mapping)
+                         else {w.joint: float(roller_angle_deg) for w in wheels})
+                missing = [w.joint for w in wheels if w.joint not in given]
+                if missing:
+                    raise BaseDetectionError(f"roller_angle_deg gives no angle for wheel(s) {missing}")
+                arrangement = check_mecanum_angles(wheels, given)
+                angles = {w.joint: float(given[w.joint]) for w in wheels}
+            drive = SwedishDrive(wheels, angles, frame=frame, kind="mecanum")
+            drive.arrangement = arrangement
+            return drive
+        if roller_angle_deg is None:
+            raise BaseDetectionError(
+                "base='swedish' needs the wheels' roller angles: pass roller_angle_deg=<degrees> (one number, or "
+                "{joint: degrees}; --roller-angle-deg on the command line), e.g. 90 for omniwheels, ±45 for mecanum"
+            )
+        return SwedishDrive(wheels, roller_angle_deg, frame=frame)
 
     def _find_wheels(self) -> tuple[str, ...]:
         model = self.model
@@ -245,13 +382,14 @@ class MobileManipulator:
             if np.linalg.norm(motion[3:]) > 0.5 and abs(axis[2]) < 1e-6:
                 candidates.append(model.names[j])
         named = [n for n in candidates if "wheel" in n.lower()]
-        pick = named if len(named) in (2, 3) else candidates if len(candidates) in (2, 3) else None
+        pick = (named if len(named) in (2, 3) else candidates if len(candidates) in (2, 3)
+                else named if len(named) >= 4 else candidates if len(candidates) >= 4 else None)
         if pick is None:
             raise BaseDetectionError(
                 f"{self.description.source}: cannot find the wheel joints (continuous joints with a "
                 f"horizontal axle on the base body: {candidates or 'none'}). Pass "
-                f"wheel_joints=[...] (and base='differential' or 'omni'); joints of the model: "
-                f"{', '.join(self.joint_names)}"
+                f"wheel_joints=[...] and base=KIND (one of {_kinds_hint()}; base='planar' for a base "
+                f"without wheels); joints of the model: {', '.join(self.joint_names)}"
             )
         return tuple(sorted(pick, key=lambda n: self.description.joint_order.index(n)
                             if n in self.description.joint_order else 0))
@@ -513,9 +651,19 @@ class MobileManipulator:
         """A JSON-able summary: sizes, joints and their roles, η, actuators, mass."""
         model = self.model
         roles = {}
+        bm = self.base_map
+        gam = dict(zip(self.wheel_joints, getattr(bm, "roller_angles_deg", ())))
         for n in self.joint_names:
             if n in self.wheel_joints:
-                roles[n] = "wheel (follows η)"
+                if isinstance(bm, SwedishDrive):
+                    roles[n] = f"Swedish wheel, roller angle {gam[n]:g}° (follows η)"
+                elif isinstance(bm, OmniDrive):
+                    roles[n] = "omniwheel, rollers at 90° (follows η)"
+                elif isinstance(bm, SkidSteer):
+                    side = "left" if n in bm.left else "right"
+                    roles[n] = f"skid-steer wheel, {side} side (follows η; slips sideways, ICR model)"
+                else:
+                    roles[n] = "wheel (follows η)"
             elif self.coupling is not None and n in self.coupling.dependent:
                 roles[n] = "passive, closed loop (follows η)"
             else:
@@ -527,14 +675,24 @@ class MobileManipulator:
                 {"name": n, "type": model.joints[j].shortname(), "nq": int(model.nqs[j]),
                  "nv": int(model.nvs[j]), "role": roles[n]}
             )
-        base = {"kind": self.base_kind, "wheels": [
+        base = {"kind": self.base_kind, "found": self.base_detection, "wheels": [
             {"joint": w.joint, "radius_m": w.radius, "position_m": np.round(w.position, 9).tolist(),
              "axis": np.round(w.axis, 9).tolist()} for w in self.wheels]}
-        if isinstance(self.base_map, DifferentialDrive):
-            base["half_track_m"] = self.base_map.half_track
+        if isinstance(bm, (DifferentialDrive, SkidSteer)):
+            base["half_track_m"] = bm.half_track
+            if isinstance(bm, SkidSteer):
+                base["icr_offset_m"] = bm.icr_offset
+                base["model"] = ("Kozłowski–Pazderski ICR: no longitudinal slip; the base point "
+                                 f"{bm.icr_line:.6g} m ahead of the origin has no lateral velocity")
         else:
-            base["velocity_frame"] = self.base_map.frame
-            base["A_bar"] = np.round(self.base_map.A_bar, 12).tolist()
+            base["velocity_frame"] = bm.frame
+            base["A_bar"] = np.round(bm.A_bar, 12).tolist()
+            if isinstance(bm, SwedishDrive):
+                base["roller_angles_deg"] = list(bm.roller_angles_deg)
+                if hasattr(bm, "arrangement"):
+                    base["arrangement"] = bm.arrangement
+            if isinstance(bm, PlanarBase):
+                base["actuation"] = "body-frame force (F_x, F_y) and yaw torque τ_z: " + ", ".join(bm.ACTUATORS)
         return {
             "name": self.name,
             "source": self.description.source,

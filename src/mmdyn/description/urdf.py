@@ -4,7 +4,9 @@ mmdyn reads standard URDF plus three optional elements in the ``urn:mmdyn:urdf``
 namespace, which other URDF readers ignore::
 
     <robot xmlns:mmdyn="urn:mmdyn:urdf" ...>
-      <mmdyn:base type="differential|omni" wheels="joint_a joint_b [joint_c]"/>
+      <mmdyn:base type="differential|skid|omni|mecanum|mecanum_o|swedish|planar"
+                  wheels="joint_a joint_b [joint_c ...]"
+                  [roller_angles_deg="γ_a γ_b ..."] [icr_offset="metres"]/>
       <mmdyn:coupling joint="dependent_joint" offset="0">      <!-- θ_dep = Σ gain·θ_k + offset -->
         <mmdyn:term joint="independent_joint" gain="1"/> ...
       </mmdyn:coupling>
@@ -54,10 +56,20 @@ _NS = {"mmdyn": MMDYN_NS}
 
 @dataclass(frozen=True)
 class BaseSpec:
-    """The wheeled base: ``kind`` is "differential" or "omni"; ``wheels`` are joint names."""
+    """The wheeled base: ``kind`` is one of ``BASE_KIND_NAMES``; ``wheels`` are joint names.
+
+    ``roller_angles_deg``: Swedish wheels' roller angles (one for all, or one per wheel);
+    ``icr_offset``: a skid-steered base's x_ICR (m).  None: not given.
+    """
 
     kind: str
     wheels: tuple[str, ...]
+    roller_angles_deg: tuple[float, ...] | None = None
+    icr_offset: float | None = None
+
+
+#: the ``type`` values of ``<mmdyn:base>`` (see :data:`mmdyn.robot.BASE_KINDS`)
+BASE_KIND_NAMES = ("differential", "skid", "omni", "mecanum", "mecanum_o", "swedish", "planar")
 
 
 @dataclass(frozen=True)
@@ -443,11 +455,24 @@ def parse_description(
     base_el = root.find("mmdyn:base", _NS)
     if base_el is not None:
         kind = base_el.get("type", "")
-        if kind not in ("differential", "omni"):
+        if kind not in BASE_KIND_NAMES:
             raise DescriptionError(
-                f"{source}: <mmdyn:base type={kind!r}>: type must be 'differential' or 'omni'"
+                f"{source}: <mmdyn:base type={kind!r}>: type must be one of {', '.join(BASE_KIND_NAMES)}"
             )
-        base = BaseSpec(kind, tuple(base_el.get("wheels", "").split()))
+        wheels_attr = tuple(base_el.get("wheels", "").split())
+        gammas = None
+        if base_el.get("roller_angles_deg") is not None:
+            try:
+                gammas = tuple(float(g) for g in base_el.get("roller_angles_deg", "").split())
+            except ValueError:
+                gammas = ()
+            if not gammas or len(gammas) not in (1, len(wheels_attr)) or not all(np.isfinite(gammas)):
+                raise DescriptionError(
+                    f"{source}: <mmdyn:base roller_angles_deg={base_el.get('roller_angles_deg')!r}>: give one "
+                    f"finite angle in degrees, or one per wheel of wheels={' '.join(wheels_attr)!r}"
+                )
+        icr = _float(base_el, "icr_offset", source) if base_el.get("icr_offset") is not None else None
+        base = BaseSpec(kind, wheels_attr, gammas, icr)
     couplings = []
     for cel in root.findall("mmdyn:coupling", _NS):
         terms = tuple(

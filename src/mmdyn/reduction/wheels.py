@@ -29,7 +29,17 @@ import pinocchio as pin
 from ..exceptions import BaseDetectionError, JointNotFoundError
 from .maps import VelocityMap
 
-__all__ = ["Wheel", "wheel_geometry", "DifferentialDrive", "OmniDrive"]
+__all__ = [
+    "Wheel",
+    "wheel_geometry",
+    "DifferentialDrive",
+    "OmniDrive",
+    "SwedishDrive",
+    "SkidSteer",
+    "PlanarBase",
+    "mecanum_roller_angles",
+    "check_mecanum_angles",
+]
 
 _TOL = 1e-9
 
@@ -181,7 +191,8 @@ class DifferentialDrive(VelocityMap):
         if abs(c1 - c2) > 1e-6:
             raise BaseDetectionError(
                 f"wheels {w1.joint!r} and {w2.joint!r} are not on a common axle (offsets {c1:.6g} m and "
-                f"{c2:.6g} m along the rolling direction): they could not roll without slipping"
+                f"{c2:.6g} m along the rolling direction): they could not roll without slipping; pass the two "
+                f"wheel joints of one axle (wheel_joints=[...]) or another base kind (base='skid', 'mecanum', ...)"
             )
         self.wheels = tuple(wheels)
         self.forward = d
@@ -239,12 +250,9 @@ class OmniDrive(VelocityMap):
             raise ValueError(f"frame must be 'world' or 'body', got {frame!r}")
         self.wheels = tuple(wheels)
         self.frame = frame
-        self.A_bar = np.column_stack([w.traction_column for w in wheels])
+        self.A_bar = np.column_stack([self._column(i, w) for i, w in enumerate(wheels)])
         if np.linalg.matrix_rank(self.A_bar, tol=1e-9) < 3:
-            raise BaseDetectionError(
-                f"the omniwheels {[w.joint for w in wheels]} cannot move the base in every direction "
-                f"(Ā = {np.round(self.A_bar, 6).tolist()} has rank < 3)"
-            )
+            raise BaseDetectionError(self._rank_message())
         self.R_bar = np.diag([w.radius for w in wheels])
         self._W = np.linalg.solve(self.R_bar, self.A_bar.T)  # R̄⁻¹ Āᵀ
         self._c = base_q_idx + 2  # cos θ; sin θ follows
@@ -256,6 +264,16 @@ class OmniDrive(VelocityMap):
         self._A = np.hstack([self.A_bar.T, -self.R_bar])
         if self.constant:
             self._S = np.vstack([np.eye(3), self._W])
+
+    def _column(self, i: int, wheel: Wheel) -> np.ndarray:
+        """Column i of Ā: the base twist's rolling rate ``r θ̇_i`` per unit (v_x, v_y, ω)."""
+        return wheel.traction_column
+
+    def _rank_message(self) -> str:
+        return (
+            f"the omniwheels {[w.joint for w in self.wheels]} cannot move the base in every direction "
+            f"(Ā = {np.round(self.A_bar, 6).tolist()} has rank < 3)"
+        )
 
     def base_S(self, q) -> np.ndarray:
         """S_b: η_b → body twist (3×3)."""
@@ -303,3 +321,302 @@ class OmniDrive(VelocityMap):
         d_eta = w * Rp
         d_eta[:, 2] += Rp @ eta
         return {int(self.v_idx[2]): lift @ (w * (Rpp @ eta))}, lift @ d_eta
+
+
+def _common_axes(wheels: Sequence[Wheel], kind: str) -> tuple[np.ndarray, np.ndarray]:
+    """The wheels' common forward direction d₀ (positive x component) and n₀ = ẑ × d₀.
+
+    Raises :class:`BaseDetectionError` naming the first wheel whose axle is not parallel to
+    the first wheel's."""
+    a0 = wheels[0].axis
+    for w in wheels[1:]:
+        if abs(np.cross(a0, w.axis)).max() > 1e-6:
+            raise BaseDetectionError(
+                f"a {kind} base needs parallel wheel axles: wheel {w.joint!r} spins about "
+                f"{np.round(w.axis, 6).tolist()}, wheel {wheels[0].joint!r} about {np.round(a0, 6).tolist()} "
+                f"(base frame); pass the right base kind (base='omni' or 'swedish' for Swedish wheels on "
+                f"non-parallel axles)"
+            )
+    d = wheels[0].direction
+    if d[0] < -_TOL or (abs(d[0]) <= _TOL and d[1] < 0):
+        d = -d
+    return d, np.array([-d[1], d[0]])
+
+
+def mecanum_roller_angles(wheels: Sequence[Wheel], arrangement: str = "X") -> dict[str, float]:
+    r"""The roller angles γ (degrees) of four (or 2k) mecanum wheels at the corners of a rectangle.
+
+    With d₀ the common forward direction, n₀ = ẑ × d₀ (left) and ``(s_i, t_i)`` a wheel
+    centre's coordinates along (d₀, n₀) about the wheels' centroid, the **X arrangement**
+    has ``γ_i = -45°`` where ``s_i t_i > 0`` (front-left, rear-right) and ``+45°`` where
+    ``s_i t_i < 0`` (front-right, rear-left): the textbook inverse kinematics
+
+    .. math:: r\,\dot\theta_{FL,RR} = v_x - v_y \mp (l_x + l_y)\,\omega, \qquad
+              r\,\dot\theta_{FR,RL} = v_x + v_y \pm (l_x + l_y)\,\omega
+
+    (upper signs FL/FR, spin positive when the wheel rolls forward).  The **O arrangement**
+    has the opposite angles (``l_x + l_y`` becomes ``l_x - l_y``: a square O base cannot
+    turn).  Raises :class:`BaseDetectionError` for a wheel that is not at a corner.
+    """
+    if arrangement not in ("X", "O"):
+        raise BaseDetectionError(f"mecanum arrangement must be 'X' or 'O', got {arrangement!r}")
+    if len(wheels) < 4 or len(wheels) % 2:
+        raise BaseDetectionError(
+            f"a mecanum base needs 4 (or an even number of) wheels at the corners, got {len(wheels)}: "
+            f"{[w.joint for w in wheels]}"
+        )
+    d, n = _common_axes(wheels, "mecanum")
+    centre = np.mean([w.position[:2] for w in wheels], axis=0)
+    out = {}
+    for w in wheels:
+        s, t = float((w.position[:2] - centre) @ d), float((w.position[:2] - centre) @ n)
+        if abs(s) < 1e-6 or abs(t) < 1e-6:
+            raise BaseDetectionError(
+                f"mecanum wheel {w.joint!r} at ({s:.6g}, {t:.6g}) m (forward, left of the wheels' centre) is not "
+                f"at a corner: its roller angle cannot be told from the X/O arrangement; pass "
+                f"roller_angle_deg={{joint: angle}} with base='swedish'"
+            )
+        sign = -1.0 if s * t > 0 else 1.0
+        out[w.joint] = 45.0 * sign * (1.0 if arrangement == "X" else -1.0)
+    return out
+
+
+def check_mecanum_angles(wheels: Sequence[Wheel], angles_deg: Mapping[str, float]) -> str:
+    """The arrangement ("X" or "O") that ``angles_deg`` (joint → γ, degrees) follow.
+
+    Raises :class:`BaseDetectionError` naming the wheel, its position and its angle if the
+    angles are not ±45° in an X or O pattern (see :func:`mecanum_roller_angles`)."""
+    ref = {a: mecanum_roller_angles(wheels, a) for a in ("X", "O")}
+
+    def same(g: float, want: float) -> bool:  # γ and γ ± 180° are the same roller line
+        r = (float(g) - want) % 180.0
+        return min(r, 180.0 - r) < 1e-9
+
+    bad = {a: [w for w in wheels if not same(angles_deg[w.joint], want[w.joint])] for a, want in ref.items()}
+    for arrangement in ("X", "O"):
+        if not bad[arrangement]:
+            return arrangement
+    best = "X" if len(bad["X"]) <= len(bad["O"]) else "O"
+    d, n = _common_axes(wheels, "mecanum")
+    centre = np.mean([w.position[:2] for w in wheels], axis=0)
+    geo = "; ".join(
+        f"{w.joint} at ({float((w.position[:2] - centre) @ d):.6g}, {float((w.position[:2] - centre) @ n):.6g}) m "
+        f"has γ = {float(angles_deg[w.joint]):g}°, the {best} arrangement needs {ref[best][w.joint]:g}°"
+        for w in bad[best]
+    )
+    raise BaseDetectionError(
+        f"inconsistent mecanum roller angles (fit neither the X nor the O arrangement): {geo} "
+        f"(positions: forward, left of the wheels' centre). Fix the angles, or pass base='swedish' with "
+        f"roller_angle_deg={{joint: degrees}} for another pattern"
+    )
+
+
+class SwedishDrive(OmniDrive):
+    r"""A holonomic base on N ≥ 3 Swedish wheels, wheel i with roller angle γ_i.
+
+    The roller in contact turns freely about its axis; at the contact point that axis is
+    the horizontal unit vector ``u_i = cos γ_i a_i + sin γ_i d_i`` (``a_i`` the wheel's
+    spin axis, ``d_i = a_i × ẑ`` its rolling direction; flipping the joint axis flips both,
+    so γ_i does not depend on the URDF's axis sign).  The hub's contact point may move only
+    across the roller, ``u_i · (v_{p_i} - r_i θ̇_i d_i) = 0`` with ``v_{p_i} = (v_x, v_y) + ω ẑ × p_i``, i.e.
+
+    .. math:: r_i \dot	heta_i = e_i \cdot v_{p_i}, \qquad e_i = d_i + \cot\gamma_i\, a_i ,
+
+    so Ā's columns are ``[e_i; ẑ·(p_i × e_i)]`` and everything else is :class:`OmniDrive`'s
+    (η_b world- or body-frame, ``S = [S_b; R̄⁻¹ Āᵀ S_b]``, constraint rows ``[Āᵀ, -R̄]``).
+    γ = 90° (omniwheels) gives exactly :class:`OmniDrive`; γ = ±45° mecanum wheels
+    (:func:`mecanum_roller_angles`).  ``0 < |γ| < 180°``: a roller parallel to the axle
+    (γ = 0) would be a standard wheel.
+    """
+
+    def __init__(
+        self,
+        wheels: Sequence[Wheel],
+        roller_angles_deg: Mapping[str, float] | Sequence[float] | float,
+        frame: str = "world",
+        base_v_idx: Sequence[int] = (0, 1, 2),
+        base_q_idx: int = 0,
+        kind: str = "swedish",
+    ):
+        names = [w.joint for w in wheels]
+        if isinstance(roller_angles_deg, Mapping):
+            missing = [n for n in names if n not in roller_angles_deg]
+            if missing:
+                raise BaseDetectionError(
+                    f"no roller angle for wheel(s) {missing}: give roller_angle_deg={{joint: degrees}} for "
+                    f"every wheel of {names}"
+                )
+            gam = [float(roller_angles_deg[n]) for n in names]
+        elif np.ndim(roller_angles_deg) == 0:
+            gam = [float(roller_angles_deg)] * len(wheels)
+        else:
+            gam = [float(g) for g in roller_angles_deg]
+            if len(gam) != len(wheels):
+                raise BaseDetectionError(f"{len(gam)} roller angles for {len(wheels)} wheels {names}")
+        for n, g in zip(names, gam):
+            if not np.isfinite(g) or abs(np.sin(np.radians(g))) < 1e-3:
+                raise BaseDetectionError(
+                    f"wheel {n!r}: roller angle {g!r}° is not a Swedish wheel's (rollers along the axle, "
+                    f"γ = 0°, make a standard wheel); use 0 < |γ| < 180°, e.g. 90 (omniwheel) or ±45 (mecanum)"
+                )
+        self.roller_angles_deg = tuple(gam)
+        self.kind = kind
+        super().__init__(wheels, frame=frame, base_v_idx=base_v_idx, base_q_idx=base_q_idx)
+
+    def _column(self, i, wheel):
+        g = self.roller_angles_deg[i]
+        if g == 90.0 or g == -90.0:
+            return wheel.traction_column  # exactly OmniDrive's column
+        cot = float(np.cos(np.radians(g)) / np.sin(np.radians(g)))
+        e = wheel.direction + cot * wheel.axis[:2]
+        return np.array([e[0], e[1], float(wheel.position[0] * e[1] - wheel.position[1] * e[0])])
+
+    def _rank_message(self):
+        geo = "; ".join(
+            f"{w.joint} at {np.round(w.position[:2], 6).tolist()} m, γ = {g:g}°"
+            for w, g in zip(self.wheels, self.roller_angles_deg)
+        )
+        return (
+            f"the {self.kind} wheels cannot move the base in every direction (Ā = "
+            f"{np.round(self.A_bar, 6).tolist()} has rank < 3): {geo}. Check the roller angles (a mecanum "
+            f"base: X arrangement, γ = -45° front-left/rear-right, +45° front-right/rear-left; an O "
+            f"arrangement on a square footprint cannot turn)"
+        )
+
+    def roller_axes(self) -> np.ndarray:
+        """Each wheel's roller axis at the contact point, ``u_i`` (N × 2, base frame)."""
+        out = []
+        for w, g in zip(self.wheels, self.roller_angles_deg):
+            u = np.cos(np.radians(g)) * w.axis[:2] + np.sin(np.radians(g)) * w.direction
+            out.append(u / np.linalg.norm(u))
+        return np.array(out)
+
+
+class SkidSteer(VelocityMap):
+    r"""A skid-steered base: 2k ≥ 4 standard wheels on parallel axles, k per side, the wheels of
+    a side turning together; the Kozłowski–Pazderski instantaneous-centre-of-rotation model.
+
+    A skid-steered base turns only by slipping sideways.  Kozłowski & Pazderski (2004,
+    "Modeling and control of a 4-wheel skid-steering mobile robot", Int. J. Appl. Math.
+    Comput. Sci. 14(4)) close the kinematics with two assumptions: (1) no longitudinal
+    slip, every wheel's contact point has zero velocity along its rolling direction
+    ``d_i``; (2) the instantaneous centre of rotation lies on the lateral line
+    ``s = x_ICR`` (along the forward direction d₀ from the wheels' centroid), i.e. the
+    base point there has no lateral velocity:
+
+    .. math:: n_0 \cdot (v_x, v_y) + c\,\omega = 0, \qquad c = ar s + x_{ICR}
+
+    (``s̄`` the centroid's offset from the base origin along d₀).  ``x_ICR`` is a constant
+    parameter (``icr_offset``, metres, default 0: the ICR abreast the wheels' centroid,
+    the symmetric-load case) with ``|x_ICR|`` within the wheelbase (their stability
+    condition).  Reduced velocities ``η_b = [v, ω]`` (forward speed of the base origin
+    along d₀, yaw rate) as for :class:`DifferentialDrive`; the wheel rates are
+    ``θ̇_i = (d_i·(v_x, v_y) + ℓ_i ω)/r_i``.  S is constant.  The wheels then slip
+    sideways at ``n₀·v_{p_i} = ω (s_i - s̄ - x_ICR)``.
+
+    The model neglects: the tyre forces that the slip produces (lateral friction, the
+    resistive yaw moment that makes turning cost torque), longitudinal slip, load transfer
+    and the dependence of x_ICR on speed, yaw rate and load, wheel deformation and terrain.
+    The dynamics are those of the rigid tree on the constraint manifold, as for the other
+    kinds: a lower bound on the torque a real skid-steer needs to turn.
+    """
+
+    def __init__(self, wheels: Sequence[Wheel], icr_offset: float = 0.0, base_v_idx: Sequence[int] = (0, 1, 2)):
+        names = [w.joint for w in wheels]
+        if len(wheels) < 4 or len(wheels) % 2:
+            raise BaseDetectionError(
+                f"a skid-steered base needs an even number ≥ 4 of wheels (k per side), got {len(wheels)}: {names}"
+            )
+        d, n = _common_axes(wheels, "skid-steered")
+        centre = np.mean([w.position[:2] for w in wheels], axis=0)
+        s = np.array([(w.position[:2] - centre) @ d for w in wheels])
+        t = np.array([(w.position[:2] - centre) @ n for w in wheels])
+        left = [i for i in range(len(wheels)) if t[i] > 1e-6]
+        right = [i for i in range(len(wheels)) if t[i] < -1e-6]
+        if len(left) != len(right) or len(left) + len(right) != len(wheels):
+            raise BaseDetectionError(
+                f"a skid-steered base needs as many wheels left as right of its centre line: "
+                + "; ".join(f"{w.joint} {t[i]:+.6g} m left" for i, w in enumerate(wheels))
+            )
+        for side in (left, right):
+            w0 = wheels[side[0]]
+            for i in side[1:]:
+                w = wheels[i]
+                if abs(t[i] - t[side[0]]) > 1e-6 or abs(w.radius - w0.radius) > 1e-9:
+                    raise BaseDetectionError(
+                        f"skid-steer wheels {w0.joint!r} and {w.joint!r} are on one side but would not turn "
+                        f"together: lateral offsets {t[side[0]]:.6g} m and {t[i]:.6g} m, radii {w0.radius:.6g} m "
+                        f"and {w.radius:.6g} m (the same side's wheels need the same lateral offset and radius)"
+                    )
+        icr_offset = float(icr_offset)
+        if not np.isfinite(icr_offset) or icr_offset < s.min() - 1e-12 or icr_offset > s.max() + 1e-12:
+            raise BaseDetectionError(
+                f"icr_offset = {icr_offset!r} m: the instantaneous centre of rotation must lie within the wheelbase, "
+                f"[{s.min():.6g}, {s.max():.6g}] m from the wheels' centre along the forward direction"
+            )
+        self.wheels = tuple(wheels)
+        self.forward, self.lateral = d, n
+        self.icr_offset = icr_offset
+        self.centre = centre
+        self.icr_line = float(centre @ d) + icr_offset  # c: offset of the ICR line from the base origin
+        self.left = tuple(wheels[i].joint for i in left)
+        self.right = tuple(wheels[i].joint for i in right)
+        self.names = ("v", "omega")
+        self.units = ("m/s", "rad/s")
+        self.joints = (None, None)
+        self.constant = True
+        self.v_idx = np.array([*base_v_idx, *(w.v_index for w in wheels)], dtype=int)
+        c = self.icr_line
+        base = np.array([[d[0], -c * n[0]], [d[1], -c * n[1]], [0.0, 1.0]])
+        wheel_rows = np.array([w.traction_column / w.radius for w in wheels]) @ base
+        self._S = np.vstack([base, wheel_rows])
+        k = len(wheels)
+        icr = np.concatenate([[n[0], n[1], c], np.zeros(k)])
+        rolling = np.array(
+            [[*w.traction_column, *(-w.radius if m == i else 0.0 for m in range(k))] for i, w in enumerate(wheels)]
+        )
+        self._A = np.vstack([icr, rolling])
+
+    def S(self, q):
+        return self._S
+
+    def constraints(self, q):
+        return self._A
+
+    @property
+    def half_track(self) -> float:
+        """Half the distance between the left and right wheels (m)."""
+        t = [float((w.position[:2] - self.centre) @ self.lateral) for w in self.wheels]
+        return (max(t) - min(t)) / 2
+
+
+class PlanarBase(OmniDrive):
+    r"""A holonomic base with no wheels in the model: the planar root joint's three velocities
+    are the reduced ones, driven by a body-frame force (F_x, F_y) and a yaw torque τ_z.
+
+    For bases whose wheels are abstracted away or fixed in the URDF.  ``frame="world"``:
+    ``η_b = [ẋ, ẏ, θ̇]`` and ``S_b = blockdiag(R(θ)ᵀ, 1)`` as :class:`OmniDrive`; ``"body"``:
+    ``η_b = [v_x, v_y, ω]``, ``S_b = I``.  No constraint rows.  The actuators are the planar
+    joint's generalised forces, which for Pinocchio's body-frame planar joint are exactly the
+    body-frame force and yaw torque (:data:`ACTUATORS`).
+    """
+
+    ACTUATORS = ("base_force_x", "base_force_y", "base_torque_z")
+
+    def __init__(self, frame: str = "world", base_v_idx: Sequence[int] = (0, 1, 2), base_q_idx: int = 0):
+        if frame not in ("world", "body"):
+            raise ValueError(f"frame must be 'world' or 'body', got {frame!r}")
+        self.wheels = ()
+        self.frame = frame
+        self.A_bar = np.zeros((3, 0))
+        self.R_bar = np.zeros((0, 0))
+        self._W = np.zeros((0, 3))
+        self._c = base_q_idx + 2
+        self.constant = frame == "body"
+        self.names = ("xdot", "ydot", "thetadot") if frame == "world" else ("vx", "vy", "omega")
+        self.units = ("m/s", "m/s", "rad/s")
+        self.joints = (None, None, None)
+        self.v_idx = np.array(list(base_v_idx), dtype=int)
+        self._A = np.zeros((0, 3))
+        if self.constant:
+            self._S = np.eye(3)
