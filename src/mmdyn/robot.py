@@ -309,7 +309,8 @@ class MobileManipulator:
                         f"{desc.source}: {len(names)} wheel joints {list(names)}: the description does not say "
                         f"which kind of base this is (skid-steer, mecanum, omni ...). Pass base=KIND "
                         f"(on the command line --base KIND), one of {_kinds_hint()}, or declare "
-                        f"<mmdyn:base type=KIND wheels=...> in the URDF"
+                        f"<mmdyn:base type=KIND wheels=...> in the URDF; if some of them are not wheels, "
+                        f"name the wheels with wheel_joints=[...] (--wheel-joints)"
                     )
             else:
                 raise BaseDetectionError(
@@ -336,7 +337,7 @@ class MobileManipulator:
             if base_velocity not in (None, "body"):
                 raise MmdynError(
                     f"base_velocity={base_velocity!r}: a {kind} base's reduced velocities are "
-                    f"[v, ω] (forward speed, yaw rate); base_velocity applies to holonomic bases"
+                    f"[v, ω] (forward speed, yaw rate); base_velocity applies to omni and the other holonomic bases (mecanum, swedish, planar)"
                 )
             if kind == "differential":
                 return DifferentialDrive(wheels)
