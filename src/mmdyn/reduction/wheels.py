@@ -512,7 +512,8 @@ class SkidSteer(VelocityMap):
     condition).  Reduced velocities ``η_b = [v, ω]`` (forward speed of the base origin
     along d₀, yaw rate) as for :class:`DifferentialDrive`; the wheel rates are
     ``θ̇_i = (d_i·(v_x, v_y) + ℓ_i ω)/r_i``.  S is constant.  The wheels then slip
-    sideways at ``n₀·v_{p_i} = ω (s_i - s̄ - x_ICR)``.
+    sideways at ``n₀·v_{p_i} = ω (p_i·d₀ - c)``: the wheels ahead of the ICR line slide one
+    way, those behind it the other.
 
     The model neglects: the tyre forces that the slip produces (lateral friction, the
     resistive yaw moment that makes turning cost torque), longitudinal slip, load transfer
