@@ -496,3 +496,17 @@ def test_wheels_that_do_not_fit_the_kind():
     with pytest.raises(mmdyn.BaseDetectionError, match="parallel wheel axles: wheel 'wheel2_joint'"):
         mmdyn.load("omni", base="skid", wheel_joints=["wheel1_joint", "wheel2_joint", "wheel3_joint",
                                                       "wheel1_joint"])
+
+
+def test_erd_pr2_loads_as_a_planar_base():
+    """erd's PR2 has its casters fixed (their transmissions drive nothing): base="planar"."""
+    robot = mmdyn.load(_erd_urdf("pr2_description", "urdf/pr2.urdf"), base="planar")
+    assert robot.base_kind == "planar" and robot.wheels == ()
+    assert "fl_caster_rotation_joint" in robot.ignored_transmissions
+    assert robot.actuator_names[:3] == PlanarBase.ACTUATORS
+    assert robot.dynamics.fast is not None
+    for q, eta in random_states(robot, 3, seed=9):
+        t = robot.reduced(q, eta)
+        assert np.abs(t.D - t.D.T).max() <= 1e-12 * np.abs(t.D).max()
+        assert np.linalg.eigvalsh(t.D)[0] > 0
+    assert robot.info()["ignored_transmissions"][0]["joint"] == "fl_caster_rotation_joint"

@@ -122,6 +122,9 @@ def cmd_info(args) -> int:
     print("  actuators (tau order): " + ", ".join(
         a["joint"] + (f" (|tau| <= {a['effort_limit']:g} N·m)" if a["effort_limit"] is not None else "")
         for a in info["actuators"]))
+    if info.get("ignored_transmissions"):
+        print("  transmissions ignored (their joints are fixed in the URDF): "
+              + ", ".join(t["joint"] for t in info["ignored_transmissions"]))
     for w in info["waived_inertia_checks"]:
         print(f"  note: link {w['link']!r} violates the {w['condition']} ({w['detail']}); "
               f"kept as printed in the paper (waived in the parameter file)")

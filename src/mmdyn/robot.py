@@ -227,6 +227,12 @@ class MobileManipulator:
         self.reduction = Reduction(model.nv, maps, joint_order=description.joint_order or self.joint_names)
 
         act = list(actuators) if actuators is not None else [a.joint for a in description.actuators]
+        #: transmissions on joints that the URDF makes fixed (erd's PR2: its casters): not actuators
+        self.ignored_transmissions: tuple[str, ...] = ()
+        if actuators is None:
+            self.ignored_transmissions = tuple(
+                n for n in act if not model.existJointName(n) and description.joint_types.get(n) == "fixed")
+            act = [n for n in act if n not in self.ignored_transmissions]
         gains = {a.joint: a.reduction for a in description.actuators}
         if not act:
             act = list(self.wheel_joints) + [n for n in self.independent_joints]
@@ -710,6 +716,10 @@ class MobileManipulator:
             "actuators": [
                 {"joint": n, "effort_limit": (None if not np.isfinite(lim) else float(lim))}
                 for n, lim in zip(self.actuator_names, self.effort_limits)
+            ],
+            "ignored_transmissions": [
+                {"joint": n, "reason": "the URDF makes this joint fixed: its transmission drives nothing"}
+                for n in self.ignored_transmissions
             ],
             "total_mass_kg": self.total_mass,
             "waived_inertia_checks": [
