@@ -16,8 +16,9 @@ Coordinates (see :mod:`mmdyn.conventions`):
 * ``v``: Pinocchio velocity (``robot.nv``): body-frame base twist ``[v_x, v_y, ω]``, then
   joint rates.
 * ``η``: reduced velocities (``robot.n_eta``), named by ``robot.eta_names``: the base's
-  (``[v, ω]`` for a differential drive; ``[ẋ, ẏ, θ̇]`` world-frame for an omni base by
-  default) followed by the independent joints' rates.
+  (``[v, ω]`` for a differential or skid-steered base; ``[ẋ, ẏ, θ̇]`` world-frame for an
+  omni, mecanum, Swedish or planar base by default) followed by the independent joints'
+  rates.  Base kinds: :data:`BASE_KINDS` and ``docs/base-kinds.md``.
 * ``τ``: actuator torques (``robot.nu``), named by ``robot.actuator_names``.
 """
 

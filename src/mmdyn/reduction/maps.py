@@ -14,7 +14,8 @@ velocities satisfy (``A S = 0``).  :class:`Reduction` stacks blocks into the rob
 
 Blocks available: :class:`JointIdentity` (free joints), :class:`LinearCoupling`
 (constant closed-loop coupling, e.g. a parallelogram) and, in :mod:`.wheels`,
-:class:`~.wheels.DifferentialDrive` and :class:`~.wheels.OmniDrive`.
+:class:`~.wheels.DifferentialDrive`, :class:`~.wheels.SkidSteer`, :class:`~.wheels.OmniDrive`,
+:class:`~.wheels.SwedishDrive` and :class:`~.wheels.PlanarBase`.
 """
 
 from __future__ import annotations

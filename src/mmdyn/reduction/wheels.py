@@ -1,4 +1,11 @@
-r"""Wheeled bases: wheel geometry from a model, differential and omnidirectional drives.
+r"""Wheeled bases: wheel geometry from a model, and the base kinds' velocity maps.
+
+Kinds: :class:`DifferentialDrive` (two coaxial standard wheels), :class:`SkidSteer`
+(2k ≥ 4 wheels, the Kozłowski–Pazderski ICR slip model), :class:`OmniDrive` (the omni
+paper's omniwheels) and its generalisation :class:`SwedishDrive` (roller angle γ per
+wheel: 90° omniwheels, ±45° mecanum in X/O arrangements, :func:`mecanum_roller_angles`),
+and :class:`PlanarBase` (no wheels; body-frame forces and yaw torque).  The models, their
+conventions and what they neglect: ``docs/base-kinds.md``.
 
 Conventions (all in the **base frame** of the planar root joint, x forward, y left, z up):
 
