@@ -214,8 +214,23 @@ def test_planar_base_is_driven_by_body_frame_forces(kinds):
         R = np.array([[np.cos(th), -np.sin(th), 0], [np.sin(th), np.cos(th), 0], [0, 0, 1]])
         # world-frame η_b = [ẋ, ẏ, θ̇]: the body force F does the work (R F)·(ẋ, ẏ)
         assert np.allclose(P[:3, :3], R if robot.base_map.frame == "world" else np.eye(3), atol=1e-14)
+        # τ on the base actuators is the body-frame wrench on the base body: Pinocchio's ABA
+        # with that external force (joint 1's local frame) and no joint torque gives S η̇ + Ṡη
+        # (on the tree without loops: the omni arm's parallelogram is not a tree)
+        if robot.coupling is not None:
+            continue
+        tau = np.zeros(robot.nu)
+        tau[:3] = [3.0, -2.0, 0.5]
+        fext = [pin.Force.Zero() for _ in range(robot.model.njoints)]
+        fext[1] = pin.Force(np.array([3.0, -2.0, 0.0]), np.array([0.0, 0.0, 0.5]))
+        v = robot.v(q, eta)
+        a_tree = pin.aba(robot.model, robot.model.createData(), q, v, np.zeros(robot.nv), fext)
+        a_red = robot.S(q) @ robot.eta_dot(q, eta, tau) + robot.Sdot_eta(q, eta)
+        assert rel_err(a_red, a_tree) < 1e-9
         # the former wheels are independent joints driven by their own actuators
-        assert set(robot.description.joint_order) >= set(robot.independent_joints)
+        former = [n for n in robot.joint_names if "wheel" in n]
+        assert former and set(former) <= set(robot.independent_joints) and set(former) <= set(robot.actuator_names)
+        assert robot.info()["unused_wheel_like_joints"] == former
     info = kinds["skid-planar"].info()
     assert "body-frame force" in info["base"]["actuation"]
     assert all(j["role"] == "independent" for j in info["joints"])
@@ -511,3 +526,11 @@ def test_erd_pr2_loads_as_a_planar_base():
         assert np.abs(t.D - t.D.T).max() <= 1e-12 * np.abs(t.D).max()
         assert np.linalg.eigvalsh(t.D)[0] > 0
     assert robot.info()["ignored_transmissions"][0]["joint"] == "fl_caster_rotation_joint"
+
+
+def test_wheels_left_out_of_the_base_are_warned_about():
+    """The issue's Husky case: two of four wheels named — the other two would silently be free joints."""
+    with pytest.warns(mmdyn.MmdynWarning, match=r"joints \['rear_left_wheel_joint', 'rear_right_wheel_joint'\] look "
+                                                r"like wheels .*base='skid'"):
+        robot = mmdyn.load(SKID, base="differential", wheel_joints=["front_left_wheel_joint", "front_right_wheel_joint"])
+    assert robot.unused_wheel_like == ("rear_left_wheel_joint", "rear_right_wheel_joint")

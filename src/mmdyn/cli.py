@@ -122,6 +122,9 @@ def cmd_info(args) -> int:
     print("  actuators (tau order): " + ", ".join(
         a["joint"] + (f" (|tau| <= {a['effort_limit']:g} N·m)" if a["effort_limit"] is not None else "")
         for a in info["actuators"]))
+    if info.get("unused_wheel_like_joints"):
+        print("  note: joints that look like wheels but are independent (not the base's): "
+              + ", ".join(info["unused_wheel_like_joints"]))
     if info.get("ignored_transmissions"):
         print("  transmissions ignored (their joints are fixed in the URDF): "
               + ", ".join(t["joint"] for t in info["ignored_transmissions"]))

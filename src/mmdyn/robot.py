@@ -194,6 +194,19 @@ class MobileManipulator:
         )
         base_map = self._base_map(kind, wheels, base_velocity, roller_angle_deg, icr_offset)
         self.base_map = base_map
+        #: joints that look like wheels (continuous, horizontal axle on the base body, named
+        #: *wheel*) but are not the base's: independent driven joints (warned about)
+        self.unused_wheel_like: tuple[str, ...] = tuple(
+            n for n in self._wheel_candidates() if "wheel" in n.lower() and n not in wheel_names)
+        if self.unused_wheel_like and kind != "planar":
+            from .description.robots import warn_user
+
+            warn_user(
+                f"{description.source}: joints {list(self.unused_wheel_like)} look like wheels (continuous, "
+                f"horizontal axle on the base body) but the {kind} base uses {list(wheel_names)}; they become "
+                f"independent joints driven by their own actuators, with no rolling constraint. If they are wheels, "
+                f"name them all (wheel_joints=[...]) with the right kind (base='skid', 'mecanum', ...)"
+            )
         self.wheels = tuple(wheels)
         self.wheel_joints = tuple(w.joint for w in wheels)
 
@@ -377,7 +390,8 @@ class MobileManipulator:
             )
         return SwedishDrive(wheels, roller_angle_deg, frame=frame)
 
-    def _find_wheels(self) -> tuple[str, ...]:
+    def _wheel_candidates(self) -> list[str]:
+        """Continuous (unbounded) joints on the base body with a horizontal axle."""
         model = self.model
         data = model.createData()
         pin.forwardKinematics(model, data, pin.neutral(model))
@@ -389,6 +403,10 @@ class MobileManipulator:
             axis = (data.oMi[1].inverse() * data.oMi[j]).rotation @ motion[3:]
             if np.linalg.norm(motion[3:]) > 0.5 and abs(axis[2]) < 1e-6:
                 candidates.append(model.names[j])
+        return candidates
+
+    def _find_wheels(self) -> tuple[str, ...]:
+        candidates = self._wheel_candidates()
         named = [n for n in candidates if "wheel" in n.lower()]
         pick = (named if len(named) in (2, 3) else candidates if len(candidates) in (2, 3)
                 else named if len(named) >= 4 else candidates if len(candidates) >= 4 else None)
@@ -718,6 +736,7 @@ class MobileManipulator:
                 {"joint": n, "effort_limit": (None if not np.isfinite(lim) else float(lim))}
                 for n, lim in zip(self.actuator_names, self.effort_limits)
             ],
+            "unused_wheel_like_joints": list(self.unused_wheel_like),
             "ignored_transmissions": [
                 {"joint": n, "reason": "the URDF makes this joint fixed: its transmission drives nothing"}
                 for n in self.ignored_transmissions
