@@ -357,7 +357,8 @@ class MobileManipulator:
             if base_velocity not in (None, "body"):
                 raise MmdynError(
                     f"base_velocity={base_velocity!r}: a {kind} base's reduced velocities are "
-                    f"[v, ω] (forward speed, yaw rate); base_velocity applies to omni and the other holonomic bases (mecanum, swedish, planar)"
+                    f"[v, ω] (forward speed, yaw rate); base_velocity applies to omni and the other "
+                    f"holonomic bases (mecanum, swedish, planar)"
                 )
             if kind == "differential":
                 return DifferentialDrive(wheels)
