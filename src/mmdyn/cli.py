@@ -163,6 +163,10 @@ def first_use_note(command: str, compiled: bool | None = None) -> str | None:
     compiled (the first simulation after an install pauses for that), else None."""
     if command not in _SIMULATING:
         return None
+    from .optional import available
+
+    if not available("numba"):  # without mmdyn[fast] nothing compiles (the numpy path runs)
+        return None
     if compiled is None:
         from .kernel_cache import compiled_on_disk
 
@@ -184,10 +188,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     previous = warnings.showwarning
     warnings.showwarning = _show_warning
-    note = first_use_note(args.command)
-    if note:
-        print(note, file=sys.stderr)
     try:
+        from .optional import check_command
+
+        check_command(args.command, args)  # a missing extra: one line before any work
+        note = first_use_note(args.command)
+        if note:
+            print(note, file=sys.stderr)
         return int(args.func(args) or 0)
     except MmdynError as exc:
         print(f"mmdyn {args.command}: error: {exc}", file=sys.stderr)

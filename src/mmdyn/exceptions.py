@@ -39,6 +39,7 @@ __all__ = [
     "UntrustedXacroError",
     "MeshNotFoundError",
     "NonPhysicalDescriptionError",
+    "MissingDependencyError",
     "close_matches",
 ]
 
@@ -311,3 +312,8 @@ class NonPhysicalDescriptionError(NonPhysicalInertiaError):
             f"{head}{note} Fix the link's <inertial>; or, to load it anyway, pass "
             f"allow_nonphysical={{{self.link!r}: 'why'}} to mmdyn.load."
         )
+
+
+class MissingDependencyError(MmdynError, ImportError):
+    """An optional package that a feature needs is not installed; the message names the
+    extra that installs it (``pip install 'mmdyn[validate]'``, ...; see :mod:`mmdyn.optional`)."""

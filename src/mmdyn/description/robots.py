@@ -28,6 +28,7 @@ from typing import Any
 from ..exceptions import (
     DescriptionError,
     DescriptionFileNotFoundError,
+    MissingDependencyError,
     NonPhysicalDescriptionError,
     NonPhysicalInertiaError,
     ParameterError,
@@ -228,10 +229,9 @@ def _describe_builtin(name: str, spec: _Builtin, params, strict: bool, allow: Ma
 def _describe_erd(name: str, spec: _ExampleRobotData, strict: bool, allow: Mapping[str, str]) -> Description:
     try:
         from example_robot_data.robots_loader import getModelPath
-    except ImportError as exc:  # pragma: no cover - it is a hard dependency
-        raise DescriptionError(
-            f"robot {name!r} comes from example-robot-data, which is not importable ({exc}); "
-            f"install it with: pip install example-robot-data==5.0.0 example-robot-data-loaders==5.0.0"
+    except ImportError:  # an extra: its robot files alone are about 460 MB
+        raise MissingDependencyError(
+            f"robot {name!r} comes from example-robot-data, which is not installed: pip install 'mmdyn[robots]'"
         ) from None
     robots = Path(getModelPath(spec.subpath)).resolve()
     path = robots / spec.subpath / spec.urdf

@@ -371,9 +371,9 @@ def parse_description(
             if not np.all(np.isfinite(rpy)):
                 raise DescriptionError(f"{where}rpy={origin.get('rpy')!r} is not finite")
             if np.any(rpy):
-                from scipy.spatial.transform import Rotation
+                import pinocchio as pin  # URDF rpy: R = Rz(yaw) Ry(pitch) Rx(roll), as scipy's "xyz"
 
-                rot = Rotation.from_euler("xyz", rpy).as_matrix()
+                rot = pin.rpy.rpyToMatrix(*(float(a) for a in rpy))
                 tensor = rot @ tensor @ rot.T
             links[lname] = LinkInertial(mass, com, tensor)
         for tag in ("collision", "visual"):

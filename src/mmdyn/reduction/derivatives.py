@@ -55,7 +55,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from scipy.linalg import lapack
+
+try:  # scipy is an extra (mmdyn[sim]); without it the solve below is numpy's
+    from scipy.linalg import lapack
+except ImportError:  # the core install
+    lapack = None
 
 from ..dynamics import check_configuration, check_vector
 from .fast import fast_form
@@ -384,7 +388,7 @@ _SMALL = 16
 
 def _spd_solve(D: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """D⁻¹ rhs for the symmetric positive definite D̄ (eta_dot has just factorised it, or raised)."""
-    if D.shape[0] <= _SMALL:
+    if D.shape[0] <= _SMALL and lapack is not None:
         _, x, info = lapack.dposv(D, rhs, lower=1)
         if info == 0:
             return x

@@ -40,11 +40,14 @@ import pinocchio as pin
 from ..exceptions import MmdynError
 from ..kernel_cache import ensure_fresh
 
-__all__ = ["FastReduced", "Layout", "fast_form", "kernel"]
+__all__ = ["HAVE_NUMBA", "FastReduced", "Layout", "fast_form", "kernel"]
 
-try:  # numba is a dependency; the fallback keeps mmdyn importable without a compiler
+try:  # numba is an extra (mmdyn[fast]); without it ReducedDynamics takes its numpy path
     from numba import njit
-except ImportError:  # pragma: no cover
+
+    HAVE_NUMBA = True
+except ImportError:  # the core install: the kernels stay plain (uncalled) Python functions
+    HAVE_NUMBA = False
 
     def njit(*args, **kwargs):
         return (lambda f: f) if not args or not callable(args[0]) else args[0]

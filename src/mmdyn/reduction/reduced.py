@@ -29,11 +29,15 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-import scipy.linalg
 
 from ..dynamics import check_configuration, check_vector, mass_matrix
 from ..exceptions import MmdynError
-from .fast import FastReduced, fast_form
+from .fast import HAVE_NUMBA, FastReduced, fast_form
+
+try:  # scipy (an extra, mmdyn[sim]): LAPACK's Cholesky solve; without it numpy's (≤ 1e-12 apart, tested)
+    import scipy.linalg as _scipy_linalg
+except ImportError:  # the core install
+    _scipy_linalg = None
 from .maps import Reduction
 
 __all__ = ["ReducedTerms", "ReducedDynamics"]
@@ -57,6 +61,13 @@ class ReducedTerms:
         return self.Ceta + self.G
 
 
+def _cholesky_solve(D: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """D⁻¹ rhs with numpy alone (the core install has no scipy): D = L Lᵀ (raises
+    :class:`numpy.linalg.LinAlgError` unless D is positive definite), then L y = rhs, Lᵀ x = y."""
+    L = np.linalg.cholesky(D)
+    return np.linalg.solve(L.T, np.linalg.solve(L, rhs))
+
+
 class ReducedDynamics:
     """Evaluate and integrate ``D̄ η̇ + C̄ η + Ḡ = P τ`` for a Pinocchio model.
 
@@ -75,7 +86,8 @@ class ReducedDynamics:
             raise MmdynError(f"B must have {model.nv} rows (model.nv), got {self.B.shape}")
         self.n_eta = reduction.n_eta
         self.nu = self.B.shape[1]
-        self.fast = None if generic or fast_form(reduction) is None else FastReduced(model, reduction, self.B)
+        compiled = HAVE_NUMBA and not generic and fast_form(reduction) is not None  # numba is an extra
+        self.fast = FastReduced(model, reduction, self.B) if compiled else None
 
     def _check(self, q, eta):
         q = check_configuration(self.model, q)
@@ -115,14 +127,16 @@ class ReducedDynamics:
     def solve(self, D: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         """D̄⁻¹ rhs by Cholesky; a clear error if D̄ is not positive definite."""
         try:
-            factor = scipy.linalg.cho_factor(D, check_finite=False)
+            if _scipy_linalg is None:
+                return _cholesky_solve(D, rhs)
+            factor = _scipy_linalg.cho_factor(D, check_finite=False)
         except np.linalg.LinAlgError:
             w = np.linalg.eigvalsh((D + D.T) / 2)
             raise MmdynError(
                 f"the reduced inertia D̄ is not positive definite (smallest eigenvalue {w[0]:.3g}): "
                 f"some reduced velocity moves no inertia; check the description's masses and inertias"
             ) from None
-        return scipy.linalg.cho_solve(factor, rhs, check_finite=False)
+        return _scipy_linalg.cho_solve(factor, rhs, check_finite=False)
 
     def generalized_force(self, q, eta, eta_dot) -> np.ndarray:
         """Inverse dynamics in reduced coordinates: D̄ η̇ + C̄ η + Ḡ (= P τ)."""

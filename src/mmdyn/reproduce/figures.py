@@ -53,7 +53,9 @@ _COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:
 
 
 def _figure(w: float, h: float):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from ..optional import require
+
+    FigureCanvasAgg = require("matplotlib.backends.backend_agg", feature="mmdyn's figures", extra="reproduce").FigureCanvasAgg
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(w, h), layout="constrained")

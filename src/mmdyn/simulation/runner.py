@@ -41,6 +41,7 @@ from ..exceptions import (
     SimulationDivergedError,
     SimulationSetupError,
 )
+from ..optional import require
 from .failure import step_failure
 from .monitor import DivergenceMonitor
 from .noise import MeasurementNoise
@@ -265,7 +266,7 @@ def simulate(
                        if getattr(controller, "limits", None) is not None else None),
         **_scalars(info),
     }
-    from tqdm.auto import tqdm
+    tqdm = require("tqdm.auto", feature="mmdyn.simulation.simulate", extra="sim").tqdm
 
     control = _controller_call(controller)
     w = _weights(robot.nu)
@@ -345,8 +346,8 @@ def simulate_continuous(
     ``t_final / max_step`` exceeds ``max_steps`` or the output arrays ``max_bytes`` (as
     :func:`simulate`).
     """
-    from scipy.integrate import solve_ivp
-    from tqdm.auto import tqdm
+    solve_ivp = require("scipy.integrate", feature="mmdyn.simulation.simulate_continuous", extra="sim").solve_ivp
+    tqdm = require("tqdm.auto", feature="mmdyn.simulation.simulate_continuous", extra="sim").tqdm
 
     _check_times(t_final=t_final)
     if not (max_step > 0):

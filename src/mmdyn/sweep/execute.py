@@ -152,6 +152,9 @@ class DaskExecutor:
         self.close()
 
     def _start(self) -> None:
+        from ..optional import require
+
+        require(["dask", "distributed"], feature="a Dask sweep (leave it with --in-process)", extra="cluster")
         from distributed import Client, LocalCluster
 
         if self.scheduler is None:

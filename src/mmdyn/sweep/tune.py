@@ -227,7 +227,9 @@ def tune(
         a :class:`TuneResult`; ``outcome == "infeasible"`` (and ``best`` None) when no
         evaluated gains within ``bounds`` meet the limit (and stability conditions).
     """
-    from scipy.optimize import differential_evolution
+    from ..optional import require
+
+    differential_evolution = require("scipy.optimize", feature="mmdyn tune", extra="cluster").differential_evolution
 
     t0 = time.perf_counter()
     check_case(case)

@@ -210,7 +210,10 @@ def grid_speed_minimum(path: PlanarPath, t0: float, t1: float, *, samples: int =
     bounded scalar minimisation of ``|ṗ|²``; the minimum of the path's own derivatives, not
     of the samples.
     """
-    from scipy.optimize import brentq, minimize_scalar
+    from ..optional import require
+
+    optimize = require("scipy.optimize", feature="the minimum base speed of a path", extra="sim")
+    brentq, minimize_scalar = optimize.brentq, optimize.minimize_scalar
 
     ts = np.linspace(t0, t1, samples + 1)
     d1 = path.derivatives(ts, 1)[1]

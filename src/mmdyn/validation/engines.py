@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..conventions import world_bias, world_mass_matrix
-from ..exceptions import MmdynError
+from ..exceptions import MissingDependencyError, MmdynError
 
 __all__ = ["MujocoModel", "compare_with_mujoco"]
 
@@ -41,8 +41,8 @@ def _import_mujoco():
     try:
         import mujoco
     except ImportError as exc:
-        raise MmdynError(
-            f"the engine cross-check needs MuJoCo ({exc}); install it with: pip install mujoco==4.0.1"
+        raise MissingDependencyError(
+            f"the engine cross-check needs MuJoCo ({exc}): pip install 'mmdyn[validate]'"
         ) from None
     return mujoco
 

@@ -15,8 +15,14 @@ import functools
 __all__ = ["diff_term_differences", "omni_term_differences"]
 
 
+def _sympy():
+    from ..optional import require
+
+    return require("sympy", feature="the exact symbolic derivations (mmdyn validate)", extra="validate")
+
+
 def _terms(expr_rows, velocities):
-    import sympy as sp
+    sp = _sympy()
 
     out = {}
     for k, expr in enumerate(expr_rows):
@@ -34,7 +40,7 @@ def _label(mono, names):
 
 
 def _differences(printed_rows, derived_rows, velocities, names):
-    import sympy as sp
+    sp = _sympy()
 
     a, b = _terms(printed_rows, velocities), _terms(derived_rows, velocities)
     out = {}
@@ -57,7 +63,7 @@ def omni_term_differences() -> dict:
     Rows are 1-based (1-3: x_m, y_m, φ_m body-frame base equations; 4-6: q1, q2, q3);
     velocity names ``vx, vy, w`` (body twist) and ``dq1, dq2, dq3``.  Takes a few seconds.
     """
-    import sympy as sp
+    sp = _sympy()
 
     from ..papers import omni as P
 
@@ -91,7 +97,7 @@ def omni_term_differences() -> dict:
 @functools.lru_cache(maxsize=1)
 def diff_term_differences() -> dict:
     """Same for the diff paper: Christoffel terms of its printed D (A.1) against (A.2)."""
-    import sympy as sp
+    sp = _sympy()
 
     from ..papers import diff as P
 

@@ -11,16 +11,12 @@ from __future__ import annotations
 import importlib
 from types import SimpleNamespace
 
-from ..exceptions import MmdynError
+from ..exceptions import MissingDependencyError
 
 __all__ = ["MESHCAT_REQUIREMENT", "MissingDependencyError", "require_meshcat"]
 
 #: The meshcat release mmdyn's viewer is written and tested against.
 MESHCAT_REQUIREMENT = "meshcat==0.3.2"
-
-
-class MissingDependencyError(MmdynError, ImportError):
-    """An optional package that a feature needs is not installed."""
 
 
 def require_meshcat() -> SimpleNamespace:
@@ -41,7 +37,7 @@ def require_meshcat() -> SimpleNamespace:
         missing = getattr(exc, "name", None) or "meshcat"
         raise MissingDependencyError(
             f"the meshcat viewer needs the 'meshcat' package ({missing!r} cannot be imported: {exc}). "
-            f"Install it with: pip install {MESHCAT_REQUIREMENT}"
+            f"Install it with: pip install 'mmdyn[viz]' (or: pip install {MESHCAT_REQUIREMENT})"
         ) from None
     try:
         from pinocchio.visualize import MeshcatVisualizer
