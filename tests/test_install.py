@@ -163,7 +163,8 @@ def test_core_cli_names_the_extra():
         import sys
         from mmdyn.cli import main
         codes = [main(["info", "tiago"]), main(["validate", "--out", "never-written"]),
-                 main(["reproduce", "--quick", "--out", "never-written"]), main(["sweep", "omni"]), main(["view", "diff"])]
+                 main(["reproduce", "--quick", "--out", "never-written"]), main(["sweep", "omni"]),
+                 main(["view", "diff"])]
         print(codes)
     """)
     assert proc.returncode == 0, proc.stderr

@@ -50,4 +50,4 @@ def lazy_exports(package: str, table: Mapping[str, Iterable[str]]) -> None:
     that submodule on first access."""
     module = sys.modules[package]
     module.__class__ = _LazyPackage
-    module._lazy_exports = {name: sub for sub, names in table.items() for name in names}
+    module.__dict__["_lazy_exports"] = {name: sub for sub, names in table.items() for name in names}

@@ -180,7 +180,8 @@ def _os_error_text(exc: OSError) -> str:
     what = exc.strerror or str(exc) or type(exc).__name__
     paths = " -> ".join(str(p) for p in (exc.filename, exc.filename2) if p is not None)
     where = f"{paths}: " if paths else ""
-    return " ".join(f"{where}{what}; check the path, its permissions and the free disk space, or give another path".split())
+    fix = "check the path, its permissions and the free disk space, or give another path"
+    return " ".join(f"{where}{what}; {fix}".split())
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -32,7 +32,7 @@ import tempfile
 import threading
 from collections.abc import Iterator, Mapping
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 
@@ -41,7 +41,7 @@ from .exceptions import FolderBusyError, ForeignFilesError, OutputPathError
 try:
     import fcntl
 except ImportError:  # pragma: no cover - Windows
-    fcntl = None
+    fcntl = None  # type: ignore[assignment]
 
 def _umask() -> int:
     mask = os.umask(0o022)
@@ -144,7 +144,9 @@ def check_output_dir(path: str | Path, *, option: str = "--out") -> Path:
         raise OutputPathError(f"{option} {p}: is a file, not a folder; give a folder path with {option}")
     anc = _first_existing(p.absolute())
     if not anc.is_dir():
-        raise OutputPathError(f"{option} {p}: {anc} is a file, so no folder can be made under it; give another {option}")
+        raise OutputPathError(
+            f"{option} {p}: {anc} is a file, so no folder can be made under it; give another {option}"
+        )
     if not os.access(anc, os.W_OK | os.X_OK):
         raise OutputPathError(f"{option} {p}: {anc} is not writable (permission denied); give a folder you can "
                               f"write with {option}")
@@ -182,7 +184,7 @@ class FolderLock:
 
     def __init__(self, folder: str | Path):
         self.folder = Path(folder)
-        self._fh = None
+        self._fh: IO[str] | None = None
 
     def acquire(self) -> FolderLock:
         try:
@@ -290,8 +292,8 @@ class OutputFolder:
         to (a big foreign tree, e.g. ``--out ~ --force``, is not walked)."""
         out = []
         known = {"."}
-        for f in self.files:
-            known.update(p.as_posix() for p in Path(f).parents)
+        for written in self.files:
+            known.update(p.as_posix() for p in Path(written).parents)
         for root, dirs, names in os.walk(self.path):
             base = Path(root).relative_to(self.path)
             dirs.sort()

@@ -48,8 +48,8 @@ def terms_overflow(robot, q, eta, tau, *, where: str = "eta_dot") -> NumericOver
     ke, ename, evalue = largest(eta, robot.eta_names)
     eunit = robot.eta_units[ke] if ke < len(robot.eta_units) else ""
     tau_msg = (f"{where}: the torque {tname} = {tval:.4g} N·m is too large — it drives η̇ = D̄⁻¹(P τ - C̄η - Ḡ) out "
-               f"of the floating-point range (|x| ≤ 1.8e308), so η̇ would be inf/NaN; {_PLAUSIBLE}: check the controller "
-               f"(gains, saturation limits=...) or the torque you passed")
+               f"of the floating-point range (|x| ≤ 1.8e308), so η̇ would be inf/NaN; {_PLAUSIBLE}: check the "
+               f"controller (gains, saturation limits=...) or the torque you passed")
     eta_msg = (f"{where}: the reduced velocity {ename} = {evalue:.4g} {eunit} is too large — the velocity-product "
                f"terms C̄η (quadratic in η) leave the floating-point range (|x| ≤ 1.8e308), so η̇ would be inf/NaN; "
                f"{_PLAUSIBLE}: check the state you passed (or the run that produced it)")

@@ -130,7 +130,7 @@ def safe_load_yaml(text: str, *, extra_constructors: dict | None = None) -> Any:
     (tag → function(loader, node)) is used by the restricted xacro renderer for xacro's
     unit tags.
     """
-    loader_cls = _DataLoader
+    loader_cls: type = _DataLoader
     if extra_constructors:
         loader_cls = type("_DataLoaderWithUnits", (_DataLoader,), {
             "yaml_constructors": {**_STANDARD_CONSTRUCTORS, **extra_constructors},
@@ -511,7 +511,7 @@ def render_restricted(path: str, mappings: dict[str, str] | None = None) -> str:
 def _cause(exc: BaseException) -> BaseException | None:
     """The RestrictedError or MemoryError that xacro wrapped into its own exception, if any."""
     seen = set()
-    todo = [exc]
+    todo: list[BaseException | None] = [exc]
     while todo:
         e = todo.pop()
         if e is None or id(e) in seen:
@@ -529,7 +529,7 @@ def _child_main() -> int:  # pragma: no cover - runs in the child process
     try:
         import resource
     except ImportError:  # not POSIX: only the parent's wall-clock timeout bounds the expansion
-        resource = None
+        resource = None  # type: ignore[assignment]
     if resource is not None:
         resource.setrlimit(resource.RLIMIT_AS, (max_mb * 2**20, max_mb * 2**20))
         resource.setrlimit(resource.RLIMIT_CPU, (max_s, max_s + 1))

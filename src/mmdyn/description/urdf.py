@@ -245,7 +245,7 @@ def _render_untrusted(path: Path, mappings: Mapping[str, str] | None, *, max_sec
 
     from . import sandbox
 
-    request = {
+    request: dict[str, Any] = {
         "path": str(path),
         "mappings": dict(mappings or {}),
         "max_seconds": max(1, int(math.ceil(max_seconds))),
@@ -369,7 +369,7 @@ def parse_description(
             com = _vec(origin.get("xyz") if origin is not None else None, where=where + "xyz=")
             rpy = _vec(origin.get("rpy") if origin is not None else None, where=where + "rpy=")
             if not np.all(np.isfinite(rpy)):
-                raise DescriptionError(f"{where}rpy={origin.get('rpy')!r} is not finite")
+                raise DescriptionError(f"{where}rpy={origin.get('rpy')!r} is not finite")  # type: ignore[union-attr]
             if np.any(rpy):
                 import pinocchio as pin  # URDF rpy: R = Rz(yaw) Ry(pitch) Rx(roll), as scipy's "xyz"
 
@@ -407,8 +407,8 @@ def parse_description(
                     f"which is not a <link> of the file"
                 )
         types[jname] = jtype
-        parents[jname] = parent.get("link")
-        children[jname] = child.get("link")
+        parents[jname] = parent.get("link", "")  # checked above: a <link> of the file
+        children[jname] = child.get("link", "")
         limit = joint.find("limit")
         if limit is not None and limit.get("effort") is not None:
             efforts[jname] = _float(limit, "effort", source)

@@ -229,7 +229,7 @@ class ReducedDerivatives:
                 Dinv = np.linalg.inv(D)
                 X = Dinv @ rhs
                 X *= -1.0
-                dtau = self._sparse_P.XS(Dinv)
+                dtau = self._sparse_P.XS(Dinv)  # type: ignore[union-attr]  # set with _sparse
                 return ForwardDerivatives(eta_dot=eta_dot, dq=X[:, :nv], deta=X[:, nv:], dtau=dtau)
         else:
             return self._rotating(q, eta, eta_dot, D0)

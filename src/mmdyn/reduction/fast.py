@@ -320,7 +320,7 @@ class FastReduced:
         self.P0 = self.layout.P0
         self.n_eta = self.S0.shape[1]
         self._v, self._a = np.zeros(model.nv), np.zeros(model.nv)
-        self._key = None  # (q bytes, η bytes) of the memoised evaluation
+        self._key: tuple[bytes, bytes] | None = None  # (q bytes, η bytes) of the memoised evaluation
         self._M = self._hfull = None
         self.square = self.layout.square
         self._tau = np.zeros(self.B.shape[1])
