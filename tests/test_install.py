@@ -229,6 +229,15 @@ def test_feature_commands_name_their_extra(argv, hidden, extra, monkeypatch, cap
     assert list(tmp_path.iterdir()) == []  # checked before any work
 
 
+def test_no_compile_note_without_numba(monkeypatch):
+    """Without numba nothing compiles, so the simulating commands do not announce a pause."""
+    from mmdyn.cli import first_use_note
+
+    assert first_use_note("reproduce", compiled=False) is not None
+    hide(monkeypatch, "numba")
+    assert first_use_note("reproduce", compiled=False) is None
+
+
 def test_library_guards(monkeypatch):
     """The library's own optional imports raise the same error (for API users)."""
     from mmdyn.simulation import simulate_continuous

@@ -332,7 +332,7 @@ def test_missing_meshcat_says_what_to_install(monkeypatch, diff, tmp_path, capsy
     assert issubclass(MissingDependencyError, mmdyn.MmdynError)
     assert main(["view", "diff", "--seconds", "0"]) == 2
     err = capsys.readouterr().err
-    assert "mmdyn view: error:" in err and "pip install meshcat==0.3.2" in err
+    assert err == "mmdyn view: error: mmdyn view needs meshcat: pip install 'mmdyn[viz]'\n"  # checked up front
 
 
 def test_import_and_help_do_not_import_meshcat():
