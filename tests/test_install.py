@@ -119,12 +119,12 @@ _BLOCKER = textwrap.dedent("""
 """)
 
 
-def _core_only(code: str) -> subprocess.CompletedProcess:
+def _core_only(code: str, cwd: Path) -> subprocess.CompletedProcess:
     src = _BLOCKER.format(blocked=set(OPTIONAL)) + textwrap.dedent(code)
-    return subprocess.run([sys.executable, "-c", src], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    return subprocess.run([sys.executable, "-c", src], capture_output=True, text=True, cwd=cwd, timeout=300)
 
 
-def test_core_runs_without_any_extra():
+def test_core_runs_without_any_extra(tmp_path):
     """load, reduced, eta_dot and `mmdyn info` with every optional package hidden: the
     numbers are the compiled path's (≤ 1e-12) and no optional package got imported."""
     rng = np.random.default_rng(7)
@@ -149,7 +149,7 @@ def test_core_runs_without_any_extra():
         assert main(["info", "omni", "--json"]) == 0
         heavy = sorted(m for m in sys.modules if m.split(".")[0] in {set(OPTIONAL)!r})
         print(json.dumps({{"errors": out, "heavy": heavy}}))
-    """)
+    """, tmp_path)
     assert proc.returncode == 0, proc.stderr
     report = json.loads(proc.stdout.strip().splitlines()[-1])
     assert report["heavy"] == []
@@ -157,7 +157,7 @@ def test_core_runs_without_any_extra():
         assert e_eta_dot <= 1e-12 and e_D <= 1e-12, (name, e_eta_dot, e_D)
 
 
-def test_core_cli_names_the_extra():
+def test_core_cli_names_the_extra(tmp_path):
     """Without the extras each feature command is one line naming its extra, exit 2."""
     proc = _core_only("""
         import sys
@@ -166,7 +166,7 @@ def test_core_cli_names_the_extra():
                  main(["reproduce", "--quick", "--out", "never-written"]), main(["sweep", "omni"]),
                  main(["view", "diff"])]
         print(codes)
-    """)
+    """, tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip().splitlines()[-1] == "[2, 2, 2, 2, 2]"
     lines = proc.stderr.strip().splitlines()
@@ -180,7 +180,7 @@ def test_core_cli_names_the_extra():
         "pip install 'mmdyn[cluster]'",
         "mmdyn view: error: mmdyn view needs meshcat: pip install 'mmdyn[viz]'",
     ]
-    assert not (ROOT / "never-written").exists()
+    assert list(tmp_path.iterdir()) == []  # checked before any work
 
 
 # ---------------------------------------------------------------------- the guards, one by one
