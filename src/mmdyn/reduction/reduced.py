@@ -33,12 +33,12 @@ import pinocchio as pin
 from ..dynamics import check_configuration, check_vector, mass_matrix
 from ..exceptions import MmdynError
 from .fast import HAVE_NUMBA, FastReduced, fast_form
+from .maps import Reduction
 
 try:  # scipy (an extra, mmdyn[sim]): LAPACK's Cholesky solve; without it numpy's (≤ 1e-12 apart, tested)
     import scipy.linalg as _scipy_linalg
 except ImportError:  # the core install
     _scipy_linalg = None
-from .maps import Reduction
 
 __all__ = ["ReducedTerms", "ReducedDynamics"]
 
