@@ -157,6 +157,43 @@ def test_core_runs_without_any_extra(tmp_path):
         assert e_eta_dot <= 1e-12 and e_D <= 1e-12, (name, e_eta_dot, e_D)
 
 
+def test_simulation_without_numba_matches_the_compiled_run(tmp_path):
+    """[sim] without [fast]: numba hidden, the omni paper's closed loop takes the plain step
+    and gives the compiled run's states to 1e-12 (relative) over 2 s."""
+    pytest.importorskip("scipy")
+    pytest.importorskip("tqdm")
+    code = """
+        import numpy as np, mmdyn
+        from mmdyn.trajectories import omni_paper_reference
+        from mmdyn.control import OmniComputedTorque
+        from mmdyn.simulation import simulate
+        robot = mmdyn.load("omni")
+        ctl = OmniComputedTorque(robot, omni_paper_reference(), limits=robot.effort_limits)
+        res = simulate(robot, ctl, t_final=2.0, dt=0.005, q0=robot.configuration(0, 0, 0, joints=[np.pi / 2, np.pi, 0]))
+        np.save(OUT, res.x)
+        print(robot.dynamics.fast is None)
+    """
+    blocker = textwrap.dedent('''
+        import importlib.abc, sys
+        class Block(importlib.abc.MetaPathFinder):
+            def find_spec(self, name, path=None, target=None):
+                if name.split(".")[0] in ("numba", "llvmlite"):
+                    raise ModuleNotFoundError(name, name=name)
+        sys.meta_path.insert(0, Block())
+    ''')
+    outs = []
+    for label, prefix in (("compiled", ""), ("plain", blocker)):
+        out = tmp_path / f"{label}.npy"
+        src = prefix + f"OUT = {str(out)!r}\n" + textwrap.dedent(code)
+        proc = subprocess.run([sys.executable, "-c", src], capture_output=True, text=True, cwd=tmp_path, timeout=600)
+        assert proc.returncode == 0, proc.stderr
+        assert proc.stdout.split() == [str(label == "plain")]
+        outs.append(np.load(out))
+    compiled, plain = outs
+    assert compiled.shape == plain.shape == (401, 11)
+    assert np.abs(plain - compiled).max() <= 1e-12 * np.abs(compiled).max()
+
+
 def test_core_cli_names_the_extra(tmp_path):
     """Without the extras each feature command is one line naming its extra, exit 2."""
     proc = _core_only("""
