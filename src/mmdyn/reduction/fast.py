@@ -49,7 +49,7 @@ try:  # numba is an extra (mmdyn[fast]); without it ReducedDynamics takes its nu
 except ImportError:  # the core install: the kernels stay plain (uncalled) Python functions
     HAVE_NUMBA = False
 
-    def njit(*args, **kwargs):
+    def njit(*args, **kwargs):  # type: ignore[no-redef]
         return (lambda f: f) if not args or not callable(args[0]) else args[0]
 
 
@@ -389,7 +389,7 @@ class FastReduced:
                 f"velocity moves no inertia; check the description's masses and inertias"
             )
 
-    def computed_torque(self, q, eta, acc) -> np.ndarray:
+    def computed_torque(self, q, eta, acc) -> np.ndarray | None:
         """τ with P τ = D̄ a + C̄η + Ḡ (square, invertible P); None if P is not square."""
         if not self.square:
             return None
