@@ -203,6 +203,10 @@ def first_use_note(command: str, compiled: bool | None = None) -> str | None:
     compiled (the first simulation after an install pauses for that), else None."""
     if command not in _SIMULATING:
         return None
+    from .optional import available
+
+    if not available("numba"):  # without mmdyn[fast] nothing compiles (the numpy path runs)
+        return None
     if compiled is None:
         from .kernel_cache import compiled_on_disk
 
@@ -216,7 +220,8 @@ def _os_error_text(exc: OSError) -> str:
     what = exc.strerror or str(exc) or type(exc).__name__
     paths = " -> ".join(str(p) for p in (exc.filename, exc.filename2) if p is not None)
     where = f"{paths}: " if paths else ""
-    return " ".join(f"{where}{what}; check the path, its permissions and the free disk space, or give another path".split())
+    fix = "check the path, its permissions and the free disk space, or give another path"
+    return " ".join(f"{where}{what}; {fix}".split())
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -224,10 +229,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     previous = warnings.showwarning
     warnings.showwarning = _show_warning
-    note = first_use_note(args.command)
-    if note:
-        print(note, file=sys.stderr)
     try:
+        from .optional import check_command
+
+        check_command(args.command, args)  # a missing extra: one line before any work
+        note = first_use_note(args.command)
+        if note:
+            print(note, file=sys.stderr)
         return int(args.func(args) or 0)
     except MmdynError as exc:
         print(f"mmdyn {args.command}: error: {exc}", file=sys.stderr)

@@ -23,11 +23,13 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from importlib import resources
 from pathlib import Path
+from types import FrameType
 from typing import Any
 
 from ..exceptions import (
     DescriptionError,
     DescriptionFileNotFoundError,
+    MissingDependencyError,
     NonPhysicalDescriptionError,
     NonPhysicalInertiaError,
     ParameterError,
@@ -49,7 +51,7 @@ _PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 def warn_user(message: str, category: type[Warning] = MmdynWarning) -> None:
     """``warnings.warn`` pointing at the first caller outside mmdyn (the user's line)."""
     level = 2
-    frame = sys._getframe(1)
+    frame: FrameType | None = sys._getframe(1)
     while frame is not None and frame.f_code.co_filename.startswith(_PACKAGE_DIR + os.sep):
         frame = frame.f_back
         level += 1
@@ -228,10 +230,9 @@ def _describe_builtin(name: str, spec: _Builtin, params, strict: bool, allow: Ma
 def _describe_erd(name: str, spec: _ExampleRobotData, strict: bool, allow: Mapping[str, str]) -> Description:
     try:
         from example_robot_data.robots_loader import getModelPath
-    except ImportError as exc:  # pragma: no cover - it is a hard dependency
-        raise DescriptionError(
-            f"robot {name!r} comes from example-robot-data, which is not importable ({exc}); "
-            f"install it with: pip install example-robot-data==5.0.0 example-robot-data-loaders==5.0.0"
+    except ImportError:  # an extra: its robot files alone are about 460 MB
+        raise MissingDependencyError(
+            f"robot {name!r} comes from example-robot-data, which is not installed: pip install 'mmdyn[robots]'"
         ) from None
     robots = Path(getModelPath(spec.subpath)).resolve()
     path = robots / spec.subpath / spec.urdf

@@ -40,13 +40,16 @@ import pinocchio as pin
 from ..exceptions import MmdynError
 from ..kernel_cache import ensure_fresh
 
-__all__ = ["FastReduced", "Layout", "fast_form", "kernel"]
+__all__ = ["HAVE_NUMBA", "FastReduced", "Layout", "fast_form", "kernel"]
 
-try:  # numba is a dependency; the fallback keeps mmdyn importable without a compiler
+try:  # numba is an extra (mmdyn[fast]); without it ReducedDynamics takes its numpy path
     from numba import njit
-except ImportError:  # pragma: no cover
 
-    def njit(*args, **kwargs):
+    HAVE_NUMBA = True
+except ImportError:  # the core install: the kernels stay plain (uncalled) Python functions
+    HAVE_NUMBA = False
+
+    def njit(*args, **kwargs):  # type: ignore[no-redef]
         return (lambda f: f) if not args or not callable(args[0]) else args[0]
 
 
@@ -317,7 +320,7 @@ class FastReduced:
         self.P0 = self.layout.P0
         self.n_eta = self.S0.shape[1]
         self._v, self._a = np.zeros(model.nv), np.zeros(model.nv)
-        self._key = None  # (q bytes, η bytes) of the memoised evaluation
+        self._key: tuple[bytes, bytes] | None = None  # (q bytes, η bytes) of the memoised evaluation
         self._M = self._hfull = None
         self.square = self.layout.square
         self._tau = np.zeros(self.B.shape[1])
@@ -386,7 +389,7 @@ class FastReduced:
                 f"velocity moves no inertia; check the description's masses and inertias"
             )
 
-    def computed_torque(self, q, eta, acc) -> np.ndarray:
+    def computed_torque(self, q, eta, acc) -> np.ndarray | None:
         """τ with P τ = D̄ a + C̄η + Ḡ (square, invertible P); None if P is not square."""
         if not self.square:
             return None
