@@ -256,6 +256,7 @@ def test_tiago_without_example_robot_data(monkeypatch, capsys):
     (["tune", "omni"], "scipy", "cluster"),
     (["bench"], "numba", "sim"),
     (["view", "diff"], "meshcat", "viz"),
+    (["mpc", "--quick"], "crocoddyl", "ocp,reproduce"),
 ])  # fmt: skip
 def test_feature_commands_name_their_extra(argv, hidden, extra, monkeypatch, capsys, tmp_path):
     monkeypatch.chdir(tmp_path)

@@ -91,6 +91,8 @@ def command_needs(command: str, args: object = None) -> tuple[str, list[str], st
         return "mmdyn bench", ["scipy", "numba"], "sim"
     if command == "view":
         return "mmdyn view", ["meshcat"], "viz"
+    if command == "mpc":  # crocoddyl's solver, plus reproduce's figures, replays and metrics
+        return "mmdyn mpc", ["crocoddyl", "matplotlib", "scipy", "tqdm", "meshcat"], "ocp,reproduce"
     return None
 
 
