@@ -217,7 +217,7 @@ class MobileManipulator:
         self.coupling = self._coupling(specs) if specs else None
         if self.coupling is not None:
             maps.append(self.coupling)
-        taken = set(self.wheel_joints)
+        taken: set[str | None] = set(self.wheel_joints)
         if self.coupling is not None:
             taken |= set(self.coupling.joints) | set(self.coupling.dependent)
         free = [n for n in self.joint_names if n not in taken]
@@ -702,7 +702,7 @@ class MobileManipulator:
                 {"name": n, "type": model.joints[j].shortname(), "nq": int(model.nqs[j]),
                  "nv": int(model.nvs[j]), "role": roles[n]}
             )
-        base = {"kind": self.base_kind, "found": self.base_detection, "wheels": [
+        base: dict[str, Any] = {"kind": self.base_kind, "found": self.base_detection, "wheels": [
             {"joint": w.joint, "radius_m": w.radius, "position_m": np.round(w.position, 9).tolist(),
              "axis": np.round(w.axis, 9).tolist()} for w in self.wheels]}
         if isinstance(bm, (DifferentialDrive, SkidSteer)):

@@ -454,10 +454,10 @@ class SwedishDrive(OmniDrive):
                     f"every wheel of {names}"
                 )
             gam = [float(roller_angles_deg[n]) for n in names]
-        elif np.ndim(roller_angles_deg) == 0:
-            gam = [float(roller_angles_deg)] * len(wheels)
+        elif isinstance(roller_angles_deg, (int, float, np.floating, np.integer)) or np.ndim(roller_angles_deg) == 0:
+            gam = [float(roller_angles_deg)] * len(wheels)  # type: ignore[arg-type]  # a 0-d array
         else:
-            gam = [float(g) for g in roller_angles_deg]
+            gam = [float(g) for g in roller_angles_deg]  # type: ignore[union-attr]
             if len(gam) != len(wheels):
                 raise BaseDetectionError(f"{len(gam)} roller angles for {len(wheels)} wheels {names}")
         for n, g in zip(names, gam):
@@ -543,7 +543,7 @@ class SkidSteer(VelocityMap):
         right = [i for i in range(len(wheels)) if t[i] < -1e-6]
         if len(left) != len(right) or len(left) + len(right) != len(wheels):
             raise BaseDetectionError(
-                f"a skid-steered base needs as many wheels left as right of its centre line: "
+                "a skid-steered base needs as many wheels left as right of its centre line: "
                 + "; ".join(f"{w.joint} {t[i]:+.6g} m left" for i, w in enumerate(wheels))
             )
         for side in (left, right):
