@@ -8,11 +8,11 @@ import pytest
 
 import mmdyn
 from mmdyn.control import (
+    PAPER_DIFF_GAINS,
     DiffGains,
     DiffLeaderFollower,
     OmniComputedTorque,
     OmniGains,
-    PAPER_DIFF_GAINS,
     closed_loop_matrix,
     computed_torque,
     leader_follower_errors,

@@ -25,7 +25,7 @@ def robot(request, robots):
 
 def _states(robot, n=10, seed=0):
     out = []
-    for q, eta in random_states(robot, n, seed=seed):
+    for q, _eta in random_states(robot, n, seed=seed):
         v = np.random.default_rng(seed).standard_normal(robot.nv)  # any tree velocity
         out.append((q, v))
     return out

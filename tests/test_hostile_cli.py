@@ -22,8 +22,14 @@ import pytest
 
 from mmdyn import io
 from mmdyn.cli import main
-from mmdyn.exceptions import (AddressError, FolderBusyError, ForeignFilesError, OutputPathError, ResourceLimitError,
-                              SweepError)  # fmt: skip
+from mmdyn.exceptions import (
+    AddressError,
+    FolderBusyError,
+    ForeignFilesError,
+    OutputPathError,
+    ResourceLimitError,
+    SweepError,
+)
 from mmdyn.sweep import InProcessExecutor, SweepSpec, run_sweep, tune
 from mmdyn.sweep.execute import scheduler_address
 

@@ -182,7 +182,7 @@ def test_xml_entities_are_inert_and_billion_laughs_is_stopped(tmp_path):
         mmdyn.load(xxe)
     assert "TOPSECRET" not in str(err.value)
     lol = '<!ENTITY l0 "lol">' + "".join(
-        f'<!ENTITY l{i} "{("&l%d;" % (i - 1)) * 10}">' for i in range(1, 10))
+        f'<!ENTITY l{i} "{f"&l{i - 1};" * 10}">' for i in range(1, 10))
     laughs = tmp_path / "laughs.urdf"
     laughs.write_text(f'<?xml version="1.0"?><!DOCTYPE r [{lol}]><robot name="&l9;"><link name="a"/></robot>')
     with pytest.raises(mmdyn.DescriptionError, match="not well-formed XML.*amplification"):

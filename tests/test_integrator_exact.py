@@ -89,7 +89,7 @@ def test_simulate_holds_the_torque_computed_at_the_step_start(diff_state):
     for k in range(5):
         tau = ctl(res.t[k], res.q[k], res.eta[k])
         assert np.array_equal(res.tau[k], tau)
-        s = my_rk4(lambda y: rate(y, tau), s, dt)
+        s = my_rk4(lambda y, tau=tau: rate(y, tau), s, dt)
         assert rel(np.concatenate([res.x[k + 1], res.eta[k + 1]]), s) <= TOL, k
         assert rel(res.q[k + 1], rate.q(s)) <= TOL
 

@@ -145,8 +145,8 @@ def test_each_omni_diagnosis_equals_its_derivation_number_for_number():
         p = PO.OmniParams.from_params(body.description.params)
         for q, _ in [body.random_state(rng) for _ in range(3)]:
             qm = body.coordinates(q)
-            Qp = quadratic_terms(lambda e: PO.C(p, qm, e) @ e, 6)
-            Qm = quadratic_terms(lambda e: body.reduced(q, e, coriolis_matrix=False).Ceta, 6)
+            Qp = quadratic_terms(lambda e, p=p, qm=qm: PO.C(p, qm, e) @ e, 6)
+            Qm = quadratic_terms(lambda e, body=body, q=q: body.reduced(q, e, coriolis_matrix=False).Ceta, 6)
             expected = _expected_printed_minus_derived(p, qm)
             assert set(expected) == {(k[2], k[3]) for k in DIAGNOSES}
             scale = np.abs(Qm).max()

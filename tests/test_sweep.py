@@ -21,7 +21,14 @@ import psutil
 import pytest
 
 from mmdyn.cli import build_parser, main
-from mmdyn.exceptions import FolderBusyError, GainError, SweepError, SweepResumeError, UnknownCaseError, UnknownParameterError
+from mmdyn.exceptions import (
+    FolderBusyError,
+    GainError,
+    SweepError,
+    SweepResumeError,
+    UnknownCaseError,
+    UnknownParameterError,
+)
 from mmdyn.reproduce.robustness import PERTURBATION_SEED, perturbed_params
 from mmdyn.sweep import InProcessExecutor, SweepSpec, parse_grid, parse_random, read_rows, run_sweep, tune
 from mmdyn.sweep.table import FolderLock, ResultsTable

@@ -35,7 +35,6 @@ control instead (the previous solution shifted), also counted.
 
 from __future__ import annotations
 
-import time
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -137,7 +136,7 @@ class MPCController(Controller):
         self.offsets = np.concatenate([[0.0], self.dt + st.node_dt * np.arange(n)])  # node start times, + terminal
         self.running = [ReducedStepAction(robot, self.dt if k == 0 else st.node_dt, self.cost_terms,
                                           limits=self.limits, state=self.state) for k in range(n)]
-        for k, m in enumerate(self.running):
+        for m in self.running:
             m.scale = m.dt / st.node_dt
         self.terminal = ReducedStepAction(robot, st.node_dt, self.cost_terms, terminal=True, state=self.state)
         self.terminal.scale = float(st.terminal_scale)

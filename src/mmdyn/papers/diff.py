@@ -18,8 +18,8 @@ finding for the validation report, never something to fix here.  OCR resolutions
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np

@@ -41,11 +41,11 @@ __all__ = ["OmniParams", "M", "C", "G", "A_bar", "R_bar", "H", "input_map", "cou
 
 @dataclass(frozen=True)
 class OmniParams:
-    """The paper's symbols (Table I), SI units.  Inertias: ``I[i]`` = (xx, yy, zz, xy, xz, yz)."""
+    """The paper's symbols (Table I), SI units.  Inertias: ``inertia[i]`` = the paper's I_i, (xx, yy, zz, xy, xz, yz)."""
 
     m: tuple[float, ...]  #: m_0 … m_5
     I0zz: float
-    I: tuple[tuple[float, ...], ...]  #: I[1] … I[5] (I[0] unused)
+    inertia: tuple[tuple[float, ...], ...]  #: the paper's I_1 … I_5 at [1] … [5] ([0] unused)
     l1: float
     l2: float
     l4: float
@@ -67,7 +67,7 @@ class OmniParams:
         return cls(
             m=(ch["mass"], *(lk["mass"] for lk in links)),
             I0zz=ch["izz"],
-            I=((0.0,) * 6, *(tuple(lk[k] for k in keys) for lk in links)),
+            inertia=((0.0,) * 6, *(tuple(lk[k] for k in keys) for lk in links)),
             l1=arm["l1"], l2=arm["l2"], l4=arm["l4"], lmx=arm["l_mx"],
             pcx=(0.0, *(lk["com_x"] for lk in links)),
             pcz=(0.0, *(lk["com_z"] for lk in links)),
@@ -84,16 +84,16 @@ def _zeros(xp):
 
 def _unpack(p: OmniParams):
     m0, m1, m2, m3, m4, m5 = p.m
-    I = {}
+    Isym = {}  # keyed by the paper's symbols I1xx … I5yz
     for i in range(1, 6):
         for k, name in enumerate(("xx", "yy", "zz", "xy", "xz", "yz")):
-            I[f"I{i}{name}"] = p.I[i][k]
-    return m0, m1, m2, m3, m4, m5, I
+            Isym[f"I{i}{name}"] = p.inertia[i][k]
+    return m0, m1, m2, m3, m4, m5, Isym
 
 
 def M(p: OmniParams, q, xp=np) -> np.ndarray:
     """Inertia matrix of (23) (appendix), without H.  ``xp``: numpy, or sympy for symbols."""
-    m0, m1, m2, m3, m4, m5, I = _unpack(p)
+    m0, m1, m2, m3, m4, m5, Isym = _unpack(p)
     l1, l2, l4, lmx = p.l1, p.l2, p.l4, p.lmx
     _, pc1x, pc2x, pc3x, pc4x, pc5x = p.pcx
     _, pc1z, pc2z, pc3z, pc4z, pc5z = p.pcz
@@ -117,16 +117,16 @@ def M(p: OmniParams, q, xp=np) -> np.ndarray:
         - m4 * pc4x * c(q2)
     )  # fmt: skip
     out[2, 2] = (
-        p.I0zz + I["I1xx"] + I["I2xx"] + I["I3xx"] + I["I4xx"] + I["I5xx"] / 2 + I["I5yy"] / 2
+        p.I0zz + Isym["I1xx"] + Isym["I2xx"] + Isym["I3xx"] + Isym["I4xx"] + Isym["I5xx"] / 2 + Isym["I5yy"] / 2
         + lmx**2 * m1 + lmx**2 * m2 + lmx**2 * m3 + lmx**2 * m4 + lmx**2 * m5
         + m1 * pc1z**2 + m2 * pc2z**2 + m3 * pc3z**2 + m4 * pc4z**2 + m5 * pc5x**2 / 2 + m5 * pc5z**2
-        - I["I1xx"] * c(q1) ** 2 + I["I1yy"] * c(q1) ** 2
-        - I["I2xx"] * c(q2) ** 2 + I["I2yy"] * c(q2) ** 2
-        - I["I3xx"] * c(q1) ** 2 + I["I3yy"] * c(q1) ** 2
-        - I["I4xx"] * c(q2) ** 2 + I["I4yy"] * c(q2) ** 2
-        + I["I1xy"] * s(2 * q1) + I["I2xy"] * s(2 * q2) + I["I3xy"] * s(2 * q1) + I["I4xy"] * s(2 * q2)
-        - I["I5xx"] * c(2 * q2 + 2 * q3) / 2 + I["I5yy"] * c(2 * q2 + 2 * q3) / 2
-        + I["I5xy"] * s(2 * q2 + 2 * q3)
+        - Isym["I1xx"] * c(q1) ** 2 + Isym["I1yy"] * c(q1) ** 2
+        - Isym["I2xx"] * c(q2) ** 2 + Isym["I2yy"] * c(q2) ** 2
+        - Isym["I3xx"] * c(q1) ** 2 + Isym["I3yy"] * c(q1) ** 2
+        - Isym["I4xx"] * c(q2) ** 2 + Isym["I4yy"] * c(q2) ** 2
+        + Isym["I1xy"] * s(2 * q1) + Isym["I2xy"] * s(2 * q2) + Isym["I3xy"] * s(2 * q1) + Isym["I4xy"] * s(2 * q2)
+        - Isym["I5xx"] * c(2 * q2 + 2 * q3) / 2 + Isym["I5yy"] * c(2 * q2 + 2 * q3) / 2
+        + Isym["I5xy"] * s(2 * q2 + 2 * q3)
         + l1**2 * m4 * c(q1) ** 2 + l2**2 * m3 * c(q2) ** 2 + l1**2 * m5 * c(q1) ** 2 + l4**2 * m5 * c(q2) ** 2
         + m1 * pc1x**2 * c(q1) ** 2 + m2 * pc2x**2 * c(q2) ** 2 + m3 * pc3x**2 * c(q1) ** 2
         + m4 * pc4x**2 * c(q2) ** 2 + m5 * pc5x**2 * c(2 * q2 + 2 * q3) / 2
@@ -141,18 +141,18 @@ def M(p: OmniParams, q, xp=np) -> np.ndarray:
         + l4 * m5 * pc5x * c(2 * q2 + q3)
     )  # fmt: skip
     out[2, 3] = out[3, 2] = (
-        I["I1yz"] * c(q1) + I["I3yz"] * c(q1) + I["I1xz"] * s(q1) + I["I3xz"] * s(q1)
+        Isym["I1yz"] * c(q1) + Isym["I3yz"] * c(q1) + Isym["I1xz"] * s(q1) + Isym["I3xz"] * s(q1)
         - l1 * m4 * pc4z * s(q1) - l1 * m5 * pc5z * s(q1) - m1 * pc1x * pc1z * s(q1)
         - m3 * pc3x * pc3z * s(q1)
     )  # fmt: skip
     out[2, 4] = out[4, 2] = -(
-        I["I5yz"] * c(q2 + q3) + I["I5xz"] * s(q2 + q3) - I["I2yz"] * c(q2)
-        + I["I4yz"] * c(q2) - I["I2xz"] * s(q2) + I["I4xz"] * s(q2) - m5 * pc5x * pc5z * s(q2 + q3)
+        Isym["I5yz"] * c(q2 + q3) + Isym["I5xz"] * s(q2 + q3) - Isym["I2yz"] * c(q2)
+        + Isym["I4yz"] * c(q2) - Isym["I2xz"] * s(q2) + Isym["I4xz"] * s(q2) - m5 * pc5x * pc5z * s(q2 + q3)
         + l2 * m3 * pc3z * s(q2) - l4 * m5 * pc5z * s(q2) + m2 * pc2x * pc2z * s(q2)
         - m4 * pc4x * pc4z * s(q2)
     )  # fmt: skip
-    out[2, 5] = out[5, 2] = -(I["I5yz"] * c(q2 + q3) + I["I5xz"] * s(q2 + q3) - m5 * pc5x * pc5z * s(q2 + q3))
-    out[3, 3] = I["I1zz"] + I["I3zz"] + l1**2 * m4 + l1**2 * m5 + m1 * pc1x**2 + m3 * pc3x**2
+    out[2, 5] = out[5, 2] = -(Isym["I5yz"] * c(q2 + q3) + Isym["I5xz"] * s(q2 + q3) - m5 * pc5x * pc5z * s(q2 + q3))
+    out[3, 3] = Isym["I1zz"] + Isym["I3zz"] + l1**2 * m4 + l1**2 * m5 + m1 * pc1x**2 + m3 * pc3x**2
     out[3, 4] = out[4, 3] = -(
         l1 * m5 * pc5x * c(q1 - q2 - q3) + l1 * l4 * m5 * c(q1 - q2)
         - l2 * m3 * pc3x * c(q1 - q2) + l1 * m4 * pc4x * c(q1 - q2)
@@ -160,10 +160,10 @@ def M(p: OmniParams, q, xp=np) -> np.ndarray:
     out[3, 5] = out[5, 3] = -l1 * m5 * pc5x * c(q1 - q2 - q3)
     out[4, 4] = (
         m3 * l2**2 + m5 * l4**2 + 2 * m5 * c(q3) * l4 * pc5x + m2 * pc2x**2 + m4 * pc4x**2 + m5 * pc5x**2
-        + I["I2zz"] + I["I4zz"] + I["I5zz"]
+        + Isym["I2zz"] + Isym["I4zz"] + Isym["I5zz"]
     )  # fmt: skip
-    out[4, 5] = out[5, 4] = m5 * pc5x**2 + l4 * m5 * c(q3) * pc5x + I["I5zz"]
-    out[5, 5] = m5 * pc5x**2 + I["I5zz"]
+    out[4, 5] = out[5, 4] = m5 * pc5x**2 + l4 * m5 * c(q3) * pc5x + Isym["I5zz"]
+    out[5, 5] = m5 * pc5x**2 + Isym["I5zz"]
     return out
 
 
@@ -188,7 +188,7 @@ def G(p: OmniParams, q, xp=np) -> np.ndarray:
 
 def C(p: OmniParams, q, qd, xp=np) -> np.ndarray:
     """Coriolis matrix of (23) (appendix); ``qd = [η_m (body twist), q̇1, q̇2, q̇3]``."""
-    m0, m1, m2, m3, m4, m5, I = _unpack(p)
+    m0, m1, m2, m3, m4, m5, Isym = _unpack(p)
     l1, l2, l4, lmx = p.l1, p.l2, p.l4, p.lmx
     _, pc1x, pc2x, pc3x, pc4x, pc5x = p.pcx
     _, pc1z, pc2z, pc3z, pc4z, pc5z = p.pcz
@@ -221,9 +221,9 @@ def C(p: OmniParams, q, qd, xp=np) -> np.ndarray:
     out[2, 1] = -dphi * (2 * m1 * pc1z + 2 * m2 * pc2z + 2 * m3 * pc3z + 2 * m4 * pc4z + 2 * m5 * pc5z)
     # C_33: "2 l_1 m_x m_i" read as 2 l_mx m_i (OCR of l_{m_x})
     out[2, 2] = -(
-        I["I2yy"] * s(2 * q2) - 2 * I["I4xy"] * c(2 * q2) - I["I2xx"] * s(2 * q2) - 2 * I["I2xy"] * c(2 * q2)
-        - I["I4xx"] * s(2 * q2) + I["I4yy"] * s(2 * q2) - 2 * I["I5xy"] * c(2 * q2 + 2 * q3)
-        - I["I5xx"] * s(2 * q2 + 2 * q3) + I["I5yy"] * s(2 * q2 + 2 * q3) + l2**2 * m3 * s(2 * q2)
+        Isym["I2yy"] * s(2 * q2) - 2 * Isym["I4xy"] * c(2 * q2) - Isym["I2xx"] * s(2 * q2) - 2 * Isym["I2xy"] * c(2 * q2)
+        - Isym["I4xx"] * s(2 * q2) + Isym["I4yy"] * s(2 * q2) - 2 * Isym["I5xy"] * c(2 * q2 + 2 * q3)
+        - Isym["I5xx"] * s(2 * q2 + 2 * q3) + Isym["I5yy"] * s(2 * q2 + 2 * q3) + l2**2 * m3 * s(2 * q2)
         + l4**2 * m5 * s(2 * q2) + m2 * pc2x**2 * s(2 * q2) + m4 * pc4x**2 * s(2 * q2)
         + m5 * pc5x**2 * s(2 * q2 + 2 * q3) - l1 * l4 * m5 * s(q1 + q2)
         + l2 * m3 * pc3x * s(q1 + q2) - l1 * m4 * pc4x * s(q1 + q2)
@@ -233,8 +233,8 @@ def C(p: OmniParams, q, qd, xp=np) -> np.ndarray:
         + l1 * l4 * m5 * s(q1 - q2) - l2 * m3 * pc3x * s(q1 - q2)
         + l1 * m4 * pc4x * s(q1 - q2) + 2 * l4 * m5 * pc5x * s(2 * q2 + q3)
     ) * dq2 - (
-        2 * I["I1xy"] + 2 * I["I3xy"] - 4 * I["I1xy"] * c(q1) ** 2 - 4 * I["I3xy"] * c(q1) ** 2
-        - I["I1xx"] * s(2 * q1) + I["I1yy"] * s(2 * q1) - I["I3xx"] * s(2 * q1) + I["I3yy"] * s(2 * q1)
+        2 * Isym["I1xy"] + 2 * Isym["I3xy"] - 4 * Isym["I1xy"] * c(q1) ** 2 - 4 * Isym["I3xy"] * c(q1) ** 2
+        - Isym["I1xx"] * s(2 * q1) + Isym["I1yy"] * s(2 * q1) - Isym["I3xx"] * s(2 * q1) + Isym["I3yy"] * s(2 * q1)
         + l1**2 * m4 * s(2 * q1) + l1**2 * m5 * s(2 * q1) + m1 * pc1x**2 * s(2 * q1) + m3 * pc3x**2 * s(2 * q1)
         + 2 * l1 * lmx * m4 * s(q1) + 2 * l1 * lmx * m5 * s(q1) + 2 * lmx * m1 * pc1x * s(q1)
         + 2 * lmx * m3 * pc3x * s(q1) - 2 * l1 * l4 * m5 * c(q2) * s(q1)
@@ -243,22 +243,22 @@ def C(p: OmniParams, q, qd, xp=np) -> np.ndarray:
         - 2 * l1 * m5 * pc5x * c(q2) * c(q3) * s(q1)
     ) * dq1  # fmt: skip
     out[2, 3] = (
-        I["I1xz"] * c(q1) + I["I3xz"] * c(q1) - I["I1yz"] * s(q1) - I["I3yz"] * s(q1)
+        Isym["I1xz"] * c(q1) + Isym["I3xz"] * c(q1) - Isym["I1yz"] * s(q1) - Isym["I3yz"] * s(q1)
         - l1 * m4 * pc4z * c(q1) - l1 * m5 * pc5z * c(q1) - m1 * pc1x * pc1z * c(q1)
         - m3 * pc3x * pc3z * c(q1)
     ) * dq1  # fmt: skip
     out[2, 4] = (
-        I["I5yz"] * s(q2 + q3) - I["I5xz"] * c(q2 + q3) + I["I2xz"] * c(q2)
-        - I["I4xz"] * c(q2) - I["I2yz"] * s(q2) + I["I4yz"] * s(q2) + m5 * pc5x * pc5z * c(q2 + q3)
+        Isym["I5yz"] * s(q2 + q3) - Isym["I5xz"] * c(q2 + q3) + Isym["I2xz"] * c(q2)
+        - Isym["I4xz"] * c(q2) - Isym["I2yz"] * s(q2) + Isym["I4yz"] * s(q2) + m5 * pc5x * pc5z * c(q2 + q3)
         - l2 * m3 * pc3z * c(q2) + l4 * m5 * pc5z * c(q2) - m2 * pc2x * pc2z * c(q2)
         + m4 * pc4x * pc4z * c(q2)
     ) * dq2  # fmt: skip
     # C_36: "2 l_1 m_x m_5" read as 2 l_mx m_5 (OCR of l_{m_x})
     out[2, 5] = (
-        (I["I5yz"] * s(q2 + q3) - I["I5xz"] * c(q2 + q3) + m5 * pc5x * pc5z * c(q2 + q3)) * dq3
-        + (2 * I["I5yz"] * s(q2 + q3) - 2 * I["I5xz"] * c(q2 + q3) + 2 * m5 * pc5x * pc5z * c(q2 + q3)) * dq2
+        (Isym["I5yz"] * s(q2 + q3) - Isym["I5xz"] * c(q2 + q3) + m5 * pc5x * pc5z * c(q2 + q3)) * dq3
+        + (2 * Isym["I5yz"] * s(q2 + q3) - 2 * Isym["I5xz"] * c(q2 + q3) + 2 * m5 * pc5x * pc5z * c(q2 + q3)) * dq2
         - dphi * (
-            I["I5yy"] * s(2 * q2 + 2 * q3) - I["I5xx"] * s(2 * q2 + 2 * q3) - 2 * I["I5xy"] * c(2 * q2 + 2 * q3)
+            Isym["I5yy"] * s(2 * q2 + 2 * q3) - Isym["I5xx"] * s(2 * q2 + 2 * q3) - 2 * Isym["I5xy"] * c(2 * q2 + 2 * q3)
             + m5 * pc5x**2 * s(2 * q2 + 2 * q3) - 2 * lmx * m5 * pc5x * s(q2 + q3)
             + l1 * m5 * pc5x * s(q1 - q2 - q3) + l4 * m5 * pc5x * s(q3)
             - l1 * m5 * pc5x * s(q1 + q2 + q3) + l4 * m5 * pc5x * s(2 * q2 + q3)
@@ -267,8 +267,8 @@ def C(p: OmniParams, q, qd, xp=np) -> np.ndarray:
     out[3, 1] = (2 * l1 * m4 * s(q1) + 2 * l1 * m5 * s(q1) + 2 * m1 * pc1x * s(q1) + 2 * m3 * pc3x * s(q1)) * dphi
     # C_43: its last printed line (after ")φ̇_m") belongs inside the bracket (OCR layout)
     out[3, 2] = (
-        I["I1yy"] * s(2 * q1) / 2 - I["I3xy"] * c(2 * q1) - I["I1xx"] * s(2 * q1) / 2
-        - I["I1xy"] * c(2 * q1) - I["I3xx"] * s(2 * q1) / 2 + I["I3yy"] * s(2 * q1) / 2
+        Isym["I1yy"] * s(2 * q1) / 2 - Isym["I3xy"] * c(2 * q1) - Isym["I1xx"] * s(2 * q1) / 2
+        - Isym["I1xy"] * c(2 * q1) - Isym["I3xx"] * s(2 * q1) / 2 + Isym["I3yy"] * s(2 * q1) / 2
         + l1**2 * m4 * s(2 * q1) / 2 + l1**2 * m5 * s(2 * q1) / 2 + m1 * pc1x**2 * s(2 * q1) / 2
         + m3 * pc3x**2 * s(2 * q1) / 2 - l1 * l4 * m5 * s(q1 + q2) / 2
         + l2 * m3 * pc3x * s(q1 + q2) / 2 - l1 * m4 * pc4x * s(q1 + q2) / 2
@@ -288,10 +288,10 @@ def C(p: OmniParams, q, qd, xp=np) -> np.ndarray:
     ) * dphi  # fmt: skip
     # C_53: its last printed line (after ")φ̇_m") belongs inside the bracket (OCR layout)
     out[4, 2] = (
-        I["I2yy"] * s(2 * q2) / 2 - I["I4xy"] * c(2 * q2) - I["I2xx"] * s(2 * q2) / 2
-        - I["I2xy"] * c(2 * q2) - I["I4xx"] * s(2 * q2) / 2 + I["I4yy"] * s(2 * q2) / 2
-        - I["I5xy"] * c(2 * q2 + 2 * q3) - I["I5xx"] * s(2 * q2 + 2 * q3) / 2
-        + I["I5yy"] * s(2 * q2 + 2 * q3) / 2 + l2**2 * m3 * s(2 * q2) / 2 + l4**2 * m5 * s(2 * q2) / 2
+        Isym["I2yy"] * s(2 * q2) / 2 - Isym["I4xy"] * c(2 * q2) - Isym["I2xx"] * s(2 * q2) / 2
+        - Isym["I2xy"] * c(2 * q2) - Isym["I4xx"] * s(2 * q2) / 2 + Isym["I4yy"] * s(2 * q2) / 2
+        - Isym["I5xy"] * c(2 * q2 + 2 * q3) - Isym["I5xx"] * s(2 * q2 + 2 * q3) / 2
+        + Isym["I5yy"] * s(2 * q2 + 2 * q3) / 2 + l2**2 * m3 * s(2 * q2) / 2 + l4**2 * m5 * s(2 * q2) / 2
         + m2 * pc2x**2 * s(2 * q2) / 2 + m4 * pc4x**2 * s(2 * q2) / 2
         + m5 * pc5x**2 * s(2 * q2 + 2 * q3) / 2 - l1 * l4 * m5 * s(q1 + q2) / 2
         + l2 * m3 * pc3x * s(q1 + q2) / 2 - l1 * m4 * pc4x * s(q1 + q2) / 2

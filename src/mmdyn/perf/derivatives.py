@@ -71,27 +71,28 @@ def bench_derivatives(
         n_step = max(10, states // 10)
         Sx = [(np.concatenate([coords.from_q(q), eta]), tau) for q, eta, tau in X[:n_step]]
 
-        def f():
+        # The timed closures run inside this iteration; the defaults bind this robot's values anyway.
+        def f(X=X, robot=robot):
             for q, eta, tau in X:
                 robot.eta_dot(q, eta, tau)
 
-        def df():
+        def df(X=X, robot=robot):
             for q, eta, tau in X:
                 robot.eta_dot_derivatives(q, eta, tau)
 
-        def aba():
+        def aba(X=X, V=V, T=T, model=model, data=data):
             for (q, _, _), v, t in zip(X, V, T):
                 pin.aba(model, data, q, v, t)
 
-        def daba():
+        def daba(X=X, V=V, T=T, model=model, data=data):
             for (q, _, _), v, t in zip(X, V, T):
                 pin.computeABADerivatives(model, data, q, v, t)
 
-        def st():
+        def st(Sx=Sx, step=step):
             for s, tau in Sx:
                 step(s, tau)
 
-        def dst():
+        def dst(Sx=Sx, dstep=dstep):
             for s, tau in Sx:
                 dstep(s, tau)
 
@@ -109,10 +110,10 @@ def bench_derivatives(
                 rep[key + "_cpu"] = (time.thread_time() - c0) / n
             reps.append(rep)
 
-        def med(key):
+        def med(key, reps=reps):
             return statistics.median(r[key] for r in reps)
 
-        def ratio(a, b):
+        def ratio(a, b, reps=reps):
             return statistics.median(r[a] / r[b] for r in reps)
 
         rows.append({

@@ -49,6 +49,7 @@ def observer_slowdown(steps: int = 1500, step_s: float = 4e-4, repeat: int = 2, 
     observer's own statistics (its update time as a fraction of the wall time, draws, …).
     """
     import mmdyn
+
     from ..viz import MeshcatObserver, start_configuration
 
     robot = mmdyn.load("diff")

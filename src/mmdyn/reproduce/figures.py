@@ -287,7 +287,7 @@ def lyapunov_plot(path, runs: Mapping[str, tuple[np.ndarray, np.ndarray]], *, ti
     ax = fig.subplots()
     same = coinciding({k: (np.asarray(t), np.asarray(V)) for k, (t, V) in runs.items()}, floor=1e-300)
     texts = _numbered(list(runs), [same])
-    for i, (label, (t, V)) in enumerate(runs.items()):
+    for i, (t, V) in enumerate(runs.values()):
         tc, _, hi = _envelope(t, V)
         ax.semilogy(tc, np.maximum(hi, 1e-300), color=_COLORS[i % len(_COLORS)], **_STYLES[i % len(_STYLES)],
                     label=texts[i])
@@ -459,7 +459,7 @@ def error_norms(path, runs: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarra
             for k in (0, 1)]
     texts = _numbered(list(runs), same, ("(a)", "(b)"))
     for k, a in enumerate(ax):
-        for i, (lab, r) in enumerate(runs.items()):
+        for i, r in enumerate(runs.values()):
             tc, _, hi = _envelope(r[0], r[1 + k])
             a.semilogy(tc, np.maximum(hi, 1e-16), color=_COLORS[i % len(_COLORS)], **_STYLES[i % len(_STYLES)],
                        label=texts[i])

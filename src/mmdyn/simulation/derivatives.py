@@ -88,7 +88,7 @@ class StepDerivatives:
         if s.shape != (self.n,):
             raise MmdynError(f"s must have shape ({self.n},) = [x (nv), η (n_eta)], got {s.shape}")
         sdot = self.rate(s, tau)
-        nx, ne = self.nx, self.n_eta
+        nx = self.nx
         x, eta = s[:nx], s[nx:]
         q = self.rate.coords.to_q(x)
         fd = self.plant.eta_dot_derivatives(q, eta, tau)

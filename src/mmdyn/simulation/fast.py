@@ -30,8 +30,22 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import MmdynError
-from ..reduction.fast import (_M, _N1, _N2, _NQ, _NU, _NV, _NX, Layout, _offsets, _project, _solve_projected,
-                              _velocities, _work_views, kernel)  # fmt: skip
+from ..reduction.fast import (
+    _M,
+    _N1,
+    _N2,
+    _NQ,
+    _NU,
+    _NV,
+    _NX,
+    Layout,
+    _offsets,
+    _project,
+    _solve_projected,
+    _velocities,
+    _work_views,
+    kernel,
+)
 from .coordinates import TreeCoordinates
 from .monitor import _NO_CHECKS, _problem
 

@@ -42,12 +42,12 @@ from ..exceptions import (
     SimulationSetupError,
 )
 from ..optional import require
+from .closed_loop import LAWS, run_compiled
 from .failure import step_failure
+from .fast import FastZOHStep, fast_step_for, same_structure
 from .monitor import DivergenceMonitor
 from .noise import MeasurementNoise
 from .observers import Observer
-from .closed_loop import LAWS, run_compiled
-from .fast import FastZOHStep, fast_step_for, same_structure
 from .result import SimulationResult
 from .step import StateRate, ZOHStep
 
@@ -118,7 +118,7 @@ def _controller_call(controller):
     return control
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _weights(n: int) -> np.ndarray:
     """2⁻⁴⁰ each: ``τ · w`` is finite iff every τ_i is (NaN/inf propagate) and cannot overflow
     (|τ_i| ≤ 1.8e308), so a huge but finite torque passes this test without a warning."""

@@ -275,7 +275,7 @@ def tune(
             vals = [row.get(f"peak_tau_cmd.{a}") for a in actuators]
             if any(v is None or not math.isfinite(v) for v in vals):
                 return None
-            return float(max(v / l for v, l in zip(vals, lim)))
+            return float(max(v / lim_a for v, lim_a in zip(vals, lim)))
 
         def stable(row) -> bool:
             margin, c31 = row.get("stability_margin"), row.get("c31_max_ratio")
@@ -299,8 +299,8 @@ def tune(
             if r is None:
                 reasons.append("no finite peak |u|")
             elif r > 1.0:
-                over = max(((row[f"peak_tau_cmd.{a}"] / l, a, row[f"peak_tau_cmd.{a}"], l)
-                            for a, l in zip(actuators, lim)))  # fmt: skip
+                over = max(((row[f"peak_tau_cmd.{a}"] / lim_a, a, row[f"peak_tau_cmd.{a}"], lim_a)
+                            for a, lim_a in zip(actuators, lim)))  # fmt: skip
                 reasons.append(f"peak |u| {over[2]:.4g} N·m on {over[1]} is over the limit {over[3]:g} N·m by "
                                f"{over[2] - over[3]:.4g} N·m ({over[0]:.3g} × the limit)")
             if require_stability and not stable(row):

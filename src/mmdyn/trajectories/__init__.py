@@ -12,7 +12,7 @@ A reference is a callable ``ref(t) -> ReferenceSample`` (t scalar or array, s).
 from .diff import DIFF_TRAJECTORIES, ArmGeometry, DiffReference, diff_paper_reference
 from .harmonic import Harmonic
 from .omni import JointSpaceReference, omni_paper_reference
-from .planar import Heading, HarmonicPath, Lemniscate, PlanarPath, circle, heading, lissajous
+from .planar import HarmonicPath, Heading, Lemniscate, PlanarPath, circle, heading, lissajous
 from .sample import ReferenceSample, wrap_angle
 
 __all__ = [

@@ -31,11 +31,10 @@ more than π/2 between two samples at a speed above ``v_min`` gives a
 
 from __future__ import annotations
 
-from abc import ABC, abstractmethod
-from dataclasses import dataclass
-
 import math
 import warnings
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
 
 import numpy as np
 

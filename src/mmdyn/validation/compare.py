@@ -147,6 +147,7 @@ def validate_diff(
 ) -> dict:
     """Compare the diff paper's (A.1)-(A.3), (9), (10), (11) with mmdyn; see the module doc."""
     import mmdyn
+
     from ..papers import diff as P
     from .reference import christoffel, mdot_skew_violation, quadratic_terms
     from .sampling import random_diff_params
@@ -168,19 +169,19 @@ def validate_diff(
             th = qm[2]
             c, s = np.cos(th), np.sin(th)
 
-            def tree_v(qd_w, c=c, s=s, rows=rows):
+            def tree_v(qd_w, c=c, s=s, rows=rows, m=m):
                 v = np.zeros(m.nv)
                 v[0], v[1] = c * qd_w[0] + s * qd_w[1], -s * qd_w[0] + c * qd_w[1]
                 v[2:3] = qd_w[2]
                 v[rows[3:]] = qd_w[3:]
                 return v
 
-            def full_qd(qd_w, rows=rows):
+            def full_qd(qd_w, rows=rows, m=m):
                 out = np.zeros(m.nv)
                 out[rows] = qd_w
                 return out
 
-            def mine_bias(qd_w, q=q, th=th, rows=rows):
+            def mine_bias(qd_w, q=q, th=th, rows=rows, robot=robot):
                 t = robot.full(q, tree_v(qd_w))
                 return (world_bias(t.M, t.nle, th, full_qd(qd_w)) - world_bias(t.M, t.G, th, 0 * full_qd(qd_w)))[rows]
 
@@ -203,7 +204,7 @@ def validate_diff(
             acc.add("S (9)", P.S(qm), S_w, lambda idx: f"{qn[idx[0]]},{en[idx[1]]}")
             red_p = P.reduced(p, qm, eta)
             red_m = robot.reduced(q, eta)
-            acc.add("P = Sᵀ B (9)-(10)", red_p.P, red_m.P, lambda idx: f"{en[idx[0]]},{robot.actuator_names[idx[1]]}")
+            acc.add("P = Sᵀ B (9)-(10)", red_p.P, red_m.P, lambda idx, robot=robot: f"{en[idx[0]]},{robot.actuator_names[idx[1]]}")
             acc.add("D̄ (11)", red_p.D, red_m.D, _labels_matrix(en))
             acc.add("C̄ η (11)", red_p.Ceta, red_m.Ceta, _labels_vector(en))
             acc.add("Ḡ (11)", red_p.G, red_m.G, _labels_vector(en))
@@ -227,6 +228,7 @@ def validate_omni(
 ) -> dict:
     """Compare the omni paper's appendix M, C, G, Ā, H and (26) with mmdyn; see the module doc."""
     import mmdyn
+
     from ..papers import omni as P
     from .reference import euler_poincare_se2, mdot_skew_violation, quadratic_terms
     from .sampling import random_omni_params
@@ -258,7 +260,7 @@ def validate_omni(
             acc.add("M (23)", P.M(p, qm), Dm, _labels_matrix(qn))
             acc.add("G (23)", P.G(p, qm), red.G, _labels_vector(qn))
 
-            def mine(e, q=q):
+            def mine(e, q=q, body=body):
                 return body.reduced(q, e, coriolis_matrix=False).Ceta
 
             acc.add("C q̇ (23)", P.C(p, qm, eta) @ eta, mine(eta), _labels_vector(qn),

@@ -73,7 +73,7 @@ def omni_term_differences() -> dict:
     pcz = (0, *sp.symbols("pc1z pc2z pc3z pc4z pc5z"))
     l1, l2, l4, lmx, I0zz, g = sp.symbols("l1 l2 l4 l_mx I0zz g")
     p = P.OmniParams(
-        m=m, I0zz=I0zz, I=tuple(inert), l1=l1, l2=l2, l4=l4, lmx=lmx, pcx=pcx, pcz=pcz,
+        m=m, I0zz=I0zz, inertia=tuple(inert), l1=l1, l2=l2, l4=l4, lmx=lmx, pcx=pcx, pcz=pcz,
         L_bar=1, r_bar=1, J_bar=0, directions=((1, 0), (0, 1), (1, 1)), g=g,
     )  # fmt: skip
     q = sp.symbols("x y phi q1 q2 q3")
