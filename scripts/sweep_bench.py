@@ -15,7 +15,8 @@ if __name__ == "__main__":
     from mmdyn.sweep.bench import benchmark, format_benchmark
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("case", nargs="?", default="omni", help="omni (default), diff-circle, diff-lemniscate, diff-lissajous")
+    p.add_argument("case", nargs="?", default="omni",
+                   help="omni (default), diff-circle, diff-lemniscate, diff-lissajous")
     p.add_argument("--runs", type=int, default=24, help="timed runs per mode (default 24)")
     p.add_argument("--t-final", type=float, default=20.0, help="length of each run in s (default 20)")
     p.add_argument("--workers", default="1,2", help="LocalCluster sizes to time (default 1,2)")

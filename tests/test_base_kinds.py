@@ -532,5 +532,6 @@ def test_wheels_left_out_of_the_base_are_warned_about():
     """The issue's Husky case: two of four wheels named — the other two would silently be free joints."""
     with pytest.warns(mmdyn.MmdynWarning, match=r"joints \['rear_left_wheel_joint', 'rear_right_wheel_joint'\] look "
                                                 r"like wheels .*base='skid'"):
-        robot = mmdyn.load(SKID, base="differential", wheel_joints=["front_left_wheel_joint", "front_right_wheel_joint"])
+        robot = mmdyn.load(SKID, base="differential",
+                           wheel_joints=["front_left_wheel_joint", "front_right_wheel_joint"])
     assert robot.unused_wheel_like == ("rear_left_wheel_joint", "rear_right_wheel_joint")

@@ -1,4 +1,5 @@
-"""The benchmark command: the live observer's slowdown and the derivatives' cost are benchmark numbers (``mmdyn bench``), not test assertions."""
+"""The benchmark command: the live observer's slowdown and the derivatives' cost are benchmark numbers
+(``mmdyn bench``), not test assertions."""
 
 from __future__ import annotations
 

@@ -194,7 +194,8 @@ def test_diff_scalar_acceleration_matches_the_vectorised_errors():
         ref = scn.reference(t)
         err = leader_follower_errors(scn.robot.coordinates(q), eta, ref)
         k, er, ep = ctl.gains.k, err["e_r"], err["e_phi"]
-        u = np.array([k[0] * er[0], k[1] * ref.eta[0] * _sinc(er[2]) * er[1] + k[2] * er[2], k[3] * ep[0], k[4] * ep[1]])
+        u = np.array([k[0] * er[0], k[1] * ref.eta[0] * _sinc(er[2]) * er[1] + k[2] * er[2],
+                      k[3] * ep[0], k[4] * ep[1]])
         expected = ref.eta_dot + ctl.gains.kp * err["e_eta"] + u
         np.testing.assert_allclose(ctl.acceleration(t, q, eta), expected, rtol=1e-12, atol=1e-9)
 

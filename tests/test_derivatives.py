@@ -54,8 +54,10 @@ def _fd_forward(robot, q, eta, tau, dynamics=None):
         return (8.0 * (fq[1] - fq[2]) - (fq[0] - fq[3])) / (12.0 * EPS_Q)
 
     Jq = np.column_stack([dq(e) for e in np.eye(model.nv)])
-    Je = np.column_stack([col(f(q, eta + EPS_ETA * e, tau), f(q, eta - EPS_ETA * e, tau), EPS_ETA) for e in np.eye(robot.n_eta)])
-    Jt = np.column_stack([col(f(q, eta, tau + EPS_TAU * e), f(q, eta, tau - EPS_TAU * e), EPS_TAU) for e in np.eye(robot.nu)])
+    Je = np.column_stack([col(f(q, eta + EPS_ETA * e, tau), f(q, eta - EPS_ETA * e, tau), EPS_ETA)
+                          for e in np.eye(robot.n_eta)])
+    Jt = np.column_stack([col(f(q, eta, tau + EPS_TAU * e), f(q, eta, tau - EPS_TAU * e), EPS_TAU)
+                          for e in np.eye(robot.nu)])
     return Jq, Je, Jt
 
 
@@ -229,7 +231,8 @@ def test_derivatives_bad_input(diff):
 
 def _fd_step(step, s, tau, eps_s=1e-5, eps_tau=1e-4):
     Js = np.column_stack([(step(s + eps_s * e, tau) - step(s - eps_s * e, tau)) / (2 * eps_s) for e in np.eye(s.size)])
-    Jt = np.column_stack([(step(s, tau + eps_tau * e) - step(s, tau - eps_tau * e)) / (2 * eps_tau) for e in np.eye(tau.size)])
+    Jt = np.column_stack([(step(s, tau + eps_tau * e) - step(s, tau - eps_tau * e)) / (2 * eps_tau)
+                          for e in np.eye(tau.size)])
     return Js, Jt
 
 

@@ -273,7 +273,8 @@ def test_non_finite_inertia_or_com_is_refused(tmp_path, omni_urdf):
     with pytest.raises(mmdyn.NonPhysicalInertiaError, match=r"'chassis'.*centre of mass = \[0.0, nan, 0.0\]"):
         mmdyn.load(path)
     path = _with(tmp_path, omni_urdf, 'xyz="0 0 0"/>\n      ' + CHASSIS_MASS, 'xyz="0 zero 0"/>\n      ' + CHASSIS_MASS)
-    with pytest.raises(mmdyn.DescriptionError, match=r"link 'chassis': <inertial><origin> xyz='0 zero 0' is not 3 numbers"):
+    with pytest.raises(mmdyn.DescriptionError,
+                       match=r"link 'chassis': <inertial><origin> xyz='0 zero 0' is not 3 numbers"):
         mmdyn.load(path)
 
 

@@ -41,7 +41,8 @@ __all__ = ["OmniParams", "M", "C", "G", "A_bar", "R_bar", "H", "input_map", "cou
 
 @dataclass(frozen=True)
 class OmniParams:
-    """The paper's symbols (Table I), SI units.  Inertias: ``inertia[i]`` = the paper's I_i, (xx, yy, zz, xy, xz, yz)."""
+    """The paper's symbols (Table I), SI units.  Inertias: ``inertia[i]`` = the paper's I_i,
+    (xx, yy, zz, xy, xz, yz)."""
 
     m: tuple[float, ...]  #: m_0 … m_5
     I0zz: float
@@ -221,7 +222,8 @@ def C(p: OmniParams, q, qd, xp=np) -> np.ndarray:
     out[2, 1] = -dphi * (2 * m1 * pc1z + 2 * m2 * pc2z + 2 * m3 * pc3z + 2 * m4 * pc4z + 2 * m5 * pc5z)
     # C_33: "2 l_1 m_x m_i" read as 2 l_mx m_i (OCR of l_{m_x})
     out[2, 2] = -(
-        Isym["I2yy"] * s(2 * q2) - 2 * Isym["I4xy"] * c(2 * q2) - Isym["I2xx"] * s(2 * q2) - 2 * Isym["I2xy"] * c(2 * q2)
+        Isym["I2yy"] * s(2 * q2) - 2 * Isym["I4xy"] * c(2 * q2) - Isym["I2xx"] * s(2 * q2)
+        - 2 * Isym["I2xy"] * c(2 * q2)
         - Isym["I4xx"] * s(2 * q2) + Isym["I4yy"] * s(2 * q2) - 2 * Isym["I5xy"] * c(2 * q2 + 2 * q3)
         - Isym["I5xx"] * s(2 * q2 + 2 * q3) + Isym["I5yy"] * s(2 * q2 + 2 * q3) + l2**2 * m3 * s(2 * q2)
         + l4**2 * m5 * s(2 * q2) + m2 * pc2x**2 * s(2 * q2) + m4 * pc4x**2 * s(2 * q2)
@@ -258,7 +260,8 @@ def C(p: OmniParams, q, qd, xp=np) -> np.ndarray:
         (Isym["I5yz"] * s(q2 + q3) - Isym["I5xz"] * c(q2 + q3) + m5 * pc5x * pc5z * c(q2 + q3)) * dq3
         + (2 * Isym["I5yz"] * s(q2 + q3) - 2 * Isym["I5xz"] * c(q2 + q3) + 2 * m5 * pc5x * pc5z * c(q2 + q3)) * dq2
         - dphi * (
-            Isym["I5yy"] * s(2 * q2 + 2 * q3) - Isym["I5xx"] * s(2 * q2 + 2 * q3) - 2 * Isym["I5xy"] * c(2 * q2 + 2 * q3)
+            Isym["I5yy"] * s(2 * q2 + 2 * q3) - Isym["I5xx"] * s(2 * q2 + 2 * q3)
+            - 2 * Isym["I5xy"] * c(2 * q2 + 2 * q3)
             + m5 * pc5x**2 * s(2 * q2 + 2 * q3) - 2 * lmx * m5 * pc5x * s(q2 + q3)
             + l1 * m5 * pc5x * s(q1 - q2 - q3) + l4 * m5 * pc5x * s(q3)
             - l1 * m5 * pc5x * s(q1 + q2 + q3) + l4 * m5 * pc5x * s(2 * q2 + q3)

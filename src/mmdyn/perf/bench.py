@@ -1,7 +1,8 @@
 r"""The benchmark: mmdyn's simulation path against the reference path and bare Pinocchio.
 
 For each case (the omni paper run: 150 s at 5 ms, computed torque every step; the diff
-circle: 20 s at the reproduction's 1 ms, and at the omni paper's 5 ms) it measures, in one process, as medians over repetitions:
+circle: 20 s at the reproduction's 1 ms, and at the omni paper's 5 ms) it measures, in one process, as medians
+over repetitions:
 
 (a) the straightforward reference loop (:mod:`.reference`: build S, form SᵀMS,
     ``np.linalg.solve``, one RK4 step at a time) — on a shorter horizon, per step;
@@ -183,6 +184,7 @@ def format_targets(res: dict) -> str:
         cap = "" if rt >= t["real_time"] else f" (the bare calls alone allow {c['bare_calls_real_time_factor']:.0f}×)"
         lines.append(
             f"  {c['case']}: {c['b_full_run_s']:.2f} s {mark(c['b_full_run_s'] <= t['full_run_s'])}, "
-            f"{rt:.0f}× {mark(rt >= t['real_time'])}{cap}, b/c {c['b_over_c']:.2f} {mark(c['b_over_c'] <= t['b_over_c'])}"
+            f"{rt:.0f}× {mark(rt >= t['real_time'])}{cap}, "
+            f"b/c {c['b_over_c']:.2f} {mark(c['b_over_c'] <= t['b_over_c'])}"
         )
     return "\n".join(lines)

@@ -163,7 +163,8 @@ def run_omni(ctx: Context) -> CaseOutcome:
                     "rtol 1e-10, continuous control")
     runs["continuous"] = execute(rec, lambda: simulate_continuous(
         robot, scn.controller(), t_final=scn.t_final, q0=scn.q0, eta0=scn.eta0,
-        t_eval=np.arange(0.0, scn.t_final + 1e-9, 0.05), progress=ctx.progress, desc=ctx.desc("omni:continuous")), tolerate=False)
+        t_eval=np.arange(0.0, scn.t_final + 1e-9, 0.05), progress=ctx.progress, desc=ctx.desc("omni:continuous")),
+        tolerate=False)
     _run_paper_models(ctx, scn, runs, make)
     if not ctx.quick:
         rec = RunRecord("half_step", "nominal with dt = 2.5 ms, 40 s", integrator="RK4 + ZOH, dt = 2.5 ms")
@@ -187,7 +188,8 @@ def run_omni(ctx: Context) -> CaseOutcome:
         w = (nom.t >= 20.0) & (nom.t <= 40.0)
         b5 = np.abs(e[w]).max(axis=0)
         b25 = np.abs(errors["half_step"]["e"][runs["half_step"].result.t >= 20.0]).max(axis=0)
-        outcome.extra["band_ratio_dt5_over_dt2.5"] = dict(zip(("x", "y", "theta", "q1", "q2", "q3"), (b5 / b25).tolist()))
+        outcome.extra["band_ratio_dt5_over_dt2.5"] = dict(zip(("x", "y", "theta", "q1", "q2", "q3"),
+                                                              (b5 / b25).tolist()))
 
     # figures
     F = outcome.figures
@@ -209,7 +211,8 @@ def run_omni(ctx: Context) -> CaseOutcome:
     norms = {runs[k].label: (runs[k].result.t, np.linalg.norm(errors[k]["e"][:, :2], axis=1),
                              np.linalg.norm(errors[k]["e"][:, 2:], axis=1)) for k in errors}
     F.append(("Tracking errors, all runs compared", figures.error_norms(
-        d / "runs_compared.png", norms, title="omni: error norms, true vs paper's model, ZOH vs continuous (no paper figure)")))
+        d / "runs_compared.png", norms,
+        title="omni: error norms, true vs paper's model, ZOH vs continuous (no paper figure)")))
     _replay(ctx, outcome, robot, nom, paths)
     outcome.claims = omni_claims(scn, runs, outcome, ee, paths, nom, idx)
     return outcome
@@ -305,12 +308,14 @@ def run_diff(ctx: Context, trajectory: str) -> CaseOutcome:
 
     runs = outcome.runs
     runs["nominal"] = execute(RunRecord("nominal", "true dynamics, exact model"),
-                              lambda: make(desc=ctx.desc(f"{scn.name}:nominal"), observers=ctx.observers()), tolerate=False)
+                              lambda: make(desc=ctx.desc(f"{scn.name}:nominal"), observers=ctx.observers()),
+                              tolerate=False)
     rec = RunRecord("continuous", "adaptive cross-check, continuous control",
                     integrator="solve_ivp DOP853, rtol 1e-10, continuous control")
     runs["continuous"] = execute(rec, lambda: simulate_continuous(
         robot, scn.controller(), t_final=scn.t_final, q0=scn.q0, eta0=scn.eta0,
-        t_eval=np.arange(0.0, scn.t_final + 1e-9, 0.01), progress=ctx.progress, desc=ctx.desc(f"{scn.name}:continuous")),
+        t_eval=np.arange(0.0, scn.t_final + 1e-9, 0.01), progress=ctx.progress,
+        desc=ctx.desc(f"{scn.name}:continuous")),
         tolerate=False)
     _run_paper_models(ctx, scn, runs, make)
     errors = {}
@@ -326,7 +331,8 @@ def run_diff(ctx: Context, trajectory: str) -> CaseOutcome:
     tw = scn.times(400)
     rw = scn.reference(tw)
     F.append((f"Diff paper, Fig. {fig_no[0]} — reachable workspace of the end effector", figures.workspace_map(
-        d / f"fig{fig_no[0]}_workspace.png", rw.q[:, :2], rw.q[:, 2], scn.reference.psi(tw), scn.reference.z(tw), scn.arm,
+        d / f"fig{fig_no[0]}_workspace.png", rw.q[:, :2], rw.q[:, 2], scn.reference.psi(tw), scn.reference.z(tw),
+        scn.arm,
         ee_desired=scn.arm.end_effector(rw.q), t=tw,
         title=f"{trajectory}: reachable space of the end effector (diff paper, Fig. {fig_no[0]})")))
     idx, ee = ee_positions(robot, nom.q)
@@ -344,7 +350,8 @@ def run_diff(ctx: Context, trajectory: str) -> CaseOutcome:
         ylabel="e_q = q_d - q (m, rad)", t_zoom=tz,
         title=f"{trajectory}: errors in q = [x, y, θ, φ1, φ2] (diff paper, Fig. {fig_no[3]})")))
     F.append((f"Diff paper, Fig. {fig_no[4]} — errors in η", figures.errors_with_zoom(
-        d / f"fig{fig_no[4]}_errors_eta.png", nom.t, err["e_eta"], ["e_v (m/s)", "e_θ̇ (rad/s)", "e_φ̇1 (rad/s)", "e_φ̇2 (rad/s)"],
+        d / f"fig{fig_no[4]}_errors_eta.png", nom.t, err["e_eta"],
+        ["e_v (m/s)", "e_θ̇ (rad/s)", "e_φ̇1 (rad/s)", "e_φ̇2 (rad/s)"],
         ylabel="e_η = η_d - η (m/s, rad/s)", t_zoom=tz,
         title=f"{trajectory}: errors in η = [v, θ̇, φ̇1, φ̇2] (diff paper, Fig. {fig_no[4]})")))
     F.append((f"Diff paper, Fig. {fig_no[5]} — control τ_red", figures.torques_plot(
@@ -358,7 +365,8 @@ def run_diff(ctx: Context, trajectory: str) -> CaseOutcome:
                              np.linalg.norm(np.column_stack([errors[k]["e"][:, 2:], errors[k]["e_phi"]]), axis=1))
              for k in errors}
     F.append(("Tracking errors, all runs compared", figures.error_norms(
-        d / "runs_compared.png", norms, title=f"{trajectory}: error norms, true vs paper's model, ZOH vs continuous (no paper figure)")))
+        d / "runs_compared.png", norms,
+        title=f"{trajectory}: error norms, true vs paper's model, ZOH vs continuous (no paper figure)")))
     _replay(ctx, outcome, robot, nom, paths)
     outcome.claims = diff_claims(scn, runs)
     return outcome
@@ -394,7 +402,8 @@ def diff_claims(scn, runs) -> list[Claim]:
             "Condition (30) k2‖v_d‖ - k_p2 - k_p1 < 0 holds throughout",
             "holds (Fig. a)",
             f"max = {g(m['c30_max'])} 1/s; holds {g(100 * m['c30_holds_fraction'], 3)} % of the run "
-            f"(needs ‖v_d‖ < (k_p1 + k_p2)/k2 = {g(m['vd_limit_for_c30_m_s'])} m/s; max ‖v_d‖ = {g(m['vd_max_m_s'])} m/s)",
+            f"(needs ‖v_d‖ < (k_p1 + k_p2)/k2 = {g(m['vd_limit_for_c30_m_s'])} m/s; "
+            f"max ‖v_d‖ = {g(m['vd_max_m_s'])} m/s)",
             "same (it depends on the reference and gains only)",
             _verdict(m["c30_holds_throughout"]),
             "" if m["c30_holds_throughout"] else
@@ -459,7 +468,8 @@ def run_robustness(ctx: Context, robot_name: str) -> CaseOutcome:
     errors = {}
     for key, label, m_err, sat, noisy in VARIANTS:
         rec = RunRecord(key, label, model="±10 % masses/inertias" if m_err else "exact (the plant)",
-                        integrator="RK4 + ZOH" + (", saturated" if sat else "") + (", noisy measurements" if noisy else ""))
+                        integrator="RK4 + ZOH" + (", saturated" if sat else "")
+                        + (", noisy measurements" if noisy else ""))
 
         def fn(m_err=m_err, sat=sat, noisy=noisy, key=key):
             ctl = scn.controller(model=model if m_err else None, limits=robot.effort_limits if sat else None)
@@ -508,14 +518,16 @@ def run_robustness(ctx: Context, robot_name: str) -> CaseOutcome:
             norms[outcome.runs[k].label] = (outcome.runs[k].result.t, np.linalg.norm(e["e"][:, :2], axis=1),
                                             np.linalg.norm(np.column_stack([e["e"][:, 2:], e["e_phi"]]), axis=1))
     outcome.figures.append(("Error norms per variant", figures.error_norms(
-        d / "errors_by_variant.png", norms, title=f"{robot_name}: how the errors degrade (robustness study; no paper figure)")))
+        d / "errors_by_variant.png", norms,
+        title=f"{robot_name}: how the errors degrade (robustness study; no paper figure)")))
     worst = outcome.runs["all"]
     if worst.ok:
         r = worst.result
         fn = figures.omni_controls if robot_name == "omni" else figures.torques_plot
         kw = {"limit": 3.0} if robot_name == "omni" else {"limits": robot.effort_limits}
         outcome.figures.append(("Torques with everything on (saturated)", fn(
-            d / "torques_all.png", r.t, r.tau, r.actuator_names, title=f"{robot_name}: applied torques, model error + saturation + noise (no paper figure)", **kw)))
+            d / "torques_all.png", r.t, r.tau, r.actuator_names,
+            title=f"{robot_name}: applied torques, model error + saturation + noise (no paper figure)", **kw)))
         _replay(ctx, outcome, robot, r, paths)
     outcome.extra["factors"] = factors
     return outcome

@@ -23,7 +23,8 @@ def add_parsers(subparsers) -> None:
     p.add_argument("--out", default="reproduction", metavar="DIR", help="output folder (default: ./reproduction)")
     p.add_argument("--quick", action="store_true", help="short runs for CI (seconds); numbers are not the papers'")
     p.add_argument("--meshcat", action="store_true", help="stream the runs live to a meshcat viewer")
-    p.add_argument("--no-progress", action="store_true", help="no progress: neither the bars (on a terminal) nor the line per case")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress: neither the bars (on a terminal) nor the line per case")
     p.add_argument("--force", action="store_true",
                    help="write into an --out folder that holds files mmdyn did not write there (same names replaced)")
     p.set_defaults(func=cmd_reproduce)

@@ -26,9 +26,9 @@ import numpy as np
 from .. import io
 
 __all__ = [
-    "resolution", "omni_errors", "omni_controls", "end_effector_paths", "lyapunov_plot", "workspace_map", "trajectory_space",
-    "trajectory_plane", "errors_with_zoom", "torques_plot", "diff_stability", "error_norms", "torque_symbols",
-    "log_floor", "coinciding", "DPI", "LEGEND_PT",
+    "resolution", "omni_errors", "omni_controls", "end_effector_paths", "lyapunov_plot", "workspace_map",
+    "trajectory_space", "trajectory_plane", "errors_with_zoom", "torques_plot", "diff_stability", "error_norms",
+    "torque_symbols", "log_floor", "coinciding", "DPI", "LEGEND_PT",
 ]  # fmt: skip
 
 _MAX_POINTS = 4000
@@ -55,7 +55,8 @@ _COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:
 def _figure(w: float, h: float):
     from ..optional import require
 
-    FigureCanvasAgg = require("matplotlib.backends.backend_agg", feature="mmdyn's figures", extra="reproduce").FigureCanvasAgg
+    FigureCanvasAgg = require("matplotlib.backends.backend_agg", feature="mmdyn's figures",
+                              extra="reproduce").FigureCanvasAgg
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(w, h), layout="constrained")

@@ -50,7 +50,8 @@ def case_settings(name: str, quick: bool = False):
     if name == "mpc-omni":
         st = MPCSettings(horizon=4 if quick else 6, node_dt=0.04, w_base=100.0, w_joints=100.0, w_eta=1.0,
                          w_tau=1e-2, terminal_scale=10.0, max_iter=2, th_stop=1e-4)
-        why = (f"horizon {st.horizon} nodes (5 ms, then {st.horizon - 1} × 40 ms: {0.005 + 0.04 * (st.horizon - 1):.3g} s look-ahead;"
+        why = (f"horizon {st.horizon} nodes (5 ms, then {st.horizon - 1} × 40 ms: "
+               f"{0.005 + 0.04 * (st.horizon - 1):.3g} s look-ahead;"
                " 40 ms is below the RK4 stability "
                "limit of the light arm's fastest mode — 50 ms nodes diverge); weights 100 on every pose "
                "coordinate (1 cm or 0.01 rad costs like 0.1 N·m of torque beyond the feed-forward), 1 on η, "

@@ -115,7 +115,8 @@ def render_report(outcomes: Sequence[CaseOutcome], *, out: Path, quick: bool, no
             L.append("")
         runs = [[r.key, r.label, r.plant, r.model, r.integrator, r.status(), f"{r.runtime_s:.1f}"]
                 for r in oc.runs.values()]
-        L.append(_md_table(["run", "what", "plant", "controller's model", "integration", "status", "runtime (s)"], runs))
+        L.append(_md_table(["run", "what", "plant", "controller's model", "integration", "status", "runtime (s)"],
+                           runs))
         L.append("")
         for title, head, rows_ in oc.tables:
             L.append(f"**{title}**\n")

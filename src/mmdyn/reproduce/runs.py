@@ -153,7 +153,9 @@ class Context:
             self.notes.append(text)
 
 
-def ee_positions(robot, qs: np.ndarray, frame: str = "end_effector", max_points: int = 3000) -> tuple[np.ndarray, np.ndarray]:
+def ee_positions(
+    robot, qs: np.ndarray, frame: str = "end_effector", max_points: int = 3000
+) -> tuple[np.ndarray, np.ndarray]:
     """(row indices, world positions (m)) of ``frame`` along configurations ``qs`` (thinned)."""
     import pinocchio as pin
 

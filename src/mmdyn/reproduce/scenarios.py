@@ -90,7 +90,8 @@ class OmniScenario(Scenario):
         if getattr(robot.base_map, "frame", "world") == "body":
             c, s = np.cos(xi[:, 2]), np.sin(xi[:, 2])
             eta = eta.copy()
-            eta[:, 0], eta[:, 1] = c * result.eta[:, 0] - s * result.eta[:, 1], s * result.eta[:, 0] + c * result.eta[:, 1]
+            eta[:, 0], eta[:, 1] = (c * result.eta[:, 0] - s * result.eta[:, 1],
+                                    s * result.eta[:, 0] + c * result.eta[:, 1])
         edot = ref.qdot - eta
         return {"e": e, "edot": edot, "z": np.hstack([e, edot])}
 

@@ -14,8 +14,8 @@ Everything the kernels read and write lives in **one 2-D work buffer**, a row ea
 compiled call costs about 50 ns per array argument, a reshape inside it more): the state
 ``s``, the held ``τ``, the stage rates ``k₁…k₄``, the stage's ``y``, ``q``, ``v``, ``Ṡη``, the
 constants ``[dt/2, dt]``, the packed divergence checks, the layout's floats, a control
-law's acceleration, then the solver's rows (:data:`_ROW_S` …, :func:`_views`).  Pinocchio reads ``q``, ``v``, ``Ṡη`` from
-their rows in place.  A stage kernel takes ``(M, rnea, i, ints, W)``.
+law's acceleration, then the solver's rows (:data:`_ROW_S` …, :func:`_views`).  Pinocchio reads ``q``, ``v``,
+``Ṡη`` from their rows in place.  A stage kernel takes ``(M, rnea, i, ints, W)``.
 
 The first stage is at the step's start state, where the controller has just evaluated
 the same ``crba``/``rnea`` (computed torque): that evaluation is shared through the

@@ -73,7 +73,8 @@ class DivergenceMonitor:
         dep, ind = (self._dep, self._ind) if self._dep is not None else (np.zeros(0), np.zeros(0))
         G, c = (np.ravel(self._G), np.ravel(self._c)) if self._dep is not None else (np.zeros(0), np.zeros(0))
         #: the checks, packed for :func:`_problem` (and the simulation step's last kernel)
-        self.packed = np.concatenate([[self.max_speed, self.drift_tol, len(dep), len(ind)], dep, ind, c, G]).astype(float)
+        self.packed = np.concatenate([[self.max_speed, self.drift_tol, len(dep), len(ind)],
+                                      dep, ind, c, G]).astype(float)
         self._closures = []
         for c in getattr(robot.description, "closures", ()):
             if model.existFrame(c.frame_a) and model.existFrame(c.frame_b):

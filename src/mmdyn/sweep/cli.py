@@ -27,7 +27,8 @@ _CASES = "omni, diff-circle, diff-lemniscate, diff-lissajous"
 def _where(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("where the runs execute (default: an embedded Dask LocalCluster on all cores)")
     m = g.add_mutually_exclusive_group()
-    m.add_argument("--workers", type=int, metavar="N", help="worker processes of the embedded LocalCluster (1 thread each)")
+    m.add_argument("--workers", type=int, metavar="N",
+                   help="worker processes of the embedded LocalCluster (1 thread each)")
     m.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on an existing Dask cluster: tcp://HOST:PORT, tls://HOST:PORT or HOST:PORT, e.g. "
                    "tcp://10.0.0.5:8786 (the embedded cluster listens on 127.0.0.1 only)")
@@ -41,7 +42,8 @@ def _where(p: argparse.ArgumentParser) -> None:
 def _horizon(p: argparse.ArgumentParser, default: str = "the scenario's: omni 150, diff 20") -> None:
     p.add_argument("--quick", action="store_true", help="the scenario's short run (omni 6 s, diff 1 s)")
     p.add_argument("--t-final", type=float, metavar="T", help=f"run length in s (default: {default})")
-    p.add_argument("--band-after", type=float, metavar="S", help="measure the error band on [S, T] (default: the scenario's t_conv)")
+    p.add_argument("--band-after", type=float, metavar="S",
+                   help="measure the error band on [S, T] (default: the scenario's t_conv)")
 
 
 def add_parsers(subparsers) -> None:
@@ -66,39 +68,46 @@ def add_parsers(subparsers) -> None:
     p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the draws (default 0)")
     p.add_argument("--perturb", type=float, default=0.0, metavar="P",
                    help="relative error of every body's mass and inertia, e.g. 0.1 for ±10 %%")
-    p.add_argument("--perturb-samples", type=int, default=None, metavar="N", help="perturbed samples per gain point (default 20)")
+    p.add_argument("--perturb-samples", type=int, default=None, metavar="N",
+                   help="perturbed samples per gain point (default 20)")
     p.add_argument("--perturb-dist", choices=["uniform", "corners"], default="uniform",
                    help="factor per body uniform in [1-P, 1+P] (default) or 1±P with random signs")
     p.add_argument("--perturb-target", choices=["model", "plant"], default="model",
                    help="perturb the controller's model (default, as `mmdyn reproduce robustness-*`) or the plant")
-    p.add_argument("--perturb-seed", type=int, default=None, metavar="S", help="seed of the perturbations (default: --seed)")
+    p.add_argument("--perturb-seed", type=int, default=None, metavar="S",
+                   help="seed of the perturbations (default: --seed)")
     _horizon(p)
     p.add_argument("--saturate", action="store_true", help="clip the torques at the robot's effort limits")
     p.add_argument("--noise", action="store_true", help="the robustness case's measurement noise (seeded)")
     p.add_argument("--out", metavar="DIR", help="output folder (default: sweeps/CASE)")
-    p.add_argument("--resume", action="store_true", help="continue the sweep in DIR (same options): run only what is missing")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the sweep in DIR (same options): run only what is missing")
     p.add_argument("--retry-failed", action="store_true", help="with --resume: run the failed points again")
-    p.add_argument("--list-params", action="store_true", help="list CASE's gain names, units and paper values, and exit")
+    p.add_argument("--list-params", action="store_true",
+                   help="list CASE's gain names, units and paper values, and exit")
     p.add_argument("--max-runs", type=int, default=None, metavar="N",
                    help="refuse a sweep of more than N runs (default 100000), checked before anything is allocated")
     _where(p)
     p.set_defaults(func=cmd_sweep)
 
     t = subparsers.add_parser(
-        "tune", help="find gains minimising the error band with peak |u| within a limit (differential evolution on Dask)",
+        "tune",
+        help="find gains minimising the error band with peak |u| within a limit (differential evolution on Dask)",
         description="Tune CASE's gains: minimise the tracking-error band after convergence subject to peak |u| <= "
         "--limit on every actuator (default: omni the paper's 3 N·m, diff the robot's effort limits), with scipy's "
         "differential evolution evaluating each generation in parallel. Reports the best gains against the paper's "
         "(Table I, Tables 2-4) in DIR/tune.md, DIR/result.json and DIR/tune.png; every evaluation is a row of "
-        "DIR/evaluations.csv, and --resume continues an interrupted tuning. Only gains within --bounds can be the result; "
-        "when none there is feasible the outcome is 'infeasible' (exit status 1) with the closest candidate and why.",
+        "DIR/evaluations.csv, and --resume continues an interrupted tuning. Only gains within --bounds can be the "
+        "result; when none there is feasible the outcome is 'infeasible' (exit status 1) with the closest candidate "
+        "and why.",
         epilog="examples:\n  mmdyn tune omni                      # k_p, k_d for 3 N·m, ~2 min on 2 cores\n"
         "  mmdyn tune omni --params kp_base,kd_base,kp_arm,kd_arm --limit 3\n"
         "  mmdyn tune diff-lemniscate --no-require-stability",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )  # fmt: skip
     t.add_argument("case", metavar="CASE", help=_CASES)
-    t.add_argument("--limit", metavar="N·m", help="peak |u| limit: one value for all actuators or one per actuator (a,b,…)")
+    t.add_argument("--limit", metavar="N·m",
+                   help="peak |u| limit: one value for all actuators or one per actuator (a,b,…)")
     t.add_argument("--params", metavar="A,B,…", help="gains to tune (default omni: kp,kd; diff: kp,k1,k2,k3,k4,k5)")
     t.add_argument("--bounds", action="append", default=[], metavar="NAME=LO:HI",
                    help="search range of a gain (default: the paper's value ÷ 10 … × 10)")
@@ -110,9 +119,12 @@ def add_parsers(subparsers) -> None:
     _horizon(t, default="omni 40, diff 15")
     t.add_argument("--seed", type=int, default=0, metavar="S", help="optimiser seed (default 0)")
     t.add_argument("--popsize", type=int, default=8, metavar="M", help="population = M × number of gains (default 8)")
-    t.add_argument("--maxiter", type=int, default=12, metavar="G", help="at most G generations after the first (default 12)")
-    t.add_argument("--tol", type=float, default=0.01, help="differential evolution's convergence tolerance (default 0.01)")
-    t.add_argument("--no-verify", action="store_true", help="do not re-run paper and tuned gains over the scenario's full run")
+    t.add_argument("--maxiter", type=int, default=12, metavar="G",
+                   help="at most G generations after the first (default 12)")
+    t.add_argument("--tol", type=float, default=0.01,
+                   help="differential evolution's convergence tolerance (default 0.01)")
+    t.add_argument("--no-verify", action="store_true",
+                   help="do not re-run paper and tuned gains over the scenario's full run")
     t.add_argument("--out", metavar="DIR", help="output folder (default: tuning/CASE)")
     t.add_argument("--resume", action="store_true", help="continue the tuning in DIR (same options)")
     _where(t)
@@ -143,7 +155,8 @@ def _list_params(case: str) -> int:
     check_case(case)
     params = parameters(case)
     pv = paper_values(case, params)
-    print(f"gain parameters of {case} (the others keep the paper's values; general names first, specific ones override):")
+    print(f"gain parameters of {case} (the others keep the paper's values; general names first, "
+          "specific ones override):")
     for n, p in params.items():
         v = "–" if pv[n] is None else f"{pv[n]:g}"
         print(f"  {n:<10} {p.unit:<9} paper {v:<7} {p.description}")

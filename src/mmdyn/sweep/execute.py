@@ -189,7 +189,8 @@ class DaskExecutor:
         self._check_workers(where)
         self.nthreads = sum(self.client.nthreads().values())
         nw = len(self.client.nthreads())
-        self.description = f"{where}: {nw} worker{'s' if nw != 1 else ''}, {self.nthreads} thread{'s' if self.nthreads != 1 else ''}"
+        self.description = (f"{where}: {nw} worker{'s' if nw != 1 else ''}, "
+                            f"{self.nthreads} thread{'s' if self.nthreads != 1 else ''}")
         if self.dashboard:
             self.dashboard_link = self.client.dashboard_link
 

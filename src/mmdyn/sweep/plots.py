@@ -288,7 +288,8 @@ def tune_plot(path, case: str, evals: Sequence[Mapping[str, Any]], names: Sequen
         ax.set_ylabel(_axis_label(case, y))
         ax.set_yscale("log")
     else:
-        ax.plot([r[x] for r in good], [r[objective] for r in good], "o", color="tab:blue", ms=4, label="within the limit")
+        ax.plot([r[x] for r in good], [r[objective] for r in good], "o", color="tab:blue", ms=4,
+                label="within the limit")
         if infeas:
             ax.plot([r[x] for r in infeas], [min([r[objective] for r in good] or [1.0])] * len(infeas), "x",
                     color="tab:red", label="beyond the limit / diverged")

@@ -253,7 +253,8 @@ class SweepSpec:
     def __post_init__(self):
         check_case(self.case)
         self.grid = {str(k): tuple(float(v) for v in vals) for k, vals in dict(self.grid).items()}
-        self.random = {str(k): (v if isinstance(v, RandomRange) else RandomRange(*v)) for k, v in dict(self.random).items()}
+        self.random = {str(k): (v if isinstance(v, RandomRange) else RandomRange(*v))
+                       for k, v in dict(self.random).items()}
         check_names(self.case, list(self.grid) + list(self.random))
         both = set(self.grid) & set(self.random)
         if both:

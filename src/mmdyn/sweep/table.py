@@ -32,7 +32,8 @@ from .. import io
 from ..exceptions import SweepResumeError
 from ..io import FolderLock
 
-__all__ = ["ResultsTable", "FolderLock", "latest", "read_rows", "parse_value", "write_sidecar", "read_sidecar", "STRING_COLUMNS"]
+__all__ = ["ResultsTable", "FolderLock", "latest", "read_rows", "parse_value", "write_sidecar", "read_sidecar",
+           "STRING_COLUMNS"]
 
 #: Columns kept as text; ``diverged`` is a bool, ``point``/``perturb_sample`` ints, the rest floats.
 STRING_COLUMNS = frozenset({"key", "status", "message", "worker", "warnings"})

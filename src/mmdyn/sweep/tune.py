@@ -261,14 +261,14 @@ def tune(
             band_after = default_after
     space = SweepSpec(case, random={k: RandomRange(lo, hi, True) for k, (lo, hi) in b.items()}, samples=1, seed=seed,
                       quick=quick, t_final=t_final, band_after=band_after)  # fmt: skip
-    options = {"tune": {"params": params, "limit_N_m": lim, "objective": objective, "require_stability": bool(require_stability),
-                        "seed": int(seed), "popsize": int(popsize), "maxiter": int(maxiter), "tol": float(tol),
-                        "verify": bool(verify)}}  # fmt: skip
+    options = {"tune": {"params": params, "limit_N_m": lim, "objective": objective,
+                        "require_stability": bool(require_stability), "seed": int(seed), "popsize": int(popsize),
+                        "maxiter": int(maxiter), "tol": float(tol), "verify": bool(verify)}}  # fmt: skip
     out = Path(out)
     columns = row_columns(space)
     with io.OutputFolder(out, force=force):  # one writer per folder; nobody else's files overwritten
-        table = _open_table(space, out, columns, 0, resume=resume, extra=options, table_name=TABLE, sidecar_name=SIDECAR,
-                            what="tuning")  # fmt: skip
+        table = _open_table(space, out, columns, 0, resume=resume, extra=options, table_name=TABLE,
+                            sidecar_name=SIDECAR, what="tuning")  # fmt: skip
         actuators = defaults["actuators"]
 
         def ratio(row) -> float | None:
@@ -376,7 +376,8 @@ def tune(
 
                 try:
                     res = differential_evolution(
-                        objective_fn, list(zip(lo, hi)), strategy="best1bin", maxiter=int(maxiter), popsize=int(popsize),
+                        objective_fn, list(zip(lo, hi)), strategy="best1bin", maxiter=int(maxiter),
+                        popsize=int(popsize),
                         tol=float(tol), mutation=(0.5, 1.0), recombination=0.7, rng=np.random.default_rng(seed),
                         callback=callback, polish=False, init="latinhypercube", updating="deferred", workers=_Map(),
                         x0=x0,
@@ -407,16 +408,17 @@ def tune(
         finally:
             table.close()
         evals = latest(read_rows(out / TABLE)[1])
-        result = TuneResult(case, params, lim, objective, bool(require_stability), best, paper_row, verification, len(evals),
-                            ev.n_new if ev is not None else 0, generations, message, out, desc, time.perf_counter() - t0,
+        result = TuneResult(case, params, lim, objective, bool(require_stability), best, paper_row, verification,
+                            len(evals), ev.n_new if ev is not None else 0, generations, message, out, desc,
+                            time.perf_counter() - t0,
                             outcome="tuned" if best is not None else "infeasible", closest=closest,
                             why=why(closest) if closest is not None else (None if best is not None else
                                                                           "no gains within the bounds were evaluated"))
         payload = _payload(result, space, b, ratio, feasible, pv)
         io.write_json(out / "result.json", payload)
         if plots:
-            files.append(tune_plot(out / "tune.png", case, evals, params, objective=objective, feasible=feasible, best=best,
-                                   paper=pv, title=f"{case}: {objective} over the evaluations (peak |τ| ≤ "
+            files.append(tune_plot(out / "tune.png", case, evals, params, objective=objective, feasible=feasible,
+                                   best=best, paper=pv, title=f"{case}: {objective} over the evaluations (peak |τ| ≤ "
                                    f"{_limits_text(lim)} N·m; {len(evals)} runs)"))  # fmt: skip
         io.write_text(out / "tune.md", _markdown(result, payload, command, [TABLE, SIDECAR, "result.json", "tune.md"]
                                                  + ([VERIFY] if verification else []) + [f.name for f in files]))
@@ -466,7 +468,8 @@ def _summary_row(row, params, ratio, feasible) -> dict[str, Any] | None:
         worst = max(acts, key=lambda k: row[k])[len("peak_tau_cmd."):]
     keep = ["status", "message", "band", "band_position_m", "band_angles_rad", "peak_tau_cmd", "stability_margin",
             "c31_max_ratio", "wall_s"]  # fmt: skip
-    return {"gains": {k: row.get(k) for k in params}, "all_gains": {k[5:]: v for k, v in row.items() if k.startswith("gain.")},
+    return {"gains": {k: row.get(k) for k in params},
+            "all_gains": {k[5:]: v for k, v in row.items() if k.startswith("gain.")},
             **{k: row.get(k) for k in keep if k in row}, "peak_tau_actuator": worst, "peak_over_limit": ratio(row),
             "feasible": feasible(row), "band_per_coordinate": {k[5:]: v for k, v in row.items()
                                                                    if k.startswith("band.")}}  # fmt: skip
@@ -527,7 +530,8 @@ def _markdown(result: TuneResult, p: Mapping[str, Any], command: str | None, fil
 
     def line(label, s):
         if s is None:
-            return f"| {label} | " + " | ".join("–" for _ in result.params) + " | " + " | ".join("–" for _ in range(8)) + " |"
+            return (f"| {label} | " + " | ".join("–" for _ in result.params) + " | "
+                    + " | ".join("–" for _ in range(8)) + " |")
         if s["status"] != "ok":
             return f"| {label} | " + " | ".join(fmt(s["gains"][k]) for k in result.params) + f" | {s['status']}: " \
                    f"{s['message'][:80]} |" + " |" * 7

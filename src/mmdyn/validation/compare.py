@@ -32,7 +32,8 @@ import numpy as np
 
 from ..conventions import world_bias, world_mass_matrix
 
-__all__ = ["RTOL", "RTOL_FD", "FLOOR", "Entry", "Accumulator", "validate_diff", "validate_omni", "mismatches", "summarize", "term_name"]
+__all__ = ["RTOL", "RTOL_FD", "FLOOR", "Entry", "Accumulator", "validate_diff", "validate_omni", "mismatches",
+           "summarize", "term_name"]
 
 RTOL = 1e-9  #: rounding-level agreement (closed forms vs Pinocchio)
 RTOL_FD = 1e-5  #: agreement with the finite-difference references of :mod:`.reference`
@@ -204,7 +205,8 @@ def validate_diff(
             acc.add("S (9)", P.S(qm), S_w, lambda idx: f"{qn[idx[0]]},{en[idx[1]]}")
             red_p = P.reduced(p, qm, eta)
             red_m = robot.reduced(q, eta)
-            acc.add("P = Sᵀ B (9)-(10)", red_p.P, red_m.P, lambda idx, robot=robot: f"{en[idx[0]]},{robot.actuator_names[idx[1]]}")
+            acc.add("P = Sᵀ B (9)-(10)", red_p.P, red_m.P,
+                    lambda idx, robot=robot: f"{en[idx[0]]},{robot.actuator_names[idx[1]]}")
             acc.add("D̄ (11)", red_p.D, red_m.D, _labels_matrix(en))
             acc.add("C̄ η (11)", red_p.Ceta, red_m.Ceta, _labels_vector(en))
             acc.add("Ḡ (11)", red_p.G, red_m.G, _labels_vector(en))

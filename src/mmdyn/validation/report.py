@@ -100,7 +100,8 @@ def _robot_section(name: str, res: dict, *, symbolic: bool, engine: bool, seed: 
         mism.append(d)
     # a row-level diagnosis only stands if that row really has mismatching terms
     for d in mism:
-        if d["diagnosis"] and d["diagnosis"]["kind"] == "follows from its terms" and d["index"][0] + 1 not in rows_with_bad_terms:
+        if (d["diagnosis"] and d["diagnosis"]["kind"] == "follows from its terms"
+                and d["index"][0] + 1 not in rows_with_bad_terms):
             d["diagnosis"] = None
     worst_match = {}
     for e in entries:
@@ -186,7 +187,8 @@ def _markdown(rep: dict) -> str:
         L.append("")
         skew = sec["paper_C_skew_violation"]
         L.append(
-            f"- Does the paper's C make Ṁ − 2C skew-symmetric?  **{'yes' if sec['paper_C_is_skew_consistent'] else 'no'}** "
+            "- Does the paper's C make Ṁ − 2C skew-symmetric?  "
+            f"**{'yes' if sec['paper_C_is_skew_consistent'] else 'no'}** "
             f"(max |N + Nᵀ| / max |Ṁ| = {skew:.2e}, N = Ṁ − 2C, Ṁ by finite differences)."
         )
         if "alternative_convention_mismatching_terms" in sec:
@@ -209,13 +211,15 @@ def _markdown(rep: dict) -> str:
                 L.append(f"- MuJoCo, {eng['case']}: refused — {eng['refused']}")
             else:
                 L.append(f"- MuJoCo, {eng['case']}: M max rel. diff {eng['M_max_rel_diff']:.2e}, "
-                         f"bias (C q̇ + G) max rel. diff {eng['bias_max_rel_diff']:.2e} ({eng['states']} states).")  # fmt: skip
+                         f"bias (C q̇ + G) max rel. diff {eng['bias_max_rel_diff']:.2e} "
+                         f"({eng['states']} states).")  # fmt: skip
         L.append("")
         if not sec["mismatches"]:
             L += ["**No mismatches.**", ""]
             continue
         L += ["### Mismatches and their diagnoses", "",
-              "| item | max rel. error | independent ref. vs mmdyn / vs paper | diagnosis |", "|---|---|---|---|"]  # fmt: skip
+              "| item | max rel. error | independent ref. vs mmdyn / vs paper | diagnosis |",
+              "|---|---|---|---|"]  # fmt: skip
         for m in sec["mismatches"]:
             dg = m["diagnosis"]
             text = "**UNDIAGNOSED**" if not dg else f"*{dg['kind']}* ({dg['entries']}): {dg['text']}"
