@@ -24,11 +24,8 @@ def robot(request, robots):
 
 
 def _states(robot, n=10, seed=0):
-    out = []
-    for q, _eta in random_states(robot, n, seed=seed):
-        v = np.random.default_rng(seed).standard_normal(robot.nv)  # any tree velocity
-        out.append((q, v))
-    return out
+    rng = np.random.default_rng(seed)  # one stream: a different tree velocity for each state
+    return [(q, rng.standard_normal(robot.nv)) for q, _eta in random_states(robot, n, seed=seed)]  # any tree velocity
 
 
 def test_mass_matrix_symmetric_and_psd(robot):
