@@ -26,9 +26,9 @@ import numpy as np
 from .. import io
 
 __all__ = [
-    "resolution", "omni_errors", "omni_controls", "end_effector_paths", "lyapunov_plot", "workspace_map", "trajectory_space",
-    "trajectory_plane", "errors_with_zoom", "torques_plot", "diff_stability", "error_norms", "torque_symbols",
-    "log_floor", "coinciding", "DPI", "LEGEND_PT",
+    "resolution", "omni_errors", "omni_controls", "end_effector_paths", "lyapunov_plot", "workspace_map",
+    "trajectory_space", "trajectory_plane", "errors_with_zoom", "torques_plot", "diff_stability", "error_norms",
+    "torque_symbols", "log_floor", "coinciding", "DPI", "LEGEND_PT",
 ]  # fmt: skip
 
 _MAX_POINTS = 4000
@@ -55,7 +55,8 @@ _COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:
 def _figure(w: float, h: float):
     from ..optional import require
 
-    FigureCanvasAgg = require("matplotlib.backends.backend_agg", feature="mmdyn's figures", extra="reproduce").FigureCanvasAgg
+    FigureCanvasAgg = require("matplotlib.backends.backend_agg", feature="mmdyn's figures",
+                              extra="reproduce").FigureCanvasAgg
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(w, h), layout="constrained")
@@ -287,7 +288,7 @@ def lyapunov_plot(path, runs: Mapping[str, tuple[np.ndarray, np.ndarray]], *, ti
     ax = fig.subplots()
     same = coinciding({k: (np.asarray(t), np.asarray(V)) for k, (t, V) in runs.items()}, floor=1e-300)
     texts = _numbered(list(runs), [same])
-    for i, (label, (t, V)) in enumerate(runs.items()):
+    for i, (t, V) in enumerate(runs.values()):
         tc, _, hi = _envelope(t, V)
         ax.semilogy(tc, np.maximum(hi, 1e-300), color=_COLORS[i % len(_COLORS)], **_STYLES[i % len(_STYLES)],
                     label=texts[i])
@@ -459,7 +460,7 @@ def error_norms(path, runs: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarra
             for k in (0, 1)]
     texts = _numbered(list(runs), same, ("(a)", "(b)"))
     for k, a in enumerate(ax):
-        for i, (lab, r) in enumerate(runs.items()):
+        for i, r in enumerate(runs.values()):
             tc, _, hi = _envelope(r[0], r[1 + k])
             a.semilogy(tc, np.maximum(hi, 1e-16), color=_COLORS[i % len(_COLORS)], **_STYLES[i % len(_STYLES)],
                        label=texts[i])

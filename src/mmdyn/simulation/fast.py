@@ -14,8 +14,8 @@ Everything the kernels read and write lives in **one 2-D work buffer**, a row ea
 compiled call costs about 50 ns per array argument, a reshape inside it more): the state
 ``s``, the held ``τ``, the stage rates ``k₁…k₄``, the stage's ``y``, ``q``, ``v``, ``Ṡη``, the
 constants ``[dt/2, dt]``, the packed divergence checks, the layout's floats, a control
-law's acceleration, then the solver's rows (:data:`_ROW_S` …, :func:`_views`).  Pinocchio reads ``q``, ``v``, ``Ṡη`` from
-their rows in place.  A stage kernel takes ``(M, rnea, i, ints, W)``.
+law's acceleration, then the solver's rows (:data:`_ROW_S` …, :func:`_views`).  Pinocchio reads ``q``, ``v``,
+``Ṡη`` from their rows in place.  A stage kernel takes ``(M, rnea, i, ints, W)``.
 
 The first stage is at the step's start state, where the controller has just evaluated
 the same ``crba``/``rnea`` (computed torque): that evaluation is shared through the
@@ -30,8 +30,22 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import MmdynError
-from ..reduction.fast import (_M, _N1, _N2, _NQ, _NU, _NV, _NX, Layout, _offsets, _project, _solve_projected,
-                              _velocities, _work_views, kernel)  # fmt: skip
+from ..reduction.fast import (
+    _M,
+    _N1,
+    _N2,
+    _NQ,
+    _NU,
+    _NV,
+    _NX,
+    Layout,
+    _offsets,
+    _project,
+    _solve_projected,
+    _velocities,
+    _work_views,
+    kernel,
+)
 from .coordinates import TreeCoordinates
 from .monitor import _NO_CHECKS, _problem
 
