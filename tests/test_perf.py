@@ -190,3 +190,31 @@ def test_compiled_closed_loop_with_a_model_error_equals_the_general_loop(omni_pe
         a, b = getattr(fast, f), getattr(general, f)
         assert np.abs(a - b).max() <= 1e-12 * max(1.0, np.abs(b).max()), f
     assert np.abs(fast.tau - nominal.tau).max() > 1e-3  # the model error really acted
+
+
+def test_kernel_cache_follows_numba_cache_dir(tmp_path, monkeypatch):
+    """With NUMBA_CACHE_DIR set numba caches elsewhere: the stale-kernel refresh and the
+    first-use check look there too (numba's folder name: dir name + sha1 of its path)."""
+    import hashlib
+    import os
+
+    from mmdyn.kernel_cache import cache_dirs, compiled_on_disk, refresh
+
+    pkg = tmp_path / "pkg"
+    (pkg / "simulation").mkdir(parents=True)
+    (pkg / "simulation" / "fast.py").write_text("x = 1\n")
+    user = tmp_path / "numba-cache"
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(user))
+    folder = os.path.abspath(pkg / "simulation")
+    where = user / f"simulation_{hashlib.sha1(folder.encode()).hexdigest()}"
+    assert cache_dirs(pkg / "simulation" / "fast.py")[-1] == where
+    assert not compiled_on_disk(pkg)
+    where.mkdir(parents=True)
+    (where / "fast.step-1.py311.nbi").write_text("")
+    assert compiled_on_disk(pkg)
+    refresh(pkg, ("simulation/fast.py",))  # first look records the sources (and clears)
+    assert not compiled_on_disk(pkg)
+    (where / "fast.step-1.py311.nbi").write_text("")
+    assert not refresh(pkg, ("simulation/fast.py",))
+    (pkg / "simulation" / "fast.py").write_text("x = 2\n")
+    assert refresh(pkg, ("simulation/fast.py",)) and not (where / "fast.step-1.py311.nbi").exists()

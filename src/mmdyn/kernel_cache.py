@@ -35,6 +35,18 @@ KERNEL_MODULES = (
 )
 
 _STAMP = "mmdyn-kernels.sha256"
+
+
+def cache_dirs(src: Path) -> list[Path]:
+    """The folders where numba caches the kernels of source file ``src``: ``__pycache__``
+    next to it, and — when ``NUMBA_CACHE_DIR`` is set — numba's folder for it there
+    (``<dir name>_<sha1 of the dir's absolute path>``, as numba's cache locator names it)."""
+    folder = os.path.dirname(os.path.abspath(src))
+    dirs = [Path(folder) / "__pycache__"]
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    if user:
+        dirs.append(Path(user) / f"{os.path.basename(folder)}_{hashlib.sha1(folder.encode()).hexdigest()}")
+    return dirs
 _checked = False
 
 
@@ -54,8 +66,9 @@ def refresh(root: Path, modules=KERNEL_MODULES) -> bool:
             return False
         for rel in modules:
             src = root / rel
-            for cached in (src.parent / "__pycache__").glob(f"{src.stem}.*.nb[ic]"):
-                cached.unlink(missing_ok=True)
+            for folder in cache_dirs(src):
+                for cached in folder.glob(f"{src.stem}.*.nb[ic]"):
+                    cached.unlink(missing_ok=True)
         stamp.parent.mkdir(exist_ok=True)
         tmp = stamp.with_name(f"{stamp.name}.{os.getpid()}.tmp")  # per process: workers may start together
         tmp.write_text(now + "\n", encoding="ascii")
@@ -77,4 +90,4 @@ def compiled_on_disk(root: Path | None = None) -> bool:
     """Whether the simulation step's kernels are cached under package folder ``root``
     (default: mmdyn's own); False means the first simulation compiles them (about 10 s)."""
     root = Path(__file__).resolve().parent if root is None else Path(root)
-    return any((root / "simulation" / "__pycache__").glob("fast.*.nbi"))
+    return any(any(d.glob("fast.*.nbi")) for d in cache_dirs(root / "simulation" / "fast.py"))
