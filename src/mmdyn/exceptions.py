@@ -40,6 +40,8 @@ __all__ = [
     "MeshNotFoundError",
     "NonPhysicalDescriptionError",
     "MissingDependencyError",
+    "MimicError",
+    "CasterGeometryError",
     "close_matches",
 ]
 
@@ -317,3 +319,13 @@ class NonPhysicalDescriptionError(NonPhysicalInertiaError):
 class MissingDependencyError(MmdynError, ImportError):
     """An optional package that a feature needs is not installed; the message names the
     extra that installs it (``pip install 'mmdyn[validate]'``, ...; see :mod:`mmdyn.optional`)."""
+
+
+class MimicError(DescriptionError):
+    """A ``<mimic>`` joint that cannot be coupled: a mimic loop, or a mimic of a missing joint
+    (the message names both joints)."""
+
+
+class CasterGeometryError(BaseDetectionError):
+    """A passive caster whose geometry gives no rolling model (e.g. zero swivel offset);
+    the message names the joint and the geometry."""

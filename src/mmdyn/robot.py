@@ -105,6 +105,9 @@ def load(
     package_dirs: Sequence[str | Path] | None = None,
     roller_angle_deg: float | Mapping[str, float] | None = None,
     icr_offset: float | None = None,
+    lock_joints: Mapping[str, float] | None = None,
+    suspension: str = "lock",
+    casters: str = "lock",
 ) -> MobileManipulator:
     """Load a mobile manipulator.
 
@@ -143,6 +146,16 @@ def load(
             inertia is not physical (negative mass, not positive semi-definite, triangle
             inequality); never a NaN or infinite value.
         package_dirs: folders in which to find ``package://`` meshes (for viewing).
+        lock_joints: ``{joint: position}`` (m or rad): make these joints fixed at that
+            position (see :mod:`mmdyn.description.passive`); also overrides the lock
+            position of a suspension or caster joint.
+        suspension: ``"lock"`` (default): passive suspension joints (prismatic/revolute, no
+            transmission, carrying a wheel; erd's tiago_dual) are fixed at their zero
+            (clipped into the limits), so the wheels hang from the base through fixed
+            joints.  (Keeping them passive is not supported yet.)
+        casters: ``"lock"`` (default): passive caster joints (continuous, named
+            ``*caster*``, no transmission) are fixed at angle 0: their mass rides on the
+            base, their swivel/spin inertia and rolling constraint are neglected.
     """
     desc = describe(robot, params=params, strict_inertia=strict_inertia, trusted=trusted,
                     allow_nonphysical=allow_nonphysical, package_dirs=package_dirs)
@@ -156,7 +169,34 @@ def load(
         actuators=actuators,
         roller_angle_deg=roller_angle_deg,
         icr_offset=icr_offset,
+        lock_joints=lock_joints,
+        suspension=suspension,
+        casters=casters,
     )
+
+
+def _locks(desc: Description, lock_joints, suspension: str, casters: str) -> dict[str, tuple[float, str]]:
+    """``{joint: (position, why)}`` of the joints to make fixed."""
+    from .description.passive import find_casters, find_suspension, lock_position
+
+    if suspension not in ("lock",):
+        raise MmdynError(
+            f"suspension={suspension!r}: only 'lock' is supported (passive suspension joints fixed at a stated "
+            f"position; choose it with lock_joints={{joint: position}}); keeping them passive is not implemented yet"
+        )
+    if casters not in ("lock",):
+        raise MmdynError(f"casters={casters!r}: only 'lock' is supported (caster joints fixed at angle 0)")
+    out: dict[str, tuple[float, str]] = {}
+    for n in find_suspension(desc):
+        out[n] = (lock_position(desc, n), "passive suspension (suspension='lock')")
+    for n in find_casters(desc):
+        out[n] = (lock_position(desc, n), "passive caster (casters='lock'): its mass rides on the base; its "
+                  "swivel/spin inertia and rolling constraint are neglected")
+    for n, value in (lock_joints or {}).items():
+        if n not in desc.joint_types:
+            raise JointNotFoundError(n, desc.joint_order, role="locked joint")
+        out[n] = (float(value), "lock_joints=" if n not in out else out[n][1] + ", position from lock_joints=")
+    return out
 
 
 class MobileManipulator:
@@ -174,7 +214,17 @@ class MobileManipulator:
         actuators: Sequence[str] | None = None,
         roller_angle_deg: float | Mapping[str, float] | None = None,
         icr_offset: float | None = None,
+        lock_joints: Mapping[str, float] | None = None,
+        suspension: str = "lock",
+        casters: str = "lock",
     ):
+        from .description.passive import lock_joints as _lock
+        from .description.passive import mimic_specs
+
+        locks = _locks(description, lock_joints, suspension, casters)
+        #: joints made fixed before building the model: ``{joint: (position, why)}``
+        self.locked_joints: dict[str, tuple[float, str]] = locks
+        description = _lock(description, {n: v for n, (v, _) in locks.items()})
         self.description = description
         self.name = description.name
         self.model = build_model(description)
@@ -211,6 +261,13 @@ class MobileManipulator:
         self.wheel_joints = tuple(w.joint for w in wheels)
 
         specs = list(description.couplings)
+        #: ``<mimic>`` joints: ``{joint: (primary, multiplier, offset)}``, couplings on the primary
+        self.mimic_joints: dict[str, tuple[str, float, float]] = {}
+        coupled = {s.joint for s in specs}
+        for s in mimic_specs(description):
+            if s.joint not in coupled:
+                specs.append(s)
+                self.mimic_joints[s.joint] = (s.terms[0][0], s.terms[0][1], s.offset)
         for dep, terms in (couplings or {}).items():
             specs.append(CouplingSpec(dep, tuple((j, float(g)) for j, g in terms.items())))
         maps = [base_map]
@@ -691,6 +748,9 @@ class MobileManipulator:
                     roles[n] = f"skid-steer wheel, {side} side (follows η; slips sideways, ICR model)"
                 else:
                     roles[n] = "wheel (follows η)"
+            elif n in self.mimic_joints:
+                p, m, c = self.mimic_joints[n]
+                roles[n] = f"mimic of {p!r}: q = {m:g}·q_{p} + {c:g} (follows η)"
             elif self.coupling is not None and n in self.coupling.dependent:
                 roles[n] = "passive, closed loop (follows η)"
             else:
@@ -741,6 +801,12 @@ class MobileManipulator:
             "ignored_transmissions": [
                 {"joint": n, "reason": "the URDF makes this joint fixed: its transmission drives nothing"}
                 for n in self.ignored_transmissions
+            ],
+            "locked_joints": [
+                {"joint": n, "position": v, "reason": why} for n, (v, why) in self.locked_joints.items()
+            ],
+            "mimic_joints": [
+                {"joint": n, "primary": p, "multiplier": m, "offset": c} for n, (p, m, c) in self.mimic_joints.items()
             ],
             "total_mass_kg": self.total_mass,
             "waived_inertia_checks": [
