@@ -12,7 +12,12 @@
   by 16 (accepted: 11 to 22);
 * mimic joints follow their primary in position (``close``) and velocity (v = S η), to
   1e-12; tiago_pro's gripper fingers are mimic joints of the two finger motors;
-* bad input: a mimic loop, a mimic of a missing joint — errors naming both joints.
+* passive casters (``casters="rolling"``, the default): every caster wheel's contact
+  point is at rest (1e-12 of the state's speed), the swivel and spin rates follow from
+  the base twist and β, Ṡ equals a central difference of S along the motion (1e-6
+  relative), the casters' inertia is in D̄ (D̄ differs from the locked model's);
+* bad input: a mimic loop, a mimic of a missing joint — errors naming both joints; a
+  zero-offset caster — an error naming the joints and the geometry.
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ import pinocchio as pin
 import pytest
 
 import mmdyn
-from mmdyn.exceptions import MimicError, MmdynError
+from mmdyn.exceptions import CasterGeometryError, MimicError, MmdynError
 from mmdyn.simulation import TreeCoordinates
 from mmdyn.simulation.integrators import rk4_step
 
@@ -66,6 +71,7 @@ def test_tiago_dual_loads_with_its_suspension_locked(robots):
     r = robots["tiago_dual"]
     assert r.base_kind == "differential"
     assert set(r.wheel_joints) == {"wheel_left_joint", "wheel_right_joint"}
+    assert len(r.casters) == 4 and all(abs(c.offset - 0.016) < 1e-12 for c in r.casters)
     for n in ("suspension_left_joint", "suspension_right_joint"):
         assert not r.model.existJointName(n)
         assert r.locked_joints[n][0] == 0.0
@@ -210,3 +216,68 @@ def test_a_mimic_of_a_missing_joint_names_both_joints(tmp_path):
     path = _edited(tmp_path, '<mimic joint="finger_a_joint"', '<mimic joint="finger_z_joint"')
     with pytest.raises(MimicError, match="'finger_b_joint' mimics joint 'finger_z_joint', which is not a joint"):
         mmdyn.load(path)
+
+
+# ---------------------------------------------------------------------------- casters
+
+def test_caster_contact_points_do_not_move(robot):
+    model = robot.model
+    data = model.createData()
+    assert robot.casters
+    for q, eta in random_states(robot, 4, seed=4):
+        v = robot.v(q, eta)
+        pin.forwardKinematics(model, data, q, v)
+        speed = max(1.0, np.abs(v).max())
+        for c in robot.casters:
+            j = model.getJointId(c.wheel)
+            vel = pin.getVelocity(model, data, j, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            assert abs(data.oMi[j].translation[2] - c.radius) < 1e-9
+            vc = vel.linear + np.cross(vel.angular, [0.0, 0.0, -c.radius])
+            assert np.abs(vc).max() < 1e-12 * speed, (c.wheel, vc)
+            # and the caster does turn and spin when the base moves
+            if np.abs(v[:3]).max() > 0.1:
+                assert abs(v[c.wheel_v]) > 1e-6
+
+
+def test_caster_Sdot_is_the_derivative_of_S_along_the_motion(robot):
+    h = 1e-6
+    for q, eta in random_states(robot, 3, seed=6):
+        v = robot.v(q, eta)
+        fd = (robot.S(pin.integrate(robot.model, q, v * h)) - robot.S(pin.integrate(robot.model, q, -v * h))) / (2 * h)
+        Sd = robot.Sdot(q, eta)
+        assert np.abs(Sd - fd).max() < 1e-6 * max(1.0, np.abs(Sd).max())
+
+
+def test_caster_inertia_is_counted(robots):
+    rolling = robots["small"]
+    locked = mmdyn.load(SMALL, casters="lock")
+    assert "caster_swivel_joint" in locked.locked_joints and not locked.casters
+    q_r, q_l = rolling.neutral(), locked.neutral()
+    D_r = rolling.reduced(q_r, rolling.zero_velocity()).D
+    D_l = locked.reduced(q_l, locked.zero_velocity()).D
+    assert abs(rolling.total_mass - locked.total_mass) < 1e-12
+    # the caster wheel spins at v/r: its spin inertia adds I_spin / r² to the forward mass
+    assert D_r[0, 0] - D_l[0, 0] > 0.5 * 3.1e-4 / 0.05**2
+    roles = {j["name"]: j["role"] for j in rolling.info()["joints"]}
+    assert roles["caster_swivel_joint"].startswith("passive caster swivel (trail d = 0.04 m, radius r = 0.05 m")
+    assert "caster_wheel_joint" in rolling.dependent_joints
+
+
+def test_forward_derivatives_run_through_the_finite_difference_fallback(robots):
+    r = robots["small"]
+    q, eta = random_states(r, 1, seed=7)[0]
+    tau = np.linspace(-1.0, 1.0, r.nu)
+    out = r.eta_dot_derivatives(q, eta, tau)
+    assert np.abs(out.eta_dot - r.eta_dot(q, eta, tau)).max() < 1e-10
+    h = 1e-6
+    fd = np.column_stack([(r.eta_dot(q, eta + h * e, tau) - r.eta_dot(q, eta - h * e, tau)) / (2 * h)
+                          for e in np.eye(r.n_eta)])
+    assert np.abs(out.deta - fd).max() < 1e-6 * max(1.0, np.abs(fd).max())
+
+
+def test_a_zero_offset_caster_names_the_joints_and_the_geometry(tmp_path):
+    path = _edited(tmp_path, '<origin xyz="-0.04 0 -0.07"/>', '<origin xyz="0 0 -0.07"/>')
+    with pytest.raises(CasterGeometryError,
+                       match="'caster_swivel_joint' \\(swivel\\) / 'caster_wheel_joint' \\(wheel\\).*trail d = 0"):
+        mmdyn.load(path)
+    assert mmdyn.load(path, casters="lock").locked_joints["caster_wheel_joint"][0] == 0.0

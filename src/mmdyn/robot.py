@@ -45,10 +45,12 @@ from .reduction import (
     Reduction,
     SkidSteer,
     SwedishDrive,
+    VelocityMap,
     check_mecanum_angles,
     mecanum_roller_angles,
     wheel_geometry,
 )
+from .reduction.casters import Caster, CasteredBase, caster_geometry
 
 __all__ = ["BASE_KINDS", "MobileManipulator", "load"]
 
@@ -107,7 +109,7 @@ def load(
     icr_offset: float | None = None,
     lock_joints: Mapping[str, float] | None = None,
     suspension: str = "lock",
-    casters: str = "lock",
+    casters: str = "rolling",
 ) -> MobileManipulator:
     """Load a mobile manipulator.
 
@@ -153,9 +155,13 @@ def load(
             transmission, carrying a wheel; erd's tiago_dual) are fixed at their zero
             (clipped into the limits), so the wheels hang from the base through fixed
             joints.  (Keeping them passive is not supported yet.)
-        casters: ``"lock"`` (default): passive caster joints (continuous, named
-            ``*caster*``, no transmission) are fixed at angle 0: their mass rides on the
-            base, their swivel/spin inertia and rolling constraint are neglected.
+        casters: passive caster joints (continuous, named ``*caster*``/``*castor*``, no
+            transmission: a swivel on the base and its wheel).  ``"rolling"`` (default):
+            they follow the base through the caster wheel's rolling and no-lateral-slip
+            constraints (:mod:`mmdyn.reduction.casters`; configuration, not reduced
+            velocities; their inertia counted; the compiled path does not apply);
+            ``"lock"``: fixed at angle 0 (their mass rides on the base, their swivel/spin
+            inertia and rolling constraint are neglected).
     """
     desc = describe(robot, params=params, strict_inertia=strict_inertia, trusted=trusted,
                     allow_nonphysical=allow_nonphysical, package_dirs=package_dirs)
@@ -184,12 +190,15 @@ def _locks(desc: Description, lock_joints, suspension: str, casters: str) -> dic
             f"suspension={suspension!r}: only 'lock' is supported (passive suspension joints fixed at a stated "
             f"position; choose it with lock_joints={{joint: position}}); keeping them passive is not implemented yet"
         )
-    if casters not in ("lock",):
-        raise MmdynError(f"casters={casters!r}: only 'lock' is supported (caster joints fixed at angle 0)")
+    if casters not in ("lock", "rolling"):
+        raise MmdynError(
+            f"casters={casters!r}: use 'rolling' (passive casters follow the base: rolling, no lateral slip) "
+            f"or 'lock' (caster joints fixed at angle 0)"
+        )
     out: dict[str, tuple[float, str]] = {}
     for n in find_suspension(desc):
         out[n] = (lock_position(desc, n), "passive suspension (suspension='lock')")
-    for n in find_casters(desc):
+    for n in find_casters(desc) if casters == "lock" else ():
         out[n] = (lock_position(desc, n), "passive caster (casters='lock'): its mass rides on the base; its "
                   "swivel/spin inertia and rolling constraint are neglected")
     for n, value in (lock_joints or {}).items():
@@ -216,7 +225,7 @@ class MobileManipulator:
         icr_offset: float | None = None,
         lock_joints: Mapping[str, float] | None = None,
         suspension: str = "lock",
-        casters: str = "lock",
+        casters: str = "rolling",
     ):
         from .description.passive import lock_joints as _lock
         from .description.passive import mimic_specs
@@ -244,6 +253,10 @@ class MobileManipulator:
         )
         base_map = self._base_map(kind, wheels, base_velocity, roller_angle_deg, icr_offset)
         self.base_map = base_map
+        #: passive casters following the base (casters='rolling'), see :mod:`mmdyn.reduction.casters`
+        self.casters: tuple[Caster, ...] = ()
+        if casters == "rolling":
+            self.casters = tuple(self._casters())
         #: joints that look like wheels (continuous, horizontal axle on the base body, named
         #: *wheel*) but are not the base's: independent driven joints (warned about)
         self.unused_wheel_like: tuple[str, ...] = tuple(
@@ -270,11 +283,12 @@ class MobileManipulator:
                 self.mimic_joints[s.joint] = (s.terms[0][0], s.terms[0][1], s.offset)
         for dep, terms in (couplings or {}).items():
             specs.append(CouplingSpec(dep, tuple((j, float(g)) for j, g in terms.items())))
-        maps = [base_map]
+        maps: list[VelocityMap] = [CasteredBase(base_map, self.casters) if self.casters else base_map]
         self.coupling = self._coupling(specs) if specs else None
         if self.coupling is not None:
             maps.append(self.coupling)
         taken: set[str | None] = set(self.wheel_joints)
+        taken |= {n for c in self.casters for n in (c.swivel, c.wheel)}
         if self.coupling is not None:
             taken |= set(self.coupling.joints) | set(self.coupling.dependent)
         free = [n for n in self.joint_names if n not in taken]
@@ -448,6 +462,34 @@ class MobileManipulator:
             )
         return SwedishDrive(wheels, roller_angle_deg, frame=frame)
 
+    def _casters(self) -> list[Caster]:
+        """The passive casters' (swivel, wheel) pairs and their geometry."""
+        from .description.passive import find_casters
+
+        model = self.model
+        names = [n for n in find_casters(self.description) if model.existJointName(n)]
+        pairs, paired = [], set()
+        for s in names:
+            js = model.getJointId(s)
+            if model.parents[js] != 1:
+                continue
+            kids = [w for w in names if model.parents[model.getJointId(w)] == js]
+            if len(kids) != 1:
+                raise BaseDetectionError(
+                    f"caster swivel {s!r} carries {len(kids)} caster joints {kids}; a caster is one swivel on the "
+                    f"base and one wheel on it. Lock the casters (casters='lock') or rename the joints"
+                )
+            pairs.append((s, kids[0]))
+            paired |= {s, kids[0]}
+        stray = [n for n in names if n not in paired]
+        if stray:
+            raise BaseDetectionError(
+                f"caster joints {stray} are not part of a swivel (on the base body) + wheel pair; lock the casters "
+                f"(casters='lock') or lock these joints (lock_joints={{...}})"
+            )
+        return caster_geometry(model, pairs, cylinder_radii=self.description.cylinder_radii,
+                               child_links=self.description.joint_children)
+
     def _wheel_candidates(self) -> list[str]:
         """Continuous (unbounded) joints on the base body with a horizontal axle."""
         model = self.model
@@ -548,7 +590,8 @@ class MobileManipulator:
     def dependent_joints(self) -> tuple[str, ...]:
         """Joints whose motion follows from η: wheels and closed-loop passive joints."""
         dep = self.coupling.dependent if self.coupling is not None else ()
-        return self.wheel_joints + tuple(dep)
+        cast = tuple(n for c in self.casters for n in (c.swivel, c.wheel))
+        return self.wheel_joints + cast + tuple(dep)
 
     @property
     def total_mass(self) -> float:
@@ -737,6 +780,11 @@ class MobileManipulator:
         roles = {}
         bm = self.base_map
         gam = dict(zip(self.wheel_joints, getattr(bm, "roller_angles_deg", ())))
+        cast_roles = {}
+        for c in self.casters:
+            geo = f"trail d = {c.offset:.4g} m, radius r = {c.radius:.4g} m"
+            cast_roles[c.swivel] = f"passive caster swivel ({geo}; follows the base: rolling, no lateral slip)"
+            cast_roles[c.wheel] = f"passive caster wheel ({geo}; follows the base: rolling, no lateral slip)"
         for n in self.joint_names:
             if n in self.wheel_joints:
                 if isinstance(bm, SwedishDrive):
@@ -748,9 +796,11 @@ class MobileManipulator:
                     roles[n] = f"skid-steer wheel, {side} side (follows η; slips sideways, ICR model)"
                 else:
                     roles[n] = "wheel (follows η)"
+            elif n in cast_roles:
+                roles[n] = cast_roles[n]
             elif n in self.mimic_joints:
-                p, m, c = self.mimic_joints[n]
-                roles[n] = f"mimic of {p!r}: q = {m:g}·q_{p} + {c:g} (follows η)"
+                p, m, off = self.mimic_joints[n]
+                roles[n] = f"mimic of {p!r}: q = {m:g}·q_{p} + {off:g} (follows η)"
             elif self.coupling is not None and n in self.coupling.dependent:
                 roles[n] = "passive, closed loop (follows η)"
             else:
@@ -801,6 +851,10 @@ class MobileManipulator:
             "ignored_transmissions": [
                 {"joint": n, "reason": "the URDF makes this joint fixed: its transmission drives nothing"}
                 for n in self.ignored_transmissions
+            ],
+            "casters": [
+                {"swivel": c.swivel, "wheel": c.wheel, "swivel_position_m": np.round(c.position, 9).tolist(),
+                 "trail_m": np.round(c.trail, 9).tolist(), "radius_m": c.radius} for c in self.casters
             ],
             "locked_joints": [
                 {"joint": n, "position": v, "reason": why} for n, (v, why) in self.locked_joints.items()
