@@ -80,6 +80,7 @@ def test_tiago_dual_loads_with_its_suspension_locked(robots):
     assert "suspension" in locked["suspension_left_joint"]["reason"]
     assert locked["suspension_left_joint"]["position"] == 0.0
     assert abs(info["base"]["half_track_m"] - 0.2022) < 1e-12
+    assert "locked before building the model: suspension_right_joint at 0 (passive suspension)" in info["base"]["found"]
 
 
 def test_lock_position_is_the_stated_one():
@@ -138,7 +139,7 @@ def _energy_drift(robot, q0, eta0, t_end, dt):
     return drift / T0
 
 
-ENERGY = {"tiago_dual": (0.2, 0.01), "small": (0.5, 0.02)}
+ENERGY = {"tiago_dual": (0.2, 0.01), "small": (0.5, 0.01)}
 
 
 @pytest.mark.parametrize("key", list(ENERGY))

@@ -243,6 +243,9 @@ class MobileManipulator:
 
         kind, wheel_names, how = self._resolve_base(base, wheel_joints)
         self.base_kind = kind
+        if locks:  # (the CLI's text view prints this line)
+            how += "; locked before building the model: " + ", ".join(
+                f"{n} at {v:g} ({why.split(' (')[0].split(':')[0]})" for n, (v, why) in locks.items())
         self.base_detection = how
         wheels = wheel_geometry(
             model,
