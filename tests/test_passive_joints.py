@@ -282,3 +282,28 @@ def test_a_zero_offset_caster_names_the_joints_and_the_geometry(tmp_path):
                        match="'caster_swivel_joint' \\(swivel\\) / 'caster_wheel_joint' \\(wheel\\).*trail d = 0"):
         mmdyn.load(path)
     assert mmdyn.load(path, casters="lock").locked_joints["caster_wheel_joint"][0] == 0.0
+
+
+def test_cli_casters_and_lock_joint_flags(capsys):
+    """`--casters lock` and `--lock-joint J=V` reach mmdyn.load; bad values are one line."""
+    import json
+
+    from mmdyn.cli import main
+
+    assert main(["info", str(SMALL), "--json"]) == 0
+    rolling = json.loads(capsys.readouterr().out)
+    assert rolling["casters"] and not any(lk["reason"].startswith("--") for lk in rolling["locked_joints"])
+    assert main(["info", str(SMALL), "--casters", "lock", "--json"]) == 0
+    locked = json.loads(capsys.readouterr().out)
+    assert not locked["casters"] and rolling["nv"] > locked["nv"]
+    joint = rolling["locked_joints"][0]["joint"]
+    assert main(["info", str(SMALL), "--lock-joint", f"{joint}=0.002", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert {"joint": joint, "position": 0.002} in [{k: lk[k] for k in ("joint", "position")}
+                                                    for lk in info["locked_joints"]]
+    assert main(["info", str(SMALL)]) == 0
+    text = capsys.readouterr().out
+    assert "caster " in text and "locked: " in text and "mimic: " in text
+    with pytest.raises(SystemExit):
+        main(["info", str(SMALL), "--lock-joint", "no-value"])
+    assert "give JOINT=VALUE" in capsys.readouterr().err

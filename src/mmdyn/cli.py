@@ -47,6 +47,11 @@ def add_robot_options(p: argparse.ArgumentParser) -> None:
                    help="Swedish wheels' roller angle in degrees: one number, or JOINT=DEG,... per wheel")
     p.add_argument("--icr-offset", type=float, metavar="M",
                    help="skid-steer bases: the instantaneous centre of rotation's offset x_ICR (m, default 0)")
+    p.add_argument("--casters", choices=["rolling", "lock"],
+                   help="passive caster joints: follow the base by rolling (default) or lock them (compiled path, "
+                        "neglects their motion)")
+    p.add_argument("--lock-joint", action="append", metavar="JOINT=VALUE", type=_lock_joint,
+                   help="make a joint fixed at VALUE (m or rad), e.g. a passive suspension (repeatable)")
     p.add_argument("--wheel-joints", nargs="+", metavar="JOINT", help="wheel joint names (found if omitted)")
     p.add_argument("--wheel-radius", type=float, metavar="M", help="wheel radius in m (read from the URDF if omitted)")
     p.add_argument("--base-velocity", choices=["world", "body"],
@@ -56,6 +61,17 @@ def add_robot_options(p: argparse.ArgumentParser) -> None:
                         "environment, any file); by default it is expanded under restricted, bounded rules")
     p.add_argument("--package-dir", action="append", metavar="DIR",
                    help="a folder in which to find package:// meshes (repeatable)")
+
+
+def _lock_joint(text: str) -> tuple[str, float]:
+    """``--lock-joint``: "JOINT=VALUE"."""
+    name, sep, value = text.partition("=")
+    try:
+        if not sep or not name.strip():
+            raise ValueError
+        return name.strip(), float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: give JOINT=VALUE (m or rad), e.g. suspension_left_joint=0") from None
 
 
 def _roller_angles(text: str):
@@ -85,6 +101,8 @@ def load_robot(args):
         base_velocity=args.base_velocity,
         roller_angle_deg=getattr(args, "roller_angle_deg", None),
         icr_offset=getattr(args, "icr_offset", None),
+        casters=getattr(args, "casters", None) or "rolling",
+        lock_joints=dict(getattr(args, "lock_joint", None) or []) or None,
         trusted=bool(getattr(args, "trust_xacro", False)),
         package_dirs=getattr(args, "package_dir", None),
     )
@@ -115,6 +133,13 @@ def cmd_info(args) -> int:
     for w, g in zip(base["wheels"], gammas):
         roller = f"  roller {g:g}°" if g is not None else ""
         print(f"    {w['joint']:<24} radius {w['radius_m']:.6g} m at {w['position_m']}  axle {w['axis']}{roller}")
+    for c in info.get("casters", []):
+        print(f"    caster {c['swivel']} + {c['wheel']}: passive, follows the base (trail {c['trail_m']} m, "
+              f"radius {c['radius_m']:.6g} m)")
+    for lk in info.get("locked_joints", []):
+        print(f"    locked: {lk['joint']} at {lk['position']:g} ({lk['reason']})")
+    for m in info.get("mimic_joints", []):
+        print(f"    mimic: {m['joint']} = {m['multiplier']:g}·{m['primary']} + {m['offset']:g}")
     print("  joints (Pinocchio order):")
     for j in info["joints"]:
         print(f"    {j['name']:<28} {j['type']:<22} nq={j['nq']} nv={j['nv']}  {j['role']}")
