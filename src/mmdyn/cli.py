@@ -71,7 +71,8 @@ def _lock_joint(text: str) -> tuple[str, float]:
             raise ValueError
         return name.strip(), float(value)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: give JOINT=VALUE (m or rad), e.g. suspension_left_joint=0") from None
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: give JOINT=VALUE (m or rad), e.g. suspension_left_joint=0") from None
 
 
 def _roller_angles(text: str):
