@@ -1,0 +1,93 @@
+"""The papers' laws for any robot of their kind (mmdyn.control.generic) and ``mmdyn track``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import mmdyn
+from mmdyn.control import DiffGains, DiffLeaderFollower, OmniComputedTorque
+from mmdyn.control.generic import (
+    ArmLeaderFollower,
+    HolonomicComputedTorque,
+    holonomic_reference,
+    leader_follower_reference,
+)
+from mmdyn.exceptions import MmdynError
+from mmdyn.simulation import simulate
+from mmdyn.trajectories import Harmonic, circle, diff_paper_reference, omni_paper_reference
+from mmdyn.trajectories.diff import ArmGeometry
+
+SKID = Path(__file__).parent / "data" / "skid_arm.urdf"
+
+
+def test_holonomic_law_matches_the_omni_papers_kernel_and_gives_its_acceleration():
+    robot = mmdyn.load("omni")
+    ref = omni_paper_reference()
+    rng = np.random.default_rng(11)
+    generic, paper = HolonomicComputedTorque(robot, ref), OmniComputedTorque(robot, ref)
+    for _ in range(3):
+        q, eta = robot.random_state(rng)
+        t = float(rng.uniform(0, 10))
+        np.testing.assert_allclose(generic.acceleration(t, q, eta), paper.acceleration(t, q, eta), atol=1e-12)
+        tau = generic.command(t, q, eta)
+        # independent check: the forward dynamics give back the law's v = ξ̈_d + k_d ė + k_p e
+        xi = robot.coordinates(q)
+        s = ref(t)
+        e = s.q - xi
+        e[2] = np.angle(np.exp(1j * e[2]))
+        v = s.qddot + 1.5791 * e + 2.5133 * (s.qdot - eta)
+        np.testing.assert_allclose(robot.eta_dot(q, eta, tau), v, atol=1e-8)
+
+
+def test_leader_follower_matches_the_diff_papers_law_with_per_joint_gains():
+    robot = mmdyn.load("diff")
+    g = DiffGains.paper("circle")
+    ref = diff_paper_reference("circle", ArmGeometry.from_robot(robot))
+    generic = ArmLeaderFollower(robot, ref, base_kp=g.kp[:2], base_k=g.k[:3], arm_kp=g.k[3:], arm_kd=g.kp[2:])
+    paper = DiffLeaderFollower(robot, ref, g)
+    rng = np.random.default_rng(12)
+    for _ in range(3):
+        q, eta = robot.random_state(rng)
+        np.testing.assert_allclose(generic.acceleration(1.3, q, eta), paper.acceleration(1.3, q, eta), atol=1e-10)
+        np.testing.assert_allclose(generic.command(1.3, q, eta), paper.command(1.3, q, eta), rtol=1e-9, atol=1e-9)
+
+
+def test_wrong_kind_is_refused():
+    skid = mmdyn.load(SKID, base="skid")
+    with pytest.raises(MmdynError, match="holonomic"):
+        HolonomicComputedTorque(skid, None)
+    with pytest.raises(MmdynError, match="differential or skid"):
+        ArmLeaderFollower(mmdyn.load("omni"), None)
+
+
+def _converges(robot, controller, ref, t_final, dt):
+    s0 = ref(0.0)
+    q0 = robot.configuration(s0.q[0] - 0.1, s0.q[1] + 0.1, s0.q[2] + 0.1, s0.q[3:] + 0.1)
+    res = simulate(robot, controller, t_final=t_final, dt=dt, q0=q0, eta0=s0.eta)
+
+    def err(k):
+        e = controller.errors(float(res.t[k]), res.q[k], res.eta[k])
+        return max(np.abs(e["e"]).max(), np.abs(e.get("e_phi", np.zeros(1))).max())
+
+    return err(0), err(-1)
+
+
+def test_holonomic_closed_loop_converges():
+    robot = mmdyn.load("omni")
+    arm = [Harmonic.sin(0.2, 1.0, 0.0, 0.3) for _ in robot.independent_joints]
+    ref = holonomic_reference(circle((0.0, 0.0), 1.0, 0.5), arm)
+    e0, e1 = _converges(robot, HolonomicComputedTorque(robot, ref, kp=25.0, kd=10.0), ref, 3.0, 0.01)
+    assert e0 == pytest.approx(0.1) and e1 < e0 / 10
+
+
+def test_skid_leader_follower_closed_loop_converges():
+    robot = mmdyn.load(SKID, base="skid")  # P is 5×7 (4 wheels): minimum-norm torque
+    arm = [Harmonic.sin(0.2, 1.0, 0.0, 0.3) for _ in robot.independent_joints]
+    ref = leader_follower_reference(circle((0.0, 0.0), 1.0, 1.0), arm)  # v_d = 1 m/s
+    # the lateral error's slow pole is ≈ k2 v_d² / k3: k2 = 2 k3 gives ≈ 2 1/s
+    c = ArmLeaderFollower(robot, ref, base_k=(200.0, 400.0, 200.0))
+    e0, e1 = _converges(robot, c, ref, 3.0, 0.01)
+    assert e0 == pytest.approx(0.1) and e1 < e0 / 10
