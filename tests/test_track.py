@@ -91,3 +91,37 @@ def test_skid_leader_follower_closed_loop_converges():
     c = ArmLeaderFollower(robot, ref, base_k=(200.0, 400.0, 200.0))
     e0, e1 = _converges(robot, c, ref, 3.0, 0.01)
     assert e0 == pytest.approx(0.1) and e1 < e0 / 10
+
+
+def test_mmdyn_track_end_to_end_quick(tmp_path, capsys):
+    import json
+
+    from mmdyn.cli import main
+
+    out = tmp_path / "trk"
+    assert main(["track", str(SKID), "--base", "skid", "--quick", "--no-progress", "--out", str(out)]) == 0
+    assert "mmdyn track: skid_arm" in capsys.readouterr().out
+    for name in ("track.npz", "errors.png", "torques.png", "path.png", "summary.json", "report.md"):
+        assert (out / name).stat().st_size > 0, name
+    s = json.loads((out / "summary.json").read_text())
+    assert s["steps"] == 200 and s["P_shape"] == [5, 7] and s["P_rank"] == 5
+    coords = {c["name"]: c for c in s["coordinates"]}
+    assert coords["x"]["initial"] == pytest.approx(0.05) and coords["elbow_joint"]["initial"] == pytest.approx(0.02)
+    # the arm joints' linear loops (ω_n = 10 rad/s) settle within the 2 s quick run
+    assert all(coords[j]["band"] < 2e-3 for j in ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint"))
+    data = np.load(out / "track.npz")
+    assert data["e"].shape == (201, 6) and np.isfinite(data["tau"]).all()
+    assert "band after convergence" in (out / "report.md").read_text()
+
+
+def test_mmdyn_track_bad_path_writes_nothing(tmp_path, capsys):
+    from mmdyn.cli import main
+    from mmdyn.reproduce.track import track
+
+    with pytest.raises(MmdynError, match="unknown path 'spiral'"):
+        track(mmdyn.load("omni"), path="spiral", out=tmp_path / "x")
+    assert not (tmp_path / "x").exists()
+    with pytest.raises(SystemExit) as exc:  # argparse's choices: one line, status 2
+        main(["track", "omni", "--path", "spiral", "--out", str(tmp_path / "y")])
+    assert exc.value.code == 2 and "invalid choice: 'spiral'" in capsys.readouterr().err
+    assert not (tmp_path / "y").exists()

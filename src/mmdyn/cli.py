@@ -31,6 +31,7 @@ PLUGINS = (
     "mmdyn.perf.cli",
     "mmdyn.sweep.cli",
     "mmdyn.reproduce.mpc_cli",
+    "mmdyn.reproduce.track_cli",
 )
 
 

@@ -93,6 +93,8 @@ def command_needs(command: str, args: object = None) -> tuple[str, list[str], st
         return "mmdyn view", ["meshcat"], "viz"
     if command == "mpc":  # crocoddyl's solver, plus reproduce's figures, replays and metrics
         return "mmdyn mpc", ["crocoddyl", "matplotlib", "scipy", "tqdm", "meshcat"], "ocp,reproduce"
+    if command == "track":  # figures, the progress bar; the replay only if meshcat is there
+        return "mmdyn track", ["matplotlib"] + ([] if flag("no_progress") else ["tqdm"]), "reproduce"
     return None
 
 

@@ -1,0 +1,262 @@
+r"""``mmdyn track``: the kind's controller on any robot — a base path plus harmonic arm references.
+
+:func:`track` builds, for a loaded robot:
+
+* a base path (``circle``, ``lemniscate`` or ``lissajous``, :data:`PATHS`, about the origin,
+  ≈ 0.4-0.6 m/s) and, per independent arm joint, a sinusoid about its neutral (0, moved
+  inside the joint's limits) of small amplitude (0.15 rad or 0.03 m, at most 40 % of the
+  room to the nearer limit), each joint its own frequency;
+* the kind's law (:mod:`mmdyn.control.generic`): holonomic bases — the omni paper's
+  computed torque (33), k_p = 25 1/s², k_d = 10 1/s (critically damped, ω_n = 5 rad/s);
+  differential and skid bases — the diff paper's leader-follower (14)-(18), base
+  k_p = [50, 50], k1 = 200, k3 = 200, k2 = 2 k3 / v̄_d² (the lateral error's slow pole at
+  ≈ 2 1/s for the path's mean speed v̄_d), arm position/rate gains 100 / 20 per joint;
+* a run (the general loop, RK4, no saturation: the commanded torques are compared with
+  the effort limits) from an offset start (5 cm, 0.05 rad on the base, 0.02 on each joint),
+* and writes, through :class:`~mmdyn.io.OutputFolder`: ``track.npz`` (t, q, η, τ, errors),
+  ``errors.png``, ``torques.png``, ``path.png``, ``replay.html`` (if meshcat is installed),
+  ``summary.json`` and ``report.md`` (band after convergence per coordinate, peak |τ| vs
+  limits, wall time, µs/step).
+
+"Converged": every coordinate's band (max |e| over the last half of the run) is at most a
+tenth of the largest initial error.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import io
+from ..control.generic import (
+    HOLONOMIC_KINDS,
+    LEADER_FOLLOWER_KINDS,
+    ArmLeaderFollower,
+    HolonomicComputedTorque,
+    holonomic_reference,
+    leader_follower_reference,
+)
+from ..exceptions import MmdynError
+from ..trajectories import Harmonic
+from ..trajectories.planar import Lemniscate, circle, heading, lissajous
+from ..trajectories.sample import wrap_angle
+
+__all__ = ["PATHS", "track", "base_path", "arm_references"]
+
+#: the base paths of ``--path``
+PATHS = ("circle", "lemniscate", "lissajous")
+
+
+def base_path(name: str):
+    """The planar base path ``name`` (:data:`PATHS`), about the origin, ≈ 0.4-0.6 m/s."""
+    if name == "circle":
+        return circle((0.0, 0.0), 1.0, 0.5)
+    if name == "lemniscate":
+        return Lemniscate((0.0, 0.0), 1.5, 0.4)
+    if name == "lissajous":
+        return lissajous((0.0, 0.0), 1.0, 0.5, 0.4, 0.6, 0.0)
+    raise MmdynError(f"unknown path {name!r}: choose one of {', '.join(PATHS)} (--path)")
+
+
+def arm_references(robot) -> list[Harmonic]:
+    """One small sinusoid per independent joint, about its neutral and inside its limits."""
+    model = robot.model
+    out = []
+    for j, name in enumerate(robot.independent_joints):
+        jid = model.getJointId(name)
+        iq = model.idx_qs[jid]
+        prismatic = "P" in model.joints[jid].shortname() and "Planar" not in model.joints[jid].shortname()
+        amp = 0.03 if prismatic else 0.15
+        if model.nqs[jid] == 2:  # continuous: no limits
+            center = 0.0
+        else:
+            lo, hi = float(model.lowerPositionLimit[iq]), float(model.upperPositionLimit[iq])
+            if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo) or (hi - lo) > 1e6:
+                center = 0.0
+            else:
+                margin = 0.1 * (hi - lo)
+                center = min(max(0.0, lo + margin), hi - margin)
+                amp = min(amp, 0.4 * min(center - lo, hi - center))
+        out.append(Harmonic.sin(amp, 0.6 + 0.07 * (j % 10), 0.3 * j, offset=center))
+    return out
+
+
+def _controller(robot, path, arm):
+    kind = robot.base_kind
+    if kind in HOLONOMIC_KINDS:
+        frame = getattr(robot.base_map, "frame", "world")
+        ref = holonomic_reference(path, arm, theta=Harmonic.sin(0.2, 0.3), eta_frame=frame)
+        return HolonomicComputedTorque(robot, ref, kp=25.0, kd=10.0), ref, "holonomic computed torque (omni paper (33))"
+    if kind in LEADER_FOLLOWER_KINDS:
+        ref = leader_follower_reference(path, arm)
+        v = float(np.mean(heading(path, np.linspace(0.0, 20.0, 401)).v))
+        k3 = 200.0
+        law = ArmLeaderFollower(robot, ref, base_kp=(50.0, 50.0), base_k=(200.0, 2.0 * k3 / v**2, k3),
+                                arm_kp=100.0, arm_kd=20.0)
+        return law, ref, "leader-follower (diff paper (14)-(18))"
+    kinds = ", ".join(HOLONOMIC_KINDS + LEADER_FOLLOWER_KINDS)
+    raise MmdynError(f"mmdyn track has no law for a {kind} base; kinds with a law: {kinds}")
+
+
+def _figures(folder: Path, t, e, names, tau, act, limits, xy, xy_d, title):
+    from .figures import _COLORS, _figure, _legend, _save, _thin
+
+    fig = _figure(11, 7)
+    ax = fig.subplots(2, 1)
+    tt, ee = _thin(t, np.abs(e))
+    floor = 1e-12
+    for i in range(3):
+        ax[0].semilogy(tt, np.maximum(ee[:, i], floor), color=_COLORS[i], lw=0.9, label=f"|e_{names[i]}|")
+    arm = ee[:, 3:]
+    if arm.shape[1] <= 8:
+        for i in range(arm.shape[1]):
+            ax[1].semilogy(tt, np.maximum(arm[:, i], floor), color=_COLORS[i], lw=0.9, label=f"|e| {names[3 + i]}")
+    elif arm.shape[1]:
+        ax[1].semilogy(tt, np.maximum(arm.max(axis=1), floor), color="k", lw=0.9,
+                       label=f"max over {arm.shape[1]} joints")
+    ax[0].set_title("(a) base: x, y (m), θ (rad)", fontsize=9)
+    ax[1].set_title("(b) arm joints (rad or m)", fontsize=9)
+    for a in ax:
+        a.set_xlabel("time t (s)")
+        a.set_ylabel("|ξ_d - ξ|")
+        a.grid(True, alpha=0.3)
+        if a.lines:
+            _legend(a, outside=True)
+    fig.suptitle(f"{title}: tracking errors per coordinate", fontsize=11)
+    _save(fig, folder / "errors.png")
+
+    fig = _figure(11, 5)
+    a = fig.subplots(1, 1)
+    tt, uu = _thin(t, tau / limits)
+    for i in range(uu.shape[1]):
+        a.plot(tt, uu[:, i], lw=0.8, color=_COLORS[i % len(_COLORS)], label=act[i] if uu.shape[1] <= 8 else None)
+    a.axhline(1.0, color="k", ls="--", lw=0.7, label="± effort limit")
+    a.axhline(-1.0, color="k", ls="--", lw=0.7)
+    a.set_xlabel("time t (s)")
+    a.set_ylabel("τ / effort limit")
+    a.grid(True, alpha=0.3)
+    _legend(a, outside=True)
+    fig.suptitle(f"{title}: commanded torques relative to the effort limits ({uu.shape[1]} actuators)", fontsize=11)
+    _save(fig, folder / "torques.png")
+
+    fig = _figure(6, 6)
+    a = fig.subplots(1, 1)
+    a.plot(xy_d[:, 0], xy_d[:, 1], "k--", lw=0.9, label="desired")
+    a.plot(xy[:, 0], xy[:, 1], color="tab:blue", lw=0.9, label="actual")
+    a.plot(xy[0, 0], xy[0, 1], "o", color="tab:blue", ms=4, label="start")
+    a.set_xlabel("x (m)")
+    a.set_ylabel("y (m)")
+    a.set_aspect("equal")
+    a.grid(True, alpha=0.3)
+    _legend(a)
+    fig.suptitle(f"{title}: base path", fontsize=11)
+    _save(fig, folder / "path.png")
+
+
+def track(robot, *, path: str = "circle", t_final: float = 20.0, dt: float = 0.005, out: str | Path = "track",
+          progress: bool = False, force: bool = False, command: str | None = None) -> dict[str, Any]:
+    """Run the kind's law on ``robot`` along ``path`` and write the folder ``out``.
+
+    Returns the summary (also ``out/summary.json``): per coordinate the initial error and
+    the band after convergence, per actuator the peak |τ| and its limit, wall time,
+    µs/step, ``converged``.  Raises :class:`~mmdyn.exceptions.MmdynError` for an unknown
+    path or a base kind without a law, before anything is written.
+    """
+    from ..optional import available
+    from ..simulation import simulate
+
+    base = base_path(path)
+    arm = arm_references(robot)
+    law, ref, law_name = _controller(robot, base, arm)
+    s0 = ref(0.0)
+    offset = np.full(len(arm), 0.02)
+    q0 = robot.configuration(s0.q[0] + 0.05, s0.q[1] - 0.05, s0.q[2] + 0.05, s0.q[3:] + offset)
+    folder = io.OutputFolder(out, force=force)
+    with folder:
+        t0 = time.perf_counter()
+        res = simulate(robot, law, t_final=t_final, dt=dt, q0=q0, eta0=s0.eta, progress=progress,
+                       desc=f"mmdyn track {robot.name}")
+        wall = time.perf_counter() - t0
+        n_steps = int(res.n_steps)
+        t = np.asarray(res.t)
+        xi = res.coordinates(robot)
+        r = ref(t)
+        e = r.q - xi
+        e[:, 2] = wrap_angle(e[:, 2])
+        names = ["x", "y", "θ", *robot.independent_joints]
+        late = t >= 0.5 * t[-1]
+        e_init = np.abs(e[0])
+        band = np.abs(e[late]).max(axis=0)
+        tau = np.asarray(res.tau_cmd if getattr(res, "tau_cmd", None) is not None else res.tau)
+        limits = np.asarray(robot.effort_limits, dtype=float)
+        limits = np.where(np.isfinite(limits) & (limits > 0), limits, np.inf)
+        peak = np.abs(tau).max(axis=0)
+        converged = bool(np.all(band <= 0.1 * e_init.max()) and np.isfinite(e).all())
+        P_shape, P_rank = _p_info(robot, q0)
+        summary = {
+            "robot": robot.name, "base_kind": robot.base_kind, "law": law_name, "path": path,
+            "t_final_s": t_final, "dt_s": dt, "steps": n_steps, "wall_s": wall,
+            "us_per_step": 1e6 * wall / max(n_steps, 1),
+            "converged": converged, "max_initial_error": float(e_init.max()), "max_band": float(band.max()),
+            "worst_coordinate": names[int(np.argmax(band))],
+            "coordinates": [{"name": n, "initial": float(a), "band": float(b)} for n, a, b in zip(names, e_init, band)],
+            "actuators": [{"name": n, "peak_abs_tau": float(p), "limit": float(lim)}
+                          for n, p, lim in zip(robot.actuator_names, peak, limits)],
+            "over_limit": [n for n, p, lim in zip(robot.actuator_names, peak, limits) if p > lim],
+            "P_shape": list(P_shape), "P_rank": P_rank, "command": command,
+        }
+        io.write_npz(folder.path / "track.npz", t=t, q=res.q, eta=res.eta, tau=tau, e=e, xi=xi, xi_d=r.q)
+        title = f"{robot.name} ({robot.base_kind}), {path}"
+        _figures(folder.path, t, e, names, tau, list(robot.actuator_names), limits, xi[:, :2], r.q[:, :2], title)
+        if available("meshcat"):
+            from ..viz import save_replay
+
+            z = np.zeros((len(t), 1))
+            save_replay(robot, t, res.q, folder.path / "replay.html",
+                        paths={"base_desired": np.hstack([r.q[:, :2], z])}, title=title)
+            summary["replay"] = "replay.html"
+        io.write_json(folder.path / "summary.json", summary)
+        io.write_text(folder.path / "report.md", _report(summary))
+    return summary
+
+
+def _p_info(robot, q) -> tuple[tuple[int, int], int]:
+    from ..control.generic import input_map_rank
+
+    return input_map_rank(robot, q)
+
+
+def _report(s: dict[str, Any]) -> str:
+    lines = [f"# mmdyn track: {s['robot']} ({s['base_kind']} base), path {s['path']}", ""]
+    if s.get("command"):
+        lines += [f"Command: `{s['command']}`", ""]
+    nu, ne = s["P_shape"][1], s["P_shape"][0]
+    act = ("P square: τ solves P τ = D̄ a + C̄η + Ḡ" if nu == ne else
+           f"P is {ne}×{nu} (rank {s['P_rank']}): more actuators than reduced velocities, the minimum-norm "
+           f"torque (null space of dimension {nu - s['P_rank']} left at zero)")
+    lines += [
+        f"Law: {s['law']}; {act}.",
+        f"Run: {s['t_final_s']:g} s at dt = {s['dt_s']:g} s ({s['steps']} RK4 steps, general loop), "
+        f"wall {s['wall_s']:.2f} s = {s['us_per_step']:.0f} µs/step.",
+        "",
+        f"**{'Converged' if s['converged'] else 'Did not converge'}**: largest band after convergence "
+        f"(max |e| over the last half) {s['max_band']:.3g} ({s['worst_coordinate']}), largest initial error "
+        f"{s['max_initial_error']:.3g} (criterion: every band ≤ a tenth of it).",
+        "",
+        "| coordinate | initial abs(e) | band after convergence |",
+        "|---|---|---|",
+    ]
+    lines += [f"| {c['name']} | {c['initial']:.3g} | {c['band']:.3g} |" for c in s["coordinates"]]
+    lines += ["", "Commanded torques (no saturation applied) vs the effort limits:", "",
+              "| actuator | peak abs(τ) (N·m or N) | limit | peak / limit |", "|---|---|---|---|"]
+    for a in s["actuators"]:
+        ratio = a["peak_abs_tau"] / a["limit"] if math.isfinite(a["limit"]) else float("nan")
+        lines.append(f"| {a['name']} | {a['peak_abs_tau']:.3g} | {a['limit']:.3g} | {ratio:.2f} |")
+    over = s["over_limit"]
+    lines += ["", f"Over their limit: {', '.join(over)}." if over else "Every actuator stays within its limit.", "",
+              "Figures: errors.png, torques.png, path.png" + ("; replay: replay.html." if s.get("replay") else "."), ""]
+    return "\n".join(lines)

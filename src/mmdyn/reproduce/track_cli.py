@@ -1,0 +1,47 @@
+"""``mmdyn track ROBOT_OR_PATH [--base KIND] [--path P] [--t-final S] [--dt S] [--out DIR] [--quick]``."""
+
+from __future__ import annotations
+
+import sys
+
+__all__ = ["add_parsers", "cmd_track"]
+
+_PATHS = ("circle", "lemniscate", "lissajous")  # = track.PATHS (kept light for --help)
+
+
+def add_parsers(subparsers) -> None:
+    from ..cli import add_robot_options
+
+    p = subparsers.add_parser(
+        "track",
+        help="track a base path + harmonic arm references on any robot with its kind's law; figures, replay, report",
+        description="Run the papers' law for the robot's base kind (holonomic: computed torque (33); differential/"
+        "skid: leader-follower (14)-(18)) on a base path plus small sinusoids on every arm joint, and write DIR/ "
+        "with track.npz, errors.png, torques.png, path.png, replay.html (with meshcat), summary.json, report.md.",
+    )
+    add_robot_options(p)
+    p.add_argument("--path", choices=_PATHS, default="circle", help="the base path (default: circle)")
+    p.add_argument("--t-final", type=float, metavar="S", help="duration (s; default 20, --quick 2)")
+    p.add_argument("--dt", type=float, metavar="S", help="step (s; default 0.005, --quick 0.01)")
+    p.add_argument("--out", default="track", metavar="DIR", help="output folder (default: ./track)")
+    p.add_argument("--quick", action="store_true", help="a short, coarse run (seconds; for CI)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)")
+    p.add_argument("--force", action="store_true",
+                   help="write into an --out folder that holds files mmdyn did not write there")
+    p.set_defaults(func=cmd_track)
+
+
+def cmd_track(args) -> int:
+    from ..cli import load_robot
+    from .track import track
+
+    t_final = args.t_final if args.t_final is not None else (2.0 if args.quick else 20.0)
+    dt = args.dt if args.dt is not None else (0.01 if args.quick else 0.005)
+    cmd = " ".join(["mmdyn", "track", *sys.argv[2:]]) if len(sys.argv) > 2 else None
+    robot = load_robot(args)
+    s = track(robot, path=args.path, t_final=t_final, dt=dt, out=args.out, force=args.force, command=cmd,
+              progress=not args.no_progress and sys.stderr.isatty())
+    print(f"mmdyn track: {s['robot']} ({s['base_kind']}, {s['law']}): "
+          f"{'converged' if s['converged'] else 'NOT converged'}, band {s['max_band']:.3g} "
+          f"({s['worst_coordinate']}), {s['us_per_step']:.0f} µs/step; report written to {args.out}/report.md")
+    return 0
