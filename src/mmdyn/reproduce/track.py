@@ -157,7 +157,7 @@ def _figures(folder: Path, t, e, names, tau, act, limits, xy, xy_d, title):
     _save(fig, folder / "path.png")
 
 
-def track(robot, *, path: str = "circle", t_final: float = 20.0, dt: float = 0.005, out: str | Path = "track",
+def track(robot, *, path: str = "circle", t_final: float = 20.0, dt: float = 0.001, out: str | Path = "track",
           progress: bool = False, force: bool = False, command: str | None = None) -> dict[str, Any]:
     """Run the kind's law on ``robot`` along ``path`` and write the folder ``out``.
 
@@ -216,9 +216,14 @@ def track(robot, *, path: str = "circle", t_final: float = 20.0, dt: float = 0.0
             from ..viz import save_replay
 
             z = np.zeros((len(t), 1))
-            save_replay(robot, t, res.q, folder.path / "replay.html",
-                        paths={"base_desired": np.hstack([r.q[:, :2], z])}, title=title)
-            summary["replay"] = "replay.html"
+            try:
+                save_replay(robot, t, res.q, folder.path / "replay.html",
+                            paths={"base_desired": np.hstack([r.q[:, :2], z])}, title=title)
+                summary["replay"] = "replay.html"
+            except MmdynError as exc:  # e.g. meshes not on disk: the run's results still stand
+                summary["replay_skipped"] = str(exc)
+        else:
+            summary["replay_skipped"] = "meshcat is not installed (pip install 'mmdyn[viz]')"
         io.write_json(folder.path / "summary.json", summary)
         io.write_text(folder.path / "report.md", _report(summary))
     return summary
@@ -259,4 +264,6 @@ def _report(s: dict[str, Any]) -> str:
     over = s["over_limit"]
     lines += ["", f"Over their limit: {', '.join(over)}." if over else "Every actuator stays within its limit.", "",
               "Figures: errors.png, torques.png, path.png" + ("; replay: replay.html." if s.get("replay") else "."), ""]
+    if s.get("replay_skipped"):
+        lines += [f"Replay skipped: {s['replay_skipped']}", ""]
     return "\n".join(lines)

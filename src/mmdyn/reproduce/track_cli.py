@@ -22,7 +22,7 @@ def add_parsers(subparsers) -> None:
     add_robot_options(p)
     p.add_argument("--path", choices=_PATHS, default="circle", help="the base path (default: circle)")
     p.add_argument("--t-final", type=float, metavar="S", help="duration (s; default 20, --quick 2)")
-    p.add_argument("--dt", type=float, metavar="S", help="step (s; default 0.005, --quick 0.01)")
+    p.add_argument("--dt", type=float, metavar="S", help="step (s; default 0.001, --quick 0.01)")
     p.add_argument("--out", default="track", metavar="DIR", help="output folder (default: ./track)")
     p.add_argument("--quick", action="store_true", help="a short, coarse run (seconds; for CI)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)")
@@ -36,7 +36,7 @@ def cmd_track(args) -> int:
     from .track import track
 
     t_final = args.t_final if args.t_final is not None else (2.0 if args.quick else 20.0)
-    dt = args.dt if args.dt is not None else (0.01 if args.quick else 0.005)
+    dt = args.dt if args.dt is not None else (0.01 if args.quick else 0.001)
     cmd = " ".join(["mmdyn", "track", *sys.argv[2:]]) if len(sys.argv) > 2 else None
     robot = load_robot(args)
     s = track(robot, path=args.path, t_final=t_final, dt=dt, out=args.out, force=args.force, command=cmd,
