@@ -131,13 +131,17 @@ def _figures(folder: Path, t, e, names, tau, act, limits, xy, xy_d, title):
 
     fig = _figure(11, 5)
     a = fig.subplots(1, 1)
-    tt, uu = _thin(t, tau / limits)
+    # actuators without an effort limit: τ over their own peak, dotted (else they would show as 0)
+    free = ~np.isfinite(limits)
+    scale = np.where(free, np.maximum(np.abs(tau).max(axis=0), 1e-300), limits)
+    tt, uu = _thin(t, tau / scale)
     for i in range(uu.shape[1]):
-        a.plot(tt, uu[:, i], lw=0.8, color=_COLORS[i % len(_COLORS)], label=act[i] if uu.shape[1] <= 8 else None)
+        label = (f"{act[i]} (no limit: τ / peak)" if free[i] else act[i]) if uu.shape[1] <= 8 else None
+        a.plot(tt, uu[:, i], lw=0.8, ls=":" if free[i] else "-", color=_COLORS[i % len(_COLORS)], label=label)
     a.axhline(1.0, color="k", ls="--", lw=0.7, label="± effort limit")
     a.axhline(-1.0, color="k", ls="--", lw=0.7)
     a.set_xlabel("time t (s)")
-    a.set_ylabel("τ / effort limit")
+    a.set_ylabel("τ / effort limit (dotted: τ / peak)" if free.any() else "τ / effort limit")
     a.grid(True, alpha=0.3)
     _legend(a, outside=True)
     fig.suptitle(f"{title}: commanded torques relative to the effort limits ({uu.shape[1]} actuators)", fontsize=11)
