@@ -199,6 +199,7 @@ def track(robot, *, path: str = "circle", t_final: float = 20.0, dt: float = 0.0
         limits = np.asarray(robot.effort_limits, dtype=float)
         limits = np.where(np.isfinite(limits) & (limits > 0), limits, np.inf)
         peak = np.abs(tau).max(axis=0)
+        peak_late = np.abs(tau[late]).max(axis=0)
         converged = bool(np.all(band <= 0.1 * e_init.max()) and np.isfinite(e).all())
         P_shape, P_rank = _p_info(robot, q0)
         summary = {
@@ -208,9 +209,10 @@ def track(robot, *, path: str = "circle", t_final: float = 20.0, dt: float = 0.0
             "converged": converged, "max_initial_error": float(e_init.max()), "max_band": float(band.max()),
             "worst_coordinate": names[int(np.argmax(band))],
             "coordinates": [{"name": n, "initial": float(a), "band": float(b)} for n, a, b in zip(names, e_init, band)],
-            "actuators": [{"name": n, "peak_abs_tau": float(p), "limit": float(lim)}
-                          for n, p, lim in zip(robot.actuator_names, peak, limits)],
+            "actuators": [{"name": n, "peak_abs_tau": float(p), "peak_abs_tau_late": float(pl), "limit": float(lim)}
+                          for n, p, pl, lim in zip(robot.actuator_names, peak, peak_late, limits)],
             "over_limit": [n for n, p, lim in zip(robot.actuator_names, peak, limits) if p > lim],
+            "over_limit_late": [n for n, p, lim in zip(robot.actuator_names, peak_late, limits) if p > lim],
             "P_shape": list(P_shape), "P_rank": P_rank, "command": command,
         }
         io.write_npz(folder.path / "track.npz", t=t, q=res.q, eta=res.eta, tau=tau, e=e, xi=xi, xi_d=r.q)
@@ -261,12 +263,16 @@ def _report(s: dict[str, Any]) -> str:
     ]
     lines += [f"| {c['name']} | {c['initial']:.3g} | {c['band']:.3g} |" for c in s["coordinates"]]
     lines += ["", "Commanded torques (no saturation applied) vs the effort limits:", "",
-              "| actuator | peak abs(τ) (N·m or N) | limit | peak / limit |", "|---|---|---|---|"]
+              "| actuator | peak abs(τ) (N·m or N) | limit | peak / limit | peak / limit, last half |",
+              "|---|---|---|---|---|"]
     for a in s["actuators"]:
-        ratio = a["peak_abs_tau"] / a["limit"] if math.isfinite(a["limit"]) else float("nan")
-        lines.append(f"| {a['name']} | {a['peak_abs_tau']:.3g} | {a['limit']:.3g} | {ratio:.2f} |")
-    over = s["over_limit"]
-    lines += ["", f"Over their limit: {', '.join(over)}." if over else "Every actuator stays within its limit.", "",
+        lim = a["limit"] if math.isfinite(a["limit"]) else float("nan")
+        lines.append(f"| {a['name']} | {a['peak_abs_tau']:.3g} | {a['limit']:.3g} | {a['peak_abs_tau'] / lim:.2f} | "
+                     f"{a['peak_abs_tau_late'] / lim:.2f} |")
+    over, late = s["over_limit"], s["over_limit_late"]
+    lines += ["", f"Over their limit: {', '.join(over)}." if over else "Every actuator stays within its limit.",
+              (f"Over their limit in the last half: {', '.join(late)}." if late else
+               "In the last half (after the start's transient) every actuator stays within its limit."), "",
               "Figures: errors.png, torques.png, path.png" + ("; replay: replay.html." if s.get("replay") else "."), ""]
     if s.get("replay_skipped"):
         lines += [f"Replay skipped: {s['replay_skipped']}", ""]
