@@ -125,3 +125,16 @@ def test_mmdyn_track_bad_path_writes_nothing(tmp_path, capsys):
         main(["track", "omni", "--path", "spiral", "--out", str(tmp_path / "y")])
     assert exc.value.code == 2 and "invalid choice: 'spiral'" in capsys.readouterr().err
     assert not (tmp_path / "y").exists()
+
+
+def test_mmdyn_track_without_meshcat_says_why_there_is_no_replay(tmp_path, monkeypatch):
+    import sys
+
+    from mmdyn.reproduce.track import track
+
+    monkeypatch.setitem(sys.modules, "meshcat", None)
+    s = track(mmdyn.load("omni"), path="lissajous", t_final=0.5, dt=0.01, out=tmp_path / "o")
+    assert "replay" not in s and "meshcat is not installed" in s["replay_skipped"]
+    assert not (tmp_path / "o" / "replay.html").exists()
+    assert "Replay skipped: meshcat is not installed" in (tmp_path / "o" / "report.md").read_text()
+    assert s["law"].startswith("holonomic") and s["P_shape"] == [6, 6] and s["steps"] == 50
