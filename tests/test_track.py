@@ -138,3 +138,35 @@ def test_mmdyn_track_without_meshcat_says_why_there_is_no_replay(tmp_path, monke
     assert not (tmp_path / "o" / "replay.html").exists()
     assert "Replay skipped: meshcat is not installed" in (tmp_path / "o" / "report.md").read_text()
     assert s["law"].startswith("holonomic") and s["P_shape"] == [6, 6] and s["steps"] == 50
+
+
+def test_leader_follower_on_a_skid_base_with_3_arm_joints_against_the_formula():
+    """(14)-(18) written out by hand, per-joint arm gains; the forward dynamics of the wide
+    P (5×7, minimum-norm τ) give back that acceleration."""
+    robot = mmdyn.load(SKID, base="skid")
+    arm = [Harmonic.sin(0.1 * (j + 1), 0.7, 0.2 * j, 0.1) for j in range(3)]
+    ref = leader_follower_reference(circle((0.5, -0.2), 1.2, 0.8), arm)
+    kp, kd = np.array([90.0, 110.0, 130.0]), np.array([15.0, 21.0, 27.0])
+    c = ArmLeaderFollower(robot, ref, base_kp=(40.0, 60.0), base_k=(30.0, 70.0, 150.0), arm_kp=kp, arm_kd=kd)
+    rng = np.random.default_rng(13)
+    for _ in range(3):
+        q, eta = robot.random_state(rng, velocity_scale=0.5)
+        t = float(rng.uniform(0, 8))
+        s = ref(t)
+        x, y, th = robot.coordinates(q)[:3]
+        phi = robot.coordinates(q)[3:]
+        ex, ey = s.q[0] - x, s.q[1] - y
+        eth = np.angle(np.exp(1j * (s.q[2] - th)))
+        erx = np.cos(th) * ex + np.sin(th) * ey
+        ery = -np.sin(th) * ex + np.cos(th) * ey
+        a = np.empty(5)
+        a[0] = s.eta_dot[0] + 40.0 * (s.eta[0] - eta[0]) + 30.0 * erx
+        a[1] = s.eta_dot[1] + 60.0 * (s.eta[1] - eta[1]) + 70.0 * s.eta[0] * np.sin(eth) / eth * ery + 150.0 * eth
+        a[2:] = s.eta_dot[2:] + kd * (s.eta[2:] - eta[2:]) + kp * (s.q[3:] - phi)
+        np.testing.assert_allclose(c.acceleration(t, q, eta), a, rtol=1e-12, atol=1e-10)
+        np.testing.assert_allclose(robot.eta_dot(q, eta, c.command(t, q, eta)), a, rtol=1e-8, atol=1e-7)
+        # the reference: η_d = [v_d, θ̇_d, φ̇_d] consistent with q_d's derivative
+        h = 1e-6
+        dq = (ref(t + h).q - ref(t - h).q) / (2 * h)
+        np.testing.assert_allclose(dq[3:], s.eta[2:], atol=1e-7)
+        np.testing.assert_allclose([np.hypot(dq[0], dq[1]), dq[2]], s.eta[:2], atol=1e-6)
