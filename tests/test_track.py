@@ -170,3 +170,21 @@ def test_leader_follower_on_a_skid_base_with_3_arm_joints_against_the_formula():
         dq = (ref(t + h).q - ref(t - h).q) / (2 * h)
         np.testing.assert_allclose(dq[3:], s.eta[2:], atol=1e-7)
         np.testing.assert_allclose([np.hypot(dq[0], dq[1]), dq[2]], s.eta[:2], atol=1e-6)
+
+
+def test_holonomic_law_with_body_frame_velocities_matches_the_omni_papers_kernel():
+    robot = mmdyn.load("omni", base_velocity="body")
+    ref = omni_paper_reference(eta_frame="body")
+    generic, paper = HolonomicComputedTorque(robot, ref), OmniComputedTorque(robot, ref)
+    assert generic.body
+    rng = np.random.default_rng(14)
+    for _ in range(3):
+        q, eta = robot.random_state(rng)
+        np.testing.assert_allclose(generic.acceleration(2.1, q, eta), paper.acceleration(2.1, q, eta), atol=1e-12)
+    # the track reference in body frame: η_d,b = R(θ_d)ᵀ ξ̇_d,b and η̇_d,b its derivative
+    arm = [Harmonic.sin(0.2, 1.0, 0.0, 0.3) for _ in robot.independent_joints]
+    hr = holonomic_reference(circle((0.0, 0.0), 1.0, 0.5), arm, theta=Harmonic.sin(0.4, 0.9), eta_frame="body")
+    s, h = hr(1.7), 1e-6
+    np.testing.assert_allclose((hr(1.7 + h).eta - hr(1.7 - h).eta) / (2 * h), s.eta_dot, atol=1e-7)
+    c, sn = np.cos(s.q[2]), np.sin(s.q[2])
+    np.testing.assert_allclose(s.eta[:2], [c * s.qdot[0] + sn * s.qdot[1], -sn * s.qdot[0] + c * s.qdot[1]])
