@@ -1,0 +1,190 @@
+"""The papers' laws for any robot of their kind (mmdyn.control.generic) and ``mmdyn track``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import mmdyn
+from mmdyn.control import DiffGains, DiffLeaderFollower, OmniComputedTorque
+from mmdyn.control.generic import (
+    ArmLeaderFollower,
+    HolonomicComputedTorque,
+    holonomic_reference,
+    leader_follower_reference,
+)
+from mmdyn.exceptions import MmdynError
+from mmdyn.simulation import simulate
+from mmdyn.trajectories import Harmonic, circle, diff_paper_reference, omni_paper_reference
+from mmdyn.trajectories.diff import ArmGeometry
+
+SKID = Path(__file__).parent / "data" / "skid_arm.urdf"
+
+
+def test_holonomic_law_matches_the_omni_papers_kernel_and_gives_its_acceleration():
+    robot = mmdyn.load("omni")
+    ref = omni_paper_reference()
+    rng = np.random.default_rng(11)
+    generic, paper = HolonomicComputedTorque(robot, ref), OmniComputedTorque(robot, ref)
+    for _ in range(3):
+        q, eta = robot.random_state(rng)
+        t = float(rng.uniform(0, 10))
+        np.testing.assert_allclose(generic.acceleration(t, q, eta), paper.acceleration(t, q, eta), atol=1e-12)
+        tau = generic.command(t, q, eta)
+        # independent check: the forward dynamics give back the law's v = ξ̈_d + k_d ė + k_p e
+        xi = robot.coordinates(q)
+        s = ref(t)
+        e = s.q - xi
+        e[2] = np.angle(np.exp(1j * e[2]))
+        v = s.qddot + 1.5791 * e + 2.5133 * (s.qdot - eta)
+        np.testing.assert_allclose(robot.eta_dot(q, eta, tau), v, atol=1e-8)
+
+
+def test_leader_follower_matches_the_diff_papers_law_with_per_joint_gains():
+    robot = mmdyn.load("diff")
+    g = DiffGains.paper("circle")
+    ref = diff_paper_reference("circle", ArmGeometry.from_robot(robot))
+    generic = ArmLeaderFollower(robot, ref, base_kp=g.kp[:2], base_k=g.k[:3], arm_kp=g.k[3:], arm_kd=g.kp[2:])
+    paper = DiffLeaderFollower(robot, ref, g)
+    rng = np.random.default_rng(12)
+    for _ in range(3):
+        q, eta = robot.random_state(rng)
+        np.testing.assert_allclose(generic.acceleration(1.3, q, eta), paper.acceleration(1.3, q, eta), atol=1e-10)
+        np.testing.assert_allclose(generic.command(1.3, q, eta), paper.command(1.3, q, eta), rtol=1e-9, atol=1e-9)
+
+
+def test_wrong_kind_is_refused():
+    skid = mmdyn.load(SKID, base="skid")
+    with pytest.raises(MmdynError, match="holonomic"):
+        HolonomicComputedTorque(skid, None)
+    with pytest.raises(MmdynError, match="differential or skid"):
+        ArmLeaderFollower(mmdyn.load("omni"), None)
+
+
+def _converges(robot, controller, ref, t_final, dt):
+    s0 = ref(0.0)
+    q0 = robot.configuration(s0.q[0] - 0.1, s0.q[1] + 0.1, s0.q[2] + 0.1, s0.q[3:] + 0.1)
+    res = simulate(robot, controller, t_final=t_final, dt=dt, q0=q0, eta0=s0.eta)
+
+    def err(k):
+        e = controller.errors(float(res.t[k]), res.q[k], res.eta[k])
+        return max(np.abs(e["e"]).max(), np.abs(e.get("e_phi", np.zeros(1))).max())
+
+    return err(0), err(-1)
+
+
+def test_holonomic_closed_loop_converges():
+    robot = mmdyn.load("omni")
+    arm = [Harmonic.sin(0.2, 1.0, 0.0, 0.3) for _ in robot.independent_joints]
+    ref = holonomic_reference(circle((0.0, 0.0), 1.0, 0.5), arm)
+    e0, e1 = _converges(robot, HolonomicComputedTorque(robot, ref, kp=25.0, kd=10.0), ref, 3.0, 0.01)
+    assert e0 == pytest.approx(0.1) and e1 < e0 / 10
+
+
+def test_skid_leader_follower_closed_loop_converges():
+    robot = mmdyn.load(SKID, base="skid")  # P is 5×7 (4 wheels): minimum-norm torque
+    arm = [Harmonic.sin(0.2, 1.0, 0.0, 0.3) for _ in robot.independent_joints]
+    ref = leader_follower_reference(circle((0.0, 0.0), 1.0, 1.0), arm)  # v_d = 1 m/s
+    # the lateral error's slow pole is ≈ k2 v_d² / k3: k2 = 2 k3 gives ≈ 2 1/s
+    c = ArmLeaderFollower(robot, ref, base_k=(200.0, 400.0, 200.0))
+    e0, e1 = _converges(robot, c, ref, 3.0, 0.01)
+    assert e0 == pytest.approx(0.1) and e1 < e0 / 10
+
+
+def test_mmdyn_track_end_to_end_quick(tmp_path, capsys):
+    import json
+
+    from mmdyn.cli import main
+
+    out = tmp_path / "trk"
+    assert main(["track", str(SKID), "--base", "skid", "--quick", "--no-progress", "--out", str(out)]) == 0
+    assert "mmdyn track: skid_arm" in capsys.readouterr().out
+    for name in ("track.npz", "errors.png", "torques.png", "path.png", "summary.json", "report.md"):
+        assert (out / name).stat().st_size > 0, name
+    s = json.loads((out / "summary.json").read_text())
+    assert s["steps"] == 200 and s["P_shape"] == [5, 7] and s["P_rank"] == 5
+    coords = {c["name"]: c for c in s["coordinates"]}
+    assert coords["x"]["initial"] == pytest.approx(0.05) and coords["elbow_joint"]["initial"] == pytest.approx(0.02)
+    # the arm joints' linear loops (ω_n = 10 rad/s) settle within the 2 s quick run
+    assert all(coords[j]["band"] < 2e-3 for j in ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint"))
+    data = np.load(out / "track.npz")
+    assert data["e"].shape == (201, 6) and np.isfinite(data["tau"]).all()
+    assert "band after convergence" in (out / "report.md").read_text()
+
+
+def test_mmdyn_track_bad_path_writes_nothing(tmp_path, capsys):
+    from mmdyn.cli import main
+    from mmdyn.reproduce.track import track
+
+    with pytest.raises(MmdynError, match="unknown path 'spiral'"):
+        track(mmdyn.load("omni"), path="spiral", out=tmp_path / "x")
+    assert not (tmp_path / "x").exists()
+    with pytest.raises(SystemExit) as exc:  # argparse's choices: one line, status 2
+        main(["track", "omni", "--path", "spiral", "--out", str(tmp_path / "y")])
+    assert exc.value.code == 2 and "invalid choice: 'spiral'" in capsys.readouterr().err
+    assert not (tmp_path / "y").exists()
+
+
+def test_mmdyn_track_without_meshcat_says_why_there_is_no_replay(tmp_path, monkeypatch):
+    import sys
+
+    from mmdyn.reproduce.track import track
+
+    monkeypatch.setitem(sys.modules, "meshcat", None)
+    s = track(mmdyn.load("omni"), path="lissajous", t_final=0.5, dt=0.01, out=tmp_path / "o")
+    assert "replay" not in s and "meshcat is not installed" in s["replay_skipped"]
+    assert not (tmp_path / "o" / "replay.html").exists()
+    assert "Replay skipped: meshcat is not installed" in (tmp_path / "o" / "report.md").read_text()
+    assert s["law"].startswith("holonomic") and s["P_shape"] == [6, 6] and s["steps"] == 50
+
+
+def test_leader_follower_on_a_skid_base_with_3_arm_joints_against_the_formula():
+    """(14)-(18) written out by hand, per-joint arm gains; the forward dynamics of the wide
+    P (5×7, minimum-norm τ) give back that acceleration."""
+    robot = mmdyn.load(SKID, base="skid")
+    arm = [Harmonic.sin(0.1 * (j + 1), 0.7, 0.2 * j, 0.1) for j in range(3)]
+    ref = leader_follower_reference(circle((0.5, -0.2), 1.2, 0.8), arm)
+    kp, kd = np.array([90.0, 110.0, 130.0]), np.array([15.0, 21.0, 27.0])
+    c = ArmLeaderFollower(robot, ref, base_kp=(40.0, 60.0), base_k=(30.0, 70.0, 150.0), arm_kp=kp, arm_kd=kd)
+    rng = np.random.default_rng(13)
+    for _ in range(3):
+        q, eta = robot.random_state(rng, velocity_scale=0.5)
+        t = float(rng.uniform(0, 8))
+        s = ref(t)
+        x, y, th = robot.coordinates(q)[:3]
+        phi = robot.coordinates(q)[3:]
+        ex, ey = s.q[0] - x, s.q[1] - y
+        eth = np.angle(np.exp(1j * (s.q[2] - th)))
+        erx = np.cos(th) * ex + np.sin(th) * ey
+        ery = -np.sin(th) * ex + np.cos(th) * ey
+        a = np.empty(5)
+        a[0] = s.eta_dot[0] + 40.0 * (s.eta[0] - eta[0]) + 30.0 * erx
+        a[1] = s.eta_dot[1] + 60.0 * (s.eta[1] - eta[1]) + 70.0 * s.eta[0] * np.sin(eth) / eth * ery + 150.0 * eth
+        a[2:] = s.eta_dot[2:] + kd * (s.eta[2:] - eta[2:]) + kp * (s.q[3:] - phi)
+        np.testing.assert_allclose(c.acceleration(t, q, eta), a, rtol=1e-12, atol=1e-10)
+        np.testing.assert_allclose(robot.eta_dot(q, eta, c.command(t, q, eta)), a, rtol=1e-8, atol=1e-7)
+        # the reference: η_d = [v_d, θ̇_d, φ̇_d] consistent with q_d's derivative
+        h = 1e-6
+        dq = (ref(t + h).q - ref(t - h).q) / (2 * h)
+        np.testing.assert_allclose(dq[3:], s.eta[2:], atol=1e-7)
+        np.testing.assert_allclose([np.hypot(dq[0], dq[1]), dq[2]], s.eta[:2], atol=1e-6)
+
+
+def test_holonomic_law_with_body_frame_velocities_matches_the_omni_papers_kernel():
+    robot = mmdyn.load("omni", base_velocity="body")
+    ref = omni_paper_reference(eta_frame="body")
+    generic, paper = HolonomicComputedTorque(robot, ref), OmniComputedTorque(robot, ref)
+    assert generic.body
+    rng = np.random.default_rng(14)
+    for _ in range(3):
+        q, eta = robot.random_state(rng)
+        np.testing.assert_allclose(generic.acceleration(2.1, q, eta), paper.acceleration(2.1, q, eta), atol=1e-12)
+    # the track reference in body frame: η_d,b = R(θ_d)ᵀ ξ̇_d,b and η̇_d,b its derivative
+    arm = [Harmonic.sin(0.2, 1.0, 0.0, 0.3) for _ in robot.independent_joints]
+    hr = holonomic_reference(circle((0.0, 0.0), 1.0, 0.5), arm, theta=Harmonic.sin(0.4, 0.9), eta_frame="body")
+    s, h = hr(1.7), 1e-6
+    np.testing.assert_allclose((hr(1.7 + h).eta - hr(1.7 - h).eta) / (2 * h), s.eta_dot, atol=1e-7)
+    c, sn = np.cos(s.q[2]), np.sin(s.q[2])
+    np.testing.assert_allclose(s.eta[:2], [c * s.qdot[0] + sn * s.qdot[1], -sn * s.qdot[0] + c * s.qdot[1]])
