@@ -266,9 +266,12 @@ def _report(s: dict[str, Any]) -> str:
               "| actuator | peak abs(τ) (N·m or N) | limit | peak / limit | peak / limit, last half |",
               "|---|---|---|---|---|"]
     for a in s["actuators"]:
-        lim = a["limit"] if math.isfinite(a["limit"]) else float("nan")
-        lines.append(f"| {a['name']} | {a['peak_abs_tau']:.3g} | {a['limit']:.3g} | {a['peak_abs_tau'] / lim:.2f} | "
-                     f"{a['peak_abs_tau_late'] / lim:.2f} |")
+        if math.isfinite(a["limit"]):
+            lim = a["limit"]
+            lines.append(f"| {a['name']} | {a['peak_abs_tau']:.3g} | {lim:.3g} | {a['peak_abs_tau'] / lim:.2f} | "
+                         f"{a['peak_abs_tau_late'] / lim:.2f} |")
+        else:  # the URDF gives no effort limit
+            lines.append(f"| {a['name']} | {a['peak_abs_tau']:.3g} | none in the URDF | – | – |")
     over, late = s["over_limit"], s["over_limit_late"]
     lines += ["", f"Over their limit: {', '.join(over)}." if over else "Every actuator stays within its limit.",
               (f"Over their limit in the last half: {', '.join(late)}." if late else
