@@ -35,3 +35,15 @@ def test_bench_command_has_the_derivatives_switch():
     add_parsers(parser.add_subparsers())
     assert parser.parse_args(["bench", "diff", "--no-derivatives"]).no_derivatives is True
     assert parser.parse_args(["bench", "diff"]).no_derivatives is False
+    assert parser.parse_args(["bench", "--no-robots"]).no_robots is True
+
+
+def test_robot_step_table_covers_each_path():
+    """The per-robot step benchmark runs (a handful of steps) and says which path each takes."""
+    from mmdyn.perf.robots import bench_robot_steps, format_robot_steps
+
+    rows = bench_robot_steps(("diff", "skid_arm"), steps=3, repeat=1)
+    assert [r["robot"] for r in rows] == ["diff", "skid_arm"]
+    assert all(r["path"] == "compiled" and r["us_per_step"] > 0 for r in rows)
+    table = format_robot_steps(rows)
+    assert "diff" in table and "skid_arm" in table and "µs/step" in table

@@ -1,4 +1,4 @@
-"""``mmdyn bench [CASE ...] [--repeat N] [--json FILE] [--no-observer] [--no-derivatives]``."""
+"""``mmdyn bench [CASE ...] [--repeat N] [--json FILE] [--no-observer] [--no-derivatives] [--no-robots]``."""
 
 from __future__ import annotations
 
@@ -20,6 +20,8 @@ def add_parsers(sub) -> None:
                    help="skip the live observer's slowdown (a meshcat server streaming a stand-in loop)")
     p.add_argument("--no-derivatives", action="store_true",
                    help="skip the cost of the reduced dynamics' derivatives against one forward-dynamics call")
+    p.add_argument("--no-robots", action="store_true",
+                   help="skip the µs per simulation step of each robot (papers', TIAGo family, skid-steer)")
     p.set_defaults(func=cmd_bench)
 
 
@@ -47,6 +49,11 @@ def cmd_bench(args) -> int:
 
         res["derivatives"] = bench_derivatives(repeat=max(3, args.repeat))
         print(format_derivatives_table(res["derivatives"]))
+    if not args.no_robots:
+        from .robots import bench_robot_steps, format_robot_steps
+
+        res["robots"] = bench_robot_steps(repeat=max(3, args.repeat))
+        print(format_robot_steps(res["robots"]))
     if args.json:
         io.write_json(args.json, res)
     return 0

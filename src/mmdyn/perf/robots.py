@@ -1,0 +1,101 @@
+"""The cost of one simulation step per robot: the papers' robots and the ones nobody here
+modelled (TIAGo, TIAGo Dual, TIAGo Pro, a skid-steer URDF), on the path mmdyn takes for each.
+
+One RK4 + zero-order-hold step (``FastZOHStep`` where the robot's reduction has a compiled
+form, else the plain ``ZOHStep`` on the numpy path — rolling casters, for one, have no
+compiled form), from a seeded random state with zero torque, timed over ``steps`` steps per
+repetition; the median of ``repeat`` repetitions.  ``mmdyn bench`` prints the table;
+nothing asserts a time.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["ROBOTS", "bench_robot_steps", "format_robot_steps"]
+
+#: name → (how to load it: built-in name, or (erd package, file in it) / test file, load options)
+ROBOTS: dict[str, tuple[object, dict]] = {
+    "diff": ("diff", {}),
+    "omni": ("omni", {}),
+    "tiago": ("tiago", {}),
+    "tiago_dual": (("tiago_description", "robots/tiago_dual.urdf"), {}),
+    "tiago_pro": (("tiago_pro_description", "robots/tiago_pro.urdf"), {"base": "mecanum"}),
+    "skid_arm": ("tests/data/skid_arm.urdf", {"base": "skid"}),
+}
+
+
+def _load(name: str):
+    from .. import load
+    from ..description import MmdynWarning
+
+    where, options = ROBOTS[name]
+    if isinstance(where, tuple):
+        from example_robot_data.robots_loader import getModelPath
+
+        where = Path(getModelPath(where[0])).resolve() / where[0] / where[1]
+    elif str(where).endswith(".urdf"):  # a source checkout's tests/data: from the current folder or the checkout
+        found = [p for p in (Path.cwd() / str(where), Path(__file__).resolve().parents[3] / str(where)) if p.is_file()]
+        if not found:
+            return None
+        where = found[0]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MmdynWarning)
+        return load(str(where), **options)
+
+
+def bench_robot_steps(robots: Sequence[str] = tuple(ROBOTS), *, dt: float = 1e-3, steps: int = 200,
+                      repeat: int = 5, seed: int = 11) -> list[dict]:
+    """µs per simulation step for each robot (see the module docstring); a robot that cannot
+    be loaded here (no example-robot-data, an installed package without ``tests/``) is left out."""
+    from ..optional import available
+    from ..simulation import StateRate, ZOHStep
+    from ..simulation.fast import fast_step_for
+
+    rows = []
+    for name in robots:
+        if isinstance(ROBOTS[name][0], tuple) or name == "tiago":
+            if not available("example_robot_data"):
+                continue
+        robot = _load(name)
+        if robot is None:
+            continue
+        rate = StateRate(robot)
+        step = fast_step_for(robot, None, dt)
+        compiled = step is not None
+        if step is None:
+            step = ZOHStep(rate, dt)
+        rng = np.random.default_rng(seed)
+        q, eta = robot.random_state(rng, velocity_scale=0.1)
+        s0 = np.concatenate([rate.coords.from_q(q), eta])
+        tau = np.zeros(robot.nu)
+        step(s0.copy(), tau)  # warm-up (compiles the kernels on first use)
+        n = steps if compiled else max(5, steps // 20)  # the numpy path is ~100× slower per step
+        times = []
+        for _ in range(repeat):
+            s = s0.copy()
+            t0 = time.perf_counter()
+            for _ in range(n):
+                s = step(s, tau)
+            times.append((time.perf_counter() - t0) / n)
+        rows.append({"robot": name, "nv": robot.nv, "n_eta": robot.n_eta, "path": "compiled" if compiled else "numpy",
+                     "us_per_step": statistics.median(times) * 1e6, "dt": dt, "steps": n, "repeat": repeat})
+    return rows
+
+
+def format_robot_steps(rows: list[dict]) -> str:
+    """A plain-text table of :func:`bench_robot_steps`' rows."""
+    lines = [f"{'robot':<12}{'nv':>5}{'nη':>5}  {'path':<9}{'µs/step':>10}{'× real time at dt':>20}"]
+    for r in rows:
+        factor = r["dt"] / (r["us_per_step"] * 1e-6)
+        lines.append(f"{r['robot']:<12}{r['nv']:>5}{r['n_eta']:>5}  {r['path']:<9}{r['us_per_step']:>10.1f}"
+                     f"{factor:>14.1f} at {r['dt'] * 1e3:g} ms")
+    lines.append("one RK4 + ZOH step from a seeded random state, zero torque; median of "
+                 f"{rows[0]['repeat'] if rows else 0} repetitions (wall; numpy-path robots over fewer steps)")
+    return "\n".join(lines)
