@@ -5,6 +5,9 @@
 * :mod:`.omni` — the omni paper's law (33), closed loop (34), Table I gains.
 * :mod:`.diff` — the diff paper's law (14)-(18), errors (12)-(13), Tables 2-4 gains,
   stability conditions (30)-(31).
+* :mod:`.generic` — the papers' laws for any robot of their kind: (33) on any holonomic base
+  with any arm (:class:`HolonomicComputedTorque`), (14)-(18) on any differential or skid base
+  with per-joint arm gains (:class:`ArmLeaderFollower`), and their reference builders.
 """
 
 from .base import Controller, Model, check_gains, computed_torque, coordinate_indices
@@ -16,12 +19,15 @@ from .diff import (
     leader_follower_errors,
     stability_conditions,
 )
+from .generic import ArmLeaderFollower, HolonomicComputedTorque, holonomic_reference, leader_follower_reference
 from .omni import OmniComputedTorque, OmniGains, closed_loop_matrix
 
 __all__ = [
+    "ArmLeaderFollower",
     "Controller",
     "DiffGains",
     "DiffLeaderFollower",
+    "HolonomicComputedTorque",
     "Model",
     "OmniComputedTorque",
     "OmniGains",
@@ -31,6 +37,8 @@ __all__ = [
     "closed_loop_matrix",
     "computed_torque",
     "coordinate_indices",
+    "holonomic_reference",
+    "leader_follower_reference",
     "leader_follower_errors",
     "stability_conditions",
 ]
