@@ -34,10 +34,8 @@ import pytest
 
 import mmdyn
 from mmdyn.reduction import OmniDrive, PlanarBase, SkidSteer, SwedishDrive
-from mmdyn.simulation import TreeCoordinates
-from mmdyn.simulation.integrators import rk4_step
 
-from .helpers import random_states, rel_err
+from .helpers import energy_drift, random_states, rel_err
 
 DATA = Path(__file__).parent / "data"
 SKID = DATA / "skid_arm.urdf"
@@ -238,23 +236,6 @@ def test_planar_base_is_driven_by_body_frame_forces(kinds):
 
 # ---------------------------------------------------------------------------- dynamics
 
-def _energy_drift(robot, q0, eta0, t_end, dt):
-    coords = TreeCoordinates(robot)
-    n = coords.nx
-    tau = np.zeros(robot.nu)
-
-    def f(s):
-        q = coords.to_q(s[:n])
-        return np.concatenate([coords.rates(s[:n], robot.v(q, s[n:])), robot.eta_dot(q, s[n:], tau)])
-
-    s = np.concatenate([coords.from_q(q0), eta0])
-    E0 = sum(robot.energy(q0, eta0))
-    T0 = robot.energy(q0, eta0)[0]
-    drift = 0.0
-    for _ in range(int(round(t_end / dt))):
-        s = rk4_step(f, s, dt)
-        drift = max(drift, abs(sum(robot.energy(coords.to_q(s[:n]), s[n:])) - E0))
-    return drift / T0
 
 
 ENERGY = {  # (t_end, dt): dt large enough that the RK4 error is above round-off
@@ -271,8 +252,8 @@ def test_unforced_motion_conserves_energy_to_fourth_order(kinds, key):
     robot = kinds[key]
     q0, eta0 = random_states(robot, 1, seed=5, velocity_scale=0.5)[0]
     t_end, dt = ENERGY[key]
-    e1 = _energy_drift(robot, q0, eta0, t_end, dt)
-    e2 = _energy_drift(robot, q0, eta0, t_end, dt / 2)
+    e1 = energy_drift(robot, q0, eta0, t_end, dt)
+    e2 = energy_drift(robot, q0, eta0, t_end, dt / 2)
     assert e1 < 1e-3
     assert 11.0 < e1 / e2 < 22.0, (e1, e2)
 

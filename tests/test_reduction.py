@@ -10,9 +10,8 @@ import numpy as np
 import pytest
 
 import mmdyn
-from mmdyn.simulation import TreeCoordinates, rk4_step
 
-from .helpers import along, random_states, rel_err
+from .helpers import along, energy_drift, random_states, rel_err
 
 ROBOTS = ["diff", "omni", "omni_body", "tiago"]
 
@@ -118,31 +117,13 @@ def test_forward_and_inverse_dynamics_agree(robot):
         assert rel_err(Q, robot.reduced(q, eta).P @ tau) < 1e-9
 
 
-def _energy_drift(robot, q0, eta0, t_end, dt):
-    coords = TreeCoordinates(robot)
-    n = coords.nx
-    tau = np.zeros(robot.nu)
-
-    def f(s):
-        q = coords.to_q(s[:n])
-        return np.concatenate([coords.rates(s[:n], robot.v(q, s[n:])), robot.eta_dot(q, s[n:], tau)])
-
-    s = np.concatenate([coords.from_q(q0), eta0])
-    E0 = sum(robot.energy(q0, eta0))
-    T0 = robot.energy(q0, eta0)[0]
-    drift = 0.0
-    for _ in range(int(round(t_end / dt))):
-        s = rk4_step(f, s, dt)
-        q = coords.to_q(s[:n])
-        drift = max(drift, abs(sum(robot.energy(q, s[n:])) - E0))
-    return drift / T0
 
 
 @pytest.mark.parametrize("name,t_end", [("diff", 2.0), ("omni", 2.0), ("tiago", 0.5)])
 def test_unforced_reduced_motion_conserves_energy(robots, name, t_end):
     robot = robots[name]
     q0, eta0 = random_states(robot, 1, seed=12, velocity_scale=0.5)[0]
-    assert _energy_drift(robot, q0, eta0, t_end, 1e-3) < 1e-8
+    assert energy_drift(robot, q0, eta0, t_end, 1e-3) < 1e-8
 
 
 def test_energy_check_can_fail(diff):
@@ -157,7 +138,7 @@ def test_energy_check_can_fail(diff):
             t = diff.reduced(q, eta, coriolis_matrix=False)
             return np.linalg.solve(t.D, t.P @ tau - t.G)
 
-    assert _energy_drift(NoCoriolis(), q0, eta0, 1.0, 1e-3) > 1e-4
+    assert energy_drift(NoCoriolis(), q0, eta0, 1.0, 1e-3) > 1e-4
 
 
 # ------------------------------------------------------------------ wheel inertia: H
