@@ -161,6 +161,21 @@ def _radius(name, position, radius, cylinder_radii, child_links) -> float:
     )
 
 
+def _unicycle_block(d: np.ndarray, n: np.ndarray, c: float, wheels) -> tuple[np.ndarray, np.ndarray]:
+    """S and A of a base that moves along ``d`` and turns, with no velocity along ``n`` at the
+    point ``c`` (m) along ``d`` from the body origin (a differential base's axle, a skid
+    base's ICR line): η_b = [v, ω], S's wheel rows from each wheel's traction column over its
+    radius, A = [that lateral row; each wheel's rolling row]."""
+    base = np.array([[d[0], -c * n[0]], [d[1], -c * n[1]], [0.0, 1.0]])
+    wheel_rows = np.array([w.traction_column / w.radius for w in wheels]) @ base
+    k = len(wheels)
+    lateral = np.concatenate([[n[0], n[1], c], np.zeros(k)])
+    rolling = np.array(
+        [[*w.traction_column, *(-w.radius if m == i else 0.0 for m in range(k))] for i, w in enumerate(wheels)]
+    )
+    return np.vstack([base, wheel_rows]), np.vstack([lateral, rolling])
+
+
 class DifferentialDrive(VelocityMap):
     r"""A (2,0) differential-drive base: two standard wheels on a common axle.
 
@@ -210,14 +225,7 @@ class DifferentialDrive(VelocityMap):
         self.joints = (None, None)
         self.constant = True
         self.v_idx = np.array([*base_v_idx, w1.v_index, w2.v_index], dtype=int)
-        base = np.array([[d[0], -c1 * n[0]], [d[1], -c1 * n[1]], [0.0, 1.0]])
-        wheel_rows = np.array([w.traction_column / w.radius for w in wheels]) @ base
-        self._S = np.vstack([base, wheel_rows])
-        lateral = np.array([n[0], n[1], c1, 0.0, 0.0])
-        rolling = np.array(
-            [[*w.traction_column, *(-w.radius if k == i else 0.0 for k in range(2))] for i, w in enumerate(wheels)]
-        )
-        self._A = np.vstack([lateral, rolling])
+        self._S, self._A = _unicycle_block(d, n, c1, wheels)
 
     def S(self, q):
         return self._S
@@ -575,15 +583,7 @@ class SkidSteer(VelocityMap):
         self.constant = True
         self.v_idx = np.array([*base_v_idx, *(w.v_index for w in wheels)], dtype=int)
         c = self.icr_line
-        base = np.array([[d[0], -c * n[0]], [d[1], -c * n[1]], [0.0, 1.0]])
-        wheel_rows = np.array([w.traction_column / w.radius for w in wheels]) @ base
-        self._S = np.vstack([base, wheel_rows])
-        k = len(wheels)
-        icr = np.concatenate([[n[0], n[1], c], np.zeros(k)])
-        rolling = np.array(
-            [[*w.traction_column, *(-w.radius if m == i else 0.0 for m in range(k))] for i, w in enumerate(wheels)]
-        )
-        self._A = np.vstack([icr, rolling])
+        self._S, self._A = _unicycle_block(d, n, c, wheels)
 
     def S(self, q):
         return self._S
