@@ -32,6 +32,7 @@ KERNEL_MODULES = (
     "simulation/monitor.py",
     "control/omni.py",
     "control/diff.py",
+    "control/generic_kernels.py",
 )
 
 _STAMP = "mmdyn-kernels.sha256"

@@ -184,13 +184,14 @@ class Controller(ABC):
         """``(law, reference tables, pf, pi, lo, hi, model)`` for the compiled closed loop, or None.
 
         Available when the law is compiled, :meth:`prepare` has tabulated the reference and
-        the controller's model has a compiled reduction with a square, invertible input
-        map (computed torque in a kernel); ``model`` is that model (the loop checks that it
+        the controller's model has a compiled reduction whose input map P₀ has full row rank
+        (square and invertible, or wide: the minimum-norm torque through P₀⁺; computed torque
+        in a kernel); ``model`` is that model (the loop checks that it
         fits the plant).  ``lo``/``hi``: saturation bounds (±inf without limits).
         """
         fast = getattr(getattr(self.model, "dynamics", None), "fast", None)
         table = getattr(self, "_table", None)
-        if self.law_kernel is None or table is None or fast is None or not fast.square:
+        if self.law_kernel is None or table is None or fast is None or not getattr(fast, "right_inverse", fast.square):
             return None
         lim = np.full(self.nu, np.inf) if self.limits is None else self.limits
         tables = tuple(np.ascontiguousarray(getattr(table[0], f)) for f in self.law_fields)

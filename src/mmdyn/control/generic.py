@@ -1,4 +1,5 @@
-r"""The papers' laws for any robot of their kind (numpy; the general simulation loop).
+r"""The papers' laws for any robot of their kind (numpy references; compiled twins in
+:mod:`.generic_kernels` run the compiled closed loop).
 
 :mod:`.omni` and :mod:`.diff` hold the papers' laws with compiled kernels sized for the
 papers' robots (a 3-joint arm on an omni base; a 2-joint arm on a (2,0) base).  This module
@@ -37,6 +38,7 @@ from ..trajectories.harmonic import Harmonic
 from ..trajectories.planar import PlanarPath, heading
 from ..trajectories.sample import ReferenceSample, wrap_angle
 from .base import Controller, check_gains, computed_torque
+from .generic_kernels import holonomic_law, leader_follower_law
 
 __all__ = [
     "HOLONOMIC_KINDS",
@@ -154,6 +156,16 @@ class HolonomicComputedTorque(Controller):
         self.kd = check_gains(kd, n, "holonomic gains k_d")
         self.reference = reference
         self.body = getattr(robot.base_map, "frame", "world") == "body"
+        idx, cont = self.coordinate_layout
+        self.law_params = (np.concatenate([self.kp, self.kd]),
+                           np.concatenate([[int(self.body)], idx, cont]).astype(np.int64))  # fmt: skip
+        if idx.shape[0] != n:  # ξ and η not one-to-one (should not happen on these bases): numpy law only
+            self.law_kernel = None
+
+    #: the law, compiled (:func:`~.generic_kernels.holonomic_law`, the compiled closed loop's
+    #: law 2); :meth:`acceleration` below is its numpy reference, run by the general loop
+    law_kernel = staticmethod(holonomic_law)
+    law_fields = ("q", "qdot", "qddot")
 
     def world_rates(self, xi: np.ndarray, eta: np.ndarray) -> np.ndarray:
         """ξ̇ from η (η itself for world-frame η)."""
@@ -216,6 +228,16 @@ class ArmLeaderFollower(Controller):
         self.arm_kp = check_gains(arm_kp, n_arm, "leader-follower arm position gains") if n_arm else np.zeros(0)
         self.arm_kd = check_gains(arm_kd, n_arm, "leader-follower arm rate gains") if n_arm else np.zeros(0)
         self.reference = reference
+        idx, cont = self.coordinate_layout
+        self.law_params = (np.concatenate([self.base_kp, self.base_k, self.arm_kp, self.arm_kd]),
+                           np.concatenate([idx, cont]).astype(np.int64))  # fmt: skip
+        if idx.shape[0] != n_arm + 3:  # ξ = [x, y, θ, arm…] and η = [v, ω, arm…] do not match: numpy law only
+            self.law_kernel = None
+
+    #: the law, compiled (:func:`~.generic_kernels.leader_follower_law`, the compiled closed
+    #: loop's law 3); :meth:`acceleration` below is its numpy reference, run by the general loop
+    law_kernel = staticmethod(leader_follower_law)
+    law_fields = ("q", "eta", "eta_dot")
 
     def errors(self, t, q, eta):
         xi = self.robot.coordinates(q, check=False)

@@ -299,8 +299,12 @@ class Layout:
         head = [model.nv, model.nq, model.nv, m, nu, ix, iy, it, ic, len(iq1), len(iq2), len(rows)]
         self.ints = np.concatenate([head, iq1, jx1, iq2, jx2, ptr, rows]).astype(np.int64)
         P0 = np.ascontiguousarray(S0.T @ B)
-        self.square = P0.shape[0] == P0.shape[1] and np.linalg.matrix_rank(P0) == m
-        P0inv = np.linalg.inv(P0) if self.square else np.zeros((nu, m))
+        rank = np.linalg.matrix_rank(P0)
+        self.square = P0.shape[0] == P0.shape[1] and rank == m
+        #: P₀ has full row rank m (square, or wide: more actuators than η): ``fl`` holds a right
+        #: inverse (P₀⁻¹, or the pseudo-inverse P₀⁺: the minimum-norm computed torque, as lstsq)
+        self.right_inverse = rank == m and nu >= m
+        P0inv = np.linalg.inv(P0) if self.square else np.linalg.pinv(P0) if self.right_inverse else np.zeros((nu, m))
         self.fl = np.concatenate([vals, P0.ravel(), P0inv.ravel()])
         self.P0 = P0
         self.work = np.zeros(work_shape(m, model.nv))
@@ -323,6 +327,7 @@ class FastReduced:
         self._key: tuple[bytes, bytes] | None = None  # (q bytes, η bytes) of the memoised evaluation
         self._M = self._hfull = None
         self.square = self.layout.square
+        self.right_inverse = self.layout.right_inverse  # the compiled closed loop's computed torque
         self._tau = np.zeros(self.B.shape[1])
 
     # -------------------------------------------------------------- evaluation

@@ -30,6 +30,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..control.diff import _law as _diff_law
+from ..control.generic_kernels import holonomic_law as _holonomic_law
+from ..control.generic_kernels import leader_follower_law as _leader_follower_law
 from ..control.omni import _law as _omni_law
 from ..exceptions import MmdynError, SimulationDivergedError
 from ..reduction.fast import _M, _NQ, _NU, _NX, _project, _torque_projected, _work_views, kernel
@@ -39,7 +41,7 @@ __all__ = ["run_compiled", "LAWS"]
 
 #: The compiled laws the closed loop knows, by id (``ci[0]``).  (A compiled function passed as an
 #: argument costs several µs per call to dispatch; a static choice by id costs nothing.)
-LAWS = (_omni_law, _diff_law)
+LAWS = (_omni_law, _diff_law, _holonomic_law, _leader_follower_law)
 
 
 @kernel
@@ -60,8 +62,12 @@ def _control_record(M, hfull, k, ints, W, ref, cf, ci, rec, D, h, L, rhs, T):
     acc = W[_ROW_ACC, :m]
     if ci[0] == 0:
         _omni_law(q, eta, r[:w0], r[w0:w1], r[w1:], cf[2 * nu :], ci[3:], acc)
-    else:
+    elif ci[0] == 1:
         _diff_law(q, eta, r[:w0], r[w0:w1], r[w1:], cf[2 * nu :], ci[3:], acc)
+    elif ci[0] == 2:
+        _holonomic_law(q, eta, r[:w0], r[w0:w1], r[w1:], cf[2 * nu :], ci[3:], acc)
+    else:
+        _leader_follower_law(q, eta, r[:w0], r[w0:w1], r[w1:], cf[2 * nu :], ci[3:], acc)
     row = rec[k]
     cmd = row[n + nq + nu :]
     _project(M, hfull, ints, fl, D, h, T)

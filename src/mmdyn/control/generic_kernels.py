@@ -1,0 +1,94 @@
+r"""Compiled twins of the generic laws of :mod:`mmdyn.control.generic` (numba kernels).
+
+Each kernel follows the protocol of :meth:`mmdyn.control.Controller.compiled`:
+``law(q, eta, r0, r1, r2, pf, pi, out)`` writes the reduced acceleration ``a`` the law asks
+for into ``out`` (robot's η coordinates, ``out.shape[0] = n_η``), from the Pinocchio ``q``,
+the reduced velocity ``η``, the reference fields ``r0..r2`` at the time and the float and
+int parameters ``pf``, ``pi``.  The numpy methods
+:meth:`~mmdyn.control.generic.HolonomicComputedTorque.acceleration` and
+:meth:`~mmdyn.control.generic.ArmLeaderFollower.acceleration` stay the readable references
+(the general loop runs them; ``tests/test_generic_compiled.py`` checks the two agree to
+1e-12 and that the compiled closed loop gives the general loop's run).
+
+The minimal coordinates ξ = [x, y, θ, joints…] are read from ``q`` as
+:meth:`mmdyn.Robot.coordinates` does: ``x, y = q[0], q[1]``, ``θ = atan2(q[3], q[2])``, each
+independent joint at its q index (continuous joints from their cos/sin).  Heading errors are
+wrapped to (-π, π] as :func:`mmdyn.trajectories.sample.wrap_angle`.
+
+Self-contained on purpose (it imports only the ``kernel`` decorator and math).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..reduction.fast import kernel
+
+__all__ = ["holonomic_law", "leader_follower_law"]
+
+
+@kernel
+def holonomic_law(q, eta, rq, rqd, rqdd, pf, pi, out):
+    """The omni paper's (33) on any holonomic base: ``a = ξ̈_d + k_p e + k_d ė`` (world frame).
+
+    ``rq, rqd, rqdd`` = ξ_d, ξ̇_d, ξ̈_d (n = n_η each); ``pf = [k_p (n), k_d (n)]``;
+    ``pi = [body frame?, q index of each coordinate (n), continuous? (n)]``.  ė uses the
+    world-frame rates ξ̇ (η itself, or R(θ) η_b for body-frame η); for body-frame η the
+    result is ``a_b = R(θ)ᵀ v + θ̇ (dR(θ)ᵀ/dθ) ξ̇_b``.
+    """
+    n = out.shape[0]
+    body = pi[0] != 0
+    th = math.atan2(q[3], q[2])
+    c, s = math.cos(th), math.sin(th)
+    xd0, xd1 = eta[0], eta[1]
+    if body:
+        xd0, xd1 = c * eta[0] - s * eta[1], s * eta[0] + c * eta[1]
+    for i in range(n):
+        kp, kd = pf[i], pf[n + i]
+        if i == 0:
+            xi, xid = q[0], xd0
+        elif i == 1:
+            xi, xid = q[1], xd1
+        elif i == 2:
+            xi, xid = th, eta[2]
+        elif pi[1 + n + i] != 0:
+            j = pi[1 + i]
+            xi, xid = math.atan2(q[j + 1], q[j]), eta[i]
+        else:
+            xi, xid = q[pi[1 + i]], eta[i]
+        e = rq[i] - xi
+        if i == 2:
+            e = math.pi - (math.pi - e) % (2.0 * math.pi)
+        out[i] = rqdd[i] + kp * e + kd * (rqd[i] - xid)
+    if body:
+        v0, v1, w = out[0], out[1], eta[2]
+        out[0] = c * v0 + s * v1 + w * (-s * xd0 + c * xd1)
+        out[1] = -s * v0 + c * v1 - w * (c * xd0 + s * xd1)
+
+
+@kernel
+def leader_follower_law(q, eta, rq, reta, retad, pf, pi, out):
+    """The diff paper's (14)-(18) on any differential/skid base, each arm joint its own gains.
+
+    ``rq`` = q_d = [x_d, y_d, θ_d, arm…] (n_η + 1), ``reta``, ``retad`` = η_d, η̇_d (n_η);
+    ``pf = [k_p1, k_p2, k1, k2, k3, arm_kp (n_arm), arm_kd (n_arm)]``;
+    ``pi = [q index of each of the n_η + 1 coordinates, continuous? (n_η + 1)]``.
+    e_r = R(θ)ᵀ e (13), u1 = k1 e_rx, u2 = k2 v_d sinc(e_θ) e_ry + k3 e_θ, and per arm joint
+    ``a_j = φ̈_jd + arm_kd[j] ė_φj + arm_kp[j] e_φj``.
+    """
+    m = out.shape[0]
+    na = m - 2
+    nc = m + 1
+    th = math.atan2(q[3], q[2])
+    c, s = math.cos(th), math.sin(th)
+    ex, ey = rq[0] - q[0], rq[1] - q[1]
+    eth = math.pi - (math.pi - (rq[2] - th)) % (2.0 * math.pi)
+    erx, ery = c * ex + s * ey, -s * ex + c * ey
+    sinc = math.sin(eth) / eth if eth != 0.0 else 1.0
+    out[0] = retad[0] + pf[0] * (reta[0] - eta[0]) + pf[2] * erx
+    out[1] = retad[1] + pf[1] * (reta[1] - eta[1]) + pf[3] * reta[0] * sinc * ery + pf[4] * eth
+    for j in range(na):
+        k = 3 + j  # coordinate index of arm joint j
+        iq = pi[k]
+        phi = math.atan2(q[iq + 1], q[iq]) if pi[nc + k] != 0 else q[iq]
+        out[2 + j] = retad[2 + j] + pf[5 + na + j] * (reta[2 + j] - eta[2 + j]) + pf[5 + j] * (rq[k] - phi)
