@@ -112,6 +112,8 @@ def test_mmdyn_track_end_to_end_quick(tmp_path, capsys):
     data = np.load(out / "track.npz")
     assert data["e"].shape == (201, 6) and np.isfinite(data["tau"]).all()
     assert "band after convergence" in (out / "report.md").read_text()
+    # the skid URDF (wide P, full row rank) runs the compiled closed loop, and the report says so
+    assert s["loop"] == "compiled" and "compiled closed loop" in (out / "report.md").read_text()
 
 
 def test_mmdyn_track_bad_path_writes_nothing(tmp_path, capsys):

@@ -11,8 +11,11 @@ r"""``mmdyn track``: the kind's controller on any robot — a base path plus har
   differential and skid bases — the diff paper's leader-follower (14)-(18), base
   k_p = [50, 50], k1 = 200, k3 = 200, k2 = 2 k3 / v̄_d² (the lateral error's slow pole at
   ≈ 2 1/s for the path's mean speed v̄_d), arm position/rate gains 100 / 20 per joint;
-* a run (the general loop, RK4, no saturation: the commanded torques are compared with
-  the effort limits) from an offset start (5 cm, 0.05 rad on the base, 0.02 on each joint),
+* a run (RK4, no saturation: the commanded torques are compared with the effort limits)
+  from an offset start (5 cm, 0.05 rad on the base, 0.02 on each joint), on the compiled
+  closed loop where it applies (the laws' kernels, :mod:`mmdyn.control.generic_kernels`, on a
+  compiled reduction whose P₀ has full row rank: TIAGo, TIAGo Pro, the skid URDF), else the
+  general Python loop (rolling casters: TIAGo Dual); ``summary["loop"]`` says which,
 * and writes, through :class:`~mmdyn.io.OutputFolder`: ``track.npz`` (t, q, η, τ, errors),
   ``errors.png``, ``torques.png``, ``path.png``, ``replay.html`` (if meshcat is installed),
   ``summary.json`` and ``report.md`` (band after convergence per coordinate, peak |τ| vs
@@ -205,6 +208,7 @@ def track(robot, *, path: str = "circle", t_final: float = 20.0, dt: float = 0.0
         summary = {
             "robot": robot.name, "base_kind": robot.base_kind, "law": law_name, "path": path,
             "t_final_s": t_final, "dt_s": dt, "steps": n_steps, "wall_s": wall,
+            "loop": "compiled" if res.meta.get("loop") == "compiled" else "python",
             "us_per_step": 1e6 * wall / max(n_steps, 1),
             "converged": converged, "max_initial_error": float(e_init.max()), "max_band": float(band.max()),
             "worst_coordinate": names[int(np.argmax(band))],
@@ -251,7 +255,8 @@ def _report(s: dict[str, Any]) -> str:
            f"torque (null space of dimension {nu - s['P_rank']} left at zero)")
     lines += [
         f"Law: {s['law']}; {act}.",
-        f"Run: {s['t_final_s']:g} s at dt = {s['dt_s']:g} s ({s['steps']} RK4 steps, general loop), "
+        f"Run: {s['t_final_s']:g} s at dt = {s['dt_s']:g} s ({s['steps']} RK4 steps, "
+        f"{'compiled closed loop' if s.get('loop') == 'compiled' else 'general (Python) loop'}), "
         f"wall {s['wall_s']:.2f} s = {s['us_per_step']:.0f} µs/step.",
         "",
         f"**{'Converged' if s['converged'] else 'Did not converge'}**: largest band after convergence "
