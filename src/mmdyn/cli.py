@@ -62,6 +62,10 @@ def add_robot_options(p: argparse.ArgumentParser) -> None:
                         "environment, any file); by default it is expanded under restricted, bounded rules")
     p.add_argument("--package-dir", action="append", metavar="DIR",
                    help="a folder in which to find package:// meshes (repeatable)")
+    p.add_argument("--ee-frame", metavar="FRAME",
+                   help="the end-effector frame traced and drawn (default: a guess — 'end_effector', else a "
+                        "frame named like tcp/grasp/ee/tool/gripper/flange/hand, else the last frame of the "
+                        "longest chain; `mmdyn info` says which)")
 
 
 def _lock_joint(text: str) -> tuple[str, float]:
@@ -107,6 +111,7 @@ def load_robot(args):
         lock_joints=dict(getattr(args, "lock_joint", None) or []) or None,
         trusted=bool(getattr(args, "trust_xacro", False)),
         package_dirs=getattr(args, "package_dir", None),
+        ee_frame=getattr(args, "ee_frame", None),
     )
 
 
@@ -142,6 +147,8 @@ def cmd_info(args) -> int:
         print(f"    locked: {lk['joint']} at {lk['position']:g} ({lk['reason']})")
     for m in info.get("mimic_joints", []):
         print(f"    mimic: {m['joint']} = {m['multiplier']:g}·{m['primary']} + {m['offset']:g}")
+    ee = info["end_effector"]
+    print(f"  end effector: {ee['frame']} ({ee['how']})")
     print("  joints (Pinocchio order):")
     for j in info["joints"]:
         print(f"    {j['name']:<28} {j['type']:<22} nq={j['nq']} nv={j['nv']}  {j['role']}")

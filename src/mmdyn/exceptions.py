@@ -16,6 +16,7 @@ __all__ = [
     "ParameterError",
     "NonPhysicalInertiaError",
     "JointNotFoundError",
+    "FrameNotFoundError",
     "BaseDetectionError",
     "DimensionError",
     "InvalidStateError",
@@ -119,6 +120,25 @@ class JointNotFoundError(MmdynError, KeyError):
             f"{_did_you_mean(self.name, self.available)} "
             f"Joints of the model: {', '.join(self.available)}."
         )
+
+
+class FrameNotFoundError(MmdynError, KeyError):
+    """A frame name (``ee_frame=``) that the model does not have; suggests close names."""
+
+    def __init__(self, name: str, available: Iterable[str], links: Iterable[str] = ()):
+        self.name = name
+        self.available = list(available)
+        self.links = list(links)
+        super().__init__(name)
+
+    def __str__(self) -> str:
+        hint = _did_you_mean(self.name, self.available)
+        if not hint:  # no close spelling: the link frames whose words it shares, else a few link frames
+            words = {w for w in self.name.lower().replace("-", "_").split("_") if len(w) > 1}
+            near = [n for n in self.links if words & set(n.lower().split("_"))][:6] or self.links[-6:]
+            hint = f" Close candidates: {', '.join(repr(n) for n in near)}." if near else ""
+        return (f"no frame named {self.name!r} in the model (ee_frame=, --ee-frame).{hint} "
+                f"`mmdyn info ROBOT --json` lists the frames under \"frames\"; omit ee_frame for the documented guess.")
 
 
 class BaseDetectionError(MmdynError):

@@ -110,6 +110,7 @@ def load(
     lock_joints: Mapping[str, float] | None = None,
     suspension: str = "lock",
     casters: str = "rolling",
+    ee_frame: str | None = None,
 ) -> MobileManipulator:
     """Load a mobile manipulator.
 
@@ -162,6 +163,12 @@ def load(
             velocities; their inertia counted; the compiled path does not apply);
             ``"lock"``: fixed at angle 0 (their mass rides on the base, their swivel/spin
             inertia and rolling constraint are neglected).
+        ee_frame: the end-effector frame's name (traces, figures, IK): any frame of the
+            model; default a documented guess (``end_effector``, else a frame named like
+            a TCP/grasp/ee/tool/gripper/flange/hand, else the last frame of the longest
+            chain; :mod:`mmdyn.description.end_effector`).  ``robot.ee_frame`` holds it and
+            ``robot.ee_frame_how`` how it was chosen; an unknown name raises
+            :class:`~mmdyn.exceptions.FrameNotFoundError` with close candidates.
     """
     desc = describe(robot, params=params, strict_inertia=strict_inertia, trusted=trusted,
                     allow_nonphysical=allow_nonphysical, package_dirs=package_dirs)
@@ -178,6 +185,7 @@ def load(
         lock_joints=lock_joints,
         suspension=suspension,
         casters=casters,
+        ee_frame=ee_frame,
     )
 
 
@@ -226,6 +234,7 @@ class MobileManipulator:
         lock_joints: Mapping[str, float] | None = None,
         suspension: str = "lock",
         casters: str = "rolling",
+        ee_frame: str | None = None,
     ):
         from .description.passive import lock_joints as _lock
         from .description.passive import mimic_specs
@@ -240,6 +249,11 @@ class MobileManipulator:
         self.data = self.model.createData()
         model = self.model
         self.joint_names: tuple[str, ...] = tuple(model.names[j] for j in range(2, model.njoints))
+        from .description.end_effector import choose_end_effector
+
+        #: the end-effector frame (``ee_frame=``, else the guess of :mod:`mmdyn.description.end_effector`)
+        #: and how it was chosen
+        self.ee_frame, self.ee_frame_how = choose_end_effector(model, ee_frame)
 
         kind, wheel_names, how = self._resolve_base(base, wheel_joints)
         self.base_kind = kind
@@ -850,6 +864,8 @@ class MobileManipulator:
                 {"joint": n, "effort_limit": (None if not np.isfinite(lim) else float(lim))}
                 for n, lim in zip(self.actuator_names, self.effort_limits)
             ],
+            "end_effector": {"frame": self.ee_frame, "how": self.ee_frame_how},
+            "frames": [f.name for f in model.frames if f.type in (pin.FrameType.BODY, pin.FrameType.OP_FRAME)],
             "unused_wheel_like_joints": list(self.unused_wheel_like),
             "ignored_transmissions": [
                 {"joint": n, "reason": "the URDF makes this joint fixed: its transmission drives nothing"}

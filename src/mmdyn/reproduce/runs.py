@@ -154,10 +154,14 @@ class Context:
 
 
 def ee_positions(
-    robot, qs: np.ndarray, frame: str = "end_effector", max_points: int = 3000
+    robot, qs: np.ndarray, frame: str | None = None, max_points: int = 3000
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(row indices, world positions (m)) of ``frame`` along configurations ``qs`` (thinned)."""
+    """(row indices, world positions (m)) of ``frame`` (default: the robot's end effector,
+    ``robot.ee_frame``) along configurations ``qs`` (thinned)."""
     import pinocchio as pin
+
+    if frame is None:
+        frame = getattr(robot, "ee_frame", None) or "end_effector"
 
     k = max(1, int(np.ceil(len(qs) / max_points)))
     idx = np.arange(0, len(qs), k)

@@ -16,8 +16,11 @@ r"""``mmdyn track``: the kind's controller on any robot — a base path plus har
   closed loop where it applies (the laws' kernels, :mod:`mmdyn.control.generic_kernels`, on a
   compiled reduction whose P₀ has full row rank: TIAGo, TIAGo Pro, the skid URDF), else the
   general Python loop (rolling casters: TIAGo Dual); ``summary["loop"]`` says which,
-* and writes, through :class:`~mmdyn.io.OutputFolder`: ``track.npz`` (t, q, η, τ, errors),
-  ``errors.png``, ``torques.png``, ``path.png``, ``replay.html`` (if meshcat is installed),
+* the end effector's trace — the robot's ``ee_frame`` (``--ee-frame``, else the guess of
+  :mod:`mmdyn.description.end_effector`) — actual and at ξ_d(t) (thinned to 3000 points);
+* and writes, through :class:`~mmdyn.io.OutputFolder`: ``track.npz`` (t, q, η, τ, errors,
+  the end-effector traces ``ee_rows``, ``ee``, ``ee_d``), ``errors.png``, ``torques.png``,
+  ``path.png`` (base and end effector from above), ``replay.html`` (if meshcat is installed),
   ``summary.json`` and ``report.md`` (band after convergence per coordinate, peak |τ| vs
   limits, wall time, µs/step).
 
@@ -105,7 +108,7 @@ def _controller(robot, path, arm):
     raise MmdynError(f"mmdyn track has no law for a {kind} base; kinds with a law: {kinds}")
 
 
-def _figures(folder: Path, t, e, names, tau, act, limits, xy, xy_d, title):
+def _figures(folder: Path, t, e, names, tau, act, limits, xy, xy_d, title, ee=None, ee_d=None, ee_name=None):
     from .figures import _COLORS, _figure, _legend, _save, _thin
 
     fig = _figure(11, 7)
@@ -155,6 +158,9 @@ def _figures(folder: Path, t, e, names, tau, act, limits, xy, xy_d, title):
     a.plot(xy_d[:, 0], xy_d[:, 1], "k--", lw=0.9, label="desired")
     a.plot(xy[:, 0], xy[:, 1], color="tab:blue", lw=0.9, label="actual")
     a.plot(xy[0, 0], xy[0, 1], "o", color="tab:blue", ms=4, label="start")
+    if ee is not None:  # the end effector seen from above
+        a.plot(ee_d[:, 0], ee_d[:, 1], ls="--", color="tab:red", lw=0.8, label=f"{ee_name}, desired")
+        a.plot(ee[:, 0], ee[:, 1], color="tab:orange", lw=0.8, label=f"{ee_name}, actual")
     a.set_xlabel("x (m)")
     a.set_ylabel("y (m)")
     a.set_aspect("equal")
@@ -219,16 +225,25 @@ def track(robot, *, path: str = "circle", t_final: float = 20.0, dt: float = 0.0
             "over_limit_late": [n for n, p, lim in zip(robot.actuator_names, peak_late, limits) if p > lim],
             "P_shape": list(P_shape), "P_rank": P_rank, "command": command,
         }
-        io.write_npz(folder.path / "track.npz", t=t, q=res.q, eta=res.eta, tau=tau, e=e, xi=xi, xi_d=r.q)
+        ee_rows, ee, ee_d = _ee_trace(robot, np.asarray(res.q), r.q)
+        summary["ee_frame"], summary["ee_frame_how"] = robot.ee_frame, robot.ee_frame_how
+        if ee is not None:
+            late_rows = ee_rows >= np.flatnonzero(late)[0]
+            summary["ee_error_late_m"] = float(np.linalg.norm(ee[late_rows] - ee_d[late_rows], axis=1).max())
+        extra = {} if ee is None else {"ee_rows": ee_rows, "ee": ee, "ee_d": ee_d}
+        io.write_npz(folder.path / "track.npz", t=t, q=res.q, eta=res.eta, tau=tau, e=e, xi=xi, xi_d=r.q, **extra)
         title = f"{robot.name} ({robot.base_kind}), {path}"
-        _figures(folder.path, t, e, names, tau, list(robot.actuator_names), limits, xi[:, :2], r.q[:, :2], title)
+        _figures(folder.path, t, e, names, tau, list(robot.actuator_names), limits, xi[:, :2], r.q[:, :2], title,
+                 ee, ee_d, robot.ee_frame)
         if available("meshcat"):
             from ..viz import save_replay
 
             z = np.zeros((len(t), 1))
+            paths = {"base_desired": np.hstack([r.q[:, :2], z])}
+            if ee is not None:
+                paths["ee_desired"] = ee_d
             try:
-                save_replay(robot, t, res.q, folder.path / "replay.html",
-                            paths={"base_desired": np.hstack([r.q[:, :2], z])}, title=title)
+                save_replay(robot, t, res.q, folder.path / "replay.html", paths=paths, title=title)
                 summary["replay"] = "replay.html"
             except MmdynError as exc:  # e.g. meshes not on disk: the run's results still stand
                 summary["replay_skipped"] = str(exc)
@@ -237,6 +252,19 @@ def track(robot, *, path: str = "circle", t_final: float = 20.0, dt: float = 0.0
         io.write_json(folder.path / "summary.json", summary)
         io.write_text(folder.path / "report.md", _report(summary))
     return summary
+
+
+def _ee_trace(robot, qs: np.ndarray, xi_d: np.ndarray, max_points: int = 3000):
+    """(rows, actual, desired) world positions (m) of ``robot.ee_frame`` along the run, thinned to
+    ``max_points``; the desired one is the frame at ξ_d(t) (dependent joints closed); all None
+    without an end-effector frame."""
+    from .runs import ee_positions
+
+    if robot.ee_frame is None:
+        return None, None, None
+    rows, ee = ee_positions(robot, qs, robot.ee_frame, max_points=max_points)
+    qd = np.array([robot.configuration(*xi_d[k, :3], xi_d[k, 3:]) for k in rows])
+    return rows, ee, ee_positions(robot, qd, robot.ee_frame, max_points=len(rows))[1]
 
 
 def _p_info(robot, q) -> tuple[tuple[int, int], int]:
@@ -258,6 +286,10 @@ def _report(s: dict[str, Any]) -> str:
         f"Run: {s['t_final_s']:g} s at dt = {s['dt_s']:g} s ({s['steps']} RK4 steps, "
         f"{'compiled closed loop' if s.get('loop') == 'compiled' else 'general (Python) loop'}), "
         f"wall {s['wall_s']:.2f} s = {s['us_per_step']:.0f} µs/step.",
+        "",
+        *([f"End effector: frame `{s['ee_frame']}` ({s['ee_frame_how']}; `--ee-frame` to choose); its position "
+           f"error over the last half ≤ {s['ee_error_late_m']:.3g} m (path.png: seen from above)."]
+          if s.get("ee_error_late_m") is not None else []),
         "",
         f"**{'Converged' if s['converged'] else 'Did not converge'}**: largest band after convergence "
         f"(max |e| over the last half) {s['max_band']:.3g} ({s['worst_coordinate']}), largest initial error "

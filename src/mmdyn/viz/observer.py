@@ -56,8 +56,8 @@ class MeshcatObserver:
             the environment variable ``MMDYN_MESHCAT_HOST``).
 
     ``url`` is the page to open.  Paths drawn at ``start``: ``info["paths"]``, named
-    (N, 3) arrays of world points; traces drawn as the run goes: ``"ee_actual"`` (frame
-    ``end_effector``, if the model has it) and ``"base_actual"``.
+    (N, 3) arrays of world points; traces drawn as the run goes: ``"ee_actual"`` (the
+    robot's end-effector frame, ``robot.ee_frame``, if it has one) and ``"base_actual"``.
     """
 
     #: Largest fraction of wall time spent drawing.

@@ -78,7 +78,8 @@ class RobotScene:
         self.viz.loadViewerModel(rootNodeName=f"{ROOT}/robot")
         model = robot.model
         self._data = model.createData()
-        self.ee_frame = model.getFrameId("end_effector") if model.existFrame("end_effector") else None
+        ee = getattr(robot, "ee_frame", "end_effector")  # the robot's (ee_frame=, else its guess)
+        self.ee_frame = model.getFrameId(ee) if ee is not None and model.existFrame(ee) else None
         self.centre = np.zeros(3)  # world point drawn at the origin of the display
         self.eye = np.array([3.0, 0.0, 1.0])  # camera position relative to it (world axes)
         self.fov = 75.0  # the camera's vertical field of view (degrees)
@@ -100,7 +101,7 @@ class RobotScene:
         return [(name, viz.visual_data.oMg[i].homogeneous) for i, name in enumerate(self._node_names)]
 
     def ee_position(self, q) -> np.ndarray | None:
-        """World position of the frame ``end_effector`` (None if the model has none)."""
+        """World position of the robot's end-effector frame (``robot.ee_frame``; None if none)."""
         if self.ee_frame is None:
             return None
         model, data = self.robot.model, self._data
