@@ -149,13 +149,13 @@ MUTANTS: tuple[Mutant, ...] = (
     M("drift-check-off", "simulation/monitor.py", ("if abs(acc) > mon[1]:", "if abs(acc) > 1e3 * mon[1]:"), NETS,
       "the compiled loop-closure drift check 1000× too loose"),
     # --- metrics
-    M("band-window-omni", "reproduce/metrics.py", ("late = result.t >= scn.t_conv\n    band",
+    M("band-window-omni", "cases/metrics.py", ("late = result.t >= scn.t_conv\n    band",
                                                    "late = result.t > scn.t_conv\n    band"),
       ("test_safety_nets.py", "test_reproduce.py"), "the omni band window drops its first sample"),
-    M("band-window-diff", "reproduce/metrics.py", ("late = result.t >= scn.t_conv\n    defined",
+    M("band-window-diff", "cases/metrics.py", ("late = result.t >= scn.t_conv\n    defined",
                                                    "late = result.t >= 0.0\n    defined"),
       ("test_safety_nets.py", "test_reproduce.py"), "the diff bands taken over the whole run"),
-    M("torque-window", "reproduce/metrics.py", ("late = result.t >= after", "late = result.t >= 0.0"),
+    M("torque-window", "cases/metrics.py", ("late = result.t >= after", "late = result.t >= 0.0"),
       ("test_safety_nets.py", "test_reproduce.py"), "the late torque peak taken over the whole run"),
     # --- computed torque on a non-compiled model
     M("ct-drop-G", "control/base.py", ("rhs = red.D @ a + red.h", "rhs = red.D @ a + red.Ceta"), CL,

@@ -182,8 +182,8 @@ def test_controllers_refuse_the_wrong_robot(diff, omni):
 
 def test_diff_scalar_acceleration_matches_the_vectorised_errors():
     """DiffLeaderFollower.acceleration (scalar fast path) = the law written with leader_follower_errors."""
+    from mmdyn.cases.scenarios import scenario
     from mmdyn.control.diff import _sinc, leader_follower_errors
-    from mmdyn.reproduce.scenarios import scenario
 
     scn = scenario("diff-circle")
     ctl = scn.controller()

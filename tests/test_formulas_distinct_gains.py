@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 import mmdyn
+from mmdyn.cases.stability import lyapunov_values, omni_lyapunov
 from mmdyn.control import DiffGains, DiffLeaderFollower, OmniGains, closed_loop_matrix, stability_conditions
-from mmdyn.reproduce.stability import lyapunov_values, omni_lyapunov
 from mmdyn.trajectories import ArmGeometry, diff_paper_reference
 
 KP = [43.7, 38.3, 51.1, 47.9]

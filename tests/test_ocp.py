@@ -178,7 +178,7 @@ def test_infeasible_box_is_refused_before_solving(omni, diff):
     with pytest.raises(InfeasibleBoxError, match=r"q3_joint needs \|τ\| = 0\.0245"):
         check_box(omni, q0, 0.01)
     assert np.allclose(check_box(omni, q0, 3.0)[:3], 0, atol=1e-12)
-    from mmdyn.reproduce.scenarios import DiffScenario
+    from mmdyn.cases.scenarios import DiffScenario
 
     scn = DiffScenario("circle", diff, quick=True)
     mpc = MPCController(diff, scn.reference, dt=0.005, limits=[20, 20, 5, 5], settings=MPCSettings(horizon=2))
@@ -189,7 +189,7 @@ def test_infeasible_box_is_refused_before_solving(omni, diff):
 
 
 def test_non_convergence_is_a_counted_event(omni):
-    from mmdyn.reproduce.scenarios import OmniScenario
+    from mmdyn.cases.scenarios import OmniScenario
 
     scn = OmniScenario(omni, quick=True)
     st = MPCSettings(horizon=3, max_iter=1, th_stop=1e-12)
@@ -209,7 +209,7 @@ def test_non_convergence_is_a_counted_event(omni):
 
 
 def test_mpc_closed_loop_converges_on_diff(diff):
-    from mmdyn.reproduce.scenarios import DiffScenario
+    from mmdyn.cases.scenarios import DiffScenario
 
     scn = DiffScenario("circle", diff, quick=True)
     mpc = MPCController(diff, scn.reference, dt=0.005, limits=diff.effort_limits,
@@ -223,7 +223,7 @@ def test_mpc_closed_loop_converges_on_diff(diff):
 
 
 def test_mpc_closed_loop_converges_on_omni(omni):
-    from mmdyn.reproduce.scenarios import OmniScenario
+    from mmdyn.cases.scenarios import OmniScenario
 
     scn = OmniScenario(omni, quick=True)
     mpc = MPCController(omni, scn.reference, dt=0.005, limits=3.0,

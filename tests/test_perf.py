@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from mmdyn.cases.scenarios import scenario
 from mmdyn.perf import StraightModel, reference_run
-from mmdyn.reproduce.scenarios import scenario
 from mmdyn.simulation import TreeCoordinates, simulate
 from mmdyn.simulation.fast import FastZOHStep
 from mmdyn.simulation.step import StateRate, ZOHStep
@@ -150,7 +150,7 @@ def test_benchmark_runs_and_reports_against_the_targets():
 def omni_perturbed():
     """The omni robot with every body's mass and inertia 10 % off (signs seeded)."""
     import mmdyn
-    from mmdyn.reproduce.robustness import perturbed_params
+    from mmdyn.cases.perturb import perturbed_params
 
     robot = scenario("omni").robot
     return mmdyn.load("omni", params=perturbed_params(robot)[0])

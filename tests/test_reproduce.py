@@ -15,13 +15,13 @@ import numpy as np
 import pytest
 
 import mmdyn
+from mmdyn.cases.perturb import perturbed_params
+from mmdyn.cases.scenarios import DiffScenario, OmniScenario
+from mmdyn.cases.stability import linear_closed_loop, lyapunov_values, omni_lyapunov
 from mmdyn.cli import main
 from mmdyn.control import stability_conditions
 from mmdyn.exceptions import UnknownCaseError
 from mmdyn.reproduce import CASES, resolve_cases
-from mmdyn.reproduce.robustness import perturbed_params
-from mmdyn.reproduce.scenarios import DiffScenario, OmniScenario
-from mmdyn.reproduce.stability import linear_closed_loop, lyapunov_values, omni_lyapunov
 from mmdyn.simulation import simulate, simulate_continuous
 
 

@@ -15,10 +15,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from mmdyn.cases.metrics import diff_metrics, omni_metrics, torque_metrics
 from mmdyn.control import DiffGains, OmniComputedTorque, OmniGains
 from mmdyn.exceptions import SimulationDivergedError
 from mmdyn.reduction import ReducedDynamics
-from mmdyn.reproduce.metrics import diff_metrics, omni_metrics, torque_metrics
 from mmdyn.simulation import DivergenceMonitor, StateRate, TreeCoordinates, ZOHStep, simulate
 from mmdyn.simulation.fast import FastZOHStep
 from mmdyn.trajectories import omni_paper_reference

@@ -20,6 +20,7 @@ import numpy as np
 import psutil
 import pytest
 
+from mmdyn.cases.perturb import PERTURBATION_SEED, perturbed_params
 from mmdyn.cli import build_parser, main
 from mmdyn.exceptions import (
     FolderBusyError,
@@ -29,7 +30,6 @@ from mmdyn.exceptions import (
     UnknownCaseError,
     UnknownParameterError,
 )
-from mmdyn.reproduce.robustness import PERTURBATION_SEED, perturbed_params
 from mmdyn.sweep import InProcessExecutor, SweepSpec, parse_grid, parse_random, read_rows, run_sweep, tune
 from mmdyn.sweep.table import FolderLock, ResultsTable
 

@@ -97,6 +97,10 @@ def merge_params(defaults: Mapping[str, Any], overrides: Mapping[str, Any], *, w
     return out
 
 
+#: Built-in robots whose arm is the omni paper's parallelogram with three omni wheels (checked below).
+_PARALLELOGRAM_ROBOTS = frozenset({"omni"})
+
+
 def check_params(params: Mapping[str, Any], reference: Mapping[str, Any], *, source: str) -> None:
     """Check ``params`` against the shape of ``reference`` (the robot's default file).
 
@@ -106,7 +110,7 @@ def check_params(params: Mapping[str, Any], reference: Mapping[str, Any], *, sou
     """
     _check_shape(params, reference, source, "")
     robot = params.get("robot")
-    if robot == "omni":
+    if robot in _PARALLELOGRAM_ROBOTS:
         arm = params["arm"]
         if not math.isclose(arm["l3"], arm["l1"], rel_tol=1e-12, abs_tol=0.0):
             raise ParameterError(

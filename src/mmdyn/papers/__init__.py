@@ -18,16 +18,19 @@ from .omni import PaperOmniModel
 __all__ = ["diff", "omni", "PaperDiffModel", "PaperOmniModel", "paper_model"]
 
 
+#: built-in robot name → its paper's printed model
+_MODELS = {"diff": PaperDiffModel, "omni": PaperOmniModel}
+
+
 def paper_model(robot):
     """The printed model matching ``robot`` (diff or omni), in the robot's η coordinates."""
     from ..exceptions import MmdynError
 
     params = robot.description.params
     name = (params or {}).get("robot")
-    if name == "diff":
-        return PaperDiffModel(robot)
-    if name == "omni":
-        return PaperOmniModel(robot)
+    model = _MODELS.get(name)
+    if model is not None:
+        return model(robot)
     raise MmdynError(
         f"no paper model for robot {robot.name!r}: the papers describe the built-in 'diff' and 'omni' robots"
     )

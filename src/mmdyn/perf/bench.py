@@ -43,7 +43,7 @@ CASES = {
 
 
 def _scenario(name: str):
-    from ..reproduce.scenarios import scenario
+    from ..cases.scenarios import scenario
 
     return scenario(name)
 

@@ -1,10 +1,9 @@
 """Reproduce both papers: ``mmdyn reproduce [CASE…] [--out DIR] [--quick]``.
 
-* :mod:`.scenarios` — the papers' runs (robot, reference, gains, step, duration, start).
+* :mod:`mmdyn.cases` — the cases themselves (scenarios, gains, metrics, stability,
+  perturbations) and their registry, shared with :mod:`mmdyn.sweep`.
 * :mod:`.cases` — what each case runs, writes and claims (:data:`CASES`).
-* :mod:`.metrics`, :mod:`.stability` — the measured numbers, Lyapunov P and V(z(t)).
 * :mod:`.figures` — the papers' figures (PNG); :mod:`.report` — the Markdown report.
-* :mod:`.robustness` — model error, saturation, noise.
 * :mod:`.cli` — the ``reproduce`` subcommand.
 
 From Python::
@@ -21,38 +20,20 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .._lazy import lazy_exports
+from ..cases.registry import groups, resolve
 from .titles import CASE_TITLES
 
 lazy_exports(__name__, {".cases": ("CASES", "CaseOutcome", "Claim", "run_case"), ".runs": ("Context",)})
 
 __all__ = ["CASES", "CASE_TITLES", "CaseOutcome", "Claim", "Context", "reproduce", "resolve_cases"]
 
-#: Names that stand for several cases.
-GROUPS = {
-    "all": tuple(CASE_TITLES),
-    "paper": ("omni", "diff-circle", "diff-lemniscate", "diff-lissajous"),
-    "diff": ("diff-circle", "diff-lemniscate", "diff-lissajous"),
-    "robustness": ("robustness-omni", "robustness-diff"),
-}
+#: Names that stand for several cases (:func:`mmdyn.cases.groups`).
+GROUPS = groups()
 
 
 def resolve_cases(names: Sequence[str] | None) -> list[str]:
     """Case names (groups expanded, order kept, duplicates dropped); unknown → UnknownCaseError."""
-    from ..exceptions import UnknownCaseError
-    from .cases import CASES
-
-    if not names:
-        return list(CASES)
-    out: list[str] = []
-    for n in names:
-        if n in GROUPS:
-            out += [c for c in GROUPS[n] if c not in out]
-        elif n in CASES:
-            if n not in out:
-                out.append(n)
-        else:
-            raise UnknownCaseError(n, [*CASES, *GROUPS])
-    return out
+    return resolve(names)
 
 
 def reproduce(cases: Sequence[str] | None = None, *, out: str | Path = "reproduction", quick: bool = False,
@@ -77,8 +58,8 @@ def reproduce(cases: Sequence[str] | None = None, *, out: str | Path = "reproduc
 
 def _reproduce(names: list[str], cases, out: Path, quick: bool, meshcat: bool, progress: bool,
                command: str | None, log: bool) -> Path:
+    from ..cases.plotting import DPI, resolution
     from .cases import CaseOutcome, run_case
-    from .figures import DPI, resolution
     from .report import write_report
     from .runs import Context
 

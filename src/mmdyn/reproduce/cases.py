@@ -20,19 +20,22 @@ Files go to ``DIR/<case>/``: ``<run>.npz`` + ``<run>.json`` (atomic), the figure
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from ..cases import registry
+from ..cases.base import Case, DiffCase, OmniCase, RobustnessCase
+from ..cases.metrics import torque_metrics
+from ..cases.perturb import NOISE, PERTURBATION, VARIANTS, noise, perturbed_params
 from ..control import stability_conditions
 from ..simulation import simulate, simulate_continuous
 from . import figures
-from .metrics import diff_metrics, omni_metrics, torque_metrics
-from .robustness import NOISE, PERTURBATION, VARIANTS, noise, perturbed_params
 from .runs import Context, RunRecord, ee_positions, execute, relative_path
-from .scenarios import DiffScenario, OmniScenario
 from .titles import CASE_TITLES
 
 __all__ = ["Claim", "CaseOutcome", "CASES", "CASE_TITLES", "run_case"]
@@ -143,9 +146,10 @@ def _verdict(ok: bool | None, partly: bool = False) -> str:
 
 
 # ------------------------------------------------------------------------------ omni
-def run_omni(ctx: Context) -> CaseOutcome:
-    robot = ctx.robot("omni")
-    scn = OmniScenario(robot, quick=ctx.quick)
+def run_omni(ctx: Context, case: OmniCase | None = None) -> CaseOutcome:
+    case = registry.get("omni") if case is None else case
+    robot = ctx.robot(case.robot_name)
+    scn = case.scenario(robot, quick=ctx.quick)
     d = ctx.out / scn.name
     outcome = CaseOutcome(scn.name, "Omni paper: computed torque (33) on the coupled omni mobile manipulator",
                           d, scn.settings, {})
@@ -173,12 +177,9 @@ def run_omni(ctx: Context) -> CaseOutcome:
     errors = {}
     for key, r in runs.items():
         if r.ok:
-            if key == "half_step":
-                scn_conv, scn.t_conv = scn.t_conv, 20.0
-                r.metrics = omni_metrics(scn, r.result)
-                scn.t_conv = scn_conv
-            else:
-                r.metrics = omni_metrics(scn, r.result)
+            # the half-step run's band is measured after 20 s, as the nominal's in full runs
+            r.metrics = case.metrics(case.scenario(robot, quick=ctx.quick, t_conv=20.0) if key == "half_step"
+                                     else scn, r.result)
             errors[key] = scn.errors(r.result)
             _save_run(r, d)
     nom = runs["nominal"].result
@@ -202,14 +203,13 @@ def run_omni(ctx: Context) -> CaseOutcome:
     base = np.column_stack([nom.x[idx, 0], nom.x[idx, 1], np.zeros(len(idx))])
     F.append(("Omni paper, Fig. 5 — end-effector path", figures.end_effector_paths(
         d / "fig5_end_effector.png", ee, paths["ee_desired"], base=base, base_desired=paths["base_desired"])))
-    from .stability import lyapunov_values, omni_lyapunov
+    from ..cases.stability import lyapunov_values, omni_lyapunov
 
     _, P, _ = omni_lyapunov(scn.gains)
     outcome.extra["lyapunov_P_eigenvalues"] = np.linalg.eigvalsh(P).tolist()
     lv = {runs[k].label: (runs[k].result.t, lyapunov_values(P, errors[k]["z"])) for k in errors if k != "half_step"}
     F.append(("V(z(t)) along the runs (Lyapunov (36)-(38))", figures.lyapunov_plot(d / "lyapunov.png", lv)))
-    norms = {runs[k].label: (runs[k].result.t, np.linalg.norm(errors[k]["e"][:, :2], axis=1),
-                             np.linalg.norm(errors[k]["e"][:, 2:], axis=1)) for k in errors}
+    norms = {runs[k].label: (runs[k].result.t, *case.error_norms(errors[k])) for k in errors}
     F.append(("Tracking errors, all runs compared", figures.error_norms(
         d / "runs_compared.png", norms,
         title="omni: error norms, true vs paper's model, ZOH vs continuous (no paper figure)")))
@@ -291,14 +291,15 @@ def omni_claims(scn, runs, outcome, ee, paths, nom, idx) -> list[Claim]:
 
 
 # ------------------------------------------------------------------------------ diff
-def run_diff(ctx: Context, trajectory: str) -> CaseOutcome:
-    robot = ctx.robot("diff")
-    scn = DiffScenario(trajectory, robot, quick=ctx.quick)
+def run_diff(ctx: Context, case: DiffCase | str) -> CaseOutcome:
+    case = registry.get(f"diff-{case}") if isinstance(case, str) else case
+    trajectory = case.trajectory
+    robot = ctx.robot(case.robot_name)
+    scn = case.scenario(robot, quick=ctx.quick)
     d = ctx.out / scn.name
-    fig_no = {"circle": (5, 6, 7, 8, 9, 10, 11), "lemniscate": (12, 13, 14, 15, 16, 17, 18),
-              "lissajous": (19, 20, 21, 22, 23, 24, 25)}[trajectory]
-    outcome = CaseOutcome(scn.name, f"Diff paper: {trajectory} (law (14)-(18), gains Table "
-                          f"{ {'circle': 2, 'lemniscate': 3, 'lissajous': 4}[trajectory]})", d, scn.settings, {})
+    fig_no = case.figure_numbers
+    outcome = CaseOutcome(scn.name, f"Diff paper: {trajectory} (law (14)-(18), gains {case.gains_table})", d,
+                          scn.settings, {})
     paths = scn.desired_paths()
 
     def make(*, model=None, plant=None, desc=None, observers=()):
@@ -321,7 +322,7 @@ def run_diff(ctx: Context, trajectory: str) -> CaseOutcome:
     errors = {}
     for key, r in runs.items():
         if r.ok:
-            r.metrics = diff_metrics(scn, r.result)
+            r.metrics = case.metrics(scn, r.result)
             errors[key] = scn.errors(r.result)
             _save_run(r, d)
     nom = runs["nominal"].result
@@ -361,18 +362,16 @@ def run_diff(ctx: Context, trajectory: str) -> CaseOutcome:
     F.append((f"Diff paper, Fig. {fig_no[6]} — stability conditions (30), (31)", figures.diff_stability(
         d / f"fig{fig_no[6]}_stability.png", nom.t, sc,
         title=f"{trajectory}: stability conditions (30), (31) (diff paper, Fig. {fig_no[6]})")))
-    norms = {runs[k].label: (runs[k].result.t, np.linalg.norm(errors[k]["e"][:, :2], axis=1),
-                             np.linalg.norm(np.column_stack([errors[k]["e"][:, 2:], errors[k]["e_phi"]]), axis=1))
-             for k in errors}
+    norms = {runs[k].label: (runs[k].result.t, *case.error_norms(errors[k])) for k in errors}
     F.append(("Tracking errors, all runs compared", figures.error_norms(
         d / "runs_compared.png", norms,
         title=f"{trajectory}: error norms, true vs paper's model, ZOH vs continuous (no paper figure)")))
     _replay(ctx, outcome, robot, nom, paths)
-    outcome.claims = diff_claims(scn, runs)
+    outcome.claims = diff_claims(scn, runs, circle=case.constant_speed)
     return outcome
 
 
-def diff_claims(scn, runs) -> list[Claim]:
+def diff_claims(scn, runs, *, circle: bool = False) -> list[Claim]:
     m = runs["nominal"].metrics
     mc = runs["continuous"].metrics
 
@@ -433,7 +432,7 @@ def diff_claims(scn, runs) -> list[Claim]:
                                                                            m["torque"]["peak_abs_tau"])),
         ),
     ]
-    if scn.trajectory == "circle":
+    if circle:  # the circle: constant v_d, θ̇_d
         claims.insert(1, Claim(
             "Circle: the error bound becomes imperceptible (conclusions)", "imperceptible",
             f"|e_x|,|e_y| ≤ {g(m['band_position_m'])} m after {g(scn.t_conv)} s", "–",
@@ -443,18 +442,14 @@ def diff_claims(scn, runs) -> list[Claim]:
 
 
 # ------------------------------------------------------------------------------ robustness
-def run_robustness(ctx: Context, robot_name: str) -> CaseOutcome:
+def run_robustness(ctx: Context, case: RobustnessCase) -> CaseOutcome:
     import mmdyn
 
+    robot_name = case.robot_name
     robot = ctx.robot(robot_name)
-    if robot_name == "omni":
-        scn = OmniScenario(robot, quick=ctx.quick)
-        scn.t_final = 6.0 if ctx.quick else 60.0
-        metric = omni_metrics
-    else:
-        scn = DiffScenario("lemniscate", robot, quick=ctx.quick)
-        metric = diff_metrics
-    name = f"robustness-{robot_name}"
+    scn = case.scenario(robot, quick=ctx.quick)
+    metric = case.metrics
+    name = case.name
     d = ctx.out / name
     overrides, factors = perturbed_params(robot)
     model = mmdyn.load(robot_name, params=overrides)
@@ -494,13 +489,7 @@ def run_robustness(ctx: Context, robot_name: str) -> CaseOutcome:
             rows.append([rec.label, "–", "–", "–", "–", "–", "–", rec.status()])
             continue
         mm = rec.metrics
-        if robot_name == "omni":
-            per = mm["band"]
-            mx = max(per.values())
-        else:
-            per = {"x": mm["band_e"]["e_x"], "y": mm["band_e"]["e_y"], "theta": mm["band_e"]["e_theta"],
-                   "phi1": mm["band_e_phi"]["e_phi1"], "phi2": mm["band_e_phi"]["e_phi2"]}
-            mx = mm["max_norm_e_gamma_after"]
+        per, mx = case.per_coordinate_band(mm)
         ang = max(v for k, v in per.items() if k not in ("x", "y"))
         worst = max((k for k in per if k not in ("x", "y")), key=per.get)
         bands[key] = (mm["band_position_m"], ang, worst, mm["torque"]["saturated_fraction"])
@@ -508,23 +497,18 @@ def run_robustness(ctx: Context, robot_name: str) -> CaseOutcome:
         rows.append([rec.label, g(mm["band_position_m"]), g(ang), worst, g(mx), g(mm["torque"]["peak_abs_tau_max"]),
                      "none" if frac == 0 else f"{100 * frac:.3g} %", "ok"])
     outcome.tables.append((f"after {g(scn.t_conv)} s of {g(scn.t_final)} s ({scn.name} scenario)", head, rows))
-    outcome.extra["interpretation"] = _robustness_text(robot_name, bands, scn)
-    norms = {}
-    for k, e in errors.items():
-        if robot_name == "omni":
-            norms[outcome.runs[k].label] = (outcome.runs[k].result.t, np.linalg.norm(e["e"][:, :2], axis=1),
-                                            np.linalg.norm(e["e"][:, 2:], axis=1))
-        else:
-            norms[outcome.runs[k].label] = (outcome.runs[k].result.t, np.linalg.norm(e["e"][:, :2], axis=1),
-                                            np.linalg.norm(np.column_stack([e["e"][:, 2:], e["e_phi"]]), axis=1))
+    outcome.extra["interpretation"] = _robustness_text(case, bands, scn)
+    norms = {outcome.runs[k].label: (outcome.runs[k].result.t, *case.error_norms(e)) for k, e in errors.items()}
     outcome.figures.append(("Error norms per variant", figures.error_norms(
         d / "errors_by_variant.png", norms,
         title=f"{robot_name}: how the errors degrade (robustness study; no paper figure)")))
     worst = outcome.runs["all"]
     if worst.ok:
         r = worst.result
-        fn = figures.omni_controls if robot_name == "omni" else figures.torques_plot
-        kw = {"limit": 3.0} if robot_name == "omni" else {"limits": robot.effort_limits}
+        # the paper's printed limit (omni, 3 N·m) with its Fig. 4, else the robot's effort limits
+        lim = case.paper_torque_limit
+        fn = figures.omni_controls if lim is not None else figures.torques_plot
+        kw = {"limit": lim} if lim is not None else {"limits": robot.effort_limits}
         outcome.figures.append(("Torques with everything on (saturated)", fn(
             d / "torques_all.png", r.t, r.tau, r.actuator_names,
             title=f"{robot_name}: applied torques, model error + saturation + noise (no paper figure)", **kw)))
@@ -533,7 +517,7 @@ def run_robustness(ctx: Context, robot_name: str) -> CaseOutcome:
     return outcome
 
 
-def _robustness_text(robot_name, bands, scn) -> list[str]:
+def _robustness_text(case: RobustnessCase, bands, scn) -> list[str]:
     """Sentences saying how each variant degrades the exact-model bands (from the numbers)."""
     if "exact" not in bands:
         return []
@@ -549,7 +533,7 @@ def _robustness_text(robot_name, bands, scn) -> list[str]:
             txt += ("; the limits never bind" if sat == 0 else
                     f"; the limits bind on {100 * sat:.3g} % of the steps")
         out.append(txt)
-    if robot_name == "omni" and bands.get("model", (0, 0))[1] > 0.5:
+    if isinstance(case.base, OmniCase) and bands.get("model", (0, 0))[1] > 0.5:
         out.append("With Table I's low gains (k_p = 1.58 1/s², ω_n = 1.26 rad/s) the computed torque relies on "
                    "its model: a 10 % error in the light arm links' gravity and inertia is an acceleration error "
                    "of several rad/s² on joints with D̄_ii ~ 1e-4–1e-2 kg·m², and k_p turns it into a steady "
@@ -559,18 +543,30 @@ def _robustness_text(robot_name, bands, scn) -> list[str]:
     return out
 
 
-#: name → (title, runner)
-CASES: dict[str, Callable[[Context], CaseOutcome]] = {
-    "omni": run_omni,
-    "diff-circle": lambda ctx: run_diff(ctx, "circle"),
-    "diff-lemniscate": lambda ctx: run_diff(ctx, "lemniscate"),
-    "diff-lissajous": lambda ctx: run_diff(ctx, "lissajous"),
-    "robustness-omni": lambda ctx: run_robustness(ctx, "omni"),
-    "robustness-diff": lambda ctx: run_robustness(ctx, "diff"),
+#: What runs a case of each kind (the case classes of :mod:`mmdyn.cases`).
+RUNNERS: dict[type[Case], Callable[[Context, Any], CaseOutcome]] = {
+    OmniCase: run_omni,
+    DiffCase: run_diff,
+    RobustnessCase: run_robustness,
 }
 
 
+def runner(case: Case) -> Callable[[Context], CaseOutcome]:
+    """``ctx → outcome`` for ``case`` (its class's entry of :data:`RUNNERS`)."""
+    for kind in type(case).__mro__:
+        if kind in RUNNERS:
+            return functools.partial(RUNNERS[kind], case=case)
+    from ..exceptions import MmdynError
+
+    raise MmdynError(f"no reproduction runner for {case!r}: add its class to mmdyn.reproduce.cases.RUNNERS")
+
+
+#: name → runner (``ctx → outcome``), every case of :func:`mmdyn.cases.names`.
+CASES: dict[str, Callable[[Context], CaseOutcome]] = {n: runner(registry.get(n)) for n in registry.names()}
+
+
 def run_case(ctx: Context, name: str) -> CaseOutcome:
+    """Run case ``name`` (:data:`CASES`) in ``ctx``; unknown → UnknownCaseError."""
     from ..exceptions import UnknownCaseError
 
     if name not in CASES:

@@ -15,15 +15,12 @@ Both: :func:`error_norms` (runs compared: exact / continuous / paper model / rob
 
 from __future__ import annotations
 
-import contextlib
-import contextvars
-import io as _io
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 
-from .. import io
+from ..cases.plotting import DPI, new_figure, resolution, save_png
 
 __all__ = [
     "resolution", "omni_errors", "omni_controls", "end_effector_paths", "lyapunov_plot", "workspace_map",
@@ -32,42 +29,12 @@ __all__ = [
 ]  # fmt: skip
 
 _MAX_POINTS = 4000
-#: Resolution of every figure (quick runs too): at 110 dpi an 8 pt legend is 12 px tall.
-DPI = 110
 #: Font sizes (pt) at the written size: legends, panel titles, figure titles.
 LEGEND_PT, PANEL_PT, TITLE_PT = 8, 9, 11
-_DPI: contextvars.ContextVar[int] = contextvars.ContextVar("mmdyn_figure_dpi", default=DPI)
-
-
-@contextlib.contextmanager
-def resolution(dpi: int) -> Iterator[None]:
-    """Figures written inside the block use ``dpi`` (default :data:`DPI`)."""
-    token = _DPI.set(int(dpi))
-    try:
-        yield
-    finally:
-        _DPI.reset(token)
-
-
 _COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:gray"]
 
 
-def _figure(w: float, h: float):
-    from ..optional import require
-
-    FigureCanvasAgg = require("matplotlib.backends.backend_agg", feature="mmdyn's figures",
-                              extra="reproduce").FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(w, h), layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
-
-
-def _save(fig, path: Path) -> Path:
-    buf = _io.BytesIO()
-    fig.savefig(buf, format="png", dpi=_DPI.get())
-    return io.write_bytes(path, buf.getvalue())
+_figure, _save = new_figure, save_png  # this module's short names for the shared helpers
 
 
 def _thin(*arrays, n: int = _MAX_POINTS):
@@ -200,15 +167,20 @@ def omni_errors(path, t, e, *, t_conv: float, band_paper: float = 1e-3, title: s
     return _save(fig, Path(path))
 
 
+#: Papers that number every torque τ1…τn (the omni paper; the diff paper names the wheels τ_d, τ_i).
+_NUMBERED_TORQUES = frozenset({"omni"})
+
+
 def torque_symbols(names: Sequence[str], paper: str) -> list[str]:
     """The papers' symbols of the actuators ``names`` (wheels first, then the arm): omni
     wheels τ4..τ6 and arm τ1..τ3; diff wheels τ_d (right), τ_i (left) and arm τ_1, τ_2."""
     nw = sum("wheel" in n for n in names)
+    numbered = paper in _NUMBERED_TORQUES
     out = []
     for i, n in enumerate(names):
         if i >= nw:
-            out.append(f"τ{i - nw + 1}" if paper == "omni" else f"τ_{i - nw + 1}")
-        elif paper == "omni":
+            out.append(f"τ{i - nw + 1}" if numbered else f"τ_{i - nw + 1}")
+        elif numbered:
             out.append(f"τ{len(names) - nw + i + 1}")
         else:
             out.append("τ_d" if "right" in n else "τ_i" if "left" in n else f"τ_w{i + 1}")

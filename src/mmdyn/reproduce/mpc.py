@@ -37,6 +37,16 @@ MPC_TITLES = {
     "mpc-diff-lemniscate": "diff paper lemniscate: MPC vs the paper's law (Table 3)",
 }
 MPC_CASES = tuple(MPC_TITLES)
+#: MPC case → the paper case (:func:`mmdyn.cases.get`) whose task it runs.
+MPC_BASES = {"mpc-omni": "omni", "mpc-diff-circle": "diff-circle", "mpc-diff-lemniscate": "diff-lemniscate"}
+
+
+def _base(name: str):
+    """The paper case of MPC case ``name``, and whether it is the omni paper's task."""
+    from ..cases import OmniCase, get
+
+    case = get(MPC_BASES[name])
+    return case, isinstance(case, OmniCase)
 
 #: ``mmdyn tune omni``'s gains (README, "Sweeps and tuning"): band 0.037 rad on q3, 2.97 N·m over 150 s.
 OMNI_TUNED = (4.017, 1.715)
@@ -47,7 +57,7 @@ def case_settings(name: str, quick: bool = False):
     """(MPCSettings, t_final, band_after) of a case, and why (a sentence)."""
     from ..ocp import MPCSettings
 
-    if name == "mpc-omni":
+    if _base(name)[1]:
         st = MPCSettings(horizon=4 if quick else 6, node_dt=0.04, w_base=100.0, w_joints=100.0, w_eta=1.0,
                          w_tau=1e-2, terminal_scale=10.0, max_iter=2, th_stop=1e-4)
         why = (f"horizon {st.horizon} nodes (5 ms, then {st.horizon - 1} × 40 ms: "
@@ -86,13 +96,9 @@ class _Run:
         return out
 
 
-def _bands(scn, res, after: float) -> dict:
+def _bands(case, scn, res, after: float) -> dict:
     late = res.t >= after
-    err = scn.errors(res)
-    if scn.name == "omni":
-        names, e = ("x", "y", "theta", "q1", "q2", "q3"), err["e"]
-    else:
-        names, e = ("x", "y", "theta", "phi1", "phi2"), np.hstack([err["e"], err["e_phi"]])
+    names, e = case.band_errors(scn.errors(res))
     return dict(zip(names, np.abs(e[late]).max(axis=0).tolist()))
 
 
@@ -109,7 +115,6 @@ def run_mpc_case(name: str, out: Path, *, quick: bool = False, progress: bool = 
     """Run case ``name`` into ``out/<name>/``; returns its summary dict."""
     from ..control import OmniComputedTorque, OmniGains
     from ..ocp import MPCController, check_box
-    from .scenarios import DiffScenario, OmniScenario
 
     if name not in MPC_TITLES:
         from ..exceptions import UnknownCaseError
@@ -117,12 +122,13 @@ def run_mpc_case(name: str, out: Path, *, quick: bool = False, progress: bool = 
         raise UnknownCaseError(name, list(MPC_CASES))
     directory = Path(out) / name
     directory.mkdir(parents=True, exist_ok=True)
-    scn = OmniScenario(quick=quick) if name == "mpc-omni" else DiffScenario(name[len("mpc-diff-"):], quick=quick)
+    case, omni = _base(name)
+    scn = case.scenario(quick=quick)
     robot = scn.robot
     if limit is not None:
         box = np.full(robot.nu, float(limit))
     else:
-        box = np.full(robot.nu, 3.0) if name == "mpc-omni" else np.asarray(robot.effort_limits, dtype=float)
+        box = np.asarray(case.default_limits(robot.effort_limits), dtype=float)
     check_box(robot, scn.q0, box)  # an infeasible box fails here, before anything runs or is solved
     st, t_final, after, why = case_settings(name, quick)
     runs: list[_Run] = []
@@ -130,7 +136,7 @@ def run_mpc_case(name: str, out: Path, *, quick: bool = False, progress: bool = 
     def record(key, label, ctrl, mpc=None):
         res, wall = _simulate(scn, ctrl, t_final, progress, f"{name}:{key}")
         late = res.t >= after
-        run = _Run(key, label, res, wall, _bands(scn, res, after), float(np.abs(res.tau).max()),
+        run = _Run(key, label, res, wall, _bands(case, scn, res, after), float(np.abs(res.tau).max()),
                    float(np.abs(res.tau[late]).max()), mpc.summary() if mpc is not None else None,
                    mpc.log if mpc is not None else None)
         run.files.append(res.save(directory / f"{key}.npz", metrics=run.row()))
@@ -139,12 +145,12 @@ def run_mpc_case(name: str, out: Path, *, quick: bool = False, progress: bool = 
 
     mpc = MPCController(robot, scn.reference, dt=DT, limits=box, settings=st)
     record("mpc", "MPC (Box-FDDP, receding horizon)", mpc, mpc)
-    if name == "mpc-omni":
+    if omni:
         record("ct_tuned", f"computed torque, tuned gains k_p = {OMNI_TUNED[0]}, k_d = {OMNI_TUNED[1]}",
                OmniComputedTorque(robot, scn.reference, gains=OmniGains(*OMNI_TUNED), limits=box))
         record("ct_table1", "computed torque, Table I gains", scn.controller(limits=box))
     else:
-        record("ct_paper", f"the paper's law, Table {2 if 'circle' in name else 3} gains", scn.controller(limits=box))
+        record("ct_paper", f"the paper's law, {case.gains_table} gains", scn.controller(limits=box))
     figs = _figures(scn, runs, directory, box, after, name)
     summary = {"name": name, "title": MPC_TITLES[name], "t_final_s": t_final, "band_after_s": after, "dt_s": DT,
                "box_Nm": box.tolist(), "settings": st.as_dict(), "why": why, "runs": [r.row() for r in runs],
@@ -217,7 +223,7 @@ def _figures(scn, runs, directory: Path, box, after: float, name: str) -> dict:
     res = mpc.result
     out = {}
     names = list(res.actuator_names)
-    if name == "mpc-omni":
+    if _base(name)[1]:
         e = scn.errors(res)["e"]
         p = figures.omni_errors(directory / "errors.png", res.t, e, t_conv=after,
                                 title="MPC: position error, omni paper task (cf. omni paper Fig. 3)")
@@ -295,7 +301,7 @@ def _report(summaries: Sequence[dict], command: str, runtime_s: float, quick: bo
                 nc]
             lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
-        if s["name"] == "mpc-omni":
+        if _base(s["name"])[1]:
             mpc, ct = s["runs"][0], s["runs"][1]
             a, b = mpc["band"]["q3"], ct["band"]["q3"]
             verdict = (f"MPC's q3 band {_fmt(a)} rad is {b / a:.3g}× smaller than tuned computed torque's "

@@ -27,7 +27,7 @@ from .._lazy import lazy_exports
 
 lazy_exports(__name__, {
     ".execute": ("DaskExecutor", "InProcessExecutor", "make_executor"),
-    ".params": ("CASES", "GainParameter", "gains_for", "parameters"),
+    "..cases.gains": ("CASES", "GainParameter", "gains_for", "parameters"),
     ".run": ("row_columns", "run_point"),
     ".space": ("Point", "RandomRange", "SweepSpec", "parse_grid", "parse_random"),
     ".summary": ("summarise",),

@@ -56,7 +56,7 @@ def _stats(elapsed: float, rows: list[dict], n_workers: int) -> dict[str, Any]:
 def benchmark(case: str = "omni", *, runs: int = 24, t_final: float = 20.0, band_after: float | None = None,
               workers: Sequence[int] = (1, 2), in_process: bool = True) -> dict[str, Any]:  # fmt: skip
     """Runs/s in-process and on LocalClusters of each size in ``workers`` (see the module docstring)."""
-    from .params import paper_values, parameters
+    from ..cases.gains import paper_values, parameters
 
     name = "kp"
     assert name in parameters(case)

@@ -150,7 +150,7 @@ def _sigterm_as_interrupt():
 
 
 def _list_params(case: str) -> int:
-    from .params import check_case, paper_values, parameters
+    from ..cases.gains import check_case, paper_values, parameters
 
     check_case(case)
     params = parameters(case)

@@ -24,8 +24,9 @@ from typing import Any
 
 import numpy as np
 
-from ..reproduce.figures import _figure, _save  # one figure/atomic-PNG helper for all plots
-from .params import parameters
+from ..cases.gains import parameters
+from ..cases.plotting import new_figure as _figure  # one figure/atomic-PNG helper for all plots
+from ..cases.plotting import save_png as _save
 
 __all__ = ["sweep_plots", "heatmap", "line_plot", "scatter_plot", "robustness_plot", "tune_plot"]
 

@@ -2,7 +2,7 @@ r"""One run of a sweep: a point (gains, perturbation) → one row of metrics.
 
 :func:`run_point` is the task the executors ship (in-process or to Dask workers): it
 takes the spec's JSON form and a point's (plain dicts: picklable, version-independent),
-builds the scenario with those gains (:mod:`mmdyn.reproduce.scenarios`), simulates it
+builds the case's scenario with those gains (:meth:`mmdyn.cases.Case.scenario`), simulates it
 with the public :func:`mmdyn.simulation.simulate` and returns a flat dict (the table row,
 columns :func:`row_columns`).  It never raises for a bad point: a divergence is a row
 with ``status = "diverged"`` (``t_diverged``, the message), any other error a row with
@@ -14,7 +14,7 @@ with ``--nthreads 1``).  Robots and perturbed models are cached per process.
 Columns (SI units):
 
 * ``point``, ``key``, ``status`` (ok | diverged | failed), ``message``;
-* the swept names (their units: :mod:`mmdyn.sweep.params`), ``perturb_sample`` (empty:
+* the swept names (their units: :mod:`mmdyn.cases.gains`), ``perturb_sample`` (empty:
   nominal) and ``factor.<body>`` (mass/inertia scale factors), ``gain.<name>`` (every
   individual gain used);
 * ``band`` — max over the coordinates of max |e| on [band_after, t_final] (m for
@@ -46,23 +46,21 @@ from typing import Any
 
 import numpy as np
 
+from ..cases.gains import check_case, gain_columns
+from ..cases.metrics import omni_stability_margin
+from ..cases.registry import get
 from ..exceptions import SimulationDivergedError
-from .params import OMNI_COORDS, gain_columns, gain_values, gains_for, robot_name
 
 __all__ = ["run_point", "row_columns", "metric_columns", "omni_stability_margin", "perturbed_model"]
-
-_DIFF_BAND = ("e_x", "e_y", "e_theta", "e_phi1", "e_phi2")
 
 
 def metric_columns(case: str, actuators) -> list[str]:
     """The metric columns of a case (see the module docstring)."""
-    coords = OMNI_COORDS if robot_name(case) == "omni" else _DIFF_BAND
-    cols = ["band", "band_position_m", "band_angles_rad", *[f"band.{c}" for c in coords],
+    c = get(check_case(case))
+    cols = ["band", "band_position_m", "band_angles_rad", *[f"band.{x}" for x in c.band_coordinates],
             "peak_tau", "peak_tau_cmd", *[f"peak_tau_cmd.{a}" for a in actuators], "limit_ratio",
             "saturated_fraction", "stability_margin"]  # fmt: skip
-    if robot_name(case) != "omni":
-        cols += ["c31_max_ratio", "c30_holds_fraction"]
-    return cols
+    return cols + list(c.extra_columns)
 
 
 def row_columns(spec) -> list[str]:
@@ -78,14 +76,6 @@ def row_columns(spec) -> list[str]:
     return cols
 
 
-def omni_stability_margin(gains) -> float:
-    """min over coordinates of the decay rate of ë + k_d ė + k_p e = 0 (1/s)."""
-    kp, kd = np.asarray(gains.kp, dtype=float), np.asarray(gains.kd, dtype=float)
-    disc = kd**2 - 4 * kp
-    rate = np.where(disc < 0, kd / 2, (kd - np.sqrt(np.maximum(disc, 0.0))) / 2)
-    return float(rate.min())
-
-
 @functools.lru_cache(maxsize=4)
 def _robot(name: str):
     import mmdyn
@@ -95,7 +85,7 @@ def _robot(name: str):
 
 @functools.lru_cache(maxsize=4)
 def _nominal_overrides(name: str) -> dict:
-    from ..reproduce.robustness import perturbed_params
+    from ..cases.perturb import perturbed_params
 
     return perturbed_params(_robot(name), 0.0, 0)[0]
 
@@ -139,9 +129,7 @@ def _message(exc: BaseException) -> str:
 
 
 def _metrics(spec: Mapping[str, Any], scn, res, limits) -> dict[str, Any]:
-    from ..reproduce.metrics import diff_metrics, omni_metrics
-
-    case = spec["case"]
+    case = get(spec["case"])
     cmd = np.abs(res.tau_cmd)
     peak_cmd = cmd.max(axis=0)
     eff = np.asarray(scn.robot.effort_limits, dtype=float)
@@ -151,23 +139,7 @@ def _metrics(spec: Mapping[str, Any], scn, res, limits) -> dict[str, Any]:
         "limit_ratio": float(np.max(peak_cmd / eff)),
         "saturated_fraction": float(np.mean((cmd > limits).any(axis=1))) if limits is not None else None,
     }  # fmt: skip
-    if robot_name(case) == "omni":
-        m = omni_metrics(scn, res)
-        band = m["band"]
-        out.update({"band_position_m": m["band_position_m"], "band_angles_rad": m["band_angles_rad"],
-                    **{f"band.{c}": band[c] for c in OMNI_COORDS},
-                    "stability_margin": omni_stability_margin(scn.gains)})  # fmt: skip
-        out["band"] = float(max(band.values()))
-    else:
-        m = diff_metrics(scn, res)
-        band = {**m["band_e"], **m["band_e_phi"]}
-        out.update({f"band.{c}": band[c] for c in _DIFF_BAND})
-        out["band"] = float(max(band.values()))
-        out["band_position_m"] = m["band_position_m"]
-        out["band_angles_rad"] = float(max(band["e_theta"], band["e_phi1"], band["e_phi2"]))
-        out["stability_margin"] = -m["c30_max"]
-        out["c31_max_ratio"] = m["c31_max_ratio"]
-        out["c30_holds_fraction"] = m["c30_holds_fraction"]
+    out.update(case.row_metrics(scn, res))
     return out
 
 
@@ -178,8 +150,7 @@ def run_point(spec: Mapping[str, Any], point: Mapping[str, Any]) -> dict[str, An
         spec: :meth:`SweepSpec.to_dict() <mmdyn.sweep.space.SweepSpec.to_dict>`.
         point: :meth:`Point.as_dict() <mmdyn.sweep.space.Point.as_dict>`.
     """
-    from ..reproduce.robustness import noise as robustness_noise
-    from ..reproduce.scenarios import scenario
+    from ..cases.perturb import noise as robustness_noise
     from ..simulation import simulate
 
     t0 = time.perf_counter()
@@ -194,13 +165,13 @@ def run_point(spec: Mapping[str, Any], point: Mapping[str, Any]) -> dict[str, An
         with warnings.catch_warnings(record=True) as caught, np.errstate(over="ignore", invalid="ignore",
                                                                          divide="ignore"):
             warnings.simplefilter("always")
-            name = robot_name(case)
-            gains = gains_for(case, point["params"])
-            row.update({f"gain.{k}": v for k, v in gain_values(case, gains).items()})
+            c = get(check_case(case))
+            name = c.robot_name
+            gains = c.gains(point["params"])
+            row.update({f"gain.{k}": v for k, v in c.gain_values(gains).items()})
             robot = _robot(name)
-            scn = scenario(case, robot, quick=bool(spec["quick"]))
-            scn.gains = gains
-            scn.t_final, scn.t_conv = float(spec["t_final"]), float(spec["band_after"])
+            scn = c.scenario(robot, quick=bool(spec["quick"]), gains=gains, t_final=float(spec["t_final"]),
+                             t_conv=float(spec["band_after"]))
             model = plant = None
             if point.get("factors"):
                 perturbed = perturbed_model(name, point["factors"])

@@ -3,7 +3,7 @@ r"""What a sweep runs: the parameter space (gains, perturbations) and the run se
 A :class:`SweepSpec` is a case (``omni``, ``diff-circle`` …), and:
 
 * ``grid`` — ``{name: values}``: the Cartesian product of the values (gain names:
-  :mod:`mmdyn.sweep.params`);
+  :mod:`mmdyn.cases.gains`);
 * ``random`` — ``{name: RandomRange(lo, hi, log)}`` and ``samples``, ``seed``: that many
   seeded draws, uniform (or log-uniform) in [lo, hi]; combined with the grid, every grid
   point gets every draw;
@@ -11,7 +11,7 @@ A :class:`SweepSpec` is a case (``omni``, ``diff-circle`` …), and:
   perturbations.  Each sample scales every body's mass *and* inertia tensor (the chassis,
   each arm link, the wheels' spin inertia) by its own factor: ``perturb_dist="uniform"``
   draws it in [1 - p, 1 + p], ``"corners"`` takes 1 ± p with a random sign per body
-  (:func:`mmdyn.reproduce.robustness.perturbed_params`, seed ``perturb_seed + i``; sample 0
+  (:func:`mmdyn.cases.perturb.perturbed_params`, seed ``perturb_seed + i``; sample 0
   with the default seed is the ``model ±10 %`` run of ``mmdyn reproduce robustness-*``).
   The perturbed robot is the controller's model (``perturb_target="model"``, as in the
   robustness case) or the plant (``"plant"``: the robot is not what the controller
@@ -47,8 +47,8 @@ from typing import Any
 
 import numpy as np
 
+from ..cases.gains import check_case, check_names, gains_for, parameters, robot_name
 from ..exceptions import GainError, ResourceLimitError, SweepError
-from .params import check_case, check_names, gains_for, parameters, robot_name
 
 __all__ = ["RandomRange", "SweepSpec", "Point", "parse_grid", "parse_random", "scenario_defaults",
            "body_names", "SPEC_VERSION", "MAX_RUNS", "grid_size", "run_count", "check_run_count"]  # fmt: skip
@@ -97,9 +97,10 @@ class Point:
 
 @functools.lru_cache(maxsize=8)
 def _scenario_info(case: str, quick: bool) -> tuple[float, float, float, tuple[str, ...], tuple[float, ...]]:
-    from ..reproduce.scenarios import scenario
+    from ..cases import get
 
-    scn = scenario(case, _robot(robot_name(case)), quick=quick)
+    c = get(case)
+    scn = c.scenario(_robot(c.robot_name), quick=quick)
     return scn.dt, scn.t_final, scn.t_conv, tuple(scn.robot.actuator_names), tuple(scn.robot.effort_limits.tolist())
 
 
@@ -118,7 +119,7 @@ def scenario_defaults(case: str, quick: bool = False) -> dict[str, Any]:
 
 def body_names(case: str) -> list[str]:
     """The perturbed bodies of the case's robot (``chassis``, ``arm.link1``, …, ``wheels.spin_inertia``)."""
-    from ..reproduce.robustness import perturbed_params
+    from ..cases.perturb import perturbed_params
 
     return list(perturbed_params(_robot(robot_name(case)), 0.0, 0)[1])
 
@@ -331,7 +332,7 @@ class SweepSpec:
             return out
         bodies = body_names(self.case)
         if self.perturb_dist == "corners":
-            from ..reproduce.robustness import perturbed_params
+            from ..cases.perturb import perturbed_params
 
             robot = _robot(robot_name(self.case))
             for i in range(self.perturb_samples):

@@ -49,9 +49,10 @@ from typing import Any
 import numpy as np
 
 from .. import io
+from ..cases.gains import CASES, check_case, check_names, paper_values, parameters
+from ..cases.registry import get
 from ..exceptions import MmdynError, SweepError
 from .execute import make_executor
-from .params import check_case, check_names, paper_values, parameters, robot_name
 from .plots import tune_plot
 from .run import row_columns
 from .space import Point, RandomRange, SweepSpec, scenario_defaults
@@ -59,16 +60,15 @@ from .summary import fmt
 from .sweep import _open_table, evaluate
 from .table import ResultsTable, latest, read_rows, read_sidecar, write_sidecar
 
-__all__ = ["tune", "TuneResult", "DEFAULT_PARAMS", "TUNE_HORIZON", "default_bounds", "default_limit", "OBJECTIVES"]
+__all__ = ["tune", "TuneSpec", "TuneResult", "DEFAULT_PARAMS", "TUNE_HORIZON", "default_bounds", "default_limit",
+           "OBJECTIVES"]
 
-#: Gains tuned by default (the paper's structure: omni one k_p and one k_d for all).
-DEFAULT_PARAMS = {"omni": ("kp", "kd"), "diff": ("kp", "k1", "k2", "k3", "k4", "k5")}
+#: Gains tuned by default per robot (the paper's structure: omni one k_p and one k_d for all).
+DEFAULT_PARAMS = {get(n).robot_name: get(n).default_tuned for n in CASES}
 #: Default tuning horizon (s) and band start (s); the final check uses the scenario's full run.
-TUNE_HORIZON = {"omni": (40.0, 20.0), "diff": (15.0, 10.0)}
+TUNE_HORIZON = {get(n).robot_name: get(n).tune_horizon for n in CASES}
 OBJECTIVES = ("band", "band_position_m", "band_angles_rad")
 _INFEASIBLE = 100.0
-_STABILITY_TEXT = {"omni": " and a stable closed loop (34) (any k > 0)",
-                   "diff": " and the stability conditions: (30) throughout the run (margin > 0), (31) where defined"}
 _FAILED = 1000.0
 TABLE = "evaluations.csv"
 SIDECAR = "tune.json"
@@ -87,9 +87,8 @@ def default_bounds(case: str, names: Sequence[str]) -> dict[str, tuple[float, fl
 
 
 def default_limit(case: str) -> list[float]:
-    """omni: the paper's 3 N·m on every actuator; diff: ``robot.effort_limits`` (N·m)."""
-    d = scenario_defaults(case)
-    return [3.0] * len(d["actuators"]) if robot_name(case) == "omni" else list(d["effort_limits"])
+    """The paper's printed limit on every actuator (omni: 3 N·m), else ``robot.effort_limits`` (N·m)."""
+    return get(check_case(case)).default_limits(scenario_defaults(case)["effort_limits"])
 
 
 class _Abort(BaseException):
@@ -124,10 +123,6 @@ class TuneResult:
     #: When infeasible: the in-bounds evaluation closest to feasible, and why it fails.
     closest: dict[str, Any] | None = None
     why: str | None = None
-
-    @property
-    def best_gains(self) -> dict[str, float] | None:
-        return {n: self.best[n] for n in self.params} if self.best else None
 
 
 class _Evaluator:
@@ -173,6 +168,155 @@ def _limit_vector(limit, actuators: Sequence[str]) -> list[float]:
     return lim.tolist()
 
 
+def _check_bounds(case: str, params: list[str], bounds: Mapping[str, tuple[float, float]] | None
+                  ) -> dict[str, tuple[float, float]]:
+    """The search range of each tuned name: ``bounds`` where given (0 < LO < HI), else the default."""
+    b = default_bounds(case, [p for p in params if p not in (bounds or {})]) if params else {}
+    for k, v in dict(bounds or {}).items():
+        if k not in params:
+            check_names(case, [k])
+            raise SweepError(f"--bounds {k}: {k} is not tuned (--params {','.join(params)})")
+        lo, hi = float(v[0]), float(v[1])
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
+            raise SweepError(f"--bounds {k}={lo:g}:{hi:g}: need 0 < LO < HI (gains must be > 0)")
+        b[k] = (lo, hi)
+    return {k: b[k] for k in params}
+
+
+@dataclass
+class TuneSpec:
+    """What a tuning runs: the settings of :func:`tune`, checked, with the defaults filled in
+    (:meth:`build`), and the rules that judge an evaluation (feasible, score, why not)."""
+
+    case: str
+    params: list[str]
+    bounds: dict[str, tuple[float, float]]
+    limit: list[float]
+    objective: str
+    require_stability: bool
+    seed: int
+    popsize: int
+    maxiter: int
+    tol: float
+    verify: bool
+    quick: bool
+    #: The sweep space of one evaluation (its horizon is the tuning horizon).
+    space: SweepSpec
+    #: The scenario's defaults (:func:`~.space.scenario_defaults`).
+    defaults: dict[str, Any]
+
+    @classmethod
+    def build(cls, case: str, *, params: Sequence[str] | None = None,
+              bounds: Mapping[str, tuple[float, float]] | None = None, limit: float | Sequence[float] | None = None,
+              objective: str = "band", require_stability: bool = True, t_final: float | None = None,
+              band_after: float | None = None, quick: bool = False, seed: int = 0, popsize: int = 8,
+              maxiter: int = 12, tol: float = 0.01, verify: bool = True) -> TuneSpec:
+        """Check the settings of :func:`tune` (mmdyn errors naming the option) and fill the defaults."""
+        c = get(check_case(case))
+        params = list(c.default_tuned if not params else params)
+        check_names(case, params)
+        if len(set(params)) != len(params):
+            raise SweepError(f"--params {','.join(params)}: a name is repeated")
+        if objective not in OBJECTIVES:
+            raise SweepError(f"--objective {objective!r}: one of {', '.join(OBJECTIVES)}")
+        b = _check_bounds(case, params, bounds)
+        if popsize < 1 or maxiter < 0:
+            raise SweepError("popsize must be ≥ 1 and maxiter ≥ 0")
+        defaults = scenario_defaults(case, quick)
+        lim = _limit_vector(default_limit(case) if limit is None else limit, defaults["actuators"])
+        if t_final is None and not quick:
+            t_final, default_after = c.tune_horizon
+            t_final = min(t_final, defaults["t_final"])
+            if band_after is None:
+                band_after = default_after
+        space = SweepSpec(case, random={k: RandomRange(lo, hi, True) for k, (lo, hi) in b.items()}, samples=1,
+                          seed=seed, quick=quick, t_final=t_final, band_after=band_after)  # fmt: skip
+        return cls(case, params, b, lim, objective, bool(require_stability), int(seed), int(popsize), int(maxiter),
+                   float(tol), bool(verify), bool(quick), space, defaults)
+
+    def options(self) -> dict[str, Any]:
+        """The tuning's settings as stored in the sidecar (``--resume`` must match them)."""
+        return {"tune": {"params": self.params, "limit_N_m": self.limit, "objective": self.objective,
+                         "require_stability": self.require_stability, "seed": self.seed, "popsize": self.popsize,
+                         "maxiter": self.maxiter, "tol": self.tol, "verify": self.verify}}  # fmt: skip
+
+    @property
+    def actuators(self) -> list[str]:
+        return self.defaults["actuators"]
+
+    def paper_values(self) -> dict[str, float | None]:
+        return paper_values(self.case, self.params)
+
+    def x0(self) -> np.ndarray | None:
+        """log10 of the paper's gains when they are within the bounds (in the first population)."""
+        pv, b = self.paper_values(), self.bounds
+        if all(pv[k] is not None and b[k][0] <= pv[k] <= b[k][1] for k in self.params):
+            return np.log10([pv[k] for k in self.params])
+        return None
+
+    def to_params(self, x) -> dict[str, float]:
+        """The gains of a point ``x`` of the search space (log10 of the gains)."""
+        return {k: float(10.0 ** xi) for k, xi in zip(self.params, np.asarray(x, dtype=float))}
+
+    def ratio(self, row) -> float | None:
+        """max over actuators of peak |τ_cmd| / limit (None if not finite)."""
+        vals = [row.get(f"peak_tau_cmd.{a}") for a in self.actuators]
+        if any(v is None or not math.isfinite(v) for v in vals):
+            return None
+        return float(max(v / lim_a for v, lim_a in zip(vals, self.limit)))
+
+    @staticmethod
+    def stable(row) -> bool:
+        margin, c31 = row.get("stability_margin"), row.get("c31_max_ratio")
+        return margin is not None and margin > 0 and (c31 is None or c31 <= 1.0)
+
+    def feasible(self, row) -> bool:
+        r = self.ratio(row)
+        return (row["status"] == "ok" and r is not None and r <= 1.0
+                and (not self.require_stability or self.stable(row)))  # fmt: skip
+
+    def in_bounds(self, row) -> bool:
+        b = self.bounds
+        vals = [row.get(k) for k in self.params]
+        return all(v is not None and b[k][0] * (1 - 1e-9) <= v <= b[k][1] * (1 + 1e-9)
+                   for k, v in zip(self.params, vals))  # fmt: skip
+
+    def score(self, row) -> float:
+        """log10(objective) if feasible, ``100 + peak/limit`` if not, ``1000`` if the run failed."""
+        v = row.get(self.objective)
+        if row["status"] != "ok" or v is None or not math.isfinite(v) or v <= 0:
+            return _FAILED
+        if not self.feasible(row):
+            r = self.ratio(row)
+            return _INFEASIBLE + (r if r is not None else 10.0)
+        return float(np.log10(v))
+
+    def why(self, row) -> str:
+        """Why evaluation ``row`` is not feasible (a sentence)."""
+        if row["status"] != "ok":
+            return f"the run {row['status']}: {row.get('message') or 'non-finite metrics'}"
+        reasons = []
+        r = self.ratio(row)
+        if r is None:
+            reasons.append("no finite peak |u|")
+        elif r > 1.0:
+            over = max(((row[f"peak_tau_cmd.{a}"] / lim_a, a, row[f"peak_tau_cmd.{a}"], lim_a)
+                        for a, lim_a in zip(self.actuators, self.limit)))  # fmt: skip
+            reasons.append(f"peak |u| {over[2]:.4g} N·m on {over[1]} is over the limit {over[3]:g} N·m by "
+                           f"{over[2] - over[3]:.4g} N·m ({over[0]:.3g} × the limit)")
+        if self.require_stability and not self.stable(row):
+            margin, c31 = row.get("stability_margin"), row.get("c31_max_ratio")
+            if margin is None or not margin > 0:
+                cond = get(self.case).stability_condition
+                reasons.append(f"stability condition {cond} violated (margin {fmt(margin)} 1/s, needs > 0)")
+            if c31 is not None and c31 > 1.0:
+                reasons.append(f"stability condition (31) violated (max ratio {c31:.4g}, needs ≤ 1)")
+        v = row.get(self.objective)
+        if v is None or not math.isfinite(v) or v <= 0:
+            reasons.append(f"no finite positive {self.objective}")
+        return "; ".join(reasons) or "not feasible"
+
+
 def tune(
     case: str,
     out: str | Path,
@@ -206,7 +350,7 @@ def tune(
         case: ``omni``, ``diff-circle``, ``diff-lemniscate`` or ``diff-lissajous``.
         out: output folder.
         params: gain names to tune (default :data:`DEFAULT_PARAMS`; names:
-            :mod:`mmdyn.sweep.params`); the other gains keep the paper's values.
+            :mod:`mmdyn.cases.gains`); the other gains keep the paper's values.
         bounds: ``{name: (lo, hi)}`` search ranges (> 0; default :func:`default_bounds`).
         limit: torque limit, N·m: one for all actuators or one per actuator (default
             :func:`default_limit`).
@@ -229,205 +373,152 @@ def tune(
     """
     from ..optional import require
 
-    differential_evolution = require("scipy.optimize", feature="mmdyn tune", extra="cluster").differential_evolution
-
+    require("scipy.optimize", feature="mmdyn tune", extra="cluster")
     t0 = time.perf_counter()
-    check_case(case)
-    name = robot_name(case)
-    params = list(DEFAULT_PARAMS[name] if not params else params)
-    check_names(case, params)
-    if len(set(params)) != len(params):
-        raise SweepError(f"--params {','.join(params)}: a name is repeated")
-    if objective not in OBJECTIVES:
-        raise SweepError(f"--objective {objective!r}: one of {', '.join(OBJECTIVES)}")
-    b = default_bounds(case, [p for p in params if p not in (bounds or {})]) if params else {}
-    for k, v in dict(bounds or {}).items():
-        if k not in params:
-            check_names(case, [k])
-            raise SweepError(f"--bounds {k}: {k} is not tuned (--params {','.join(params)})")
-        lo, hi = float(v[0]), float(v[1])
-        if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
-            raise SweepError(f"--bounds {k}={lo:g}:{hi:g}: need 0 < LO < HI (gains must be > 0)")
-        b[k] = (lo, hi)
-    b = {k: b[k] for k in params}
-    if popsize < 1 or maxiter < 0:
-        raise SweepError("popsize must be ≥ 1 and maxiter ≥ 0")
-    defaults = scenario_defaults(case, quick)
-    lim = _limit_vector(default_limit(case) if limit is None else limit, defaults["actuators"])
-    if t_final is None and not quick:
-        t_final, default_after = TUNE_HORIZON[name]
-        t_final = min(t_final, defaults["t_final"])
-        if band_after is None:
-            band_after = default_after
-    space = SweepSpec(case, random={k: RandomRange(lo, hi, True) for k, (lo, hi) in b.items()}, samples=1, seed=seed,
-                      quick=quick, t_final=t_final, band_after=band_after)  # fmt: skip
-    options = {"tune": {"params": params, "limit_N_m": lim, "objective": objective,
-                        "require_stability": bool(require_stability), "seed": int(seed), "popsize": int(popsize),
-                        "maxiter": int(maxiter), "tol": float(tol), "verify": bool(verify)}}  # fmt: skip
+    spec = TuneSpec.build(case, params=params, bounds=bounds, limit=limit, objective=objective,
+                          require_stability=require_stability, t_final=t_final, band_after=band_after, quick=quick,
+                          seed=seed, popsize=popsize, maxiter=maxiter, tol=tol, verify=verify)  # fmt: skip
     out = Path(out)
-    columns = row_columns(space)
     with io.OutputFolder(out, force=force):  # one writer per folder; nobody else's files overwritten
-        table = _open_table(space, out, columns, 0, resume=resume, extra=options, table_name=TABLE,
-                            sidecar_name=SIDECAR, what="tuning")  # fmt: skip
-        actuators = defaults["actuators"]
-
-        def ratio(row) -> float | None:
-            vals = [row.get(f"peak_tau_cmd.{a}") for a in actuators]
-            if any(v is None or not math.isfinite(v) for v in vals):
-                return None
-            return float(max(v / lim_a for v, lim_a in zip(vals, lim)))
-
-        def stable(row) -> bool:
-            margin, c31 = row.get("stability_margin"), row.get("c31_max_ratio")
-            return margin is not None and margin > 0 and (c31 is None or c31 <= 1.0)
-
-        def feasible(row) -> bool:
-            r = ratio(row)
-            return (row["status"] == "ok" and r is not None and r <= 1.0
-                    and (not require_stability or stable(row)))  # fmt: skip
-
-        def in_bounds(row) -> bool:
-            vals = [row.get(k) for k in params]
-            return all(v is not None and b[k][0] * (1 - 1e-9) <= v <= b[k][1] * (1 + 1e-9)
-                       for k, v in zip(params, vals))  # fmt: skip
-
-        def why(row) -> str:
-            if row["status"] != "ok":
-                return f"the run {row['status']}: {row.get('message') or 'non-finite metrics'}"
-            reasons = []
-            r = ratio(row)
-            if r is None:
-                reasons.append("no finite peak |u|")
-            elif r > 1.0:
-                over = max(((row[f"peak_tau_cmd.{a}"] / lim_a, a, row[f"peak_tau_cmd.{a}"], lim_a)
-                            for a, lim_a in zip(actuators, lim)))  # fmt: skip
-                reasons.append(f"peak |u| {over[2]:.4g} N·m on {over[1]} is over the limit {over[3]:g} N·m by "
-                               f"{over[2] - over[3]:.4g} N·m ({over[0]:.3g} × the limit)")
-            if require_stability and not stable(row):
-                margin, c31 = row.get("stability_margin"), row.get("c31_max_ratio")
-                if margin is None or not margin > 0:
-                    cond = "(30)" if name == "diff" else "(34)"
-                    reasons.append(f"stability condition {cond} violated (margin {fmt(margin)} 1/s, needs > 0)")
-                if c31 is not None and c31 > 1.0:
-                    reasons.append(f"stability condition (31) violated (max ratio {c31:.4g}, needs ≤ 1)")
-            v = row.get(objective)
-            if v is None or not math.isfinite(v) or v <= 0:
-                reasons.append(f"no finite positive {objective}")
-            return "; ".join(reasons) or "not feasible"
-
-        def score(row) -> float:
-            v = row.get(objective)
-            if row["status"] != "ok" or v is None or not math.isfinite(v) or v <= 0:
-                return _FAILED
-            if not feasible(row):
-                r = ratio(row)
-                return _INFEASIBLE + (r if r is not None else 10.0)
-            return float(np.log10(v))
-
-        lo = np.log10([b[k][0] for k in params])
-        hi = np.log10([b[k][1] for k in params])
-        pv = paper_values(case, params)
-        x0 = None
-        if all(pv[k] is not None and b[k][0] <= pv[k] <= b[k][1] for k in params):
-            x0 = np.log10([pv[k] for k in params])
-
-        def to_params(x) -> dict[str, float]:
-            return {k: float(10.0 ** xi) for k, xi in zip(params, np.asarray(x, dtype=float))}
-
-        generations = 0
-        message = ""
-        desc = "in-process"
-        paper_row = best = closest = None
-        verification: dict[str, dict[str, Any]] = {}
-        files: list[Path] = []
-        ev = None
+        table = _open_table(spec.space, out, row_columns(spec.space), 0, resume=resume, extra=spec.options(),
+                            table_name=TABLE, sidecar_name=SIDECAR, what="tuning")  # fmt: skip
+        run = _TuneRun()
         try:
             with (make_executor(workers=workers, scheduler=scheduler, in_process=in_process) if executor is None
                   else _Entered(executor)) as ex:  # fmt: skip
-                desc = getattr(ex, "description", "")
-                if progress:
-                    print(f"mmdyn tune: {case}, gains {', '.join(params)} in "
-                          + ", ".join(f"[{b[k][0]:.3g}, {b[k][1]:.3g}]" for k in params)
-                          + f", peak |τ| ≤ {_limits_text(lim)} N·m, horizon {space.t_final:g} s (band after "
-                          f"{space.band_after:g} s); on {desc}", file=sys.stderr)
-                ev = _Evaluator(space, table, ex, progress, f"tune {case}")
-
-                class _Map:
-                    def __call__(self, func, iterable):
-                        xs = [np.array(x, dtype=float) for x in iterable]
-                        try:
-                            ev.rows([to_params(x) for x in xs])
-                        except MmdynError as exc:
-                            raise _Abort(exc) from exc
-                        return [func(x) for x in xs]
-
-                def objective_fn(x) -> float:
-                    return score(ev.cache[Point(-1, to_params(x)).key])
-
-                def callback(intermediate_result) -> None:
-                    nonlocal generations
-                    generations += 1
-                    if progress:
-                        f = float(intermediate_result.fun)
-                        text = f"{objective} {10 ** f:.4g}" if f < _INFEASIBLE else "no feasible gains yet"
-                        print(f"mmdyn tune: generation {generations}: best {text} at "
-                              + ", ".join(f"{k} = {v:.4g}" for k, v in to_params(intermediate_result.x).items())
-                              + f" ({len(ev.cache)} evaluations)", file=sys.stderr)
-
-                try:
-                    res = differential_evolution(
-                        objective_fn, list(zip(lo, hi)), strategy="best1bin", maxiter=int(maxiter),
-                        popsize=int(popsize),
-                        tol=float(tol), mutation=(0.5, 1.0), recombination=0.7, rng=np.random.default_rng(seed),
-                        callback=callback, polish=False, init="latinhypercube", updating="deferred", workers=_Map(),
-                        x0=x0,
-                    )  # fmt: skip
-                except _Abort as a:
-                    raise a.exc from None
-                message = str(res.message).rstrip(".")
-                paper_row = ev.rows([{k: pv[k] for k in params if pv[k] is not None}])[0]
-                # the paper's gains are a comparison, not a candidate, when outside the bounds
-                evals = [r for r in (ev.cache[k] for k in ev.order) if in_bounds(r)]
-                good = [r for r in evals if feasible(r) and score(r) < _INFEASIBLE]
-                best = min(good, key=score) if good else None
-                if best is None and evals:
-                    closest = min(evals, key=score)
-                if verify and best is not None and space.t_final < defaults["t_final"] - 1e-9:
-                    vspace = SweepSpec(case, random=space.random, samples=1, seed=seed, quick=quick)
-                    vtable = _verify_table(vspace, out, resume)
-                    try:
-                        vev = _Evaluator(vspace, vtable, ex, progress, f"verify {case} ({vspace.t_final:g} s)")
-                        vp, vb = vev.rows([_params_of(paper_row, params), _params_of(best, params)])
-                    finally:
-                        vtable.close()
-                    verification = {"paper": vp, "best": vb, "t_final": vspace.t_final, "band_after": vspace.band_after}
+                _search(spec, run, table, ex, out, resume, progress)
         except KeyboardInterrupt:
             print(f"mmdyn tune: interrupted; {len(latest(table.rows))} evaluations are in {table.path}; continue with "
                   f"the same command and --resume", file=sys.stderr)
             raise
         finally:
             table.close()
-        evals = latest(read_rows(out / TABLE)[1])
-        result = TuneResult(case, params, lim, objective, bool(require_stability), best, paper_row, verification,
-                            len(evals), ev.n_new if ev is not None else 0, generations, message, out, desc,
-                            time.perf_counter() - t0,
-                            outcome="tuned" if best is not None else "infeasible", closest=closest,
-                            why=why(closest) if closest is not None else (None if best is not None else
-                                                                          "no gains within the bounds were evaluated"))
-        payload = _payload(result, space, b, ratio, feasible, pv)
-        io.write_json(out / "result.json", payload)
-        if plots:
-            files.append(tune_plot(out / "tune.png", case, evals, params, objective=objective, feasible=feasible,
-                                   best=best, paper=pv, title=f"{case}: {objective} over the evaluations (peak |τ| ≤ "
-                                   f"{_limits_text(lim)} N·m; {len(evals)} runs)"))  # fmt: skip
-        io.write_text(out / "tune.md", _markdown(result, payload, command, [TABLE, SIDECAR, "result.json", "tune.md"]
-                                                 + ([VERIFY] if verification else []) + [f.name for f in files]))
-        sidecar = read_sidecar(out / SIDECAR)
-        sidecar.update(state="complete", evaluations=len(evals), finished=time.strftime("%Y-%m-%dT%H:%M:%S"))
-        write_sidecar(out / SIDECAR, sidecar)
-        result.files = files
-        result.wall_s = time.perf_counter() - t0
-        return result
+        return _finish(spec, run, out, plots, command, t0)
+
+
+@dataclass
+class _TuneRun:
+    """What a tuning found so far (filled by :func:`_search`)."""
+
+    desc: str = "in-process"
+    generations: int = 0
+    message: str = ""
+    paper_row: dict[str, Any] | None = None
+    best: dict[str, Any] | None = None
+    closest: dict[str, Any] | None = None
+    verification: dict[str, Any] = field(default_factory=dict)
+    ev: _Evaluator | None = None
+
+
+class _BatchMap:
+    """differential_evolution's ``workers``: evaluates a generation as one batch of sweep points."""
+
+    def __init__(self, spec: TuneSpec, ev: _Evaluator):
+        self.spec, self.ev = spec, ev
+
+    def __call__(self, func, iterable):
+        xs = [np.array(x, dtype=float) for x in iterable]
+        try:
+            self.ev.rows([self.spec.to_params(x) for x in xs])
+        except MmdynError as exc:
+            raise _Abort(exc) from exc
+        return [func(x) for x in xs]
+
+
+def _search(spec: TuneSpec, run: _TuneRun, table: ResultsTable, ex, out: Path, resume: bool, progress: bool) -> None:
+    """Differential evolution on ``ex``, then the best, the paper's and the verification rows into ``run``."""
+    b, case = spec.bounds, spec.case
+    run.desc = getattr(ex, "description", "")
+    if progress:
+        print(f"mmdyn tune: {case}, gains {', '.join(spec.params)} in "
+              + ", ".join(f"[{b[k][0]:.3g}, {b[k][1]:.3g}]" for k in spec.params)
+              + f", peak |τ| ≤ {_limits_text(spec.limit)} N·m, horizon {spec.space.t_final:g} s (band after "
+              f"{spec.space.band_after:g} s); on {run.desc}", file=sys.stderr)
+    run.ev = ev = _Evaluator(spec.space, table, ex, progress, f"tune {case}")
+    res = _differential_evolution(spec, run, ev, progress)
+    run.message = str(res.message).rstrip(".")
+    pv = spec.paper_values()
+    run.paper_row = ev.rows([{k: pv[k] for k in spec.params if pv[k] is not None}])[0]
+    # the paper's gains are a comparison, not a candidate, when outside the bounds
+    evals = [r for r in (ev.cache[k] for k in ev.order) if spec.in_bounds(r)]
+    good = [r for r in evals if spec.feasible(r) and spec.score(r) < _INFEASIBLE]
+    run.best = min(good, key=spec.score) if good else None
+    if run.best is None and evals:
+        run.closest = min(evals, key=spec.score)
+    if spec.verify and run.best is not None and spec.space.t_final < spec.defaults["t_final"] - 1e-9:
+        run.verification = _verify(spec, run, ex, out, resume, progress)
+
+
+def _differential_evolution(spec: TuneSpec, run: _TuneRun, ev: _Evaluator, progress: bool):
+    """scipy's differential evolution over log10 of the gains (seeded, deferred, no polish)."""
+    from ..optional import require
+
+    differential_evolution = require("scipy.optimize", feature="mmdyn tune", extra="cluster").differential_evolution
+    lo = np.log10([spec.bounds[k][0] for k in spec.params])
+    hi = np.log10([spec.bounds[k][1] for k in spec.params])
+
+    def objective_fn(x) -> float:
+        return spec.score(ev.cache[Point(-1, spec.to_params(x)).key])
+
+    def callback(intermediate_result) -> None:
+        run.generations += 1
+        if progress:
+            f = float(intermediate_result.fun)
+            text = f"{spec.objective} {10 ** f:.4g}" if f < _INFEASIBLE else "no feasible gains yet"
+            print(f"mmdyn tune: generation {run.generations}: best {text} at "
+                  + ", ".join(f"{k} = {v:.4g}" for k, v in spec.to_params(intermediate_result.x).items())
+                  + f" ({len(ev.cache)} evaluations)", file=sys.stderr)
+
+    try:
+        return differential_evolution(
+            objective_fn, list(zip(lo, hi)), strategy="best1bin", maxiter=spec.maxiter, popsize=spec.popsize,
+            tol=spec.tol, mutation=(0.5, 1.0), recombination=0.7, rng=np.random.default_rng(spec.seed),
+            callback=callback, polish=False, init="latinhypercube", updating="deferred", workers=_BatchMap(spec, ev),
+            x0=spec.x0(),
+        )  # fmt: skip
+    except _Abort as a:
+        raise a.exc from None
+
+
+def _verify(spec: TuneSpec, run: _TuneRun, ex, out: Path, resume: bool, progress: bool) -> dict[str, Any]:
+    """The paper's and the best gains re-run over the scenario's full horizon (``verification.csv``)."""
+    vspace = SweepSpec(spec.case, random=spec.space.random, samples=1, seed=spec.seed, quick=spec.quick)
+    vtable = _verify_table(vspace, out, resume)
+    try:
+        vev = _Evaluator(vspace, vtable, ex, progress, f"verify {spec.case} ({vspace.t_final:g} s)")
+        vp, vb = vev.rows([_params_of(run.paper_row, spec.params), _params_of(run.best, spec.params)])
+    finally:
+        vtable.close()
+    return {"paper": vp, "best": vb, "t_final": vspace.t_final, "band_after": vspace.band_after}
+
+
+def _finish(spec: TuneSpec, run: _TuneRun, out: Path, plots: bool, command: str | None, t0: float) -> TuneResult:
+    """The :class:`TuneResult` and its files: ``result.json``, ``tune.png``, ``tune.md``, the sidecar."""
+    evals = latest(read_rows(out / TABLE)[1])
+    best, closest = run.best, run.closest
+    files: list[Path] = []
+    result = TuneResult(spec.case, spec.params, spec.limit, spec.objective, spec.require_stability, best,
+                        run.paper_row, run.verification, len(evals), run.ev.n_new if run.ev is not None else 0,
+                        run.generations, run.message, out, run.desc, time.perf_counter() - t0,
+                        outcome="tuned" if best is not None else "infeasible", closest=closest,
+                        why=spec.why(closest) if closest is not None else (None if best is not None else
+                                                                           "no gains within the bounds were evaluated"))
+    pv = spec.paper_values()
+    payload = _payload(result, spec.space, spec.bounds, spec.ratio, spec.feasible, pv)
+    io.write_json(out / "result.json", payload)
+    if plots:
+        files.append(tune_plot(out / "tune.png", spec.case, evals, spec.params, objective=spec.objective,
+                               feasible=spec.feasible, best=best, paper=pv,
+                               title=f"{spec.case}: {spec.objective} over the evaluations (peak |τ| ≤ "
+                               f"{_limits_text(spec.limit)} N·m; {len(evals)} runs)"))  # fmt: skip
+    io.write_text(out / "tune.md", _markdown(result, payload, command, [TABLE, SIDECAR, "result.json", "tune.md"]
+                                             + ([VERIFY] if run.verification else []) + [f.name for f in files]))
+    sidecar = read_sidecar(out / SIDECAR)
+    sidecar.update(state="complete", evaluations=len(evals), finished=time.strftime("%Y-%m-%dT%H:%M:%S"))
+    write_sidecar(out / SIDECAR, sidecar)
+    result.files = files
+    result.wall_s = time.perf_counter() - t0
+    return result
 
 
 def _params_of(row, params) -> dict[str, float]:
@@ -469,9 +560,9 @@ def _summary_row(row, params, ratio, feasible) -> dict[str, Any] | None:
     keep = ["status", "message", "band", "band_position_m", "band_angles_rad", "peak_tau_cmd", "stability_margin",
             "c31_max_ratio", "wall_s"]  # fmt: skip
     return {"gains": {k: row.get(k) for k in params},
-            "all_gains": {k[5:]: v for k, v in row.items() if k.startswith("gain.")},
+            "all_gains": {k.removeprefix("gain."): v for k, v in row.items() if k.startswith("gain.")},
             **{k: row.get(k) for k in keep if k in row}, "peak_tau_actuator": worst, "peak_over_limit": ratio(row),
-            "feasible": feasible(row), "band_per_coordinate": {k[5:]: v for k, v in row.items()
+            "feasible": feasible(row), "band_per_coordinate": {k.removeprefix("band."): v for k, v in row.items()
                                                                    if k.startswith("band.")}}  # fmt: skip
 
 
@@ -500,8 +591,7 @@ def _payload(result: TuneResult, space: SweepSpec, bounds, ratio, feasible, pv) 
 
 def _markdown(result: TuneResult, p: Mapping[str, Any], command: str | None, files: Sequence[str]) -> str:
     case = result.case
-    ref = "Table I" if case == "omni" else {"diff-circle": "Table 2", "diff-lemniscate": "Table 3",
-                                            "diff-lissajous": "Table 4"}[case]  # fmt: skip
+    ref = get(case).gains_table
     units = parameters(case)
     lines = [f"# Tuning {case}", ""]
     if command:
@@ -519,7 +609,7 @@ def _markdown(result: TuneResult, p: Mapping[str, Any], command: str | None, fil
     lines += [f"Minimise the {result.objective} (max |e| over the coordinates after {h['band_after_s']:g} s; m for "
               f"positions, rad for angles) over {', '.join(f'{k} ({units[k].unit})' for k in result.params)}, "
               f"subject to peak |τ| ≤ {_limits_text(result.limit)} N·m on every actuator (unsaturated control, whole "
-              f"run)" + (_STABILITY_TEXT[robot_name(case)] if result.require_stability else "")
+              f"run)" + (get(case).stability_text if result.require_stability else "")
               + f"; runs of {h['t_final_s']:g} s at dt = {h['dt_s']:g} s.", "",
               f"Optimiser: {p['optimiser']['method']}; {p['optimiser']['generations']} generations, "
               f"{p['optimiser']['evaluations']} evaluations ({p['optimiser']['new_evaluations']} run now); "

@@ -25,24 +25,32 @@ def _param_robot(robot) -> str | None:
     return params.get("robot")
 
 
+def _omni_start(robot) -> np.ndarray:
+    return robot.configuration(0.0, 0.0, 0.0, joints=[np.pi / 2, np.pi, 0.0])
+
+
+def _diff_start(robot) -> np.ndarray:
+    p = robot.description.params
+    R = float(p["wheels"]["radius"])
+    h = float(p["chassis"]["height"])
+    L1 = float(p["arm"]["link1"]["length"])
+    L2 = float(p["arm"]["link2"]["length"])
+    psi = 0.0
+    s = (DIFF_START_EE_HEIGHT - R - h / 2 - L2 * np.sin(psi)) / L1
+    if not -1.0 <= s <= 1.0:
+        raise MmdynError(
+            f"diff start pose: z_ef = {DIFF_START_EE_HEIGHT} m is out of reach with these "
+            f"parameters (R = {R}, h = {h}, L1 = {L1}, L2 = {L2}: sin φ1 = {s:.4g})"
+        )
+    phi1 = float(np.arcsin(s))
+    return robot.configuration(3.5, 3.0, np.pi / 2, joints=[phi1, psi - phi1])
+
+
+#: built-in robot name → its papers' start configuration
+_STARTS = {"omni": _omni_start, "diff": _diff_start}
+
+
 def start_configuration(robot) -> np.ndarray:
     """The start configuration (Pinocchio ``q``) of the papers' robots, else neutral."""
-    kind = _param_robot(robot)
-    if kind == "omni":
-        return robot.configuration(0.0, 0.0, 0.0, joints=[np.pi / 2, np.pi, 0.0])
-    if kind == "diff":
-        p = robot.description.params
-        R = float(p["wheels"]["radius"])
-        h = float(p["chassis"]["height"])
-        L1 = float(p["arm"]["link1"]["length"])
-        L2 = float(p["arm"]["link2"]["length"])
-        psi = 0.0
-        s = (DIFF_START_EE_HEIGHT - R - h / 2 - L2 * np.sin(psi)) / L1
-        if not -1.0 <= s <= 1.0:
-            raise MmdynError(
-                f"diff start pose: z_ef = {DIFF_START_EE_HEIGHT} m is out of reach with these "
-                f"parameters (R = {R}, h = {h}, L1 = {L1}, L2 = {L2}: sin φ1 = {s:.4g})"
-            )
-        phi1 = float(np.arcsin(s))
-        return robot.configuration(3.5, 3.0, np.pi / 2, joints=[phi1, psi - phi1])
-    return robot.neutral()
+    start = _STARTS.get(_param_robot(robot))
+    return robot.neutral() if start is None else start(robot)

@@ -11,7 +11,7 @@ import numpy as np
 from ..control import stability_conditions
 from .stability import linear_closed_loop, lyapunov_values, omni_lyapunov
 
-__all__ = ["omni_metrics", "diff_metrics", "torque_metrics"]
+__all__ = ["omni_metrics", "diff_metrics", "torque_metrics", "omni_stability_margin"]
 
 OMNI_COORDS = ("x", "y", "theta", "q1", "q2", "q3")
 DIFF_E_NAMES = ("e_x", "e_y", "e_theta")
@@ -103,3 +103,11 @@ def diff_metrics(scn, result, errors: dict | None = None) -> dict:
         "c31_caption_max_ratio": float(np.nanmax(ratio_c)) if defined.any() else None,
         "torque": torque_metrics(result),
     }
+
+
+def omni_stability_margin(gains) -> float:
+    """min over coordinates of the decay rate of ë + k_d ė + k_p e = 0 (1/s)."""
+    kp, kd = np.asarray(gains.kp, dtype=float), np.asarray(gains.kd, dtype=float)
+    disc = kd**2 - 4 * kp
+    rate = np.where(disc < 0, kd / 2, (kd - np.sqrt(np.maximum(disc, 0.0))) / 2)
+    return float(rate.min())

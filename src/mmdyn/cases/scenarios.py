@@ -17,7 +17,9 @@ closed-loop pole, ≈ -70 1/s, gives dt·|λ| = 0.07), t_f = 20 s (about three l
 shows.  Error bands are measured after ``t_conv`` = 10 s.  Gains: Tables 2, 3, 4.
 
 ``quick=True`` shortens every run (omni 6 s, band after 4 s; diff 1 s, band after 0.75 s)
-for CI; the numbers are then not the paper's.
+for CI; the numbers are then not the paper's.  ``gains``, ``t_final`` and ``t_conv``
+replace the paper's (a sweep point, a robustness run): a scenario is built with them, never
+changed afterwards.
 """
 
 from __future__ import annotations
@@ -57,18 +59,20 @@ class Scenario:
 class OmniScenario(Scenario):
     """The omni paper's run (see the module docstring)."""
 
-    def __init__(self, robot=None, *, quick: bool = False):
+    def __init__(self, robot=None, *, quick: bool = False, gains: OmniGains | None = None,
+                 t_final: float | None = None, t_conv: float | None = None):
         import mmdyn
 
         robot = mmdyn.load("omni") if robot is None else robot
         frame = getattr(robot.base_map, "frame", "world")
         super().__init__(
             name="omni", robot=robot, reference=omni_paper_reference(eta_frame=frame), dt=0.005,
-            t_final=6.0 if quick else 150.0, t_conv=4.0 if quick else 20.0,
+            t_final=(6.0 if quick else 150.0) if t_final is None else float(t_final),
+            t_conv=(4.0 if quick else 20.0) if t_conv is None else float(t_conv),
             q0=robot.configuration(0.0, 0.0, 0.0, joints=[np.pi / 2, np.pi, 0.0]), eta0=np.zeros(robot.n_eta),
             quick=quick,
         )  # fmt: skip
-        self.gains = OmniGains.paper()
+        self.gains = OmniGains.paper() if gains is None else gains
         self.settings = {
             "integrator": "classical RK4, control held over each step (zero-order hold)", "dt_s": self.dt,
             "t_final_s": self.t_final, "band_after_s": self.t_conv,
@@ -108,7 +112,8 @@ class OmniScenario(Scenario):
 class DiffScenario(Scenario):
     """One of the diff paper's runs: ``trajectory`` in circle, lemniscate, lissajous."""
 
-    def __init__(self, trajectory: str, robot=None, *, quick: bool = False):
+    def __init__(self, trajectory: str, robot=None, *, quick: bool = False, gains: DiffGains | None = None,
+                 t_final: float | None = None, t_conv: float | None = None):
         import mmdyn
 
         robot = mmdyn.load("diff") if robot is None else robot
@@ -116,13 +121,15 @@ class DiffScenario(Scenario):
         ref = diff_paper_reference(trajectory, arm)
         start = ref(0.0).q + np.array(DIFF_OFFSET)
         super().__init__(
-            name=f"diff-{trajectory}", robot=robot, reference=ref, dt=0.001, t_final=1.0 if quick else 20.0,
-            t_conv=0.75 if quick else 10.0, q0=robot.configuration(*start[:3], joints=start[3:]),
+            name=f"diff-{trajectory}", robot=robot, reference=ref, dt=0.001,
+            t_final=(1.0 if quick else 20.0) if t_final is None else float(t_final),
+            t_conv=(0.75 if quick else 10.0) if t_conv is None else float(t_conv),
+            q0=robot.configuration(*start[:3], joints=start[3:]),
             eta0=np.zeros(robot.n_eta), quick=quick,
         )  # fmt: skip
         self.trajectory = trajectory
         self.arm = arm
-        self.gains = DiffGains.paper(trajectory)
+        self.gains = DiffGains.paper(trajectory) if gains is None else gains
         self.settings = {
             "integrator": "classical RK4, control held over each step (zero-order hold)", "dt_s": self.dt,
             "t_final_s": self.t_final, "band_after_s": self.t_conv,
@@ -145,9 +152,7 @@ class DiffScenario(Scenario):
 
 
 def scenario(name: str, robot=None, *, quick: bool = False) -> Scenario:
-    """``"omni"`` or ``"diff-<trajectory>"``."""
-    if name == "omni":
-        return OmniScenario(robot, quick=quick)
-    if name.startswith("diff-"):
-        return DiffScenario(name[5:], robot, quick=quick)
-    raise ValueError(f"unknown scenario {name!r}")
+    """The scenario of case ``name`` (:func:`mmdyn.cases.get`; unknown → UnknownCaseError)."""
+    from .registry import get
+
+    return get(name).scenario(robot, quick=quick)

@@ -1,4 +1,4 @@
-r"""The controller gains a sweep can vary, per case: names, units, the papers' values.
+r"""The controller gains a case can vary (a sweep, a tuning): names, units, the papers' values.
 
 **omni** (law (33), Table I: k_p = 1.5791 1/s², k_d = 2.5133 1/s for every coordinate of
 ξ = [x, y, θ, q1, q2, q3]):
@@ -18,17 +18,20 @@ A point gives values to some names; every other gain keeps the paper's value.  N
 applied from general to specific (``kp`` then ``kp_base`` then ``kp_x``), so
 ``{"kp": 2, "kp_q3": 5}`` means 2 everywhere except q3.  Every gain must be finite and
 > 0 (:class:`~mmdyn.exceptions.GainError` names the parameter).
+
+The functions here take a case name and ask the case (:func:`mmdyn.cases.get`); the gain
+space itself is :meth:`mmdyn.cases.Case.parameters`.
 """
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
-import numpy as np
-
-from ..control import DiffGains, OmniGains
-from ..exceptions import GainError, UnknownCaseError, UnknownParameterError
+from .base import OMNI_COORDS
+from .registry import get, names
 
 __all__ = [
     "CASES",
@@ -43,12 +46,12 @@ __all__ = [
     "gain_values",
     "gain_columns",
     "paper_values",
+    "omni_parameters",
+    "diff_parameters",
 ]
 
-#: Cases a sweep runs (the papers' scenarios, :func:`mmdyn.reproduce.scenarios.scenario`).
-CASES = ("omni", "diff-circle", "diff-lemniscate", "diff-lissajous")
-#: The omni law's coordinates ξ, in gain-vector order.
-OMNI_COORDS = ("x", "y", "theta", "q1", "q2", "q3")
+#: Cases a sweep or a tuning runs (the papers' runs: :func:`mmdyn.cases.names` with ``paper=True``).
+CASES = tuple(names(paper=True))
 DIFF_TRAJECTORIES = ("circle", "lemniscate", "lissajous")
 
 
@@ -69,17 +72,24 @@ class GainParameter:
 
 
 def check_case(case: str) -> str:
-    """``case`` if it is one of :data:`CASES`, else :class:`UnknownCaseError`."""
+    """``case`` if it is one of :data:`CASES`, else :class:`~mmdyn.exceptions.UnknownCaseError`."""
+    from ..exceptions import UnknownCaseError
+
     if case not in CASES:
         raise UnknownCaseError(case, CASES)
     return case
 
 
+def _case(case: str):
+    return get(check_case(case))
+
+
 def robot_name(case: str) -> str:
-    """``"omni"`` or ``"diff"``."""
-    return "omni" if check_case(case) == "omni" else "diff"
+    """The built-in robot ``case`` runs on (``"omni"`` or ``"diff"``)."""
+    return _case(case).robot_name
 
 
+@functools.lru_cache(maxsize=1)
 def _omni_parameters() -> dict[str, GainParameter]:
     out: dict[str, GainParameter] = {}
     groups = {"base": (0, 1, 2), "arm": (3, 4, 5)}
@@ -93,6 +103,7 @@ def _omni_parameters() -> dict[str, GainParameter]:
     return out
 
 
+@functools.lru_cache(maxsize=1)
 def _diff_parameters() -> dict[str, GainParameter]:
     out = {"kp": GainParameter("kp", "kp", (0, 1, 2, 3), "1/s", "K_p on all of e_η (k_p1..k_p4)", 0)}
     eta = ("e_v", "e_ω", "e_φ̇1", "e_φ̇2")
@@ -105,77 +116,42 @@ def _diff_parameters() -> dict[str, GainParameter]:
     return out
 
 
-_OMNI = _omni_parameters()
-_DIFF = _diff_parameters()
+def omni_parameters() -> dict[str, GainParameter]:
+    """The omni law's gain names (``kp``, ``kp_base``, ``kp_x``, …; see the module docstring)."""
+    return dict(_omni_parameters())
+
+
+def diff_parameters() -> dict[str, GainParameter]:
+    """The diff law's gain names (``kp``, ``kp1``…``kp4``, ``k1``…``k5``)."""
+    return dict(_diff_parameters())
 
 
 def parameters(case: str) -> dict[str, GainParameter]:
     """The sweepable gain names of ``case`` (general first)."""
-    return dict(_OMNI) if robot_name(case) == "omni" else dict(_DIFF)
+    return _case(case).parameters()
 
 
 def check_names(case: str, names: Iterable[str]) -> None:
-    """:class:`UnknownParameterError` (with the valid names) for a name ``case`` lacks."""
-    known = parameters(case)
-    for n in names:
-        if n not in known:
-            raise UnknownParameterError(n, known, case)
+    """:class:`~mmdyn.exceptions.UnknownParameterError` (with the valid names) for a name ``case`` lacks."""
+    _case(case).check_names(names)
 
 
-def _paper(case: str) -> dict[str, np.ndarray]:
-    if robot_name(case) == "omni":
-        g = OmniGains.paper()
-        return {"kp": g.kp.copy(), "kd": g.kd.copy()}
-    g = DiffGains.paper(case[5:])
-    return {"kp": g.kp.copy(), "k": g.k.copy()}
-
-
-def gains_for(case: str, values: Mapping[str, float] | None = None):
-    """The gains object (:class:`OmniGains` / :class:`DiffGains`) of a point: the paper's
-    gains with ``values`` (name → value, see the module docstring) applied."""
-    values = dict(values or {})
-    check_names(case, values)
-    params = parameters(case)
-    vec = _paper(case)
-    for name in sorted(values, key=lambda n: params[n].level):
-        v = values[name]
-        try:
-            v = float(v)
-        except (TypeError, ValueError):
-            raise GainError(f"gain {name} = {v!r} is not a number") from None
-        if not (np.isfinite(v) and v > 0):
-            p = params[name]
-            raise GainError(f"gain {name} = {v!r} {p.unit}: every gain must be finite and > 0 (the stability "
-                            f"analysis needs k > 0); give {name} positive values")
-        vec[params[name].vector][list(params[name].indices)] = v
-    if robot_name(case) == "omni":
-        return OmniGains(vec["kp"], vec["kd"])
-    return DiffGains(vec["kp"], vec["k"])
+def gains_for(case: str, values: Mapping[str, float] | None = None) -> Any:
+    """The gains object (:class:`~mmdyn.control.OmniGains` / :class:`~mmdyn.control.DiffGains`)
+    of a point: the paper's gains with ``values`` (name → value, see the module docstring) applied."""
+    return _case(case).gains(values)
 
 
 def gain_columns(case: str) -> list[str]:
     """Names of every individual gain (the table's ``gain.<name>`` columns)."""
-    if robot_name(case) == "omni":
-        return [f"{v}_{c}" for v in ("kp", "kd") for c in OMNI_COORDS]
-    return [f"kp{i + 1}" for i in range(4)] + [f"k{i + 1}" for i in range(5)]
+    return _case(case).gain_columns()
 
 
-def gain_values(case: str, gains) -> dict[str, float]:
+def gain_values(case: str, gains: Any) -> dict[str, float]:
     """``{individual gain name: value}`` of a gains object (see :func:`gain_columns`)."""
-    if robot_name(case) == "omni":
-        arr = np.concatenate([gains.kp, gains.kd])
-    else:
-        arr = np.concatenate([gains.kp, gains.k])
-    return dict(zip(gain_columns(case), (float(a) for a in arr)))
+    return _case(case).gain_values(gains)
 
 
 def paper_values(case: str, names: Iterable[str]) -> dict[str, float | None]:
     """The paper's value of each name (None for a group whose entries differ)."""
-    params = parameters(case)
-    vec = _paper(case)
-    check_names(case, names)
-    out: dict[str, float | None] = {}
-    for n in names:
-        vals = vec[params[n].vector][list(params[n].indices)]
-        out[n] = float(vals[0]) if np.all(vals == vals[0]) else None
-    return out
+    return _case(case).paper_values(names)
