@@ -138,8 +138,7 @@ def test_no_scenario_is_changed_after_construction():
                 targets = node.targets if isinstance(node, ast.Assign) else [node.target]
                 for t in targets:
                     for e in (t.elts if isinstance(t, ast.Tuple) else [t]):
-                        if isinstance(e, ast.Attribute) and isinstance(e.value, ast.Name) and e.value.id == "scn" \
-                                and not rel.startswith("perf/"):
+                        if isinstance(e, ast.Attribute) and isinstance(e.value, ast.Name) and e.value.id == "scn":
                             bad.append(f"{rel}:{node.lineno}: scn.{e.attr} = …")
     assert not bad, "scenarios are built with their gains and horizon, not changed afterwards:\n" + "\n".join(bad)
 

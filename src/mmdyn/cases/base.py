@@ -66,9 +66,9 @@ class Case:
 
     # -------------------------------------------------------------- scenario
     def scenario(self, robot: Any = None, *, quick: bool = False, gains: Any = None, t_final: float | None = None,
-                 t_conv: float | None = None) -> Any:
+                 t_conv: float | None = None, dt: float | None = None) -> Any:
         """The case's :class:`~mmdyn.cases.scenarios.Scenario`, built with ``gains`` (default:
-        the paper's), ``t_final`` and ``t_conv`` (default: the scenario's, shorter with ``quick``)."""
+        the paper's), ``t_final``, ``t_conv`` and step ``dt`` (default: the scenario's, shorter with ``quick``)."""
         raise NotImplementedError
 
     # -------------------------------------------------------------- gains
@@ -195,10 +195,10 @@ class OmniCase(Case):
         self.figure_numbers = (3, 4, 5)
 
     def scenario(self, robot: Any = None, *, quick: bool = False, gains: Any = None, t_final: float | None = None,
-                 t_conv: float | None = None) -> Any:
+                 t_conv: float | None = None, dt: float | None = None) -> Any:
         from .scenarios import OmniScenario
 
-        return OmniScenario(robot, quick=quick, gains=gains, t_final=t_final, t_conv=t_conv)
+        return OmniScenario(robot, quick=quick, gains=gains, t_final=t_final, t_conv=t_conv, dt=dt)
 
     def parameters(self) -> dict[str, Any]:
         from .gains import omni_parameters
@@ -292,10 +292,11 @@ class DiffCase(Case):
         self.groups = ("paper", "diff")
 
     def scenario(self, robot: Any = None, *, quick: bool = False, gains: Any = None, t_final: float | None = None,
-                 t_conv: float | None = None) -> Any:
+                 t_conv: float | None = None, dt: float | None = None) -> Any:
         from .scenarios import DiffScenario
 
-        return DiffScenario(self.trajectory, robot, quick=quick, gains=gains, t_final=t_final, t_conv=t_conv)
+        return DiffScenario(self.trajectory, robot, quick=quick, gains=gains, t_final=t_final, t_conv=t_conv,
+                            dt=dt)
 
     def parameters(self) -> dict[str, Any]:
         from .gains import diff_parameters
@@ -378,10 +379,10 @@ class RobustnessCase(Case):
         self.groups = ("robustness",)
 
     def scenario(self, robot: Any = None, *, quick: bool = False, gains: Any = None, t_final: float | None = None,
-                 t_conv: float | None = None) -> Any:
+                 t_conv: float | None = None, dt: float | None = None) -> Any:
         if t_final is None and self.t_final is not None and not quick:
             t_final = self.t_final
-        return self.base.scenario(robot, quick=quick, gains=gains, t_final=t_final, t_conv=t_conv)
+        return self.base.scenario(robot, quick=quick, gains=gains, t_final=t_final, t_conv=t_conv, dt=dt)
 
     def metrics(self, scn: Any, result: Any, errors: dict | None = None) -> dict:
         return self.base.metrics(scn, result, errors)

@@ -17,7 +17,7 @@ closed-loop pole, ≈ -70 1/s, gives dt·|λ| = 0.07), t_f = 20 s (about three l
 shows.  Error bands are measured after ``t_conv`` = 10 s.  Gains: Tables 2, 3, 4.
 
 ``quick=True`` shortens every run (omni 6 s, band after 4 s; diff 1 s, band after 0.75 s)
-for CI; the numbers are then not the paper's.  ``gains``, ``t_final`` and ``t_conv``
+for CI; the numbers are then not the paper's.  ``gains``, ``t_final``, ``t_conv`` and ``dt``
 replace the paper's (a sweep point, a robustness run): a scenario is built with them, never
 changed afterwards.
 """
@@ -60,13 +60,14 @@ class OmniScenario(Scenario):
     """The omni paper's run (see the module docstring)."""
 
     def __init__(self, robot=None, *, quick: bool = False, gains: OmniGains | None = None,
-                 t_final: float | None = None, t_conv: float | None = None):
+                 t_final: float | None = None, t_conv: float | None = None, dt: float | None = None):
         import mmdyn
 
         robot = mmdyn.load("omni") if robot is None else robot
         frame = getattr(robot.base_map, "frame", "world")
         super().__init__(
-            name="omni", robot=robot, reference=omni_paper_reference(eta_frame=frame), dt=0.005,
+            name="omni", robot=robot, reference=omni_paper_reference(eta_frame=frame),
+            dt=0.005 if dt is None else float(dt),
             t_final=(6.0 if quick else 150.0) if t_final is None else float(t_final),
             t_conv=(4.0 if quick else 20.0) if t_conv is None else float(t_conv),
             q0=robot.configuration(0.0, 0.0, 0.0, joints=[np.pi / 2, np.pi, 0.0]), eta0=np.zeros(robot.n_eta),
@@ -113,7 +114,7 @@ class DiffScenario(Scenario):
     """One of the diff paper's runs: ``trajectory`` in circle, lemniscate, lissajous."""
 
     def __init__(self, trajectory: str, robot=None, *, quick: bool = False, gains: DiffGains | None = None,
-                 t_final: float | None = None, t_conv: float | None = None):
+                 t_final: float | None = None, t_conv: float | None = None, dt: float | None = None):
         import mmdyn
 
         robot = mmdyn.load("diff") if robot is None else robot
@@ -121,7 +122,7 @@ class DiffScenario(Scenario):
         ref = diff_paper_reference(trajectory, arm)
         start = ref(0.0).q + np.array(DIFF_OFFSET)
         super().__init__(
-            name=f"diff-{trajectory}", robot=robot, reference=ref, dt=0.001,
+            name=f"diff-{trajectory}", robot=robot, reference=ref, dt=0.001 if dt is None else float(dt),
             t_final=(1.0 if quick else 20.0) if t_final is None else float(t_final),
             t_conv=(0.75 if quick else 10.0) if t_conv is None else float(t_conv),
             q0=robot.configuration(*start[:3], joints=start[3:]),
@@ -151,8 +152,9 @@ class DiffScenario(Scenario):
                 "ee_desired": self.arm.end_effector(q)}
 
 
-def scenario(name: str, robot=None, *, quick: bool = False) -> Scenario:
-    """The scenario of case ``name`` (:func:`mmdyn.cases.get`; unknown → UnknownCaseError)."""
+def scenario(name: str, robot=None, *, quick: bool = False, dt: float | None = None) -> Scenario:
+    """The scenario of case ``name`` (:func:`mmdyn.cases.get`; unknown → UnknownCaseError),
+    with step ``dt`` (s; default the scenario's)."""
     from .registry import get
 
-    return get(name).scenario(robot, quick=quick)
+    return get(name).scenario(robot, quick=quick, dt=dt)

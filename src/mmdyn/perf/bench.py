@@ -42,10 +42,10 @@ CASES = {
 }
 
 
-def _scenario(name: str):
+def _scenario(name: str, dt: float | None = None):
     from ..cases.scenarios import scenario
 
-    return scenario(name)
+    return scenario(name, dt=dt)
 
 
 def _controller(scn, model=None):
@@ -62,9 +62,7 @@ def bench_case(name: str, repeat: int = 3) -> dict:
     from .reference import StraightModel, reference_run
 
     scn_name, ref_horizon, dt = CASES[name]
-    scn = _scenario(scn_name)
-    if dt is not None:
-        scn.dt = dt
+    scn = _scenario(scn_name, dt)
     robot = scn.robot
     steps = int(round(scn.t_final / scn.dt))
     ref_steps = int(round(ref_horizon / scn.dt))

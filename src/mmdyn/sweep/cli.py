@@ -21,7 +21,10 @@ import sys
 
 __all__ = ["add_parsers", "cmd_sweep", "cmd_tune"]
 
-_CASES = "omni, diff-circle, diff-lemniscate, diff-lissajous"
+from ..cases.registry import names as _case_names
+
+#: The cases a sweep or a tuning runs (the papers' runs of :mod:`mmdyn.cases`), for the help texts.
+_CASES = ", ".join(_case_names(paper=True))
 
 
 def _where(p: argparse.ArgumentParser) -> None:
