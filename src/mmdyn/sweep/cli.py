@@ -21,7 +21,10 @@ import sys
 
 __all__ = ["add_parsers", "cmd_sweep", "cmd_tune"]
 
-_CASES = "omni, diff-circle, diff-lemniscate, diff-lissajous"
+from ..cases.registry import names as _case_names
+
+#: The cases a sweep or a tuning runs (the papers' runs of :mod:`mmdyn.cases`), for the help texts.
+_CASES = ", ".join(_case_names(paper=True))
 
 
 def _where(p: argparse.ArgumentParser) -> None:
@@ -150,7 +153,7 @@ def _sigterm_as_interrupt():
 
 
 def _list_params(case: str) -> int:
-    from .params import check_case, paper_values, parameters
+    from ..cases.gains import check_case, paper_values, parameters
 
     check_case(case)
     params = parameters(case)
