@@ -20,7 +20,6 @@ order); their ``<mechanicalReduction>`` scales the actuator torque into joint to
 from __future__ import annotations
 
 import contextlib
-import io
 import math
 import os
 import sys
@@ -501,8 +500,3 @@ def parse_description(
         param_file=param_file,
         params=params,
     )
-
-
-def as_file_like(text: str) -> io.StringIO:
-    """A file object over ``text`` (for readers that want files, such as yourdfpy)."""
-    return io.StringIO(text)

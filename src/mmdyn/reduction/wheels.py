@@ -26,13 +26,13 @@ Conventions (all in the **base frame** of the planar root joint, x forward, y le
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
+from ..description.robots import warn_user
 from ..exceptions import BaseDetectionError, JointNotFoundError
 from .maps import VelocityMap
 
@@ -147,10 +147,9 @@ def _radius(name, position, radius, cylinder_radii, child_links) -> float:
     height = float(position[2])
     if cyl is not None:
         if height > 0 and abs(height - cyl) > 0.02 * cyl:
-            warnings.warn(
+            warn_user(
                 f"wheel {name!r}: its cylinder radius {cyl} m differs from its height above the root "
-                f"frame {height:.6g} m; using the cylinder radius (pass wheel_radius= to choose)",
-                stacklevel=4,
+                f"frame {height:.6g} m; using the cylinder radius (pass wheel_radius= to choose)"
             )
         return float(cyl)
     if height > 0:

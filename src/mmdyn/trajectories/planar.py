@@ -32,13 +32,12 @@ more than π/2 between two samples at a speed above ``v_min`` gives a
 from __future__ import annotations
 
 import math
-import warnings
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..description import MmdynWarning
+from ..description.robots import warn_user
 from ..exceptions import TrajectoryError, UndefinedHeadingError
 from .harmonic import Harmonic
 
@@ -272,12 +271,11 @@ def _check_between_samples(path, t, v, d2, d3, theta, v_min) -> None:
     for k in np.flatnonzero(turn > np.pi / 2):
         tm, vm = grid_speed_minimum(path, float(t[k]), float(t[k + 1]))
         if vm < 0.5 * min(v[k], v[k + 1]):  # a near-stop between the samples, not only a coarse grid
-            warnings.warn(
+            warn_user(
                 f"the base reference nearly stops between the time samples t = {t[k]:.6g} s and {t[k + 1]:.6g} s: its "
                 f"speed dips to {vm:.3g} m/s at t = {tm:.6g} s and the heading θ_d turns by {turn[k]:.3g} rad from one "
                 f"sample to the next, so expect a torque spike there; shift or scale the path so its speed stays "
                 f"further from 0, or use a smaller step",
-                MmdynWarning, stacklevel=3,
             )
             break
 

@@ -29,12 +29,12 @@ import math
 import numbers
 import sys
 import time
-import warnings
 from typing import Any
 
 import numpy as np
 
 from ..description import MmdynWarning
+from ..description.robots import warn_user
 from ..exceptions import MmdynError
 from .deps import require_meshcat
 from .live import LiveViewer
@@ -227,11 +227,7 @@ class MeshcatObserver:
 
     def _fail(self, exc: Exception) -> None:
         self.failure = exc
-        warnings.warn(
-            f"meshcat streaming stopped ({exc}); the simulation goes on without it",
-            MmdynWarning,
-            stacklevel=3,
-        )
+        warn_user(f"meshcat streaming stopped ({exc}); the simulation goes on without it", MmdynWarning)
 
     def __repr__(self) -> str:
         return f"MeshcatObserver({self.url!r}, rate_hz={self.rate_hz:g})"
