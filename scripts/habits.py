@@ -18,7 +18,7 @@ Per module and per package (a folder with its modules, recursively) it reports:
   ``raise`` (re-raise), ``SystemExit``/``KeyboardInterrupt``/``StopIteration``, and the
   exceptions a Python protocol requires (``AttributeError`` from ``__getattr__``, ``KeyError``
   / ``IndexError`` from ``__getitem__``, ``NotImplementedError`` from an abstract method is
-  *not* exempt).
+  *not* exempt), and a ``raise`` whose line carries the comment ``# habits: allow (reason)``.
 
 ``--check`` fails (exit status 1) when a given package or module is below 90 % typed, has an
 undocumented public name, or raises a bare built-in exception, and prints each finding as
@@ -37,6 +37,10 @@ from pathlib import Path
 __all__ = ["ModuleHabits", "measure_module", "measure", "main"]
 
 TYPED_MIN = 0.90
+
+#: A comment on a ``raise`` line that allows a built-in exception there, with the reason
+#: (e.g. a replacement of Python's ``eval`` that must raise what ``eval`` raises).
+ALLOW = "# habits: allow"
 
 #: Built-in exception classes whose ``raise`` counts as bare.
 BUILTIN_EXCEPTIONS = frozenset(
@@ -125,8 +129,9 @@ def _raised_name(exc: ast.expr | None) -> str | None:
 
 
 class _Walker(ast.NodeVisitor):
-    def __init__(self, out: ModuleHabits):
+    def __init__(self, out: ModuleHabits, lines: list[str]):
         self.out = out
+        self.lines = lines
         self.stack: list[tuple[str, str]] = []  # (kind, name)
 
     def _qual(self, name: str) -> str:
@@ -149,7 +154,7 @@ class _Walker(ast.NodeVisitor):
 
     def visit_Raise(self, node: ast.Raise) -> None:
         name = _raised_name(node.exc)
-        if name in BUILTIN_EXCEPTIONS:
+        if name in BUILTIN_EXCEPTIONS and ALLOW not in self.lines[node.lineno - 1]:
             fn = next((n for k, n in reversed(self.stack) if k == "def"), "")
             if name not in PROTOCOL_RAISES.get(fn, ()):
                 where = ".".join(n for _, n in self.stack) or "<module>"
@@ -159,9 +164,10 @@ class _Walker(ast.NodeVisitor):
 
 def measure_module(path: Path) -> ModuleHabits:
     """Typed slots, undocumented public names and bare raises of the Python file ``path``."""
-    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    text = path.read_text(encoding="utf-8")
+    tree = ast.parse(text, filename=str(path))
     out = ModuleHabits(path)
-    _Walker(out).visit(tree)
+    _Walker(out, text.splitlines()).visit(tree)
 
     private_module = any(part.startswith("_") and part != "__init__.py" for part in path.parts[-1:])
     if not private_module and ast.get_docstring(tree) is None:

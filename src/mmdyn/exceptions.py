@@ -42,6 +42,9 @@ __all__ = [
     "MissingDependencyError",
     "MimicError",
     "CasterGeometryError",
+    "InvalidArgumentError",
+    "RobotMismatchError",
+    "UnsupportedOperationError",
     "close_matches",
 ]
 
@@ -329,3 +332,19 @@ class MimicError(DescriptionError):
 class CasterGeometryError(BaseDetectionError):
     """A passive caster whose geometry gives no rolling model (e.g. zero swivel offset);
     the message names the joint and the geometry."""
+
+
+class InvalidArgumentError(MmdynError, ValueError):
+    """A keyword argument whose value is outside its allowed set (e.g. ``frame`` not ``"world"``
+    or ``"body"``): the message names the argument, the value given and the allowed ones."""
+
+
+class RobotMismatchError(MmdynError, ValueError):
+    """A robot that a model or function is not made for (e.g. the paper's closed-form diff model
+    given the omni robot): the message names the robot it needs."""
+
+
+class UnsupportedOperationError(MmdynError, NotImplementedError):
+    """An operation this object does not do (a recorded scene asked to capture an image, a
+    :class:`~mmdyn.ocp.costs.Cost` subclass without ``residual``): says what, and what does it."""
+

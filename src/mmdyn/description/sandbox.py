@@ -19,11 +19,12 @@ Two things here treat a file from outside mmdyn as *data*, not as a program:
   ``xacro:include`` and ``xacro.load_yaml`` may only read files inside the folder tree of
   the top-level file (symbolic links resolved).
 
-This module imports nothing from mmdyn: :mod:`mmdyn.description.urdf` runs it as a script
-in a child process (``python -I sandbox.py``) under ``RLIMIT_AS``/``RLIMIT_CPU`` and a
-wall-clock timeout, so that an expansion that is slow or large within the caps (a macro
-that calls itself twice per level ...) ends with an error instead of a hang.  The child
-reads one JSON request on stdin and writes one JSON answer on stdout.
+This module imports nothing from mmdyn (but its base error class, when imported as part of
+it): :mod:`mmdyn.description.urdf` runs it as a script in a child process (``python -I
+sandbox.py``) under ``RLIMIT_AS``/``RLIMIT_CPU`` and a wall-clock timeout, so that an
+expansion that is slow or large within the caps (a macro that calls itself twice per level
+...) ends with an error instead of a hang.  The child reads one JSON request on stdin and
+writes one JSON answer on stdout.
 """
 
 from __future__ import annotations
@@ -64,8 +65,15 @@ MAX_YAML_NODES = 100_000
 MAX_URDF_CHARS = 64_000_000
 
 
-class RestrictedError(Exception):
-    """An untrusted file asked for something the restricted reader does not allow."""
+try:  # imported as mmdyn.description.sandbox: an mmdyn error; run as the child's script: no package
+    from ..exceptions import MmdynError as _ErrorBase
+except ImportError:
+    _ErrorBase = Exception  # type: ignore[assignment,misc]
+
+
+class RestrictedError(_ErrorBase):
+    """An untrusted file asked for something the restricted reader does not allow (an
+    :class:`~mmdyn.exceptions.MmdynError` when this module is imported from mmdyn)."""
 
 
 # --------------------------------------------------------------------------- YAML
@@ -197,7 +205,8 @@ class _Evaluator:
         try:
             tree = ast.parse(text.strip(), mode="eval")
         except SyntaxError as exc:
-            raise SyntaxError(f"invalid expression {text.strip()!r}: {exc.msg}") from None
+            msg = f"invalid expression {text.strip()!r}: {exc.msg}"
+            raise SyntaxError(msg) from None  # habits: allow (eval's contract)
         return self.eval(tree.body)
 
     def eval(self, node: ast.AST) -> Any:
@@ -232,7 +241,7 @@ class _Evaluator:
         try:
             return self.symbols[name]
         except KeyError:
-            raise NameError(f"name '{name}' is not defined") from None
+            raise NameError(f"name '{name}' is not defined") from None  # habits: allow (eval's contract)
 
     @staticmethod
     def _check_name(name: str) -> None:
@@ -248,7 +257,7 @@ class _Evaluator:
             try:
                 return obj[attr]
             except KeyError:
-                raise NameError(f"name '{attr}' is not defined") from None
+                raise NameError(f"name '{attr}' is not defined") from None  # habits: allow (eval's contract)
         if isinstance(obj, dict) and attr in obj:
             return obj[attr]  # xacro's dotted access to YAML mappings
         raise RestrictedError(

@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..control.base import coordinate_indices
+from ..exceptions import UnsupportedOperationError
 from ..simulation.coordinates import TreeCoordinates
 from .errors import OCPError
 
@@ -70,7 +71,8 @@ class Cost:
 
     def residual(self, s: np.ndarray, u: np.ndarray | None, ref: NodeReference):
         """``(r, R_s, R_u)``: residual and its Jacobians (``R_u`` None if it does not depend on u)."""
-        raise NotImplementedError
+        raise UnsupportedOperationError(f"{type(self).__name__} does not define residual(s, u, ref); a Cost "
+                                        f"subclass must (see TorqueRegularisation)")
 
     def value(self, s, u, ref) -> float:
         r = self.residual(s, u, ref)[0]

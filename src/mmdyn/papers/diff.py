@@ -24,6 +24,8 @@ from typing import Any
 
 import numpy as np
 
+from ..exceptions import RobotMismatchError
+
 __all__ = ["DiffParams", "D", "C", "G", "S", "Sdot", "B", "A", "reduced", "PaperDiffModel"]
 
 
@@ -299,7 +301,8 @@ class PaperDiffModel:
 
     def __init__(self, robot, params: DiffParams | None = None):
         if robot.base_kind != "differential" or robot.n_eta != 4:
-            raise ValueError("PaperDiffModel needs the diff robot (differential base, 2 arm joints)")
+            raise RobotMismatchError("PaperDiffModel needs the diff robot (differential base, 2 arm joints): "
+                                     "pass mmdyn.load('diff')")
         self.robot = robot
         self.params = params or DiffParams.from_params(robot.description.params)
 

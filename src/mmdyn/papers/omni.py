@@ -36,6 +36,8 @@ from typing import Any
 
 import numpy as np
 
+from ..exceptions import RobotMismatchError
+
 __all__ = ["OmniParams", "M", "C", "G", "A_bar", "R_bar", "H", "input_map", "coupled_world", "PaperOmniModel"]
 
 
@@ -393,7 +395,8 @@ class PaperOmniModel:
 
     def __init__(self, robot, params: OmniParams | None = None):
         if robot.base_kind != "omni" or robot.n_eta != 6:
-            raise ValueError("PaperOmniModel needs the omni robot (omni base, 3 arm joints)")
+            raise RobotMismatchError("PaperOmniModel needs the omni robot (omni base, 3 arm joints): "
+                                     "pass mmdyn.load('omni')")
         self.robot = robot
         self.params = params or OmniParams.from_params(robot.description.params)
         self.frame = robot.base_map.frame

@@ -33,7 +33,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..description.robots import warn_user
-from ..exceptions import BaseDetectionError, JointNotFoundError
+from ..exceptions import BaseDetectionError, InvalidArgumentError, JointNotFoundError
 from .maps import VelocityMap
 
 __all__ = [
@@ -261,7 +261,7 @@ class OmniDrive(VelocityMap):
                 f"an omnidirectional base needs at least 3 wheels, got {len(wheels)}: {[w.joint for w in wheels]}"
             )
         if frame not in ("world", "body"):
-            raise ValueError(f"frame must be 'world' or 'body', got {frame!r}")
+            raise InvalidArgumentError(f"frame must be 'world' or 'body', got {frame!r}")
         self.wheels = tuple(wheels)
         self.frame = frame
         self.A_bar = np.column_stack([self._column(i, w) for i, w in enumerate(wheels)])
@@ -612,7 +612,7 @@ class PlanarBase(OmniDrive):
 
     def __init__(self, frame: str = "world", base_v_idx: Sequence[int] = (0, 1, 2), base_q_idx: int = 0):
         if frame not in ("world", "body"):
-            raise ValueError(f"frame must be 'world' or 'body', got {frame!r}")
+            raise InvalidArgumentError(f"frame must be 'world' or 'body', got {frame!r}")
         self.wheels = ()
         self.frame = frame
         self.A_bar = np.zeros((3, 0))

@@ -210,4 +210,4 @@ def diff_paper_reference(name: str, arm: ArmGeometry) -> DiffReference:
         psi = Harmonic.sin(0.5, 1.0, -np.pi / 2, offset=0.5)
         z = Harmonic.sin(0.04, 1.0, 0.0, offset=0.4)
         return DiffReference(lissajous((2.0, 3.0), 2.0, 1.0, 2.0, 3.0, 0.0), z, psi, arm, name=name)
-    raise ValueError(f"unknown diff trajectory {name!r}; the paper's are {', '.join(DIFF_TRAJECTORIES)}")
+    raise TrajectoryError(f"unknown diff trajectory {name!r}; give one of the paper's: {', '.join(DIFF_TRAJECTORIES)}")

@@ -64,7 +64,7 @@ class Harmonic:
     def __call__(self, t, order: int = 0) -> np.ndarray:
         """The ``order``-th time derivative at ``t`` (scalar or array)."""
         if order < 0:
-            raise ValueError(f"derivative order must be >= 0, got {order}")
+            raise TrajectoryError(f"derivative order must be >= 0, got {order}; pass order=0 (value), 1, 2, ...")
         t = np.asarray(t, dtype=float)
         out = np.full(t.shape, self.offset if order == 0 else 0.0)
         for a, w, p in self.terms:

@@ -113,7 +113,7 @@ class Lemniscate(PlanarPath):
 
     def derivatives(self, t, order: int = 3):
         if order > 3:
-            raise ValueError("Lemniscate gives derivatives up to order 3")
+            raise TrajectoryError(f"Lemniscate gives derivatives up to order 3, got order={order}; pass order <= 3")
         s = self.omega * np.asarray(t, dtype=float)
         a = self.a
         den = [1.5 + 0.5 * np.cos(2 * s), -np.sin(2 * s), -2 * np.cos(2 * s), 4 * np.sin(2 * s)]

@@ -18,6 +18,7 @@ import json
 from collections.abc import Sequence
 from pathlib import Path
 
+from ..exceptions import UnsupportedOperationError
 from .deps import require_meshcat
 
 __all__ = ["RecordingWindow", "viewer_script"]
@@ -66,7 +67,9 @@ class RecordingWindow:
         elif kind == "set_animation":
             node.animation = packed
         else:  # capture_image and the like need a browser
-            raise NotImplementedError(f"a recorded scene cannot do {kind!r}")
+            raise UnsupportedOperationError(
+                f"a recorded scene cannot do {kind!r} (that needs a browser); use a live viewer (mmdyn.viz.view)"
+            )
 
     def close(self) -> None:
         pass
