@@ -66,7 +66,7 @@ class MmdynError(Exception):
 class UnknownRobotError(MmdynError, KeyError):
     """A robot name that is neither a built-in robot nor an existing file."""
 
-    def __init__(self, name: str, known: Iterable[str]):
+    def __init__(self, name: str, known: Iterable[str]) -> None:
         self.name = name
         self.known = sorted(known)
         super().__init__(name)
@@ -90,7 +90,7 @@ class ParameterError(MmdynError):
 class NonPhysicalInertiaError(ParameterError):
     """An inertia no rigid body can have: names the link and the violated condition."""
 
-    def __init__(self, link: str, condition: str, detail: str, source: str | None = None):
+    def __init__(self, link: str, condition: str, detail: str, source: str | None = None) -> None:
         self.link = link
         self.condition = condition
         self.detail = detail
@@ -110,7 +110,7 @@ class NonPhysicalInertiaError(ParameterError):
 class JointNotFoundError(MmdynError, KeyError):
     """A joint name that the model does not have; lists the joints it does have."""
 
-    def __init__(self, name: str, available: Iterable[str], role: str = "joint"):
+    def __init__(self, name: str, available: Iterable[str], role: str = "joint") -> None:
         self.name = name
         self.available = list(available)
         self.role = role
@@ -143,7 +143,7 @@ class TrajectoryError(MmdynError, ValueError):
 class UnreachableTargetError(TrajectoryError):
     """An end-effector target outside the arm's reach: names the time and by how much."""
 
-    def __init__(self, message: str, *, t: float, excess: float):
+    def __init__(self, message: str, *, t: float, excess: float) -> None:
         self.t = float(t)
         self.excess = float(excess)
         super().__init__(message)
@@ -153,7 +153,7 @@ class UndefinedHeadingError(TrajectoryError):
     """A base reference that stops (v_d = 0), where the heading θ_d = atan2(ẏ_d, ẋ_d) and
     its rate are undefined: names the time and the speed."""
 
-    def __init__(self, message: str, *, t: float, speed: float):
+    def __init__(self, message: str, *, t: float, speed: float) -> None:
         self.t = float(t)
         self.speed = float(speed)
         super().__init__(message)
@@ -167,7 +167,7 @@ class SimulationDivergedError(MmdynError):
     """A simulation that blew up: says when (time and step), what, and by how much."""
 
     def __init__(self, message: str, *, t: float, step: int, what: str, value: float | None = None,
-                 tolerance: float | None = None):
+                 tolerance: float | None = None) -> None:
         self.t = float(t)
         self.step = int(step)
         self.what = what
@@ -179,7 +179,7 @@ class SimulationDivergedError(MmdynError):
 class UnknownCaseError(MmdynError, KeyError):
     """A reproduction case name that does not exist; lists the cases that do."""
 
-    def __init__(self, name: str, known: Iterable[str]):
+    def __init__(self, name: str, known: Iterable[str]) -> None:
         self.name = name
         self.known = list(known)
         super().__init__(name)
@@ -199,7 +199,7 @@ class SweepError(MmdynError, ValueError):
 class UnknownParameterError(SweepError, KeyError):
     """A swept parameter name the case does not have; lists the ones it does have."""
 
-    def __init__(self, name: str, known: Iterable[str], case: str):
+    def __init__(self, name: str, known: Iterable[str], case: str) -> None:
         self.name = name
         self.known = list(known)
         self.case = case
@@ -247,7 +247,7 @@ class ResourceLimitError(SimulationSetupError):
     keyword that raises it (``steps``/``nbytes``/``cap`` are set for simulation runs)."""
 
     def __init__(self, message: str, *, steps: int | None = None, nbytes: int | None = None,
-                 cap: str | None = None):
+                 cap: str | None = None) -> None:
         self.steps = None if steps is None else int(steps)
         self.nbytes = None if nbytes is None else int(nbytes)
         self.cap = cap
@@ -258,7 +258,7 @@ class NumericOverflowError(MmdynError, ArithmeticError):
     """Finite inputs whose result overflows the floating-point range (η̇ = ±inf or NaN):
     names the quantity at fault (``"tau"``, ``"eta"``, ``"q"``), its entry and value."""
 
-    def __init__(self, message: str, *, quantity: str, name: str | None = None, value: float | None = None):
+    def __init__(self, message: str, *, quantity: str, name: str | None = None, value: float | None = None) -> None:
         self.quantity = quantity
         self.name = name
         self.value = value
@@ -271,7 +271,7 @@ class DescriptionFileNotFoundError(UnknownRobotError, DescriptionError):
     A subclass of :class:`UnknownRobotError` (what mmdyn raised for it before) and of
     :class:`DescriptionError`."""
 
-    def __init__(self, path, what: str = "robot file"):
+    def __init__(self, path, what: str = "robot file") -> None:
         self.path = str(path)
         self.what = what
         super().__init__(self.path, ())
@@ -301,7 +301,7 @@ class NonPhysicalDescriptionError(NonPhysicalInertiaError):
     for a NaN or infinite value)."""
 
     def __init__(self, link: str, condition: str, detail: str, source: str | None = None, *,
-                 waived_by_file: bool = False):
+                 waived_by_file: bool = False) -> None:
         self.waived_by_file = waived_by_file
         super().__init__(link, condition, detail, source)
 

@@ -182,7 +182,7 @@ class FolderLock:
 
     NAME = LOCK
 
-    def __init__(self, folder: str | Path):
+    def __init__(self, folder: str | Path) -> None:
         self.folder = Path(folder)
         self._fh: IO[str] | None = None
 
@@ -255,7 +255,7 @@ class OutputFolder:
         option: the command-line option that names the folder (for the messages).
     """
 
-    def __init__(self, path: str | Path, *, force: bool = False, option: str = "--out"):
+    def __init__(self, path: str | Path, *, force: bool = False, option: str = "--out") -> None:
         self.path = Path(path)
         self.force = bool(force)
         self.option = option

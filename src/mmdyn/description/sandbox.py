@@ -100,7 +100,7 @@ class _DataLoader(Reader, Scanner, Parser, Composer, SafeConstructor, Resolver):
     yaml_constructors = dict(_STANDARD_CONSTRUCTORS)
     yaml_multi_constructors: dict = {}
 
-    def __init__(self, stream):
+    def __init__(self, stream) -> None:
         Reader.__init__(self, stream)
         Scanner.__init__(self)
         Parser.__init__(self)
@@ -196,7 +196,7 @@ def _capped_range(*args: int) -> range:
 class _Evaluator:
     """Evaluate a parsed expression by walking its AST (no ``eval``, no code objects)."""
 
-    def __init__(self, symbols: Any, allowed: dict[int, Any], namespaces: tuple[type, ...]):
+    def __init__(self, symbols: Any, allowed: dict[int, Any], namespaces: tuple[type, ...]) -> None:
         self.symbols = symbols
         self.allowed = allowed  # id(callable) -> the callable to call instead
         self.namespaces = namespaces
@@ -295,7 +295,7 @@ class _Evaluator:
                 return result
         return result
 
-    def _Compare(self, node):
+    def _Compare(self, node) -> bool:
         left = self.eval(node.left)
         for op, comp in zip(node.ops, node.comparators):
             right = self.eval(comp)

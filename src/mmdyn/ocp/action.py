@@ -53,7 +53,7 @@ class ReducedStepAction(croc.ActionModelAbstract):
     """
 
     def __init__(self, robot, dt: float, costs: Sequence[Cost], *, limits=None, terminal: bool = False,
-                 state: TreeState | None = None):
+                 state: TreeState | None = None) -> None:
         state = TreeState(robot) if state is None else state
         croc.ActionModelAbstract.__init__(self, state, robot.nu, 1)
         if not (np.isfinite(dt) and dt > 0):
@@ -105,7 +105,7 @@ class ReducedStepAction(croc.ActionModelAbstract):
         return k * Lx, k * Lu, k * Lxx, k * Luu, k * Lxu
 
     # -------------------------------------------------------------------- crocoddyl
-    def calc(self, data, x, u=None):
+    def calc(self, data, x, u=None) -> None:
         s = np.asarray(x, dtype=float)
         if u is None or self.terminal:
             data.xnext = s
@@ -120,7 +120,7 @@ class ReducedStepAction(croc.ActionModelAbstract):
             data.xnext = s
             data.cost = np.nan  # crocoddyl's line search rejects a NaN cost and tries a shorter step
 
-    def calcDiff(self, data, x, u=None):
+    def calcDiff(self, data, x, u=None) -> None:
         s = np.asarray(x, dtype=float)
         if u is None or self.terminal:
             Lx, _, Lxx, _, _ = self._cost_derivatives(s, None)

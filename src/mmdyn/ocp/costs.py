@@ -66,7 +66,7 @@ class Cost:
     name = "cost"
     needs_u = False
 
-    def __init__(self, weights: np.ndarray):
+    def __init__(self, weights: np.ndarray) -> None:
         self.w = weights
 
     def residual(self, s: np.ndarray, u: np.ndarray | None, ref: NodeReference):
@@ -82,7 +82,7 @@ class Cost:
 class _Selection(Cost):
     """Residual ``s[idx] - target`` (angular entries wrapped)."""
 
-    def __init__(self, n: int, idx, angular, weights, field: str, lo: int, what: str):
+    def __init__(self, n: int, idx, angular, weights, field: str, lo: int, what: str) -> None:
         super().__init__(_weights(weights, len(idx), what))
         self.idx = np.asarray(idx, dtype=int)
         self.ang = np.asarray(angular, dtype=bool)
@@ -104,7 +104,7 @@ class BasePathCost(_Selection):
 
     name = "base"
 
-    def __init__(self, robot, weights=(1.0, 1.0, 1.0)):
+    def __init__(self, robot, weights=(1.0, 1.0, 1.0)) -> None:
         n = robot.nv + robot.n_eta
         super().__init__(n, [0, 1, 2], [False, False, True], weights, "xi", 0, "BasePathCost weights (x, y, θ)")
 
@@ -114,7 +114,7 @@ class JointTrackingCost(_Selection):
 
     name = "joints"
 
-    def __init__(self, robot, weights=1.0):
+    def __init__(self, robot, weights: float = 1.0) -> None:
         n = robot.nv + robot.n_eta
         idx = coordinate_indices(robot)[3:]
         coords = TreeCoordinates(robot)
@@ -127,7 +127,7 @@ class VelocityTrackingCost(_Selection):
 
     name = "velocity"
 
-    def __init__(self, robot, weights=1.0):
+    def __init__(self, robot, weights: float = 1.0) -> None:
         nv, ne = robot.nv, robot.n_eta
         super().__init__(nv + ne, nv + np.arange(ne), np.zeros(ne, bool), weights, "eta", 0,
                          f"VelocityTrackingCost weights {list(robot.eta_names)}")
@@ -139,7 +139,7 @@ class TorqueRegularisation(Cost):
     name = "torque"
     needs_u = True
 
-    def __init__(self, robot, weights=1e-3):
+    def __init__(self, robot, weights: float = 1e-3) -> None:
         super().__init__(_weights(weights, robot.nu, f"TorqueRegularisation weights {list(robot.actuator_names)}"))
         self.n = robot.nv + robot.n_eta
         self.Ru = np.eye(robot.nu)
@@ -157,7 +157,7 @@ class EndEffectorCost(Cost):
 
     name = "end_effector"
 
-    def __init__(self, robot, frame: str = "end_effector", weights=1.0):
+    def __init__(self, robot, frame: str = "end_effector", weights: float = 1.0) -> None:
         super().__init__(_weights(weights, 3, "EndEffectorCost weights (x, y, z)"))
         model = robot.model
         if not model.existFrame(frame):

@@ -15,7 +15,7 @@ class OCPError(MmdynError, ValueError):
 class InfeasibleBoxError(OCPError):
     """Torque limits that cannot hold the robot still at the start (below gravity compensation)."""
 
-    def __init__(self, message: str, *, needed=None, limits=None):
+    def __init__(self, message: str, *, needed=None, limits=None) -> None:
         super().__init__(message)
         self.needed = needed
         self.limits = limits

@@ -113,7 +113,7 @@ class MPCController(Controller):
         costs: replace the default running costs (a list of :class:`~.costs.Cost`).
     """
 
-    def __init__(self, robot, reference, *, dt: float, limits, settings: MPCSettings | None = None, costs=None):
+    def __init__(self, robot, reference, *, dt: float, limits, settings: MPCSettings | None = None, costs=None) -> None:
         super().__init__(robot, limits=limits)
         if self.limits is None:
             raise OCPError("MPCController needs a torque box: limits (N·m) per actuator or one for all")

@@ -50,7 +50,7 @@ class TreeState(croc.StateAbstract):
             degree of freedom each (as :class:`~mmdyn.simulation.TreeCoordinates` needs).
     """
 
-    def __init__(self, robot):
+    def __init__(self, robot) -> None:
         self.coords = TreeCoordinates(robot)
         n = self.coords.nx + robot.n_eta
         croc.StateAbstract.__init__(self, n, n)

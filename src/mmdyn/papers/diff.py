@@ -299,7 +299,7 @@ class PaperDiffModel:
     with ``robot.coordinates``) and η = [v, ω, φ̇1, φ̇2], τ = [τ_d, τ_i, τ_1, τ_2].
     """
 
-    def __init__(self, robot, params: DiffParams | None = None):
+    def __init__(self, robot, params: DiffParams | None = None) -> None:
         if robot.base_kind != "differential" or robot.n_eta != 4:
             raise RobotMismatchError("PaperDiffModel needs the diff robot (differential base, 2 arm joints): "
                                      "pass mmdyn.load('diff')")

@@ -393,7 +393,7 @@ class PaperOmniModel:
     (``base_velocity="body"``) use (23) with H.  τ = [τ_4, τ_5, τ_6, τ_1, τ_2, τ_3].
     """
 
-    def __init__(self, robot, params: OmniParams | None = None):
+    def __init__(self, robot, params: OmniParams | None = None) -> None:
         if robot.base_kind != "omni" or robot.n_eta != 6:
             raise RobotMismatchError("PaperOmniModel needs the omni robot (omni base, 3 arm joints): "
                                      "pass mmdyn.load('omni')")

@@ -82,14 +82,14 @@ def bench_case(name: str, repeat: int = 3) -> dict:
         fn()
         return time.perf_counter() - w0, time.thread_time() - c0
 
-    def run_b():
+    def run_b() -> None:
         simulate(robot, _controller(scn), t_final=scn.t_final, dt=scn.dt, q0=scn.q0, eta0=scn.eta0)
 
-    def run_a():
+    def run_a() -> None:
         ctl = _controller(scn, model=StraightModel(robot))
         reference_run(robot, ctl, t_final=ref_steps * scn.dt, dt=scn.dt, q0=scn.q0, eta0=scn.eta0)
 
-    def run_c():
+    def run_c() -> None:
         for q, v, a in zip(Q, V, A):
             for _stage in range(4):
                 pin.crba(model, data, q)

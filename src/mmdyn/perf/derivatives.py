@@ -72,27 +72,27 @@ def bench_derivatives(
         Sx = [(np.concatenate([coords.from_q(q), eta]), tau) for q, eta, tau in X[:n_step]]
 
         # The timed closures run inside this iteration; the defaults bind this robot's values anyway.
-        def f(X=X, robot=robot):
+        def f(X=X, robot=robot) -> None:
             for q, eta, tau in X:
                 robot.eta_dot(q, eta, tau)
 
-        def df(X=X, robot=robot):
+        def df(X=X, robot=robot) -> None:
             for q, eta, tau in X:
                 robot.eta_dot_derivatives(q, eta, tau)
 
-        def aba(X=X, V=V, T=T, model=model, data=data):
+        def aba(X=X, V=V, T=T, model=model, data=data) -> None:
             for (q, _, _), v, t in zip(X, V, T):
                 pin.aba(model, data, q, v, t)
 
-        def daba(X=X, V=V, T=T, model=model, data=data):
+        def daba(X=X, V=V, T=T, model=model, data=data) -> None:
             for (q, _, _), v, t in zip(X, V, T):
                 pin.computeABADerivatives(model, data, q, v, t)
 
-        def st(Sx=Sx, step=step):
+        def st(Sx=Sx, step=step) -> None:
             for s, tau in Sx:
                 step(s, tau)
 
-        def dst(Sx=Sx, dstep=dstep):
+        def dst(Sx=Sx, dstep=dstep) -> None:
             for s, tau in Sx:
                 dstep(s, tau)
 

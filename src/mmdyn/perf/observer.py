@@ -16,13 +16,13 @@ __all__ = ["observer_slowdown", "format_observer"]
 
 
 class _Null:
-    def start(self, robot, info):
+    def start(self, robot, info) -> None:
         pass
 
-    def update(self, t, q, eta, tau):
+    def update(self, t, q, eta, tau) -> None:
         pass
 
-    def close(self):
+    def close(self) -> None:
         pass
 
 

@@ -30,7 +30,7 @@ class _Terms:
 class StraightModel:
     """``reduced(q, η)`` and ``eta_dot(q, η, τ)`` of ``robot``, the straightforward way."""
 
-    def __init__(self, robot):
+    def __init__(self, robot) -> None:
         self.robot = robot
         self.model = robot.model
         self.data = robot.model.createData()

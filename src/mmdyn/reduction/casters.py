@@ -145,7 +145,7 @@ def caster_geometry(
 class CasteredBase(VelocityMap):
     """The base's velocity map with passive casters following it (see the module doc)."""
 
-    def __init__(self, base: VelocityMap, casters: Sequence[Caster]):
+    def __init__(self, base: VelocityMap, casters: Sequence[Caster]) -> None:
         self.base = base
         self.casters = tuple(casters)
         self.names, self.units, self.joints = base.names, base.units, base.joints

@@ -93,7 +93,7 @@ class ReducedDerivatives:
             form is used by default (every built-in robot).
     """
 
-    def __init__(self, dynamics: ReducedDynamics, *, fd_eps: float = FD_EPS, generic: bool = False):
+    def __init__(self, dynamics: ReducedDynamics, *, fd_eps: float = FD_EPS, generic: bool = False) -> None:
         self.dynamics = dynamics
         self.model = dynamics.model
         self.data = self.model.createData()
@@ -345,7 +345,7 @@ class _SparseColumns:
     P = SᵀB (48 × 48, its transmissions' gains) this replaces dense products by index copies.
     """
 
-    def __init__(self, S: np.ndarray):
+    def __init__(self, S: np.ndarray) -> None:
         single = [j for j in range(S.shape[1]) if np.count_nonzero(S[:, j]) == 1]
         self.unit_cols = np.array(single, dtype=int)
         self.unit_rows = np.array([int(np.flatnonzero(S[:, j])[0]) for j in single], dtype=int)

@@ -90,7 +90,7 @@ class VelocityMap(ABC):
 class JointIdentity(VelocityMap):
     """Independent joints: their velocities are reduced velocities as they are."""
 
-    def __init__(self, joint_names: Sequence[str], v_idx: Sequence[int], units: Sequence[str]):
+    def __init__(self, joint_names: Sequence[str], v_idx: Sequence[int], units: Sequence[str]) -> None:
         self.names = tuple(joint_names)
         self.joints = tuple(joint_names)
         self.units = tuple(units)
@@ -131,7 +131,7 @@ class LinearCoupling(VelocityMap):
         offsets: Sequence[float] | None = None,
         q_idx_independent: Sequence[int] | None = None,
         q_idx_dependent: Sequence[int] | None = None,
-    ):
+    ) -> None:
         self.names = tuple(independent)
         self.joints = tuple(independent)
         self.dependent = tuple(dependent)
@@ -171,7 +171,7 @@ class Reduction:
     tree velocity index must be driven by exactly one block.
     """
 
-    def __init__(self, nv: int, maps: Sequence[VelocityMap], joint_order: Sequence[str] = ()):
+    def __init__(self, nv: int, maps: Sequence[VelocityMap], joint_order: Sequence[str] = ()) -> None:
         self.nv = nv
         self.maps = tuple(maps)
         rows = np.concatenate([m.v_idx for m in self.maps]) if self.maps else np.zeros(0, int)

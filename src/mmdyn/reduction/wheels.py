@@ -193,7 +193,7 @@ class DifferentialDrive(VelocityMap):
     frame) and rolling ``d_i·(v_x, v_y) + ℓ_i ω - r_i θ̇_i = 0``.
     """
 
-    def __init__(self, wheels: Sequence[Wheel], base_v_idx: Sequence[int] = (0, 1, 2)):
+    def __init__(self, wheels: Sequence[Wheel], base_v_idx: Sequence[int] = (0, 1, 2)) -> None:
         if len(wheels) != 2:
             raise BaseDetectionError(
                 f"a differential drive needs 2 wheel joints, got {len(wheels)}: {[w.joint for w in wheels]}"
@@ -255,7 +255,7 @@ class OmniDrive(VelocityMap):
         frame: str = "world",
         base_v_idx: Sequence[int] = (0, 1, 2),
         base_q_idx: int = 0,
-    ):
+    ) -> None:
         if len(wheels) < 3:
             raise BaseDetectionError(
                 f"an omnidirectional base needs at least 3 wheels, got {len(wheels)}: {[w.joint for w in wheels]}"
@@ -451,7 +451,7 @@ class SwedishDrive(OmniDrive):
         base_v_idx: Sequence[int] = (0, 1, 2),
         base_q_idx: int = 0,
         kind: str = "swedish",
-    ):
+    ) -> None:
         names = [w.joint for w in wheels]
         if isinstance(roller_angles_deg, Mapping):
             missing = [n for n in names if n not in roller_angles_deg]
@@ -485,7 +485,7 @@ class SwedishDrive(OmniDrive):
         e = wheel.direction + cot * wheel.axis[:2]
         return np.array([e[0], e[1], float(wheel.position[0] * e[1] - wheel.position[1] * e[0])])
 
-    def _rank_message(self):
+    def _rank_message(self) -> str:
         geo = "; ".join(
             f"{w.joint} at {np.round(w.position[:2], 6).tolist()} m, γ = {g:g}°"
             for w, g in zip(self.wheels, self.roller_angles_deg)
@@ -536,7 +536,7 @@ class SkidSteer(VelocityMap):
     kinds: a lower bound on the torque a real skid-steer needs to turn.
     """
 
-    def __init__(self, wheels: Sequence[Wheel], icr_offset: float = 0.0, base_v_idx: Sequence[int] = (0, 1, 2)):
+    def __init__(self, wheels: Sequence[Wheel], icr_offset: float = 0.0, base_v_idx: Sequence[int] = (0, 1, 2)) -> None:
         names = [w.joint for w in wheels]
         if len(wheels) < 4 or len(wheels) % 2:
             raise BaseDetectionError(
@@ -610,7 +610,7 @@ class PlanarBase(OmniDrive):
 
     ACTUATORS = ("base_force_x", "base_force_y", "base_torque_z")
 
-    def __init__(self, frame: str = "world", base_v_idx: Sequence[int] = (0, 1, 2), base_q_idx: int = 0):
+    def __init__(self, frame: str = "world", base_v_idx: Sequence[int] = (0, 1, 2), base_q_idx: int = 0) -> None:
         if frame not in ("world", "body"):
             raise InvalidArgumentError(f"frame must be 'world' or 'body', got {frame!r}")
         self.wheels = ()

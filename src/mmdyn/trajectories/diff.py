@@ -169,7 +169,7 @@ class DiffReference:
     """
 
     def __init__(self, path: PlanarPath, z: Harmonic, psi: Harmonic, arm: ArmGeometry, *,
-                 v_min: float = 1e-6, name: str = "diff"):
+                 v_min: float = 1e-6, name: str = "diff") -> None:
         self.path, self.z, self.psi, self.arm = path, z, psi, arm
         if not (np.isfinite(v_min) and v_min > 0):
             raise TrajectoryError(f"v_min must be a finite speed > 0 (m/s), got {v_min!r}")

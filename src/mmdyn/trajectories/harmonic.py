@@ -88,7 +88,7 @@ class HarmonicBank:
     the same numbers as evaluating each signal on its own.
     """
 
-    def __init__(self, signals: Iterable[Harmonic]):
+    def __init__(self, signals: Iterable[Harmonic]) -> None:
         self.signals = tuple(signals)
         n = len(self.signals)
         terms = [(i, a, w, p) for i, sig in enumerate(self.signals) for a, w, p in sig.terms]

@@ -38,7 +38,7 @@ class JointSpaceReference:
             (η_b = [v_x, v_y, ω]) — the frame of the sample's ``eta``.
     """
 
-    def __init__(self, signals: Sequence[Harmonic], names: Sequence[str], eta_frame: str = "world"):
+    def __init__(self, signals: Sequence[Harmonic], names: Sequence[str], eta_frame: str = "world") -> None:
         if len(signals) != len(names):
             raise TrajectoryError(f"{len(signals)} signals for {len(names)} names: give one name per signal")
         if eta_frame not in ("world", "body"):

@@ -59,7 +59,7 @@ class PlanarPath(ABC):
 class HarmonicPath(PlanarPath):
     """x_d(t), y_d(t) as :class:`~.harmonic.Harmonic` signals (circle, Lissajous)."""
 
-    def __init__(self, x: Harmonic, y: Harmonic, name: str = "path"):
+    def __init__(self, x: Harmonic, y: Harmonic, name: str = "path") -> None:
         self.x, self.y, self.name = x, y, name
 
     def derivatives(self, t, order: int = 3):

@@ -118,7 +118,7 @@ def _term_labels(rows: list[str], vel: list[str]) -> Callable[[tuple], str]:
     n = len(vel)
     pairs = [(i, j) for i, j in zip(*np.triu_indices(n))]
 
-    def label(idx):
+    def label(idx) -> str:
         i, j = pairs[idx[1]]
         t = f"{vel[i]}^2" if i == j else f"{vel[i]}*{vel[j]}"
         return f"row {idx[0] + 1} ({rows[idx[0]]}): {t}"

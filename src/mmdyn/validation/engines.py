@@ -65,7 +65,7 @@ def _without_geometry(urdf: str) -> str:
 class MujocoModel:
     """The robot's URDF in MuJoCo with a slide-x/slide-y/hinge-z root (world-frame rates)."""
 
-    def __init__(self, robot):
+    def __init__(self, robot) -> None:
         mujoco = _import_mujoco()
         urdf = _without_geometry(robot.description.urdf)
         start = urdf.index(">", urdf.index("<robot")) + 1

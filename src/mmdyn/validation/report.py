@@ -152,7 +152,7 @@ def _engines(name: str, seed: int) -> list[dict]:
     return out
 
 
-def _fmt(x, spec=".2e"):
+def _fmt(x, spec: str = ".2e"):
     return "—" if x is None else format(x, spec)
 
 

@@ -25,7 +25,7 @@ def _url_host(host):
     return f"[{host}]" if ":" in host else host
 
 
-def main(argv=None):
+def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--host", default="127.0.0.1", help="address the web server binds")
     parser.add_argument("--parent-pid", type=int, default=None, help="exit when this process is gone")
@@ -55,7 +55,7 @@ def main(argv=None):
     if args.parent_pid:
         parent = args.parent_pid
 
-        def check_parent():
+        def check_parent() -> None:
             if os.getppid() != parent:
                 tornado.ioloop.IOLoop.current().stop()
 

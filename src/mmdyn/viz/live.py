@@ -24,7 +24,7 @@ class LiveViewer:
         zmq_url: str | None = None,
         open: bool = False,
         timeout: float = 15.0,
-    ):
+    ) -> None:
         mc = require_meshcat()
         self.server = None
         web_url = None

@@ -67,7 +67,7 @@ def path_color(name: str, index: int = 0) -> int:
 class RobotScene:
     """The robot (Pinocchio visual geometry), lines and traces in one meshcat visualizer."""
 
-    def __init__(self, robot, visualizer):
+    def __init__(self, robot, visualizer) -> None:
         self._mc = mc = require_meshcat()
         self.robot = robot
         self.vis = visualizer
@@ -190,7 +190,7 @@ class Trace:
     cost of drawing does not grow with the length of the run.
     """
 
-    def __init__(self, scene: RobotScene, name: str, *, chunk: int = 1000):
+    def __init__(self, scene: RobotScene, name: str, *, chunk: int = 1000) -> None:
         self.scene = scene
         self.name = name
         self.color = path_color(name)

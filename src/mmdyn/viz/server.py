@@ -70,7 +70,7 @@ class MeshcatServer:
     zmq_url: str | None = None
     web_url: str | None = None
 
-    def __init__(self, host: str | None = None, *, timeout: float = 30.0):
+    def __init__(self, host: str | None = None, *, timeout: float = 30.0) -> None:
         require_meshcat()
         self.host = check_host(host or os.environ.get("MMDYN_MESHCAT_HOST") or DEFAULT_HOST)
         self._log = tempfile.TemporaryFile()
@@ -169,7 +169,7 @@ class ServerWindow:
     :class:`ServerTimeout` and replaces the socket (late answers are dropped with it).
     """
 
-    def __init__(self, zmq_url: str, *, web_url: str | None = None, timeout: float = 15.0):
+    def __init__(self, zmq_url: str, *, web_url: str | None = None, timeout: float = 15.0) -> None:
         mc = require_meshcat()
         import zmq
 
