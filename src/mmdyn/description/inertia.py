@@ -36,7 +36,8 @@ class InertiaViolation:
     detail: str
 
 
-def inertia_matrix(ixx, iyy, izz, ixy: float = 0.0, ixz: float = 0.0, iyz: float = 0.0) -> np.ndarray:
+def inertia_matrix(ixx: float, iyy: float, izz: float, ixy: float = 0.0, ixz: float = 0.0,
+                   iyz: float = 0.0) -> np.ndarray:
     """The 3×3 tensor from its six URDF entries (kg·m²)."""
     return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]], dtype=float)
 

@@ -159,7 +159,8 @@ def describe(
     return desc
 
 
-def _describe(robot, params, strict_inertia, trusted, allow) -> Description:
+def _describe(robot: str | Path, params: str | Path | Mapping[str, Any] | None, strict_inertia: bool | None,
+              trusted: bool, allow: Mapping[str, str]) -> Description:
     key = str(robot)
     if key in _BUILTIN:
         spec = _BUILTIN[key]
@@ -199,7 +200,8 @@ def _allowances(allow: Mapping[str, str] | None) -> dict[str, str]:
     return dict(allow)
 
 
-def _describe_builtin(name: str, spec: _Builtin, params, strict: bool, allow: Mapping[str, str]) -> Description:
+def _describe_builtin(name: str, spec: _Builtin, params: str | Path | Mapping[str, Any] | None, strict: bool,
+                      allow: Mapping[str, str]) -> Description:
     folder = urdf_dir()
     default_file = folder / spec.params
     defaults = load_params(default_file)

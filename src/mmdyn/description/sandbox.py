@@ -36,6 +36,7 @@ import operator
 import os
 import re
 import sys
+from collections.abc import Callable, Iterator
 from typing import Any
 
 from yaml.composer import Composer
@@ -100,7 +101,7 @@ class _DataLoader(Reader, Scanner, Parser, Composer, SafeConstructor, Resolver):
     yaml_constructors = dict(_STANDARD_CONSTRUCTORS)
     yaml_multi_constructors: dict = {}
 
-    def __init__(self, stream) -> None:
+    def __init__(self, stream: str) -> None:
         Reader.__init__(self, stream)
         Scanner.__init__(self)
         Parser.__init__(self)
@@ -164,7 +165,9 @@ _BINOPS = {
     ast.LShift: operator.lshift, ast.RShift: operator.rshift, ast.BitAnd: operator.and_,
     ast.BitOr: operator.or_, ast.BitXor: operator.xor,
 }
-_UNARY = {ast.UAdd: operator.pos, ast.USub: operator.neg, ast.Not: operator.not_, ast.Invert: operator.invert}
+_UNARY: dict[type, Callable[[Any], Any]] = {
+    ast.UAdd: operator.pos, ast.USub: operator.neg, ast.Not: operator.not_, ast.Invert: operator.invert,
+}
 _CMPOPS = {
     ast.Eq: operator.eq, ast.NotEq: operator.ne, ast.Lt: operator.lt, ast.LtE: operator.le,
     ast.Gt: operator.gt, ast.GtE: operator.ge, ast.In: lambda a, b: a in b,
@@ -219,23 +222,23 @@ class _Evaluator:
         return method(node)
 
     # literals and containers
-    def _Constant(self, node):
+    def _Constant(self, node: ast.Constant) -> Any:
         if isinstance(node.value, complex):
             raise RestrictedError("complex numbers are not allowed in an untrusted xacro")
         return node.value
 
-    def _List(self, node):
+    def _List(self, node: ast.List) -> Any:
         return [self.eval(e) for e in node.elts]
 
-    def _Tuple(self, node):
+    def _Tuple(self, node: ast.Tuple) -> Any:
         return tuple(self.eval(e) for e in node.elts)
 
-    def _Dict(self, node):
+    def _Dict(self, node: ast.Dict) -> Any:
         if any(k is None for k in node.keys):
             raise RestrictedError("'**' in a dict display is not allowed in an untrusted xacro")
-        return {self.eval(k): self.eval(v) for k, v in zip(node.keys, node.values)}
+        return {self.eval(k): self.eval(v) for k, v in zip(node.keys, node.values)}  # type: ignore[arg-type]
 
-    def _Name(self, node):
+    def _Name(self, node: ast.Name) -> Any:
         name = node.id
         self._check_name(name)
         try:
@@ -249,13 +252,13 @@ class _Evaluator:
             what = "the 'python' namespace" if name == "python" else f"names starting with '_' ({name!r})"
             raise RestrictedError(f"{what} cannot be used in an untrusted xacro")
 
-    def _Attribute(self, node):
+    def _Attribute(self, node: ast.Attribute) -> Any:
         obj = self.eval(node.value)
         attr = node.attr
         self._check_name(attr)
         if isinstance(obj, self.namespaces):
             try:
-                return obj[attr]
+                return obj[attr]  # type: ignore[index]
             except KeyError:
                 raise NameError(f"name '{attr}' is not defined") from None  # habits: allow (eval's contract)
         if isinstance(obj, dict) and attr in obj:
@@ -264,17 +267,17 @@ class _Evaluator:
             f"attribute '.{attr}' of a {type(obj).__name__} is not allowed in an untrusted xacro"
         )
 
-    def _Subscript(self, node):
+    def _Subscript(self, node: ast.Subscript) -> Any:
         obj = self.eval(node.value)
         if isinstance(obj, self.namespaces) or not isinstance(obj, (str, list, tuple, dict, range)):
             raise RestrictedError(f"subscripting a {type(obj).__name__} is not allowed in an untrusted xacro")
         return obj[self.eval(node.slice)]
 
-    def _Slice(self, node):
+    def _Slice(self, node: ast.Slice) -> Any:
         return slice(*(None if p is None else self.eval(p) for p in (node.lower, node.upper, node.step)))
 
     # operators
-    def _BinOp(self, node):
+    def _BinOp(self, node: ast.BinOp) -> Any:
         a, b = self.eval(node.left), self.eval(node.right)
         op = type(node.op)
         if op not in _BINOPS:
@@ -282,10 +285,10 @@ class _Evaluator:
         _check_size(op, a, b)
         return _BINOPS[op](a, b)
 
-    def _UnaryOp(self, node):
+    def _UnaryOp(self, node: ast.UnaryOp) -> Any:
         return _UNARY[type(node.op)](self.eval(node.operand))
 
-    def _BoolOp(self, node):
+    def _BoolOp(self, node: ast.BoolOp) -> Any:
         result = None
         for value in node.values:
             result = self.eval(value)
@@ -295,7 +298,7 @@ class _Evaluator:
                 return result
         return result
 
-    def _Compare(self, node) -> bool:
+    def _Compare(self, node: ast.Compare) -> bool:
         left = self.eval(node.left)
         for op, comp in zip(node.ops, node.comparators):
             right = self.eval(comp)
@@ -304,11 +307,11 @@ class _Evaluator:
             left = right
         return True
 
-    def _IfExp(self, node):
+    def _IfExp(self, node: ast.IfExp) -> Any:
         return self.eval(node.body) if self.eval(node.test) else self.eval(node.orelse)
 
     # calls
-    def _Call(self, node):
+    def _Call(self, node: ast.Call) -> Any:
         if any(isinstance(a, ast.Starred) for a in node.args) or any(k.arg is None for k in node.keywords):
             raise RestrictedError("'*args' and '**kwargs' are not allowed in an untrusted xacro")
         args = [self.eval(a) for a in node.args]
@@ -324,7 +327,7 @@ class _Evaluator:
                         f"calling '.{attr}()' of a {type(obj).__name__} is not allowed in an untrusted xacro"
                     )
                 _check_method(obj, attr, args)
-                return getattr(obj, attr)(*args, **kwargs)
+                return getattr(obj, attr)(*args, **kwargs)  # type: ignore[arg-type]
         func = self.eval(node.func)
         target = self.allowed.get(id(func))
         if target is None:
@@ -333,7 +336,7 @@ class _Evaluator:
                 f"functions, xacro.load_yaml/arg/dotify/tokenize/fatal/message/warning/error and "
                 f"{', '.join(f.__name__ for f in _SAFE_BUILTINS)})"
             )
-        result = target(*args, **kwargs)
+        result = target(*args, **kwargs)  # type: ignore[arg-type]
         if isinstance(result, (str, list, tuple, dict)) and len(result) > MAX_SEQ:
             raise RestrictedError(f"a value of {len(result)} items is more than the {MAX_SEQ} allowed")
         return result
@@ -422,7 +425,7 @@ def _install_restrictions(root: str) -> None:
     root = os.path.realpath(root)
     allowed = _default_allowed()
 
-    def restricted_safe_eval(expr, globals, locals=None):  # noqa: A002 - xacro's signature
+    def restricted_safe_eval(expr: str, globals: Any, locals: Any = None) -> Any:  # noqa: A002 - xacro's signature
         return restricted_eval(expr, globals, allowed, (xacro.NameSpace,))
 
     def check_file(filename: str, what: str) -> None:
@@ -434,12 +437,12 @@ def _install_restrictions(root: str) -> None:
 
     unit_constructors = {}
     for unit in xacro.ConstructUnits:
-        def construct(loader, node, factor=unit.value.conversion_constant):
+        def construct(loader: Any, node: Any, factor: float = unit.value.conversion_constant) -> float:
             value = loader.construct_scalar(node)
             return float(restricted_eval(value, {}, allowed)) * factor
         unit_constructors[unit.value.tag] = construct
 
-    def load_yaml(filename):
+    def load_yaml(filename: str) -> Any:
         filename = xacro.abs_filename_spec(str(filename))
         check_file(filename, "xacro.load_yaml of")
         with open(filename, encoding="utf-8") as f:
@@ -453,7 +456,7 @@ def _install_restrictions(root: str) -> None:
 
     original_includes = xacro.get_include_files
 
-    def get_include_files(filename_spec, symbols):
+    def get_include_files(filename_spec: str, symbols: Any) -> Iterator[str]:
         spec = xacro.abs_filename_spec(xacro.eval_text(filename_spec, symbols))
         folder = os.path.dirname(spec) if re.search("[*[?]+", spec) else spec
         check_file(folder, "xacro:include of")
@@ -461,7 +464,7 @@ def _install_restrictions(root: str) -> None:
             check_file(filename, "xacro:include of")
             yield filename
 
-    def eval_extension(s: str):
+    def eval_extension(s: str) -> Any:
         inner = s[2:-1].strip()
         words = inner.split()
         command = words[0] if words else ""
