@@ -179,7 +179,7 @@ def measure_module(path: Path) -> ModuleHabits:
         public = node.name in names if names is not None else _is_public(node.name)
         if isinstance(node, ast.ClassDef):
             public = public or _is_public(node.name)
-        if not public:
+        if not public or (not isinstance(node, ast.ClassDef) and _is_overload_or_setter(node)):
             continue
         if ast.get_docstring(node) is None:
             out.undocumented.append((node.lineno, node.name))

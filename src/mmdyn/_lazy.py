@@ -19,19 +19,20 @@ import importlib.util
 import sys
 import types
 from collections.abc import Iterable, Mapping
+from typing import Any
 
 __all__ = ["lazy_exports"]
 
 
 class _LazyPackage(types.ModuleType):
-    def __setattr__(self, name: str, value) -> None:
+    def __setattr__(self, name: str, value: Any) -> None:
         exports = self.__dict__.get("_lazy_exports", {})
         if (isinstance(value, types.ModuleType) and name in exports
                 and value.__name__ == f"{self.__name__}.{name}" and hasattr(value, name)):  # fmt: skip
             value = getattr(value, name)
         super().__setattr__(name, value)
 
-    def __getattr__(self, name: str):
+    def __getattr__(self, name: str) -> Any:
         exports = self.__dict__.get("_lazy_exports", {})
         if name in exports:
             value = getattr(importlib.import_module(exports[name], self.__name__), name)

@@ -45,7 +45,10 @@ Torques ``τ`` (``robot.nu`` entries, named by ``robot.actuator_names``)
 
 from __future__ import annotations
 
+from typing import overload
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = [
     "base_pose",
@@ -57,7 +60,7 @@ __all__ = [
 ]
 
 
-def base_pose(q) -> tuple[float, float, float]:
+def base_pose(q: np.ndarray) -> tuple[float, float, float]:
     """``(x, y, θ)`` of the planar base from a Pinocchio configuration."""
     return float(q[0]), float(q[1]), float(np.arctan2(q[3], q[2]))
 
@@ -67,17 +70,23 @@ def _rot(theta: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def body_to_world(theta: float, twist_body) -> np.ndarray:
+def body_to_world(theta: float, twist_body: ArrayLike) -> np.ndarray:
     """Base twist ``[v_x, v_y, ω]`` (body) to world rates ``[ẋ, ẏ, θ̇]``."""
     return _rot(theta) @ np.asarray(twist_body, dtype=float)
 
 
-def world_to_body(theta: float, rates_world) -> np.ndarray:
+def world_to_body(theta: float, rates_world: ArrayLike) -> np.ndarray:
     """World rates ``[ẋ, ẏ, θ̇]`` to the base twist ``[v_x, v_y, ω]`` (body)."""
     return _rot(theta).T @ np.asarray(rates_world, dtype=float)
 
 
-def world_velocity_map(theta: float, nv: int, theta_dot: float | None = None):
+@overload
+def world_velocity_map(theta: float, nv: int, theta_dot: None = None) -> np.ndarray: ...
+@overload
+def world_velocity_map(theta: float, nv: int, theta_dot: float) -> tuple[np.ndarray, np.ndarray]: ...
+def world_velocity_map(
+    theta: float, nv: int, theta_dot: float | None = None
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """``T(θ)`` with ``v = T(θ) q̇_w`` (q̇_w: world-frame base rates, then joint rates).
 
     With ``theta_dot`` also returns ``Ṫ = θ̇ dT/dθ``.

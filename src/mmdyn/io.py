@@ -84,12 +84,14 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
 
 
 def write_bytes(path: str | Path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically (a temporary file renamed into place); returns the path."""
     with atomic_path(path) as tmp:
         tmp.write_bytes(data)
     return Path(path)
 
 
 def write_text(path: str | Path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically; returns the path."""
     return write_bytes(path, text.encode("utf-8"))
 
 
@@ -114,10 +116,12 @@ def to_jsonable(obj: Any) -> Any:
 
 
 def write_json(path: str | Path, obj: Any) -> Path:
+    """Write ``obj`` as indented JSON (through :func:`to_jsonable`) to ``path`` atomically."""
     return write_text(path, json.dumps(to_jsonable(obj), indent=2) + "\n")
 
 
 def write_npz(path: str | Path, **arrays: Any) -> Path:
+    """Write ``arrays`` as a compressed ``.npz`` to ``path`` atomically; returns the path."""
     buf = io.BytesIO()
     np.savez_compressed(buf, **arrays)
     return write_bytes(path, buf.getvalue())
@@ -187,6 +191,7 @@ class FolderLock:
         self._fh: IO[str] | None = None
 
     def acquire(self) -> FolderLock:
+        """Take the lock (creating the folder), or :class:`FolderBusyError` naming the holder's pid."""
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
@@ -221,6 +226,7 @@ class FolderLock:
         self.release()
 
     def release(self) -> None:
+        """Give the lock back (nothing if it is not held)."""
         if self._fh is not None:
             fcntl.flock(self._fh.fileno(), fcntl.LOCK_UN)
             self._fh.close()
@@ -266,6 +272,7 @@ class OutputFolder:
 
     @property
     def manifest(self) -> Path:
+        """The folder's manifest file (the files mmdyn wrote there)."""
         return self.path / MANIFEST
 
     def _read_manifest(self) -> set[str]:
@@ -353,6 +360,7 @@ class OutputFolder:
         return self
 
     def close(self) -> None:
+        """Release the folder (its lock and its entry among the open folders)."""
         with _ACTIVE_LOCK:
             if self._key is not None and _ACTIVE.get(self._key) is self:
                 del _ACTIVE[self._key]

@@ -16,6 +16,9 @@ A 1e300 torque is blamed on the torque, not on D̄ (whose entries depend on q on
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
 
 from .exceptions import NumericOverflowError
@@ -26,7 +29,7 @@ __all__ = ["eta_dot_overflow", "largest"]
 _PLAUSIBLE = "a physical robot's torques are below about 1e4 N·m and its reduced velocities below 1e3"
 
 
-def largest(values: np.ndarray, names) -> tuple[int, str, float]:
+def largest(values: np.ndarray, names: Sequence[str]) -> tuple[int, str, float]:
     """(index, name, value) of the entry of largest magnitude (NaN/inf first)."""
     values = np.asarray(values, dtype=float)
     mag = np.where(np.isfinite(values), np.abs(values), np.inf)
@@ -35,7 +38,8 @@ def largest(values: np.ndarray, names) -> tuple[int, str, float]:
     return k, name, float(values[k])
 
 
-def terms_overflow(robot, q, eta, tau, *, where: str = "eta_dot") -> NumericOverflowError | None:
+def terms_overflow(robot: Any, q: np.ndarray, eta: np.ndarray, tau: np.ndarray, *,
+                   where: str = "eta_dot") -> NumericOverflowError | None:
     """The error naming the input at fault when ``P τ`` or ``C̄η`` at (q, η, τ) is not finite
     (or, with neither, the larger of them), or None if every term is finite and small enough
     that D̄⁻¹ of their sum is finite."""
@@ -75,7 +79,7 @@ def terms_overflow(robot, q, eta, tau, *, where: str = "eta_dot") -> NumericOver
     return NumericOverflowError(eta_msg, quantity="eta", name=ename, value=evalue)
 
 
-def eta_dot_overflow(robot, q, eta, tau) -> NumericOverflowError:
+def eta_dot_overflow(robot: Any, q: np.ndarray, eta: np.ndarray, tau: np.ndarray) -> NumericOverflowError:
     """The error for a non-finite η̇ from finite ``q``, ``η``, ``τ`` (see the module docstring)."""
     err = terms_overflow(robot, q, eta, tau)
     if err is not None:

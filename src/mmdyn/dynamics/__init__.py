@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from ..exceptions import DimensionError, InvalidStateError
 
@@ -54,7 +55,7 @@ class FullTerms:
     nle: np.ndarray  #: (nv,) C v + G
 
 
-def check_vector(x, n: int, what: str, hint: str = "") -> np.ndarray:
+def check_vector(x: ArrayLike, n: int, what: str, hint: str = "") -> np.ndarray:
     """``x`` as a finite float vector of length ``n``, or a clear :class:`DimensionError`."""
     arr = np.asarray(x, dtype=float)
     if arr.shape != (n,):
@@ -65,7 +66,7 @@ def check_vector(x, n: int, what: str, hint: str = "") -> np.ndarray:
     return arr
 
 
-def check_configuration(model: pin.Model, q, what: str = "q") -> np.ndarray:
+def check_configuration(model: pin.Model, q: ArrayLike, what: str = "q") -> np.ndarray:
     """``q`` checked for shape, finiteness and unit cos/sin pairs (Pinocchio's layout)."""
     arr = check_vector(
         q,
@@ -83,28 +84,28 @@ def check_configuration(model: pin.Model, q, what: str = "q") -> np.ndarray:
     return arr
 
 
-def mass_matrix(model: pin.Model, data: pin.Data, q) -> np.ndarray:
+def mass_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
     """M(q) by CRBA, as a full symmetric (nv, nv) array."""
     M = pin.crba(model, data, q)
     return np.triu(M) + np.triu(M, 1).T
 
 
-def coriolis_matrix(model: pin.Model, data: pin.Data, q, v) -> np.ndarray:
+def coriolis_matrix(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """C(q, v) with Ṁ = C + Cᵀ (``pinocchio.computeCoriolisMatrix``)."""
     return pin.computeCoriolisMatrix(model, data, q, v).copy()
 
 
-def gravity(model: pin.Model, data: pin.Data, q) -> np.ndarray:
+def gravity(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
     """G(q) = ∂V/∂q in tangent coordinates (``pinocchio.computeGeneralizedGravity``)."""
     return pin.computeGeneralizedGravity(model, data, q).copy()
 
 
-def nonlinear_effects(model: pin.Model, data: pin.Data, q, v) -> np.ndarray:
+def nonlinear_effects(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """C(q, v) v + G(q) (``pinocchio.nonLinearEffects``)."""
     return pin.nonLinearEffects(model, data, q, v).copy()
 
 
-def full_terms(model: pin.Model, data: pin.Data, q, v) -> FullTerms:
+def full_terms(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> FullTerms:
     """M, C, G and nle at ``(q, v)``; inputs are checked (shape, finiteness, manifold)."""
     q = check_configuration(model, q)
     v = check_vector(v, model.nv, "v")
@@ -116,11 +117,11 @@ def full_terms(model: pin.Model, data: pin.Data, q, v) -> FullTerms:
     )
 
 
-def kinetic_energy(model: pin.Model, data: pin.Data, q, v) -> float:
+def kinetic_energy(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> float:
     """½ vᵀ M(q) v in J."""
     return float(pin.computeKineticEnergy(model, data, q, v))
 
 
-def potential_energy(model: pin.Model, data: pin.Data, q) -> float:
+def potential_energy(model: pin.Model, data: pin.Data, q: np.ndarray) -> float:
     """Gravitational potential energy in J (zero at the world origin's height)."""
     return float(pin.computePotentialEnergy(model, data, q))
