@@ -156,16 +156,18 @@ class CasteredBase(VelocityMap):
         self._rows = np.array([pos[i] for i in (0, 1, 2)], dtype=int)  # the root joint's rows
         self._nb = len(base.v_idx)
 
-    def _K(self, q):
+    def _K(self, q: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
         pairs = [c.K(q) for c in self.casters]
         return np.vstack([k for k, _ in pairs]), [dk for _, dk in pairs]
 
-    def S(self, q):
+    def S(self, q: np.ndarray) -> np.ndarray:
+        """The base block, then each caster's swivel and wheel rows ``K(q)`` times the root twist."""
         Sb = self.base.S(q)
         K, _ = self._K(q)
         return np.vstack([Sb, K @ Sb[self._rows]])
 
-    def Sdot(self, q, eta):
+    def Sdot(self, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """dS/dt along ``v = S η`` (see :meth:`VelocityMap.Sdot`)."""
         Sb, Sbd = self.base.S(q), self.base.Sdot(q, eta)
         T, Td = Sb[self._rows], Sbd[self._rows]
         vb = T @ eta
@@ -176,7 +178,8 @@ class CasteredBase(VelocityMap):
             rows.append(dK * beta_dot @ T + K[2 * i : 2 * i + 2] @ Td)
         return np.vstack(rows)
 
-    def constraints(self, q):
+    def constraints(self, q: np.ndarray) -> np.ndarray:
+        """The base's rows and each caster's rolling rows (see :meth:`VelocityMap.constraints`)."""
         Ab = self.base.constraints(q)
         n = 2 * len(self.casters)
         K, _ = self._K(q)
@@ -186,8 +189,10 @@ class CasteredBase(VelocityMap):
         low[:, self._nb :] = np.eye(n)
         return np.vstack([top, low])
 
-    def dS_dq(self, q):
+    def dS_dq(self, q: np.ndarray) -> dict[int, np.ndarray] | None:
+        """None: no analytic form, finite differences (see the module docstring)."""
         return None  # finite differences (see the module doc)
 
-    def dSdot_eta(self, q, eta):
+    def dSdot_eta(self, q: np.ndarray, eta: np.ndarray) -> tuple[dict[int, np.ndarray], np.ndarray] | None:
+        """None: no analytic form, finite differences (see the module docstring)."""
         return None

@@ -63,6 +63,7 @@ except ImportError:  # the core install
 
 from ..dynamics import check_configuration, check_vector
 from .fast import fast_form
+from .maps import VelocityMap
 from .reduced import ReducedDynamics
 
 __all__ = ["FD_EPS", "ForwardDerivatives", "ReducedDerivatives"]
@@ -120,7 +121,7 @@ class ReducedDerivatives:
                 self._s0x, self._s0y = S0[:, ix].copy(), S0[:, iy].copy()
 
     # -------------------------------------------------------------- kinematic terms
-    def S_derivatives(self, q: np.ndarray, eta: np.ndarray):
+    def S_derivatives(self, q: np.ndarray, eta: np.ndarray) -> tuple[dict[int, np.ndarray], np.ndarray, np.ndarray]:
         """``(dS, dc_dq, dc_deta)`` at ``(q, η)`` (no input checks).
 
         ``dS``: ``{j: ∂S/∂q_j}`` ((nv, nη) arrays, only the tangent directions S depends
@@ -148,12 +149,12 @@ class ReducedDerivatives:
             dc_deta[np.ix_(m.v_idx, cols)] += deta_b
         return dS, dc_dq, dc_deta
 
-    def _shift(self, q, j, h):
+    def _shift(self, q: np.ndarray, j: int, h: float) -> np.ndarray:
         dq = np.zeros(self.nv)
         dq[j] = h
         return pin.integrate(self.model, q, dq)
 
-    def _fd_dS(self, m, q) -> dict[int, np.ndarray]:
+    def _fd_dS(self, m: VelocityMap, q: np.ndarray) -> dict[int, np.ndarray]:
         """Central difference of S_b along every tangent direction (non-zero ones kept)."""
         h, out = self.fd_eps, {}
         for j in range(self.nv):
@@ -162,7 +163,7 @@ class ReducedDerivatives:
                 out[j] = d
         return out
 
-    def _fd_dc(self, m, q, eb) -> tuple[dict[int, np.ndarray], np.ndarray]:
+    def _fd_dc(self, m: VelocityMap, q: np.ndarray, eb: np.ndarray) -> tuple[dict[int, np.ndarray], np.ndarray]:
         """Central differences of c_b = Ṡ_b η_b in q (tangent) and in η_b."""
         h, out = self.fd_eps, {}
         for j in range(self.nv):
@@ -207,7 +208,7 @@ class ReducedDerivatives:
         return out
 
     # -------------------------------------------------------------- forward dynamics
-    def __call__(self, q, eta, tau) -> ForwardDerivatives:
+    def __call__(self, q: np.ndarray, eta: np.ndarray, tau: np.ndarray) -> ForwardDerivatives:
         """``f`` and ``∂f/∂q`` (tangent), ``∂f/∂η``, ``∂f/∂τ`` at ``(q, η, τ)``."""
         dyn = self.dynamics
         nv, ne = self.nv, self.n_eta
@@ -239,7 +240,8 @@ class ReducedDerivatives:
 
     # the three paths: _constant and _generic return (rhs = [∂g/∂q, ∂g/∂η, ∂g/∂τ = -P], D̄)
     # (_constant without the P block for large S), _rotating the derivatives themselves
-    def _constant(self, q, eta, eta_dot, D=None):
+    def _constant(self, q: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray,
+                  D: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """S = S₀ constant: ∂g/∂q = Sᵀ ∂_q rnea, ∂g/∂η = Sᵀ ∂_v rnea S (``D``: D₀ if known)."""
         S, nv, ne = self._S0, self.nv, self.n_eta
         dtau_dq, dtau_dv, M = pin.computeRNEADerivatives(self.model, self.data, q, S @ eta, S @ eta_dot)
@@ -259,7 +261,8 @@ class ReducedDerivatives:
                 D = sp.XS(sp.StX(M))
             return rhs, D
 
-    def _rotating(self, q, eta, eta_dot, D0=None) -> ForwardDerivatives:
+    def _rotating(self, q: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray,
+                  D0: np.ndarray | None = None) -> ForwardDerivatives:
         r"""S = S₀ R_b(θ) (world-frame omni base), through the body-frame system.
 
         With ``η_b = R_b η`` the system is the constant-S₀ one, ``η̇_b = f₀(q, η_b, τ)``
@@ -307,7 +310,8 @@ class ReducedDerivatives:
         Z[iy, it] += ex
         return ForwardDerivatives(eta_dot=eta_dot, dq=X[:, :nv], deta=Z, dtau=X[:, nv + ne :])
 
-    def _generic(self, q, eta, eta_dot, tau):
+    def _generic(self, q: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray,
+                 tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Any reduction: S, Ṡη and their derivatives from the velocity maps."""
         red, B, nv, ne = self.reduction, self.B, self.nv, self.n_eta
         S = red.S(q)

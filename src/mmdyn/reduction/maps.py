@@ -21,7 +21,7 @@ Blocks available: :class:`JointIdentity` (free joints), :class:`LinearCoupling`
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -50,6 +50,7 @@ class VelocityMap(ABC):
 
     @property
     def n_eta(self) -> int:
+        """Number of reduced velocities of this block (columns of :meth:`S`)."""
         return len(self.names)
 
     @abstractmethod
@@ -99,10 +100,12 @@ class JointIdentity(VelocityMap):
             raise DimensionError("JointIdentity: names, v_idx and units must have the same length")
         self._S = np.eye(len(self.v_idx))
 
-    def S(self, q):
+    def S(self, q: np.ndarray) -> np.ndarray:
+        """The constant block (see :meth:`VelocityMap.S`)."""
         return self._S
 
-    def constraints(self, q):
+    def constraints(self, q: np.ndarray) -> np.ndarray:
+        """The constraint rows (see :meth:`VelocityMap.constraints`)."""
         return np.zeros((0, len(self.v_idx)))
 
 
@@ -148,10 +151,12 @@ class LinearCoupling(VelocityMap):
         self._S = np.vstack([np.eye(len(independent)), self.G])
         self._A = np.hstack([-self.G, np.eye(len(dependent))])
 
-    def S(self, q):
+    def S(self, q: np.ndarray) -> np.ndarray:
+        """The constant block (see :meth:`VelocityMap.S`)."""
         return self._S
 
-    def constraints(self, q):
+    def constraints(self, q: np.ndarray) -> np.ndarray:
+        """The constraint rows (see :meth:`VelocityMap.constraints`)."""
         return self._A
 
     def close(self, q: np.ndarray) -> np.ndarray:
@@ -185,7 +190,7 @@ class Reduction:
         order = {name: i for i, name in enumerate(joint_order)}
         cols = [(m_i, c) for m_i, m in enumerate(self.maps) for c in range(m.n_eta)]
 
-        def key(mc):
+        def key(mc: tuple[int, int]) -> tuple[int, ...]:
             m_i, c = mc
             joint = self.maps[m_i].joints[c]
             return (0, m_i, c) if joint is None else (1, order.get(joint, len(order)), m_i, c)
@@ -201,9 +206,9 @@ class Reduction:
         self.units = tuple(units)
         self.n_eta = len(names)
         self.constant = all(m.constant for m in self.maps)
-        self._S_const = self._assemble(lambda m, cols: m.S(None)) if self.constant else None
+        self._S_const = self._assemble(lambda m, cols: m.S(None)) if self.constant else None  # type: ignore[arg-type]
 
-    def _assemble(self, block) -> np.ndarray:
+    def _assemble(self, block: Callable[[VelocityMap, np.ndarray], np.ndarray]) -> np.ndarray:
         """Scatter ``block(map, its η columns)`` of every map into an (nv, n_eta) array."""
         out = np.zeros((self.nv, self.n_eta))
         for m, cols in zip(self.maps, self._eta_idx):

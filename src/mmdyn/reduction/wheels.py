@@ -133,7 +133,8 @@ def wheel_geometry(
     return wheels
 
 
-def _radius(name, position, radius, cylinder_radii, child_links) -> float:
+def _radius(name: str, position: np.ndarray, radius: float | Mapping[str, float] | None,
+            cylinder_radii: Mapping[str, float] | None, child_links: Mapping[str, str] | None) -> float:
     if isinstance(radius, Mapping):
         radius = radius.get(name)
     if radius is not None:
@@ -160,7 +161,8 @@ def _radius(name, position, radius, cylinder_radii, child_links) -> float:
     )
 
 
-def _unicycle_block(d: np.ndarray, n: np.ndarray, c: float, wheels) -> tuple[np.ndarray, np.ndarray]:
+def _unicycle_block(d: np.ndarray, n: np.ndarray, c: float,
+                    wheels: Sequence[Wheel]) -> tuple[np.ndarray, np.ndarray]:
     """S and A of a base that moves along ``d`` and turns, with no velocity along ``n`` at the
     point ``c`` (m) along ``d`` from the body origin (a differential base's axle, a skid
     base's ICR line): η_b = [v, ω], S's wheel rows from each wheel's traction column over its
@@ -226,10 +228,12 @@ class DifferentialDrive(VelocityMap):
         self.v_idx = np.array([*base_v_idx, w1.v_index, w2.v_index], dtype=int)
         self._S, self._A = _unicycle_block(d, n, c1, wheels)
 
-    def S(self, q):
+    def S(self, q: np.ndarray) -> np.ndarray:
+        """S_b, the base and wheel rows (see :meth:`VelocityMap.S`)."""
         return self._S
 
-    def constraints(self, q):
+    def constraints(self, q: np.ndarray) -> np.ndarray:
+        """A_b, the rolling (and no-slip) rows (see :meth:`VelocityMap.constraints`)."""
         return self._A
 
     @property
@@ -289,20 +293,22 @@ class OmniDrive(VelocityMap):
             f"(Ā = {np.round(self.A_bar, 6).tolist()} has rank < 3)"
         )
 
-    def base_S(self, q) -> np.ndarray:
+    def base_S(self, q: np.ndarray) -> np.ndarray:
         """S_b: η_b → body twist (3×3)."""
         if self.frame == "body":
             return np.eye(3)
         c, s = q[self._c], q[self._c + 1]
         return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
 
-    def S(self, q):
+    def S(self, q: np.ndarray) -> np.ndarray:
+        """S_b, the base and wheel rows (see :meth:`VelocityMap.S`)."""
         if self.constant:
             return self._S
         Sb = self.base_S(q)
         return np.vstack([Sb, self._W @ Sb])
 
-    def Sdot(self, q, eta):
+    def Sdot(self, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """Ṡ_b along η_b: θ̇ dS_b/dθ (zero in the body frame; see :meth:`VelocityMap.Sdot`)."""
         if self.constant:
             return np.zeros((len(self.v_idx), 3))
         c, s = q[self._c], q[self._c + 1]
@@ -310,10 +316,11 @@ class OmniDrive(VelocityMap):
         Sb_dot = w * np.array([[-s, c, 0.0], [-c, -s, 0.0], [0.0, 0.0, 0.0]])
         return np.vstack([Sb_dot, self._W @ Sb_dot])
 
-    def constraints(self, q):
+    def constraints(self, q: np.ndarray) -> np.ndarray:
+        """A_b, the rolling (and no-slip) rows (see :meth:`VelocityMap.constraints`)."""
         return self._A
 
-    def dS_dq(self, q):
+    def dS_dq(self, q: np.ndarray) -> dict[int, np.ndarray]:
         r"""∂S_b/∂θ (the planar joint's ω direction, ``v_idx[2]``): ``[R'; W R']`` with
         ``R' = d(R(θ)ᵀ)/dθ``; S_b depends on no other coordinate (``{}`` in the body frame)."""
         if self.constant:
@@ -322,7 +329,7 @@ class OmniDrive(VelocityMap):
         Rp = np.array([[-s, c, 0.0], [-c, -s, 0.0], [0.0, 0.0, 0.0]])
         return {int(self.v_idx[2]): np.vstack([Rp, self._W @ Rp])}
 
-    def dSdot_eta(self, q, eta):
+    def dSdot_eta(self, q: np.ndarray, eta: np.ndarray) -> tuple[dict[int, np.ndarray], np.ndarray]:
         r"""``c_b = [I; W] θ̇ R' η_b``: ``∂c_b/∂θ = [I; W] θ̇ R'' η_b`` and
         ``∂c_b/∂η_b = [I; W] (θ̇ R' + (R' η_b) e_3ᵀ)``, ``R'' = d²(R(θ)ᵀ)/dθ² = -blockdiag(R(θ)ᵀ, 0)``."""
         if self.constant:
@@ -477,7 +484,7 @@ class SwedishDrive(OmniDrive):
         self.kind = kind
         super().__init__(wheels, frame=frame, base_v_idx=base_v_idx, base_q_idx=base_q_idx)
 
-    def _column(self, i, wheel):
+    def _column(self, i: int, wheel: Wheel) -> np.ndarray:
         g = self.roller_angles_deg[i]
         if g == 90.0 or g == -90.0:
             return wheel.traction_column  # exactly OmniDrive's column
@@ -584,10 +591,12 @@ class SkidSteer(VelocityMap):
         c = self.icr_line
         self._S, self._A = _unicycle_block(d, n, c, wheels)
 
-    def S(self, q):
+    def S(self, q: np.ndarray) -> np.ndarray:
+        """S_b, the base and wheel rows (see :meth:`VelocityMap.S`)."""
         return self._S
 
-    def constraints(self, q):
+    def constraints(self, q: np.ndarray) -> np.ndarray:
+        """A_b, the rolling (and no-slip) rows (see :meth:`VelocityMap.constraints`)."""
         return self._A
 
     @property
