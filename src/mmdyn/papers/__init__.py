@@ -11,14 +11,19 @@ equations as a simulation plant.  Nothing in mmdyn's library layers imports it.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from . import diff, omni
 from .diff import PaperDiffModel
 from .omni import PaperOmniModel
 
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
+
 __all__ = ["diff", "omni", "PaperDiffModel", "PaperOmniModel", "paper_model"]
 
 
-def paper_model(robot):
+def paper_model(robot: MobileManipulator) -> PaperDiffModel | PaperOmniModel:
     """The printed model matching ``robot`` (diff or omni), in the robot's η coordinates."""
     from ..exceptions import MmdynError
 

@@ -18,13 +18,18 @@ finding for the validation report, never something to fix here.  OCR resolutions
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from types import ModuleType
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..exceptions import RobotMismatchError
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = ["DiffParams", "D", "C", "G", "S", "Sdot", "B", "A", "reduced", "PaperDiffModel"]
 
@@ -71,12 +76,12 @@ class DiffParams:
         )  # fmt: skip
 
 
-def _zeros(xp):
+def _zeros(xp: ModuleType) -> np.ndarray:
     """A 5×5 zero matrix: floats for numpy, objects (0) for sympy."""
     return np.zeros((5, 5)) if xp is np else np.full((5, 5), 0, dtype=object)
 
 
-def D(p: DiffParams, q, xp=np) -> np.ndarray:
+def D(p: DiffParams, q: np.ndarray | Sequence[Any], xp: ModuleType = np) -> np.ndarray:
     """Inertia matrix (A.1).  ``xp``: numpy, or sympy for symbols."""
     _, _, th, f1, f2 = q
     m1, m2, m3 = p.m1, p.m2, p.m3
@@ -128,7 +133,7 @@ def D(p: DiffParams, q, xp=np) -> np.ndarray:
     return d
 
 
-def C(p: DiffParams, q, qd, xp=np) -> np.ndarray:
+def C(p: DiffParams, q: np.ndarray | Sequence[Any], qd: np.ndarray | Sequence[Any], xp: ModuleType = np) -> np.ndarray:
     """Coriolis matrix (A.2), entries C_23 … C_45 and C_53, C_54 as printed elsewhere."""
     _, _, th, f1, f2 = q
     _, _, dth, df1, df2 = qd
@@ -214,7 +219,7 @@ def C(p: DiffParams, q, qd, xp=np) -> np.ndarray:
     return c
 
 
-def G(p: DiffParams, q, xp=np) -> np.ndarray:
+def G(p: DiffParams, q: np.ndarray | Sequence[Any], xp: ModuleType = np) -> np.ndarray:
     """Gravity vector (A.3)."""
     _, _, _, f1, f2 = q
     c1, c12 = xp.cos(f1), xp.cos(f1 + f2)
@@ -229,13 +234,13 @@ def G(p: DiffParams, q, xp=np) -> np.ndarray:
     )
 
 
-def A(q) -> np.ndarray:
+def A(q: np.ndarray | Sequence[Any]) -> np.ndarray:
     """Nonholonomic constraint row (8): A(q) q̇ = 0."""
     th = q[2]
     return np.array([[np.sin(th), -np.cos(th), 0.0, 0.0, 0.0]])
 
 
-def S(q) -> np.ndarray:
+def S(q: np.ndarray | Sequence[Any]) -> np.ndarray:
     """S(q) of (9): q̇ = S(q) η, η = [v, θ̇, φ̇1, φ̇2]."""
     th = q[2]
     out = np.zeros((5, 4))
@@ -244,7 +249,7 @@ def S(q) -> np.ndarray:
     return out
 
 
-def Sdot(q, eta) -> np.ndarray:
+def Sdot(q: np.ndarray | Sequence[Any], eta: np.ndarray | Sequence[Any]) -> np.ndarray:
     """dS/dt along q̇ = S η (the paper uses it in C̄ of (11); only θ̇ = η_2 enters)."""
     th, dth = q[2], eta[1]
     out = np.zeros((5, 4))
@@ -252,7 +257,7 @@ def Sdot(q, eta) -> np.ndarray:
     return out
 
 
-def B(p: DiffParams, q) -> np.ndarray:
+def B(p: DiffParams, q: np.ndarray | Sequence[Any]) -> np.ndarray:
     """Input matrix (10): τ = B(q) τ_red, τ_red = [τ_d, τ_i, τ_1, τ_2]."""
     th = q[2]
     ct, st = np.cos(th), np.sin(th)
@@ -280,10 +285,11 @@ class PaperReduced:
 
     @property
     def h(self) -> np.ndarray:
+        """C̄η + Ḡ: the velocity and gravity terms together."""
         return self.Ceta + self.G
 
 
-def reduced(p: DiffParams, q, eta) -> PaperReduced:
+def reduced(p: DiffParams, q: np.ndarray, eta: np.ndarray) -> PaperReduced:
     """The reduced model (11) from (A.1)-(A.3), (9), (10)."""
     Sq = S(q)
     qd = Sq @ eta
@@ -299,20 +305,22 @@ class PaperDiffModel:
     with ``robot.coordinates``) and η = [v, ω, φ̇1, φ̇2], τ = [τ_d, τ_i, τ_1, τ_2].
     """
 
-    def __init__(self, robot, params: DiffParams | None = None) -> None:
+    def __init__(self, robot: MobileManipulator, params: DiffParams | None = None) -> None:
         if robot.base_kind != "differential" or robot.n_eta != 4:
             raise RobotMismatchError("PaperDiffModel needs the diff robot (differential base, 2 arm joints): "
                                      "pass mmdyn.load('diff')")
         self.robot = robot
         self.params = params or DiffParams.from_params(robot.description.params)
 
-    def reduced(self, q, eta, *, coriolis_matrix: bool = False) -> PaperReduced:
+    def reduced(self, q: np.ndarray, eta: ArrayLike, *, coriolis_matrix: bool = False) -> PaperReduced:
+        """The paper's reduced terms at mmdyn's Pinocchio ``q`` and η (``coriolis_matrix`` is ignored)."""
         return reduced(self.params, self.robot.coordinates(q), np.asarray(eta, dtype=float))
 
-    def eta_dot(self, q, eta, tau) -> np.ndarray:
+    def eta_dot(self, q: np.ndarray, eta: ArrayLike, tau: ArrayLike) -> np.ndarray:
+        """η̇ = D̄⁻¹(P τ - C̄η - Ḡ) of the paper's model."""
         t = self.reduced(q, eta)
         return np.linalg.solve(t.D, t.P @ np.asarray(tau, dtype=float) - t.h)
 
-    def v(self, q, eta):
+    def v(self, q: np.ndarray, eta: ArrayLike) -> np.ndarray:
         """Kinematics are mmdyn's (the paper's S (9) in the base frame)."""
         return self.robot.v(q, eta)

@@ -30,13 +30,18 @@ OCR garbled a symbol, the resolution is commented at the entry:
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from types import ModuleType
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..exceptions import RobotMismatchError
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = ["OmniParams", "M", "C", "G", "A_bar", "R_bar", "H", "input_map", "coupled_world", "PaperOmniModel"]
 
@@ -80,12 +85,12 @@ class OmniParams:
         )  # fmt: skip
 
 
-def _zeros(xp):
+def _zeros(xp: ModuleType) -> np.ndarray:
     """A 6×6 zero matrix: floats for numpy, objects (0) for sympy."""
     return np.zeros((6, 6)) if xp is np else np.full((6, 6), 0, dtype=object)
 
 
-def _unpack(p: OmniParams):
+def _unpack(p: OmniParams) -> tuple[Any, ...]:
     m0, m1, m2, m3, m4, m5 = p.m
     Isym = {}  # keyed by the paper's symbols I1xx … I5yz
     for i in range(1, 6):
@@ -94,7 +99,7 @@ def _unpack(p: OmniParams):
     return m0, m1, m2, m3, m4, m5, Isym
 
 
-def M(p: OmniParams, q, xp=np) -> np.ndarray:
+def M(p: OmniParams, q: np.ndarray | Sequence[Any], xp: ModuleType = np) -> np.ndarray:
     """Inertia matrix of (23) (appendix), without H.  ``xp``: numpy, or sympy for symbols."""
     m0, m1, m2, m3, m4, m5, Isym = _unpack(p)
     l1, l2, l4, lmx = p.l1, p.l2, p.l4, p.lmx
@@ -170,7 +175,7 @@ def M(p: OmniParams, q, xp=np) -> np.ndarray:
     return out
 
 
-def G(p: OmniParams, q, xp=np) -> np.ndarray:
+def G(p: OmniParams, q: np.ndarray | Sequence[Any], xp: ModuleType = np) -> np.ndarray:
     """Gravity vector of (23) (appendix)."""
     _, m1, m2, m3, m4, m5, _ = _unpack(p)
     l1, l2, l4, g = p.l1, p.l2, p.l4, p.g
@@ -189,7 +194,7 @@ def G(p: OmniParams, q, xp=np) -> np.ndarray:
     )
 
 
-def C(p: OmniParams, q, qd, xp=np) -> np.ndarray:
+def C(p: OmniParams, q: np.ndarray | Sequence[Any], qd: np.ndarray | Sequence[Any], xp: ModuleType = np) -> np.ndarray:
     """Coriolis matrix of (23) (appendix); ``qd = [η_m (body twist), q̇1, q̇2, q̇3]``."""
     m0, m1, m2, m3, m4, m5, Isym = _unpack(p)
     l1, l2, l4, lmx = p.l1, p.l2, p.l4, p.lmx
@@ -344,7 +349,7 @@ def input_map(p: OmniParams) -> np.ndarray:
     return out
 
 
-def _rot_T(phi: float, dphi: float = 0.0):
+def _rot_T(phi: float, dphi: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """O_wRᵀ (3×3 about z) and its time derivative O_wṘᵀ."""
     c, s = np.cos(phi), np.sin(phi)
     RT = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -352,7 +357,8 @@ def _rot_T(phi: float, dphi: float = 0.0):
     return RT, RTdot
 
 
-def coupled_world(p: OmniParams, q, qdot_w):
+def coupled_world(p: OmniParams, q: np.ndarray,
+                  qdot_w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The coupled model (26) at ``q = [x, y, φ, q1, q2, q3]``, ``q̇_w = [ẋ, ẏ, φ̇, q̇1, q̇2, q̇3]``.
 
     Returns ``(A26, b26, G, U)`` with ``A26 [η̈_w; ϑ̈] + b26 + G = U u``; ``b26`` is the
@@ -383,6 +389,7 @@ class PaperReduced:
 
     @property
     def h(self) -> np.ndarray:
+        """C̄η + Ḡ: the velocity and gravity terms together."""
         return self.Ceta + self.G
 
 
@@ -393,7 +400,7 @@ class PaperOmniModel:
     (``base_velocity="body"``) use (23) with H.  τ = [τ_4, τ_5, τ_6, τ_1, τ_2, τ_3].
     """
 
-    def __init__(self, robot, params: OmniParams | None = None) -> None:
+    def __init__(self, robot: MobileManipulator, params: OmniParams | None = None) -> None:
         if robot.base_kind != "omni" or robot.n_eta != 6:
             raise RobotMismatchError("PaperOmniModel needs the omni robot (omni base, 3 arm joints): "
                                      "pass mmdyn.load('omni')")
@@ -401,7 +408,8 @@ class PaperOmniModel:
         self.params = params or OmniParams.from_params(robot.description.params)
         self.frame = robot.base_map.frame
 
-    def reduced(self, q, eta, *, coriolis_matrix: bool = False) -> PaperReduced:
+    def reduced(self, q: np.ndarray, eta: ArrayLike, *, coriolis_matrix: bool = False) -> PaperReduced:
+        """The paper's reduced terms at mmdyn's Pinocchio ``q`` and η (``coriolis_matrix`` is ignored)."""
         p = self.params
         qm = self.robot.coordinates(q)
         eta = np.asarray(eta, dtype=float)
@@ -414,10 +422,11 @@ class PaperOmniModel:
         W[:3, :3] = _rot_T(qm[2])[0].T  # O_wR
         return PaperReduced(D=W @ A26, Ceta=W @ b26, G=W @ G26, P=W @ U)
 
-    def eta_dot(self, q, eta, tau) -> np.ndarray:
+    def eta_dot(self, q: np.ndarray, eta: ArrayLike, tau: ArrayLike) -> np.ndarray:
+        """η̇ = D̄⁻¹(P τ - C̄η - Ḡ) of the paper's model."""
         t = self.reduced(q, eta)
         return np.linalg.solve(t.D, t.P @ np.asarray(tau, dtype=float) - t.h)
 
-    def v(self, q, eta):
+    def v(self, q: np.ndarray, eta: ArrayLike) -> np.ndarray:
         """Kinematics are mmdyn's (wheel rates follow (21))."""
         return self.robot.v(q, eta)

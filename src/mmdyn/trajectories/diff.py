@@ -26,14 +26,20 @@ mmdyn's diff η), with η̇_d.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..exceptions import TrajectoryError, UnreachableTargetError
 from .harmonic import Harmonic
-from .planar import Lemniscate, PlanarPath, circle, heading, lissajous
+from .planar import Heading, Lemniscate, PlanarPath, circle, heading, lissajous
 from .sample import ReferenceSample
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = [
     "ArmGeometry",
@@ -62,7 +68,7 @@ class ArmGeometry:
     Lx: float = 0.0
     Ly: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         vals = {k: getattr(self, k) for k in ("R", "h", "L1", "L2", "Lx", "Ly")}
         bad = {k: v for k, v in vals.items() if not np.isfinite(float(v))}
         if bad:
@@ -72,7 +78,7 @@ class ArmGeometry:
                                   f"by it), got {self.L1!r}")
 
     @classmethod
-    def from_robot(cls, robot) -> ArmGeometry:
+    def from_robot(cls, robot: MobileManipulator) -> ArmGeometry:
         """From a diff robot's parameter table (``robot.description.params``)."""
         p = robot.description.params
         try:
@@ -95,12 +101,12 @@ class ArmGeometry:
         """R + h/2 (m)."""
         return self.R + self.h / 2
 
-    def z_range(self, psi) -> tuple[np.ndarray, np.ndarray]:
+    def z_range(self, psi: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Reachable end-effector heights (m) at pitch ψ (rad): R + h/2 + L2 sin ψ ∓ L1."""
         c = self.shoulder_height + self.L2 * np.sin(np.asarray(psi, dtype=float))
         return c - self.L1, c + self.L1
 
-    def end_effector(self, coords) -> np.ndarray:
+    def end_effector(self, coords: ArrayLike) -> np.ndarray:
         """Eq. (1): world end-effector position (m) at ξ = [x, y, θ, φ1, φ2] (shape (..., 5))."""
         c = np.asarray(coords, dtype=float)
         x, y, th, f1, f2 = (c[..., i] for i in range(5))
@@ -115,7 +121,8 @@ class ArmGeometry:
             axis=-1,
         )
 
-    def ik(self, t, z, psi) -> list[tuple[np.ndarray, np.ndarray]]:
+    def ik(self, t: ArrayLike, z: Sequence[np.ndarray],
+           psi: Sequence[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray]]:
         """IK (5) with derivatives: ``[(φ1, φ2), (φ̇1, φ̇2), (φ̈1, φ̈2)]``.
 
         ``z`` and ``psi`` are ``[value, rate, acceleration]`` arrays at times ``t``.
@@ -177,10 +184,11 @@ class DiffReference:
         self.name = name
         self.names = ("x", "y", "theta", "phi1", "phi2")
 
-    def heading(self, t):
+    def heading(self, t: ArrayLike) -> Heading:
+        """The base heading θ_d(t) and its derivatives along the path (:func:`~.planar.heading`)."""
         return heading(self.path, t, v_min=self.v_min)
 
-    def __call__(self, t) -> ReferenceSample:
+    def __call__(self, t: ArrayLike) -> ReferenceSample:
         t = np.asarray(t, dtype=float)
         p = self.path.derivatives(t, 3)
         hd = heading(self.path, t, v_min=self.v_min)
@@ -192,7 +200,7 @@ class DiffReference:
         eta_dot = np.stack([hd.v_dot, hd.theta_ddot, f1dd, f2dd], axis=-1)
         return ReferenceSample(t=t, q=q, qdot=qd, qddot=qdd, eta=eta, eta_dot=eta_dot)
 
-    def end_effector(self, t) -> np.ndarray:
+    def end_effector(self, t: ArrayLike) -> np.ndarray:
         """The desired end-effector position (m, world frame), eq. (1) at q_d(t)."""
         return self.arm.end_effector(self(t).q)
 

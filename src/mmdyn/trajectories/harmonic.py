@@ -17,6 +17,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..exceptions import TrajectoryError
 
@@ -30,7 +31,7 @@ class Harmonic:
     offset: float = 0.0
     terms: tuple[tuple[float, float, float], ...] = ()
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         terms = tuple((float(a), float(w), float(p)) for a, w, p in self.terms)
         if not np.isfinite([self.offset, *np.ravel(terms)]).all():
             raise TrajectoryError(f"Harmonic: offset and terms (amplitude, omega, phase) must be finite, got "
@@ -41,6 +42,7 @@ class Harmonic:
     # ------------------------------------------------------------------ constructors
     @classmethod
     def constant(cls, value: float) -> Harmonic:
+        """The constant signal ``value`` (no terms)."""
         return cls(offset=value)
 
     @classmethod
@@ -61,7 +63,7 @@ class Harmonic:
     __radd__ = __add__
 
     # ------------------------------------------------------------------ evaluation
-    def __call__(self, t, order: int = 0) -> np.ndarray:
+    def __call__(self, t: ArrayLike, order: int = 0) -> np.ndarray:
         """The ``order``-th time derivative at ``t`` (scalar or array)."""
         if order < 0:
             raise TrajectoryError(f"derivative order must be >= 0, got {order}; pass order=0 (value), 1, 2, ...")
@@ -71,7 +73,7 @@ class Harmonic:
             out = out + a * w**order * np.sin(w * t + p + order * np.pi / 2)
         return out
 
-    def derivatives(self, t, order: int) -> list[np.ndarray]:
+    def derivatives(self, t: ArrayLike, order: int) -> list[np.ndarray]:
         """``[f, f', ..., f^(order)]`` at ``t``."""
         return [self(t, k) for k in range(order + 1)]
 
@@ -101,7 +103,7 @@ class HarmonicBank:
         for k, (i, _, _, _) in enumerate(terms):
             self._owner[k, i] = 1.0
 
-    def __call__(self, t, order: int) -> list[np.ndarray]:
+    def __call__(self, t: ArrayLike, order: int) -> list[np.ndarray]:
         t = np.asarray(t, dtype=float)
         angle = t[..., None] * self._omega + self._phase
         out = []
@@ -112,6 +114,6 @@ class HarmonicBank:
         return out
 
 
-def stack(signals: Iterable[Harmonic], t, order: int) -> list[np.ndarray]:
+def stack(signals: Iterable[Harmonic], t: ArrayLike, order: int) -> list[np.ndarray]:
     """``[F, F', ..., F^(order)]`` of a vector of signals, each of shape ``t.shape + (n,)``."""
     return HarmonicBank(signals)(t, order)

@@ -20,6 +20,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..exceptions import TrajectoryError
 from .harmonic import Harmonic, HarmonicBank
@@ -50,9 +51,10 @@ class JointSpaceReference:
 
     @property
     def n(self) -> int:
+        """Number of signals (joints of the reference)."""
         return len(self.signals)
 
-    def __call__(self, t) -> ReferenceSample:
+    def __call__(self, t: ArrayLike) -> ReferenceSample:
         t = np.asarray(t, dtype=float)
         q, qd, qdd = self._bank(t, 2)
         eta, eta_dot = qd, qdd

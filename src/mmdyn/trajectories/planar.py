@@ -36,6 +36,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..description.robots import warn_user
 from ..exceptions import TrajectoryError, UndefinedHeadingError
@@ -49,10 +50,10 @@ class PlanarPath(ABC):
     """A base path p(t) = (x_d, y_d) in the world frame (m), t in s."""
 
     @abstractmethod
-    def derivatives(self, t, order: int = 3) -> list[np.ndarray]:
+    def derivatives(self, t: ArrayLike, order: int = 3) -> list[np.ndarray]:
         """``[p, ṗ, p̈, p⃛][:order+1]``, each of shape ``t.shape + (2,)`` (m/sᵏ)."""
 
-    def __call__(self, t) -> np.ndarray:
+    def __call__(self, t: ArrayLike) -> np.ndarray:
         return self.derivatives(t, 0)[0]
 
 
@@ -62,12 +63,13 @@ class HarmonicPath(PlanarPath):
     def __init__(self, x: Harmonic, y: Harmonic, name: str = "path") -> None:
         self.x, self.y, self.name = x, y, name
 
-    def derivatives(self, t, order: int = 3):
+    def derivatives(self, t: ArrayLike, order: int = 3) -> list[np.ndarray]:
+        """``[p, ṗ, p̈, p⃛][:order+1]`` (see :meth:`PlanarPath.derivatives`)."""
         t = np.asarray(t, dtype=float)
         return [np.stack([self.x(t, k), self.y(t, k)], axis=-1) for k in range(order + 1)]
 
 
-def circle(center=(2.0, 3.0), radius: float = 1.5, omega: float = 1.0) -> HarmonicPath:
+def circle(center: tuple[float, float] = (2.0, 3.0), radius: float = 1.5, omega: float = 1.0) -> HarmonicPath:
     """Diff paper (33): x_d = x_c + r cos(ωt), y_d = y_c + r sin(ωt) (ω = 1 rad/s in the paper)."""
     if not (math.isfinite(radius) and radius > 0) or not (math.isfinite(omega) and omega != 0):
         raise TrajectoryError(f"circle: the radius must be a finite number > 0 (m) and omega a finite, non-zero "
@@ -76,7 +78,8 @@ def circle(center=(2.0, 3.0), radius: float = 1.5, omega: float = 1.0) -> Harmon
     return HarmonicPath(Harmonic.cos(radius, omega, offset=xc), Harmonic.sin(radius, omega, offset=yc), "circle")
 
 
-def lissajous(center=(2.0, 3.0), ax: float = 2.0, ay: float = 1.0, wx: float = 2.0, wy: float = 3.0,
+def lissajous(center: tuple[float, float] = (2.0, 3.0),
+              ax: float = 2.0, ay: float = 1.0, wx: float = 2.0, wy: float = 3.0,
               delta: float = 0.0) -> HarmonicPath:
     """Diff paper (35): x_d = x_c + A_x sin(ω_x t), y_d = y_c + A_y sin(ω_y t + δ)."""
     vals = {"ax": ax, "ay": ay, "wx": wx, "wy": wy, "delta": delta}
@@ -105,13 +108,14 @@ class Lemniscate(PlanarPath):
     omega: float = 1.0
     name: str = "lemniscate"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _center("Lemniscate", self.center)
         if not (math.isfinite(self.a) and self.a > 0) or not (math.isfinite(self.omega) and self.omega != 0):
             raise TrajectoryError(f"Lemniscate: the size a must be a finite number > 0 (m) and omega a finite, "
                                   f"non-zero rate (rad/s), got a = {self.a!r}, omega = {self.omega!r}")
 
-    def derivatives(self, t, order: int = 3):
+    def derivatives(self, t: ArrayLike, order: int = 3) -> list[np.ndarray]:
+        """``[p, ṗ, p̈, p⃛][:order+1]`` (see :meth:`PlanarPath.derivatives`)."""
         if order > 3:
             raise TrajectoryError(f"Lemniscate gives derivatives up to order 3, got order={order}; pass order <= 3")
         s = self.omega * np.asarray(t, dtype=float)
@@ -131,7 +135,7 @@ class Lemniscate(PlanarPath):
         return [np.stack([out[0][k], out[1][k]], axis=-1) for k in range(order + 1)]
 
 
-def _center(what: str, center) -> tuple[float, float]:
+def _center(what: str, center: tuple[float, float]) -> tuple[float, float]:
     try:
         xc, yc = (float(c) for c in center)
     except (TypeError, ValueError):
@@ -152,7 +156,7 @@ class Heading:
     v_dot: np.ndarray
 
 
-def heading(path: PlanarPath, t, *, v_min: float = 1e-6) -> Heading:
+def heading(path: PlanarPath, t: ArrayLike, *, v_min: float = 1e-6) -> Heading:
     """The heading, speed and yaw rate a differential base needs to follow ``path``.
 
     Raises :class:`UndefinedHeadingError` if the path's speed falls below ``v_min`` (m/s)
@@ -221,7 +225,7 @@ def grid_speed_minimum(path: PlanarPath, t0: float, t1: float, *, samples: int =
     best_t, best = float(ts[j]), float(s2[j])
     if hi > lo:
 
-        def slope(tt):
+        def slope(tt: float) -> float:
             _, p1, p2 = path.derivatives(np.asarray(tt, dtype=float), 2)
             return float(p1[0] * p2[0] + p1[1] * p2[1])
 
@@ -237,7 +241,8 @@ def grid_speed_minimum(path: PlanarPath, t0: float, t1: float, *, samples: int =
     return best_t, math.sqrt(max(best, 0.0))
 
 
-def _check_between_samples(path, t, v, d2, d3, theta, v_min) -> None:
+def _check_between_samples(path: PlanarPath, t: np.ndarray, v: np.ndarray, d2: np.ndarray, d3: np.ndarray,
+                           theta: np.ndarray, v_min: float) -> None:
     """Refuse a speed that vanishes between consecutive grid times, warn on a heading that turns
     by more than π/2 from one sample to the next (an increasing 1-D ``t``; else nothing)."""
     h = np.diff(t)
@@ -280,5 +285,5 @@ def _check_between_samples(path, t, v, d2, d3, theta, v_min) -> None:
             break
 
 
-def _wrap(a):
+def _wrap(a: ArrayLike) -> np.ndarray:
     return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2 * np.pi)

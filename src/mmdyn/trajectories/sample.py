@@ -15,12 +15,15 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["ReferenceSample", "wrap_angle"]
 
 
 @dataclass(frozen=True)
 class ReferenceSample:
+    """A reference at one time or an array of times: ξ_d and its rates, η_d and η̇_d."""
+
     t: np.ndarray  #: time (s)
     q: np.ndarray  #: desired ξ_d (m, rad)
     qdot: np.ndarray  #: ξ̇_d (m/s, rad/s), world-frame base rates
@@ -33,7 +36,7 @@ class ReferenceSample:
         return ReferenceSample(self.t[k], self.q[k], self.qdot[k], self.qddot[k], self.eta[k], self.eta_dot[k])
 
 
-def wrap_angle(a):
+def wrap_angle(a: float | ArrayLike) -> float | np.ndarray:
     """Angles wrapped into (-π, π] (rad); for heading errors θ_d - θ."""
     if isinstance(a, (float, np.floating)):  # the controllers' scalar case, without array overhead
         return math.pi - (math.pi - float(a)) % (2 * math.pi)
