@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import argparse
 import time
+from collections.abc import Iterable
+from typing import Any
 
 __all__ = ["add_parsers", "cmd_validate"]
 
 
-def add_parsers(sub) -> None:
+def add_parsers(sub: argparse._SubParsersAction) -> None:
+    """Add the ``validate`` command to the CLI's sub-parsers."""
     p = sub.add_parser(
         "validate",
         help="cross-check the papers' closed-form appendices against mmdyn (Pinocchio) and MuJoCo",
@@ -29,6 +32,7 @@ def add_parsers(sub) -> None:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
+    """``mmdyn validate``: run the cross-checks and write the report (exit status 1 if a mismatch is undiagnosed)."""
     from ..exceptions import MmdynError
     from ..io import OutputFolder
 
@@ -46,7 +50,7 @@ def _validate(args: argparse.Namespace) -> int:
     if not args.no_progress:
         from tqdm import tqdm
 
-        def progress(it, desc):
+        def progress(it: Iterable[Any], desc: str) -> Iterable[Any]:
             return tqdm(it, desc=f"validate {desc} (parameter sets)", unit="set", leave=False, disable=None)
 
     t0 = time.perf_counter()

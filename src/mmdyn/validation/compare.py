@@ -27,10 +27,14 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..conventions import world_bias, world_mass_matrix
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = ["RTOL", "RTOL_FD", "FLOOR", "Entry", "Accumulator", "validate_diff", "validate_omni", "mismatches",
            "summarize", "term_name"]
@@ -57,6 +61,7 @@ class Entry:
     max_rel: float = 0.0
 
     def as_dict(self) -> dict:
+        """The entry as plain JSON-able values (for validation.json)."""
         return {k: getattr(self, k) for k in (
             "quantity", "label", "max_abs", "max_rel", "scale", "samples", "verdict",
             "ref_vs_mmdyn", "ref_vs_paper")} | {"index": list(self.index)}  # fmt: skip
@@ -70,6 +75,7 @@ class Accumulator:
 
     def add(self, quantity: str, paper: np.ndarray, mine: np.ndarray, labels: Callable[[tuple], str],
             ref: np.ndarray | None = None) -> None:  # fmt: skip
+        """Fold one sample of ``quantity`` (the paper's value, mmdyn's, optionally a reference) into its entries."""
         paper, mine = np.asarray(paper, float), np.asarray(mine, float)
         for idx in np.ndindex(mine.shape):
             key = (quantity, idx)
@@ -85,6 +91,7 @@ class Accumulator:
                 e.ref_vs_paper = max(e.ref_vs_paper or 0.0, abs(r - paper[idx]))
 
     def finish(self) -> list[Entry]:
+        """The entries with their relative errors and verdicts ("match" / "mismatch")."""
         out = list(self.entries.values())
         qscale: dict[str, float] = {}
         for e in out:
@@ -118,7 +125,7 @@ def _term_labels(rows: list[str], vel: list[str]) -> Callable[[tuple], str]:
     n = len(vel)
     pairs = [(i, j) for i, j in zip(*np.triu_indices(n))]
 
-    def label(idx) -> str:
+    def label(idx: tuple) -> str:
         i, j = pairs[idx[1]]
         t = f"{vel[i]}^2" if i == j else f"{vel[i]}*{vel[j]}"
         return f"row {idx[0] + 1} ({rows[idx[0]]}): {t}"
@@ -132,19 +139,21 @@ def term_name(label: str) -> tuple[int, str]:
     return int(head.split()[1]), term
 
 
-def _parameter_sets(sampler, rng, n: int, include_table: bool) -> list:
+def _parameter_sets(sampler: Callable[[np.random.Generator], dict], rng: np.random.Generator, n: int,
+                    include_table: bool) -> list:
     """``n`` parameter override sets: the tables' values (None) first if asked, then random."""
     n = max(n, 1)
     return ([None] if include_table else []) + [sampler(rng) for _ in range(n - int(include_table))]
 
 
-def _states(robot, rng, n):
+def _states(robot: MobileManipulator, rng: np.random.Generator, n: int) -> list[tuple[np.ndarray, np.ndarray]]:
     return [robot.random_state(rng) for _ in range(n)]
 
 
 # --------------------------------------------------------------------------- diff
 def validate_diff(
-    n_params: int = 100, n_states: int = 10, seed: int = 0, include_table: bool = True, progress=None
+    n_params: int = 100, n_states: int = 10, seed: int = 0, include_table: bool = True,
+    progress: Callable[..., Iterable[Any]] | None = None,
 ) -> dict:
     """Compare the diff paper's (A.1)-(A.3), (9), (10), (11) with mmdyn; see the module doc."""
     import mmdyn
@@ -170,19 +179,20 @@ def validate_diff(
             th = qm[2]
             c, s = np.cos(th), np.sin(th)
 
-            def tree_v(qd_w, c=c, s=s, rows=rows, m=m):
+            def tree_v(qd_w: np.ndarray, c: float = c, s: float = s, rows: list = rows, m: Any = m) -> np.ndarray:
                 v = np.zeros(m.nv)
                 v[0], v[1] = c * qd_w[0] + s * qd_w[1], -s * qd_w[0] + c * qd_w[1]
                 v[2:3] = qd_w[2]
                 v[rows[3:]] = qd_w[3:]
                 return v
 
-            def full_qd(qd_w, rows=rows, m=m):
+            def full_qd(qd_w: np.ndarray, rows: list = rows, m: Any = m) -> np.ndarray:
                 out = np.zeros(m.nv)
                 out[rows] = qd_w
                 return out
 
-            def mine_bias(qd_w, q=q, th=th, rows=rows, robot=robot):
+            def mine_bias(qd_w: np.ndarray, q: np.ndarray = q, th: float = th, rows: list = rows,
+              robot: MobileManipulator = robot) -> np.ndarray:
                 t = robot.full(q, tree_v(qd_w))
                 return (world_bias(t.M, t.nle, th, full_qd(qd_w)) - world_bias(t.M, t.G, th, 0 * full_qd(qd_w)))[rows]
 
@@ -226,7 +236,8 @@ def validate_diff(
 
 # --------------------------------------------------------------------------- omni
 def validate_omni(
-    n_params: int = 100, n_states: int = 10, seed: int = 0, include_table: bool = True, progress=None
+    n_params: int = 100, n_states: int = 10, seed: int = 0, include_table: bool = True,
+    progress: Callable[..., Iterable[Any]] | None = None,
 ) -> dict:
     """Compare the omni paper's appendix M, C, G, Ā, H and (26) with mmdyn; see the module doc."""
     import mmdyn
@@ -262,7 +273,7 @@ def validate_omni(
             acc.add("M (23)", P.M(p, qm), Dm, _labels_matrix(qn))
             acc.add("G (23)", P.G(p, qm), red.G, _labels_vector(qn))
 
-            def mine(e, q=q, body=body):
+            def mine(e: np.ndarray, q: np.ndarray = q, body: MobileManipulator = body) -> np.ndarray:
                 return body.reduced(q, e, coriolis_matrix=False).Ceta
 
             acc.add("C q̇ (23)", P.C(p, qm, eta) @ eta, mine(eta), _labels_vector(qn),
@@ -275,7 +286,7 @@ def validate_omni(
             # acceleration, a_b = η̇_m + ω × v; then the velocity terms lose M[:, :2] (ω × v)
             Dfull = red.D
 
-            def alt(e, q=q, Dfull=Dfull):
+            def alt(e: np.ndarray, q: np.ndarray = q, Dfull: np.ndarray = Dfull) -> np.ndarray:
                 wxv = np.array([-e[2] * e[1], e[2] * e[0], 0, 0, 0, 0])
                 return mine(e, q) - Dfull @ wxv
 
@@ -306,7 +317,8 @@ def validate_omni(
     }
 
 
-def _eta_dot_26_corrected(world, p, q, eta_w, tau) -> np.ndarray:
+def _eta_dot_26_corrected(world: MobileManipulator, p: Any, q: np.ndarray, eta_w: np.ndarray,
+                          tau: np.ndarray) -> np.ndarray:
     """(26) with the paper's M, G, H, Ā but C q̇ replaced by the Euler–Poincaré terms of M."""
     from ..papers import omni as P
     from .reference import euler_poincare_se2

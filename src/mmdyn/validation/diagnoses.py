@@ -31,6 +31,8 @@ __all__ = ["Diagnosis", "DIAGNOSES"]
 
 @dataclass(frozen=True)
 class Diagnosis:
+    """Why a printed entry of a paper differs from mmdyn's: the kind, the entries, the explanation."""
+
     kind: str  #: "paper error", "omission", "OCR artefact" or "convention"
     entries: str  #: the printed entries responsible
     text: str  #: what is wrong and what agrees

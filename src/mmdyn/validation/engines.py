@@ -24,10 +24,16 @@ MuJoCo-specific settings (documented because they touch the model):
 
 from __future__ import annotations
 
+from types import ModuleType
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..conventions import world_bias, world_mass_matrix
 from ..exceptions import MissingDependencyError, MmdynError
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = ["MujocoModel", "compare_with_mujoco"]
 
@@ -37,7 +43,7 @@ _COMPILER = (
 )
 
 
-def _import_mujoco():
+def _import_mujoco() -> ModuleType:
     try:
         import mujoco
     except ImportError as exc:
@@ -65,7 +71,7 @@ def _without_geometry(urdf: str) -> str:
 class MujocoModel:
     """The robot's URDF in MuJoCo with a slide-x/slide-y/hinge-z root (world-frame rates)."""
 
-    def __init__(self, robot) -> None:
+    def __init__(self, robot: MobileManipulator) -> None:
         mujoco = _import_mujoco()
         urdf = _without_geometry(robot.description.urdf)
         start = urdf.index(">", urdf.index("<robot")) + 1
@@ -99,7 +105,7 @@ class MujocoModel:
         self._dof = dof
         self._root_q = qadr
 
-    def terms(self, q, qdot_world):
+    def terms(self, q: np.ndarray, qdot_world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """MuJoCo's (M, bias) in Pinocchio's velocity order with world-frame base rates."""
         mujoco, m, d = self._mujoco, self.model, self.data
         d.qpos[self._root_q[0]], d.qpos[self._root_q[1]] = q[0], q[1]
@@ -114,7 +120,7 @@ class MujocoModel:
         return M[np.ix_(idx, idx)], d.qfrc_bias[idx].copy()
 
 
-def compare_with_mujoco(robot, n_states: int = 20, seed: int = 0) -> dict:
+def compare_with_mujoco(robot: MobileManipulator, n_states: int = 20, seed: int = 0) -> dict:
     """Worst relative differences of M and of the bias forces over random states."""
     mj = MujocoModel(robot)
     rng = np.random.default_rng(seed)

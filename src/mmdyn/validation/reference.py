@@ -31,6 +31,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["quadratic_terms", "term_labels", "christoffel", "euler_poincare_se2", "mdot_skew_violation"]
 
@@ -64,7 +65,7 @@ def _dM(M: Callable[[np.ndarray], np.ndarray], q: np.ndarray, i: int) -> np.ndar
     return (M(q + e) - M(q - e)) / (2 * _STEP)
 
 
-def christoffel(M: Callable[[np.ndarray], np.ndarray], q, qd) -> np.ndarray:
+def christoffel(M: Callable[[np.ndarray], np.ndarray], q: ArrayLike, qd: ArrayLike) -> np.ndarray:
     """C(q, q̇) q̇ of a system with kinetic energy ½ q̇ᵀ M(q) q̇ in true coordinates."""
     q, qd = np.asarray(q, float), np.asarray(qd, float)
     n = len(q)
@@ -73,7 +74,8 @@ def christoffel(M: Callable[[np.ndarray], np.ndarray], q, qd) -> np.ndarray:
     return Mdot @ qd - 0.5 * np.array([qd @ dM[k] @ qd for k in range(n)])
 
 
-def euler_poincare_se2(M: Callable[[np.ndarray], np.ndarray], q, eta, joint_slice=slice(3, None)) -> np.ndarray:
+def euler_poincare_se2(M: Callable[[np.ndarray], np.ndarray], q: ArrayLike, eta: ArrayLike,
+                      joint_slice: slice = slice(3, None)) -> np.ndarray:
     """C η for a planar base in body-frame twist (see the module docstring)."""
     q, eta = np.asarray(q, float), np.asarray(eta, float)
     idx = range(len(q))[joint_slice]
@@ -90,7 +92,8 @@ def euler_poincare_se2(M: Callable[[np.ndarray], np.ndarray], q, eta, joint_slic
     return out
 
 
-def mdot_skew_violation(M: Callable[[np.ndarray], np.ndarray], C: Callable, q, qd, rates=None) -> float:
+def mdot_skew_violation(M: Callable[[np.ndarray], np.ndarray], C: Callable, q: ArrayLike, qd: ArrayLike,
+                        rates: ArrayLike | None = None) -> float:
     """max |N + Nᵀ| / max|Ṁ| with N = Ṁ - 2C, Ṁ by central differences along ``rates``.
 
     ``rates`` is dq/dt for the configuration (default ``qd``; for quasi-velocities pass the

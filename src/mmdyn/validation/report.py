@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import datetime
 import platform
-from collections.abc import Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -44,7 +45,7 @@ def run_validation(
     *,
     symbolic: bool = True,
     engine: bool = True,
-    progress=None,
+    progress: Callable[..., Iterable[Any]] | None = None,
 ) -> dict:
     """Validate ``robots``; ``samples`` (q, q̇) samples each, over samples // 10 parameter sets."""
     n_params, n_states = max(1, samples // 10), 10 if samples >= 10 else samples
@@ -152,7 +153,7 @@ def _engines(name: str, seed: int) -> list[dict]:
     return out
 
 
-def _fmt(x, spec: str = ".2e"):
+def _fmt(x: float | None, spec: str = ".2e") -> str:
     return "—" if x is None else format(x, spec)
 
 

@@ -11,17 +11,19 @@ every term that differs, the exact expression ``printed - derived``.
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
+from typing import Any
 
 __all__ = ["diff_term_differences", "omni_term_differences"]
 
 
-def _sympy():
+def _sympy() -> Any:
     from ..optional import require
 
     return require("sympy", feature="the exact symbolic derivations (mmdyn validate)", extra="validate")
 
 
-def _terms(expr_rows, velocities):
+def _terms(expr_rows: Sequence[Any], velocities: Sequence[Any]) -> dict[tuple[int, tuple[int, ...]], Any]:
     sp = _sympy()
 
     out = {}
@@ -32,14 +34,15 @@ def _terms(expr_rows, velocities):
     return out
 
 
-def _label(mono, names):
+def _label(mono: Sequence[int], names: Sequence[str]) -> str:
     parts = []
     for name, power in zip(names, mono):
         parts += [name] * power
     return f"{parts[0]}^2" if len(parts) == 2 and parts[0] == parts[1] else "*".join(parts)
 
 
-def _differences(printed_rows, derived_rows, velocities, names):
+def _differences(printed_rows: Sequence[Any], derived_rows: Sequence[Any], velocities: Sequence[Any],
+                 names: Sequence[str]) -> dict:
     sp = _sympy()
 
     a, b = _terms(printed_rows, velocities), _terms(derived_rows, velocities)
