@@ -14,18 +14,20 @@ import argparse
 import os
 import socket
 import sys
+from typing import Any
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path[:] = [p for p in sys.path if os.path.abspath(p or os.curdir) != _HERE]
 
 
-def _url_host(host):
+def _url_host(host: str) -> str:
     if host in ("", "0.0.0.0", "::"):
         host = socket.gethostname()
     return f"[{host}]" if ":" in host else host
 
 
-def main(argv=None) -> None:
+def main(argv: list[str] | None = None) -> None:
+    """Run the meshcat server until the parent process (``--parent-pid``) is gone."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--host", default="127.0.0.1", help="address the web server binds")
     parser.add_argument("--parent-pid", type=int, default=None, help="exit when this process is gone")
@@ -37,11 +39,11 @@ def main(argv=None) -> None:
     web_host = args.host
 
     class Bridge(ZMQWebSocketBridge):
-        def make_app(self):
+        def make_app(self) -> Any:
             app = super().make_app()
             listen = app.listen
 
-            def bound_listen(port, address=None, **kwargs):
+            def bound_listen(port: int, address: str | None = None, **kwargs: Any) -> Any:
                 return listen(port, address=web_host, **kwargs)
 
             app.listen = bound_listen

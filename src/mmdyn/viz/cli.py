@@ -21,7 +21,8 @@ def _seconds(text: str) -> float:
     return value
 
 
-def add_parsers(subparsers) -> None:
+def add_parsers(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``view`` command to the CLI's sub-parsers."""
     from ..cli import add_robot_options
 
     p = subparsers.add_parser(
@@ -45,7 +46,8 @@ def add_parsers(subparsers) -> None:
     p.set_defaults(func=cmd_view)
 
 
-def cmd_view(args) -> int:
+def cmd_view(args: argparse.Namespace) -> int:
+    """``mmdyn view``: show the robot in meshcat until Ctrl-C (exit status 0)."""
     from ..cli import load_robot
     from ..exceptions import MmdynError
     from .view import show

@@ -29,7 +29,7 @@ import math
 import numbers
 import sys
 import time
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -40,6 +40,9 @@ from .deps import require_meshcat
 from .live import LiveViewer
 from .scene import RobotScene, Trace
 from .server import ServerTimeout
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = ["MeshcatObserver"]
 
@@ -67,7 +70,8 @@ class MeshcatObserver:
     #: Seconds to wait for the server's answer while streaming (setup: 15 s).
     send_timeout = 2.0
 
-    def __init__(self, robot, *, open: bool = False, rate_hz: float = 30.0, zmq_url: str | None = None) -> None:
+    def __init__(self, robot: MobileManipulator | None, *, open: bool = False, rate_hz: float = 30.0,
+             zmq_url: str | None = None) -> None:
         if not (isinstance(rate_hz, numbers.Real) and math.isfinite(rate_hz) and rate_hz > 0):
             raise MmdynError(f"rate_hz must be a positive number of draws per second, got {rate_hz!r}")
         require_meshcat()
@@ -103,7 +107,7 @@ class MeshcatObserver:
         self._next_draw = self._t0
 
     # ------------------------------------------------------------------ protocol
-    def start(self, robot, info: dict[str, Any]) -> None:
+    def start(self, robot: MobileManipulator | None, info: dict[str, Any]) -> None:
         """Load the robot and draw ``info["paths"]`` (and the robot at ``info["q0"]`` if given)."""
         if robot is not None:
             self.robot = robot
@@ -167,7 +171,7 @@ class MeshcatObserver:
     def __enter__(self) -> MeshcatObserver:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.shutdown()
 
     @property

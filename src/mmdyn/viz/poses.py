@@ -10,9 +10,14 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..exceptions import MmdynError
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = ["start_configuration", "DIFF_START_EE_HEIGHT"]
 
@@ -20,12 +25,12 @@ __all__ = ["start_configuration", "DIFF_START_EE_HEIGHT"]
 DIFF_START_EE_HEIGHT = 0.35
 
 
-def _param_robot(robot) -> str | None:
+def _param_robot(robot: MobileManipulator) -> str | None:
     params = getattr(robot.description, "params", None) or {}
     return params.get("robot")
 
 
-def start_configuration(robot) -> np.ndarray:
+def start_configuration(robot: MobileManipulator) -> np.ndarray:
     """The start configuration (Pinocchio ``q``) of the papers' robots, else neutral."""
     kind = _param_robot(robot)
     if kind == "omni":

@@ -17,6 +17,7 @@ import html
 import json
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from ..exceptions import UnsupportedOperationError
 from .deps import require_meshcat
@@ -42,7 +43,8 @@ class RecordingWindow:
         self.n_commands = 0
 
     # -- the ViewerWindow interface used by meshcat.Visualizer ---------------------
-    def send(self, command) -> None:
+    def send(self, command: Any) -> None:
+        """Apply one meshcat command (set_object, set_transform, ...) to the recorded scene tree."""
         data = command.lower()
         kind = data["type"]
         path = [p for p in data["path"].split("/") if p]
@@ -72,7 +74,7 @@ class RecordingWindow:
             )
 
     def close(self) -> None:
-        pass
+        """Nothing to close (meshcat's window interface)."""
 
     # -- output ---------------------------------------------------------------------
     def commands(self) -> list[bytes]:

@@ -15,15 +15,20 @@ import math
 import numbers
 from collections.abc import Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from ..exceptions import DimensionError, InvalidStateError, MmdynError
 from ..io import write_text
 from .deps import require_meshcat
 from .recorder import RecordingWindow
 from .scene import ROOT, RobotScene, as_points, path_color
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = ["save_replay", "resample", "replay_html", "focus_points", "LINE_LABELS", "legend_entries"]
 
@@ -38,7 +43,8 @@ LINE_LABELS = {
 }
 
 
-def legend_entries(paths: Mapping[str, np.ndarray], traces=("ee_actual", "base_actual")) -> list[tuple[str, str]]:
+def legend_entries(paths: Mapping[str, np.ndarray],
+                   traces: tuple[str, ...] = ("ee_actual", "base_actual")) -> list[tuple[str, str]]:
     """(label, CSS colour) of each line a replay draws: the ``paths`` of two points or more
     (coloured as :meth:`RobotScene.draw_paths` does), then the actual ``traces``."""
     out = [(LINE_LABELS.get(n, n.replace("_", " ")), f"#{path_color(n, k):06x}")
@@ -46,7 +52,7 @@ def legend_entries(paths: Mapping[str, np.ndarray], traces=("ee_actual", "base_a
     return out + [(LINE_LABELS.get(n, n.replace("_", " ")), f"#{path_color(n):06x}") for n in traces]
 
 
-def resample(robot, times, qs, fps: float) -> tuple[np.ndarray, np.ndarray]:
+def resample(robot: MobileManipulator, times: ArrayLike, qs: ArrayLike, fps: float) -> tuple[np.ndarray, np.ndarray]:
     """Frames at ``t0 + k/fps`` (the last clamped to the final time), interpolated on the
     configuration manifold (``pinocchio.interpolate``).  Returns ``(frame_times, frame_qs)``."""
     if not (isinstance(fps, numbers.Real) and math.isfinite(fps) and fps > 0):
@@ -78,7 +84,8 @@ def resample(robot, times, qs, fps: float) -> tuple[np.ndarray, np.ndarray]:
     return frame_t, frames
 
 
-def replay_html(robot, times, qs, *, paths: Mapping[str, np.ndarray] | None = None, fps: float = 30,
+def replay_html(robot: MobileManipulator, times: ArrayLike, qs: ArrayLike, *,
+                paths: Mapping[str, np.ndarray] | None = None, fps: float = 30,
                 title: str | None = None) -> str:
     """The replay page of :func:`save_replay`, as a string."""
     mc = require_meshcat()
@@ -125,7 +132,7 @@ def focus_points(scene: RobotScene, frames: np.ndarray, paths: Mapping[str, np.n
     return np.vstack([p for p in pts if len(p)])
 
 
-def _animated_trace(scene: RobotScene, anim, vis, name: str, points: np.ndarray) -> None:
+def _animated_trace(scene: RobotScene, anim: Any, vis: Any, name: str, points: np.ndarray) -> None:
     """``points`` (one per frame) as up to _MAX_TRACE_CHUNKS line chunks, each made visible
     at the frame where the robot reaches its end."""
     n = len(points)
@@ -143,7 +150,8 @@ def _animated_trace(scene: RobotScene, anim, vis, name: str, points: np.ndarray)
             frame[node].set_property("visible", "boolean", True)
 
 
-def save_replay(robot, times, qs, path, *, paths: Mapping[str, np.ndarray] | None = None, fps: float = 30,
+def save_replay(robot: MobileManipulator, times: ArrayLike, qs: ArrayLike, path: str | Path, *,
+                paths: Mapping[str, np.ndarray] | None = None, fps: float = 30,
                 title: str | None = None) -> Path:
     """Write a self-contained, offline-playable HTML replay of a recorded trajectory.
 

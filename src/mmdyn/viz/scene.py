@@ -18,14 +18,19 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from ..description import build_geometry
 from ..exceptions import DimensionError
 from .deps import require_meshcat
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = ["RobotScene", "Trace", "PATH_COLORS", "FIELD_OF_VIEW", "ROOT", "as_points", "path_color"]
 
@@ -48,7 +53,7 @@ _VIEW_DIRECTION = np.array([1.0, -1.25, 1.45])  # from the scene centre to the c
 FIELD_OF_VIEW = 40.0
 
 
-def as_points(name: str, points) -> np.ndarray:
+def as_points(name: str, points: ArrayLike) -> np.ndarray:
     """``points`` as a finite float array of shape (N, 3) (an (N, 2) array gets z = 0)."""
     arr = np.asarray(points, dtype=float)
     if arr.ndim == 2 and arr.shape[1] == 2:
@@ -61,13 +66,14 @@ def as_points(name: str, points) -> np.ndarray:
 
 
 def path_color(name: str, index: int = 0) -> int:
+    """The colour (0xRRGGBB) of the named path, else the ``index``-th of the palette."""
     return PATH_COLORS.get(name, _PALETTE[index % len(_PALETTE)])
 
 
 class RobotScene:
     """The robot (Pinocchio visual geometry), lines and traces in one meshcat visualizer."""
 
-    def __init__(self, robot, visualizer) -> None:
+    def __init__(self, robot: MobileManipulator, visualizer: Any) -> None:
         self._mc = mc = require_meshcat()
         self.robot = robot
         self.vis = visualizer
@@ -88,18 +94,18 @@ class RobotScene:
         self._corners = [_local_box(g) for g in self.geometry.geometryObjects]
 
     # ------------------------------------------------------------------ robot
-    def display(self, q) -> None:
+    def display(self, q: np.ndarray) -> None:
         """Place the robot's visual geometry at configuration ``q``."""
         self.viz.display(np.asarray(q, dtype=float))
 
-    def placements(self, q) -> list[tuple[str, np.ndarray]]:
+    def placements(self, q: np.ndarray) -> list[tuple[str, np.ndarray]]:
         """(meshcat node path, world 4×4 transform) of every visual object at ``q``."""
         model, viz = self.robot.model, self.viz
         pin.forwardKinematics(model, viz.data, np.asarray(q, dtype=float))
         pin.updateGeometryPlacements(model, viz.data, self.geometry, viz.visual_data)
         return [(name, viz.visual_data.oMg[i].homogeneous) for i, name in enumerate(self._node_names)]
 
-    def ee_position(self, q) -> np.ndarray | None:
+    def ee_position(self, q: np.ndarray) -> np.ndarray | None:
         """World position of the frame ``end_effector`` (None if the model has none)."""
         if self.ee_frame is None:
             return None
@@ -108,7 +114,7 @@ class RobotScene:
         pin.updateFramePlacement(model, data, self.ee_frame)
         return data.oMf[self.ee_frame].translation.copy()
 
-    def robot_points(self, q) -> np.ndarray:
+    def robot_points(self, q: np.ndarray) -> np.ndarray:
         """Corners of the visual objects' bounding boxes (and the end effector) at ``q``,
         world frame: the robot's extent."""
         pts = [T[:3, :3] @ c.T + T[:3, 3:4] for (_, T), c in zip(self.placements(q), self._corners)]
@@ -120,7 +126,8 @@ class RobotScene:
         return np.vstack([np.reshape(p, (-1, 3)) for p in pts])
 
     # ------------------------------------------------------------------ lines
-    def line_object(self, points: np.ndarray, color: int):
+    def line_object(self, points: np.ndarray, color: int) -> Any:
+        """A meshcat line through the (N, 3) ``points`` in ``color`` (0xRRGGBB)."""
         mg = self._mc.geometry
         pts = np.ascontiguousarray(points, dtype=np.float32).T  # (3, N)
         return mg.Line(mg.PointsGeometry(pts), mg.LineBasicMaterial(color=color, linewidth=2))
@@ -136,7 +143,7 @@ class RobotScene:
         return checked
 
     # ------------------------------------------------------------------ camera
-    def frame(self, points) -> None:
+    def frame(self, points: ArrayLike) -> None:
         """Centre the view on ``points`` (world, (M, 3)) and put the camera where it sees them."""
         pts = np.asarray(points, dtype=float).reshape(-1, 3)
         pts = pts[np.all(np.isfinite(pts), axis=1)]
@@ -169,7 +176,7 @@ class RobotScene:
         )
 
 
-def _local_box(geometry_object) -> np.ndarray:
+def _local_box(geometry_object: Any) -> np.ndarray:
     """The 8 corners of a visual object's bounding box in its own frame ((1, 3) zeros if
     the geometry has none or an unbounded one)."""
     try:
@@ -200,7 +207,8 @@ class Trace:
         self._dirty = False
         self.n_points = 0
 
-    def extend(self, points) -> None:
+    def extend(self, points: Iterable[ArrayLike]) -> None:
+        """Append ``points`` (world, each (3,)) to the trace, sending each full chunk."""
         for p in points:
             self._points.append(np.asarray(p, dtype=float))
             self.n_points += 1
@@ -211,6 +219,7 @@ class Trace:
                 self._points = [self._points[-1]]  # the next chunk starts where this one ends
 
     def flush(self) -> None:
+        """Send the points not sent yet."""
         if self._dirty:
             self._send()
 

@@ -25,6 +25,7 @@ import tempfile
 import time
 import webbrowser
 from pathlib import Path
+from typing import Any
 
 from ..exceptions import AddressError, MmdynError
 from .deps import require_meshcat
@@ -89,9 +90,11 @@ class MeshcatServer:
 
     @property
     def pid(self) -> int:
+        """The server process's id."""
         return self.process.pid
 
     def alive(self) -> bool:
+        """Whether the server process is still running."""
         return self.process.poll() is None
 
     def _read_lines(self, n: int, timeout: float) -> list[str]:
@@ -248,7 +251,8 @@ class ServerWindow:
             raise self._timeout(frames[0].decode("utf-8", "replace"))
         return reply
 
-    def send(self, command) -> None:
+    def send(self, command: Any) -> None:
+        """Send one meshcat command to the server (waiting for its answer unless asynchronous)."""
         data = command.lower()
         frames = [data["type"].encode("utf-8"), data["path"].encode("utf-8"), self._pack(data)]
         self.n_sent += 1
@@ -262,10 +266,12 @@ class ServerWindow:
         return self._request([b"get_scene"]).decode("utf-8")
 
     def open(self) -> ServerWindow:
+        """Open the viewer page in a web browser."""
         open_browser(self.web_url)
         return self
 
     def close(self) -> None:
+        """Close the connection to the server (the server keeps running)."""
         if self.socket is not None:
             self.socket.close(linger=0)
             self.socket = None

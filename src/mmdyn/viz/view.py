@@ -9,20 +9,26 @@ Python process.  :func:`show` does the same and hands back the viewer and the sc
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..dynamics import check_configuration
 from .live import LiveViewer
 from .poses import start_configuration
 from .scene import RobotScene
 
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
+
 __all__ = ["view", "show", "close_views"]
 
 _VIEWS: list[LiveViewer] = []
 
 
-def show(robot, q=None, *, open: bool = False, host: str | None = None, zmq_url: str | None = None):
+def show(robot: MobileManipulator, q: ArrayLike | None = None, *, open: bool = False, host: str | None = None,
+         zmq_url: str | None = None) -> tuple[LiveViewer, RobotScene]:
     """Draw ``robot`` at ``q`` in a new live viewer; returns ``(LiveViewer, RobotScene)``."""
     q = start_configuration(robot) if q is None else check_configuration(robot.model, np.asarray(q, dtype=float))
     live = LiveViewer(host=host, zmq_url=zmq_url)
@@ -38,7 +44,7 @@ def show(robot, q=None, *, open: bool = False, host: str | None = None, zmq_url:
     return live, scene
 
 
-def view(robot, q=None, *, open: bool = False) -> str:
+def view(robot: MobileManipulator, q: ArrayLike | None = None, *, open: bool = False) -> str:
     """Show ``robot`` at ``q`` (default: the papers' start pose) in meshcat; returns the URL.
 
     The URL is also printed (stderr).  The server stays up until :func:`close_views` or
