@@ -25,8 +25,10 @@ Torque boxes: ``u_lb = -limits``, ``u_ub = limits`` (Box-FDDP respects them).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..simulation.derivatives import StepDerivatives
 from ..simulation.fast import fast_step_for
@@ -34,6 +36,9 @@ from ..simulation.step import StateRate, ZOHStep
 from .costs import Cost, NodeReference
 from .errors import OCPError, crocoddyl
 from .state import TreeState
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 croc = crocoddyl()
 
@@ -52,8 +57,8 @@ class ReducedStepAction(croc.ActionModelAbstract):
         state: a :class:`~.state.TreeState` to share (default: a new one).
     """
 
-    def __init__(self, robot, dt: float, costs: Sequence[Cost], *, limits=None, terminal: bool = False,
-                 state: TreeState | None = None) -> None:
+    def __init__(self, robot: MobileManipulator, dt: float, costs: Sequence[Cost], *,
+                 limits: ArrayLike | None = None, terminal: bool = False, state: TreeState | None = None) -> None:
         state = TreeState(robot) if state is None else state
         croc.ActionModelAbstract.__init__(self, state, robot.nu, 1)
         if not (np.isfinite(dt) and dt > 0):
@@ -81,13 +86,13 @@ class ReducedStepAction(croc.ActionModelAbstract):
         self.n = state.nx
 
     # -------------------------------------------------------------------- costs
-    def _cost(self, s, u):
+    def _cost(self, s: np.ndarray, u: np.ndarray | None) -> float:
         total = 0.0
         for c in self.costs:
             total += c.value(s, u, self.ref)
         return self.scale * total
 
-    def _cost_derivatives(self, s, u):
+    def _cost_derivatives(self, s: np.ndarray, u: np.ndarray | None) -> tuple[np.ndarray, ...]:
         n, nu = self.n, self.nu
         Lx, Lu = np.zeros(n), np.zeros(nu)
         Lxx, Luu, Lxu = np.zeros((n, n)), np.zeros((nu, nu)), np.zeros((n, nu))
@@ -105,7 +110,8 @@ class ReducedStepAction(croc.ActionModelAbstract):
         return k * Lx, k * Lu, k * Lxx, k * Luu, k * Lxu
 
     # -------------------------------------------------------------------- crocoddyl
-    def calc(self, data, x, u=None) -> None:
+    def calc(self, data: Any, x: np.ndarray, u: np.ndarray | None = None) -> None:
+        """Next state and cost at ``(x, u)`` into ``data`` (the terminal node: cost only; crocoddyl's interface)."""
         s = np.asarray(x, dtype=float)
         if u is None or self.terminal:
             data.xnext = s
@@ -120,7 +126,8 @@ class ReducedStepAction(croc.ActionModelAbstract):
             data.xnext = s
             data.cost = np.nan  # crocoddyl's line search rejects a NaN cost and tries a shorter step
 
-    def calcDiff(self, data, x, u=None) -> None:
+    def calcDiff(self, data: Any, x: np.ndarray, u: np.ndarray | None = None) -> None:
+        """The step's and the cost's derivatives at ``(x, u)`` into ``data`` (crocoddyl's interface)."""
         s = np.asarray(x, dtype=float)
         if u is None or self.terminal:
             Lx, _, Lxx, _, _ = self._cost_derivatives(s, None)
@@ -137,5 +144,6 @@ class ReducedStepAction(croc.ActionModelAbstract):
             data.Fx = np.full((self.n, self.n), np.nan)
             data.Fu = np.full((self.n, self.nu), np.nan)
 
-    def createData(self):
+    def createData(self) -> Any:
+        """crocoddyl's data object for this action."""
         return croc.ActionDataAbstract(self)

@@ -22,20 +22,25 @@ robot's minimal coordinates (``robot.coordinates``), read from ``x`` by
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from ..control.base import coordinate_indices
 from ..exceptions import UnsupportedOperationError
 from ..simulation.coordinates import TreeCoordinates
 from .errors import OCPError
 
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
+
 __all__ = ["NodeReference", "Cost", "BasePathCost", "JointTrackingCost", "VelocityTrackingCost",
            "EndEffectorCost", "TorqueRegularisation"]
 
 
-def _wrap(a):
+def _wrap(a: np.ndarray) -> np.ndarray:
     return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
 
 
@@ -51,7 +56,7 @@ class NodeReference:
     ee: np.ndarray | None = None
 
 
-def _weights(w, n: int, what: str) -> np.ndarray:
+def _weights(w: ArrayLike, n: int, what: str) -> np.ndarray:
     arr = np.atleast_1d(np.asarray(w, dtype=float))
     if arr.size == 1:
         arr = np.full(n, float(arr[0]))
@@ -69,12 +74,14 @@ class Cost:
     def __init__(self, weights: np.ndarray) -> None:
         self.w = weights
 
-    def residual(self, s: np.ndarray, u: np.ndarray | None, ref: NodeReference):
+    def residual(self, s: np.ndarray, u: np.ndarray | None,
+                 ref: NodeReference) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """``(r, R_s, R_u)``: residual and its Jacobians (``R_u`` None if it does not depend on u)."""
         raise UnsupportedOperationError(f"{type(self).__name__} does not define residual(s, u, ref); a Cost "
                                         f"subclass must (see TorqueRegularisation)")
 
-    def value(self, s, u, ref) -> float:
+    def value(self, s: np.ndarray, u: np.ndarray | None, ref: NodeReference) -> float:
+        """``½ Σ w r²`` at ``(s, u)``."""
         r = self.residual(s, u, ref)[0]
         return 0.5 * float(np.dot(self.w * r, r))
 
@@ -82,7 +89,8 @@ class Cost:
 class _Selection(Cost):
     """Residual ``s[idx] - target`` (angular entries wrapped)."""
 
-    def __init__(self, n: int, idx, angular, weights, field: str, lo: int, what: str) -> None:
+    def __init__(self, n: int, idx: np.ndarray, angular: np.ndarray, weights: ArrayLike, field: str, lo: int,
+             what: str) -> None:
         super().__init__(_weights(weights, len(idx), what))
         self.idx = np.asarray(idx, dtype=int)
         self.ang = np.asarray(angular, dtype=bool)
@@ -90,7 +98,9 @@ class _Selection(Cost):
         self.Rs = np.zeros((len(idx), n))
         self.Rs[np.arange(len(idx)), self.idx] = 1.0
 
-    def residual(self, s, u, ref):
+    def residual(self, s: np.ndarray, u: np.ndarray | None,
+                 ref: NodeReference) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """``(r, R_s, R_u)`` (see :meth:`Cost.residual`)."""
         target = getattr(ref, self.field)
         r = s[self.idx].copy()
         if target is not None:
@@ -104,7 +114,7 @@ class BasePathCost(_Selection):
 
     name = "base"
 
-    def __init__(self, robot, weights=(1.0, 1.0, 1.0)) -> None:
+    def __init__(self, robot: MobileManipulator, weights: ArrayLike = (1.0, 1.0, 1.0)) -> None:
         n = robot.nv + robot.n_eta
         super().__init__(n, [0, 1, 2], [False, False, True], weights, "xi", 0, "BasePathCost weights (x, y, θ)")
 
@@ -114,7 +124,7 @@ class JointTrackingCost(_Selection):
 
     name = "joints"
 
-    def __init__(self, robot, weights: float = 1.0) -> None:
+    def __init__(self, robot: MobileManipulator, weights: ArrayLike = 1.0) -> None:
         n = robot.nv + robot.n_eta
         idx = coordinate_indices(robot)[3:]
         coords = TreeCoordinates(robot)
@@ -127,7 +137,7 @@ class VelocityTrackingCost(_Selection):
 
     name = "velocity"
 
-    def __init__(self, robot, weights: float = 1.0) -> None:
+    def __init__(self, robot: MobileManipulator, weights: ArrayLike = 1.0) -> None:
         nv, ne = robot.nv, robot.n_eta
         super().__init__(nv + ne, nv + np.arange(ne), np.zeros(ne, bool), weights, "eta", 0,
                          f"VelocityTrackingCost weights {list(robot.eta_names)}")
@@ -139,13 +149,15 @@ class TorqueRegularisation(Cost):
     name = "torque"
     needs_u = True
 
-    def __init__(self, robot, weights: float = 1e-3) -> None:
+    def __init__(self, robot: MobileManipulator, weights: ArrayLike = 1e-3) -> None:
         super().__init__(_weights(weights, robot.nu, f"TorqueRegularisation weights {list(robot.actuator_names)}"))
         self.n = robot.nv + robot.n_eta
         self.Ru = np.eye(robot.nu)
         self.Rs = np.zeros((robot.nu, self.n))
 
-    def residual(self, s, u, ref):
+    def residual(self, s: np.ndarray, u: np.ndarray | None,
+                 ref: NodeReference) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """``(r, R_s, R_u)`` (see :meth:`Cost.residual`)."""
         r = np.asarray(u, dtype=float).copy()
         if ref.tau is not None:
             r -= ref.tau
@@ -157,7 +169,7 @@ class EndEffectorCost(Cost):
 
     name = "end_effector"
 
-    def __init__(self, robot, frame: str = "end_effector", weights: float = 1.0) -> None:
+    def __init__(self, robot: MobileManipulator, frame: str = "end_effector", weights: ArrayLike = 1.0) -> None:
         super().__init__(_weights(weights, 3, "EndEffectorCost weights (x, y, z)"))
         model = robot.model
         if not model.existFrame(frame):
@@ -168,7 +180,9 @@ class EndEffectorCost(Cost):
         self.coords = TreeCoordinates(robot)
         self.n = robot.nv + robot.n_eta
 
-    def residual(self, s, u, ref):
+    def residual(self, s: np.ndarray, u: np.ndarray | None,
+                 ref: NodeReference) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """``(r, R_s, R_u)`` (see :meth:`Cost.residual`)."""
         model, data = self.robot.model, self.data
         x = s[: self.coords.nx]
         q = self.coords.to_q(x)

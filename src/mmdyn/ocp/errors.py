@@ -3,7 +3,13 @@ lazy crocoddyl import."""
 
 from __future__ import annotations
 
+from types import ModuleType
+from typing import TYPE_CHECKING
+
 from ..exceptions import MmdynError
+
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = ["OCPError", "InfeasibleBoxError", "OCPDependencyError", "crocoddyl"]
 
@@ -15,7 +21,7 @@ class OCPError(MmdynError, ValueError):
 class InfeasibleBoxError(OCPError):
     """Torque limits that cannot hold the robot still at the start (below gravity compensation)."""
 
-    def __init__(self, message: str, *, needed=None, limits=None) -> None:
+    def __init__(self, message: str, *, needed: np.ndarray | None = None, limits: np.ndarray | None = None) -> None:
         super().__init__(message)
         self.needed = needed
         self.limits = limits
@@ -25,7 +31,7 @@ class OCPDependencyError(MmdynError, ImportError):
     """crocoddyl is not installed."""
 
 
-def crocoddyl():
+def crocoddyl() -> ModuleType:
     """The crocoddyl module, or :class:`OCPDependencyError` saying how to install it."""
     try:
         import crocoddyl as croc

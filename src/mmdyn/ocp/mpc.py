@@ -35,16 +35,23 @@ control instead (the previous solution shifted), also counted.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..control.base import Controller, computed_torque
 from .action import ReducedStepAction
-from .costs import BasePathCost, JointTrackingCost, NodeReference, TorqueRegularisation, VelocityTrackingCost
+from .costs import BasePathCost, Cost, JointTrackingCost, NodeReference, TorqueRegularisation, VelocityTrackingCost
 from .errors import OCPError, crocoddyl
 from .solver import box_solver, check_box, solve_budgeted
 from .state import TreeState
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
+    from ..trajectories import ReferenceSample
 
 __all__ = ["MPCSettings", "MPCEvent", "MPCController"]
 
@@ -72,6 +79,7 @@ class MPCSettings:
     th_stop: float = 1e-6
 
     def as_dict(self) -> dict:
+        """The settings as plain JSON-able values."""
         return {k: (np.asarray(v).tolist() if isinstance(v, (np.ndarray, list, tuple)) else v)
                 for k, v in asdict(self).items()}
 
@@ -113,7 +121,8 @@ class MPCController(Controller):
         costs: replace the default running costs (a list of :class:`~.costs.Cost`).
     """
 
-    def __init__(self, robot, reference, *, dt: float, limits, settings: MPCSettings | None = None, costs=None) -> None:
+    def __init__(self, robot: MobileManipulator, reference: Callable[[np.ndarray], ReferenceSample], *, dt: float,
+                 limits: ArrayLike, settings: MPCSettings | None = None, costs: Sequence[Cost] | None = None) -> None:
         super().__init__(robot, limits=limits)
         if self.limits is None:
             raise OCPError("MPCController needs a torque box: limits (N·m) per actuator or one for all")
@@ -176,7 +185,7 @@ class MPCController(Controller):
         }
 
     # ------------------------------------------------------------------ references
-    def _feedforward(self, times: np.ndarray, ref) -> np.ndarray:
+    def _feedforward(self, times: np.ndarray, ref: ReferenceSample) -> np.ndarray:
         out = np.empty((times.size, self.nu))
         robot = self.robot
         for k, t in enumerate(times):
@@ -201,6 +210,7 @@ class MPCController(Controller):
 
     # ------------------------------------------------------------------ the law
     def command(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """The torque of the first node of the plan solved from ``(q, η)`` at ``t`` (clipped to the box)."""
         st = self.settings
         if not self.box_checked:
             check_box(self.robot, q, self.limits)  # before anything is solved

@@ -17,23 +17,29 @@ criterion below ``th_stop`` on a feasible trajectory) and why it stopped.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..control.base import computed_torque
 from .errors import InfeasibleBoxError, crocoddyl
 
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
+
 __all__ = ["gravity_torque", "check_box", "SolveStats", "solve_budgeted", "box_solver"]
 
 
-def gravity_torque(robot, q: np.ndarray) -> np.ndarray:
+def gravity_torque(robot: MobileManipulator, q: np.ndarray) -> np.ndarray:
     """τ_g with P τ_g = Ḡ(q): the actuator torques that hold the robot at rest at ``q`` (N·m)."""
     n = robot.n_eta
     return np.asarray(computed_torque(robot, np.asarray(q, dtype=float), np.zeros(n), np.zeros(n)), dtype=float)
 
 
-def check_box(robot, q: np.ndarray, limits) -> np.ndarray:
+def check_box(robot: MobileManipulator, q: np.ndarray, limits: ArrayLike) -> np.ndarray:
     """Raise :class:`InfeasibleBoxError` if ``|τ_g(q)| > limits`` for some actuator; else
     return τ_g.  ``limits``: N·m, one per actuator or one for all."""
     lim = np.atleast_1d(np.asarray(limits, dtype=float))
@@ -67,7 +73,7 @@ class SolveStats:
     reason: str
 
 
-def box_solver(problem, th_stop: float = 1e-6):
+def box_solver(problem: Any, th_stop: float = 1e-6) -> Any:
     """A ``SolverBoxFDDP`` on ``problem`` with stopping threshold ``th_stop``."""
     croc = crocoddyl()
     solver = croc.SolverBoxFDDP(problem)
@@ -75,7 +81,8 @@ def box_solver(problem, th_stop: float = 1e-6):
     return solver
 
 
-def solve_budgeted(solver, xs, us, *, max_iter: int = 10, time_budget: float | None = None,
+def solve_budgeted(solver: Any, xs: Sequence[np.ndarray], us: Sequence[np.ndarray], *,
+                   max_iter: int = 10, time_budget: float | None = None,
                    is_feasible: bool = False) -> SolveStats:
     """Run ``solver`` from ``(xs, us)`` within ``max_iter`` iterations and ``time_budget`` s."""
     t0 = time.perf_counter()

@@ -18,10 +18,15 @@ configuration), tested.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..simulation.coordinates import TreeCoordinates
 from .errors import crocoddyl
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 croc = crocoddyl()
 
@@ -33,7 +38,7 @@ def wrap(a: np.ndarray) -> np.ndarray:
     return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
 
 
-def angular_mask(robot) -> np.ndarray:
+def angular_mask(robot: MobileManipulator) -> np.ndarray:
     """Boolean mask over s = [x, η]: True for θ and the continuous joints' angles."""
     coords = TreeCoordinates(robot)
     mask = np.zeros(coords.nx + robot.n_eta, dtype=bool)
@@ -50,7 +55,7 @@ class TreeState(croc.StateAbstract):
             degree of freedom each (as :class:`~mmdyn.simulation.TreeCoordinates` needs).
     """
 
-    def __init__(self, robot) -> None:
+    def __init__(self, robot: MobileManipulator) -> None:
         self.coords = TreeCoordinates(robot)
         n = self.coords.nx + robot.n_eta
         croc.StateAbstract.__init__(self, n, n)
@@ -60,22 +65,27 @@ class TreeState(croc.StateAbstract):
         self._ang = np.flatnonzero(self.mask)
 
     def zero(self) -> np.ndarray:
+        """The zero state (crocoddyl's interface)."""
         return np.zeros(self.nx)
 
     def rand(self) -> np.ndarray:
+        """A random state, angles in (-π, π] (crocoddyl's interface)."""
         s = np.random.uniform(-1.0, 1.0, self.nx)
         s[self._ang] *= np.pi
         return s
 
-    def diff(self, x0, x1) -> np.ndarray:
+    def diff(self, x0: np.ndarray, x1: np.ndarray) -> np.ndarray:
+        """``x1 ⊖ x0``: the difference with angles wrapped to (-π, π]."""
         d = np.asarray(x1, dtype=float) - np.asarray(x0, dtype=float)
         d[self._ang] = wrap(d[self._ang])
         return d
 
-    def integrate(self, x, dx) -> np.ndarray:
+    def integrate(self, x: np.ndarray, dx: np.ndarray) -> np.ndarray:
+        """``x ⊕ dx`` (plain addition: s is a vector space with periodic angles)."""
         return np.asarray(x, dtype=float) + np.asarray(dx, dtype=float)
 
-    def Jdiff(self, x0, x1, firstsecond=croc.Jcomponent.both):
+    def Jdiff(self, x0: np.ndarray, x1: np.ndarray, firstsecond: Any = croc.Jcomponent.both) -> list[np.ndarray]:
+        """Jacobians of :meth:`diff` in ``x0`` and/or ``x1`` (-I and I)."""
         eye = np.eye(self.ndx)
         if firstsecond == croc.Jcomponent.first:
             return [-eye]
@@ -83,13 +93,15 @@ class TreeState(croc.StateAbstract):
             return [eye]
         return [-eye, eye.copy()]
 
-    def Jintegrate(self, x, dx, firstsecond=croc.Jcomponent.both):
+    def Jintegrate(self, x: np.ndarray, dx: np.ndarray, firstsecond: Any = croc.Jcomponent.both) -> list[np.ndarray]:
+        """Jacobians of :meth:`integrate` in ``x`` and/or ``dx`` (identities)."""
         eye = np.eye(self.ndx)
         if firstsecond == croc.Jcomponent.both:
             return [eye, eye.copy()]
         return [eye]
 
-    def JintegrateTransport(self, x, dx, Jin, firstsecond):
+    def JintegrateTransport(self, x: np.ndarray, dx: np.ndarray, Jin: np.ndarray, firstsecond: Any) -> np.ndarray:
+        """``Jin`` unchanged: the tangent spaces are the same everywhere."""
         return Jin  # the tangent spaces are the same everywhere: nothing to transport
 
     def state_of(self, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
