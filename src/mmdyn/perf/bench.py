@@ -76,7 +76,7 @@ def bench_case(name: str, repeat: int = 3) -> dict:
     V = np.array([robot.v(q, e) for q, e in zip(Q, E)])
     A = np.zeros_like(V)
 
-    def timed(fn):
+    def timed(fn) -> tuple[float, float]:
         """(wall s, this thread's CPU s) of fn(): CPU time ignores other processes' load."""
         w0, c0 = time.perf_counter(), time.thread_time()
         fn()
@@ -148,10 +148,12 @@ def machine() -> str:
 
 
 def run_bench(cases: Sequence[str] = ("omni", "diff", "diff-5ms"), repeat: int = 3) -> dict:
+    """:func:`machine` and :func:`bench_case` of each of ``cases`` (``mmdyn bench``'s numbers)."""
     return {"machine": machine(), "cases": [bench_case(c, repeat) for c in cases]}
 
 
 def format_table(res: dict) -> str:
+    """:func:`run_bench`'s result as a Markdown table, the targets and the CPU-time ratios."""
     lines = [f"machine: {res['machine']}", "",
              "| case | steps | (a) reference µs/step | (b) mmdyn µs/step | (c) bare Pinocchio µs/step | b/a | b/c "
              "| (b) full run | real time × |",
@@ -177,7 +179,7 @@ def format_targets(res: dict) -> str:
     t = TARGETS
     lines = [f"targets: whole run ≤ {t['full_run_s']:g} s, ≥ {t['real_time']:g}× real time, b/c ≤ {t['b_over_c']:g}"]
     for c in res["cases"]:
-        def mark(ok):
+        def mark(ok: bool) -> str:
             return "✓" if ok else "✗"
 
         rt = c["real_time_factor"]

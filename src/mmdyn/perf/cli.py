@@ -6,6 +6,7 @@ __all__ = ["add_parsers", "cmd_bench"]
 
 
 def add_parsers(sub) -> None:
+    """Add the ``bench`` command to the CLI's sub-parsers."""
     p = sub.add_parser(
         "bench",
         help="benchmark the simulation path against a straightforward numpy loop and bare Pinocchio",
@@ -26,6 +27,7 @@ def add_parsers(sub) -> None:
 
 
 def cmd_bench(args) -> int:
+    """``mmdyn bench``: run the benchmarks, print the tables (and write ``--json``); exit status 0."""
     from .. import io
     from ..exceptions import MmdynError
     from .bench import format_table, run_bench

@@ -72,27 +72,29 @@ def bench_derivatives(
         Sx = [(np.concatenate([coords.from_q(q), eta]), tau) for q, eta, tau in X[:n_step]]
 
         # The timed closures run inside this iteration; the defaults bind this robot's values anyway.
-        def f(X=X, robot=robot) -> None:
+        def f(X: list = X, robot=robot) -> None:
             for q, eta, tau in X:
                 robot.eta_dot(q, eta, tau)
 
-        def df(X=X, robot=robot) -> None:
+        def df(X: list = X, robot=robot) -> None:
             for q, eta, tau in X:
                 robot.eta_dot_derivatives(q, eta, tau)
 
-        def aba(X=X, V=V, T=T, model=model, data=data) -> None:
+        def aba(X: list = X, V: np.ndarray = V, T: np.ndarray = T, model: pin.Model = model,
+        data: pin.Data = data) -> None:
             for (q, _, _), v, t in zip(X, V, T):
                 pin.aba(model, data, q, v, t)
 
-        def daba(X=X, V=V, T=T, model=model, data=data) -> None:
+        def daba(X: list = X, V: np.ndarray = V, T: np.ndarray = T, model: pin.Model = model,
+         data: pin.Data = data) -> None:
             for (q, _, _), v, t in zip(X, V, T):
                 pin.computeABADerivatives(model, data, q, v, t)
 
-        def st(Sx=Sx, step=step) -> None:
+        def st(Sx: list = Sx, step=step) -> None:
             for s, tau in Sx:
                 step(s, tau)
 
-        def dst(Sx=Sx, dstep=dstep) -> None:
+        def dst(Sx: list = Sx, dstep=dstep) -> None:
             for s, tau in Sx:
                 dstep(s, tau)
 
@@ -110,10 +112,10 @@ def bench_derivatives(
                 rep[key + "_cpu"] = (time.thread_time() - c0) / n
             reps.append(rep)
 
-        def med(key, reps=reps):
+        def med(key: str, reps: list = reps) -> float:
             return statistics.median(r[key] for r in reps)
 
-        def ratio(a, b, reps=reps):
+        def ratio(a: str, b: str, reps: list = reps) -> float:
             return statistics.median(r[a] / r[b] for r in reps)
 
         rows.append({

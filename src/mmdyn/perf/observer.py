@@ -16,17 +16,17 @@ __all__ = ["observer_slowdown", "format_observer"]
 
 
 class _Null:
-    def start(self, robot, info) -> None:
+    def start(self, robot, info: dict) -> None:
         pass
 
-    def update(self, t, q, eta, tau) -> None:
+    def update(self, t: float, q: np.ndarray, eta: np.ndarray | None, tau: np.ndarray | None) -> None:
         pass
 
     def close(self) -> None:
         pass
 
 
-def _fake_run(robot, observer, qs, ts, steps: int, step_s: float) -> float:
+def _fake_run(robot, observer, qs: np.ndarray, ts: np.ndarray, steps: int, step_s: float) -> float:
     """Wall seconds of ``steps`` iterations of ``step_s`` busy work each, ``observer`` told of each."""
     zeros_eta, zeros_tau = np.zeros(robot.n_eta), np.zeros(robot.nu)
     observer.start(robot, {"paths": {"base_desired": qs[:, :2]}, "dt": 0.01})

@@ -37,22 +37,26 @@ class StraightModel:
         self.reduction = robot.reduction
         self.B = robot.B
 
-    def reduced(self, q, eta, *, coriolis_matrix: bool = False) -> _Terms:
+    def reduced(self, q: np.ndarray, eta: np.ndarray, *, coriolis_matrix: bool = False) -> _Terms:
+        """D̄ = SᵀMS, h = Sᵀ rnea(q, Sη, Ṡη) and P = SᵀB at ``(q, η)`` (``coriolis_matrix`` is ignored)."""
         S = self.reduction.S(q)
         v = S @ eta
         M = pin.crba(self.model, self.data, q)
         h = S.T @ pin.rnea(self.model, self.data, q, v, self.reduction.Sdot_eta(q, eta))
         return _Terms(D=S.T @ M @ S, h=h, P=S.T @ self.B)
 
-    def eta_dot(self, q, eta, tau) -> np.ndarray:
+    def eta_dot(self, q: np.ndarray, eta: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """η̇ = D̄⁻¹(P τ - h), a dense solve."""
         t = self.reduced(q, eta)
         return np.linalg.solve(t.D, t.P @ tau - t.h)
 
-    def v(self, q, eta) -> np.ndarray:
+    def v(self, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """v = S(q) η."""
         return self.reduction.S(q) @ eta
 
 
-def reference_run(robot, controller, *, t_final: float, dt: float, q0, eta0=None) -> dict:
+def reference_run(robot, controller, *, t_final: float, dt: float, q0: np.ndarray,
+                  eta0: np.ndarray | None = None) -> dict:
     """The reference closed loop: controller sampled every step, RK4 with τ held.
 
     ``controller`` should use a :class:`StraightModel` (``model=``) so that nothing of the
@@ -67,7 +71,7 @@ def reference_run(robot, controller, *, t_final: float, dt: float, q0, eta0=None
     X = np.empty((n + 1, len(s)))
     U = np.empty((n + 1, robot.nu))
 
-    def rate(y, tau):
+    def rate(y: np.ndarray, tau: np.ndarray) -> np.ndarray:
         q = coords.to_q(y[:nx])
         return np.concatenate([coords.rates(y[:nx], model.v(q, y[nx:])), model.eta_dot(q, y[nx:], tau)])
 
