@@ -20,9 +20,9 @@ Per module and per package (a folder with its modules, recursively) it reports:
   / ``IndexError`` from ``__getitem__``, ``NotImplementedError`` from an abstract method is
   *not* exempt), and a ``raise`` whose line carries the comment ``# habits: allow (reason)``.
 
-``--check`` fails (exit status 1) when a given package or module is below 90 % typed, has an
-undocumented public name, or raises a bare built-in exception, and prints each finding as
-``path:line: what``.
+``--check`` fails (exit status 1) when a given package or module is below 90 % typed
+(``--min-typed F`` changes the share), has an undocumented public name, or raises a bare
+built-in exception, and prints each finding as ``path:line: what``.
 """
 
 from __future__ import annotations
@@ -249,13 +249,14 @@ def report(paths: list[Path], verbose: bool = False) -> str:
     return "\n".join(lines)
 
 
-def check(paths: list[Path]) -> list[str]:
-    """Findings that break a habit in ``paths`` (empty: all good)."""
+def check(paths: list[Path], typed_min: float = TYPED_MIN) -> list[str]:
+    """Findings that break a habit in ``paths`` (empty: all good); ``typed_min``: the typed share
+    each path needs."""
     findings: list[str] = []
     for path, mods in measure(paths).items():
         slots, typed, _, _ = _total(mods)
-        if slots and typed / slots < TYPED_MIN:
-            findings.append(f"{path}: {100.0 * typed / slots:.1f} % typed (< {100 * TYPED_MIN:.0f} %); untyped:")
+        if slots and typed / slots < typed_min:
+            findings.append(f"{path}: {100.0 * typed / slots:.1f} % typed (< {100 * typed_min:.0f} %); untyped:")
             for m in mods:
                 findings += [f"  {m.path}:{line}: {what}" for line, what in m.untyped]
         for m in mods:
@@ -270,6 +271,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("paths", nargs="*", type=Path, help="packages or modules (default: src/mmdyn)")
     ap.add_argument("--check", action="store_true", help="exit 1 if a path breaks a habit")
+    ap.add_argument("--min-typed", type=float, default=TYPED_MIN, metavar="F",
+                    help=f"typed share --check requires (default {TYPED_MIN})")
     ap.add_argument("-v", "--verbose", action="store_true", help="also one row per module of each package")
     args = ap.parse_args(argv)
     paths = args.paths or [Path(__file__).resolve().parent.parent / "src" / "mmdyn"]
@@ -280,7 +283,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.check:
         print(report(paths, verbose=args.verbose))
         return 0
-    findings = check(paths)
+    findings = check(paths, args.min_typed)
     for f in findings:
         print(f)
     print(f"habits.py --check: {len(findings)} finding(s) in {len(paths)} path(s)", file=sys.stderr)

@@ -7,6 +7,7 @@ says what is wrong and how to fix it.  Catch :class:`MmdynError` to handle them 
 from __future__ import annotations
 
 import difflib
+import os
 from collections.abc import Iterable
 
 __all__ = [
@@ -271,7 +272,7 @@ class DescriptionFileNotFoundError(UnknownRobotError, DescriptionError):
     A subclass of :class:`UnknownRobotError` (what mmdyn raised for it before) and of
     :class:`DescriptionError`."""
 
-    def __init__(self, path, what: str = "robot file") -> None:
+    def __init__(self, path: str | os.PathLike[str], what: str = "robot file") -> None:
         self.path = str(path)
         self.what = what
         super().__init__(self.path, ())
