@@ -7,6 +7,7 @@ says what is wrong and how to fix it.  Catch :class:`MmdynError` to handle them 
 from __future__ import annotations
 
 import difflib
+import os
 from collections.abc import Iterable
 
 __all__ = [
@@ -43,6 +44,9 @@ __all__ = [
     "MissingDependencyError",
     "MimicError",
     "CasterGeometryError",
+    "InvalidArgumentError",
+    "RobotMismatchError",
+    "UnsupportedOperationError",
     "close_matches",
 ]
 
@@ -64,7 +68,7 @@ class MmdynError(Exception):
 class UnknownRobotError(MmdynError, KeyError):
     """A robot name that is neither a built-in robot nor an existing file."""
 
-    def __init__(self, name: str, known: Iterable[str]):
+    def __init__(self, name: str, known: Iterable[str]) -> None:
         self.name = name
         self.known = sorted(known)
         super().__init__(name)
@@ -88,7 +92,7 @@ class ParameterError(MmdynError):
 class NonPhysicalInertiaError(ParameterError):
     """An inertia no rigid body can have: names the link and the violated condition."""
 
-    def __init__(self, link: str, condition: str, detail: str, source: str | None = None):
+    def __init__(self, link: str, condition: str, detail: str, source: str | None = None) -> None:
         self.link = link
         self.condition = condition
         self.detail = detail
@@ -108,7 +112,7 @@ class NonPhysicalInertiaError(ParameterError):
 class JointNotFoundError(MmdynError, KeyError):
     """A joint name that the model does not have; lists the joints it does have."""
 
-    def __init__(self, name: str, available: Iterable[str], role: str = "joint"):
+    def __init__(self, name: str, available: Iterable[str], role: str = "joint") -> None:
         self.name = name
         self.available = list(available)
         self.role = role
@@ -160,7 +164,7 @@ class TrajectoryError(MmdynError, ValueError):
 class UnreachableTargetError(TrajectoryError):
     """An end-effector target outside the arm's reach: names the time and by how much."""
 
-    def __init__(self, message: str, *, t: float, excess: float):
+    def __init__(self, message: str, *, t: float, excess: float) -> None:
         self.t = float(t)
         self.excess = float(excess)
         super().__init__(message)
@@ -170,7 +174,7 @@ class UndefinedHeadingError(TrajectoryError):
     """A base reference that stops (v_d = 0), where the heading θ_d = atan2(ẏ_d, ẋ_d) and
     its rate are undefined: names the time and the speed."""
 
-    def __init__(self, message: str, *, t: float, speed: float):
+    def __init__(self, message: str, *, t: float, speed: float) -> None:
         self.t = float(t)
         self.speed = float(speed)
         super().__init__(message)
@@ -184,7 +188,7 @@ class SimulationDivergedError(MmdynError):
     """A simulation that blew up: says when (time and step), what, and by how much."""
 
     def __init__(self, message: str, *, t: float, step: int, what: str, value: float | None = None,
-                 tolerance: float | None = None):
+                 tolerance: float | None = None) -> None:
         self.t = float(t)
         self.step = int(step)
         self.what = what
@@ -196,7 +200,7 @@ class SimulationDivergedError(MmdynError):
 class UnknownCaseError(MmdynError, KeyError):
     """A reproduction case name that does not exist; lists the cases that do."""
 
-    def __init__(self, name: str, known: Iterable[str]):
+    def __init__(self, name: str, known: Iterable[str]) -> None:
         self.name = name
         self.known = list(known)
         super().__init__(name)
@@ -216,7 +220,7 @@ class SweepError(MmdynError, ValueError):
 class UnknownParameterError(SweepError, KeyError):
     """A swept parameter name the case does not have; lists the ones it does have."""
 
-    def __init__(self, name: str, known: Iterable[str], case: str):
+    def __init__(self, name: str, known: Iterable[str], case: str) -> None:
         self.name = name
         self.known = list(known)
         self.case = case
@@ -264,7 +268,7 @@ class ResourceLimitError(SimulationSetupError):
     keyword that raises it (``steps``/``nbytes``/``cap`` are set for simulation runs)."""
 
     def __init__(self, message: str, *, steps: int | None = None, nbytes: int | None = None,
-                 cap: str | None = None):
+                 cap: str | None = None) -> None:
         self.steps = None if steps is None else int(steps)
         self.nbytes = None if nbytes is None else int(nbytes)
         self.cap = cap
@@ -275,7 +279,7 @@ class NumericOverflowError(MmdynError, ArithmeticError):
     """Finite inputs whose result overflows the floating-point range (η̇ = ±inf or NaN):
     names the quantity at fault (``"tau"``, ``"eta"``, ``"q"``), its entry and value."""
 
-    def __init__(self, message: str, *, quantity: str, name: str | None = None, value: float | None = None):
+    def __init__(self, message: str, *, quantity: str, name: str | None = None, value: float | None = None) -> None:
         self.quantity = quantity
         self.name = name
         self.value = value
@@ -288,7 +292,7 @@ class DescriptionFileNotFoundError(UnknownRobotError, DescriptionError):
     A subclass of :class:`UnknownRobotError` (what mmdyn raised for it before) and of
     :class:`DescriptionError`."""
 
-    def __init__(self, path, what: str = "robot file"):
+    def __init__(self, path: str | os.PathLike[str], what: str = "robot file") -> None:
         self.path = str(path)
         self.what = what
         super().__init__(self.path, ())
@@ -318,7 +322,7 @@ class NonPhysicalDescriptionError(NonPhysicalInertiaError):
     for a NaN or infinite value)."""
 
     def __init__(self, link: str, condition: str, detail: str, source: str | None = None, *,
-                 waived_by_file: bool = False):
+                 waived_by_file: bool = False) -> None:
         self.waived_by_file = waived_by_file
         super().__init__(link, condition, detail, source)
 
@@ -349,3 +353,19 @@ class MimicError(DescriptionError):
 class CasterGeometryError(BaseDetectionError):
     """A passive caster whose geometry gives no rolling model (e.g. zero swivel offset);
     the message names the joint and the geometry."""
+
+
+class InvalidArgumentError(MmdynError, ValueError):
+    """A keyword argument whose value is outside its allowed set (e.g. ``frame`` not ``"world"``
+    or ``"body"``): the message names the argument, the value given and the allowed ones."""
+
+
+class RobotMismatchError(MmdynError, ValueError):
+    """A robot that a model or function is not made for (e.g. the paper's closed-form diff model
+    given the omni robot): the message names the robot it needs."""
+
+
+class UnsupportedOperationError(MmdynError, NotImplementedError):
+    """An operation this object does not do (a recorded scene asked to capture an image, a
+    :class:`~mmdyn.ocp.costs.Cost` subclass without ``residual``): says what, and what does it."""
+

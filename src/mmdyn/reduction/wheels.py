@@ -26,14 +26,14 @@ Conventions (all in the **base frame** of the planar root joint, x forward, y le
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import BaseDetectionError, JointNotFoundError
+from ..description.robots import warn_user
+from ..exceptions import BaseDetectionError, InvalidArgumentError, JointNotFoundError
 from .maps import VelocityMap
 
 __all__ = [
@@ -133,7 +133,8 @@ def wheel_geometry(
     return wheels
 
 
-def _radius(name, position, radius, cylinder_radii, child_links) -> float:
+def _radius(name: str, position: np.ndarray, radius: float | Mapping[str, float] | None,
+            cylinder_radii: Mapping[str, float] | None, child_links: Mapping[str, str] | None) -> float:
     if isinstance(radius, Mapping):
         radius = radius.get(name)
     if radius is not None:
@@ -147,10 +148,9 @@ def _radius(name, position, radius, cylinder_radii, child_links) -> float:
     height = float(position[2])
     if cyl is not None:
         if height > 0 and abs(height - cyl) > 0.02 * cyl:
-            warnings.warn(
+            warn_user(
                 f"wheel {name!r}: its cylinder radius {cyl} m differs from its height above the root "
-                f"frame {height:.6g} m; using the cylinder radius (pass wheel_radius= to choose)",
-                stacklevel=4,
+                f"frame {height:.6g} m; using the cylinder radius (pass wheel_radius= to choose)"
             )
         return float(cyl)
     if height > 0:
@@ -161,7 +161,8 @@ def _radius(name, position, radius, cylinder_radii, child_links) -> float:
     )
 
 
-def _unicycle_block(d: np.ndarray, n: np.ndarray, c: float, wheels) -> tuple[np.ndarray, np.ndarray]:
+def _unicycle_block(d: np.ndarray, n: np.ndarray, c: float,
+                    wheels: Sequence[Wheel]) -> tuple[np.ndarray, np.ndarray]:
     """S and A of a base that moves along ``d`` and turns, with no velocity along ``n`` at the
     point ``c`` (m) along ``d`` from the body origin (a differential base's axle, a skid
     base's ICR line): η_b = [v, ω], S's wheel rows from each wheel's traction column over its
@@ -194,7 +195,7 @@ class DifferentialDrive(VelocityMap):
     frame) and rolling ``d_i·(v_x, v_y) + ℓ_i ω - r_i θ̇_i = 0``.
     """
 
-    def __init__(self, wheels: Sequence[Wheel], base_v_idx: Sequence[int] = (0, 1, 2)):
+    def __init__(self, wheels: Sequence[Wheel], base_v_idx: Sequence[int] = (0, 1, 2)) -> None:
         if len(wheels) != 2:
             raise BaseDetectionError(
                 f"a differential drive needs 2 wheel joints, got {len(wheels)}: {[w.joint for w in wheels]}"
@@ -227,10 +228,12 @@ class DifferentialDrive(VelocityMap):
         self.v_idx = np.array([*base_v_idx, w1.v_index, w2.v_index], dtype=int)
         self._S, self._A = _unicycle_block(d, n, c1, wheels)
 
-    def S(self, q):
+    def S(self, q: np.ndarray) -> np.ndarray:
+        """S_b, the base and wheel rows (see :meth:`VelocityMap.S`)."""
         return self._S
 
-    def constraints(self, q):
+    def constraints(self, q: np.ndarray) -> np.ndarray:
+        """A_b, the rolling (and no-slip) rows (see :meth:`VelocityMap.constraints`)."""
         return self._A
 
     @property
@@ -256,13 +259,13 @@ class OmniDrive(VelocityMap):
         frame: str = "world",
         base_v_idx: Sequence[int] = (0, 1, 2),
         base_q_idx: int = 0,
-    ):
+    ) -> None:
         if len(wheels) < 3:
             raise BaseDetectionError(
                 f"an omnidirectional base needs at least 3 wheels, got {len(wheels)}: {[w.joint for w in wheels]}"
             )
         if frame not in ("world", "body"):
-            raise ValueError(f"frame must be 'world' or 'body', got {frame!r}")
+            raise InvalidArgumentError(f"frame must be 'world' or 'body', got {frame!r}")
         self.wheels = tuple(wheels)
         self.frame = frame
         self.A_bar = np.column_stack([self._column(i, w) for i, w in enumerate(wheels)])
@@ -290,20 +293,22 @@ class OmniDrive(VelocityMap):
             f"(Ā = {np.round(self.A_bar, 6).tolist()} has rank < 3)"
         )
 
-    def base_S(self, q) -> np.ndarray:
+    def base_S(self, q: np.ndarray) -> np.ndarray:
         """S_b: η_b → body twist (3×3)."""
         if self.frame == "body":
             return np.eye(3)
         c, s = q[self._c], q[self._c + 1]
         return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
 
-    def S(self, q):
+    def S(self, q: np.ndarray) -> np.ndarray:
+        """S_b, the base and wheel rows (see :meth:`VelocityMap.S`)."""
         if self.constant:
             return self._S
         Sb = self.base_S(q)
         return np.vstack([Sb, self._W @ Sb])
 
-    def Sdot(self, q, eta):
+    def Sdot(self, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """Ṡ_b along η_b: θ̇ dS_b/dθ (zero in the body frame; see :meth:`VelocityMap.Sdot`)."""
         if self.constant:
             return np.zeros((len(self.v_idx), 3))
         c, s = q[self._c], q[self._c + 1]
@@ -311,10 +316,11 @@ class OmniDrive(VelocityMap):
         Sb_dot = w * np.array([[-s, c, 0.0], [-c, -s, 0.0], [0.0, 0.0, 0.0]])
         return np.vstack([Sb_dot, self._W @ Sb_dot])
 
-    def constraints(self, q):
+    def constraints(self, q: np.ndarray) -> np.ndarray:
+        """A_b, the rolling (and no-slip) rows (see :meth:`VelocityMap.constraints`)."""
         return self._A
 
-    def dS_dq(self, q):
+    def dS_dq(self, q: np.ndarray) -> dict[int, np.ndarray]:
         r"""∂S_b/∂θ (the planar joint's ω direction, ``v_idx[2]``): ``[R'; W R']`` with
         ``R' = d(R(θ)ᵀ)/dθ``; S_b depends on no other coordinate (``{}`` in the body frame)."""
         if self.constant:
@@ -323,7 +329,7 @@ class OmniDrive(VelocityMap):
         Rp = np.array([[-s, c, 0.0], [-c, -s, 0.0], [0.0, 0.0, 0.0]])
         return {int(self.v_idx[2]): np.vstack([Rp, self._W @ Rp])}
 
-    def dSdot_eta(self, q, eta):
+    def dSdot_eta(self, q: np.ndarray, eta: np.ndarray) -> tuple[dict[int, np.ndarray], np.ndarray]:
         r"""``c_b = [I; W] θ̇ R' η_b``: ``∂c_b/∂θ = [I; W] θ̇ R'' η_b`` and
         ``∂c_b/∂η_b = [I; W] (θ̇ R' + (R' η_b) e_3ᵀ)``, ``R'' = d²(R(θ)ᵀ)/dθ² = -blockdiag(R(θ)ᵀ, 0)``."""
         if self.constant:
@@ -452,7 +458,7 @@ class SwedishDrive(OmniDrive):
         base_v_idx: Sequence[int] = (0, 1, 2),
         base_q_idx: int = 0,
         kind: str = "swedish",
-    ):
+    ) -> None:
         names = [w.joint for w in wheels]
         if isinstance(roller_angles_deg, Mapping):
             missing = [n for n in names if n not in roller_angles_deg]
@@ -478,7 +484,7 @@ class SwedishDrive(OmniDrive):
         self.kind = kind
         super().__init__(wheels, frame=frame, base_v_idx=base_v_idx, base_q_idx=base_q_idx)
 
-    def _column(self, i, wheel):
+    def _column(self, i: int, wheel: Wheel) -> np.ndarray:
         g = self.roller_angles_deg[i]
         if g == 90.0 or g == -90.0:
             return wheel.traction_column  # exactly OmniDrive's column
@@ -486,7 +492,7 @@ class SwedishDrive(OmniDrive):
         e = wheel.direction + cot * wheel.axis[:2]
         return np.array([e[0], e[1], float(wheel.position[0] * e[1] - wheel.position[1] * e[0])])
 
-    def _rank_message(self):
+    def _rank_message(self) -> str:
         geo = "; ".join(
             f"{w.joint} at {np.round(w.position[:2], 6).tolist()} m, γ = {g:g}°"
             for w, g in zip(self.wheels, self.roller_angles_deg)
@@ -537,7 +543,7 @@ class SkidSteer(VelocityMap):
     kinds: a lower bound on the torque a real skid-steer needs to turn.
     """
 
-    def __init__(self, wheels: Sequence[Wheel], icr_offset: float = 0.0, base_v_idx: Sequence[int] = (0, 1, 2)):
+    def __init__(self, wheels: Sequence[Wheel], icr_offset: float = 0.0, base_v_idx: Sequence[int] = (0, 1, 2)) -> None:
         names = [w.joint for w in wheels]
         if len(wheels) < 4 or len(wheels) % 2:
             raise BaseDetectionError(
@@ -585,10 +591,12 @@ class SkidSteer(VelocityMap):
         c = self.icr_line
         self._S, self._A = _unicycle_block(d, n, c, wheels)
 
-    def S(self, q):
+    def S(self, q: np.ndarray) -> np.ndarray:
+        """S_b, the base and wheel rows (see :meth:`VelocityMap.S`)."""
         return self._S
 
-    def constraints(self, q):
+    def constraints(self, q: np.ndarray) -> np.ndarray:
+        """A_b, the rolling (and no-slip) rows (see :meth:`VelocityMap.constraints`)."""
         return self._A
 
     @property
@@ -611,9 +619,9 @@ class PlanarBase(OmniDrive):
 
     ACTUATORS = ("base_force_x", "base_force_y", "base_torque_z")
 
-    def __init__(self, frame: str = "world", base_v_idx: Sequence[int] = (0, 1, 2), base_q_idx: int = 0):
+    def __init__(self, frame: str = "world", base_v_idx: Sequence[int] = (0, 1, 2), base_q_idx: int = 0) -> None:
         if frame not in ("world", "body"):
-            raise ValueError(f"frame must be 'world' or 'body', got {frame!r}")
+            raise InvalidArgumentError(f"frame must be 'world' or 'body', got {frame!r}")
         self.wheels = ()
         self.frame = frame
         self.A_bar = np.zeros((3, 0))

@@ -20,6 +20,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..exceptions import TrajectoryError
 from .harmonic import Harmonic, HarmonicBank
@@ -38,7 +39,7 @@ class JointSpaceReference:
             (η_b = [v_x, v_y, ω]) — the frame of the sample's ``eta``.
     """
 
-    def __init__(self, signals: Sequence[Harmonic], names: Sequence[str], eta_frame: str = "world"):
+    def __init__(self, signals: Sequence[Harmonic], names: Sequence[str], eta_frame: str = "world") -> None:
         if len(signals) != len(names):
             raise TrajectoryError(f"{len(signals)} signals for {len(names)} names: give one name per signal")
         if eta_frame not in ("world", "body"):
@@ -50,9 +51,10 @@ class JointSpaceReference:
 
     @property
     def n(self) -> int:
+        """Number of signals (joints of the reference)."""
         return len(self.signals)
 
-    def __call__(self, t) -> ReferenceSample:
+    def __call__(self, t: ArrayLike) -> ReferenceSample:
         t = np.asarray(t, dtype=float)
         q, qd, qdd = self._bank(t, 2)
         eta, eta_dot = qd, qdd

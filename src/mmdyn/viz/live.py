@@ -24,7 +24,7 @@ class LiveViewer:
         zmq_url: str | None = None,
         open: bool = False,
         timeout: float = 15.0,
-    ):
+    ) -> None:
         mc = require_meshcat()
         self.server = None
         web_url = None
@@ -59,7 +59,7 @@ class LiveViewer:
     def __enter__(self) -> LiveViewer:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
     def __repr__(self) -> str:

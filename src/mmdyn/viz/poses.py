@@ -10,9 +10,14 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..exceptions import MmdynError
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = ["start_configuration", "DIFF_START_EE_HEIGHT"]
 
@@ -20,16 +25,18 @@ __all__ = ["start_configuration", "DIFF_START_EE_HEIGHT"]
 DIFF_START_EE_HEIGHT = 0.35
 
 
-def _param_robot(robot) -> str | None:
+def _param_robot(robot: MobileManipulator) -> str | None:
     params = getattr(robot.description, "params", None) or {}
     return params.get("robot")
 
 
-def _omni_start(robot) -> np.ndarray:
+def _omni_start(robot: MobileManipulator) -> np.ndarray:
+    """The omni paper's start pose (arm at q = (π/2, π, 0))."""
     return robot.configuration(0.0, 0.0, 0.0, joints=[np.pi / 2, np.pi, 0.0])
 
 
-def _diff_start(robot) -> np.ndarray:
+def _diff_start(robot: MobileManipulator) -> np.ndarray:
+    """The diff paper's start pose (end effector at its start height)."""
     p = robot.description.params
     R = float(p["wheels"]["radius"])
     h = float(p["chassis"]["height"])
@@ -50,7 +57,7 @@ def _diff_start(robot) -> np.ndarray:
 _STARTS = {"omni": _omni_start, "diff": _diff_start}
 
 
-def start_configuration(robot) -> np.ndarray:
+def start_configuration(robot: MobileManipulator) -> np.ndarray:
     """The start configuration (Pinocchio ``q``) of the papers' robots, else neutral."""
     start = _STARTS.get(_param_robot(robot))
     return robot.neutral() if start is None else start(robot)

@@ -17,7 +17,9 @@ import html
 import json
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
+from ..exceptions import UnsupportedOperationError
 from .deps import require_meshcat
 
 __all__ = ["RecordingWindow", "viewer_script"]
@@ -41,7 +43,8 @@ class RecordingWindow:
         self.n_commands = 0
 
     # -- the ViewerWindow interface used by meshcat.Visualizer ---------------------
-    def send(self, command) -> None:
+    def send(self, command: Any) -> None:
+        """Apply one meshcat command (set_object, set_transform, ...) to the recorded scene tree."""
         data = command.lower()
         kind = data["type"]
         path = [p for p in data["path"].split("/") if p]
@@ -66,10 +69,12 @@ class RecordingWindow:
         elif kind == "set_animation":
             node.animation = packed
         else:  # capture_image and the like need a browser
-            raise NotImplementedError(f"a recorded scene cannot do {kind!r}")
+            raise UnsupportedOperationError(
+                f"a recorded scene cannot do {kind!r} (that needs a browser); use a live viewer (mmdyn.viz.view)"
+            )
 
     def close(self) -> None:
-        pass
+        """Nothing to close (meshcat's window interface)."""
 
     # -- output ---------------------------------------------------------------------
     def commands(self) -> list[bytes]:
