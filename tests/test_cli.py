@@ -44,12 +44,12 @@ def test_python_dash_m():
 
 def test_first_use_note_only_for_simulating_commands_without_cached_kernels(tmp_path):
     from mmdyn.cli import first_use_note
-    from mmdyn.kernel_cache import compiled_on_disk
+    from mmdyn.fast.cache import compiled_on_disk
 
     assert first_use_note("reproduce", compiled=False).startswith("mmdyn: compiling the simulation kernels")
     assert first_use_note("reproduce", compiled=True) is None
     assert first_use_note("info", compiled=False) is None
     assert not compiled_on_disk(tmp_path)
-    (tmp_path / "simulation" / "__pycache__").mkdir(parents=True)
-    (tmp_path / "simulation" / "__pycache__" / "fast._stage-120.py311.nbi").write_text("")
+    (tmp_path / "__pycache__").mkdir(parents=True)  # tmp_path as the kernel folder mmdyn/fast
+    (tmp_path / "__pycache__" / "step._stage-120.py311.nbi").write_text("")
     assert compiled_on_disk(tmp_path)

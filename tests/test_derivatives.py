@@ -22,10 +22,10 @@ import pytest
 import mmdyn
 from mmdyn.dynamics import mass_matrix
 from mmdyn.exceptions import DimensionError, InvalidStateError, MmdynError
+from mmdyn.fast import FastZOHStep
 from mmdyn.reduction import LinearCoupling, OmniDrive, ReducedDerivatives, ReducedDynamics, Reduction
 from mmdyn.simulation import StateRate, TreeCoordinates, ZOHStep
 from mmdyn.simulation.derivatives import StepDerivatives
-from mmdyn.simulation.fast import FastZOHStep
 
 TOL = 1e-6
 EPS_Q, EPS_ETA, EPS_TAU = 1e-3, 1e-1, 1e-2

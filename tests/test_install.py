@@ -49,12 +49,13 @@ def _states(robot, rng, n):
 def test_numpy_paths_give_the_compiled_numbers(name, monkeypatch):
     """Without numba (the plain numpy path) and without scipy (numpy's Cholesky), η̇ is the
     compiled path's to 1e-12 (relative to the largest entry), at seeded random states."""
+    from mmdyn.fast import reduced as compiled
     from mmdyn.reduction import ReducedDynamics, reduced
 
     robot = mmdyn.load(name)
     assert robot.dynamics.fast is not None  # the reference: the compiled path
     d = robot.dynamics
-    monkeypatch.setattr(reduced, "HAVE_NUMBA", False)
+    monkeypatch.setattr(compiled, "HAVE_NUMBA", False)  # what mmdyn.fast.compile reads
     plain = ReducedDynamics(d.model, d.reduction, d.B)
     assert plain.fast is None
     scipy_linalg = pytest.importorskip("scipy.linalg")

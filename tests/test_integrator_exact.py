@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 import mmdyn
+from mmdyn.fast import FastZOHStep
 from mmdyn.simulation import StateRate, ZOHStep, rk4_step, simulate
-from mmdyn.simulation.fast import FastZOHStep
 
 TOL = 1e-13
 

@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from mmdyn.fast import FastZOHStep
 from mmdyn.perf import StraightModel, reference_run
 from mmdyn.reproduce.scenarios import scenario
 from mmdyn.simulation import TreeCoordinates, simulate
-from mmdyn.simulation.fast import FastZOHStep
 from mmdyn.simulation.step import StateRate, ZOHStep
 
 from .helpers import random_states
@@ -104,9 +104,9 @@ def test_kernel_cache_modules_are_listed_and_refreshed(tmp_path):
     from pathlib import Path
 
     import mmdyn
-    from mmdyn.kernel_cache import KERNEL_MODULES, refresh
+    from mmdyn.fast.cache import KERNEL_MODULES, refresh
 
-    root = Path(mmdyn.__file__).parent
+    root = Path(mmdyn.__file__).parent / "fast"  # the only package with kernels (tests/test_fast_boundary.py)
     decorated = re.compile(r"^@kernel\b", re.MULTILINE)
     using = {p.relative_to(root).as_posix() for p in root.rglob("*.py") if decorated.search(p.read_text("utf-8"))}
     assert using == set(KERNEL_MODULES)
@@ -157,7 +157,8 @@ def omni_perturbed():
 
 
 def test_a_perturbed_copy_has_the_same_structure_and_a_fast_step(omni, diff, omni_perturbed):
-    from mmdyn.simulation.fast import fast_step_for, same_structure
+    from mmdyn.fast import same_structure
+    from mmdyn.fast import step_for as fast_step_for
 
     assert same_structure(omni, omni_perturbed) and not same_structure(omni, diff)
     import pinocchio as pin
@@ -198,23 +199,23 @@ def test_kernel_cache_follows_numba_cache_dir(tmp_path, monkeypatch):
     import hashlib
     import os
 
-    from mmdyn.kernel_cache import cache_dirs, compiled_on_disk, refresh
+    from mmdyn.fast.cache import cache_dirs, compiled_on_disk, refresh
 
-    pkg = tmp_path / "pkg"
-    (pkg / "simulation").mkdir(parents=True)
-    (pkg / "simulation" / "fast.py").write_text("x = 1\n")
+    pkg = tmp_path / "fast"  # a kernel folder like mmdyn/fast
+    pkg.mkdir()
+    (pkg / "step.py").write_text("x = 1\n")
     user = tmp_path / "numba-cache"
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(user))
-    folder = os.path.abspath(pkg / "simulation")
-    where = user / f"simulation_{hashlib.sha1(folder.encode()).hexdigest()}"
-    assert cache_dirs(pkg / "simulation" / "fast.py")[-1] == where
+    folder = os.path.abspath(pkg)
+    where = user / f"fast_{hashlib.sha1(folder.encode()).hexdigest()}"
+    assert cache_dirs(pkg / "step.py")[-1] == where
     assert not compiled_on_disk(pkg)
     where.mkdir(parents=True)
-    (where / "fast.step-1.py311.nbi").write_text("")
+    (where / "step._stage-1.py311.nbi").write_text("")
     assert compiled_on_disk(pkg)
-    refresh(pkg, ("simulation/fast.py",))  # first look records the sources (and clears)
+    refresh(pkg, ("step.py",))  # first look records the sources (and clears)
     assert not compiled_on_disk(pkg)
-    (where / "fast.step-1.py311.nbi").write_text("")
-    assert not refresh(pkg, ("simulation/fast.py",))
-    (pkg / "simulation" / "fast.py").write_text("x = 2\n")
-    assert refresh(pkg, ("simulation/fast.py",)) and not (where / "fast.step-1.py311.nbi").exists()
+    (where / "step._stage-1.py311.nbi").write_text("")
+    assert not refresh(pkg, ("step.py",))
+    (pkg / "step.py").write_text("x = 2\n")
+    assert refresh(pkg, ("step.py",)) and not (where / "step._stage-1.py311.nbi").exists()

@@ -208,7 +208,7 @@ def test_tiago_reduced_model(tiago):
 # ------------------------------------------------------------------ compiled path
 @pytest.mark.parametrize("name", ["diff", "omni", "omni_body", "tiago"])
 def test_compiled_path_equals_the_generic_numpy_path(robots, name):
-    """The kernels of mmdyn.reduction.fast reproduce the plain numpy projection (≤ 1e-12)."""
+    """The kernels of mmdyn.fast reproduce the plain numpy projection (≤ 1e-12)."""
     from mmdyn.reduction import ReducedDynamics
 
     robot = robots[name]

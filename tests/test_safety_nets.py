@@ -17,10 +17,10 @@ import pytest
 
 from mmdyn.control import DiffGains, OmniComputedTorque, OmniGains
 from mmdyn.exceptions import SimulationDivergedError
+from mmdyn.fast import FastZOHStep
 from mmdyn.reduction import ReducedDynamics
 from mmdyn.reproduce.metrics import diff_metrics, omni_metrics, torque_metrics
 from mmdyn.simulation import DivergenceMonitor, StateRate, TreeCoordinates, ZOHStep, simulate
-from mmdyn.simulation.fast import FastZOHStep
 from mmdyn.trajectories import omni_paper_reference
 
 
@@ -88,9 +88,9 @@ def test_each_divergence_check_fires(omni, omni_start, compiled):
     cases.append((drift, "loop-closure drift"))
     for s, what in cases:
         if compiled:
-            from mmdyn.simulation.monitor import _problem
+            from mmdyn.fast import problem
 
-            code = _problem(s, coords.nx, mon.packed)
+            code = problem(s, coords.nx, mon.packed)
             assert code == {"non-finite state": 1, "loop-closure drift": 3}.get(what, 2)
             with pytest.raises(SimulationDivergedError) as err:
                 mon.check_after(1.0, 3, s, code)

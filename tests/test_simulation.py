@@ -201,8 +201,8 @@ def test_progress_bar_can_be_shown(diff, capsys):
 
 def test_the_fast_step_runs_the_monitors_checks(omni, omni_start):
     """The step's last kernel reads the monitor's packed checks: drift and speed are caught there."""
+    from mmdyn.fast import FastZOHStep
     from mmdyn.simulation import DivergenceMonitor
-    from mmdyn.simulation.fast import FastZOHStep
 
     coords = TreeCoordinates(omni)
     mon = DivergenceMonitor(omni, coords, drift_tol=1e-4, max_speed=50.0)
@@ -227,7 +227,7 @@ def test_the_fast_step_runs_the_monitors_checks(omni, omni_start):
 
 
 def test_the_fast_step_names_wrong_sizes(diff):
-    from mmdyn.simulation.fast import FastZOHStep
+    from mmdyn.fast import FastZOHStep
 
     step = FastZOHStep(diff, 0.001)
     n = step.nx + diff.n_eta

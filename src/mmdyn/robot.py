@@ -34,6 +34,7 @@ import pinocchio as pin
 from .description import CouplingSpec, Description, build_model, describe
 from .dynamics import FullTerms, check_configuration, full_terms
 from .exceptions import BaseDetectionError, DimensionError, JointNotFoundError, MmdynError, NumericOverflowError
+from .fast import Compiled
 from .reduction import (
     DifferentialDrive,
     JointIdentity,
@@ -757,6 +758,12 @@ class MobileManipulator:
                 f"robot's reduced velocities are below about 1e3: check the state",
                 quantity="eta", name=name, value=value)
         return terms
+
+    @property
+    def compiled(self) -> Compiled | None:
+        """The compiled reduced dynamics (:func:`mmdyn.fast.compile`), or None: the numpy path
+        (no numba, or a velocity map not of the form S₀ R_b(θ))."""
+        return self.dynamics.fast
 
     def eta_dot(self, q, eta, tau) -> np.ndarray:
         """Forward dynamics η̇ = D̄⁻¹(P τ - C̄η - Ḡ); τ in ``actuator_names`` order.

@@ -33,6 +33,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from ..exceptions import DimensionError, GainError, MmdynError
+from ..fast import compiled_of
 
 __all__ = ["Model", "Controller", "computed_torque", "check_gains", "coordinate_indices"]
 
@@ -49,7 +50,7 @@ def computed_torque(model: Model, q: np.ndarray, eta: np.ndarray, a: np.ndarray)
     Raises :class:`MmdynError` if P cannot realise every reduced acceleration (rank < n_η:
     an under-actuated robot, for which computed torque is undefined).
     """
-    fast = getattr(getattr(model, "dynamics", None), "fast", None)
+    fast = compiled_of(model)
     if fast is not None and fast.square:  # the robot itself: compiled, memoised
         return fast.computed_torque(q, eta, np.asarray(a, dtype=float))
     red = model.reduced(q, eta, coriolis_matrix=False)
@@ -183,14 +184,14 @@ class Controller(ABC):
     def compiled(self):
         """``(law, reference tables, pf, pi, lo, hi, model)`` for the compiled closed loop, or None.
 
-        Available when the law is compiled, :meth:`prepare` has tabulated the reference and
-        the controller's model has a compiled reduction with a square, invertible input
-        map (computed torque in a kernel); ``model`` is that model (the loop checks that it
-        fits the plant).  ``lo``/``hi``: saturation bounds (±inf without limits).
+        Available when the law is compiled and :meth:`prepare` has tabulated the reference;
+        ``model`` is the controller's model.  Whether the loop then runs compiled (the law known
+        to it, the model compiled with a square, invertible input map and fitting the plant) is
+        decided by :func:`mmdyn.fast.closed_loop`.  ``lo``/``hi``: saturation bounds (±inf
+        without limits).
         """
-        fast = getattr(getattr(self.model, "dynamics", None), "fast", None)
         table = getattr(self, "_table", None)
-        if self.law_kernel is None or table is None or fast is None or not fast.square:
+        if self.law_kernel is None or table is None:
             return None
         lim = np.full(self.nu, np.inf) if self.limits is None else self.limits
         tables = tuple(np.ascontiguousarray(getattr(table[0], f)) for f in self.law_fields)

@@ -20,12 +20,11 @@ Stability conditions (30)-(31) along a run: :func:`stability_conditions`.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..reduction.fast import kernel
+from ..fast import diff_law
 from ..trajectories.sample import wrap_angle
 from .base import Controller, check_gains, computed_torque
 
@@ -69,36 +68,6 @@ PAPER_DIFF_GAINS = {
 def _sinc(x):
     """sin(x)/x with sinc(0) = 1."""
     return np.sinc(np.asarray(x, dtype=float) / np.pi)
-
-
-@kernel
-def _law(q, eta, rq, reta, retad, pf, pi, out):
-    """The law (14)-(18)'s reduced acceleration into ``out`` (see DiffLeaderFollower).
-
-    ``rq, reta, retad`` = q_d, η_d, η̇_d; ``pf`` = [k_p1..k_p4, k1..k5]; ``pi`` = [q index of
-    each of the 5 coordinates, continuous? (5)].  ξ = [x, y, θ, φ1, φ2] from the Pinocchio
-    ``q``; e (12), e_r = R(θ)ᵀ e (13), the heading error wrapped to (-π, π];
-    u1 = k1 e_rx, u2 = k2 v_d sinc(e_θ) e_ry + k3 e_θ.
-    """
-    kp, k = pf[:4], pf[4:9]
-    idx, cont = pi[:5], pi[5:10]
-    th = math.atan2(q[3], q[2])
-    c, s = math.cos(th), math.sin(th)
-    ex, ey = rq[0] - q[0], rq[1] - q[1]
-    eth = math.pi - (math.pi - (rq[2] - th)) % (2.0 * math.pi)
-    erx, ery = c * ex + s * ey, -s * ex + c * ey
-    sinc = math.sin(eth) / eth if eth != 0.0 else 1.0
-    i1, i2 = idx[3], idx[4]
-    phi1 = math.atan2(q[i1 + 1], q[i1]) if cont[3] != 0 else q[i1]
-    phi2 = math.atan2(q[i2 + 1], q[i2]) if cont[4] != 0 else q[i2]
-    u0 = k[0] * erx
-    u1 = k[1] * reta[0] * sinc * ery + k[2] * eth
-    u2 = k[3] * (rq[3] - phi1)
-    u3 = k[4] * (rq[4] - phi2)
-    out[0] = retad[0] + kp[0] * (reta[0] - eta[0]) + u0
-    out[1] = retad[1] + kp[1] * (reta[1] - eta[1]) + u1
-    out[2] = retad[2] + kp[2] * (reta[2] - eta[2]) + u2
-    out[3] = retad[3] + kp[3] * (reta[3] - eta[3]) + u3
 
 
 def leader_follower_errors(xi, eta, ref) -> dict[str, np.ndarray]:
@@ -152,9 +121,9 @@ class DiffLeaderFollower(Controller):
     def errors(self, t, q, eta):
         return leader_follower_errors(self.robot.coordinates(q, check=False), eta, self.ref(t))
 
-    #: the law, compiled: ``_law(q, η, q_d, η_d, η̇_d, pf, pi, out)``; its errors are those of
+    #: the law, compiled: ``diff_law(q, η, q_d, η_d, η̇_d, pf, pi, out)``; its errors are those of
     #: :func:`leader_follower_errors` (a test checks they agree)
-    law_kernel = staticmethod(_law)
+    law_kernel = staticmethod(diff_law)
     law_fields = ("q", "eta", "eta_dot")
 
     def command(self, t, q, eta):

@@ -23,56 +23,16 @@ Gains (Table I): ``k_p = 1.5791``, ``k_d = 2.5133`` for every coordinate:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..reduction.fast import kernel
+from ..fast import omni_law
 from ..trajectories.sample import wrap_angle
 from .base import Controller, check_gains, computed_torque
 
 __all__ = ["OmniGains", "OmniComputedTorque", "closed_loop_matrix"]
 
-
-@kernel
-def _law(q, eta, rq, rqd, rqdd, pf, pi, out):
-    """v_ξ = ξ̈_d + K_p e + K_d ė into ``out`` (robot's η coordinates).
-
-    ``rq, rqd, rqdd`` = ξ_d, ξ̇_d, ξ̈_d; ``pf`` = [k_p (n), k_d (n)]; ``pi`` = [body frame?,
-    q index of each coordinate (n), continuous? (n)].  ξ = [x, y, θ, joints] is read from the
-    Pinocchio ``q`` (continuous joints from their cos/sin); ė uses world-frame rates ξ̇
-    (η itself, or R(θ) η_b for body-frame η); the heading error is wrapped to (-π, π].  For
-    body-frame η the result is a_b = R(θ)ᵀ v_ξ,b + θ̇ (dR(θ)ᵀ/dθ) ξ̇_b.
-    """
-    n = out.shape[0]
-    body = pi[0] != 0
-    idx, cont = pi[1 : 1 + n], pi[1 + n : 1 + 2 * n]
-    kp, kd = pf[:n], pf[n : 2 * n]
-    th = math.atan2(q[3], q[2])
-    c, s = math.cos(th), math.sin(th)
-    xd0, xd1 = eta[0], eta[1]
-    if body:
-        xd0, xd1 = c * eta[0] - s * eta[1], s * eta[0] + c * eta[1]
-    for i in range(out.shape[0]):
-        if i == 0:
-            xi, xid = q[0], xd0
-        elif i == 1:
-            xi, xid = q[1], xd1
-        elif i == 2:
-            xi, xid = th, eta[2]
-        elif cont[i] != 0:
-            xi, xid = math.atan2(q[idx[i] + 1], q[idx[i]]), eta[i]
-        else:
-            xi, xid = q[idx[i]], eta[i]
-        e = rq[i] - xi
-        if i == 2:
-            e = math.pi - (math.pi - e) % (2.0 * math.pi)
-        out[i] = rqdd[i] + kp[i] * e + kd[i] * (rqd[i] - xid)
-    if body:
-        v0, v1, w = out[0], out[1], eta[2]
-        out[0] = c * v0 + s * v1 + w * (-s * xd0 + c * xd1)
-        out[1] = -s * v0 + c * v1 - w * (c * xd0 + s * xd1)
 
 #: Table I's gains.
 PAPER_KP = 1.5791
@@ -144,8 +104,8 @@ class OmniComputedTorque(Controller):
         e[2] = wrap_angle(e[2])
         return {"e": e, "edot": ref.qdot - self.world_rates(xi, eta)}
 
-    #: the law, compiled: ``_law(q, η, ξ_d, ξ̇_d, ξ̈_d, pf, pi, out)`` (see Controller.acceleration)
-    law_kernel = staticmethod(_law)
+    #: the law, compiled: ``omni_law(q, η, ξ_d, ξ̇_d, ξ̈_d, pf, pi, out)`` (see Controller.acceleration)
+    law_kernel = staticmethod(omni_law)
     law_fields = ("q", "qdot", "qddot")
 
     def command(self, t, q, eta):

@@ -23,15 +23,15 @@ from pathlib import Path
 
 __all__ = ["KERNEL_MODULES", "compiled_on_disk", "ensure_fresh", "refresh"]
 
-#: The modules (relative to the package) that define mmdyn kernels (``@kernel``).
-#: ``tests/test_perf.py`` checks that this list names every one of them.
+#: The modules (relative to :mod:`mmdyn.fast`, the only package with kernels) that define
+#: mmdyn kernels (``@kernel``).  ``tests/test_perf.py`` checks that this list names every one.
 KERNEL_MODULES = (
-    "reduction/fast.py",
-    "simulation/fast.py",
-    "simulation/closed_loop.py",
-    "simulation/monitor.py",
-    "control/omni.py",
-    "control/diff.py",
+    "checks.py",
+    "laws.py",
+    "layout.py",
+    "loop.py",
+    "reduced.py",
+    "step.py",
 )
 
 _STAMP = "mmdyn-kernels.sha256"
@@ -79,7 +79,7 @@ def refresh(root: Path, modules=KERNEL_MODULES) -> bool:
 
 
 def ensure_fresh() -> None:
-    """:func:`refresh` mmdyn's own package folder, once per process."""
+    """:func:`refresh` the folder of :mod:`mmdyn.fast`, once per process."""
     global _checked
     if not _checked:
         _checked = True
@@ -87,7 +87,7 @@ def ensure_fresh() -> None:
 
 
 def compiled_on_disk(root: Path | None = None) -> bool:
-    """Whether the simulation step's kernels are cached under package folder ``root``
-    (default: mmdyn's own); False means the first simulation compiles them (about 10 s)."""
+    """Whether the simulation step's kernels are cached under kernel folder ``root``
+    (default: :mod:`mmdyn.fast`'s own); False means the first simulation compiles them (about 10 s)."""
     root = Path(__file__).resolve().parent if root is None else Path(root)
-    return any(any(d.glob("fast.*.nbi")) for d in cache_dirs(root / "simulation" / "fast.py"))
+    return any(any(d.glob("step.*.nbi")) for d in cache_dirs(root / "step.py"))

@@ -12,21 +12,17 @@ unless an omni base uses world-frame velocities; ``η_b = R_b η``).  Then, with
 
     D_0\, y = S_0^T B\,\tau - h_0, \qquad \dot\eta = R_b^T y,
 
-which is the same projection as :class:`~.reduced.ReducedDynamics` (``D̄ = R_bᵀ D₀ R_b``,
+which is the same projection as :class:`mmdyn.reduction.ReducedDynamics` (``D̄ = R_bᵀ D₀ R_b``,
 ``C̄η + Ḡ = R_bᵀ h₀``, ``P = R_bᵀ P₀`` with ``P₀ = S₀ᵀ B``), rearranged so that the
 rotation touches two numbers.  Computed torque inverts it:
 ``τ = P₀⁻¹ (D₀ R_b a + h₀)`` gives ``η̇ = a``.
 
-Per evaluation: one ``crba``, one ``rnea`` and a compiled kernel (numba).  A call into a
-compiled function costs about 50 ns per array argument, so the kernels take a **packed
-layout**: one int64 array ``ints`` (sizes, the rotation's indices, the tree-coordinate
-indices of :class:`~mmdyn.simulation.TreeCoordinates`, ``S₀`` in compressed columns) and
-one float64 array ``fl`` (``S₀``'s values, ``P₀``, ``P₀⁻¹``); see :class:`Layout`.  Inside a
-kernel, a view (slice) costs ~10 ns of reference counting unless the compiler inlines it,
-and a reshape more: the kernels index ``ints`` at offsets (:func:`_offsets`), take their
-matrices as blocks of rows of one 2-D work buffer (:func:`_work_views`) and make their
-views once, at the top, in inlined helpers.  ``tests/test_perf.py`` checks every path
-against the straightforward numpy one.
+Per evaluation: one ``crba``, one ``rnea`` and a compiled kernel (numba), on the packed
+layout of :mod:`.layout`.  ``tests/test_perf.py`` checks every path against the
+straightforward numpy one.
+
+:func:`compile` is the one place that decides whether a reduced model runs compiled: it
+returns a :class:`Compiled` or None (no numba, or a velocity map not of the form S₀ R_b(θ)).
 
 The last evaluation is memoised: a computed-torque controller and the first RK4 stage at
 the same ``(q, η)`` share one ``crba`` and one ``rnea``.
@@ -38,68 +34,24 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import MmdynError
-from ..kernel_cache import ensure_fresh
+from .kernel import HAVE_NUMBA, kernel
+from .layout import Head, Layout, _offsets, _solver_views, tree_indices
 
-__all__ = ["HAVE_NUMBA", "FastReduced", "Layout", "fast_form", "kernel"]
-
-try:  # numba is an extra (mmdyn[fast]); without it ReducedDynamics takes its numpy path
-    from numba import njit
-
-    HAVE_NUMBA = True
-except ImportError:  # the core install: the kernels stay plain (uncalled) Python functions
-    HAVE_NUMBA = False
-
-    def njit(*args, **kwargs):  # type: ignore[no-redef]
-        return (lambda f: f) if not args or not callable(args[0]) else args[0]
-
-
-def kernel(fn=None, *, inline: bool = False):
-    """Compile ``fn`` as one of mmdyn's kernels: cached next to the package (a fresh install
-    compiles on first use), and numpy's error model (no Python-style zero-division checks:
-    a zero pivot is tested explicitly where it matters, the rest propagates inf/NaN, which the
-    divergence checks catch).  ``inline=True`` (``@kernel(inline=True)``): inlined into its
-    callers at compile time — for the small helpers that make views, whose results would
-    otherwise cost reference counting at every call.  Every module that uses it must be
-    listed in :data:`mmdyn.kernel_cache.KERNEL_MODULES` (a test checks)."""
-    if fn is None:
-        return lambda f: kernel(f, inline=inline)
-    ensure_fresh()  # numba's cache does not notice a changed kernel in another module
-    return njit(cache=True, error_model="numpy", inline="always" if inline else "never")(fn)
-
-
-# header of the packed int layout
-_NX, _NQ, _NV, _M, _NU, _IX, _IY, _IT, _IC, _N1, _N2, _NNZ, _HEAD = range(13)
-
-
-@kernel(inline=True)
-def _offsets(ints):
-    """Where the packed int layout's arrays start: (iq1, jx1, iq2, jx2, ptr, rows).
-
-    The kernels index ``ints`` at these offsets directly: a view (slice) costs ~10 ns in a
-    compiled function (reference counting), more than the loops it would serve here.
-    """
-    n1, n2, m = ints[_N1], ints[_N2], ints[_M]
-    o_iq1 = _HEAD
-    o_jx1 = o_iq1 + n1
-    o_iq2 = o_jx1 + n1
-    o_jx2 = o_iq2 + n2
-    o_ptr = o_jx2 + n2
-    o_rows = o_ptr + m + 1
-    return o_iq1, o_jx1, o_iq2, o_jx2, o_ptr, o_rows
+__all__ = ["Compiled", "compile"]
 
 
 @kernel
 def _velocities(eta, q, ints, fl, v, a):
     """v = S₀ R_b η and a = Ṡη = S₀ Ṙ_b η."""
     o_ptr, o_rows = _offsets(ints)[4:]
-    ix, iy, it = ints[_IX], ints[_IY], ints[_IT]
+    ix, iy, it = ints[Head.IX], ints[Head.IY], ints[Head.IT]
     cb, sb = 1.0, 0.0
     if ix >= 0:
-        cb, sb = q[ints[_IC]], q[ints[_IC] + 1]
+        cb, sb = q[ints[Head.IC]], q[ints[Head.IC] + 1]
     for r in range(v.shape[0]):
         v[r] = 0.0
         a[r] = 0.0
-    for j in range(ints[_M]):
+    for j in range(ints[Head.M]):
         e = eta[j]
         d = 0.0
         if j == ix:
@@ -123,7 +75,7 @@ def _project(M, hfull, ints, fl, D, h, T):
     over contiguous memory), then ``D₀ = T S₀`` (upper triangle, mirrored).
     """
     o_ptr, o_rows = _offsets(ints)[4:]
-    m, nv = ints[_M], ints[_NV]
+    m, nv = ints[Head.M], ints[Head.NV]
     for j in range(m):
         for c in range(nv):
             T[j, c] = 0.0
@@ -177,26 +129,11 @@ def _cholesky_solve(D, rhs, L, out):
     return True
 
 
-def work_shape(m: int, nv: int) -> tuple[int, int]:
-    """Shape of the solver's float work buffer (see :func:`_work_views`)."""
-    return 3 * m + 2, max(m, nv)
-
-
-@kernel(inline=True)
-def _work_views(ints, w):
-    """(D, h, L, rhs, T) views of the solver's work buffer ``w`` (2-D, :func:`work_shape`):
-    D₀ and h₀ of the last projection, the Cholesky factor, a right-hand side and the m × nv
-    scratch T = S₀ᵀ M.  Blocks of whole rows (m × the buffer's width, of which the first m,
-    or nv for T, are used): views without a reshape, and C-contiguous for the compiler."""
-    m = ints[_M]
-    return w[:m], w[3 * m, :m], w[m : 2 * m], w[3 * m + 1, :m], w[2 * m : 3 * m]
-
-
 @kernel
 def _solve_projected(tau, q, ints, fl, D, h, L, rhs, out):
     """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``, from a projection (:func:`_project`);
     False if D₀ is not positive definite."""
-    m, nu, nnz = ints[_M], ints[_NU], ints[_NNZ]
+    m, nu, nnz = ints[Head.M], ints[Head.NU], ints[Head.NNZ]
     for i in range(m):
         acc = -h[i]
         for k in range(nu):
@@ -204,9 +141,9 @@ def _solve_projected(tau, q, ints, fl, D, h, L, rhs, out):
         rhs[i] = acc
     if not _cholesky_solve(D, rhs, L, out):
         return False
-    ix, iy = ints[_IX], ints[_IY]
+    ix, iy = ints[Head.IX], ints[Head.IY]
     if ix >= 0:
-        c, s = q[ints[_IC]], q[ints[_IC] + 1]
+        c, s = q[ints[Head.IC]], q[ints[Head.IC] + 1]
         yx, yy = out[ix], out[iy]
         out[ix] = c * yx - s * yy
         out[iy] = s * yx + c * yy
@@ -216,7 +153,7 @@ def _solve_projected(tau, q, ints, fl, D, h, L, rhs, out):
 @kernel
 def _eta_dot(M, hfull, tau, q, ints, fl, w, out):
     """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``; False if D₀ is not positive definite."""
-    D, h, L, rhs, T = _work_views(ints, w)
+    D, h, L, rhs, T = _solver_views(ints, w)
     _project(M, hfull, ints, fl, D, h, T)
     return _solve_projected(tau, q, ints, fl, D, h, L, rhs, out)
 
@@ -225,13 +162,13 @@ def _eta_dot(M, hfull, tau, q, ints, fl, w, out):
 def _torque_projected(acc, q, ints, fl, D, h, L, rhs, tau):
     """τ = P₀⁻¹ (D₀ R_b a + h₀) from a projection (needs a square, invertible P₀: ``fl``
     holds P₀⁻¹).  Uses ``L`` and ``rhs`` as scratch; leaves D₀, h₀ as they were."""
-    m, nu, nnz = ints[_M], ints[_NU], ints[_NNZ]
-    ix, iy = ints[_IX], ints[_IY]
+    m, nu, nnz = ints[Head.M], ints[Head.NU], ints[Head.NNZ]
+    ix, iy = ints[Head.IX], ints[Head.IY]
     ab = rhs  # R_b a
     for i in range(m):
         ab[i] = acc[i]
     if ix >= 0:
-        c, s = q[ints[_IC]], q[ints[_IC] + 1]
+        c, s = q[ints[Head.IC]], q[ints[Head.IC] + 1]
         ab[ix] = c * acc[ix] + s * acc[iy]
         ab[iy] = -s * acc[ix] + c * acc[iy]
     r = L[0]  # D₀ R_b a + h₀ (L is free until the next Cholesky)
@@ -251,79 +188,73 @@ def _torque_projected(acc, q, ints, fl, D, h, L, rhs, tau):
 @kernel
 def _computed_torque(M, hfull, acc, q, ints, fl, w, tau):
     """τ = P₀⁻¹ (D₀ R_b a + h₀) (needs a square, invertible P₀: ``fl`` holds P₀⁻¹)."""
-    D, h, L, rhs, T = _work_views(ints, w)
+    D, h, L, rhs, T = _solver_views(ints, w)
     _project(M, hfull, ints, fl, D, h, T)
     _torque_projected(acc, q, ints, fl, D, h, L, rhs, tau)
 
 
-def fast_form(reduction):
-    """``(S0, rot)`` if ``S(q) = S0 R_b(θ)`` (see the module doc), else None.
+def compile(model: pin.Model, form, B: np.ndarray) -> Compiled | None:
+    """The compiled reduced dynamics of ``model`` with actuator map ``B`` (nv × nu), or None.
 
-    ``rot`` is ``(ix, iy, itheta, cos_q_index)`` for world-frame omni bases, or None.
+    ``form``: ``(S0, rot)`` when the velocity map is ``S(q) = S0 R_b(θ)`` (see the module
+    doc; ``rot`` = ``(ix, iy, itheta, cos_q_index)`` of a world-frame base, or None), else
+    None.  None is returned without numba (the ``mmdyn[fast]`` extra) or without a form:
+    the caller then takes its numpy path.  This is the only place that decides.
     """
-    from .wheels import OmniDrive
-
-    rot = None
-    for m in reduction.maps:
-        if m.constant:
-            continue
-        if isinstance(m, OmniDrive) and m.frame == "world" and rot is None:
-            cols = reduction.eta_slice(m)
-            rot = (int(cols[0]), int(cols[1]), int(cols[2]), int(m._c))
-        else:
-            return None
-    S0 = np.zeros((reduction.nv, reduction.n_eta))
-    for m, cols in zip(reduction.maps, reduction._eta_idx):
-        block = m.S(None) if m.constant else np.vstack([np.eye(3), m._W])
-        S0[np.ix_(m.v_idx, cols)] = block
-    return S0, rot
+    if form is None or not HAVE_NUMBA:
+        return None
+    S0, rot = form
+    return Compiled(model, np.asarray(S0, dtype=float), rot, B)
 
 
-class Layout:
-    """The packed arrays the kernels read (see the module docstring).
+class Compiled:
+    """Compiled evaluation of the reduced model for a velocity map of the form S₀ R_b(θ).
 
-    ``tree`` (optional): the 1-DOF joints' configuration indices as
-    ``(iq1, jx1, iq2, jx2)`` — bounded joints (one q entry) and continuous ones (cos, sin)
-    with their tree-coordinate indices — for the simulation prelude.
+    Built by :func:`compile`.  Attributes: ``S0`` (nv × n_η), ``rot`` (see :func:`compile`),
+    ``B``, ``P0 = S0ᵀ B``, ``square`` (P₀ square and invertible: computed torque in a kernel),
+    ``layout`` (:class:`~.layout.Layout`), ``tree`` (:func:`~.layout.tree_indices`, or None).
     """
 
-    def __init__(self, model: pin.Model, S0: np.ndarray, rot, B: np.ndarray, tree=None):
-        m = S0.shape[1]
-        nu = B.shape[1]
-        cols = [np.flatnonzero(S0[:, j]) for j in range(m)]
-        ptr = np.concatenate([[0], np.cumsum([len(c) for c in cols])]).astype(np.int64)
-        rows = np.concatenate(cols).astype(np.int64)
-        vals = np.concatenate([S0[c, j] for j, c in enumerate(cols)])
-        iq1, jx1, iq2, jx2 = tree if tree is not None else (np.zeros(0, int),) * 4
-        ix, iy, it, ic = rot if rot is not None else (-1, -1, -1, 0)
-        head = [model.nv, model.nq, model.nv, m, nu, ix, iy, it, ic, len(iq1), len(iq2), len(rows)]
-        self.ints = np.concatenate([head, iq1, jx1, iq2, jx2, ptr, rows]).astype(np.int64)
-        P0 = np.ascontiguousarray(S0.T @ B)
-        self.square = P0.shape[0] == P0.shape[1] and np.linalg.matrix_rank(P0) == m
-        P0inv = np.linalg.inv(P0) if self.square else np.zeros((nu, m))
-        self.fl = np.concatenate([vals, P0.ravel(), P0inv.ravel()])
-        self.P0 = P0
-        self.work = np.zeros(work_shape(m, model.nv))
-
-
-class FastReduced:
-    """Compiled evaluation of the reduced model for reductions of the form S₀ R_b(θ)."""
-
-    def __init__(self, model: pin.Model, reduction, B: np.ndarray):
-        form = fast_form(reduction)
-        if form is None:
-            raise MmdynError("this reduction has a velocity map that is not of the form S0·R_b(θ)")
-        self.S0, self.rot = form
+    def __init__(self, model: pin.Model, S0: np.ndarray, rot, B: np.ndarray):
+        self.S0, self.rot = S0, rot
         self.model, self.data = model, model.createData()
         self.B = np.asarray(B, dtype=float)
         self.layout = Layout(model, self.S0, self.rot, self.B)
         self.P0 = self.layout.P0
         self.n_eta = self.S0.shape[1]
+        self.nq, self.nu = model.nq, self.B.shape[1]
+        self.tree = tree_indices(model)
+        self._structure: tuple[np.ndarray, np.ndarray] | None = None
         self._v, self._a = np.zeros(model.nv), np.zeros(model.nv)
         self._key: tuple[bytes, bytes] | None = None  # (q bytes, η bytes) of the memoised evaluation
         self._M = self._hfull = None
         self.square = self.layout.square
         self._tau = np.zeros(self.B.shape[1])
+
+    # -------------------------------------------------------------- structure
+    def step_layout(self) -> Layout:
+        """The layout with the tree coordinates, for the simulation step (needs ``tree``)."""
+        if self.tree is None:
+            raise MmdynError("this model has a joint that is not 1-DOF after the planar root: no tree coordinates")
+        return Layout(self.model, self.S0, self.rot, self.B, tree=self.tree)
+
+    def same_structure(self, other: Compiled | None) -> bool:
+        """Whether ``other`` differs from this one at most in masses and inertias (same sizes,
+        tree coordinates, velocity map, base rotation and actuators): then one's compiled step
+        and kernels serve the other.  False for None or a model without tree coordinates."""
+        if other is self:
+            return True
+        if other is None or self.tree is None or other.tree is None:
+            return False
+        sa, sb = self._packed(), other._packed()
+        return (sa[0].shape == sb[0].shape and sa[1].shape == sb[1].shape
+                and bool(np.array_equal(sa[0], sb[0])) and bool(np.array_equal(sa[1], sb[1])))  # fmt: skip
+
+    def _packed(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._structure is None:
+            lay = self.step_layout()
+            self._structure = lay.ints, lay.fl
+        return self._structure
 
     # -------------------------------------------------------------- evaluation
     def evaluate(self, q, eta):
@@ -337,11 +268,6 @@ class FastReduced:
         self._hfull = pin.rnea(self.model, self.data, q, v, a)
         self._key = key
         return self._M, self._hfull, v, a
-
-    def remember(self, q, eta, M, hfull, v, a) -> None:
-        """Memoise an evaluation made elsewhere (the simulation's first RK4 stage)."""
-        self._key = (q.tobytes(), eta.tobytes())
-        self._M, self._hfull, self._v, self._a = M, hfull, v, a
 
     def rotation(self, q) -> np.ndarray | None:
         """R_b(θ) (n_eta × n_eta), or None when there is no world-frame base column."""
@@ -357,7 +283,7 @@ class FastReduced:
         """``(M, D̄, C̄η + Ḡ, P, S, v, Ṡη)`` in the robot's coordinates (no input checks)."""
         M, hfull, v, a = self.evaluate(q, eta)
         v, a = v.copy(), a.copy()
-        D, h, _, _, T = _work_views(self.layout.ints, np.empty_like(self.layout.work))
+        D, h, _, _, T = _solver_views(self.layout.ints, np.empty_like(self.layout.work))
         _project(M, hfull, self.layout.ints, self.layout.fl, D, h, T)
         D = D[:, : self.n_eta].copy()
         Rb = self.rotation(q)

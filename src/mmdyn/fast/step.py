@@ -1,8 +1,8 @@
 r"""The fast simulation step: RK4 with zero-order hold, fused around Pinocchio's calls.
 
-Same physics as :class:`~.step.ZOHStep` over :class:`~.step.StateRate` with the robot as
+Same physics as :class:`mmdyn.simulation.ZOHStep` over :class:`mmdyn.simulation.StateRate` with the robot as
 its own plant — ``ẋ = W(θ) S(q) η``, ``η̇ = D̄⁻¹(Pτ - C̄η - Ḡ)`` from
-:mod:`mmdyn.reduction.fast` — but each RK4 stage is three calls:
+:mod:`.reduced` — but each RK4 stage is three calls:
 
 ``pinocchio.crba``, ``pinocchio.rnea(q, v, Ṡη)`` and one compiled kernel (:func:`_stage`)
 that solves the stage's ``η̇`` (projection + Cholesky) and prepares the next stage: its
@@ -14,14 +14,16 @@ Everything the kernels read and write lives in **one 2-D work buffer**, a row ea
 compiled call costs about 50 ns per array argument, a reshape inside it more): the state
 ``s``, the held ``τ``, the stage rates ``k₁…k₄``, the stage's ``y``, ``q``, ``v``, ``Ṡη``, the
 constants ``[dt/2, dt]``, the packed divergence checks, the layout's floats, a control
-law's acceleration, then the solver's rows (:data:`_ROW_S` …, :func:`_views`).  Pinocchio reads ``q``, ``v``,
-``Ṡη`` from their rows in place.  A stage kernel takes ``(M, rnea, i, ints, W)``.
+law's acceleration, then the solver's rows (:class:`~.layout.Row`, :func:`~.layout._step_views`).
+Pinocchio reads ``q``, ``v``, ``Ṡη`` from their rows in place.  A stage kernel takes ``(M, rnea, i, ints, W)``.
 
 The first stage is at the step's start state, where the controller has just evaluated
 the same ``crba``/``rnea`` (computed torque): that evaluation is shared through the
-memo of :class:`~mmdyn.reduction.fast.FastReduced`, provided the controller was given
+memo of :class:`~.reduced.Compiled`, provided the controller was given
 ``q = step.q_of(s)`` (the runner does this).  Results equal the reference path
-(:class:`~.step.ZOHStep`) to rounding; tests check ≤ 1e-12.
+(:class:`mmdyn.simulation.ZOHStep`) to rounding; tests check ≤ 1e-12.
+
+:func:`step_for` is the one place that decides whether a run gets this step.
 """
 
 from __future__ import annotations
@@ -30,56 +32,12 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import MmdynError
-from ..reduction.fast import (
-    _M,
-    _N1,
-    _N2,
-    _NQ,
-    _NU,
-    _NV,
-    _NX,
-    Layout,
-    _offsets,
-    _project,
-    _solve_projected,
-    _velocities,
-    _work_views,
-    kernel,
-)
-from .coordinates import TreeCoordinates
-from .monitor import _NO_CHECKS, _problem
+from .checks import NO_CHECKS, problem
+from .kernel import kernel
+from .layout import Head, Row, _offsets, _solver_views, _step_views, step_shape
+from .reduced import Compiled, _project, _solve_projected, _velocities
 
-__all__ = ["FastZOHStep", "fast_step_for", "same_structure"]
-
-
-#: Rows of the step's work buffer (2-D, :func:`work_shape`): the state, the held torque,
-#: the four stage rates, the stage's state and its Pinocchio inputs, the constants
-#: ``[dt/2, dt]``, the packed divergence checks (:func:`~.monitor._problem`), the layout's
-#: floats ``fl``, a control law's reduced acceleration (the compiled closed loop's); the
-#: solver's rows follow.
-_ROW_S, _ROW_TAU, _ROW_K, _ROW_Y, _ROW_Q, _ROW_V, _ROW_A, _ROW_DT, _ROW_MON, _ROW_FL, _ROW_ACC, _ROW_SOLVER = (
-    0, 1, 2, 6, 7, 8, 9, 10, 11, 12, 13, 14)  # fmt: skip
-
-
-@kernel(inline=True)
-def _views(ints, W):
-    """(s, τ, K, y, q, v, a, fl, solver work): the views of the step's work buffer ``W``
-    (one row each, K four whole rows of which the first n = nx + n_eta entries are used, the
-    solver's rows whole).  Rows, so no view needs a reshape; whole rows keep the 2-D views
-    C-contiguous, so every caller hands the helpers the same array types (one compiled
-    version each, not one per layout)."""
-    nq, nv, nu = ints[_NQ], ints[_NV], ints[_NU]
-    n = ints[_NX] + ints[_M]
-    return (W[_ROW_S, :n], W[_ROW_TAU, :nu], W[_ROW_K : _ROW_K + 4], W[_ROW_Y, :n], W[_ROW_Q, :nq],
-            W[_ROW_V, :nv], W[_ROW_A, :nv], W[_ROW_FL], W[_ROW_SOLVER:])  # fmt: skip
-
-
-def work_shape(ints: np.ndarray, fl: np.ndarray, solver: tuple[int, int], mon: int) -> tuple[int, int]:
-    """Shape of the work buffer of :func:`_views` (``solver``: the solver work's shape,
-    ``mon``: the packed checks' length)."""
-    n = int(ints[_NX] + ints[_M])
-    width = max(n, int(ints[_NQ]), int(ints[_NV]), int(ints[_NU]), solver[1], 2, mon, fl.shape[0])
-    return _ROW_SOLVER + solver[0], width
+__all__ = ["FastZOHStep", "as_step", "compiled_of", "same_structure", "step_for"]
 
 
 @kernel
@@ -90,9 +48,9 @@ def _to_q(y, ints, q):
     q[1] = y[1]
     q[2] = np.cos(y[2])
     q[3] = np.sin(y[2])
-    for m in range(ints[_N1]):
+    for m in range(ints[Head.N1]):
         q[ints[o_iq1 + m]] = y[ints[o_jx1 + m]]
-    for m in range(ints[_N2]):
+    for m in range(ints[Head.N2]):
         th = y[ints[o_jx2 + m]]
         q[ints[o_iq2 + m]] = np.cos(th)
         q[ints[o_iq2 + m] + 1] = np.sin(th)
@@ -102,7 +60,7 @@ def _to_q(y, ints, q):
 def _prelude(s, k_in, c, k_out, y, q, v, a, ints, fl):
     """The stage at ``y = s + c k_in`` (y = s when c = 0): its q = to_q(y), v = S η, a = Ṡη,
     and ``k_out[:nx] = W(θ) v`` (``k_in``, ``k_out``: rows of K)."""
-    nx, n = ints[_NX], s.shape[0]
+    nx, n = ints[Head.NX], s.shape[0]
     if c == 0.0:
         for r in range(n):
             y[r] = s[r]
@@ -120,7 +78,7 @@ def _prelude(s, k_in, c, k_out, y, q, v, a, ints, fl):
 @kernel
 def _prime(s_in, ints, W):
     """s = s_in and the first stage's prelude at it."""
-    s, _, K, y, q, v, a, fl, _ = _views(ints, W)
+    s, _, K, y, q, v, a, fl, _ = _step_views(ints, W)
     s[:] = s_in
     _prelude(s, K[0], 0.0, K[0], y, q, v, a, ints, fl)
 
@@ -131,9 +89,9 @@ def _stage_projected(k_i, c, k_next, ints, W, D, h, L, rhs):
     the prelude of the next stage at ``y = s + c k_i`` into ``k_next``.  False if D̄ is not
     positive definite.  (Rows instead of a stage index: a constant index would make numba
     compile one version per value.)"""
-    s, tau, _, y, q, v, a, fl, _ = _views(ints, W)
-    nx = ints[_NX]
-    if not _solve_projected(tau, q, ints, fl, D, h, L, rhs, k_i[nx : nx + ints[_M]]):
+    s, tau, _, y, q, v, a, fl, _ = _step_views(ints, W)
+    nx = ints[Head.NX]
+    if not _solve_projected(tau, q, ints, fl, D, h, L, rhs, k_i[nx : nx + ints[Head.M]]):
         return False
     _prelude(s, k_i, c, k_next, y, q, v, a, ints, fl)
     return True
@@ -143,10 +101,10 @@ def _stage_projected(k_i, c, k_next, ints, W, D, h, L, rhs):
 def _stage(M, hfull, i, ints, W):
     """:func:`_stage_projected` for stage i (0, 1, 2: c = dt/2, dt/2, dt) from its
     ``crba``/``rnea``."""
-    D, h, L, rhs, T = _work_views(ints, W[_ROW_SOLVER:])
-    _project(M, hfull, ints, W[_ROW_FL], D, h, T)
-    K = W[_ROW_K : _ROW_K + 4]
-    return _stage_projected(K[i], W[_ROW_DT, 1 if i == 2 else 0], K[i + 1], ints, W, D, h, L, rhs)
+    D, h, L, rhs, T = _solver_views(ints, W[Row.SOLVER:])
+    _project(M, hfull, ints, W[Row.FL], D, h, T)
+    K = W[Row.K : Row.K + 4]
+    return _stage_projected(K[i], W[Row.DT, 1 if i == 2 else 0], K[i + 1], ints, W, D, h, L, rhs)
 
 
 @kernel
@@ -154,33 +112,31 @@ def _combine(M, hfull, ints, W):
     """K[3, nx:] = η̇ at the last stage; ``s ← s + dt/6 (k₁ + 2k₂ + 2k₃ + k₄)``; then the
     next step's first prelude at the new ``s`` and its divergence checks.  Returns -1 if D̄
     is not positive definite, else :func:`~.monitor._problem`'s code."""
-    s, tau, K, y, q, v, a, fl, w = _views(ints, W)
-    D, h, L, rhs, T = _work_views(ints, w)
-    nx, dt = ints[_NX], W[_ROW_DT, 1]
+    s, tau, K, y, q, v, a, fl, w = _step_views(ints, W)
+    D, h, L, rhs, T = _solver_views(ints, w)
+    nx, dt = ints[Head.NX], W[Row.DT, 1]
     _project(M, hfull, ints, fl, D, h, T)
-    if not _solve_projected(tau, q, ints, fl, D, h, L, rhs, K[3, nx : nx + ints[_M]]):
+    if not _solve_projected(tau, q, ints, fl, D, h, L, rhs, K[3, nx : nx + ints[Head.M]]):
         return -1
     for j in range(s.shape[0]):
         s[j] += (dt / 6.0) * (K[0, j] + 2.0 * K[1, j] + 2.0 * K[2, j] + K[3, j])
     _prelude(s, K[0], 0.0, K[0], y, q, v, a, ints, fl)
-    return _problem(s, nx, W[_ROW_MON])
+    return problem(s, nx, W[Row.MON])
 
 
 class FastZOHStep:
     """``step(s, tau) -> s_next``: one RK4 step of the robot's own dynamics, τ held."""
 
     def __init__(self, robot, dt: float):
-        fast = robot.dynamics.fast
+        fast = compiled_of(robot)
         if fast is None:
             raise MmdynError("this robot's reduction has no compiled form; use simulation.step.ZOHStep")
         if not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"the step dt must be a positive number of seconds, got {dt!r}")
-        coords = TreeCoordinates(robot)
         self.robot, self.fast, self.dt = robot, fast, float(dt)
         self.model, self.data = robot.model, robot.model.createData()
-        self.nx = coords.nx
-        self.layout = Layout(robot.model, fast.S0, fast.rot, fast.B,
-                             tree=(coords._iq1, coords._jx1, coords._iq2, coords._jx2))  # fmt: skip
+        self.nx = robot.model.nv
+        self.layout = fast.step_layout()
         self.work = None
         self.watch(None)
         self._last = None  # the last state returned; the work buffer then holds its first prelude
@@ -188,17 +144,17 @@ class FastZOHStep:
     def _allocate(self, mon: np.ndarray) -> None:
         """(Re)build the work buffer wide enough for the packed checks ``mon``, keeping its content."""
         ints, fl = self.layout.ints, self.layout.fl
-        shape = work_shape(ints, fl, self.layout.work.shape, mon.shape[0])
+        shape = step_shape(ints, fl, self.layout.work.shape, mon.shape[0])
         if self.work is None or self.work.shape[1] < shape[1]:
             old, self.work = self.work, np.zeros(shape)
             if old is not None:
                 self.work[:, : old.shape[1]] = old
-            self.work[_ROW_DT, :2] = 0.5 * self.dt, self.dt
-            self.work[_ROW_FL, : fl.shape[0]] = fl
+            self.work[Row.DT, :2] = 0.5 * self.dt, self.dt
+            self.work[Row.FL, : fl.shape[0]] = fl
             # persistent views (Pinocchio reads q, v, Ṡη from them in place)
-            self._s, self._tau, _, _, self._q, self._v, self._a, _, _ = _views(ints, self.work)
-        self.work[_ROW_MON] = 0.0
-        self.work[_ROW_MON, : mon.shape[0]] = mon
+            self._s, self._tau, _, _, self._q, self._v, self._a, _, _ = _step_views(ints, self.work)
+        self.work[Row.MON] = 0.0
+        self.work[Row.MON, : mon.shape[0]] = mon
 
     @property
     def state(self) -> np.ndarray:
@@ -220,10 +176,10 @@ class FastZOHStep:
         return s is self._last and bool((s == self._s).all())
 
     def watch(self, monitor) -> None:
-        """Check every new state as :class:`~.monitor.DivergenceMonitor` ``monitor`` does
+        """Check every new state as :class:`mmdyn.simulation.DivergenceMonitor` ``monitor`` does
         (finite, bounded η, loop closure), inside the last kernel; ``self.problem`` is then
         its code (0: fine) and the monitor explains a non-zero one.  None: finiteness only."""
-        self._allocate(_NO_CHECKS if monitor is None else monitor.packed)
+        self._allocate(NO_CHECKS if monitor is None else monitor.packed)
         self.problem = 0
 
     def prime(self, s: np.ndarray) -> None:
@@ -270,18 +226,12 @@ class FastZOHStep:
         return out
 
 
-def _structure(robot):
-    """What the compiled kernels assume of a robot besides its inertias: sizes, velocity map
-    S₀ and base rotation, input matrix, tree coordinates (the packed layout), or None."""
-    fast = getattr(getattr(robot, "dynamics", None), "fast", None)
-    if fast is None:
-        return None
-    try:
-        c = TreeCoordinates(robot)
-    except MmdynError:
-        return None
-    lay = Layout(robot.model, fast.S0, fast.rot, fast.B, tree=(c._iq1, c._jx1, c._iq2, c._jx2))
-    return lay.ints, lay.fl
+def compiled_of(model) -> Compiled | None:
+    """The compiled reduced dynamics of ``model`` — a robot's ``compiled`` (see
+    :func:`mmdyn.fast.compile`) — or None (a robot without one, a paper's printed model, any
+    other object with ``eta_dot``/``reduced``)."""
+    fast = getattr(model, "compiled", None)
+    return fast if isinstance(fast, Compiled) else None
 
 
 def same_structure(a, b) -> bool:
@@ -289,21 +239,23 @@ def same_structure(a, b) -> bool:
     wheels, velocity map and actuators): then one's compiled step and kernels serve the other."""
     if a is b:
         return True
-    sa, sb = _structure(a), _structure(b)
-    return (sa is not None and sb is not None and sa[0].shape == sb[0].shape and sa[1].shape == sb[1].shape
-            and bool(np.array_equal(sa[0], sb[0])) and bool(np.array_equal(sa[1], sb[1])))  # fmt: skip
+    ca = compiled_of(a)
+    return ca is not None and ca.same_structure(compiled_of(b))
 
 
-def fast_step_for(robot, plant, dt: float):
-    """A :class:`FastZOHStep` of the plant (default: the robot) when it has a compiled form
-    and, if it is another robot, the same structure as ``robot`` (:func:`same_structure`:
-    a perturbed copy); else None."""
+def step_for(robot, plant, dt: float) -> FastZOHStep | None:
+    """The compiled step of the plant (default: the robot) when it has a compiled form with
+    tree coordinates and, if it is another robot, the same structure as ``robot``
+    (:func:`same_structure`: a perturbed copy); else None (then the caller's plain step)."""
     target = robot if plant is None else plant
-    if target is not robot and not same_structure(robot, target):
+    fast = compiled_of(target)
+    if fast is None or fast.tree is None:
         return None
-    if getattr(getattr(target, "dynamics", None), "fast", None) is None:
+    if target is not robot and not fast.same_structure(compiled_of(robot)):
         return None
-    try:
-        return FastZOHStep(target, dt)
-    except MmdynError:
-        return None
+    return FastZOHStep(target, dt)
+
+
+def as_step(step) -> FastZOHStep | None:
+    """``step`` if it is the compiled step (it runs the divergence checks itself), else None."""
+    return step if isinstance(step, FastZOHStep) else None

@@ -28,8 +28,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..fast import step_for as fast_step_for
 from ..simulation.derivatives import StepDerivatives
-from ..simulation.fast import fast_step_for
 from ..simulation.step import StateRate, ZOHStep
 from .costs import Cost, NodeReference
 from .errors import OCPError, crocoddyl

@@ -54,9 +54,9 @@ def bench_robot_steps(robots: Sequence[str] = tuple(ROBOTS), *, dt: float = 1e-3
                       repeat: int = 5, seed: int = 11) -> list[dict]:
     """µs per simulation step for each robot (see the module docstring); a robot that cannot
     be loaded here (no example-robot-data, an installed package without ``tests/``) is left out."""
+    from ..fast import step_for as fast_step_for
     from ..optional import available
     from ..simulation import StateRate, ZOHStep
-    from ..simulation.fast import fast_step_for
 
     rows = []
     for name in robots:

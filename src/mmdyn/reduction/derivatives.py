@@ -62,7 +62,7 @@ except ImportError:  # the core install
     lapack = None
 
 from ..dynamics import check_configuration, check_vector
-from .fast import fast_form
+from .form import fast_form
 from .reduced import ReducedDynamics
 
 __all__ = ["FD_EPS", "ForwardDerivatives", "ReducedDerivatives"]

@@ -19,8 +19,9 @@ with the wheel inertia folded in (the :math:`H` term arises as
 
 Implementation: one ``rnea(q, Sη, Ṡη)`` gives :math:`M\dot S\eta + C v + G` in a single
 pass, so :math:`\bar C\eta + \bar G = S^T\,\mathrm{rnea}(q, S\eta, \dot S\eta)`.  For the
-built-in velocity maps (``S(q) = S₀ R_b(θ)``) the projection runs in the compiled kernels of
-:mod:`.fast`; other maps use the same formulas in numpy (``generic=True`` forces that).
+built-in velocity maps (``S(q) = S₀ R_b(θ)``, :mod:`.form`) the projection runs in the compiled
+kernels of :mod:`mmdyn.fast` (:func:`mmdyn.fast.compile` decides); other maps use the same
+formulas in numpy (``generic=True`` forces that).
 """
 
 from __future__ import annotations
@@ -32,7 +33,8 @@ import pinocchio as pin
 
 from ..dynamics import check_configuration, check_vector, mass_matrix
 from ..exceptions import MmdynError
-from .fast import HAVE_NUMBA, FastReduced, fast_form
+from ..fast import Compiled, compile
+from .form import fast_form
 from .maps import Reduction
 
 try:  # scipy (an extra, mmdyn[sim]): LAPACK's Cholesky solve; without it numpy's (≤ 1e-12 apart, tested)
@@ -86,8 +88,8 @@ class ReducedDynamics:
             raise MmdynError(f"B must have {model.nv} rows (model.nv), got {self.B.shape}")
         self.n_eta = reduction.n_eta
         self.nu = self.B.shape[1]
-        compiled = HAVE_NUMBA and not generic and fast_form(reduction) is not None  # numba is an extra
-        self.fast = FastReduced(model, reduction, self.B) if compiled else None
+        #: the compiled reduced dynamics (:func:`mmdyn.fast.compile`), or None: the numpy path
+        self.fast: Compiled | None = compile(model, None if generic else fast_form(reduction), self.B)
 
     def _check(self, q, eta):
         q = check_configuration(self.model, q)

@@ -20,36 +20,9 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import SimulationDivergedError
-from ..reduction.fast import kernel
+from ..fast import problem as compiled_checks
 
 __all__ = ["DivergenceMonitor"]
-
-
-@kernel
-def _problem(s, nx, mon):
-    """0 if state ``s`` is fine, else 1 (non-finite), 2 (|η_i| too large) or 3 (loop-closure
-    drift), from the packed checks ``mon`` (:attr:`DivergenceMonitor.packed`):
-    ``[max_speed, drift_tol, nd, ni, dep (nd), ind (ni), c (nd), G (nd × ni, by rows)]``,
-    indices as floats (exact below 2⁵³)."""
-    for i in range(s.shape[0]):
-        if not np.isfinite(s[i]):
-            return 1
-    for i in range(nx, s.shape[0]):
-        if abs(s[i]) > mon[0]:
-            return 2
-    nd, ni = int(mon[2]), int(mon[3])
-    o_dep, o_ind, o_c, o_G = 4, 4 + nd, 4 + nd + ni, 4 + 2 * nd + ni
-    for r in range(nd):
-        acc = s[int(mon[o_dep + r])] - mon[o_c + r]
-        for k in range(ni):
-            acc -= mon[o_G + r * ni + k] * s[int(mon[o_ind + k])]
-        if abs(acc) > mon[1]:
-            return 3
-    return 0
-
-
-#: The packed checks of :func:`_problem` that only test finiteness.
-_NO_CHECKS = np.array([np.inf, np.inf, 0.0, 0.0])
 
 
 class DivergenceMonitor:
@@ -72,7 +45,7 @@ class DivergenceMonitor:
             self._dep = None
         dep, ind = (self._dep, self._ind) if self._dep is not None else (np.zeros(0), np.zeros(0))
         G, c = (np.ravel(self._G), np.ravel(self._c)) if self._dep is not None else (np.zeros(0), np.zeros(0))
-        #: the checks, packed for :func:`_problem` (and the simulation step's last kernel)
+        #: the checks, packed for :func:`mmdyn.fast.checks.problem` (and the simulation step's last kernel)
         self.packed = np.concatenate([[self.max_speed, self.drift_tol, len(dep), len(ind)],
                                       dep, ind, c, G]).astype(float)
         self._closures = []
@@ -106,7 +79,7 @@ class DivergenceMonitor:
 
     def check(self, t: float, step: int, s: np.ndarray) -> None:
         """Raise :class:`SimulationDivergedError` if state ``s`` at time ``t`` has diverged."""
-        if _problem(s, self.nx, self.packed) == 0:
+        if compiled_checks(s, self.nx, self.packed) == 0:
             if self._closures and step % self.closure_every == 0:
                 self._check_closure(t, step, s)
             return
@@ -114,7 +87,7 @@ class DivergenceMonitor:
 
     def check_after(self, t: float, step: int, s: np.ndarray, problem: int | None = None) -> None:
         """:meth:`check`, or — when the step already ran the compiled checks and reports their
-        ``problem`` code (:meth:`mmdyn.simulation.fast.FastZOHStep.watch`) — only the rest."""
+        ``problem`` code (:meth:`mmdyn.fast.FastZOHStep.watch`) — only the rest."""
         if problem is None:
             self.check(t, step, s)
             return

@@ -41,10 +41,9 @@ from ..exceptions import (
     SimulationDivergedError,
     SimulationSetupError,
 )
+from ..fast import as_step, closed_loop, step_for
 from ..optional import require
-from .closed_loop import LAWS, run_compiled
 from .failure import step_failure
-from .fast import FastZOHStep, fast_step_for, same_structure
 from .monitor import DivergenceMonitor
 from .noise import MeasurementNoise
 from .observers import Observer
@@ -139,22 +138,27 @@ def _check_torque(tau, robot, t, step, w=None):
             f"for {bad}", t=t, step=step, what="non-finite torque")
 
 
-def problem(step) -> int | None:
-    """The divergence code a watching step reports for its last state, or None."""
-    return step.problem if isinstance(step, FastZOHStep) else None
+def _compiled_loop(controller, step, noise, observers, closed_loop_wanted):
+    """The compiled closed loop (:func:`mmdyn.fast.closed_loop` decides) when nothing observes
+    or perturbs the run and the caller did not ask for the general loop; else None."""
+    if closed_loop_wanted is False or noise is not None or observers:
+        return None
+    law = getattr(controller, "compiled", None)
+    return closed_loop(step, law() if callable(law) else None)
 
 
-def _compiled_loop(controller, step, noise, observers, closed_loop):
-    """The controller's compiled form when the compiled closed loop applies, else None: no
-    noise or observers, the fast step, a compiled law known to the loop, and a controller
-    model that is the plant or differs from it only in inertias."""
-    if closed_loop is False or noise is not None or observers or not isinstance(step, FastZOHStep):
-        return None
-    compiled = getattr(controller, "compiled", None)
-    compiled = compiled() if callable(compiled) else None
-    if compiled is None or compiled[0] not in LAWS or not same_structure(step.robot, compiled[-1]):
-        return None
-    return compiled
+def _run_compiled(loop, robot, plant, monitor, T, s, X, Q, E, U, Uc, bar, chunk) -> np.ndarray:
+    """Run the compiled closed loop and fill X, Q, E, U, Uc; returns the final state."""
+    nx, nq, nu = X.shape[1], Q.shape[1], U.shape[1]
+    ns = nx + E.shape[1]
+
+    def failure(state, tau, k):  # why: the torque, the velocities or the plant's D̄
+        return step_failure(robot, loop.step.robot, monitor.coords, state, tau, loop.step.dt, float(T[k]), k)
+
+    rec, final = loop.run(monitor, T, s, failure, bar.update, chunk, robot.actuator_names)
+    X[:], E[:], Q[:] = rec[:, :nx], rec[:, nx:ns], rec[:, ns : ns + nq]
+    U[:], Uc[:] = rec[:, ns + nq : ns + nq + nu], rec[:, ns + nq + nu :]
+    return final
 
 
 def _initial(robot, q0, eta0):
@@ -210,11 +214,11 @@ def simulate(
         info: extra entries for the observers' ``start`` info and the result's meta.
         drift_tol, max_speed: divergence thresholds (:class:`~.monitor.DivergenceMonitor`).
         step: a replacement for the step function ``step(s, tau) -> s_next`` (default:
-            :class:`~.fast.FastZOHStep` when the plant — the robot, or a copy of it with other
+            :class:`mmdyn.fast.FastZOHStep` when the plant — the robot, or a copy of it with other
             inertias — has a compiled form, else :class:`~.step.ZOHStep`; both compute the
             same RK4 step).
         closed_loop: False forces the general loop; by default the compiled closed loop
-            (:mod:`.closed_loop`) runs whenever it applies (no observers or noise, a compiled
+            (:mod:`mmdyn.fast.loop`) runs whenever it applies (no observers or noise, a compiled
             law whose model is the plant or a copy with other inertias, the fast step) — same
             results, less Python.
         max_steps, max_bytes: caps checked before anything is allocated (defaults
@@ -239,11 +243,12 @@ def simulate(
     coords = rate.coords
     nx = rate.nx
     if step is None:
-        step = fast_step_for(robot, plant, dt) or ZOHStep(rate, dt)
+        step = step_for(robot, plant, dt) or ZOHStep(rate, dt)
     q_of = getattr(step, "q_of", coords.to_q)  # the step's own q(s): shares the controller's evaluation
     monitor = DivergenceMonitor(robot, coords, drift_tol=drift_tol, max_speed=max_speed)
-    if isinstance(step, FastZOHStep):
-        step.watch(monitor)  # the step's last kernel runs the compiled checks: not twice
+    fast_step = as_step(step)
+    if fast_step is not None:
+        fast_step.watch(monitor)  # the step's last kernel runs the compiled checks: not twice
 
     T = np.arange(n + 1) * dt
     if callable(getattr(controller, "prepare", None)):
@@ -281,7 +286,7 @@ def simulate(
         compiled = _compiled_loop(controller, step, noise, observers, closed_loop)
         if compiled is not None:
             meta["loop"] = "compiled"
-            run_compiled(robot, compiled, step, monitor, T, s, X, Q, E, U, Uc, bar, chunk)
+            _run_compiled(compiled, robot, plant, monitor, T, s, X, Q, E, U, Uc, bar, chunk)
         for k in range(n if compiled is None else 0):
             t = T[k]
             eta = s[nx:]
@@ -298,7 +303,7 @@ def simulate(
                 raise
             except MmdynError as exc:  # e.g. "D̄ not positive definite": say why, when and what
                 raise _step_failed(exc, robot, plant, coords, s, tau, dt, float(t), k) from exc
-            monitor.check_after(T[k + 1], k + 1, s, problem(step))
+            monitor.check_after(T[k + 1], k + 1, s, None if fast_step is None else fast_step.problem)
             q = q_of(s)
             for ob in observers:
                 ob.update(T[k + 1], q, s[nx:], tau)

@@ -1,0 +1,41 @@
+r"""The compiled fast path: every numba kernel of mmdyn, behind a few entry points.
+
+It sits just above :mod:`mmdyn.dynamics` (description → dynamics → **fast** → reduction →
+robot → …) and learns a model's structure from plain data — the Pinocchio model, the
+velocity map's ``S(q) = S₀ R_b(θ)`` form as arrays, the actuator map, gain arrays — never by
+importing the layers above.  Each entry point decides once, and returns None when the
+compiled path does not apply (the caller then takes its plain numpy path):
+
+* :func:`compile` ``(model, form, B) -> Compiled | None`` — the reduced dynamics
+  (:mod:`.reduced`); a robot keeps the result as ``robot.compiled``, :func:`compiled_of`
+  reads it from any model;
+* :func:`step_for` ``(robot, plant, dt) -> FastZOHStep | None`` — the RK4 + zero-order-hold
+  step (:mod:`.step`);
+* :func:`closed_loop` ``(step, law) -> ClosedLoop | None`` — the whole closed loop with a
+  compiled control law (:mod:`.loop`, the laws in :mod:`.laws`).
+
+:mod:`.layout` is the packed layout the kernels exchange (:class:`Head`, :class:`Row`,
+:class:`Layout`); :mod:`.checks` the compiled divergence checks; :mod:`.cache` keeps numba's
+on-disk cache in step with the sources.  Outside this package nobody imports a ``_private``
+name from it, and only this package defines kernels (``tests/test_fast_boundary.py``).
+"""
+
+from .._lazy import lazy_exports
+
+lazy_exports(__name__, {
+    ".cache": ("KERNEL_MODULES", "compiled_on_disk", "ensure_fresh", "refresh"),
+    ".checks": ("NO_CHECKS", "problem"),
+    ".kernel": ("HAVE_NUMBA", "kernel"),
+    ".laws": ("LAWS", "apply_law", "diff_law", "omni_law"),
+    ".layout": ("Head", "Layout", "Row", "tree_indices"),
+    ".loop": ("ClosedLoop", "closed_loop"),
+    ".reduced": ("Compiled", "compile"),
+    ".step": ("FastZOHStep", "as_step", "compiled_of", "same_structure", "step_for"),
+})  # fmt: skip
+
+__all__ = [
+    "HAVE_NUMBA", "KERNEL_MODULES", "LAWS", "NO_CHECKS", "ClosedLoop", "Compiled", "FastZOHStep", "Head",
+    "Layout", "Row", "apply_law", "as_step", "closed_loop", "compile", "compiled_of", "compiled_on_disk",
+    "diff_law", "ensure_fresh", "kernel", "omni_law", "problem", "refresh", "same_structure", "step_for",
+    "tree_indices",
+]  # fmt: skip

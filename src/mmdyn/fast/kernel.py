@@ -1,0 +1,39 @@
+"""The ``@kernel`` decorator every compiled function of :mod:`mmdyn.fast` uses.
+
+numba is an extra (``mmdyn[fast]``): without it :data:`HAVE_NUMBA` is False, the kernels stay
+plain (uncalled) Python functions and :func:`mmdyn.fast.compile` answers None, so the reduced
+dynamics take their numpy path.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from .cache import ensure_fresh
+
+__all__ = ["HAVE_NUMBA", "kernel"]
+
+try:  # numba is an extra (mmdyn[fast]); without it ReducedDynamics takes its numpy path
+    from numba import njit
+
+    HAVE_NUMBA = True
+except ImportError:  # the core install: the kernels stay plain (uncalled) Python functions
+    HAVE_NUMBA = False
+
+    def njit(*args, **kwargs):  # type: ignore[no-redef]
+        return (lambda f: f) if not args or not callable(args[0]) else args[0]
+
+
+def kernel(fn: Callable[..., Any] | None = None, *, inline: bool = False) -> Any:
+    """Compile ``fn`` as one of mmdyn's kernels: cached next to the package (a fresh install
+    compiles on first use), and numpy's error model (no Python-style zero-division checks:
+    a zero pivot is tested explicitly where it matters, the rest propagates inf/NaN, which the
+    divergence checks catch).  ``inline=True`` (``@kernel(inline=True)``): inlined into its
+    callers at compile time — for the small helpers that make views, whose results would
+    otherwise cost reference counting at every call.  Every module that uses it must be
+    listed in :data:`mmdyn.fast.cache.KERNEL_MODULES` (a test checks)."""
+    if fn is None:
+        return lambda f: kernel(f, inline=inline)
+    ensure_fresh()  # numba's cache does not notice a changed kernel in another module
+    return njit(cache=True, error_model="numpy", inline="always" if inline else "never")(fn)

@@ -1,0 +1,37 @@
+"""The ``S(q) = S₀ R_b(θ)`` form of a reduction, as plain arrays for :mod:`mmdyn.fast`.
+
+Every built-in velocity map is a **constant** ``S₀`` (the body-frame map) times a rotation
+``R_b`` of the world-frame base columns (identity unless an omni base uses world-frame
+velocities; ``η_b = R_b η``).  :func:`fast_form` finds that form; :func:`mmdyn.fast.compile`
+takes it and builds the compiled reduced dynamics.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .maps import Reduction
+from .wheels import OmniDrive
+
+__all__ = ["fast_form"]
+
+
+def fast_form(reduction: Reduction) -> tuple[np.ndarray, tuple[int, int, int, int] | None] | None:
+    """``(S0, rot)`` if ``S(q) = S0 R_b(θ)`` (see the module doc), else None.
+
+    ``rot`` is ``(ix, iy, itheta, cos_q_index)`` for world-frame omni bases, or None.
+    """
+    rot = None
+    for m in reduction.maps:
+        if m.constant:
+            continue
+        if isinstance(m, OmniDrive) and m.frame == "world" and rot is None:
+            cols = reduction.eta_slice(m)
+            rot = (int(cols[0]), int(cols[1]), int(cols[2]), int(m._c))
+        else:
+            return None
+    S0 = np.zeros((reduction.nv, reduction.n_eta))
+    for m, cols in zip(reduction.maps, reduction._eta_idx):
+        block = m.S(None) if m.constant else np.vstack([np.eye(3), m._W])
+        S0[np.ix_(m.v_idx, cols)] = block
+    return S0, rot

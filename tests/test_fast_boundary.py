@@ -1,0 +1,92 @@
+"""The fast path has a boundary: every kernel lives in ``mmdyn/fast/``, nothing outside it
+imports a ``_private`` name from it, and it does not import the layers above it."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import mmdyn
+
+SRC = Path(mmdyn.__file__).parent
+#: what mmdyn.fast may import from mmdyn (layers before it, and its own modules)
+ALLOWED = {"mmdyn._lazy", "mmdyn.exceptions", "mmdyn.conventions", "mmdyn.optional", "mmdyn.description",
+           "mmdyn.dynamics", "mmdyn.fast"}  # fmt: skip
+
+
+def _module(path: Path, src: Path) -> str:
+    parts = list(path.relative_to(src.parent).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(path: Path, src: Path):
+    """(absolute module, imported names) of every ``import``/``from … import`` in ``path``."""
+    tree = ast.parse(path.read_text("utf-8"))
+    module = _module(path, src)
+    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                up = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join(up + ([base] if base else []))
+            yield base, [a.name for a in node.names]
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                yield a.name, []
+
+
+def _kernels(path: Path) -> list[str]:
+    """Functions of ``path`` decorated with ``@kernel``/``@njit``/``@numba.*`` (compiled)."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text("utf-8"))):
+        if isinstance(node, ast.FunctionDef):
+            for dec in node.decorator_list:
+                target = dec.func if isinstance(dec, ast.Call) else dec
+                name = target.attr if isinstance(target, ast.Attribute) else getattr(target, "id", "")
+                if name in {"kernel", "njit", "jit", "vectorize", "guvectorize", "cfunc"}:
+                    found.append(node.name)
+    return found
+
+
+def violations(src: Path = SRC) -> list[str]:
+    """Every breach of the boundary under package folder ``src``, as readable lines."""
+    out = []
+    fast = src / "fast"
+    for path in sorted(src.rglob("*.py")):
+        inside = fast in path.parents
+        imports = list(_imports(path, src))
+        for module, names in imports:
+            if not inside and (module == "mmdyn.fast" or module.startswith("mmdyn.fast.")):
+                bad = [n for n in names if n.startswith("_")]
+                out += [f"{path.relative_to(src)} imports private {n} from {module}" for n in bad]
+            if inside and module.startswith("mmdyn") and not any(
+                    module == a or module.startswith(a + ".") for a in ALLOWED):  # fmt: skip
+                out.append(f"{path.relative_to(src)} (in mmdyn.fast) imports {module}, a layer above it")
+            if inside and module.split(".")[0] in {"numba"} and path.name != "kernel.py":
+                out.append(f"{path.relative_to(src)} imports numba directly; use mmdyn.fast.kernel")
+        if not inside:
+            out += [f"{path.relative_to(src)} defines the kernel {k} outside mmdyn/fast" for k in _kernels(path)]
+            if any(m.split(".")[0] == "numba" for m, _ in imports):
+                out.append(f"{path.relative_to(src)} imports numba outside mmdyn/fast")
+    return out
+
+
+def test_the_fast_path_has_a_boundary():
+    assert violations() == []
+
+
+def test_the_boundary_check_sees_a_breach(tmp_path):
+    """The check is not vacuous: a copy of the package with each kind of breach is caught."""
+    import shutil
+
+    pkg = tmp_path / "mmdyn"
+    shutil.copytree(SRC, pkg, ignore=shutil.ignore_patterns("__pycache__", "*.nb?"))
+    (pkg / "control" / "leak.py").write_text("from ..fast.reduced import _project\n\n"
+                                             "from ..fast import kernel\n\n\n@kernel\ndef law(x):\n    return x\n")
+    (pkg / "fast" / "up.py").write_text("from ..reduction import maps\n")
+    found = violations(pkg)
+    assert "control/leak.py imports private _project from mmdyn.fast.reduced" in found
+    assert "control/leak.py defines the kernel law outside mmdyn/fast" in found
+    assert "fast/up.py (in mmdyn.fast) imports mmdyn.reduction, a layer above it" in found
+    assert len(found) == 3
