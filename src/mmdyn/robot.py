@@ -771,6 +771,11 @@ class MobileManipulator:
         Raises :class:`~mmdyn.exceptions.NumericOverflowError` if finite but huge τ or η
         overflow the result (η̇ inf/NaN), naming the τ or η entry at fault and its value.
         """
+        fast = self.dynamics.fast
+        if fast is not None:  # float64 arrays, finite, on the manifold, finite result: one compiled check
+            out = fast.checked_eta_dot(q, eta, tau)
+            if out is not None:
+                return out
         out = self.dynamics.eta_dot(q, eta, tau)
         if not np.isfinite(out).all():  # the only cost on the hot path; the diagnosis only on failure
             from .overflow import eta_dot_overflow

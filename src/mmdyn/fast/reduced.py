@@ -193,6 +193,70 @@ def _computed_torque(M, hfull, acc, q, ints, fl, w, tau):
     _torque_projected(acc, q, ints, fl, D, h, L, rhs, tau)
 
 
+#: The tolerance on a cos/sin pair's norm (as :func:`mmdyn.dynamics.check_configuration`).
+UNIT_TOL = 1e-9
+
+
+@kernel
+def _inputs_ok(q, eta, tau, sizes):
+    """Whether ``q``, ``η`` and ``τ`` are contiguous vectors of the sizes ``sizes[:3]``, finite,
+    and every cos/sin pair of ``q`` (at ``sizes[3:]``) has unit norm within :data:`UNIT_TOL`
+    (``|‖(c, s)‖ - 1| < tol``, Pinocchio's ``isNormalized``).  Shapes are checked here, not
+    in Python, where they cost more than this whole call."""
+    if q.ndim != 1 or eta.ndim != 1 or tau.ndim != 1:
+        return False
+    if q.shape[0] != sizes[0] or eta.shape[0] != sizes[1] or tau.shape[0] != sizes[2]:
+        return False
+    if q.strides[0] != 8 or eta.strides[0] != 8 or tau.strides[0] != 8:
+        return False
+    for i in range(q.shape[0]):
+        if not np.isfinite(q[i]):
+            return False
+    for i in range(eta.shape[0]):
+        if not np.isfinite(eta[i]):
+            return False
+    for i in range(tau.shape[0]):
+        if not np.isfinite(tau[i]):
+            return False
+    for k in range(3, sizes.shape[0]):
+        c, s = q[sizes[k]], q[sizes[k] + 1]
+        if not abs(np.sqrt(c * c + s * s) - 1.0) < UNIT_TOL:
+            return False
+    return True
+
+
+@kernel
+def _eta_dot_finite(M, hfull, tau, q, ints, fl, w, out):
+    """:func:`_eta_dot`, and whether its η̇ is finite: 0 (fine), 1 (D₀ not positive definite)
+    or 2 (a non-finite entry)."""
+    if not _eta_dot(M, hfull, tau, q, ints, fl, w, out):
+        return 1
+    for i in range(out.shape[0]):
+        if not np.isfinite(out[i]):
+            return 2
+    return 0
+
+
+def _unit_pairs(model: pin.Model) -> np.ndarray | None:
+    """The q indices of the cos/sin pairs Pinocchio normalises (a planar joint's heading, a
+    continuous joint's angle), or None when the model has another normalised joint (a
+    quaternion): then only ``pinocchio.isNormalized`` checks a configuration."""
+    pairs = []
+    for j in range(1, model.njoints):
+        nq, nv, iq = model.nqs[j], model.nvs[j], model.idx_qs[j]
+        if model.joints[j].shortname() == "JointModelPlanar":
+            pairs.append(iq + 2)
+        elif nq == 2 and nv == 1:
+            pairs.append(iq)
+        elif nq != nv:
+            return None
+    return np.array(pairs, dtype=np.int64)
+
+
+_F8 = np.dtype(np.float64)
+_ND = np.ndarray
+
+
 def compile(model: pin.Model, form, B: np.ndarray) -> Compiled | None:
     """The compiled reduced dynamics of ``model`` with actuator map ``B`` (nv × nu), or None.
 
@@ -230,6 +294,8 @@ class Compiled:
         self._M = self._hfull = None
         self.square = self.layout.square
         self._tau = np.zeros(self.B.shape[1])
+        pairs = _unit_pairs(model)  # [nq, n_eta, nu, cos/sin pairs] for _inputs_ok, or None
+        self._sizes = None if pairs is None else np.concatenate([[model.nq, self.n_eta, self.nu], pairs]).astype(np.int64)
 
     # -------------------------------------------------------------- structure
     def step_layout(self) -> Layout:
@@ -302,6 +368,23 @@ class Compiled:
         M, hfull, _, _ = self.evaluate(q, eta)
         out = np.empty(self.n_eta)
         self.solve(M, hfull, tau, q, out)
+        return out
+
+    def checked_eta_dot(self, q, eta, tau) -> np.ndarray | None:
+        """η̇ for inputs that need no conversion — C-contiguous float64 vectors of the right
+        sizes, finite, ``q`` on the configuration manifold (as
+        :func:`mmdyn.dynamics.check_configuration` checks it) — when the result is finite;
+        else None, and the caller's full checks explain the problem.  The boundary check of
+        the public ``eta_dot``, at the cost of one compiled call."""
+        if not (q.__class__ is _ND and eta.__class__ is _ND and tau.__class__ is _ND) or self._sizes is None:
+            return None
+        if not (q.dtype is _F8 and eta.dtype is _F8 and tau.dtype is _F8 and _inputs_ok(q, eta, tau, self._sizes)):
+            return None
+        M, hfull, _, _ = self.evaluate(q, eta)
+        out = np.empty(self.n_eta)
+        lay = self.layout
+        if _eta_dot_finite(M, hfull, tau, q, lay.ints, lay.fl, lay.work, out) != 0:
+            return None
         return out
 
     def solve(self, M, hfull, tau, q, out) -> None:

@@ -119,6 +119,10 @@ class ReducedDynamics:
 
     def eta_dot(self, q, eta, tau) -> np.ndarray:
         """Forward dynamics: η̇ = D̄⁻¹ (P τ - C̄ η - Ḡ)."""
+        if self.fast is not None:  # inputs that need no conversion: one compiled check
+            out = self.fast.checked_eta_dot(q, eta, tau)
+            if out is not None:
+                return out
         tau = check_vector(tau, self.nu, "tau")
         if self.fast is not None:
             q, eta = self._check(q, eta)
