@@ -34,7 +34,7 @@ import pinocchio as pin
 from .description import CouplingSpec, Description, build_model, describe
 from .dynamics import FullTerms, check_configuration, full_terms
 from .exceptions import BaseDetectionError, DimensionError, JointNotFoundError, MmdynError, NumericOverflowError
-from .fast import Compiled
+from .fast import Compiled, all_finite
 from .reduction import (
     DifferentialDrive,
     JointIdentity,
@@ -748,7 +748,7 @@ class MobileManipulator:
         velocity terms C̄η (quadratic in η) overflow to inf/NaN from a finite, huge η.
         """
         terms = self.dynamics.terms(q, eta, coriolis_matrix=coriolis_matrix)
-        if not (np.isfinite(terms.Ceta).all() and (terms.C is None or np.isfinite(terms.C).all())):
+        if not (all_finite(terms.Ceta) and (terms.C is None or all_finite(terms.C))):
             from .overflow import largest
 
             k, name, value = largest(np.asarray(eta, dtype=float), self.eta_names)

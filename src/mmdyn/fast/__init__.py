@@ -24,7 +24,7 @@ from .._lazy import lazy_exports
 
 lazy_exports(__name__, {
     ".cache": ("KERNEL_MODULES", "compiled_on_disk", "ensure_fresh", "refresh"),
-    ".checks": ("NO_CHECKS", "problem"),
+    ".checks": ("NO_CHECKS", "all_finite", "problem"),
     ".kernel": ("HAVE_NUMBA", "kernel"),
     ".laws": ("LAWS", "apply_law", "diff_law", "omni_law"),
     ".layout": ("Head", "Layout", "Row", "tree_indices"),
@@ -34,7 +34,7 @@ lazy_exports(__name__, {
 })  # fmt: skip
 
 __all__ = [
-    "HAVE_NUMBA", "KERNEL_MODULES", "LAWS", "NO_CHECKS", "ClosedLoop", "Compiled", "FastZOHStep", "Head",
+    "HAVE_NUMBA", "KERNEL_MODULES", "LAWS", "NO_CHECKS", "all_finite", "ClosedLoop", "Compiled", "FastZOHStep", "Head",
     "Layout", "Row", "apply_law", "as_step", "closed_loop", "compile", "compiled_of", "compiled_on_disk",
     "diff_law", "ensure_fresh", "kernel", "omni_law", "problem", "refresh", "same_structure", "step_for",
     "tree_indices",

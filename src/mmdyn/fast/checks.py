@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kernel import kernel
+from .kernel import HAVE_NUMBA, kernel
 
-__all__ = ["NO_CHECKS", "problem"]
+__all__ = ["NO_CHECKS", "all_finite", "problem"]
 
 
 @kernel
@@ -35,3 +35,19 @@ def problem(s, nx, mon):
 
 #: The packed checks of :func:`problem` that only test finiteness.
 NO_CHECKS = np.array([np.inf, np.inf, 0.0, 0.0])
+
+
+@kernel
+def _all_finite(x):
+    for v in x.flat:
+        if not np.isfinite(v):
+            return False
+    return True
+
+
+def all_finite(x: np.ndarray) -> bool:
+    """Whether every entry of the float64 array ``x`` is finite (one compiled call; numpy's
+    ``isfinite(x).all()`` without numba)."""
+    if HAVE_NUMBA and x.dtype == np.float64:
+        return bool(_all_finite(x))
+    return bool(np.isfinite(x).all())

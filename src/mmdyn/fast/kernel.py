@@ -12,7 +12,7 @@ from typing import Any
 
 from .cache import ensure_fresh
 
-__all__ = ["HAVE_NUMBA", "kernel"]
+__all__ = ["HAVE_NUMBA", "entry", "kernel"]
 
 try:  # numba is an extra (mmdyn[fast]); without it ReducedDynamics takes its numpy path
     from numba import njit
@@ -37,3 +37,22 @@ def kernel(fn: Callable[..., Any] | None = None, *, inline: bool = False) -> Any
         return lambda f: kernel(f, inline=inline)
     ensure_fresh()  # numba's cache does not notice a changed kernel in another module
     return njit(cache=True, error_model="numpy", inline="always" if inline else "never")(fn)
+
+
+def entry(fn: Any, *args: Any) -> Any:
+    """``fn``'s compiled entry point for the types of ``args`` (compiled or loaded from the
+    cache now), or ``fn`` itself without numba or when numba cannot say.
+
+    A call through numba's dispatcher resolves every argument's type first (≈ 100 ns per
+    array argument); the entry point skips that, so it is only for a hot loop whose
+    arguments keep exactly these types (dtype, dimensions, layout) on every call — the
+    caller resolves it from the arguments of its first call.  The same machine code runs.
+    """
+    if not HAVE_NUMBA:
+        return fn
+    try:
+        from numba import typeof
+
+        return fn.compile(tuple(typeof(a) for a in args))
+    except Exception:  # noqa: BLE001 — the dispatcher always works
+        return fn

@@ -34,7 +34,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import MmdynError, SimulationDivergedError
-from .kernel import kernel
+from .kernel import entry, kernel
 from .laws import LAWS, apply_law
 from .layout import Head, Row, _solver_views, _step_views
 from .reduced import Compiled, _project, _torque_projected
@@ -159,8 +159,15 @@ class ClosedLoop:
         step.watch(monitor)  # the divergence checks run inside the step's last kernel
         step.prime(s)
         W, state, q, v, a = step.work, step.state, step._q, step._v, step._a
-        crba, rnea, first, first2 = pin.crba, pin.rnea, _control_record_stage, _control_record_then_stage
-        stage, combine = _stage, _combine
+        crba, rnea = pin.crba, pin.rnea
+        # the kernels' entry points for this run's argument types (no per-call type dispatch)
+        M0, h0 = crba(model, data, q), rnea(model, data, q, v, a)  # (their types, not values, matter)
+        first = entry(_control_record_stage, M0, h0, 0, ints, W, ref, cf, ci, rec)
+        first2 = _control_record_then_stage
+        if cm is not None:
+            first2 = entry(_control_record_then_stage, crba(cm, cd, q), rnea(cm, cd, q, v, a), M0, h0, 0, ints, W, ref,
+                           cf, ci, rec)  # fmt: skip
+        stage, combine = entry(_stage, M0, h0, 1, ints, W), entry(_combine, M0, h0, ints, W)
         every = monitor.closure_every if monitor.has_closures else n + 1  # the Python-side checks
         for k in range(n + 1):
             if cm is None:

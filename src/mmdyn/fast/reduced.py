@@ -255,6 +255,7 @@ def _unit_pairs(model: pin.Model) -> np.ndarray | None:
 
 _F8 = np.dtype(np.float64)
 _ND = np.ndarray
+_NO_TAU = np.zeros(0)
 
 
 def compile(model: pin.Model, form, B: np.ndarray) -> Compiled | None:
@@ -294,8 +295,10 @@ class Compiled:
         self._M = self._hfull = None
         self.square = self.layout.square
         self._tau = np.zeros(self.B.shape[1])
-        pairs = _unit_pairs(model)  # [nq, n_eta, nu, cos/sin pairs] for _inputs_ok, or None
-        self._sizes = None if pairs is None else np.concatenate([[model.nq, self.n_eta, self.nu], pairs]).astype(np.int64)
+        # [nq, n_eta, nu, cos/sin pairs] for _inputs_ok (nu = 0: a state only), or None
+        pairs = _unit_pairs(model)
+        sizes = (lambda nu: None if pairs is None else np.concatenate([[model.nq, self.n_eta, nu], pairs]).astype(np.int64))
+        self._sizes, self._sizes_state = sizes(self.nu), sizes(0)
 
     # -------------------------------------------------------------- structure
     def step_layout(self) -> Layout:
@@ -369,6 +372,14 @@ class Compiled:
         out = np.empty(self.n_eta)
         self.solve(M, hfull, tau, q, out)
         return out
+
+    def inputs_ok(self, q, eta) -> bool:
+        """Whether ``(q, η)`` need no conversion and pass the checks of
+        :func:`mmdyn.dynamics.check_configuration` / ``check_vector`` (see
+        :meth:`checked_eta_dot`); False means: run those checks, they explain."""
+        if not (q.__class__ is _ND and eta.__class__ is _ND) or self._sizes_state is None:
+            return False
+        return q.dtype is _F8 and eta.dtype is _F8 and bool(_inputs_ok(q, eta, _NO_TAU, self._sizes_state))
 
     def checked_eta_dot(self, q, eta, tau) -> np.ndarray | None:
         """η̇ for inputs that need no conversion — C-contiguous float64 vectors of the right

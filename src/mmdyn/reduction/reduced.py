@@ -98,7 +98,8 @@ class ReducedDynamics:
 
     def terms(self, q, eta, *, coriolis_matrix: bool = True) -> ReducedTerms:
         """D̄, C̄ (if ``coriolis_matrix``), C̄η, Ḡ, P, S and Ṡη at ``(q, η)``."""
-        q, eta = self._check(q, eta)
+        if self.fast is None or not self.fast.inputs_ok(q, eta):  # one compiled check when it applies
+            q, eta = self._check(q, eta)
         model, data, red = self.model, self.data, self.reduction
         if self.fast is not None:
             M, D, h, P, S, v, Sd_eta = self.fast.terms(q, eta)
