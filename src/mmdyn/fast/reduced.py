@@ -297,8 +297,10 @@ class Compiled:
         self._tau = np.zeros(self.B.shape[1])
         # [nq, n_eta, nu, cos/sin pairs] for _inputs_ok (nu = 0: a state only), or None
         pairs = _unit_pairs(model)
-        sizes = (lambda nu: None if pairs is None else np.concatenate([[model.nq, self.n_eta, nu], pairs]).astype(np.int64))
-        self._sizes, self._sizes_state = sizes(self.nu), sizes(0)
+        self._sizes = self._sizes_state = None
+        if pairs is not None:
+            self._sizes = np.concatenate([[model.nq, self.n_eta, self.nu], pairs]).astype(np.int64)
+            self._sizes_state = np.concatenate([[model.nq, self.n_eta, 0], pairs]).astype(np.int64)
 
     # -------------------------------------------------------------- structure
     def step_layout(self) -> Layout:
