@@ -20,7 +20,19 @@ on-disk cache in step with the sources.  Outside this package nobody imports a `
 name from it, and only this package defines kernels (``tests/test_fast_boundary.py``).
 """
 
+from typing import TYPE_CHECKING
+
 from .._lazy import lazy_exports
+
+if TYPE_CHECKING:  # what the lazy table below gives, for type checkers
+    from .cache import KERNEL_MODULES, compiled_on_disk, ensure_fresh, refresh
+    from .checks import NO_CHECKS, all_finite, problem
+    from .kernel import HAVE_NUMBA, kernel
+    from .laws import LAWS, apply_law, diff_law, omni_law
+    from .layout import Head, Layout, Row, tree_indices
+    from .loop import ClosedLoop, closed_loop
+    from .reduced import Compiled, compile
+    from .step import FastZOHStep, as_step, compiled_of, same_structure, step_for
 
 lazy_exports(__name__, {
     ".cache": ("KERNEL_MODULES", "compiled_on_disk", "ensure_fresh", "refresh"),

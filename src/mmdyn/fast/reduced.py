@@ -30,6 +30,8 @@ the same ``(q, η)`` share one ``crba`` and one ``rnea``.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pinocchio as pin
 
@@ -292,7 +294,8 @@ class Compiled:
         self._structure: tuple[np.ndarray, np.ndarray] | None = None
         self._v, self._a = np.zeros(model.nv), np.zeros(model.nv)
         self._key: tuple[bytes, bytes] | None = None  # (q bytes, η bytes) of the memoised evaluation
-        self._M = self._hfull = None
+        self._M: Any = None  # crba and rnea of the memoised evaluation
+        self._hfull: Any = None
         self.square = self.layout.square
         self._tau = np.zeros(self.B.shape[1])
         # [nq, n_eta, nu, cos/sin pairs] for _inputs_ok (nu = 0: a state only), or None

@@ -28,6 +28,8 @@ memo of :class:`~.reduced.Compiled`, provided the controller was given
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pinocchio as pin
 
@@ -137,9 +139,9 @@ class FastZOHStep:
         self.model, self.data = robot.model, robot.model.createData()
         self.nx = robot.model.nv
         self.layout = fast.step_layout()
-        self.work = None
+        self.work: Any = None  # the 2-D work buffer (built by watch)
         self.watch(None)
-        self._last = None  # the last state returned; the work buffer then holds its first prelude
+        self._last: Any = None  # the last state returned; the work buffer then holds its first prelude
 
     def _allocate(self, mon: np.ndarray) -> None:
         """(Re)build the work buffer wide enough for the packed checks ``mon``, keeping its content."""

@@ -32,6 +32,10 @@ def fast_form(reduction: Reduction) -> tuple[np.ndarray, tuple[int, int, int, in
             return None
     S0 = np.zeros((reduction.nv, reduction.n_eta))
     for m, cols in zip(reduction.maps, reduction._eta_idx):
-        block = m.S(None) if m.constant else np.vstack([np.eye(3), m._W])
+        if m.constant:
+            block = m.S(None)  # type: ignore[arg-type]  # a constant map ignores q
+        else:  # the world-frame omni base (the only non-constant map the loop above lets through)
+            assert isinstance(m, OmniDrive)
+            block = np.vstack([np.eye(3), m._W])
         S0[np.ix_(m.v_idx, cols)] = block
     return S0, rot
