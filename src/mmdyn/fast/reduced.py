@@ -209,7 +209,8 @@ def _inputs_ok(q, eta, tau, sizes):
         return False
     if q.shape[0] != sizes[0] or eta.shape[0] != sizes[1] or tau.shape[0] != sizes[2]:
         return False
-    if q.strides[0] != 8 or eta.strides[0] != 8 or tau.strides[0] != 8:
+    if (q.shape[0] > 1 and q.strides[0] != 8) or (eta.shape[0] > 1 and eta.strides[0] != 8) \
+            or (tau.shape[0] > 1 and tau.strides[0] != 8):  # (an array of ≤ 1 entry is contiguous)
         return False
     for i in range(q.shape[0]):
         if not np.isfinite(q[i]):
