@@ -90,3 +90,46 @@ def test_the_boundary_check_sees_a_breach(tmp_path):
     assert "control/leak.py defines the kernel law outside mmdyn/fast" in found
     assert "fast/up.py (in mmdyn.fast) imports mmdyn.reduction, a layer above it" in found
     assert len(found) == 3
+
+
+def test_the_one_call_input_check_refuses_what_the_full_checks_refuse():
+    """robot.eta_dot's compiled boundary check (Compiled.checked_eta_dot) answers only for
+    inputs the full checks accept — else None, and the full checks raise — and then gives
+    the full path's numbers exactly."""
+    import numpy as np
+    import pinocchio as pin
+    import pytest
+
+    from mmdyn.exceptions import DimensionError, InvalidStateError
+
+    robot = mmdyn.load("omni")
+    fast = robot.compiled
+    rng = np.random.default_rng(3)
+    q, eta = robot.random_state(rng, velocity_scale=0.1)
+    tau = rng.standard_normal(robot.nu)
+    want = robot.dynamics.fast.eta_dot(q.copy(), eta.copy(), tau.copy())
+    got = fast.checked_eta_dot(q, eta, tau)
+    assert got is not None and np.array_equal(got, want)
+    assert fast.inputs_ok(q, eta)
+    bad_q = q.copy()
+    bad_q[2:4] *= 1 + 2e-9  # the base's cos/sin pair off the unit circle, beyond Pinocchio's 1e-9
+    assert not pin.isNormalized(robot.model, bad_q, 1e-9)
+    near = q.copy()
+    near[2:4] *= 1 + 5e-10
+    assert pin.isNormalized(robot.model, near, 1e-9) and fast.checked_eta_dot(near, eta, tau) is not None
+    nan_eta = eta.copy()
+    nan_eta[1] = np.nan
+    wide = np.zeros(2 * robot.nq)
+    wide[::2] = q
+    refused = [(bad_q, eta, tau, InvalidStateError), (q, nan_eta, tau, InvalidStateError),
+               (q, eta[:-1], tau, DimensionError), (q, eta, np.append(tau, 0.0), DimensionError),
+               (q, eta.astype(np.float32), tau, None), (list(q), eta, tau, None), (wide[::2], eta, tau, None),
+               (q[None, :], eta, tau, DimensionError)]  # fmt: skip
+    for qq, ee, tt, error in refused:
+        assert fast.checked_eta_dot(qq, ee, tt) is None
+        if error is None:  # converted by the full path: the same numbers
+            np.testing.assert_array_equal(robot.eta_dot(qq, ee, tt), robot.eta_dot(np.array(qq), np.array(ee, float), tt))
+        else:
+            with pytest.raises(error):
+                robot.eta_dot(qq, ee, tt)
+    assert not fast.inputs_ok(bad_q, eta) and not fast.inputs_ok(q, nan_eta)
