@@ -49,7 +49,7 @@ class StepJacobians:
 
 class StepDerivatives:
     """Jacobians of a zero-order-hold RK4 step (a :class:`~.step.ZOHStep`, or a
-    :class:`~.fast.FastZOHStep`: the same step, compiled).
+    :class:`mmdyn.fast.FastZOHStep`: the same step, compiled).
 
     The plant (``step.rate.plant``) must provide ``eta_dot_derivatives(q, eta, tau)``, as a
     :class:`~mmdyn.MobileManipulator` does.

@@ -1,6 +1,6 @@
 """Why a simulation step failed: the torque, the velocities or the plant's D̄, named.
 
-The steps (:class:`~.fast.FastZOHStep`, the compiled closed loop, :class:`~.step.ZOHStep`)
+The steps (:class:`mmdyn.fast.FastZOHStep`, the compiled closed loop, :class:`~.step.ZOHStep`)
 only know that an RK4 stage could not be solved — D̄ "not positive definite" is what
 the Cholesky factorisation reports when the stage state has overflowed to inf/NaN, which
 blames D̄ for what a 1e300 torque did.  On that (rare) failure the runner calls
