@@ -128,7 +128,8 @@ def test_the_one_call_input_check_refuses_what_the_full_checks_refuse():
     for qq, ee, tt, error in refused:
         assert fast.checked_eta_dot(qq, ee, tt) is None
         if error is None:  # converted by the full path: the same numbers
-            np.testing.assert_array_equal(robot.eta_dot(qq, ee, tt), robot.eta_dot(np.array(qq), np.array(ee, float), tt))
+            converted = robot.eta_dot(np.array(qq), np.array(ee, float), tt)
+            np.testing.assert_array_equal(robot.eta_dot(qq, ee, tt), converted)
         else:
             with pytest.raises(error):
                 robot.eta_dot(qq, ee, tt)
