@@ -1,4 +1,4 @@
-"""The generic laws' compiled kernels (mmdyn.control.generic_kernels) and the compiled closed loop.
+"""The generic laws' compiled kernels (mmdyn.fast.generic_laws) and the compiled closed loop.
 
 (a) kernel law = numpy law (≤ 1e-12) at seeded random states; (b) the compiled closed loop
 gives the general (Python) loop's run (≤ 1e-12); (c) the run took the compiled path
@@ -16,10 +16,9 @@ import pytest
 import mmdyn
 from mmdyn.control import Controller, DiffGains, DiffLeaderFollower, OmniComputedTorque
 from mmdyn.control.generic import ArmLeaderFollower, HolonomicComputedTorque
-from mmdyn.control.generic_kernels import holonomic_law, leader_follower_law
+from mmdyn.fast.laws import LAWS, holonomic_law, leader_follower_law
 from mmdyn.reproduce.track import _controller, arm_references, base_path
 from mmdyn.simulation import simulate
-from mmdyn.simulation.closed_loop import LAWS
 from mmdyn.trajectories import diff_paper_reference, omni_paper_reference
 from mmdyn.trajectories.diff import ArmGeometry
 
@@ -138,7 +137,7 @@ def test_casters_stay_on_the_general_loop():
     robot = _load_dual()
     law, ref = _track_law(robot)
     law.prepare(np.arange(3) * 1e-3)
-    assert law.compiled() is None
+    assert robot.compiled is None  # no compiled reduction: fast.closed_loop refuses the law
     s0 = ref(0.0)
     res = simulate(robot, law, t_final=2e-3, dt=1e-3, q0=robot.configuration(*s0.q[:3], s0.q[3:]), eta0=s0.eta)
     assert "loop" not in res.meta

@@ -242,7 +242,7 @@ def first_use_note(command: str, compiled: bool | None = None) -> str | None:
     if not available("numba"):  # without mmdyn[fast] nothing compiles (the numpy path runs)
         return None
     if compiled is None:
-        from .kernel_cache import compiled_on_disk
+        from .fast.cache import compiled_on_disk
 
         compiled = compiled_on_disk()
     return None if compiled else (f"mmdyn: compiling the simulation kernels first (numba; once per install, "

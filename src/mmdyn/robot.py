@@ -34,6 +34,7 @@ import pinocchio as pin
 from .description import CouplingSpec, Description, build_model, describe
 from .dynamics import FullTerms, check_configuration, full_terms
 from .exceptions import BaseDetectionError, DimensionError, JointNotFoundError, MmdynError, NumericOverflowError
+from .fast import Compiled, all_finite
 from .reduction import (
     DifferentialDrive,
     JointIdentity,
@@ -761,7 +762,7 @@ class MobileManipulator:
         velocity terms C̄η (quadratic in η) overflow to inf/NaN from a finite, huge η.
         """
         terms = self.dynamics.terms(q, eta, coriolis_matrix=coriolis_matrix)
-        if not (np.isfinite(terms.Ceta).all() and (terms.C is None or np.isfinite(terms.C).all())):
+        if not (all_finite(terms.Ceta) and (terms.C is None or all_finite(terms.C))):
             from .overflow import largest
 
             k, name, value = largest(np.asarray(eta, dtype=float), self.eta_names)
@@ -772,12 +773,23 @@ class MobileManipulator:
                 quantity="eta", name=name, value=value)
         return terms
 
+    @property
+    def compiled(self) -> Compiled | None:
+        """The compiled reduced dynamics (:func:`mmdyn.fast.compile`), or None: the numpy path
+        (no numba, or a velocity map not of the form S₀ R_b(θ))."""
+        return self.dynamics.fast
+
     def eta_dot(self, q, eta, tau) -> np.ndarray:
         """Forward dynamics η̇ = D̄⁻¹(P τ - C̄η - Ḡ); τ in ``actuator_names`` order.
 
         Raises :class:`~mmdyn.exceptions.NumericOverflowError` if finite but huge τ or η
         overflow the result (η̇ inf/NaN), naming the τ or η entry at fault and its value.
         """
+        fast = self.dynamics.fast
+        if fast is not None:  # float64 arrays, finite, on the manifold, finite result: one compiled check
+            out = fast.checked_eta_dot(q, eta, tau)
+            if out is not None:
+                return out
         out = self.dynamics.eta_dot(q, eta, tau)
         if not np.isfinite(out).all():  # the only cost on the hot path; the diagnosis only on failure
             from .overflow import eta_dot_overflow

@@ -1,5 +1,5 @@
 r"""The papers' laws for any robot of their kind (numpy references; compiled twins in
-:mod:`.generic_kernels` run the compiled closed loop).
+:mod:`mmdyn.fast.generic_laws` run the compiled closed loop).
 
 :mod:`.omni` and :mod:`.diff` hold the papers' laws with compiled kernels sized for the
 papers' robots (a 3-joint arm on an omni base; a 2-joint arm on a (2,0) base).  This module
@@ -34,11 +34,11 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..exceptions import MmdynError
+from ..fast.laws import holonomic_law, leader_follower_law
 from ..trajectories.harmonic import Harmonic
 from ..trajectories.planar import PlanarPath, heading
 from ..trajectories.sample import ReferenceSample, wrap_angle
 from .base import Controller, check_gains, computed_torque
-from .generic_kernels import holonomic_law, leader_follower_law
 
 __all__ = [
     "HOLONOMIC_KINDS",
@@ -162,7 +162,7 @@ class HolonomicComputedTorque(Controller):
         if idx.shape[0] != n:  # ξ and η not one-to-one (should not happen on these bases): numpy law only
             self.law_kernel = None
 
-    #: the law, compiled (:func:`~.generic_kernels.holonomic_law`, the compiled closed loop's
+    #: the law, compiled (:func:`~mmdyn.fast.laws.holonomic_law`, the compiled closed loop's
     #: law 2); :meth:`acceleration` below is its numpy reference, run by the general loop
     law_kernel = staticmethod(holonomic_law)
     law_fields = ("q", "qdot", "qddot")
@@ -234,7 +234,7 @@ class ArmLeaderFollower(Controller):
         if idx.shape[0] != n_arm + 3:  # ξ = [x, y, θ, arm…] and η = [v, ω, arm…] do not match: numpy law only
             self.law_kernel = None
 
-    #: the law, compiled (:func:`~.generic_kernels.leader_follower_law`, the compiled closed
+    #: the law, compiled (:func:`~mmdyn.fast.laws.leader_follower_law`, the compiled closed
     #: loop's law 3); :meth:`acceleration` below is its numpy reference, run by the general loop
     law_kernel = staticmethod(leader_follower_law)
     law_fields = ("q", "eta", "eta_dot")

@@ -30,8 +30,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..fast import step_for as fast_step_for
 from ..simulation.derivatives import StepDerivatives
-from ..simulation.fast import fast_step_for
 from ..simulation.step import StateRate, ZOHStep
 from .costs import Cost, NodeReference
 from .errors import OCPError, crocoddyl

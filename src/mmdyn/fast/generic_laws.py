@@ -15,14 +15,14 @@ The minimal coordinates ξ = [x, y, θ, joints…] are read from ``q`` as
 independent joint at its q index (continuous joints from their cos/sin).  Heading errors are
 wrapped to (-π, π] as :func:`mmdyn.trajectories.sample.wrap_angle`.
 
-Self-contained on purpose (it imports only the ``kernel`` decorator and math).
+Laws 2 and 3 of :data:`mmdyn.fast.laws.LAWS` (the papers' laws are 0 and 1).
 """
 
 from __future__ import annotations
 
 import math
 
-from ..reduction.fast import kernel
+from .kernel import kernel
 
 __all__ = ["holonomic_law", "leader_follower_law"]
 
