@@ -18,8 +18,12 @@ import json
 import sys
 import warnings
 from collections.abc import Sequence
+from typing import TYPE_CHECKING, TextIO
 
 from .exceptions import MmdynError
+
+if TYPE_CHECKING:
+    from .robot import MobileManipulator
 
 __all__ = ["main", "build_parser", "PLUGINS", "add_robot_options", "load_robot"]
 
@@ -71,21 +75,23 @@ def add_robot_options(p: argparse.ArgumentParser) -> None:
 def _lock_joint(text: str) -> tuple[str, float]:
     """``--lock-joint``: "JOINT=VALUE"."""
     name, sep, value = text.partition("=")
-    try:
-        if not sep or not name.strip():
-            raise ValueError
-        return name.strip(), float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"{text!r}: give JOINT=VALUE (m or rad), e.g. suspension_left_joint=0") from None
+    number: float | None = None
+    if sep and name.strip():
+        try:
+            number = float(value)
+        except ValueError:
+            pass
+    if number is None:
+        raise argparse.ArgumentTypeError(f"{text!r}: give JOINT=VALUE (m or rad), e.g. suspension_left_joint=0")
+    return name.strip(), number
 
 
-def _roller_angles(text: str):
+def _roller_angles(text: str) -> float | dict[str, float]:
     """``--roller-angle-deg``: "45" or "joint_a=45,joint_b=-45"."""
     try:
         if "=" not in text:
             return float(text)
-        out = {}
+        out: dict[str, float] = {}
         for item in text.split(","):
             name, _, value = item.partition("=")
             out[name.strip()] = float(value)
@@ -94,7 +100,7 @@ def _roller_angles(text: str):
         raise argparse.ArgumentTypeError(f"{text!r}: give degrees (45) or JOINT=DEG,JOINT=DEG ...") from None
 
 
-def load_robot(args):
+def load_robot(args: argparse.Namespace) -> MobileManipulator:
     """:func:`mmdyn.load` with the options of :func:`add_robot_options`."""
     from . import load
 
@@ -115,7 +121,8 @@ def load_robot(args):
     )
 
 
-def cmd_info(args) -> int:
+def cmd_info(args: argparse.Namespace) -> int:
+    """``mmdyn info ROBOT [--json]``: the robot's sizes, joints, base, actuators and mass."""
     robot = load_robot(args)
     info = robot.info()
     if args.json:
@@ -170,6 +177,7 @@ def cmd_info(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``mmdyn`` parser: ``info``, ``robots`` and the subcommands of every :data:`PLUGINS` module present."""
     parser = argparse.ArgumentParser(
         prog="mmdyn", description="Dynamics and control of wheeled mobile manipulators (Pinocchio)."
     )
@@ -205,7 +213,8 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def cmd_robots(args) -> int:
+def cmd_robots(args: argparse.Namespace) -> int:
+    """``mmdyn robots``: one line per built-in robot."""
     from .description import known_robots
 
     for name, summary in known_robots().items():
@@ -219,7 +228,8 @@ def _version() -> str:
     return f"mmdyn {__version__}"
 
 
-def _show_warning(message, category, filename, lineno, file=None, line=None):
+def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                  file: TextIO | None = None, line: str | None = None) -> None:
     print(f"mmdyn: warning: {message}", file=sys.stderr)
 
 
@@ -259,6 +269,8 @@ def _os_error_text(exc: OSError) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``mmdyn`` on ``argv`` (default ``sys.argv[1:]``); the exit status: 0, 2 for an mmdyn
+    error or an OSError (one line on stderr), 130 when interrupted."""
     parser = build_parser()
     args = parser.parse_args(argv)
     previous = warnings.showwarning

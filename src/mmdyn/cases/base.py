@@ -22,7 +22,12 @@ the cases (``mmdyn reproduce --help``) stays light.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar, NoReturn
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
+    from ..simulation import SimulationResult
+    from .scenarios import Scenario
 
 __all__ = ["Case", "OmniCase", "DiffCase", "RobustnessCase"]
 
@@ -64,33 +69,39 @@ class Case:
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.name!r}>"
 
+    def _undefined(self, method: str) -> NoReturn:
+        from ..exceptions import UnsupportedOperationError
+
+        raise UnsupportedOperationError(f"case {self.name!r} ({type(self).__name__}) does not define {method}(); "
+                                        f"a Case subclass must override it (see mmdyn.cases.base.OmniCase)")
+
     # -------------------------------------------------------------- scenario
-    def scenario(self, robot: Any = None, *, quick: bool = False, gains: Any = None, t_final: float | None = None,
-                 t_conv: float | None = None, dt: float | None = None) -> Any:
+    def scenario(self, robot: MobileManipulator | None = None, *, quick: bool = False, gains: Any = None,
+                 t_final: float | None = None, t_conv: float | None = None, dt: float | None = None) -> Scenario:
         """The case's :class:`~mmdyn.cases.scenarios.Scenario`, built with ``gains`` (default:
         the paper's), ``t_final``, ``t_conv`` and step ``dt`` (default: the scenario's, shorter with ``quick``)."""
-        raise NotImplementedError
+        self._undefined("scenario")
 
     # -------------------------------------------------------------- gains
     def parameters(self) -> dict[str, Any]:
         """The sweepable gain names (name → :class:`~mmdyn.cases.gains.GainParameter`, general first)."""
-        raise NotImplementedError
+        self._undefined("parameters")
 
     def paper_vectors(self) -> dict[str, Any]:
         """The paper's gain vectors by name (fresh arrays)."""
-        raise NotImplementedError
+        self._undefined("paper_vectors")
 
     def make_gains(self, vectors: Mapping[str, Any]) -> Any:
         """The gains object of gain vectors ``vectors`` (as :meth:`paper_vectors`)."""
-        raise NotImplementedError
+        self._undefined("make_gains")
 
     def gain_columns(self) -> list[str]:
         """Names of every individual gain (the sweep table's ``gain.<name>`` columns)."""
-        raise NotImplementedError
+        self._undefined("gain_columns")
 
     def gain_array(self, gains: Any) -> Any:
         """Every individual gain of ``gains`` as one vector, in :meth:`gain_columns` order."""
-        raise NotImplementedError
+        self._undefined("gain_array")
 
     def check_names(self, names: Iterable[str]) -> None:
         """:class:`~mmdyn.exceptions.UnknownParameterError` (with the valid names) for a name this case lacks."""
@@ -145,30 +156,30 @@ class Case:
         return out
 
     # -------------------------------------------------------------- metrics
-    def metrics(self, scn: Any, result: Any, errors: dict | None = None) -> dict:
+    def metrics(self, scn: Any, result: SimulationResult, errors: dict | None = None) -> dict:
         """The report's metrics of a run (:mod:`mmdyn.cases.metrics`)."""
-        raise NotImplementedError
+        self._undefined("metrics")
 
-    def row_metrics(self, scn: Any, result: Any) -> dict[str, Any]:
+    def row_metrics(self, scn: Any, result: SimulationResult) -> dict[str, Any]:
         """The sweep table's band and stability columns of a run (``band``, ``band.<c>``,
         ``band_position_m``, ``band_angles_rad``, ``stability_margin``, :attr:`extra_columns`)."""
-        raise NotImplementedError
+        self._undefined("row_metrics")
 
     def stability_margin(self, gains: Any, metrics: Mapping[str, Any]) -> float:
         """The stability margin (1/s; > 0: the paper's stability condition holds)."""
-        raise NotImplementedError
+        self._undefined("stability_margin")
 
     def band_errors(self, errors: Mapping[str, Any]) -> tuple[tuple[str, ...], Any]:
         """(coordinate names, errors (n, k)) whose max |·| is the band (``mmdyn mpc``)."""
-        raise NotImplementedError
+        self._undefined("band_errors")
 
     def per_coordinate_band(self, metrics: Mapping[str, Any]) -> tuple[dict[str, float], float]:
         """(band per coordinate name, the worst error after convergence) from :meth:`metrics`."""
-        raise NotImplementedError
+        self._undefined("per_coordinate_band")
 
     def error_norms(self, errors: Mapping[str, Any]) -> tuple[Any, Any]:
         """(‖position error‖, ‖angle errors‖) along a run, for the error-norm figures."""
-        raise NotImplementedError
+        self._undefined("error_norms")
 
     def default_limits(self, effort_limits: Iterable[float]) -> list[float]:
         """The |u| limit per actuator: the paper's printed one, else the robot's effort limits."""
@@ -194,42 +205,50 @@ class OmniCase(Case):
         self.groups = ("paper",)
         self.figure_numbers = (3, 4, 5)
 
-    def scenario(self, robot: Any = None, *, quick: bool = False, gains: Any = None, t_final: float | None = None,
-                 t_conv: float | None = None, dt: float | None = None) -> Any:
+    def scenario(self, robot: MobileManipulator | None = None, *, quick: bool = False, gains: Any = None,
+                 t_final: float | None = None, t_conv: float | None = None, dt: float | None = None) -> Scenario:
+        """The omni paper's :class:`~mmdyn.cases.scenarios.OmniScenario` (see :meth:`Case.scenario`)."""
         from .scenarios import OmniScenario
 
         return OmniScenario(robot, quick=quick, gains=gains, t_final=t_final, t_conv=t_conv, dt=dt)
 
     def parameters(self) -> dict[str, Any]:
+        """``kp``, ``kd`` and their per-coordinate entries (:func:`~mmdyn.cases.gains.omni_parameters`)."""
         from .gains import omni_parameters
 
         return omni_parameters()
 
     def paper_vectors(self) -> dict[str, Any]:
+        """Table I's ``{"kp": k_p, "kd": k_d}`` (fresh arrays of 6)."""
         from ..control import OmniGains
 
         g = OmniGains.paper()
         return {"kp": g.kp.copy(), "kd": g.kd.copy()}
 
     def make_gains(self, vectors: Mapping[str, Any]) -> Any:
+        """The :class:`~mmdyn.control.OmniGains` of ``vectors["kp"]``, ``vectors["kd"]``."""
         from ..control import OmniGains
 
         return OmniGains(vectors["kp"], vectors["kd"])
 
     def gain_columns(self) -> list[str]:
+        """``kp_x`` … ``kp_q3``, ``kd_x`` … ``kd_q3``."""
         return [f"{v}_{c}" for v in ("kp", "kd") for c in OMNI_COORDS]
 
     def gain_array(self, gains: Any) -> Any:
+        """[k_p, k_d] of ``gains`` as one vector of 12."""
         import numpy as np
 
         return np.concatenate([gains.kp, gains.kd])
 
-    def metrics(self, scn: Any, result: Any, errors: dict | None = None) -> dict:
+    def metrics(self, scn: Any, result: SimulationResult, errors: dict | None = None) -> dict:
+        """The omni report's metrics (:func:`~mmdyn.cases.metrics.omni_metrics`)."""
         from .metrics import omni_metrics
 
         return omni_metrics(scn, result, errors)
 
-    def row_metrics(self, scn: Any, result: Any) -> dict[str, Any]:
+    def row_metrics(self, scn: Any, result: SimulationResult) -> dict[str, Any]:
+        """The sweep row of a run: the band per coordinate ξ, its max, position/angle bands, the margin."""
         m = self.metrics(scn, result)
         band = m["band"]
         out = {"band_position_m": m["band_position_m"], "band_angles_rad": m["band_angles_rad"],
@@ -245,13 +264,16 @@ class OmniCase(Case):
         return omni_stability_margin(gains)
 
     def band_errors(self, errors: Mapping[str, Any]) -> tuple[tuple[str, ...], Any]:
+        """(ξ's coordinate names, e = ξ_d - ξ)."""
         return ("x", "y", "theta", "q1", "q2", "q3"), errors["e"]
 
     def per_coordinate_band(self, metrics: Mapping[str, Any]) -> tuple[dict[str, float], float]:
+        """(the band per coordinate ξ, its max)."""
         per = dict(metrics["band"])
         return per, max(per.values())
 
     def error_norms(self, errors: Mapping[str, Any]) -> tuple[Any, Any]:
+        """(‖(e_x, e_y)‖, ‖(e_θ, e_q)‖) along a run."""
         import numpy as np
 
         return np.linalg.norm(errors["e"][:, :2], axis=1), np.linalg.norm(errors["e"][:, 2:], axis=1)
@@ -291,43 +313,53 @@ class DiffCase(Case):
         self.constant_speed = trajectory == "circle"
         self.groups = ("paper", "diff")
 
-    def scenario(self, robot: Any = None, *, quick: bool = False, gains: Any = None, t_final: float | None = None,
-                 t_conv: float | None = None, dt: float | None = None) -> Any:
+    def scenario(self, robot: MobileManipulator | None = None, *, quick: bool = False, gains: Any = None,
+                 t_final: float | None = None, t_conv: float | None = None, dt: float | None = None) -> Scenario:
+        """The diff paper's :class:`~mmdyn.cases.scenarios.DiffScenario` of this trajectory (see
+        :meth:`Case.scenario`)."""
         from .scenarios import DiffScenario
 
         return DiffScenario(self.trajectory, robot, quick=quick, gains=gains, t_final=t_final, t_conv=t_conv,
                             dt=dt)
 
     def parameters(self) -> dict[str, Any]:
+        """``kp``, ``k`` and their entries ``kp1`` … ``k5`` (:func:`~mmdyn.cases.gains.diff_parameters`)."""
         from .gains import diff_parameters
 
         return diff_parameters()
 
     def paper_vectors(self) -> dict[str, Any]:
+        """This trajectory's table's ``{"kp": K_p (4), "k": k1..k5}`` (fresh arrays)."""
         from ..control import DiffGains
 
         g = DiffGains.paper(self.trajectory)
         return {"kp": g.kp.copy(), "k": g.k.copy()}
 
     def make_gains(self, vectors: Mapping[str, Any]) -> Any:
+        """The :class:`~mmdyn.control.DiffGains` of ``vectors["kp"]``, ``vectors["k"]``."""
         from ..control import DiffGains
 
         return DiffGains(vectors["kp"], vectors["k"])
 
     def gain_columns(self) -> list[str]:
+        """``kp1`` … ``kp4``, ``k1`` … ``k5``."""
         return [f"kp{i + 1}" for i in range(4)] + [f"k{i + 1}" for i in range(5)]
 
     def gain_array(self, gains: Any) -> Any:
+        """[K_p, k1..k5] of ``gains`` as one vector of 9."""
         import numpy as np
 
         return np.concatenate([gains.kp, gains.k])
 
-    def metrics(self, scn: Any, result: Any, errors: dict | None = None) -> dict:
+    def metrics(self, scn: Any, result: SimulationResult, errors: dict | None = None) -> dict:
+        """The diff report's metrics (:func:`~mmdyn.cases.metrics.diff_metrics`)."""
         from .metrics import diff_metrics
 
         return diff_metrics(scn, result, errors)
 
-    def row_metrics(self, scn: Any, result: Any) -> dict[str, Any]:
+    def row_metrics(self, scn: Any, result: SimulationResult) -> dict[str, Any]:
+        """The sweep row of a run: the bands of e_x, e_y, e_θ, e_φ1, e_φ2, their max, the margin,
+        and conditions (30)/(31) (``c31_max_ratio``, ``c30_holds_fraction``)."""
         m = self.metrics(scn, result)
         band = {**m["band_e"], **m["band_e_phi"]}
         out: dict[str, Any] = {f"band.{c}": band[c] for c in DIFF_BAND}
@@ -344,17 +376,20 @@ class DiffCase(Case):
         return -metrics["c30_max"]
 
     def band_errors(self, errors: Mapping[str, Any]) -> tuple[tuple[str, ...], Any]:
+        """((x, y, θ, φ1, φ2), [e, e_φ])."""
         import numpy as np
 
         return ("x", "y", "theta", "phi1", "phi2"), np.hstack([errors["e"], errors["e_phi"]])
 
     def per_coordinate_band(self, metrics: Mapping[str, Any]) -> tuple[dict[str, float], float]:
+        """(the band per coordinate x, y, θ, φ1, φ2, max ‖e_Γ‖ after convergence)."""
         mm = metrics
         per = {"x": mm["band_e"]["e_x"], "y": mm["band_e"]["e_y"], "theta": mm["band_e"]["e_theta"],
                "phi1": mm["band_e_phi"]["e_phi1"], "phi2": mm["band_e_phi"]["e_phi2"]}
         return per, mm["max_norm_e_gamma_after"]
 
     def error_norms(self, errors: Mapping[str, Any]) -> tuple[Any, Any]:
+        """(‖(e_x, e_y)‖, ‖(e_θ, e_φ)‖) along a run."""
         import numpy as np
 
         e = errors
@@ -378,17 +413,21 @@ class RobustnessCase(Case):
         self.t_final = t_final
         self.groups = ("robustness",)
 
-    def scenario(self, robot: Any = None, *, quick: bool = False, gains: Any = None, t_final: float | None = None,
-                 t_conv: float | None = None, dt: float | None = None) -> Any:
+    def scenario(self, robot: MobileManipulator | None = None, *, quick: bool = False, gains: Any = None,
+                 t_final: float | None = None, t_conv: float | None = None, dt: float | None = None) -> Scenario:
+        """The base case's scenario, ``t_final`` defaulting to this case's (not with ``quick``)."""
         if t_final is None and self.t_final is not None and not quick:
             t_final = self.t_final
         return self.base.scenario(robot, quick=quick, gains=gains, t_final=t_final, t_conv=t_conv, dt=dt)
 
-    def metrics(self, scn: Any, result: Any, errors: dict | None = None) -> dict:
+    def metrics(self, scn: Any, result: SimulationResult, errors: dict | None = None) -> dict:
+        """The base case's metrics of the run."""
         return self.base.metrics(scn, result, errors)
 
     def per_coordinate_band(self, metrics: Mapping[str, Any]) -> tuple[dict[str, float], float]:
+        """The base case's per-coordinate band."""
         return self.base.per_coordinate_band(metrics)
 
     def error_norms(self, errors: Mapping[str, Any]) -> tuple[Any, Any]:
+        """The base case's error norms."""
         return self.base.error_norms(errors)

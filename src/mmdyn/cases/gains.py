@@ -30,7 +30,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from .base import OMNI_COORDS
+from .base import OMNI_COORDS, Case
 from .registry import get, names
 
 __all__ = [
@@ -80,7 +80,7 @@ def check_case(case: str) -> str:
     return case
 
 
-def _case(case: str):
+def _case(case: str) -> Case:
     return get(check_case(case))
 
 

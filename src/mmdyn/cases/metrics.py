@@ -6,10 +6,19 @@ time window they are taken (``after_s``).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..control import stability_conditions
 from .stability import linear_closed_loop, lyapunov_values, omni_lyapunov
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from ..control import OmniGains
+    from ..simulation import SimulationResult
+    from .scenarios import DiffScenario, OmniScenario
 
 __all__ = ["omni_metrics", "diff_metrics", "torque_metrics", "omni_stability_margin"]
 
@@ -18,7 +27,7 @@ DIFF_E_NAMES = ("e_x", "e_y", "e_theta")
 DIFF_ETA_NAMES = ("e_v", "e_omega", "e_phi1dot", "e_phi2dot")
 
 
-def torque_metrics(result, limits=None, after: float = 1.0) -> dict:
+def torque_metrics(result: SimulationResult, limits: ArrayLike | None = None, after: float = 1.0) -> dict:
     """Peak |τ| per actuator (applied and commanded), overall and after ``after`` s."""
     tau, cmd = result.tau, result.tau_cmd
     late = result.t >= after
@@ -39,7 +48,7 @@ def torque_metrics(result, limits=None, after: float = 1.0) -> dict:
     return out
 
 
-def omni_metrics(scn, result, errors: dict | None = None) -> dict:
+def omni_metrics(scn: OmniScenario, result: SimulationResult, errors: dict | None = None) -> dict:
     """Error band after ``scn.t_conv``, peak |u|, V(z(t)), deviation from the linear (34)."""
     err = scn.errors(result) if errors is None else errors
     e, z = err["e"], err["z"]
@@ -69,7 +78,7 @@ def omni_metrics(scn, result, errors: dict | None = None) -> dict:
     return out
 
 
-def diff_metrics(scn, result, errors: dict | None = None) -> dict:
+def diff_metrics(scn: DiffScenario, result: SimulationResult, errors: dict | None = None) -> dict:
     """Error bands after ``scn.t_conv``, conditions (30), (31) along the run, peak |τ|."""
     err = scn.errors(result) if errors is None else errors
     ref = scn.reference(result.t)
@@ -105,7 +114,7 @@ def diff_metrics(scn, result, errors: dict | None = None) -> dict:
     }
 
 
-def omni_stability_margin(gains) -> float:
+def omni_stability_margin(gains: OmniGains) -> float:
     """min over coordinates of the decay rate of ë + k_d ė + k_p e = 0 (1/s)."""
     kp, kd = np.asarray(gains.kp, dtype=float), np.asarray(gains.kd, dtype=float)
     disc = kd**2 - 4 * kp

@@ -19,10 +19,14 @@ diff lemniscate 20 s; ``quick``: 6 s and 1 s).
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..simulation import MeasurementNoise
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = ["perturbed_params", "VARIANTS", "NOISE", "PERTURBATION", "PERTURBATION_SEED"]
 
@@ -54,12 +58,13 @@ def _bodies(params: Mapping) -> list[tuple[str, ...]]:
     return out
 
 
-def perturbed_params(robot, magnitude: float = PERTURBATION, seed: int = PERTURBATION_SEED):
+def perturbed_params(robot: MobileManipulator, magnitude: float = PERTURBATION,
+                     seed: int = PERTURBATION_SEED) -> tuple[dict[str, Any], dict[str, float]]:
     """Overrides for ``mmdyn.load(robot.name, params=...)`` scaling each body's mass and
     inertia by ``1 ± magnitude`` (random sign per body, seeded), and the factors used."""
     params = robot.description.params
     rng = np.random.default_rng(seed)
-    overrides: dict = {}
+    overrides: dict[str, Any] = {}
     factors: dict[str, float] = {}
     for path in _bodies(params):
         node = params
@@ -80,4 +85,5 @@ def perturbed_params(robot, magnitude: float = PERTURBATION, seed: int = PERTURB
 
 
 def noise() -> MeasurementNoise:
+    """The robustness runs' measurement noise (:data:`NOISE`, seeded)."""
     return MeasurementNoise(**NOISE)

@@ -25,11 +25,18 @@ changed afterwards.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..control import DiffGains, DiffLeaderFollower, OmniComputedTorque, OmniGains, leader_follower_errors
 from ..trajectories import ArmGeometry, diff_paper_reference, omni_paper_reference, wrap_angle
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from ..robot import MobileManipulator
+    from ..simulation import SimulationResult
 
 __all__ = ["Scenario", "OmniScenario", "DiffScenario", "DIFF_OFFSET", "scenario"]
 
@@ -53,14 +60,15 @@ class Scenario:
     settings: dict = field(default_factory=dict)
 
     def times(self, n: int = 2000) -> np.ndarray:
+        """``n`` evenly spaced times from 0 to ``t_final`` (s), for the desired paths and figures."""
         return np.linspace(0.0, self.t_final, n)
 
 
 class OmniScenario(Scenario):
     """The omni paper's run (see the module docstring)."""
 
-    def __init__(self, robot=None, *, quick: bool = False, gains: OmniGains | None = None,
-                 t_final: float | None = None, t_conv: float | None = None, dt: float | None = None):
+    def __init__(self, robot: MobileManipulator | None = None, *, quick: bool = False, gains: OmniGains | None = None,
+                 t_final: float | None = None, t_conv: float | None = None, dt: float | None = None) -> None:
         import mmdyn
 
         robot = mmdyn.load("omni") if robot is None else robot
@@ -81,10 +89,12 @@ class OmniScenario(Scenario):
             "kd": self.gains.kd.tolist(), "reference": "(39)-(44)",
         }  # fmt: skip
 
-    def controller(self, *, model=None, limits=None) -> OmniComputedTorque:
+    def controller(self, *, model: Any = None, limits: ArrayLike | None = None) -> OmniComputedTorque:
+        """The computed-torque law (33) of this run; ``model``: the controller's own dynamics model
+        (default: the robot's), ``limits``: |τ| saturation per actuator (N·m; default none)."""
         return OmniComputedTorque(self.robot, self.reference, gains=self.gains, model=model, limits=limits)
 
-    def errors(self, result) -> dict[str, np.ndarray]:
+    def errors(self, result: SimulationResult) -> dict[str, np.ndarray]:
         """e = ξ_d - ξ (θ wrapped), ė = ξ̇_d - ξ̇, z = [e, ė] (34) along a run."""
         robot = self.robot
         xi = result.coordinates(robot)
@@ -113,8 +123,9 @@ class OmniScenario(Scenario):
 class DiffScenario(Scenario):
     """One of the diff paper's runs: ``trajectory`` in circle, lemniscate, lissajous."""
 
-    def __init__(self, trajectory: str, robot=None, *, quick: bool = False, gains: DiffGains | None = None,
-                 t_final: float | None = None, t_conv: float | None = None, dt: float | None = None):
+    def __init__(self, trajectory: str, robot: MobileManipulator | None = None, *, quick: bool = False,
+                 gains: DiffGains | None = None, t_final: float | None = None, t_conv: float | None = None,
+                 dt: float | None = None) -> None:
         import mmdyn
 
         robot = mmdyn.load("diff") if robot is None else robot
@@ -138,21 +149,25 @@ class DiffScenario(Scenario):
             "initial_eta": "0 (at rest)", "kp": self.gains.kp.tolist(), "k": self.gains.k.tolist(),
         }  # fmt: skip
 
-    def controller(self, *, model=None, limits=None) -> DiffLeaderFollower:
+    def controller(self, *, model: Any = None, limits: ArrayLike | None = None) -> DiffLeaderFollower:
+        """The leader-follower law (14)-(18) of this run; ``model``: the controller's own dynamics
+        model (default: the robot's), ``limits``: |τ| saturation per actuator (N·m; default none)."""
         return DiffLeaderFollower(self.robot, self.reference, self.gains, model=model, limits=limits)
 
-    def errors(self, result) -> dict[str, np.ndarray]:
+    def errors(self, result: SimulationResult) -> dict[str, np.ndarray]:
         """(12), (13), e_η, e_φ, e_Γ (20) along a run (see :func:`leader_follower_errors`)."""
         return leader_follower_errors(result.coordinates(self.robot), result.eta, self.reference(result.t))
 
     def desired_paths(self, n: int = 1500) -> dict[str, np.ndarray]:
+        """World points of the desired base path and end-effector path (the arm's FK at ξ_d(t))."""
         t = self.times(n)
         q = self.reference(t).q
         return {"base_desired": np.column_stack([q[:, 0], q[:, 1], np.zeros(len(t))]),
                 "ee_desired": self.arm.end_effector(q)}
 
 
-def scenario(name: str, robot=None, *, quick: bool = False, dt: float | None = None) -> Scenario:
+def scenario(name: str, robot: MobileManipulator | None = None, *, quick: bool = False,
+             dt: float | None = None) -> Scenario:
     """The scenario of case ``name`` (:func:`mmdyn.cases.get`; unknown → UnknownCaseError),
     with step ``dt`` (s; default the scenario's)."""
     from .registry import get

@@ -12,16 +12,21 @@ immaterial).  :func:`omni_lyapunov` solves for P and checks it is positive defin
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import scipy.linalg
 
 from ..control import closed_loop_matrix
 from ..exceptions import MmdynError
 
+if TYPE_CHECKING:
+    from ..control import OmniGains
+
 __all__ = ["omni_lyapunov", "lyapunov_values", "linear_closed_loop"]
 
 
-def omni_lyapunov(gains, Q: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def omni_lyapunov(gains: OmniGains, Q: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(A, P, Q) with AᵀP + PA = -Q; raises if P is not symmetric positive definite."""
     A = closed_loop_matrix(gains)
     Q = np.eye(A.shape[0]) if Q is None else np.asarray(Q, dtype=float)
