@@ -369,3 +369,17 @@ class UnsupportedOperationError(MmdynError, NotImplementedError):
     """An operation this object does not do (a recorded scene asked to capture an image, a
     :class:`~mmdyn.ocp.costs.Cost` subclass without ``residual``): says what, and what does it."""
 
+
+
+class TableRowError(SweepError):
+    """A row of a sweep's results table that does not fit it: a line of the CSV that does not
+    parse (a torn write, a hand edit: dropped and run again on ``--resume``), or a row with
+    columns the table does not have; says which cell or columns."""
+
+
+class ExecutorStateError(MmdynError, RuntimeError):
+    """A sweep executor used outside its ``with`` block (not started, or already closed): says
+    how to use it (``with make_executor(...) as ex: ex.imap_unordered(...)``)."""
+
+
+__all__ += ["TableRowError", "ExecutorStateError"]

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from .execute import DaskExecutor, InProcessExecutor
+from .execute import DaskExecutor, Executor, InProcessExecutor
 from .run import run_point
 from .space import SweepSpec
 
@@ -36,9 +36,10 @@ def machine() -> dict[str, Any]:
     return machine_info()
 
 
-def _timed(executor, tasks, keys) -> tuple[float, list[dict]]:
+def _timed(executor: Executor, tasks: Sequence[tuple], keys: Sequence[str]
+           ) -> tuple[float, list[dict]]:  # fmt: skip
     t0 = time.perf_counter()
-    rows = [None] * len(tasks)
+    rows: list[Any] = [None] * len(tasks)
     for i, row in executor.imap_unordered(run_point, tasks, keys):
         if isinstance(row, BaseException):
             raise row
@@ -75,7 +76,7 @@ def benchmark(case: str = "omni", *, runs: int = 24, t_final: float = 20.0, band
                            "modes": {}}  # fmt: skip
     reference = None
 
-    def check(rows):
+    def check(rows: list[dict]) -> bool:
         nonlocal reference
         m = [{k: v for k, v in r.items() if k not in _VOLATILE} for r in rows]
         if reference is None:
@@ -119,6 +120,6 @@ def format_benchmark(b: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def _load(m) -> str:
+def _load(m: dict[str, Any]) -> str:
     la = m.get("load_average")
     return "–" if not la else "/".join(f"{x:.2f}" for x in la)

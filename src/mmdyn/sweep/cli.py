@@ -18,6 +18,8 @@ import argparse
 import contextlib
 import signal
 import sys
+from collections.abc import Iterator
+from types import FrameType
 
 __all__ = ["add_parsers", "cmd_sweep", "cmd_tune"]
 
@@ -49,7 +51,8 @@ def _horizon(p: argparse.ArgumentParser, default: str = "the scenario's: omni 15
                    help="measure the error band on [S, T] (default: the scenario's t_conv)")
 
 
-def add_parsers(subparsers) -> None:
+def add_parsers(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``sweep`` and ``tune`` commands to the CLI's sub-parsers."""
     p = subparsers.add_parser(
         "sweep", help="run a case over a grid / random sample of gains and ±x %% parameter perturbations (Dask)",
         description="Run CASE (" + _CASES + ") over a grid or random sample of gains and/or perturbed masses and "
@@ -135,10 +138,10 @@ def add_parsers(subparsers) -> None:
 
 
 @contextlib.contextmanager
-def _sigterm_as_interrupt():
+def _sigterm_as_interrupt() -> Iterator[None]:
     """SIGTERM → KeyboardInterrupt while a command runs (clean shutdown, rows kept)."""
 
-    def handler(signum, frame):
+    def handler(signum: int, frame: FrameType | None) -> None:
         raise KeyboardInterrupt
 
     try:
@@ -170,7 +173,7 @@ def _command(argv_name: str) -> str:
     return "mmdyn " + " ".join([argv_name] + sys.argv[2:]) if len(sys.argv) > 1 else f"mmdyn {argv_name}"
 
 
-def _check_early(args, default_out: str) -> None:
+def _check_early(args: argparse.Namespace, default_out: str) -> None:
     """What can be checked before any work: the scheduler's address and the --out path."""
     from .. import io
     from .execute import scheduler_address
@@ -180,7 +183,8 @@ def _check_early(args, default_out: str) -> None:
     io.check_output_dir(args.out or default_out)
 
 
-def cmd_sweep(args) -> int:
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """``mmdyn sweep CASE …``: run the sweep (or list CASE's gains with ``--list-params``) and print its summary."""
     from ..exceptions import SweepError
     from .space import MAX_RUNS, SweepSpec, check_run_count, grid_size, parse_grid, parse_random, run_count
 
@@ -247,7 +251,8 @@ def cmd_sweep(args) -> int:
     return 0
 
 
-def cmd_tune(args) -> int:
+def cmd_tune(args: argparse.Namespace) -> int:
+    """``mmdyn tune CASE …``: tune the gains and print them against the paper's (exit status 1: infeasible)."""
     from ..exceptions import SweepError
     from .space import parse_random
     from .summary import fmt

@@ -30,9 +30,9 @@ import uuid
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
-from ..exceptions import AddressError, SweepError
+from ..exceptions import AddressError, ExecutorStateError, SweepError
 
-__all__ = ["InProcessExecutor", "DaskExecutor", "make_executor", "worker_info", "scheduler_address",
+__all__ = ["InProcessExecutor", "DaskExecutor", "Executor", "make_executor", "worker_info", "scheduler_address",
            "LOCAL_HOST", "SCHEDULER_PROTOCOLS"]
 
 #: The address every socket of the embedded LocalCluster binds.
@@ -83,11 +83,13 @@ class InProcessExecutor:
     def __enter__(self) -> InProcessExecutor:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         return None
 
     def imap_unordered(self, fn: Callable, tasks: Sequence[tuple], keys: Sequence[str] | None = None
                        ) -> Iterator[tuple[int, Any]]:  # fmt: skip
+        """``(i, fn(*tasks[i]))`` for each task in order, an exception ``fn`` raised yielded as its
+        outcome (``keys`` is accepted for the Dask executor's signature and not used)."""
         for i, args in enumerate(tasks):
             try:
                 outcome = fn(*args)
@@ -120,7 +122,7 @@ class DaskExecutor:
     """
 
     def __init__(self, workers: int | None = None, scheduler: str | None = None, *, timeout: float = 30.0,
-                 dashboard: bool = False):  # fmt: skip
+                 dashboard: bool = False) -> None:  # fmt: skip
         if scheduler is not None and workers is not None:
             raise SweepError("--workers sizes the embedded LocalCluster; with --scheduler the cluster's own workers "
                              "run the tasks: give one of the two")
@@ -148,7 +150,7 @@ class DaskExecutor:
             raise
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
     def _start(self) -> None:
@@ -227,10 +229,14 @@ class DaskExecutor:
     # ------------------------------------------------------------------ tasks
     def imap_unordered(self, fn: Callable, tasks: Sequence[tuple], keys: Sequence[str] | None = None
                        ) -> Iterator[tuple[int, Any]]:  # fmt: skip
+        """``(i, fn(*tasks[i]))`` as the tasks finish on the cluster (any order; about two per worker
+        thread in flight); a task's exception, or the failure of its worker, is yielded as its
+        outcome.  ``keys`` name the tasks on the dashboard (default: their indices)."""
         from distributed import as_completed
 
         if self.client is None:
-            raise RuntimeError("DaskExecutor used outside its `with` block")
+            raise ExecutorStateError("DaskExecutor used outside its `with` block (not started, or closed): run "
+                                     "the tasks inside `with make_executor(...) as ex:`")
         if not tasks:
             return
         prefix = f"mmdyn-{getattr(fn, '__name__', 'task')}-{uuid.uuid4().hex[:8]}"
@@ -264,8 +270,12 @@ class DaskExecutor:
             yield i, outcome
 
 
+#: Either executor (what :func:`make_executor` returns and ``executor=`` arguments take).
+Executor = InProcessExecutor | DaskExecutor
+
+
 @contextlib.contextmanager
-def _quiet():
+def _quiet() -> Iterator[None]:
     """Keep distributed's shutdown chatter (closed comms, cancelled tasks) off the terminal."""
     loggers = [logging.getLogger(n) for n in ("distributed", "tornado", "asyncio")]
     levels = [lg.level for lg in loggers]
@@ -279,7 +289,7 @@ def _quiet():
 
 
 def make_executor(*, workers: int | None = None, scheduler: str | None = None, in_process: bool = False,
-                  dashboard: bool = False):  # fmt: skip
+                  dashboard: bool = False) -> Executor:  # fmt: skip
     """The executor the options ask for (``in_process`` excludes the other two)."""
     if in_process:
         if workers is not None or scheduler is not None:

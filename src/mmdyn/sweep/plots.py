@@ -18,15 +18,23 @@ global is touched).  Axes are labelled with the parameters' names and units.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..cases.gains import parameters
 from ..cases.plotting import new_figure as _figure  # one figure/atomic-PNG helper for all plots
 from ..cases.plotting import save_png as _save
+
+if TYPE_CHECKING:
+    from matplotlib.colors import Colormap
+
+    from .space import SweepSpec
+
+#: Rows of a results table (:func:`mmdyn.sweep.table.read_rows`).
+Rows = Sequence[Mapping[str, Any]]
 
 __all__ = ["sweep_plots", "heatmap", "line_plot", "scatter_plot", "robustness_plot", "tune_plot"]
 
@@ -46,7 +54,7 @@ def _axis_label(case: str, name: str) -> str:
     return f"{name} ({p.unit})" if p else name
 
 
-def _finite(x) -> bool:
+def _finite(x: object) -> bool:
     return x is not None and isinstance(x, (int, float)) and math.isfinite(x)
 
 
@@ -60,15 +68,15 @@ def _worst(rows: Sequence[Mapping[str, Any]], metric: str) -> tuple[float | None
     return max(r[metric] for r in ok), status, (max(lr) if lr else None)
 
 
-def _group(rows, names: Sequence[str]) -> dict[tuple, list]:
+def _group(rows: Rows, names: Sequence[str]) -> dict[tuple, list]:
     out: dict[tuple, list] = {}
     for r in rows:
         out.setdefault(tuple(r.get(n) for n in names), []).append(r)
     return out
 
 
-def heatmap(path, case: str, rows, xname: str, xs: Sequence[float], yname: str, ys: Sequence[float], metric: str,
-            *, title: str = "", log: bool = False) -> Path:  # fmt: skip
+def heatmap(path: str | Path, case: str, rows: Rows, xname: str, xs: Sequence[float], yname: str,
+            ys: Sequence[float], metric: str, *, title: str = "", log: bool = False) -> Path:  # fmt: skip
     """``metric`` over the grid ``xs`` × ``ys`` (worst over perturbation samples)."""
     from matplotlib.colors import LogNorm, Normalize
 
@@ -108,13 +116,13 @@ def heatmap(path, case: str, rows, xname: str, xs: Sequence[float], yname: str, 
     return _save(fig, Path(path))
 
 
-def _cmap():
+def _cmap() -> Colormap:
     import matplotlib
 
     return matplotlib.colormaps["viridis"].with_extremes(bad="0.85")
 
 
-def line_plot(path, case: str, rows, xname: str, xs: Sequence[float], *, title: str = "",
+def line_plot(path: str | Path, case: str, rows: Rows, xname: str, xs: Sequence[float], *, title: str = "",
               limits: Sequence[float] | None = None) -> Path:  # fmt: skip
     """Band and peak |τ| against one grid parameter (worst over perturbation samples)."""
     groups = _group(rows, [xname])
@@ -144,14 +152,14 @@ def line_plot(path, case: str, rows, xname: str, xs: Sequence[float], *, title: 
     return _save(fig, Path(path))
 
 
-def _wide_positive_band(groups, xs) -> bool:
+def _wide_positive_band(groups: Mapping[tuple, list], xs: Sequence[float]) -> bool:
     vals = [_worst(groups.get((x,), []), "band")[0] for x in xs]
     vals = [v for v in vals if v is not None]
     return bool(vals) and all(v > 0 for v in vals) and max(vals) / min(vals) > 10
 
 
-def scatter_plot(path, case: str, rows, xname: str, yname: str | None, metric: str, *, title: str = "",
-                 log: bool = False, xlog: bool = False, ylog: bool = False) -> Path:  # fmt: skip
+def scatter_plot(path: str | Path, case: str, rows: Rows, xname: str, yname: str | None, metric: str, *,
+                 title: str = "", log: bool = False, xlog: bool = False, ylog: bool = False) -> Path:  # fmt: skip
     """``metric`` over random samples: colour over (x, y), or against x if ``yname`` is None."""
     from matplotlib.colors import LogNorm
 
@@ -200,7 +208,8 @@ def scatter_plot(path, case: str, rows, xname: str, yname: str | None, metric: s
     return _save(fig, Path(path))
 
 
-def robustness_plot(path, case: str, rows, *, title: str = "", limits: Sequence[float] | None = None) -> Path:
+def robustness_plot(path: str | Path, case: str, rows: Rows, *, title: str = "",
+                    limits: Sequence[float] | None = None) -> Path:
     """Histograms of band and peak |τ| over the perturbation samples (nominal marked)."""
     fig = _figure(8.0, 3.4)
     axes = fig.subplots(1, 2)
@@ -221,7 +230,7 @@ def robustness_plot(path, case: str, rows, *, title: str = "", limits: Sequence[
     return _save(fig, Path(path))
 
 
-def sweep_plots(spec, rows, out: str | Path) -> list[Path]:
+def sweep_plots(spec: SweepSpec, rows: Rows, out: str | Path) -> list[Path]:
     """The figures that fit ``spec`` (see the module docstring); returns their paths."""
     out = Path(out)
     files: list[Path] = []
@@ -237,7 +246,7 @@ def sweep_plots(spec, rows, out: str | Path) -> list[Path]:
         names = list(spec.random) + dims
         x, y = names[0], (names[1] if len(names) > 1 else None)
 
-        def is_log(n):
+        def is_log(n: str) -> bool:
             if n in spec.random:
                 return spec.random[n].log
             vals = spec.grid.get(n, ())
@@ -262,8 +271,9 @@ def sweep_plots(spec, rows, out: str | Path) -> list[Path]:
     return files
 
 
-def tune_plot(path, case: str, evals: Sequence[Mapping[str, Any]], names: Sequence[str], *, objective: str,
-              feasible, best: Mapping[str, Any] | None, paper: Mapping[str, float | None], title: str = "") -> Path:
+def tune_plot(path: str | Path, case: str, evals: Sequence[Mapping[str, Any]], names: Sequence[str], *, objective: str,
+              feasible: Callable[[Mapping[str, Any]], bool], best: Mapping[str, Any] | None,
+              paper: Mapping[str, float | None], title: str = "") -> Path:
     """Evaluations of a tuning over its first two gains (or against the only one)."""
     from matplotlib.colors import LogNorm
 

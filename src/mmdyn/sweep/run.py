@@ -41,8 +41,8 @@ import os
 import socket
 import time
 import warnings
-from collections.abc import Mapping
-from typing import Any
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -51,10 +51,18 @@ from ..cases.metrics import omni_stability_margin
 from ..cases.registry import get
 from ..exceptions import SimulationDivergedError
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from ..cases.scenarios import Scenario
+    from ..robot import MobileManipulator
+    from ..simulation import SimulationResult
+    from .space import SweepSpec
+
 __all__ = ["run_point", "row_columns", "metric_columns", "omni_stability_margin", "perturbed_model"]
 
 
-def metric_columns(case: str, actuators) -> list[str]:
+def metric_columns(case: str, actuators: Sequence[str]) -> list[str]:
     """The metric columns of a case (see the module docstring)."""
     c = get(check_case(case))
     cols = ["band", "band_position_m", "band_angles_rad", *[f"band.{x}" for x in c.band_coordinates],
@@ -63,7 +71,7 @@ def metric_columns(case: str, actuators) -> list[str]:
     return cols + list(c.extra_columns)
 
 
-def row_columns(spec) -> list[str]:
+def row_columns(spec: SweepSpec) -> list[str]:
     """Every column of a sweep's table, in order (``spec``: a :class:`~.space.SweepSpec`)."""
     from .space import body_names, scenario_defaults
 
@@ -77,7 +85,7 @@ def row_columns(spec) -> list[str]:
 
 
 @functools.lru_cache(maxsize=4)
-def _robot(name: str):
+def _robot(name: str) -> MobileManipulator:
     import mmdyn
 
     return mmdyn.load(name)
@@ -90,7 +98,7 @@ def _nominal_overrides(name: str) -> dict:
     return perturbed_params(_robot(name), 0.0, 0)[0]
 
 
-def _scaled(node, f: float):
+def _scaled(node: Mapping[str, Any] | float, f: float) -> dict[str, Any] | float:
     if isinstance(node, Mapping):
         return {k: _scaled(v, f) for k, v in node.items()}
     return float(node) * f
@@ -111,13 +119,13 @@ def _overrides(name: str, factors: Mapping[str, float]) -> dict:
 
 
 @functools.lru_cache(maxsize=16)
-def _perturbed(name: str, factors: tuple[tuple[str, float], ...]):
+def _perturbed(name: str, factors: tuple[tuple[str, float], ...]) -> MobileManipulator:
     import mmdyn
 
     return mmdyn.load(name, params=_overrides(name, dict(factors)))
 
 
-def perturbed_model(name: str, factors: Mapping[str, float]):
+def perturbed_model(name: str, factors: Mapping[str, float]) -> MobileManipulator:
     """The robot ``name`` with each body's mass and inertia scaled by ``factors[body]``
     (cached per process)."""
     return _perturbed(name, tuple(sorted((str(k), float(v)) for k, v in factors.items())))
@@ -128,7 +136,8 @@ def _message(exc: BaseException) -> str:
     return " ".join(text.split())[:1000]
 
 
-def _metrics(spec: Mapping[str, Any], scn, res, limits) -> dict[str, Any]:
+def _metrics(spec: Mapping[str, Any], scn: Scenario, res: SimulationResult, limits: ArrayLike | None
+             ) -> dict[str, Any]:  # fmt: skip
     case = get(spec["case"])
     cmd = np.abs(res.tau_cmd)
     peak_cmd = cmd.max(axis=0)

@@ -43,12 +43,15 @@ import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..cases.gains import check_case, check_names, gains_for, parameters, robot_name
 from ..exceptions import GainError, ResourceLimitError, SweepError
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = ["RandomRange", "SweepSpec", "Point", "parse_grid", "parse_random", "scenario_defaults",
            "body_names", "SPEC_VERSION", "MAX_RUNS", "grid_size", "run_count", "check_run_count"]  # fmt: skip
@@ -70,6 +73,7 @@ class RandomRange:
     log: bool = False
 
     def draw(self, rng: np.random.Generator) -> float:
+        """One value drawn with ``rng``: uniform in [lo, hi], or log-uniform with ``log``."""
         if self.log:
             return float(math.exp(rng.uniform(math.log(self.lo), math.log(self.hi))))
         return float(rng.uniform(self.lo, self.hi))
@@ -87,10 +91,13 @@ class Point:
 
     @property
     def key(self) -> str:
+        """12 hex digits of the SHA-1 of (params, perturb_sample, factors): the same run has the same
+        key in every sweep (what ``--resume`` matches the table's rows by)."""
         blob = json.dumps([self.params, self.perturb_sample, self.factors], sort_keys=True)
         return hashlib.sha1(blob.encode()).hexdigest()[:12]
 
     def as_dict(self) -> dict[str, Any]:
+        """The JSON-able form :func:`~mmdyn.sweep.run.run_point` takes (with the ``key``)."""
         return {"id": self.id, "key": self.key, "params": dict(self.params),
                 "perturb_sample": self.perturb_sample, "factors": self.factors}  # fmt: skip
 
@@ -105,7 +112,7 @@ def _scenario_info(case: str, quick: bool) -> tuple[float, float, float, tuple[s
 
 
 @functools.lru_cache(maxsize=4)
-def _robot(name: str):
+def _robot(name: str) -> MobileManipulator:
     import mmdyn
 
     return mmdyn.load(name)
@@ -251,7 +258,7 @@ class SweepSpec:
     max_runs: int | None = None
     dt: float = field(init=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         check_case(self.case)
         self.grid = {str(k): tuple(float(v) for v in vals) for k, vals in dict(self.grid).items()}
         self.random = {str(k): (v if isinstance(v, RandomRange) else RandomRange(*v))
@@ -372,6 +379,8 @@ class SweepSpec:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> SweepSpec:
+        """The spec of a :meth:`to_dict` form (a sidecar's); :class:`~mmdyn.exceptions.SweepError` for
+        another spec version."""
         if d.get("version") != SPEC_VERSION:
             raise SweepError(f"sweep spec version {d.get('version')!r}; this mmdyn reads version {SPEC_VERSION}")
         kw = {k: v for k, v in d.items() if k not in ("version", "dt")}
@@ -388,7 +397,7 @@ class SweepSpec:
 
     def describe(self) -> str:
         """One line: what is swept, how many runs."""
-        def values(v):
+        def values(v: Sequence[float]) -> str:
             shown = [f"{x:.4g}" for x in v]
             return ", ".join(shown) if len(v) <= 8 else f"{', '.join(shown[:3])}, …, {shown[-1]} ({len(v)} values)"
 

@@ -12,9 +12,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .space import SweepSpec
 
 __all__ = ["summarise", "summary_markdown", "HEADLINE", "fmt"]
 
@@ -56,7 +59,7 @@ def _gain_key(row: Mapping[str, Any], names: Sequence[str]) -> tuple:
     return tuple(row.get(n) for n in names)
 
 
-def summarise(spec, rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+def summarise(spec: SweepSpec, rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """Statistics of a sweep's rows (``spec``: its :class:`~.space.SweepSpec`)."""
     ok = [r for r in rows if r["status"] == "ok"]
     counts = {s: sum(r["status"] == s for r in rows) for s in ("ok", "diverged", "failed")}

@@ -34,7 +34,7 @@ from typing import Any
 
 from .. import io
 from ..exceptions import SweepError, SweepResumeError
-from .execute import make_executor
+from .execute import Executor, make_executor
 from .plots import sweep_plots
 from .run import row_columns, run_point
 from .space import Point, SweepSpec
@@ -65,10 +65,12 @@ class SweepResult:
 
     @property
     def table(self) -> Path:
+        """The results table, ``out/results.csv``."""
         return self.out / TABLE
 
     @property
     def counts(self) -> dict[str, int]:
+        """Rows by status: ``ok``, ``diverged``, ``failed`` and the ``total``."""
         return self.summary["counts"]
 
 
@@ -82,8 +84,8 @@ def failure_row(point: Point, exc: BaseException) -> dict[str, Any]:
     return row
 
 
-def evaluate(spec: SweepSpec, points: Sequence[Point], table: ResultsTable, executor, *, progress: bool = True,
-             desc: str = "sweep") -> list[dict[str, Any]]:  # fmt: skip
+def evaluate(spec: SweepSpec, points: Sequence[Point], table: ResultsTable, executor: Executor, *,
+             progress: bool = True, desc: str = "sweep") -> list[dict[str, Any]]:  # fmt: skip
     """Run ``points`` on ``executor`` (entered), appending each row to ``table`` as it finishes."""
     from tqdm.auto import tqdm
 
@@ -137,8 +139,8 @@ def _open_table(spec: SweepSpec, out: Path, columns: list[str], n_points: int, *
 
 def run_sweep(spec: SweepSpec, out: str | Path, *, resume: bool = False, retry_failed: bool = False,
               workers: int | None = None, scheduler: str | None = None, in_process: bool = False,
-              executor=None, progress: bool = True, plots: bool = True, command: str | None = None,
-              force: bool = False) -> SweepResult:
+              executor: Executor | None = None, progress: bool = True, plots: bool = True,
+              command: str | None = None, force: bool = False) -> SweepResult:
     """Run every point of ``spec`` not yet in ``out`` (see the module docstring).
 
     Args:
@@ -159,7 +161,8 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, resume: bool = False, retry_f
 
 def _run_sweep(spec: SweepSpec, out: str | Path, *, resume: bool = False, retry_failed: bool = False,
                workers: int | None = None, scheduler: str | None = None, in_process: bool = False,
-               executor=None, progress: bool = True, plots: bool = True, command: str | None = None) -> SweepResult:
+               executor: Executor | None = None, progress: bool = True, plots: bool = True,
+               command: str | None = None) -> SweepResult:
     import mmdyn
 
     t0 = time.perf_counter()

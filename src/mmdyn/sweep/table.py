@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import io
-from ..exceptions import SweepResumeError
+from ..exceptions import SweepResumeError, TableRowError
 from ..io import FolderLock
 
 __all__ = ["ResultsTable", "FolderLock", "latest", "read_rows", "parse_value", "write_sidecar", "read_sidecar",
@@ -54,14 +54,15 @@ def _format(value: Any) -> str:
 
 
 def parse_value(column: str, text: str) -> Any:
-    """A cell back to its type (see :data:`STRING_COLUMNS`)."""
+    """A cell back to its type (see :data:`STRING_COLUMNS`); a ``ValueError``
+    (:class:`~mmdyn.exceptions.TableRowError` for a bool cell) for a cell that is not of it."""
     if column in STRING_COLUMNS:
         return text
     if text == "":
         return None
     if column in _BOOL_COLUMNS:
         if text not in ("True", "False"):
-            raise ValueError(f"{column}: {text!r} is not True/False")
+            raise TableRowError(f"column {column}: {text!r} is not True/False (the table writes one of the two)")
         return text == "True"
     if column in _INT_COLUMNS:
         return int(text)
@@ -77,10 +78,10 @@ def _line(values: Iterable[str]) -> str:
 def _parse_line(line: str, columns: list[str]) -> dict[str, Any]:
     cells = next(csv.reader([line]))
     if len(cells) != len(columns):
-        raise ValueError(f"{len(cells)} cells, expected {len(columns)}")
+        raise TableRowError(f"{len(cells)} cells, expected {len(columns)} (one per header column)")
     row = {c: parse_value(c, v) for c, v in zip(columns, cells)}
     if row["point"] is None or row["status"] not in ("ok", "diverged", "failed"):
-        raise ValueError("no point id or status")
+        raise TableRowError("no point id, or a status that is not ok/diverged/failed")
     return row
 
 
@@ -118,7 +119,7 @@ class ResultsTable:
     number of torn/unreadable lines removed on resume.
     """
 
-    def __init__(self, path: Path, columns: list[str], rows: list[dict[str, Any]], dropped: int = 0):
+    def __init__(self, path: Path, columns: list[str], rows: list[dict[str, Any]], dropped: int = 0) -> None:
         self.path = Path(path)
         self.columns = list(columns)
         self.rows = rows
@@ -155,7 +156,8 @@ class ResultsTable:
         (None where ``row`` has no value), as :func:`read_rows` would give it back."""
         unknown = set(row) - set(self.columns)
         if unknown:
-            raise ValueError(f"row has columns the table does not: {sorted(unknown)}")
+            raise TableRowError(f"row has columns the table does not: {sorted(unknown)}; the table's columns are "
+                                f"fixed when it is created (ResultsTable.create(path, columns))")
         full = {c: row.get(c, "" if c in STRING_COLUMNS else None) for c in self.columns}
         self._fh.write(_line(_format(full[c]) for c in self.columns))
         self._fh.flush()
@@ -168,13 +170,14 @@ class ResultsTable:
         return {r["key"] for r in self.rows if not (retry_failed and r["status"] == "failed")}
 
     def close(self) -> None:
+        """Close the file (the rows written are already on disk); idempotent."""
         if not self._fh.closed:
             self._fh.close()
 
     def __enter__(self) -> ResultsTable:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 

@@ -41,10 +41,10 @@ from __future__ import annotations
 import math
 import sys
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -52,13 +52,17 @@ from .. import io
 from ..cases.gains import CASES, check_case, check_names, paper_values, parameters
 from ..cases.registry import get
 from ..exceptions import MmdynError, SweepError
-from .execute import make_executor
+from .execute import Executor, make_executor
 from .plots import tune_plot
 from .run import row_columns
 from .space import Point, RandomRange, SweepSpec, scenario_defaults
 from .summary import fmt
 from .sweep import _open_table, evaluate
 from .table import ResultsTable, latest, read_rows, read_sidecar, write_sidecar
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+    from scipy.optimize import OptimizeResult
 
 __all__ = ["tune", "TuneSpec", "TuneResult", "DEFAULT_PARAMS", "TUNE_HORIZON", "default_bounds", "default_limit",
            "OBJECTIVES"]
@@ -94,7 +98,7 @@ def default_limit(case: str) -> list[float]:
 class _Abort(BaseException):
     """Carries an mmdyn error out of differential_evolution (which rewraps ValueErrors)."""
 
-    def __init__(self, exc: BaseException):
+    def __init__(self, exc: BaseException) -> None:
         self.exc = exc
 
 
@@ -128,7 +132,7 @@ class TuneResult:
 class _Evaluator:
     """Rows for parameter sets: from the table if there, else run as a batch (and appended)."""
 
-    def __init__(self, space: SweepSpec, table: ResultsTable, executor, progress: bool, desc: str):
+    def __init__(self, space: SweepSpec, table: ResultsTable, executor: Executor, progress: bool, desc: str) -> None:
         self.space, self.table, self.executor, self.progress, self.desc = space, table, executor, progress, desc
         rows = latest(table.rows)
         self.cache = {r["key"]: r for r in rows}
@@ -155,7 +159,7 @@ class _Evaluator:
         return [self.cache[p.key] for p in pts]
 
 
-def _limit_vector(limit, actuators: Sequence[str]) -> list[float]:
+def _limit_vector(limit: float | Sequence[float], actuators: Sequence[str]) -> list[float]:
     n = len(actuators)
     lim = np.atleast_1d(np.asarray(limit, dtype=float))
     if lim.size == 1:
@@ -242,9 +246,11 @@ class TuneSpec:
 
     @property
     def actuators(self) -> list[str]:
+        """The case's actuator names, in the limit's order."""
         return self.defaults["actuators"]
 
     def paper_values(self) -> dict[str, float | None]:
+        """The paper's value of each tuned gain (None for a group whose entries differ)."""
         return paper_values(self.case, self.params)
 
     def x0(self) -> np.ndarray | None:
@@ -254,11 +260,11 @@ class TuneSpec:
             return np.log10([pv[k] for k in self.params])
         return None
 
-    def to_params(self, x) -> dict[str, float]:
+    def to_params(self, x: ArrayLike) -> dict[str, float]:
         """The gains of a point ``x`` of the search space (log10 of the gains)."""
         return {k: float(10.0 ** xi) for k, xi in zip(self.params, np.asarray(x, dtype=float))}
 
-    def ratio(self, row) -> float | None:
+    def ratio(self, row: Mapping[str, Any]) -> float | None:
         """max over actuators of peak |τ_cmd| / limit (None if not finite)."""
         vals = [row.get(f"peak_tau_cmd.{a}") for a in self.actuators]
         if any(v is None or not math.isfinite(v) for v in vals):
@@ -266,22 +272,25 @@ class TuneSpec:
         return float(max(v / lim_a for v, lim_a in zip(vals, self.limit)))
 
     @staticmethod
-    def stable(row) -> bool:
+    def stable(row: Mapping[str, Any]) -> bool:
+        """The stability conditions hold in ``row``: margin > 0 and, where defined, (31)'s ratio ≤ 1."""
         margin, c31 = row.get("stability_margin"), row.get("c31_max_ratio")
         return margin is not None and margin > 0 and (c31 is None or c31 <= 1.0)
 
-    def feasible(self, row) -> bool:
+    def feasible(self, row: Mapping[str, Any]) -> bool:
+        """``row`` ran, its peak |u| is within the limit and (if required) it is :meth:`stable`."""
         r = self.ratio(row)
         return (row["status"] == "ok" and r is not None and r <= 1.0
                 and (not self.require_stability or self.stable(row)))  # fmt: skip
 
-    def in_bounds(self, row) -> bool:
+    def in_bounds(self, row: Mapping[str, Any]) -> bool:
+        """Every tuned gain of ``row`` is within its bounds (to 1e-9 relative)."""
         b = self.bounds
         vals = [row.get(k) for k in self.params]
         return all(v is not None and b[k][0] * (1 - 1e-9) <= v <= b[k][1] * (1 + 1e-9)
                    for k, v in zip(self.params, vals))  # fmt: skip
 
-    def score(self, row) -> float:
+    def score(self, row: Mapping[str, Any]) -> float:
         """log10(objective) if feasible, ``100 + peak/limit`` if not, ``1000`` if the run failed."""
         v = row.get(self.objective)
         if row["status"] != "ok" or v is None or not math.isfinite(v) or v <= 0:
@@ -291,7 +300,7 @@ class TuneSpec:
             return _INFEASIBLE + (r if r is not None else 10.0)
         return float(np.log10(v))
 
-    def why(self, row) -> str:
+    def why(self, row: Mapping[str, Any]) -> str:
         """Why evaluation ``row`` is not feasible (a sentence)."""
         if row["status"] != "ok":
             return f"the run {row['status']}: {row.get('message') or 'non-finite metrics'}"
@@ -338,7 +347,7 @@ def tune(
     workers: int | None = None,
     scheduler: str | None = None,
     in_process: bool = False,
-    executor=None,
+    executor: Executor | None = None,
     progress: bool = True,
     plots: bool = True,
     command: str | None = None,
@@ -413,10 +422,10 @@ class _TuneRun:
 class _BatchMap:
     """differential_evolution's ``workers``: evaluates a generation as one batch of sweep points."""
 
-    def __init__(self, spec: TuneSpec, ev: _Evaluator):
+    def __init__(self, spec: TuneSpec, ev: _Evaluator) -> None:
         self.spec, self.ev = spec, ev
 
-    def __call__(self, func, iterable):
+    def __call__(self, func: Callable[[np.ndarray], float], iterable: Iterable[ArrayLike]) -> list[float]:
         xs = [np.array(x, dtype=float) for x in iterable]
         try:
             self.ev.rows([self.spec.to_params(x) for x in xs])
@@ -425,7 +434,8 @@ class _BatchMap:
         return [func(x) for x in xs]
 
 
-def _search(spec: TuneSpec, run: _TuneRun, table: ResultsTable, ex, out: Path, resume: bool, progress: bool) -> None:
+def _search(spec: TuneSpec, run: _TuneRun, table: ResultsTable, ex: Executor, out: Path, resume: bool,
+            progress: bool) -> None:
     """Differential evolution on ``ex``, then the best, the paper's and the verification rows into ``run``."""
     b, case = spec.bounds, spec.case
     run.desc = getattr(ex, "description", "")
@@ -449,7 +459,7 @@ def _search(spec: TuneSpec, run: _TuneRun, table: ResultsTable, ex, out: Path, r
         run.verification = _verify(spec, run, ex, out, resume, progress)
 
 
-def _differential_evolution(spec: TuneSpec, run: _TuneRun, ev: _Evaluator, progress: bool):
+def _differential_evolution(spec: TuneSpec, run: _TuneRun, ev: _Evaluator, progress: bool) -> OptimizeResult:
     """scipy's differential evolution over log10 of the gains (seeded, deferred, no polish)."""
     from ..optional import require
 
@@ -457,10 +467,10 @@ def _differential_evolution(spec: TuneSpec, run: _TuneRun, ev: _Evaluator, progr
     lo = np.log10([spec.bounds[k][0] for k in spec.params])
     hi = np.log10([spec.bounds[k][1] for k in spec.params])
 
-    def objective_fn(x) -> float:
+    def objective_fn(x: np.ndarray) -> float:
         return spec.score(ev.cache[Point(-1, spec.to_params(x)).key])
 
-    def callback(intermediate_result) -> None:
+    def callback(intermediate_result: OptimizeResult) -> None:
         run.generations += 1
         if progress:
             f = float(intermediate_result.fun)
@@ -480,7 +490,7 @@ def _differential_evolution(spec: TuneSpec, run: _TuneRun, ev: _Evaluator, progr
         raise a.exc from None
 
 
-def _verify(spec: TuneSpec, run: _TuneRun, ex, out: Path, resume: bool, progress: bool) -> dict[str, Any]:
+def _verify(spec: TuneSpec, run: _TuneRun, ex: Executor, out: Path, resume: bool, progress: bool) -> dict[str, Any]:
     """The paper's and the best gains re-run over the scenario's full horizon (``verification.csv``)."""
     vspace = SweepSpec(spec.case, random=spec.space.random, samples=1, seed=spec.seed, quick=spec.quick)
     vtable = _verify_table(vspace, out, resume)
@@ -521,7 +531,7 @@ def _finish(spec: TuneSpec, run: _TuneRun, out: Path, plots: bool, command: str 
     return result
 
 
-def _params_of(row, params) -> dict[str, float]:
+def _params_of(row: Mapping[str, Any], params: Sequence[str]) -> dict[str, float]:
     return {k: row[k] for k in params if row.get(k) is not None}
 
 
@@ -536,13 +546,13 @@ def _verify_table(vspace: SweepSpec, out: Path, resume: bool) -> ResultsTable:
 class _Entered:
     """An executor the caller has already entered (not closed here)."""
 
-    def __init__(self, ex):
+    def __init__(self, ex: Executor) -> None:
         self.ex = ex
 
-    def __enter__(self):
+    def __enter__(self) -> Executor:
         return self.ex
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         return None
 
 
@@ -550,7 +560,9 @@ def _limits_text(lim: Sequence[float]) -> str:
     return f"{lim[0]:g}" if len(set(lim)) == 1 else "[" + ", ".join(f"{v:g}" for v in lim) + "]"
 
 
-def _summary_row(row, params, ratio, feasible) -> dict[str, Any] | None:
+def _summary_row(row: Mapping[str, Any] | None, params: Sequence[str],
+                 ratio: Callable[[Mapping[str, Any]], float | None],
+                 feasible: Callable[[Mapping[str, Any]], bool]) -> dict[str, Any] | None:
     if row is None:
         return None
     worst = None
@@ -566,7 +578,9 @@ def _summary_row(row, params, ratio, feasible) -> dict[str, Any] | None:
                                                                    if k.startswith("band.")}}  # fmt: skip
 
 
-def _payload(result: TuneResult, space: SweepSpec, bounds, ratio, feasible, pv) -> dict[str, Any]:
+def _payload(result: TuneResult, space: SweepSpec, bounds: Mapping[str, tuple[float, float]],
+             ratio: Callable[[Mapping[str, Any]], float | None], feasible: Callable[[Mapping[str, Any]], bool],
+             pv: Mapping[str, float | None]) -> dict[str, Any]:
     v = result.verification
     return {
         "case": result.case, "outcome": result.outcome, "objective": result.objective, "tuned": result.params,
@@ -618,7 +632,7 @@ def _markdown(result: TuneResult, p: Mapping[str, Any], command: str | None, fil
            "peak \\|τ\\| (N·m) | at | peak / limit | stability margin (1/s) | feasible |"
     sep = "|" + "---|" * (len(result.params) + 9)
 
-    def line(label, s):
+    def line(label: str, s: Mapping[str, Any] | None) -> str:
         if s is None:
             return (f"| {label} | " + " | ".join("–" for _ in result.params) + " | "
                     + " | ".join("–" for _ in range(8)) + " |")
