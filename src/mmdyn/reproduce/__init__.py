@@ -56,7 +56,7 @@ def reproduce(cases: Sequence[str] | None = None, *, out: str | Path = "reproduc
                           progress if log is None else log)
 
 
-def _reproduce(names: list[str], cases, out: Path, quick: bool, meshcat: bool, progress: bool,
+def _reproduce(names: list[str], cases: Sequence[str] | None, out: Path, quick: bool, meshcat: bool, progress: bool,
                command: str | None, log: bool) -> Path:
     from ..cases.plotting import DPI, resolution
     from .cases import CaseOutcome, run_case

@@ -21,10 +21,10 @@ Files go to ``DIR/<case>/``: ``<run>.npz`` + ``<run>.json`` (atomic), the figure
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, SupportsFloat
 
 import numpy as np
 
@@ -38,11 +38,20 @@ from . import figures
 from .runs import Context, RunRecord, ee_positions, execute, relative_path
 from .titles import CASE_TITLES
 
+if TYPE_CHECKING:
+    from ..cases.scenarios import DiffScenario, OmniScenario, Scenario
+    from ..robot import MobileManipulator
+    from ..simulation import SimulationResult
+
 __all__ = ["Claim", "CaseOutcome", "CASES", "CASE_TITLES", "run_case"]
 
 
 @dataclass
 class Claim:
+    """One row of the report's claims table: the paper's ``claim`` and value (``paper``), the
+    ``measured`` number, what the paper's own model gives (``paper_model``), the ``verdict``
+    (agrees, partly, differs, n/a) and ``why``."""
+
     claim: str
     paper: str
     measured: str
@@ -53,6 +62,10 @@ class Claim:
 
 @dataclass
 class CaseOutcome:
+    """What a case produced: its ``runs`` (:class:`~.runs.RunRecord` by key), settings, figures
+    (caption, path), claims, notes, tables (caption, header, rows) and ``extra`` data, all under
+    ``directory``."""
+
     name: str
     title: str
     directory: Path
@@ -75,7 +88,7 @@ class CaseOutcome:
         }  # fmt: skip
 
 
-def g(x, p: int = 2) -> str:
+def g(x: SupportsFloat | None, p: int = 2) -> str:
     """A number for the report (None → "–")."""
     if x is None:
         return "–"
@@ -95,7 +108,8 @@ def _save_run(rec: RunRecord, directory: Path) -> None:
         rec.files.append(rec.result.save(directory / f"{rec.key}.npz", metrics=rec.metrics))
 
 
-def _replay(ctx: Context, outcome: CaseOutcome, robot, result, paths) -> None:
+def _replay(ctx: Context, outcome: CaseOutcome, robot: MobileManipulator, result: SimulationResult,
+            paths: Mapping[str, np.ndarray]) -> None:
     try:
         from ..viz import save_replay
     except ImportError as exc:
@@ -109,7 +123,8 @@ def _replay(ctx: Context, outcome: CaseOutcome, robot, result, paths) -> None:
         outcome.notes.append(f"no replay.html: {exc}")
 
 
-def _run_paper_models(ctx, scn, runs, make):
+def _run_paper_models(ctx: Context, scn: Scenario, runs: dict[str, RunRecord],
+                      make: Callable[..., SimulationResult]) -> Any:
     """The ``paper`` and ``paper_controller`` runs (skipped, with the reason, without mmdyn.papers)."""
     pm, why = ctx.paper_model(scn.robot)
     for key, label, plant_label, model_label in (
@@ -129,7 +144,7 @@ def _run_paper_models(ctx, scn, runs, make):
     return pm
 
 
-def _run_text(runs, key, fn) -> str:
+def _run_text(runs: Mapping[str, RunRecord], key: str, fn: Callable[[Mapping[str, Any]], str]) -> str:
     """``fn(metrics)`` of run ``key``, its failure status, or "–" if it was not run."""
     r = runs.get(key)
     if r is None:
@@ -147,6 +162,7 @@ def _verdict(ok: bool | None, partly: bool = False) -> str:
 
 # ------------------------------------------------------------------------------ omni
 def run_omni(ctx: Context, case: OmniCase | None = None) -> CaseOutcome:
+    """The omni paper case: its runs, Figs. 3-5, the Lyapunov and comparison figures, the replay, the claims."""
     case = registry.get("omni") if case is None else case
     robot = ctx.robot(case.robot_name)
     scn = case.scenario(robot, quick=ctx.quick)
@@ -155,7 +171,8 @@ def run_omni(ctx: Context, case: OmniCase | None = None) -> CaseOutcome:
                           d, scn.settings, {})
     paths = scn.desired_paths()
 
-    def make(*, model=None, plant=None, desc=None, dt=None, t_final=None, observers=()):
+    def make(*, model: Any = None, plant: Any = None, desc: str | None = None, dt: float | None = None,
+             t_final: float | None = None, observers: Sequence[Any] = ()) -> SimulationResult:
         return simulate(robot, scn.controller(model=model), t_final=t_final or scn.t_final, dt=dt or scn.dt,
                         q0=scn.q0, eta0=scn.eta0, plant=plant, observers=observers, progress=ctx.progress,
                         desc=desc, info={"case": scn.name, "paths": paths, "q0": scn.q0})
@@ -218,17 +235,20 @@ def run_omni(ctx: Context, case: OmniCase | None = None) -> CaseOutcome:
     return outcome
 
 
-def omni_claims(scn, runs, outcome, ee, paths, nom, idx) -> list[Claim]:
+def omni_claims(scn: OmniScenario, runs: Mapping[str, RunRecord], outcome: CaseOutcome, ee: np.ndarray,
+                paths: Mapping[str, np.ndarray], nom: SimulationResult, idx: np.ndarray) -> list[Claim]:
+    """The omni paper's claims (Figs. 3-5, (34)-(38)) next to the runs' numbers; ``ee``: the nominal
+    run's end-effector positions at its rows ``idx``."""
     m = runs["nominal"].metrics
     mc = runs["continuous"].metrics
     b = m["band"]
 
-    def band_text(mm):
+    def band_text(mm: Mapping[str, Any]) -> str:
         bb = mm["band"]
         return (f"x {g(bb['x'])} m, y {g(bb['y'])} m; φ {g(bb['theta'])}, q1 {g(bb['q1'])}, q2 {g(bb['q2'])}, "
                 f"q3 {g(bb['q3'])} rad")
 
-    def paper_text(key, fn):
+    def paper_text(key: str, fn: Callable[[Mapping[str, Any]], str]) -> str:
         return _run_text(runs, key, fn)
 
     pos_ok = m["band_position_m"] <= 3e-3
@@ -292,6 +312,8 @@ def omni_claims(scn, runs, outcome, ee, paths, nom, idx) -> list[Claim]:
 
 # ------------------------------------------------------------------------------ diff
 def run_diff(ctx: Context, case: DiffCase | str) -> CaseOutcome:
+    """A diff paper case (a :class:`DiffCase` or its trajectory's name): its runs, the paper's seven
+    figures, the comparison figure, the replay, the claims."""
     case = registry.get(f"diff-{case}") if isinstance(case, str) else case
     trajectory = case.trajectory
     robot = ctx.robot(case.robot_name)
@@ -302,7 +324,8 @@ def run_diff(ctx: Context, case: DiffCase | str) -> CaseOutcome:
                           scn.settings, {})
     paths = scn.desired_paths()
 
-    def make(*, model=None, plant=None, desc=None, observers=()):
+    def make(*, model: Any = None, plant: Any = None, desc: str | None = None,
+             observers: Sequence[Any] = ()) -> SimulationResult:
         return simulate(robot, scn.controller(model=model), t_final=scn.t_final, dt=scn.dt, q0=scn.q0,
                         eta0=scn.eta0, plant=plant, observers=observers, progress=ctx.progress, desc=desc,
                         info={"case": scn.name, "paths": paths, "q0": scn.q0})
@@ -371,18 +394,20 @@ def run_diff(ctx: Context, case: DiffCase | str) -> CaseOutcome:
     return outcome
 
 
-def diff_claims(scn, runs, *, circle: bool = False) -> list[Claim]:
+def diff_claims(scn: DiffScenario, runs: Mapping[str, RunRecord], *, circle: bool = False) -> list[Claim]:
+    """The diff paper's claims (convergence, (30), (31), τ_red; with ``circle`` the circle's
+    imperceptible bound) next to the runs' numbers."""
     m = runs["nominal"].metrics
     mc = runs["continuous"].metrics
 
-    def band(mm):
+    def band(mm: Mapping[str, Any]) -> str:
         return (f"|e_x|,|e_y| ≤ {g(mm['band_position_m'])} m, |e_θ| ≤ {g(mm['band_e']['e_theta'])} rad, "
                 f"|e_φ| ≤ {g(max(mm['band_e_phi'].values()))} rad, |e_η| ≤ {g(max(mm['band_e_eta'].values()))}")
 
-    def other(key, fn):
+    def other(key: str, fn: Callable[[Mapping[str, Any]], str]) -> str:
         return _run_text(runs, key, fn)
 
-    def both(fn):
+    def both(fn: Callable[[Mapping[str, Any]], str]) -> str:
         return (f"paper's model as plant+controller: {other('paper', fn)}; paper's controller on the true plant: "
                 f"{other('paper_controller', fn)}")
 
@@ -443,6 +468,8 @@ def diff_claims(scn, runs, *, circle: bool = False) -> list[Claim]:
 
 # ------------------------------------------------------------------------------ robustness
 def run_robustness(ctx: Context, case: RobustnessCase) -> CaseOutcome:
+    """A robustness case: the base scenario under each of :data:`~mmdyn.cases.perturb.VARIANTS`, its
+    table, figures and replay."""
     import mmdyn
 
     robot_name = case.robot_name
@@ -466,7 +493,7 @@ def run_robustness(ctx: Context, case: RobustnessCase) -> CaseOutcome:
                         integrator="RK4 + ZOH" + (", saturated" if sat else "")
                         + (", noisy measurements" if noisy else ""))
 
-        def fn(m_err=m_err, sat=sat, noisy=noisy, key=key):
+        def fn(m_err: bool = m_err, sat: bool = sat, noisy: bool = noisy, key: str = key) -> SimulationResult:
             ctl = scn.controller(model=model if m_err else None, limits=robot.effort_limits if sat else None)
             return simulate(robot, ctl, t_final=scn.t_final, dt=scn.dt, q0=scn.q0, eta0=scn.eta0,
                             noise=noise() if noisy else None, progress=ctx.progress, desc=ctx.desc(f"{name}:{key}"),
@@ -517,7 +544,8 @@ def run_robustness(ctx: Context, case: RobustnessCase) -> CaseOutcome:
     return outcome
 
 
-def _robustness_text(case: RobustnessCase, bands, scn) -> list[str]:
+def _robustness_text(case: RobustnessCase, bands: Mapping[str, tuple[float, float, str, float]],
+                     scn: Scenario) -> list[str]:
     """Sentences saying how each variant degrades the exact-model bands (from the numbers)."""
     if "exact" not in bands:
         return []

@@ -8,7 +8,8 @@ import sys
 __all__ = ["add_parsers", "cmd_reproduce"]
 
 
-def add_parsers(subparsers) -> None:
+def add_parsers(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``reproduce`` command to the CLI's sub-parsers."""
     from .titles import CASE_TITLES
 
     cases = "\n".join(f"  {k:<17} {v}" for k, v in CASE_TITLES.items())
@@ -30,7 +31,8 @@ def add_parsers(subparsers) -> None:
     p.set_defaults(func=cmd_reproduce)
 
 
-def cmd_reproduce(args) -> int:
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    """``mmdyn reproduce``: run the cases, write the report, print its path (exit status 0)."""
     from . import reproduce, resolve_cases
 
     resolve_cases(args.cases)  # unknown names fail before anything runs

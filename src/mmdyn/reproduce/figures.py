@@ -17,10 +17,20 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..cases.plotting import DPI, new_figure, resolution, save_png
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from matplotlib.legend import Legend
+    from numpy.typing import ArrayLike
+
+    from ..control import StabilityConditions
+    from ..trajectories import ArmGeometry
 
 __all__ = [
     "resolution", "omni_errors", "omni_controls", "end_effector_paths", "lyapunov_plot", "workspace_map",
@@ -37,7 +47,7 @@ _COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:
 _figure, _save = new_figure, save_png  # this module's short names for the shared helpers
 
 
-def _thin(*arrays, n: int = _MAX_POINTS):
+def _thin(*arrays: ArrayLike, n: int = _MAX_POINTS) -> list[np.ndarray]:
     """Every k-th row so that at most ``n`` are drawn (the last row always kept)."""
     m = len(arrays[0])
     k = max(1, int(np.ceil(m / n)))
@@ -45,7 +55,7 @@ def _thin(*arrays, n: int = _MAX_POINTS):
     return [np.asarray(a)[idx] for a in arrays]
 
 
-def _envelope(t, y, n: int = 1500):
+def _envelope(t: np.ndarray, y: np.ndarray, n: int = 1500) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(t, min, max) of |y| per bin: a faithful picture of a band at any resolution."""
     m = len(t)
     if m <= 2 * n:
@@ -57,19 +67,19 @@ def _envelope(t, y, n: int = 1500):
     return tc, lo, hi
 
 
-def _title(fig, title: str | None):
+def _title(fig: Figure, title: str | None) -> None:
     if title:
         fig.suptitle(title, fontsize=TITLE_PT)
 
 
-def _legend(ax, *, outside: bool = False, **kw):
+def _legend(ax: Axes, *, outside: bool = False, **kw: Any) -> Legend:
     """A legend at the readable size; ``outside``: right of the axes, so that it hides no curve."""
     if outside:
         kw = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "borderaxespad": 0.0, **kw}
     return ax.legend(fontsize=LEGEND_PT, **kw)
 
 
-def log_floor(t, values, *, at_most: float | None = None) -> float:
+def log_floor(t: np.ndarray, values: np.ndarray, *, at_most: float | None = None) -> float:
     """Lower limit of a log axis: the decade below the 1st percentile of the positive values
     after the first sample (an error that is exactly zero at t = 0, or a zero crossing, would
     otherwise stretch the axis to the 1e-16 clip), at most ``at_most`` (a line to keep in view)."""
@@ -139,7 +149,8 @@ def _percent(r: float) -> str:
 
 
 # ---------------------------------------------------------------------------- omni
-def omni_errors(path, t, e, *, t_conv: float, band_paper: float = 1e-3, title: str | None = None) -> Path:
+def omni_errors(path: str | Path, t: np.ndarray, e: np.ndarray, *, t_conv: float, band_paper: float = 1e-3,
+                title: str | None = None) -> Path:
     """Fig. 3: position errors e = ξ_d - ξ: (a) base x, y (m); (b) θ, q1..q3 (rad); (c) |e| (log)."""
     fig = _figure(11, 9)
     ax = fig.subplots(3, 1, sharex=True)
@@ -187,7 +198,8 @@ def torque_symbols(names: Sequence[str], paper: str) -> list[str]:
     return out
 
 
-def _torque_panels(t, tau, names: Sequence[str], paper: str):
+def _torque_panels(t: np.ndarray, tau: np.ndarray, names: Sequence[str], paper: str
+                   ) -> tuple[Figure, Any, int, list[str]]:  # fmt: skip
     """A figure with wheel torques (top) and arm torques (bottom) plotted, labelled with the
     paper's symbol and the joint; (fig, axes, n_wheels, symbols)."""
     fig = _figure(11, 6.5)
@@ -201,7 +213,8 @@ def _torque_panels(t, tau, names: Sequence[str], paper: str):
     return fig, ax, nw, sym
 
 
-def omni_controls(path, t, tau, names: Sequence[str], *, limit: float = 3.0, title: str | None = None) -> Path:
+def omni_controls(path: str | Path, t: np.ndarray, tau: np.ndarray, names: Sequence[str], *, limit: float = 3.0,
+                  title: str | None = None) -> Path:
     """Fig. 4: control signals u (N·m): (a) wheels τ4..τ6, (b) arm τ1..τ3, with ±limit."""
     fig, ax, nw, sym = _torque_panels(t, tau, names, "omni")
     for a, idx, what in zip(ax, (range(nw), range(nw, len(names))), ("(a) wheel", "(b) arm")):
@@ -215,7 +228,7 @@ def omni_controls(path, t, tau, names: Sequence[str], *, limit: float = 3.0, tit
     return _save(fig, Path(path))
 
 
-def end_effector_paths(path, actual: np.ndarray, desired: np.ndarray, *, base: np.ndarray | None = None,
+def end_effector_paths(path: str | Path, actual: np.ndarray, desired: np.ndarray, *, base: np.ndarray | None = None,
                        base_desired: np.ndarray | None = None, title: str | None = None) -> Path:
     """Fig. 5: end-effector path (m, world frame), (a) isometric 3D view, (b) from above."""
     import mpl_toolkits.mplot3d  # noqa: F401  (registers the 3d projection)
@@ -252,7 +265,8 @@ def end_effector_paths(path, actual: np.ndarray, desired: np.ndarray, *, base: n
     return _save(fig, Path(path))
 
 
-def lyapunov_plot(path, runs: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: str | None = None) -> Path:
+def lyapunov_plot(path: str | Path, runs: Mapping[str, tuple[np.ndarray, np.ndarray]], *,
+                  title: str | None = None) -> Path:
     """V(z(t)) = ½ zᵀPz along runs (label → (t, V)), log scale.  Each run has its own line
     style (the first wide and pale), so that runs that coincide stay visible; the legend
     says which ones coincide."""
@@ -273,7 +287,9 @@ def lyapunov_plot(path, runs: Mapping[str, tuple[np.ndarray, np.ndarray]], *, ti
 
 
 # ---------------------------------------------------------------------------- diff
-def workspace_map(path, base_xy, theta, psi, z_target, arm, *, ee_desired=None, t=None, title=None) -> Path:
+def workspace_map(path: str | Path, base_xy: np.ndarray, theta: np.ndarray, psi: np.ndarray, z_target: np.ndarray,
+                  arm: ArmGeometry, *, ee_desired: np.ndarray | None = None, t: np.ndarray | None = None,
+                  title: str | None = None) -> Path:
     """Figs. 5/12/19: the end effector's reachable set along the base path at the desired
     pitch ψ_ef,d(t): every φ1 with φ2 = ψ - φ1 (a circle arc of radius L1 per base pose),
     with the chosen z_ef,d; (b) z_ef,d(t) inside the reachable height interval."""
@@ -311,7 +327,8 @@ def workspace_map(path, base_xy, theta, psi, z_target, arm, *, ee_desired=None, 
     return _save(fig, Path(path))
 
 
-def trajectory_space(path, base, base_desired, ee, ee_desired, *, title=None) -> Path:
+def trajectory_space(path: str | Path, base: np.ndarray, base_desired: np.ndarray, ee: np.ndarray,
+                     ee_desired: np.ndarray, *, title: str | None = None) -> Path:
     """Figs. 6/13/20: base and end-effector trajectories in space (m)."""
     import mpl_toolkits.mplot3d  # noqa: F401
 
@@ -333,7 +350,8 @@ def trajectory_space(path, base, base_desired, ee, ee_desired, *, title=None) ->
     return _save(fig, Path(path))
 
 
-def trajectory_plane(path, base, base_desired, ee, ee_desired, *, title=None) -> Path:
+def trajectory_plane(path: str | Path, base: np.ndarray, base_desired: np.ndarray, ee: np.ndarray,
+                     ee_desired: np.ndarray, *, title: str | None = None) -> Path:
     """Figs. 7/14/21: the same in the xy plane (m)."""
     fig = _figure(7.5, 6.5)
     a = fig.subplots()
@@ -354,7 +372,8 @@ def trajectory_plane(path, base, base_desired, ee, ee_desired, *, title=None) ->
     return _save(fig, Path(path))
 
 
-def errors_with_zoom(path, t, err, labels: Sequence[str], *, ylabel: str, t_zoom: float, title=None) -> Path:
+def errors_with_zoom(path: str | Path, t: np.ndarray, err: np.ndarray, labels: Sequence[str], *, ylabel: str,
+                     t_zoom: float, title: str | None = None) -> Path:
     """Figs. 8/9 (15/16, 22/23): (a) errors over the run, (b) zoom on t ≥ t_zoom."""
     fig = _figure(11, 7)
     ax = fig.subplots(2, 1)
@@ -374,7 +393,8 @@ def errors_with_zoom(path, t, err, labels: Sequence[str], *, ylabel: str, t_zoom
     return _save(fig, Path(path))
 
 
-def torques_plot(path, t, tau, names: Sequence[str], *, limits=None, title=None) -> Path:
+def torques_plot(path: str | Path, t: np.ndarray, tau: np.ndarray, names: Sequence[str], *,
+                 limits: ArrayLike | None = None, title: str | None = None) -> Path:
     """Figs. 10/17/24: τ_red(t) (N·m), with the actuators' effort limits if given."""
     fig, ax, nw, sym = _torque_panels(t, tau, names, "diff")
     for a, what, idx in zip(ax, ("(a) wheel", "(b) arm"), (range(nw), range(nw, len(names)))):
@@ -390,7 +410,7 @@ def torques_plot(path, t, tau, names: Sequence[str], *, limits=None, title=None)
     return _save(fig, Path(path))
 
 
-def diff_stability(path, t, sc, *, title=None) -> Path:
+def diff_stability(path: str | Path, t: np.ndarray, sc: StabilityConditions, *, title: str | None = None) -> Path:
     """Figs. 11/18/25: (a) k2‖v_d‖ - k_p2 - k_p1 < 0 (30); (b) ‖e_Γ‖ vs the bound (31)."""
     fig = _figure(11, 7)
     ax = fig.subplots(2, 1, sharex=True)
@@ -421,8 +441,10 @@ def diff_stability(path, t, sc, *, title=None) -> Path:
 
 
 # ---------------------------------------------------------------------------- both
-def error_norms(path, runs: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]], *, title=None,
-                labels=("position error ‖(e_x, e_y)‖ (m)", "angle errors ‖(e_θ, joints)‖ (rad)")) -> Path:
+def error_norms(path: str | Path, runs: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]], *,
+                title: str | None = None,
+                labels: Sequence[str] = ("position error ‖(e_x, e_y)‖ (m)", "angle errors ‖(e_θ, joints)‖ (rad)")
+                ) -> Path:  # fmt: skip
     """Runs compared: label → (t, position error norm, angle error norm), log scale.  Each
     run has its own line style (the first, the reference one, wide and pale) so that runs
     that coincide stay visible; the legends say which ones coincide."""

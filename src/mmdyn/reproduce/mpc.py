@@ -26,8 +26,18 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from ..cases import Case
+    from ..cases.scenarios import Scenario
+    from ..control import Controller
+    from ..ocp import MPCController, MPCSettings
+    from ..simulation import SimulationResult
 
 __all__ = ["MPC_CASES", "MPC_TITLES", "OMNI_TUNED", "run_mpc", "run_mpc_case", "case_settings"]
 
@@ -41,7 +51,7 @@ MPC_CASES = tuple(MPC_TITLES)
 MPC_BASES = {"mpc-omni": "omni", "mpc-diff-circle": "diff-circle", "mpc-diff-lemniscate": "diff-lemniscate"}
 
 
-def _base(name: str):
+def _base(name: str) -> tuple[Case, bool]:
     """The paper case of MPC case ``name``, and whether it is the omni paper's task."""
     from ..cases import OmniCase, get
 
@@ -53,7 +63,7 @@ OMNI_TUNED = (4.017, 1.715)
 DT = 0.005
 
 
-def case_settings(name: str, quick: bool = False):
+def case_settings(name: str, quick: bool = False) -> tuple[MPCSettings, float, float, str]:
     """(MPCSettings, t_final, band_after) of a case, and why (a sentence)."""
     from ..ocp import MPCSettings
 
@@ -96,13 +106,14 @@ class _Run:
         return out
 
 
-def _bands(case, scn, res, after: float) -> dict:
+def _bands(case: Case, scn: Scenario, res: SimulationResult, after: float) -> dict:
     late = res.t >= after
     names, e = case.band_errors(scn.errors(res))
     return dict(zip(names, np.abs(e[late]).max(axis=0).tolist()))
 
 
-def _simulate(scn, controller, t_final: float, progress: bool, desc: str):
+def _simulate(scn: Scenario, controller: Controller, t_final: float, progress: bool, desc: str
+              ) -> tuple[SimulationResult, float]:  # fmt: skip
     from ..simulation import simulate
 
     t0 = time.perf_counter()
@@ -111,7 +122,8 @@ def _simulate(scn, controller, t_final: float, progress: bool, desc: str):
     return res, time.perf_counter() - t0
 
 
-def run_mpc_case(name: str, out: Path, *, quick: bool = False, progress: bool = False, limit: float | None = None):
+def run_mpc_case(name: str, out: Path, *, quick: bool = False, progress: bool = False,
+                 limit: float | None = None) -> dict[str, Any]:
     """Run case ``name`` into ``out/<name>/``; returns its summary dict."""
     from ..control import OmniComputedTorque, OmniGains
     from ..ocp import MPCController, check_box
@@ -133,7 +145,7 @@ def run_mpc_case(name: str, out: Path, *, quick: bool = False, progress: bool = 
     st, t_final, after, why = case_settings(name, quick)
     runs: list[_Run] = []
 
-    def record(key, label, ctrl, mpc=None):
+    def record(key: str, label: str, ctrl: Controller, mpc: MPCController | None = None) -> _Run:
         res, wall = _simulate(scn, ctrl, t_final, progress, f"{name}:{key}")
         late = res.t >= after
         run = _Run(key, label, res, wall, _bands(case, scn, res, after), float(np.abs(res.tau).max()),
@@ -171,7 +183,8 @@ def run_mpc_case(name: str, out: Path, *, quick: bool = False, progress: bool = 
 
 
 # ---------------------------------------------------------------------------- figures
-def solve_time_plot(path, t, solve_s, iterations, *, dt: float, title=None) -> Path:
+def solve_time_plot(path: str | Path, t: ArrayLike, solve_s: ArrayLike, iterations: Sequence[int], *, dt: float,
+                    title: str | None = None) -> Path:
     """Solve time per control step (ms) with the control period, and iterations per step."""
     from .figures import PANEL_PT, _figure, _legend, _save, _title
 
@@ -195,7 +208,8 @@ def solve_time_plot(path, t, solve_s, iterations, *, dt: float, title=None) -> P
     return _save(fig, Path(path))
 
 
-def comparison_plot(path, curves, *, ylabel: str, after: float, title=None) -> Path:
+def comparison_plot(path: str | Path, curves: dict[str, tuple[np.ndarray, np.ndarray]], *, ylabel: str, after: float,
+                    title: str | None = None) -> Path:
     """|error| of one quantity for several runs, log scale (``curves``: label → (t, |e|))."""
     from .figures import _envelope, _figure, _legend, _save, _title, log_floor
 
@@ -216,7 +230,7 @@ def comparison_plot(path, curves, *, ylabel: str, after: float, title=None) -> P
     return _save(fig, Path(path))
 
 
-def _figures(scn, runs, directory: Path, box, after: float, name: str) -> dict:
+def _figures(scn: Scenario, runs: Sequence[_Run], directory: Path, box: np.ndarray, after: float, name: str) -> dict:
     from . import figures
 
     mpc = runs[0]
@@ -260,7 +274,7 @@ def _figures(scn, runs, directory: Path, box, after: float, name: str) -> dict:
 
 
 # ---------------------------------------------------------------------------- report
-def _fmt(x, p=3) -> str:
+def _fmt(x: float | None, p: int = 3) -> str:
     if x is None:
         return "–"
     x = float(x)

@@ -10,7 +10,8 @@ __all__ = ["add_parsers", "cmd_mpc"]
 _CASES = ("mpc-omni", "mpc-diff-circle", "mpc-diff-lemniscate")  # = mpc.MPC_CASES (kept light for --help)
 
 
-def add_parsers(subparsers) -> None:
+def add_parsers(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``mpc`` command to the CLI's sub-parsers."""
     p = subparsers.add_parser(
         "mpc",
         help="receding-horizon optimal control (crocoddyl Box-FDDP) on the papers' tasks, beside computed torque",
@@ -30,7 +31,8 @@ def add_parsers(subparsers) -> None:
     p.set_defaults(func=cmd_mpc)
 
 
-def cmd_mpc(args) -> int:
+def cmd_mpc(args: argparse.Namespace) -> int:
+    """``mmdyn mpc``: run MPC beside computed torque, write the report, print its path (exit status 0)."""
     from .mpc import run_mpc
 
     cmd = "mmdyn mpc" + "".join(f" {c}" for c in args.cases) + (" --quick" if args.quick else "") + (

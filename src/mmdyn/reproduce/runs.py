@@ -13,17 +13,24 @@ import traceback
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..exceptions import MmdynError
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = ["RunRecord", "Context", "execute", "ee_positions", "relative_path"]
 
 
 @dataclass
 class RunRecord:
+    """One simulation of a case: ``key`` and ``label``, what ran (plant, controller model,
+    integrator), its ``result`` and ``metrics``, or the ``error`` / ``skipped`` reason, its
+    runtime and the files written for it."""
+
     key: str
     label: str
     plant: str = "true dynamics (Pinocchio)"
@@ -38,9 +45,11 @@ class RunRecord:
 
     @property
     def ok(self) -> bool:
+        """The run gave a result."""
         return self.result is not None
 
     def status(self) -> str:
+        """``"ok"``, ``"skipped: why"`` or ``"failed: error"``."""
         if self.skipped:
             return f"skipped: {self.skipped}"
         if self.error:
@@ -54,7 +63,7 @@ class RunRecord:
                 "metrics": self.metrics, "files": [relative_path(p, root) for p in self.files]}
 
 
-def relative_path(path, root: Path | None) -> str:
+def relative_path(path: str | Path, root: Path | None) -> str:
     """``path`` relative to ``root`` (POSIX separators) when it lies inside it, so that a
     moved result folder keeps its links; else as given."""
     p = Path(path)
@@ -86,6 +95,10 @@ def execute(record: RunRecord, fn: Callable[[], Any], *, tolerate: bool) -> RunR
 
 @dataclass
 class Context:
+    """What every case of a reproduction shares: the output folder ``out``, the ``quick``,
+    ``progress`` and ``meshcat`` flags, the robots (loaded once), the paper models, the
+    live viewer and the ``notes`` of the report."""
+
     out: Path
     quick: bool = False
     progress: bool = True
@@ -98,14 +111,15 @@ class Context:
     _observer: Any = None
     _observer_failed: bool = False
 
-    def robot(self, name: str):
+    def robot(self, name: str) -> MobileManipulator:
+        """The built-in robot ``name``, loaded once per reproduction."""
         if name not in self._robots:
             import mmdyn
 
             self._robots[name] = mmdyn.load(name)
         return self._robots[name]
 
-    def paper_model(self, robot) -> tuple[Any, str | None]:
+    def paper_model(self, robot: MobileManipulator) -> tuple[Any, str | None]:
         """(the paper's printed model, None) or (None, why it is not available)."""
         if robot.name not in self._paper:
             try:
@@ -149,12 +163,13 @@ class Context:
         return f"{self.position} {run}" if self.position else run
 
     def note(self, text: str) -> None:
+        """Add ``text`` to the report's notes (once)."""
         if text not in self.notes:
             self.notes.append(text)
 
 
 def ee_positions(
-    robot, qs: np.ndarray, frame: str | None = None, max_points: int = 3000
+    robot: MobileManipulator, qs: np.ndarray, frame: str | None = None, max_points: int = 3000
 ) -> tuple[np.ndarray, np.ndarray]:
     """(row indices, world positions (m)) of ``frame`` (default: the robot's end effector,
     ``robot.ee_frame``) along configurations ``qs`` (thinned)."""

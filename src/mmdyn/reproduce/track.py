@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -51,13 +51,20 @@ from ..trajectories import Harmonic
 from ..trajectories.planar import Lemniscate, circle, heading, lissajous
 from ..trajectories.sample import wrap_angle
 
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from ..control import Controller
+    from ..robot import MobileManipulator
+    from ..trajectories.planar import PlanarPath
+
 __all__ = ["PATHS", "track", "base_path", "arm_references"]
 
 #: the base paths of ``--path``
 PATHS = ("circle", "lemniscate", "lissajous")
 
 
-def base_path(name: str):
+def base_path(name: str) -> PlanarPath:
     """The planar base path ``name`` (:data:`PATHS`), about the origin, ≈ 0.4-0.6 m/s."""
     if name == "circle":
         return circle((0.0, 0.0), 1.0, 0.5)
@@ -68,7 +75,7 @@ def base_path(name: str):
     raise MmdynError(f"unknown path {name!r}: choose one of {', '.join(PATHS)} (--path)")
 
 
-def arm_references(robot) -> list[Harmonic]:
+def arm_references(robot: MobileManipulator) -> list[Harmonic]:
     """One small sinusoid per independent joint, about its neutral and inside its limits."""
     model = robot.model
     out = []
@@ -91,7 +98,8 @@ def arm_references(robot) -> list[Harmonic]:
     return out
 
 
-def _controller(robot, path, arm):
+def _controller(robot: MobileManipulator, path: PlanarPath, arm: Sequence[Harmonic]
+                ) -> tuple[Controller, holonomic_reference | leader_follower_reference, str]:  # fmt: skip
     kind = robot.base_kind
     if kind in HOLONOMIC_KINDS:
         frame = getattr(robot.base_map, "frame", "world")
@@ -108,7 +116,9 @@ def _controller(robot, path, arm):
     raise MmdynError(f"mmdyn track has no law for a {kind} base; kinds with a law: {kinds}")
 
 
-def _figures(folder: Path, t, e, names, tau, act, limits, xy, xy_d, title, ee=None, ee_d=None, ee_name=None):
+def _figures(folder: Path, t: np.ndarray, e: np.ndarray, names: Sequence[str], tau: np.ndarray, act: Sequence[str],
+             limits: np.ndarray, xy: np.ndarray, xy_d: np.ndarray, title: str, ee: np.ndarray | None = None,
+             ee_d: np.ndarray | None = None, ee_name: str | None = None) -> None:
     from .figures import _COLORS, _figure, _legend, _save, _thin
 
     fig = _figure(11, 7)
@@ -170,8 +180,9 @@ def _figures(folder: Path, t, e, names, tau, act, limits, xy, xy_d, title, ee=No
     _save(fig, folder / "path.png")
 
 
-def track(robot, *, path: str = "circle", t_final: float = 20.0, dt: float = 0.001, out: str | Path = "track",
-          progress: bool = False, force: bool = False, command: str | None = None) -> dict[str, Any]:
+def track(robot: MobileManipulator, *, path: str = "circle", t_final: float = 20.0, dt: float = 0.001,
+          out: str | Path = "track", progress: bool = False, force: bool = False,
+          command: str | None = None) -> dict[str, Any]:
     """Run the kind's law on ``robot`` along ``path`` and write the folder ``out``.
 
     Returns the summary (also ``out/summary.json``): per coordinate the initial error and
@@ -254,7 +265,8 @@ def track(robot, *, path: str = "circle", t_final: float = 20.0, dt: float = 0.0
     return summary
 
 
-def _ee_trace(robot, qs: np.ndarray, xi_d: np.ndarray, max_points: int = 3000):
+def _ee_trace(robot: MobileManipulator, qs: np.ndarray, xi_d: np.ndarray, max_points: int = 3000
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | tuple[None, None, None]:  # fmt: skip
     """(rows, actual, desired) world positions (m) of ``robot.ee_frame`` along the run, thinned to
     ``max_points``; the desired one is the frame at ξ_d(t) (dependent joints closed); all None
     without an end-effector frame."""
@@ -267,7 +279,7 @@ def _ee_trace(robot, qs: np.ndarray, xi_d: np.ndarray, max_points: int = 3000):
     return rows, ee, ee_positions(robot, qd, robot.ee_frame, max_points=len(rows))[1]
 
 
-def _p_info(robot, q) -> tuple[tuple[int, int], int]:
+def _p_info(robot: MobileManipulator, q: np.ndarray) -> tuple[tuple[int, int], int]:
     from ..control.generic import input_map_rank
 
     return input_map_rank(robot, q)

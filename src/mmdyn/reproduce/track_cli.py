@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 
 __all__ = ["add_parsers", "cmd_track"]
@@ -9,7 +10,8 @@ __all__ = ["add_parsers", "cmd_track"]
 _PATHS = ("circle", "lemniscate", "lissajous")  # = track.PATHS (kept light for --help)
 
 
-def add_parsers(subparsers) -> None:
+def add_parsers(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``track`` command to the CLI's sub-parsers."""
     from ..cli import add_robot_options
 
     p = subparsers.add_parser(
@@ -31,7 +33,8 @@ def add_parsers(subparsers) -> None:
     p.set_defaults(func=cmd_track)
 
 
-def cmd_track(args) -> int:
+def cmd_track(args: argparse.Namespace) -> int:
+    """``mmdyn track``: track a path on the robot, write the report, print a one-line summary."""
     from ..cli import load_robot
     from .track import track
 
