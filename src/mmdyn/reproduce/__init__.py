@@ -20,15 +20,12 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .._lazy import lazy_exports
-from ..cases.registry import groups, resolve
+from ..cases.registry import resolve
 from .titles import CASE_TITLES
 
 lazy_exports(__name__, {".cases": ("CASES", "CaseOutcome", "Claim", "run_case"), ".runs": ("Context",)})
 
 __all__ = ["CASES", "CASE_TITLES", "CaseOutcome", "Claim", "Context", "reproduce", "resolve_cases"]
-
-#: Names that stand for several cases (:func:`mmdyn.cases.groups`).
-GROUPS = groups()
 
 
 def resolve_cases(names: Sequence[str] | None) -> list[str]:
