@@ -20,15 +20,12 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .._lazy import lazy_exports
-from ..cases.registry import groups, resolve
+from ..cases.registry import resolve
 from .titles import CASE_TITLES
 
 lazy_exports(__name__, {".cases": ("CASES", "CaseOutcome", "Claim", "run_case"), ".runs": ("Context",)})
 
 __all__ = ["CASES", "CASE_TITLES", "CaseOutcome", "Claim", "Context", "reproduce", "resolve_cases"]
-
-#: Names that stand for several cases (:func:`mmdyn.cases.groups`).
-GROUPS = groups()
 
 
 def resolve_cases(names: Sequence[str] | None) -> list[str]:
@@ -56,7 +53,7 @@ def reproduce(cases: Sequence[str] | None = None, *, out: str | Path = "reproduc
                           progress if log is None else log)
 
 
-def _reproduce(names: list[str], cases, out: Path, quick: bool, meshcat: bool, progress: bool,
+def _reproduce(names: list[str], cases: Sequence[str] | None, out: Path, quick: bool, meshcat: bool, progress: bool,
                command: str | None, log: bool) -> Path:
     from ..cases.plotting import DPI, resolution
     from .cases import CaseOutcome, run_case
