@@ -4,6 +4,7 @@ a bare built-in exception (mmdyn exceptions only).  Extend ``CHECKED`` as packag
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 import textwrap
@@ -18,7 +19,13 @@ CHECKED = [
     "description", "dynamics", "trajectories", "validation", "viz", "ocp", "papers",
     "io.py", "optional.py", "overflow.py", "conventions.py", "exceptions.py", "_lazy.py", "__init__.py",
     "__main__.py", "reduction/maps.py", "reduction/wheels.py", "reduction/casters.py", "reduction/derivatives.py",
-    "cases", "reproduce", "sweep", "cli.py",
+    "cases", "reproduce", "sweep", "cli.py", "reduction/form.py",
+    # simulation: all but step.py (in progress elsewhere; then "simulation" replaces these)
+    "simulation/__init__.py", "simulation/coordinates.py", "simulation/derivatives.py", "simulation/failure.py",
+    "simulation/integrators.py", "simulation/monitor.py", "simulation/noise.py", "simulation/observers.py",
+    "simulation/result.py", "simulation/runner.py",
+    # perf: all but bench.py and reference.py (then "perf" joins and DOCUMENTED_ONLY goes)
+    "perf/__init__.py", "perf/cli.py", "perf/derivatives.py", "perf/observer.py", "perf/robots.py",
 ]
 #: Documented and raising mmdyn exceptions only, but not yet 90 % typed: perf's robot parameters
 #: wait for its import rewrite (a ``MobileManipulator`` under ``TYPE_CHECKING``).
@@ -38,6 +45,21 @@ def test_checked_packages_keep_the_habits():
 def test_perf_is_documented_and_raises_mmdyn_exceptions():
     res = _check([SRC / p for p in DOCUMENTED_ONLY], "--min-typed", "0")
     assert res.returncode == 0, res.stdout + res.stderr
+
+
+#: A mypy "type: ignore" comment without an error code in brackets (which names what it hides).
+BARE_IGNORE = re.compile(r"#\s*type:\s*ignore(?!\[)")
+
+
+def test_no_type_ignore_without_an_error_code():
+    found = [f"{path.relative_to(ROOT)}:{i}: {line.strip()}"
+             for folder in (SRC, ROOT / "scripts", ROOT / "tests") for path in sorted(folder.rglob("*.py"))
+             for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1)
+             if BARE_IGNORE.search(line)]
+    assert not found, "each mypy ignore comment must name its error code:\n" + "\n".join(found)
+    ignore = "# type" + ": ignore"  # not spelled out, or this file would be a finding
+    assert BARE_IGNORE.search(f"x = f()  {ignore}") and BARE_IGNORE.search(f"x = f()  {ignore}  # why")
+    assert not BARE_IGNORE.search(f"x = f()  {ignore}[attr-defined]")
 
 
 def test_the_check_finds_each_broken_habit(tmp_path):

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import argparse
+
 __all__ = ["add_parsers", "cmd_bench"]
 
 
-def add_parsers(sub) -> None:
+def add_parsers(sub: argparse._SubParsersAction) -> None:
     """Add the ``bench`` command to the CLI's sub-parsers."""
     p = sub.add_parser(
         "bench",
@@ -26,7 +28,7 @@ def add_parsers(sub) -> None:
     p.set_defaults(func=cmd_bench)
 
 
-def cmd_bench(args) -> int:
+def cmd_bench(args: argparse.Namespace) -> int:
     """``mmdyn bench``: run the benchmarks, print the tables (and write ``--json``); exit status 0."""
     from .. import io
     from ..exceptions import MmdynError

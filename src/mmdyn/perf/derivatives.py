@@ -23,9 +23,15 @@ import statistics
 import time
 import warnings
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
+    from ..simulation import ZOHStep
+    from ..simulation.derivatives import StepDerivatives
 
 __all__ = ["TARGET_RATIO", "bench_derivatives", "format_derivatives_table"]
 
@@ -33,7 +39,7 @@ __all__ = ["TARGET_RATIO", "bench_derivatives", "format_derivatives_table"]
 TARGET_RATIO = 4.0
 
 
-def _load(name: str):
+def _load(name: str) -> MobileManipulator:
     """A built-in robot; ``"omni-body"``: the omni robot with body-frame base velocities."""
     from .. import load
     from ..description import MmdynWarning
@@ -72,11 +78,11 @@ def bench_derivatives(
         Sx = [(np.concatenate([coords.from_q(q), eta]), tau) for q, eta, tau in X[:n_step]]
 
         # The timed closures run inside this iteration; the defaults bind this robot's values anyway.
-        def f(X: list = X, robot=robot) -> None:
+        def f(X: list = X, robot: MobileManipulator = robot) -> None:
             for q, eta, tau in X:
                 robot.eta_dot(q, eta, tau)
 
-        def df(X: list = X, robot=robot) -> None:
+        def df(X: list = X, robot: MobileManipulator = robot) -> None:
             for q, eta, tau in X:
                 robot.eta_dot_derivatives(q, eta, tau)
 
@@ -90,11 +96,11 @@ def bench_derivatives(
             for (q, _, _), v, t in zip(X, V, T):
                 pin.computeABADerivatives(model, data, q, v, t)
 
-        def st(Sx: list = Sx, step=step) -> None:
+        def st(Sx: list = Sx, step: ZOHStep = step) -> None:
             for s, tau in Sx:
                 step(s, tau)
 
-        def dst(Sx: list = Sx, dstep=dstep) -> None:
+        def dst(Sx: list = Sx, dstep: StepDerivatives = dstep) -> None:
             for s, tau in Sx:
                 dstep(s, tau)
 

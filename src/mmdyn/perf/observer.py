@@ -9,14 +9,19 @@ pass/fail criterion, so it lives here; nothing asserts it.
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
+    from ..simulation import Observer
 
 __all__ = ["observer_slowdown", "format_observer"]
 
 
 class _Null:
-    def start(self, robot, info: dict) -> None:
+    def start(self, robot: Any, info: dict) -> None:
         pass
 
     def update(self, t: float, q: np.ndarray, eta: np.ndarray | None, tau: np.ndarray | None) -> None:
@@ -26,7 +31,8 @@ class _Null:
         pass
 
 
-def _fake_run(robot, observer, qs: np.ndarray, ts: np.ndarray, steps: int, step_s: float) -> float:
+def _fake_run(robot: MobileManipulator, observer: Observer, qs: np.ndarray, ts: np.ndarray, steps: int,
+              step_s: float) -> float:
     """Wall seconds of ``steps`` iterations of ``step_s`` busy work each, ``observer`` told of each."""
     zeros_eta, zeros_tau = np.zeros(robot.n_eta), np.zeros(robot.nu)
     observer.start(robot, {"paths": {"base_desired": qs[:, :2]}, "dt": 0.01})

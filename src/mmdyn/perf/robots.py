@@ -20,8 +20,14 @@ import time
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ..control import Controller
+    from ..control.generic import holonomic_reference, leader_follower_reference
+    from ..robot import MobileManipulator
 
 __all__ = ["ROBOTS", "bench_robot_steps", "format_robot_steps"]
 
@@ -36,7 +42,7 @@ ROBOTS: dict[str, tuple[object, dict]] = {
 }
 
 
-def _load(name: str):
+def _load(name: str) -> MobileManipulator | None:
     from .. import load
     from ..description import MmdynWarning
 
@@ -55,7 +61,7 @@ def _load(name: str):
         return load(str(where), **options)
 
 
-def _kind_law(robot):
+def _kind_law(robot: MobileManipulator) -> tuple[Controller, holonomic_reference | leader_follower_reference]:
     """The kind's law on a circle plus small arm sinusoids (the ``mmdyn track`` set-up, for timing)."""
     from ..control.generic import (
         HOLONOMIC_KINDS,
@@ -77,7 +83,7 @@ def _kind_law(robot):
     return ArmLeaderFollower(robot, ref, arm_kp=100.0, arm_kd=20.0), ref
 
 
-def _closed_loop_cost(robot, dt: float, steps: int, repeat: int, closed_loop: bool | None = None
+def _closed_loop_cost(robot: MobileManipulator, dt: float, steps: int, repeat: int, closed_loop: bool | None = None
                       ) -> tuple[str, float, int]:
     """(loop taken, µs per closed-loop step, steps timed) for the kind's law on ``robot``
     (``closed_loop=False``: the general loop, as :func:`~mmdyn.simulation.simulate`)."""

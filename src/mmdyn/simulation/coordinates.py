@@ -14,9 +14,14 @@ map is exact, a classical RK4 on ``(x, η)`` keeps its fourth order (a stage-wis
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..exceptions import MmdynError
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = ["TreeCoordinates"]
 
@@ -24,7 +29,7 @@ __all__ = ["TreeCoordinates"]
 class TreeCoordinates:
     """Conversions between Pinocchio ``q`` and tree coordinates ``x`` for one robot."""
 
-    def __init__(self, robot):
+    def __init__(self, robot: MobileManipulator) -> None:
         model = robot.model
         self.model = model
         self.nx = model.nv

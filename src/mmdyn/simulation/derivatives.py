@@ -28,12 +28,17 @@ own (``s_next`` is bit-for-bit what :class:`~.step.ZOHStep` returns).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..exceptions import MmdynError
 from ..reduction.derivatives import ReducedDerivatives
 from .step import StateRate
+
+if TYPE_CHECKING:
+    from ..fast import FastZOHStep
+    from .step import ZOHStep
 
 __all__ = ["StepDerivatives", "StepJacobians"]
 
@@ -55,7 +60,7 @@ class StepDerivatives:
     :class:`~mmdyn.MobileManipulator` does.
     """
 
-    def __init__(self, step):
+    def __init__(self, step: ZOHStep | FastZOHStep) -> None:
         rate = getattr(step, "rate", None)
         if rate is None:
             robot = getattr(step, "robot", None)
@@ -81,7 +86,7 @@ class StepDerivatives:
         self.nu = self.robot.nu
         self._kin = ReducedDerivatives(self.robot.dynamics)
 
-    def rate_jacobians(self, s: np.ndarray, tau: np.ndarray):
+    def rate_jacobians(self, s: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(ṡ, ∂ṡ/∂s, ∂ṡ/∂τ)`` at one state (``ṡ`` exactly the step's ``rate(s, τ)``)."""
         s = np.asarray(s, dtype=float)
         tau = np.asarray(tau, dtype=float)

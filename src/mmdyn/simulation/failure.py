@@ -17,20 +17,29 @@ Nothing of this runs on a step that succeeds.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..exceptions import SimulationDivergedError
 from ..overflow import largest
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from ..robot import MobileManipulator
+    from .coordinates import TreeCoordinates
+
 __all__ = ["step_failure"]
 
 
-def _dynamics(plant):
+def _dynamics(plant: Any) -> Any:
     dyn = getattr(plant, "dynamics", plant)
     return dyn if callable(getattr(dyn, "terms", None)) else None
 
 
-def step_failure(robot, plant, coords, s, tau, dt: float, t: float, step: int) -> SimulationDivergedError | None:
+def step_failure(robot: MobileManipulator, plant: Any, coords: TreeCoordinates, s: ArrayLike, tau: ArrayLike,
+                 dt: float, t: float, step: int) -> SimulationDivergedError | None:
     """The error explaining a failed RK4 step from state ``s`` with torque ``tau`` held, or
     None when the numpy re-run of the step finds nothing wrong (the caller then reports the
     original error with the time and step)."""
@@ -44,7 +53,7 @@ def step_failure(robot, plant, coords, s, tau, dt: float, t: float, step: int) -
     eta_names, units = robot.eta_names, robot.eta_units
     where = f"simulation diverged at t = {t:.6g} s (step {step})"
 
-    def evaluate(y):
+    def evaluate(y: np.ndarray) -> tuple[np.ndarray | None, np.ndarray, np.ndarray, np.ndarray]:
         """(ẏ or None, D̄, P τ, C̄η) at stage state y (finite)."""
         with np.errstate(all="ignore"):
             x, eta = y[:nx], y[nx:]
@@ -63,7 +72,7 @@ def step_failure(robot, plant, coords, s, tau, dt: float, t: float, step: int) -
             xdot = coords.rates(x, robot.reduction.S(q) @ eta)
             return np.concatenate([xdot, etadot]), D, ptau, ceta
 
-    def singular(D, at: str) -> SimulationDivergedError:
+    def singular(D: np.ndarray, at: str) -> SimulationDivergedError:
         w, V = np.linalg.eigh((D + D.T) / 2)
         k = int(np.argmax(np.abs(V[:, 0])))
         return SimulationDivergedError(

@@ -16,18 +16,31 @@ The wheels' rolling and no-side-slip constraints hold by construction (v = S(q) 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pinocchio as pin
 
 from ..exceptions import SimulationDivergedError
 from ..fast import problem as compiled_checks
 
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
+    from .coordinates import TreeCoordinates
+
 __all__ = ["DivergenceMonitor"]
 
 
 class DivergenceMonitor:
-    def __init__(self, robot, coords, *, drift_tol: float = 1e-6, closure_tol: float = 1e-6,
-                 max_speed: float = 1e3, closure_every: int = 50):
+    """The divergence checks of one run of ``robot`` in tree coordinates ``coords`` (see the
+    module docstring): :meth:`check` raises :class:`~mmdyn.exceptions.SimulationDivergedError`
+    (time, step, what) on a non-finite state, ``|η_i| > max_speed``, a loop-closure drift over
+    ``drift_tol`` (rad) or, every ``closure_every`` steps, a frame closure gap over
+    ``closure_tol`` (m)."""
+
+    def __init__(self, robot: MobileManipulator, coords: TreeCoordinates, *, drift_tol: float = 1e-6,
+                 closure_tol: float = 1e-6, max_speed: float = 1e3, closure_every: int = 50) -> None:
         self.robot = robot
         self.coords = coords
         self.nx = coords.nx
@@ -37,6 +50,7 @@ class DivergenceMonitor:
         self.closure_every = max(1, int(closure_every))
         model = robot.model
         cp = robot.coupling
+        self._dep: np.ndarray | None
         if cp is not None:
             self._dep = np.array([model.idx_vs[model.getJointId(n)] for n in cp.dependent])
             self._ind = np.array([model.idx_vs[model.getJointId(n)] for n in cp.joints])
@@ -48,7 +62,7 @@ class DivergenceMonitor:
         #: the checks, packed for :func:`mmdyn.fast.checks.problem` (and the simulation step's last kernel)
         self.packed = np.concatenate([[self.max_speed, self.drift_tol, len(dep), len(ind)],
                                       dep, ind, c, G]).astype(float)
-        self._closures = []
+        self._closures: list[tuple[str, str, int, int]] = []
         for c in getattr(robot.description, "closures", ()):
             if model.existFrame(c.frame_a) and model.existFrame(c.frame_b):
                 self._closures.append((c.frame_a, c.frame_b, model.getFrameId(c.frame_a), model.getFrameId(c.frame_b)))
@@ -116,9 +130,10 @@ class DivergenceMonitor:
             )
         drift = self.coupling_drift(s[: self.nx])
         if drift > self.drift_tol:
+            cp = self.robot.coupling  # a drift needs a closed chain
             raise SimulationDivergedError(
                 f"simulation diverged at t = {t:.6g} s (step {step}): loop-closure drift of the passive joints "
-                f"{list(self.robot.coupling.dependent)} is {drift:.3g} rad, above the tolerance "
+                f"{list(cp.dependent) if cp is not None else []} is {drift:.3g} rad, above the tolerance "
                 f"{self.drift_tol:.3g} rad (by {drift - self.drift_tol:.3g} rad)",
                 t=t, step=step, what="loop-closure drift", value=drift, tolerance=self.drift_tol,
             )
@@ -135,7 +150,7 @@ class DivergenceMonitor:
                     t=t, step=step, what="closure gap", value=gap, tolerance=self.closure_tol,
                 )
 
-    def _state_names(self, idx) -> list[str]:
+    def _state_names(self, idx: Sequence[int] | np.ndarray) -> list[str]:
         model = self.robot.model
         xnames = ["x", "y", "theta"] + [model.names[j] for j in range(2, model.njoints)]
         names = xnames + [f"eta.{n}" for n in self.robot.eta_names]

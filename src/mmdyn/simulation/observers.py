@@ -22,8 +22,16 @@ __all__ = ["Observer"]
 
 
 class Observer(Protocol):
-    def start(self, robot: Any, info: dict[str, Any]) -> None: ...
+    """What a simulation runner tells about a run (see the module docstring)."""
 
-    def update(self, t: float, q: np.ndarray, eta: np.ndarray, tau: np.ndarray) -> None: ...
+    def start(self, robot: Any, info: dict[str, Any]) -> None:
+        """Once before the first step: the robot and the run's ``info`` (``dt``, ``t_final``, ``paths``, ...)."""
+        ...
 
-    def close(self) -> None: ...
+    def update(self, t: float, q: np.ndarray, eta: np.ndarray, tau: np.ndarray) -> None:
+        """After each step: time (s), configuration, reduced velocities and the torque applied."""
+        ...
+
+    def close(self) -> None:
+        """Once at the end of the run, also when it fails."""
+        ...

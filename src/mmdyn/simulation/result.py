@@ -16,17 +16,23 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .. import io
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = ["SimulationResult"]
 
 
 @dataclass
 class SimulationResult:
+    """A run's arrays (see the module docstring), the names of η's entries and of the
+    actuators, and ``meta``; :meth:`save` writes it atomically, :meth:`load` reads it back."""
+
     t: np.ndarray
     x: np.ndarray
     q: np.ndarray
@@ -39,9 +45,10 @@ class SimulationResult:
 
     @property
     def n_steps(self) -> int:
+        """The number of steps (one row fewer than ``t``)."""
         return len(self.t) - 1
 
-    def coordinates(self, robot) -> np.ndarray:
+    def coordinates(self, robot: MobileManipulator) -> np.ndarray:
         """Minimal coordinates [x, y, θ (unwrapped), independent joints] per row."""
         from ..control.base import coordinate_indices
 
@@ -63,6 +70,7 @@ class SimulationResult:
 
     @classmethod
     def load(cls, path: str | Path) -> SimulationResult:
+        """The result :meth:`save` wrote to ``path`` (.npz)."""
         with np.load(path, allow_pickle=False) as z:
             return cls(
                 t=z["t"], x=z["x"], q=z["q"], eta=z["eta"], tau=z["tau"], tau_cmd=z["tau_cmd"],

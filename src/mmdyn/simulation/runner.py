@@ -28,8 +28,8 @@ from __future__ import annotations
 import functools
 import math
 import time
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -50,6 +50,21 @@ from .observers import Observer
 from .result import SimulationResult
 from .step import StateRate, ZOHStep
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+    from tqdm import tqdm as ProgressBar
+
+    from ..control.base import Controller
+    from ..fast import ClosedLoop
+    from ..robot import MobileManipulator
+    from .coordinates import TreeCoordinates
+
+    #: What ``simulate`` runs: a :class:`~mmdyn.control.Controller` (``control`` gives the applied
+    #: and the commanded torque) or any ``controller(t, q, eta) -> tau``.
+    ControlLaw = Controller | Callable[[float, np.ndarray, np.ndarray], ArrayLike]
+    #: A step function ``step(s, tau) -> s_next``.
+    StepFunction = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
 __all__ = ["simulate", "simulate_continuous", "MAX_STEPS", "MAX_BYTES"]
 
 #: Default cap on a run's number of steps (``simulate(..., max_steps=)``).
@@ -65,7 +80,7 @@ def _size(nbytes: float) -> str:
     return f"{nbytes:.0f} B"
 
 
-def _check_times(**values) -> None:
+def _check_times(**values: Any) -> None:
     for name, val in values.items():
         try:
             ok = math.isfinite(float(val)) and float(val) > 0
@@ -75,7 +90,7 @@ def _check_times(**values) -> None:
             raise SimulationSetupError(f"{name} must be a positive number of seconds, got {val!r}")
 
 
-def _check_size(steps: float, rows: float, per_row: int, max_steps, max_bytes, what: str) -> None:
+def _check_size(steps: float, rows: float, per_row: int, max_steps: float, max_bytes: float, what: str) -> None:
     """Refuse a run of ``steps`` steps whose arrays have ``rows`` rows of ``per_row`` floats."""
     nbytes = 8.0 * per_row * rows
     if steps > max_steps:
@@ -91,7 +106,8 @@ def _check_size(steps: float, rows: float, per_row: int, max_steps, max_bytes, w
             f"max_bytes=...", steps=int(min(steps, 2**62)), nbytes=int(min(nbytes, 2**62)), cap="max_bytes")
 
 
-def _step_failed(exc, robot, plant, coords, s, tau, dt, t, k):
+def _step_failed(exc: Exception, robot: MobileManipulator, plant: Any, coords: TreeCoordinates, s: np.ndarray,
+                 tau: np.ndarray, dt: float, t: float, k: int) -> SimulationDivergedError:
     """The error to raise for a step that raised ``exc`` (see :mod:`.failure`)."""
     err = step_failure(robot, plant, coords, s, tau, dt, t, k)
     if err is not None:
@@ -100,7 +116,7 @@ def _step_failed(exc, robot, plant, coords, s, tau, dt, t, k):
                                    what=type(exc).__name__)
 
 
-def _control(controller, t, q, eta):
+def _control(controller: ControlLaw, t: float, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if hasattr(controller, "control"):
         tau, cmd = controller.control(t, q, eta)
     else:
@@ -109,7 +125,8 @@ def _control(controller, t, q, eta):
     return np.asarray(tau, dtype=float), np.asarray(cmd, dtype=float)
 
 
-def _controller_call(controller):
+def _controller_call(controller: ControlLaw) -> Callable[[float, np.ndarray, np.ndarray],
+                                                          tuple[np.ndarray, np.ndarray]]:
     """``f(t, q, eta) -> (tau, cmd)`` for the controller, resolved once (hot loop)."""
     control = getattr(controller, "control", None)
     if control is None:
@@ -124,7 +141,8 @@ def _weights(n: int) -> np.ndarray:
     return np.full(n, 2.0**-40)
 
 
-def _check_torque(tau, robot, t, step, w=None):
+def _check_torque(tau: np.ndarray, robot: MobileManipulator, t: float, step: int, w: np.ndarray | None = None
+                  ) -> None:
     if tau.ndim != 1 or tau.shape[0] != robot.B.shape[1]:
         raise DimensionError(
             f"the controller returned a torque of shape {tau.shape} at t = {t:.6g} s; the robot has "
@@ -138,7 +156,8 @@ def _check_torque(tau, robot, t, step, w=None):
             f"for {bad}", t=t, step=step, what="non-finite torque")
 
 
-def _compiled_loop(controller, step, noise, observers, closed_loop_wanted):
+def _compiled_loop(controller: ControlLaw, step: StepFunction, noise: MeasurementNoise | None,
+                   observers: Sequence[Observer], closed_loop_wanted: bool | None) -> ClosedLoop | None:
     """The compiled closed loop (:func:`mmdyn.fast.closed_loop` decides) when nothing observes
     or perturbs the run and the caller did not ask for the general loop; else None."""
     if closed_loop_wanted is False or noise is not None or observers:
@@ -147,12 +166,15 @@ def _compiled_loop(controller, step, noise, observers, closed_loop_wanted):
     return closed_loop(step, law() if callable(law) else None)
 
 
-def _run_compiled(loop, robot, plant, monitor, T, s, X, Q, E, U, Uc, bar, chunk) -> np.ndarray:
+def _run_compiled(loop: ClosedLoop, robot: MobileManipulator, plant: Any, monitor: DivergenceMonitor,
+                  T: np.ndarray, s: np.ndarray, X: np.ndarray, Q: np.ndarray, E: np.ndarray, U: np.ndarray,
+                  Uc: np.ndarray, bar: ProgressBar, chunk: int) -> np.ndarray:
     """Run the compiled closed loop and fill X, Q, E, U, Uc; returns the final state."""
     nx, nq, nu = X.shape[1], Q.shape[1], U.shape[1]
     ns = nx + E.shape[1]
 
-    def failure(state, tau, k):  # why: the torque, the velocities or the plant's D̄
+    def failure(state: np.ndarray, tau: np.ndarray, k: int) -> SimulationDivergedError | None:
+        # why: the torque, the velocities or the plant's D̄
         return step_failure(robot, loop.step.robot, monitor.coords, state, tau, loop.step.dt, float(T[k]), k)
 
     rec, final = loop.run(monitor, T, s, failure, bar.update, chunk, robot.actuator_names)
@@ -161,18 +183,18 @@ def _run_compiled(loop, robot, plant, monitor, T, s, X, Q, E, U, Uc, bar, chunk)
     return final
 
 
-def _initial(robot, q0, eta0):
+def _initial(robot: MobileManipulator, q0: ArrayLike, eta0: ArrayLike | None) -> tuple[np.ndarray, np.ndarray]:
     q0 = robot.close(check_configuration(robot.model, q0, "q0"))
     eta0 = np.zeros(robot.n_eta) if eta0 is None else check_vector(eta0, robot.n_eta, "eta0")
     return q0, eta0
 
 
-def _scalars(info) -> dict:
+def _scalars(info: dict[str, Any] | None) -> dict[str, Any]:
     """The JSON-simple entries of ``info`` (paths and configurations stay out of the metadata)."""
     return {k: v for k, v in (info or {}).items() if isinstance(v, (str, int, float, bool)) or v is None}
 
 
-def _describe(obj) -> str:
+def _describe(obj: object) -> str:
     if obj is None:
         return "robot"
     name = getattr(obj, "name", None)
@@ -180,14 +202,14 @@ def _describe(obj) -> str:
 
 
 def simulate(
-    robot,
-    controller,
+    robot: MobileManipulator,
+    controller: ControlLaw,
     *,
     t_final: float,
     dt: float,
-    q0,
-    eta0=None,
-    plant=None,
+    q0: ArrayLike,
+    eta0: ArrayLike | None = None,
+    plant: Any = None,
     noise: MeasurementNoise | None = None,
     observers: Sequence[Observer] = (),
     progress: bool = False,
@@ -195,7 +217,7 @@ def simulate(
     info: dict[str, Any] | None = None,
     drift_tol: float = 1e-6,
     max_speed: float = 1e3,
-    step=None,
+    step: StepFunction | None = None,
     closed_loop: bool | None = None,
     max_steps: int = MAX_STEPS,
     max_bytes: float = MAX_BYTES,
@@ -251,8 +273,9 @@ def simulate(
         fast_step.watch(monitor)  # the step's last kernel runs the compiled checks: not twice
 
     T = np.arange(n + 1) * dt
-    if callable(getattr(controller, "prepare", None)):
-        controller.prepare(T)  # references evaluated once, vectorised, on the time grid
+    prepare = getattr(controller, "prepare", None)
+    if callable(prepare):
+        prepare(T)  # references evaluated once, vectorised, on the time grid
     X = np.empty((n + 1, nx))
     Q = np.empty((n + 1, robot.nq))
     E = np.empty((n + 1, robot.n_eta))
@@ -261,14 +284,14 @@ def simulate(
     s = np.concatenate([coords.from_q(q0), eta0])
     monitor.check(0.0, 0, s)  # an initial η beyond max_speed is refused before the run
     q = q0
+    limits = getattr(controller, "limits", None)
     meta = {
         "method": "rk4-zoh", "dt": float(dt), "t_final": float(n * dt), "steps": n, "robot": robot.name,
         "plant": _describe(plant), "controller": type(controller).__name__,
         "controller_model": _describe(getattr(controller, "model", None) if getattr(controller, "model", None)
                                       is not robot else None),
         "noise": noise.as_dict() if noise is not None else None,
-        "saturation": (getattr(controller, "limits", None).tolist()
-                       if getattr(controller, "limits", None) is not None else None),
+        "saturation": limits.tolist() if limits is not None else None,
         **_scalars(info),
     }
     tqdm = require("tqdm.auto", feature="mmdyn.simulation.simulate", extra="sim").tqdm
@@ -324,14 +347,14 @@ def simulate(
 
 
 def simulate_continuous(
-    robot,
-    controller,
+    robot: MobileManipulator,
+    controller: ControlLaw,
     *,
     t_final: float,
-    q0,
-    eta0=None,
-    plant=None,
-    t_eval=None,
+    q0: ArrayLike,
+    eta0: ArrayLike | None = None,
+    plant: Any = None,
+    t_eval: ArrayLike | None = None,
     method: str = "DOP853",
     rtol: float = 1e-10,
     atol: float = 1e-12,
@@ -376,7 +399,7 @@ def simulate_continuous(
                mininterval=0.5, bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} s")
     state = {"t": 0.0}
 
-    def f(t, s):
+    def f(t: float, s: np.ndarray) -> np.ndarray:
         if not np.all(np.isfinite(s)):
             raise SimulationDivergedError(f"simulation diverged at t = {t:.6g} s: non-finite state",
                                           t=t, step=-1, what="non-finite state")
