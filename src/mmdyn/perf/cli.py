@@ -31,11 +31,11 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
 def cmd_bench(args: argparse.Namespace) -> int:
     """``mmdyn bench``: run the benchmarks, print the tables (and write ``--json``); exit status 0."""
     from .. import io
-    from ..exceptions import MmdynError
+    from ..exceptions import InvalidArgumentError, MmdynError
     from .bench import format_table, run_bench
 
     if args.repeat < 1:
-        raise MmdynError(f"--repeat must be >= 1, got {args.repeat}")
+        raise InvalidArgumentError(f"--repeat must be >= 1, got {args.repeat}; pass a positive count (default 3)")
     if args.json:
         io.check_output_file(args.json)  # before the benchmark, not after it
     res = run_bench(tuple(args.cases) or ("omni", "diff", "diff-5ms"), repeat=args.repeat)

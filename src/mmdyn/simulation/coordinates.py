@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..exceptions import MmdynError
+from ..exceptions import RobotMismatchError
 
 if TYPE_CHECKING:
     from ..robot import MobileManipulator
@@ -27,7 +27,10 @@ __all__ = ["TreeCoordinates"]
 
 
 class TreeCoordinates:
-    """Conversions between Pinocchio ``q`` and tree coordinates ``x`` for one robot."""
+    """Conversions between Pinocchio ``q`` and tree coordinates ``x`` for one robot.
+
+    A joint after the planar root with more than one degree of freedom raises
+    :class:`~mmdyn.exceptions.RobotMismatchError` (an :class:`~mmdyn.exceptions.MmdynError`)."""
 
     def __init__(self, robot: MobileManipulator) -> None:
         model = robot.model
@@ -36,9 +39,10 @@ class TreeCoordinates:
         idx_q, kinds = [], []
         for j in range(2, model.njoints):
             if model.nvs[j] != 1:
-                raise MmdynError(
+                raise RobotMismatchError(
                     f"joint {model.names[j]!r} has {model.nvs[j]} DOF; tree coordinates need 1-DOF joints "
-                    f"after the planar root"
+                    f"after the planar root: describe it as a chain of 1-DOF joints (a spherical joint as three "
+                    f"revolute ones)"
                 )
             idx_q.append(model.idx_qs[j])
             kinds.append(model.nqs[j])  # 1: angle/position, 2: cos/sin (continuous)

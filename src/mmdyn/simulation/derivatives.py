@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..exceptions import MmdynError
+from ..exceptions import DimensionError, InvalidArgumentError, UnsupportedOperationError
 from ..reduction.derivatives import ReducedDerivatives
 from .step import StateRate
 
@@ -65,13 +65,14 @@ class StepDerivatives:
         if rate is None:
             robot = getattr(step, "robot", None)
             if robot is None or not hasattr(step, "dt"):
-                raise MmdynError(
-                    f"StepDerivatives needs a ZOHStep (or FastZOHStep); got {type(step).__name__}"
+                raise InvalidArgumentError(
+                    f"StepDerivatives needs a ZOHStep (or FastZOHStep); got {type(step).__name__}: pass the "
+                    f"simulation's step, e.g. ZOHStep(StateRate(robot), dt)"
                 )
             rate = StateRate(robot)
         plant = rate.plant
         if not callable(getattr(plant, "eta_dot_derivatives", None)):
-            raise MmdynError(
+            raise UnsupportedOperationError(
                 f"the step's plant ({type(plant).__name__}) has no eta_dot_derivatives(q, eta, tau): "
                 f"step derivatives need a plant with analytic derivatives, such as a MobileManipulator "
                 f"(a printed paper model or a custom plant has none)"
@@ -91,7 +92,7 @@ class StepDerivatives:
         s = np.asarray(s, dtype=float)
         tau = np.asarray(tau, dtype=float)
         if s.shape != (self.n,):
-            raise MmdynError(f"s must have shape ({self.n},) = [x (nv), η (n_eta)], got {s.shape}")
+            raise DimensionError(f"s must have shape ({self.n},) = [x (nv), η (n_eta)], got {s.shape}")
         sdot = self.rate(s, tau)
         nx = self.nx
         x, eta = s[:nx], s[nx:]
