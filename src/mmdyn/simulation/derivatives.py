@@ -28,12 +28,17 @@ own (``s_next`` is bit-for-bit what :class:`~.step.ZOHStep` returns).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..exceptions import MmdynError
+from ..exceptions import DimensionError, InvalidArgumentError, UnsupportedOperationError
 from ..reduction.derivatives import ReducedDerivatives
 from .step import StateRate
+
+if TYPE_CHECKING:
+    from ..fast import FastZOHStep
+    from .step import ZOHStep
 
 __all__ = ["StepDerivatives", "StepJacobians"]
 
@@ -55,18 +60,19 @@ class StepDerivatives:
     :class:`~mmdyn.MobileManipulator` does.
     """
 
-    def __init__(self, step):
+    def __init__(self, step: ZOHStep | FastZOHStep) -> None:
         rate = getattr(step, "rate", None)
         if rate is None:
             robot = getattr(step, "robot", None)
             if robot is None or not hasattr(step, "dt"):
-                raise MmdynError(
-                    f"StepDerivatives needs a ZOHStep (or FastZOHStep); got {type(step).__name__}"
+                raise InvalidArgumentError(
+                    f"StepDerivatives needs a ZOHStep (or FastZOHStep); got {type(step).__name__}: pass the "
+                    f"simulation's step, e.g. ZOHStep(StateRate(robot), dt)"
                 )
             rate = StateRate(robot)
         plant = rate.plant
         if not callable(getattr(plant, "eta_dot_derivatives", None)):
-            raise MmdynError(
+            raise UnsupportedOperationError(
                 f"the step's plant ({type(plant).__name__}) has no eta_dot_derivatives(q, eta, tau): "
                 f"step derivatives need a plant with analytic derivatives, such as a MobileManipulator "
                 f"(a printed paper model or a custom plant has none)"
@@ -81,12 +87,12 @@ class StepDerivatives:
         self.nu = self.robot.nu
         self._kin = ReducedDerivatives(self.robot.dynamics)
 
-    def rate_jacobians(self, s: np.ndarray, tau: np.ndarray):
+    def rate_jacobians(self, s: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(ṡ, ∂ṡ/∂s, ∂ṡ/∂τ)`` at one state (``ṡ`` exactly the step's ``rate(s, τ)``)."""
         s = np.asarray(s, dtype=float)
         tau = np.asarray(tau, dtype=float)
         if s.shape != (self.n,):
-            raise MmdynError(f"s must have shape ({self.n},) = [x (nv), η (n_eta)], got {s.shape}")
+            raise DimensionError(f"s must have shape ({self.n},) = [x (nv), η (n_eta)], got {s.shape}")
         sdot = self.rate(s, tau)
         nx = self.nx
         x, eta = s[:nx], s[nx:]
