@@ -9,6 +9,7 @@ Start with :func:`mmdyn.load`::
 Layers (each uses only the ones before it): :mod:`mmdyn.description` (URDF/xacro,
 parameters) → :mod:`mmdyn.dynamics` (Pinocchio M, C, G) → :mod:`mmdyn.reduction`
 (v = S(q) η, D̄, C̄, Ḡ, P) → :mod:`mmdyn.robot` (the :class:`MobileManipulator` facade) →
+:mod:`mmdyn.kinematics` (forward / inverse kinematics of the end effector) →
 :mod:`mmdyn.trajectories`, :mod:`mmdyn.control` → :mod:`mmdyn.simulation` →
 :mod:`mmdyn.reproduce`, :mod:`mmdyn.viz`, :mod:`mmdyn.validation` (with the papers' printed
 models quarantined in :mod:`mmdyn.papers`), :mod:`mmdyn.perf` (benchmark),
@@ -20,6 +21,7 @@ from ._lazy import lazy_exports
 
 lazy_exports(__name__, {
     ".description": ("MmdynWarning", "known_robots"),
+    ".kinematics": ("IKResult", "forward_kinematics", "inverse_kinematics"),
     ".robot": ("MobileManipulator", "load"),
 })  # fmt: skip
 from .exceptions import (
@@ -31,6 +33,7 @@ from .exceptions import (
     FolderBusyError,
     ForeignFilesError,
     GainError,
+    IKError,
     InvalidStateError,
     JointNotFoundError,
     MeshNotFoundError,
@@ -66,6 +69,8 @@ __all__ = [
     "FolderBusyError",
     "ForeignFilesError",
     "GainError",
+    "IKError",
+    "IKResult",
     "InvalidStateError",
     "JointNotFoundError",
     "MeshNotFoundError",
@@ -91,6 +96,8 @@ __all__ = [
     "UnreachableTargetError",
     "UntrustedXacroError",
     "__version__",
+    "forward_kinematics",
+    "inverse_kinematics",
     "known_robots",
     "load",
 ]

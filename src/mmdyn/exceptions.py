@@ -9,6 +9,7 @@ from __future__ import annotations
 import difflib
 import os
 from collections.abc import Iterable
+from typing import Any
 
 __all__ = [
     "MmdynError",
@@ -383,3 +384,31 @@ class ExecutorStateError(MmdynError, RuntimeError):
 
 
 __all__ += ["TableRowError", "ExecutorStateError"]
+
+
+class IKError(MmdynError):
+    """Inverse kinematics that did not reach its target (:func:`mmdyn.kinematics.inverse_kinematics`):
+    names the frame, the residual reached and the fixes.  ``.result`` holds the
+    :class:`~mmdyn.kinematics.IKResult` (``converged=False``) where the solver stopped."""
+
+    def __init__(self, result: Any, target: Any, joints: str, tol: float):  # an IKResult; the target array
+        self.result = result
+        self.frame = result.frame
+        self.residual = result.residual
+        self.target = target
+        self.joints = joints
+        self.tol = tol
+        super().__init__(result.frame)
+
+    def __str__(self) -> str:
+        r = self.result
+        rot = "" if r.orientation_error is None else f", rotation error {r.orientation_error:.3g} rad"
+        more = "" if self.joints == "all" else " joints='all' (let the base move),"
+        return (f"inverse kinematics of frame {r.frame!r} did not reach target {list(map(float, self.target))} "
+                f"(m): residual {r.residual:.3g} > tol {self.tol:g} after {r.iterations} iterations (position "
+                f"error {r.position_error:.3g} m{rot}). The target may be out of reach or behind a joint limit: try "
+                f"another start q0,{more} a closer target, or raise_on_failure=False to get the closest "
+                f"configuration found.")
+
+
+__all__ += ["IKError"]
