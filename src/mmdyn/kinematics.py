@@ -34,7 +34,8 @@ Joint limits
     Dependent joints follow their primaries and are not clipped.
 
 Failure
-    A target the solver does not reach within ``tol`` in ``max_iter`` iterations (out of
+    A target the solver does not reach within ``tol`` in ``max_iter`` iterations from ``q0``
+    nor from ``restarts`` (default 3) seeded random positions of the moving joints (out of
     reach, behind a limit, or a local minimum) raises :class:`~mmdyn.exceptions.IKError`
     naming the frame, the residual reached and the fixes; ``raise_on_failure=False`` returns
     the :class:`IKResult` with ``converged=False`` instead.  Inverse kinematics has many
