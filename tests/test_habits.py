@@ -19,7 +19,7 @@ CHECKED = [
     "description", "dynamics", "trajectories", "validation", "viz", "ocp", "papers",
     "io.py", "optional.py", "overflow.py", "conventions.py", "exceptions.py", "_lazy.py", "__init__.py",
     "__main__.py", "reduction/maps.py", "reduction/wheels.py", "reduction/casters.py", "reduction/derivatives.py",
-    "cases", "reproduce", "sweep", "cli.py", "reduction/form.py",
+    "cases", "reproduce", "sweep", "cli.py", "kinematics.py", "reduction/form.py",
     # simulation: all but step.py (in progress elsewhere; then "simulation" replaces these)
     "simulation/__init__.py", "simulation/coordinates.py", "simulation/derivatives.py", "simulation/failure.py",
     "simulation/integrators.py", "simulation/monitor.py", "simulation/noise.py", "simulation/observers.py",
