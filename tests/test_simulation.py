@@ -142,7 +142,7 @@ def test_a_different_plant_is_integrated(diff):
     b = simulate(diff, constant(np.zeros(4)), t_final=0.2, dt=0.002, q0=diff.neutral(), eta0=eta0, plant=Frictionless())
     assert np.abs(b.eta[-1]).max() < np.abs(a.eta[-1]).max()
     assert b.meta["plant"] == "Frictionless"
-    with pytest.raises(TypeError, match="eta_dot"):
+    with pytest.raises(mmdyn.SimulationSetupError, match="eta_dot"):
         simulate(diff, constant(np.zeros(4)), t_final=0.01, dt=0.001, q0=diff.neutral(), plant=object())
 
 

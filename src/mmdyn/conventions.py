@@ -52,6 +52,9 @@ from numpy.typing import ArrayLike
 
 __all__ = [
     "base_pose",
+    "rotation",
+    "rotate",
+    "rotate_back",
     "body_to_world",
     "world_to_body",
     "world_velocity_map",
@@ -65,19 +68,38 @@ def base_pose(q: np.ndarray) -> tuple[float, float, float]:
     return float(q[0]), float(q[1]), float(np.arctan2(q[3], q[2]))
 
 
-def _rot(theta: float) -> np.ndarray:
+def rotation(theta: float) -> np.ndarray:
+    """``R(θ)``, the base heading's 3×3 rotation about z: world rates = ``R(θ)`` body twist."""
     c, s = np.cos(theta), np.sin(theta)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+
+def rotate(theta: ArrayLike, x: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """The planar rotation ``R(θ) [x, y]`` component-wise: ``(c x - s y, s x + c y)``.
+
+    Broadcasts over arrays (a run's headings and vectors); body → world for a base twist's
+    ``(v_x, v_y)``.  Written out rather than a matrix product, so that the result is the
+    same floating-point number wherever the rotation is needed.
+    """
+    c, s = np.cos(theta), np.sin(theta)
+    return c * x - s * y, s * x + c * y
+
+
+def rotate_back(theta: ArrayLike, x: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """``R(θ)ᵀ [x, y]`` component-wise: ``(c x + s y, -s x + c y)`` (world → body; broadcasts)."""
+    c, s = np.cos(theta), np.sin(theta)
+    return c * x + s * y, -s * x + c * y
+
+
 def body_to_world(theta: float, twist_body: ArrayLike) -> np.ndarray:
     """Base twist ``[v_x, v_y, ω]`` (body) to world rates ``[ẋ, ẏ, θ̇]``."""
-    return _rot(theta) @ np.asarray(twist_body, dtype=float)
+    return rotation(theta) @ np.asarray(twist_body, dtype=float)
 
 
 def world_to_body(theta: float, rates_world: ArrayLike) -> np.ndarray:
     """World rates ``[ẋ, ẏ, θ̇]`` to the base twist ``[v_x, v_y, ω]`` (body)."""
-    return _rot(theta).T @ np.asarray(rates_world, dtype=float)
+    return rotation(theta).T @ np.asarray(rates_world, dtype=float)
 
 
 @overload
@@ -92,7 +114,7 @@ def world_velocity_map(
     With ``theta_dot`` also returns ``Ṫ = θ̇ dT/dθ``.
     """
     T = np.eye(nv)
-    T[:3, :3] = _rot(theta).T
+    T[:3, :3] = rotation(theta).T
     if theta_dot is None:
         return T
     c, s = np.cos(theta), np.sin(theta)

@@ -29,8 +29,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..control import DiffGains, DiffLeaderFollower, OmniComputedTorque, OmniGains, leader_follower_errors
-from ..trajectories import ArmGeometry, diff_paper_reference, omni_paper_reference, wrap_angle
+from ..control import (
+    DiffGains,
+    DiffLeaderFollower,
+    OmniComputedTorque,
+    OmniGains,
+    holonomic_errors,
+    leader_follower_errors,
+)
+from ..trajectories import ArmGeometry, diff_paper_reference, omni_paper_reference
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -97,17 +104,10 @@ class OmniScenario(Scenario):
     def errors(self, result: SimulationResult) -> dict[str, np.ndarray]:
         """e = ξ_d - ξ (θ wrapped), ė = ξ̇_d - ξ̇, z = [e, ė] (34) along a run."""
         robot = self.robot
-        xi = result.coordinates(robot)
         ref = self.reference(result.t)
-        e = ref.q - xi
-        e[:, 2] = wrap_angle(e[:, 2])
-        eta = result.eta
-        if getattr(robot.base_map, "frame", "world") == "body":
-            c, s = np.cos(xi[:, 2]), np.sin(xi[:, 2])
-            eta = eta.copy()
-            eta[:, 0], eta[:, 1] = (c * result.eta[:, 0] - s * result.eta[:, 1],
-                                    s * result.eta[:, 0] + c * result.eta[:, 1])
-        edot = ref.qdot - eta
+        err = holonomic_errors(result.coordinates(robot), result.eta, ref.q, ref.qdot,
+                               body=getattr(robot.base_map, "frame", "world") == "body")
+        e, edot = err["e"], err["edot"]
         return {"e": e, "edot": edot, "z": np.hstack([e, edot])}
 
     def desired_paths(self, n: int = 1500) -> dict[str, np.ndarray]:

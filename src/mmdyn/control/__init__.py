@@ -1,5 +1,7 @@
 """Controllers that consume a reduced model (``reduced(q, eta)`` → D̄, C̄η + Ḡ, P).
 
+* :mod:`.laws` — each law written once, plain numpy (the readable references of the compiled
+  kernels of :mod:`mmdyn.fast.laws`), and the tracking errors of both papers.
 * :mod:`.base` — the interface (``controller(t, q, eta) -> tau``, saturation, errors) and
   the computed-torque step τ = P⁻¹(D̄ a + C̄η + Ḡ).
 * :mod:`.omni` — the omni paper's law (33), closed loop (34), Table I gains.
@@ -20,6 +22,12 @@ from .diff import (
     stability_conditions,
 )
 from .generic import ArmLeaderFollower, HolonomicComputedTorque, holonomic_reference, leader_follower_reference
+from .laws import (
+    holonomic_acceleration,
+    holonomic_errors,
+    leader_follower_acceleration,
+    world_rates,
+)
 from .omni import OmniComputedTorque, OmniGains, closed_loop_matrix
 
 __all__ = [
@@ -37,8 +45,12 @@ __all__ = [
     "closed_loop_matrix",
     "computed_torque",
     "coordinate_indices",
+    "holonomic_acceleration",
+    "holonomic_errors",
     "holonomic_reference",
+    "leader_follower_acceleration",
     "leader_follower_reference",
     "leader_follower_errors",
     "stability_conditions",
+    "world_rates",
 ]

@@ -9,7 +9,10 @@ Pinocchio configuration ``q`` and reduced velocity ``η`` (the robot's coordinat
 * ``control(t, q, eta) -> (tau_applied, tau_commanded)``; ``__call__`` returns the first;
 * optional saturation ``limits`` (N·m per actuator; ``robot.effort_limits``): the applied
   torque is ``clip(τ_cmd, -limits, limits)``;
-* ``errors(t, q, eta)``: the law's tracking errors, as a dict of named arrays.
+* ``errors(t, q, eta)``: the law's tracking errors, as a dict of named arrays;
+* ``acceleration(t, q, eta)``: the reduced acceleration the law asks for, and
+  ``reference_acceleration``: the same from the law's plain numpy reference (:mod:`.laws`),
+  the readable twin of the compiled ``law_kernel`` (tested equal ≤ 1e-12).
 
 The dynamics a controller uses come from its **model**: any object with
 ``reduced(q, eta, coriolis_matrix=False)`` returning ``.D`` (D̄), ``.h`` (C̄η + Ḡ) and ``.P``
@@ -28,12 +31,17 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from ..exceptions import DimensionError, GainError, MmdynError
+from ..exceptions import DimensionError, GainError, MmdynError, UnsupportedOperationError
 from ..fast import compiled_of
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
+    from ..trajectories.sample import ReferenceSample
 
 __all__ = ["Model", "Controller", "computed_torque", "check_gains", "coordinate_indices"]
 
@@ -41,7 +49,9 @@ __all__ = ["Model", "Controller", "computed_torque", "check_gains", "coordinate_
 class Model(Protocol):
     """What a controller needs from a dynamic model (see the module docstring)."""
 
-    def reduced(self, q: np.ndarray, eta: np.ndarray, *, coriolis_matrix: bool = False) -> Any: ...
+    def reduced(self, q: np.ndarray, eta: np.ndarray, *, coriolis_matrix: bool = False) -> Any:
+        """D̄ (``.D``), C̄η + Ḡ (``.h``) and P (``.P``) at ``(q, η)``."""
+        ...
 
 
 def computed_torque(model: Model, q: np.ndarray, eta: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -70,7 +80,7 @@ def computed_torque(model: Model, q: np.ndarray, eta: np.ndarray, a: np.ndarray)
     return tau
 
 
-def check_gains(values, n: int | None, what: str) -> np.ndarray:
+def check_gains(values: ArrayLike, n: int | None, what: str) -> np.ndarray:
     """Gains as a float array; every entry must be finite and > 0 (:class:`GainError`)."""
     arr = np.atleast_1d(np.asarray(values, dtype=float))
     if n is not None:
@@ -88,7 +98,7 @@ def check_gains(values, n: int | None, what: str) -> np.ndarray:
     return arr
 
 
-def coordinate_indices(robot) -> np.ndarray:
+def coordinate_indices(robot: MobileManipulator) -> np.ndarray:
     """Indices, in tree coordinates x (:class:`~mmdyn.simulation.TreeCoordinates`), of the
     minimal coordinates ``[x, y, θ, independent joints]`` (``robot.coordinates`` order)."""
     model = robot.model
@@ -104,7 +114,11 @@ class Controller(ABC):
         limits: saturation levels (N·m), one per actuator or one for all; None: no saturation.
     """
 
-    def __init__(self, robot, *, model: Model | None = None, limits: Sequence[float] | float | None = None):
+    #: the law's reference: ``reference(t) -> ReferenceSample`` (None: a law without one)
+    reference: Any = None
+
+    def __init__(self, robot: MobileManipulator, *, model: Model | None = None,
+                 limits: Sequence[float] | float | None = None) -> None:
         self.robot = robot
         self.model = robot if model is None else model
         self.nu = robot.nu
@@ -168,20 +182,27 @@ class Controller(ABC):
     #: A compiled law ``law(q, eta, r0, r1, r2, pf, pi, out)`` writing the reduced acceleration
     #: the law asks for, with ``r0..r2`` the reference fields ``law_fields`` at the time and
     #: ``(pf, pi) = self.law_params`` (float and int parameters).  None: no compiled law.
-    law_kernel = None
+    law_kernel: Any = None
     law_fields: tuple[str, ...] = ()
+    law_params: tuple[np.ndarray, np.ndarray]
 
     def acceleration(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
-        """The reduced acceleration ``a`` the law asks for (robot's η coordinates)."""
+        """The reduced acceleration ``a`` the law asks for (robot's η coordinates): here the
+        compiled ``law_kernel`` on ``law_params``; a subclass may run its plain reference instead."""
         if self.law_kernel is None:
-            raise NotImplementedError(f"{type(self).__name__} has no acceleration law")
+            raise UnsupportedOperationError(f"{type(self).__name__} has no compiled acceleration law")
         r0, r1, r2 = self.ref_fields(t, self.law_fields)
         out = np.empty(self.robot.n_eta)
         pf, pi = self.law_params
         self.law_kernel(np.asarray(q, dtype=float), np.asarray(eta, dtype=float), r0, r1, r2, pf, pi, out)
         return out
 
-    def compiled(self):
+    def reference_acceleration(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """The reduced acceleration ``a`` from the law's plain numpy reference (:mod:`.laws`):
+        what a reader reads; the compiled ``law_kernel`` is its twin (``tests/test_references.py``)."""
+        raise UnsupportedOperationError(f"{type(self).__name__} has no plain reference law")
+
+    def compiled(self) -> tuple | None:
         """``(law, reference tables, pf, pi, lo, hi, model)`` for the compiled closed loop, or None.
 
         Available when the law is compiled and :meth:`prepare` has tabulated the reference;
@@ -197,7 +218,7 @@ class Controller(ABC):
         tables = tuple(np.ascontiguousarray(getattr(table[0], f)) for f in self.law_fields)
         return (self.law_kernel, tables, *self.law_params, -lim, lim, self.model)
 
-    def ref(self, t: float):
+    def ref(self, t: float) -> ReferenceSample:
         """The reference sample at ``t`` (from the table of :meth:`prepare` when it has ``t``)."""
         k = self.ref_index(t)
         if k is not None:
@@ -209,6 +230,7 @@ class Controller(ABC):
         return {}
 
     def saturate(self, tau: np.ndarray) -> np.ndarray:
+        """τ clipped to ``±limits`` (τ itself without limits)."""
         return tau if self.limits is None else np.clip(tau, -self.limits, self.limits)
 
     def control(self, t: float, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -219,4 +241,5 @@ class Controller(ABC):
         return (cmd if self.limits is None else np.clip(cmd, -self.limits, self.limits)), cmd
 
     def __call__(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """The applied (saturated) torque τ (N·m)."""
         return self.control(t, q, eta)[0]

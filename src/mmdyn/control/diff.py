@@ -21,12 +21,21 @@ Stability conditions (30)-(31) along a run: :func:`stability_conditions`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from ..exceptions import GainError, InvalidArgumentError, RobotMismatchError
 from ..fast import diff_law
-from ..trajectories.sample import wrap_angle
-from .base import Controller, check_gains, computed_torque
+from .base import Controller, Model, check_gains, computed_torque
+from .laws import leader_follower_acceleration, leader_follower_errors
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from ..robot import MobileManipulator
+    from ..trajectories.sample import ReferenceSample
 
 __all__ = ["DiffGains", "DiffLeaderFollower", "leader_follower_errors", "stability_conditions",
            "StabilityConditions", "PAPER_DIFF_GAINS"]
@@ -42,7 +51,7 @@ class DiffGains:
     kp: np.ndarray
     k: np.ndarray
 
-    def __init__(self, kp, k):
+    def __init__(self, kp: ArrayLike, k: ArrayLike) -> None:
         object.__setattr__(self, "kp", check_gains(kp, 4, "diff gains K_p = diag(k_p1..k_p4)"))
         object.__setattr__(self, "k", check_gains(k, 5, "diff gains k1..k5"))
 
@@ -52,7 +61,7 @@ class DiffGains:
         try:
             return PAPER_DIFF_GAINS[trajectory]
         except KeyError:
-            raise ValueError(
+            raise InvalidArgumentError(
                 f"no paper gains for {trajectory!r}; Tables 2-4 give {', '.join(PAPER_DIFF_GAINS)}"
             ) from None
 
@@ -65,32 +74,9 @@ PAPER_DIFF_GAINS = {
 }
 
 
-def _sinc(x):
+def _sinc(x: ArrayLike) -> np.ndarray:
     """sin(x)/x with sinc(0) = 1."""
     return np.sinc(np.asarray(x, dtype=float) / np.pi)
-
-
-def leader_follower_errors(xi, eta, ref) -> dict[str, np.ndarray]:
-    """The law's errors at minimal coordinates ``xi`` and velocities ``eta``.
-
-    Works on single states (shape (5,), (4,)) or on runs ((N, 5), (N, 4)) with a
-    reference sample of matching shape.  Returns ``e`` (12) [m, m, rad], ``e_r`` (13)
-    [m, m, rad], ``e_eta`` (η_d - η) [m/s, rad/s, rad/s, rad/s], ``e_phi`` [rad] and
-    ``e_gamma`` (20) = [e_rx, e_ry, e_θ, ė_θ, e_η1, e_φ1, ė_φ1, e_φ2, ė_φ2] (mixed units).
-    """
-    xi = np.asarray(xi, dtype=float)
-    eta = np.asarray(eta, dtype=float)
-    e = ref.q[..., :3] - xi[..., :3]
-    e[..., 2] = wrap_angle(e[..., 2])
-    c, s = np.cos(xi[..., 2]), np.sin(xi[..., 2])
-    er = np.stack([c * e[..., 0] + s * e[..., 1], -s * e[..., 0] + c * e[..., 1], e[..., 2]], axis=-1)
-    e_eta = ref.eta - eta
-    e_phi = ref.q[..., 3:5] - xi[..., 3:5]
-    e_gamma = np.stack(
-        [er[..., 0], er[..., 1], er[..., 2], e_eta[..., 1], e_eta[..., 0],
-         e_phi[..., 0], e_eta[..., 2], e_phi[..., 1], e_eta[..., 3]], axis=-1,
-    )  # fmt: skip
-    return {"e": e, "e_r": er, "e_eta": e_eta, "e_phi": e_phi, "e_gamma": e_gamma}
 
 
 class DiffLeaderFollower(Controller):
@@ -104,29 +90,40 @@ class DiffLeaderFollower(Controller):
         model: the controller's model (default: the robot); limits: saturation (N·m).
     """
 
-    def __init__(self, robot, reference, gains: DiffGains, *, model=None, limits=None):
+    def __init__(self, robot: MobileManipulator, reference: Callable[..., ReferenceSample], gains: DiffGains, *,
+                 model: Model | None = None, limits: Sequence[float] | float | None = None) -> None:
         super().__init__(robot, model=model, limits=limits)
         if robot.base_kind != "differential" or robot.n_eta != 4:
-            raise ValueError(
+            raise RobotMismatchError(
                 f"DiffLeaderFollower needs a differential base with a 2-joint arm (η = [v, ω, φ̇1, φ̇2]); "
                 f"{robot.name} has a {robot.base_kind} base and η = {list(robot.eta_names)}"
             )
         if not isinstance(gains, DiffGains):
-            raise TypeError(f"gains must be a DiffGains, got {type(gains).__name__}")
+            raise GainError(f"gains must be a DiffGains (e.g. DiffGains.paper('circle')), got {type(gains).__name__}")
         self.reference = reference
         self.gains = gains
         idx, cont = self.coordinate_layout
         self.law_params = (np.concatenate([gains.kp, gains.k]), np.concatenate([idx, cont]).astype(np.int64))
 
-    def errors(self, t, q, eta):
+    def errors(self, t: float, q: np.ndarray, eta: np.ndarray) -> dict[str, np.ndarray]:
+        """(12), (13), e_η, e_φ and e_Γ (20) at (t, q, η) (:func:`.laws.leader_follower_errors`)."""
         return leader_follower_errors(self.robot.coordinates(q, check=False), eta, self.ref(t))
 
-    #: the law, compiled: ``diff_law(q, η, q_d, η_d, η̇_d, pf, pi, out)``; its errors are those of
-    #: :func:`leader_follower_errors` (a test checks they agree)
+    #: the law, compiled: ``diff_law(q, η, q_d, η_d, η̇_d, pf, pi, out)``; its plain reference is
+    #: :meth:`reference_acceleration`, its errors those of :func:`leader_follower_errors`
     law_kernel = staticmethod(diff_law)
     law_fields = ("q", "eta", "eta_dot")
 
-    def command(self, t, q, eta):
+    def reference_acceleration(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """(14)-(18)'s ``a`` by :func:`.laws.leader_follower_acceleration` (arm gains: k4, k5 on
+        e_φ, k_p3, k_p4 on ė_φ): the readable twin of ``diff_law``."""
+        rq, reta, retad = self.ref_fields(t, self.law_fields)
+        kp, k = self.gains.kp, self.gains.k
+        return leader_follower_acceleration(self.robot.coordinates(q, check=False), np.asarray(eta, dtype=float), rq,
+                                            reta, retad, kp[:2], k[:3], k[3:], kp[2:])
+
+    def command(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """τ = P⁻¹(D̄ a + C̄η + Ḡ) with the compiled law's ``a`` (N·m, unsaturated)."""
         return computed_torque(self.model, q, eta, self.acceleration(t, q, eta))
 
 
@@ -151,18 +148,21 @@ class StabilityConditions:
 
     @property
     def holds30(self) -> np.ndarray:
+        """(30) holds: ``c30 < 0``."""
         return self.c30 < 0
 
     @property
     def holds31(self) -> np.ndarray:
+        """(30) holds and ‖e_Γ‖ ≤ bound (31)."""
         return self.holds30 & (self.norm_e_gamma <= self.bound31)
 
     @property
     def holds31_caption(self) -> np.ndarray:
+        """(30) holds and ‖e_r‖ ≤ the captions' bound."""
         return self.holds30 & (self.norm_e_r <= self.bound31_caption)
 
 
-def stability_conditions(gains: DiffGains, eta_d, e_gamma, e_r) -> StabilityConditions:
+def stability_conditions(gains: DiffGains, eta_d: ArrayLike, e_gamma: ArrayLike, e_r: ArrayLike) -> StabilityConditions:
     """(30), (31) from η_d (N, 4), e_Γ (N, 9) and e_r (N, 3) along a run."""
     kp1, kp2 = gains.kp[0], gains.kp[1]
     k1, k2 = gains.k[0], gains.k[1]

@@ -29,16 +29,24 @@ References: :func:`holonomic_reference` and :func:`leader_follower_reference` bu
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from ..conventions import rotate_back
 from ..exceptions import MmdynError
 from ..fast.laws import holonomic_law, leader_follower_law
 from ..trajectories.harmonic import Harmonic
 from ..trajectories.planar import PlanarPath, heading
-from ..trajectories.sample import ReferenceSample, wrap_angle
-from .base import Controller, check_gains, computed_torque
+from ..trajectories.sample import ReferenceSample
+from .base import Controller, Model, check_gains, computed_torque
+from .laws import holonomic_acceleration, holonomic_errors, leader_follower_acceleration, leader_follower_errors
+from .laws import world_rates as _world_rates
+
+if TYPE_CHECKING:
+    from ..robot import MobileManipulator
 
 __all__ = [
     "HOLONOMIC_KINDS",
@@ -56,7 +64,7 @@ HOLONOMIC_KINDS = ("omni", "swedish", "mecanum", "mecanum_o", "planar")
 LEADER_FOLLOWER_KINDS = ("differential", "skid")
 
 
-def input_map_rank(robot, q: np.ndarray | None = None) -> tuple[tuple[int, int], int]:
+def input_map_rank(robot: MobileManipulator, q: np.ndarray | None = None) -> tuple[tuple[int, int], int]:
     """(shape of P = SᵀB, its rank) at ``q`` (default: neutral): full row rank = every η actuated."""
     q = robot.neutral() if q is None else q
     P = np.asarray(robot.reduced(q, robot.zero_velocity(), coriolis_matrix=False).P, dtype=float)
@@ -72,7 +80,8 @@ class _HarmonicArm:
             raise MmdynError(f"arm references: need one Harmonic per independent joint ({n}), got {len(arm)}")
         self.arm = arm
 
-    def eval(self, t, order: int) -> np.ndarray:
+    def eval(self, t: ArrayLike, order: int) -> np.ndarray:
+        """The arm joints' ``order``-th derivatives at ``t`` (shape ``t.shape + (n_arm,)``)."""
         t = np.asarray(t, dtype=float)
         if not self.arm:
             return np.zeros(t.shape + (0,))
@@ -87,13 +96,14 @@ class holonomic_reference:  # noqa: N801 - a callable reference, named like the 
     """
 
     def __init__(self, path: PlanarPath, arm: Sequence[Harmonic], *, theta: Harmonic | None = None,
-                 eta_frame: str = "world"):
+                 eta_frame: str = "world") -> None:
         self.path = path
         self.theta = Harmonic.constant(0.0) if theta is None else theta
         self._arm = _HarmonicArm(arm, len(tuple(arm)))
         self.eta_frame = eta_frame
 
-    def __call__(self, t) -> ReferenceSample:
+    def __call__(self, t: ArrayLike) -> ReferenceSample:
+        """The reference at ``t`` (s; a time or an array of times)."""
         t = np.asarray(t, dtype=float)
         p = self.path.derivatives(t, 2)
         cols = []
@@ -102,13 +112,11 @@ class holonomic_reference:  # noqa: N801 - a callable reference, named like the 
             cols.append(np.concatenate([p[k], th[..., None], self._arm.eval(t, k)], axis=-1))
         q, qd, qdd = cols
         eta, eta_dot = qd.copy(), qdd.copy()
-        if self.eta_frame == "body":
-            c, s = np.cos(q[..., 2]), np.sin(q[..., 2])
-            w = qd[..., 2]
-            eta[..., 0] = c * qd[..., 0] + s * qd[..., 1]
-            eta[..., 1] = -s * qd[..., 0] + c * qd[..., 1]
-            eta_dot[..., 0] = c * qdd[..., 0] + s * qdd[..., 1] + w * eta[..., 1]
-            eta_dot[..., 1] = -s * qdd[..., 0] + c * qdd[..., 1] - w * eta[..., 0]
+        if self.eta_frame == "body":  # η_b = R(θ)ᵀ ξ̇, η̇_b = R(θ)ᵀ ξ̈ + θ̇ (dR(θ)ᵀ/dθ) ξ̇
+            th, w = q[..., 2], qd[..., 2]
+            eta[..., 0], eta[..., 1] = rotate_back(th, qd[..., 0], qd[..., 1])
+            a0, a1 = rotate_back(th, qdd[..., 0], qdd[..., 1])
+            eta_dot[..., 0], eta_dot[..., 1] = a0 + w * eta[..., 1], a1 - w * eta[..., 0]
         return ReferenceSample(t, q, qd, qdd, eta, eta_dot)
 
 
@@ -117,11 +125,12 @@ class leader_follower_reference:  # noqa: N801
     or skid base following ``path`` (heading from the path, :func:`~mmdyn.trajectories.heading`)
     with one Harmonic per arm joint."""
 
-    def __init__(self, path: PlanarPath, arm: Sequence[Harmonic]):
+    def __init__(self, path: PlanarPath, arm: Sequence[Harmonic]) -> None:
         self.path = path
         self._arm = _HarmonicArm(arm, len(tuple(arm)))
 
-    def __call__(self, t) -> ReferenceSample:
+    def __call__(self, t: ArrayLike) -> ReferenceSample:
+        """The reference at ``t`` (s; a time or an array of times)."""
         t = np.asarray(t, dtype=float)
         p = self.path.derivatives(t, 2)
         h = heading(self.path, t)
@@ -145,7 +154,9 @@ class HolonomicComputedTorque(Controller):
         model: the controller's model (default: the robot); limits: saturation (N·m).
     """
 
-    def __init__(self, robot, reference, *, kp=1.5791, kd=2.5133, model=None, limits=None):
+    def __init__(self, robot: MobileManipulator, reference: Callable[..., ReferenceSample], *,
+                 kp: ArrayLike = 1.5791, kd: ArrayLike = 2.5133, model: Model | None = None,
+                 limits: Sequence[float] | float | None = None) -> None:
         super().__init__(robot, model=model, limits=limits)
         if robot.base_kind not in HOLONOMIC_KINDS:
             raise MmdynError(
@@ -163,42 +174,30 @@ class HolonomicComputedTorque(Controller):
             self.law_kernel = None
 
     #: the law, compiled (:func:`~mmdyn.fast.laws.holonomic_law`, the compiled closed loop's
-    #: law 2); :meth:`acceleration` below is its numpy reference, run by the general loop
+    #: law 2); :meth:`reference_acceleration` is its plain reference, run by the general loop
     law_kernel = staticmethod(holonomic_law)
     law_fields = ("q", "qdot", "qddot")
 
     def world_rates(self, xi: np.ndarray, eta: np.ndarray) -> np.ndarray:
-        """ξ̇ from η (η itself for world-frame η)."""
-        out = np.array(eta, dtype=float)
-        if self.body:
-            c, s = np.cos(xi[2]), np.sin(xi[2])
-            out[0] = c * eta[0] - s * eta[1]
-            out[1] = s * eta[0] + c * eta[1]
-        return out
+        """ξ̇ from η (η itself for world-frame η; :func:`.laws.world_rates`)."""
+        return _world_rates(xi, eta, body=self.body)
 
-    def errors(self, t, q, eta):
-        xi = self.robot.coordinates(q, check=False)
-        qd, qdd = self.ref_fields(t, ("q", "qdot"))
-        e = qd - xi
-        e[2] = wrap_angle(e[2])
-        return {"e": e, "edot": qdd - self.world_rates(xi, eta)}
+    def errors(self, t: float, q: np.ndarray, eta: np.ndarray) -> dict[str, np.ndarray]:
+        """``e = ξ_d - ξ`` (heading wrapped), ``ė = ξ̇_d - ξ̇`` (:func:`.laws.holonomic_errors`)."""
+        rq, rqd = self.ref_fields(t, ("q", "qdot"))
+        return holonomic_errors(self.robot.coordinates(q, check=False), eta, rq, rqd, body=self.body)
 
-    def acceleration(self, t, q, eta):
-        """a = ξ̈_d + k_d ė + k_p e (world frame; converted for body-frame η)."""
-        xi = self.robot.coordinates(q, check=False)
-        rq, rqd, rqdd = self.ref_fields(t, ("q", "qdot", "qddot"))
-        xid = self.world_rates(xi, eta)
-        e = rq - xi
-        e[2] = wrap_angle(e[2])
-        v = rqdd + self.kp * e + self.kd * (rqd - xid)
-        if self.body:
-            c, s, w = np.cos(xi[2]), np.sin(xi[2]), eta[2]
-            v0, v1 = v[0], v[1]
-            v[0] = c * v0 + s * v1 + w * (-s * xid[0] + c * xid[1])
-            v[1] = -s * v0 + c * v1 - w * (c * xid[0] + s * xid[1])
-        return v
+    def reference_acceleration(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """a = ξ̈_d + k_d ė + k_p e (world frame; converted for body-frame η) by
+        :func:`.laws.holonomic_acceleration`: the readable twin of ``holonomic_law``."""
+        rq, rqd, rqdd = self.ref_fields(t, self.law_fields)
+        return holonomic_acceleration(self.robot.coordinates(q, check=False), np.asarray(eta, dtype=float), rq, rqd,
+                                      rqdd, self.kp, self.kd, body=self.body)
 
-    def command(self, t, q, eta):
+    acceleration = reference_acceleration  # the general loop runs the plain law
+
+    def command(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """τ solving P τ = D̄ a + C̄η + Ḡ (least squares for a wide P; N·m, unsaturated)."""
         return computed_torque(self.model, q, eta, self.acceleration(t, q, eta))
 
 
@@ -215,8 +214,10 @@ class ArmLeaderFollower(Controller):
         model, limits: as :class:`~.base.Controller`.
     """
 
-    def __init__(self, robot, reference, *, base_kp=(50.0, 50.0), base_k=(50.0, 50.0, 200.0),
-                 arm_kp=400.0, arm_kd=50.0, model=None, limits=None):
+    def __init__(self, robot: MobileManipulator, reference: Callable[..., ReferenceSample], *,
+                 base_kp: ArrayLike = (50.0, 50.0), base_k: ArrayLike = (50.0, 50.0, 200.0),
+                 arm_kp: ArrayLike = 400.0, arm_kd: ArrayLike = 50.0, model: Model | None = None,
+                 limits: Sequence[float] | float | None = None) -> None:
         super().__init__(robot, model=model, limits=limits)
         if robot.base_kind not in LEADER_FOLLOWER_KINDS:
             raise MmdynError(
@@ -235,35 +236,23 @@ class ArmLeaderFollower(Controller):
             self.law_kernel = None
 
     #: the law, compiled (:func:`~mmdyn.fast.laws.leader_follower_law`, the compiled closed
-    #: loop's law 3); :meth:`acceleration` below is its numpy reference, run by the general loop
+    #: loop's law 3); :meth:`reference_acceleration` is its plain reference, run by the general loop
     law_kernel = staticmethod(leader_follower_law)
     law_fields = ("q", "eta", "eta_dot")
 
-    def errors(self, t, q, eta):
-        xi = self.robot.coordinates(q, check=False)
-        rq, reta = self.ref_fields(t, ("q", "eta"))
-        e = rq[:3] - xi[:3]
-        e[2] = wrap_angle(e[2])
-        c, s = np.cos(xi[2]), np.sin(xi[2])
-        er = np.array([c * e[0] + s * e[1], -s * e[0] + c * e[1], e[2]])
-        return {"e": e, "e_r": er, "e_eta": reta - eta, "e_phi": rq[3:] - xi[3:]}
+    def errors(self, t: float, q: np.ndarray, eta: np.ndarray) -> dict[str, np.ndarray]:
+        """e (12), e_r (13), e_η, e_φ and e_Γ at (t, q, η) (:func:`.laws.leader_follower_errors`)."""
+        return leader_follower_errors(self.robot.coordinates(q, check=False), eta, self.ref(t))
 
-    def acceleration(self, t, q, eta):
-        """The reduced acceleration of (14)-(18) with per-joint arm gains."""
-        xi = self.robot.coordinates(q, check=False)
-        rq, reta, retad = self.ref_fields(t, ("q", "eta", "eta_dot"))
-        th = xi[2]
-        c, s = np.cos(th), np.sin(th)
-        ex, ey = rq[0] - xi[0], rq[1] - xi[1]
-        eth = wrap_angle(float(rq[2] - th))
-        erx, ery = c * ex + s * ey, -s * ex + c * ey
-        sinc = np.sin(eth) / eth if eth != 0.0 else 1.0
-        k1, k2, k3 = self.base_k
-        out = np.empty(self.robot.n_eta)
-        out[0] = retad[0] + self.base_kp[0] * (reta[0] - eta[0]) + k1 * erx
-        out[1] = retad[1] + self.base_kp[1] * (reta[1] - eta[1]) + k2 * reta[0] * sinc * ery + k3 * eth
-        out[2:] = retad[2:] + self.arm_kd * (reta[2:] - eta[2:]) + self.arm_kp * (rq[3:] - xi[3:])
-        return out
+    def reference_acceleration(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """The reduced acceleration of (14)-(18) with per-joint arm gains by
+        :func:`.laws.leader_follower_acceleration`: the readable twin of ``leader_follower_law``."""
+        rq, reta, retad = self.ref_fields(t, self.law_fields)
+        return leader_follower_acceleration(self.robot.coordinates(q, check=False), np.asarray(eta, dtype=float), rq,
+                                            reta, retad, self.base_kp, self.base_k, self.arm_kp, self.arm_kd)
 
-    def command(self, t, q, eta):
+    acceleration = reference_acceleration  # the general loop runs the plain law
+
+    def command(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """τ solving P τ = D̄ a + C̄η + Ḡ (least squares for a wide P; N·m, unsaturated)."""
         return computed_torque(self.model, q, eta, self.acceleration(t, q, eta))

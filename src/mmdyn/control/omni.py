@@ -24,12 +24,22 @@ Gains (Table I): ``k_p = 1.5791``, ``k_d = 2.5133`` for every coordinate:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from ..exceptions import DimensionError, RobotMismatchError
 from ..fast import omni_law
-from ..trajectories.sample import wrap_angle
-from .base import Controller, check_gains, computed_torque
+from .base import Controller, Model, check_gains, computed_torque
+from .laws import holonomic_acceleration, holonomic_errors
+from .laws import world_rates as _world_rates
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from ..robot import MobileManipulator
+    from ..trajectories.sample import ReferenceSample
 
 __all__ = ["OmniGains", "OmniComputedTorque", "closed_loop_matrix"]
 
@@ -46,7 +56,7 @@ class OmniGains:
     kp: np.ndarray
     kd: np.ndarray
 
-    def __init__(self, kp=PAPER_KP, kd=PAPER_KD, n: int = 6):
+    def __init__(self, kp: ArrayLike = PAPER_KP, kd: ArrayLike = PAPER_KD, n: int = 6) -> None:
         object.__setattr__(self, "kp", check_gains(kp, n, "omni gains k_p"))
         object.__setattr__(self, "kd", check_gains(kd, n, "omni gains k_d"))
 
@@ -73,40 +83,44 @@ class OmniComputedTorque(Controller):
         model: the controller's model (default: the robot); limits: saturation (N·m).
     """
 
-    def __init__(self, robot, reference, *, gains: OmniGains | None = None, model=None, limits=None):
+    def __init__(self, robot: MobileManipulator, reference: Callable[..., ReferenceSample], *,
+                 gains: OmniGains | None = None, model: Model | None = None,
+                 limits: Sequence[float] | float | None = None) -> None:
         super().__init__(robot, model=model, limits=limits)
         n = len(robot.independent_joints) + 3
         self.gains = gains if gains is not None else OmniGains(n=n)
         if self.gains.kp.size != n:
-            raise ValueError(f"gains are for {self.gains.kp.size} coordinates, the robot has {n}")
+            raise DimensionError(f"gains are for {self.gains.kp.size} coordinates, the robot has {n}: "
+                                 f"give OmniGains(kp, kd, n={n})")
         self.reference = reference
         self.body = getattr(robot.base_map, "frame", "world") == "body"
         idx, cont = self.coordinate_layout
         self.law_params = (np.concatenate([self.gains.kp, self.gains.kd]),
                            np.concatenate([[int(self.body)], idx, cont]).astype(np.int64))  # fmt: skip
         if robot.base_kind != "omni":
-            raise ValueError(f"OmniComputedTorque needs an omni base, {robot.name} has a {robot.base_kind} base")
+            raise RobotMismatchError(f"OmniComputedTorque needs an omni base, {robot.name} has a {robot.base_kind} "
+                                     f"base (HolonomicComputedTorque takes any holonomic base)")
 
     def world_rates(self, xi: np.ndarray, eta: np.ndarray) -> np.ndarray:
-        """ξ̇ from η (η itself for world-frame η)."""
-        if not self.body:
-            return np.asarray(eta, dtype=float)
-        c, s = np.cos(xi[2]), np.sin(xi[2])
-        out = np.array(eta, dtype=float)
-        out[0] = c * eta[0] - s * eta[1]
-        out[1] = s * eta[0] + c * eta[1]
-        return out
+        """ξ̇ from η (η itself for world-frame η; :func:`.laws.world_rates`)."""
+        return _world_rates(xi, eta, body=self.body)
 
-    def errors(self, t, q, eta):
-        xi = self.robot.coordinates(q, check=False)
+    def errors(self, t: float, q: np.ndarray, eta: np.ndarray) -> dict[str, np.ndarray]:
+        """``e = ξ_d - ξ`` (heading wrapped), ``ė = ξ̇_d - ξ̇`` (:func:`.laws.holonomic_errors`)."""
         ref = self.ref(t)
-        e = ref.q - xi
-        e[2] = wrap_angle(e[2])
-        return {"e": e, "edot": ref.qdot - self.world_rates(xi, eta)}
+        return holonomic_errors(self.robot.coordinates(q, check=False), eta, ref.q, ref.qdot, body=self.body)
 
-    #: the law, compiled: ``omni_law(q, η, ξ_d, ξ̇_d, ξ̈_d, pf, pi, out)`` (see Controller.acceleration)
+    #: the law, compiled: ``omni_law(q, η, ξ_d, ξ̇_d, ξ̈_d, pf, pi, out)`` (see Controller.acceleration);
+    #: its plain reference is :meth:`reference_acceleration`
     law_kernel = staticmethod(omni_law)
     law_fields = ("q", "qdot", "qddot")
 
-    def command(self, t, q, eta):
+    def reference_acceleration(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """(33)'s ``a`` by :func:`.laws.holonomic_acceleration`: the readable twin of ``omni_law``."""
+        rq, rqd, rqdd = self.ref_fields(t, self.law_fields)
+        return holonomic_acceleration(self.robot.coordinates(q, check=False), np.asarray(eta, dtype=float), rq, rqd,
+                                      rqdd, self.gains.kp, self.gains.kd, body=self.body)
+
+    def command(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """τ = P⁻¹(D̄ a + C̄η + Ḡ) with the compiled law's ``a`` (N·m, unsaturated)."""
         return computed_torque(self.model, q, eta, self.acceleration(t, q, eta))

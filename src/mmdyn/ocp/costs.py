@@ -29,6 +29,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ..control.base import coordinate_indices
+from ..conventions import rotate
 from ..exceptions import UnsupportedOperationError
 from ..simulation.coordinates import TreeCoordinates
 from .errors import OCPError
@@ -191,10 +192,8 @@ class EndEffectorCost(Cost):
         p = data.oMf[self.fid].translation.copy()
         J = pin.getFrameJacobian(model, data, self.fid, pin.LOCAL_WORLD_ALIGNED)[:3]  # d p / d(tangent q)
         # tangent q: base body twist [v_x, v_y, ω]; tree x: world rates, δq_base = R(θ)ᵀ δx_base
-        c, sn = np.cos(x[2]), np.sin(x[2])
         Jx = J.copy()
-        Jx[:, 0] = c * J[:, 0] - sn * J[:, 1]
-        Jx[:, 1] = sn * J[:, 0] + c * J[:, 1]
+        Jx[:, 0], Jx[:, 1] = rotate(x[2], J[:, 0], J[:, 1])
         Rs = np.zeros((3, self.n))
         Rs[:, : self.coords.nx] = Jx
         r = p if ref.ee is None else p - ref.ee

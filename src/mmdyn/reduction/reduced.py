@@ -18,18 +18,23 @@ with the wheel inertia folded in (the :math:`H` term arises as
 :math:`\dot M - 2C` is.
 
 Implementation: one ``rnea(q, Sη, Ṡη)`` gives :math:`M\dot S\eta + C v + G` in a single
-pass, so :math:`\bar C\eta + \bar G = S^T\,\mathrm{rnea}(q, S\eta, \dot S\eta)`.  For the
-built-in velocity maps (``S(q) = S₀ R_b(θ)``, :mod:`.form`) the projection runs in the compiled
-kernels of :mod:`mmdyn.fast` (:func:`mmdyn.fast.compile` decides); other maps use the same
-formulas in numpy (``generic=True`` forces that).
+pass, so :math:`\bar C\eta + \bar G = S^T\,\mathrm{rnea}(q, S\eta, \dot S\eta)`.  The formulas
+are written once, plainly, in :func:`plain_terms` and :func:`plain_eta_dot` — the reference a
+reader reads, which the benchmark's straightforward baseline (:mod:`mmdyn.perf.reference`)
+also runs.  For the built-in velocity maps (``S(q) = S₀ R_b(θ)``, :mod:`.form`) their compiled
+twin in :mod:`mmdyn.fast` runs instead (:func:`mmdyn.fast.compile` decides; tested equal
+≤ 1e-12); other maps use the plain functions (``generic=True`` forces that).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any, NamedTuple, cast
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from ..dynamics import check_configuration, check_vector, mass_matrix
 from ..exceptions import MmdynError
@@ -42,7 +47,7 @@ try:  # scipy (an extra, mmdyn[sim]): LAPACK's Cholesky solve; without it numpy'
 except ImportError:  # the core install
     _scipy_linalg = None
 
-__all__ = ["ReducedTerms", "ReducedDynamics"]
+__all__ = ["ReducedTerms", "ReducedDynamics", "PlainTerms", "plain_terms", "plain_eta_dot"]
 
 
 @dataclass(frozen=True)
@@ -63,6 +68,42 @@ class ReducedTerms:
         return self.Ceta + self.G
 
 
+class PlainTerms(NamedTuple):
+    """The reduced model's terms at one state, as :func:`plain_terms` computes them."""
+
+    M: np.ndarray  #: (nv, nv) the tree's mass matrix
+    D: np.ndarray  #: (nη, nη) D̄ = Sᵀ M S
+    h: np.ndarray  #: (nη,) C̄ η + Ḡ = Sᵀ rnea(q, Sη, Ṡη)
+    P: np.ndarray  #: (nη, nu) P = Sᵀ B
+    S: np.ndarray  #: (nv, nη)
+    v: np.ndarray  #: (nv,) v = S η
+    Sdot_eta: np.ndarray  #: (nv,) Ṡ η
+
+
+def plain_terms(model: pin.Model, data: pin.Data, reduction: Reduction, B: np.ndarray, q: np.ndarray,
+                eta: np.ndarray) -> PlainTerms:
+    """D̄, C̄η + Ḡ and P at ``(q, η)``, plainly: the reduced dynamics' reference.
+
+    ``S = S(q)``, ``v = S η``, ``D̄ = Sᵀ M S`` (M by CRBA), ``C̄η + Ḡ = Sᵀ rnea(q, v, Ṡη)``
+    (one pass: ``M Ṡη + C v + G``), ``P = Sᵀ B``.  No input checks (the caller's).
+    """
+    S = reduction.S(q)
+    Sdot_eta = reduction.Sdot_eta(q, eta)
+    v = S @ eta
+    M = mass_matrix(model, data, q)
+    D = S.T @ M @ S
+    h = S.T @ pin.rnea(model, data, q, v, Sdot_eta)
+    P = S.T @ B
+    return PlainTerms(M=M, D=D, h=h, P=P, S=S, v=v, Sdot_eta=Sdot_eta)
+
+
+def plain_eta_dot(terms: Any, tau: np.ndarray,
+                  solve: Callable[[np.ndarray, np.ndarray], np.ndarray] = np.linalg.solve) -> np.ndarray:
+    """Forward dynamics from the terms (anything with ``.D``, ``.P``, ``.h``):
+    ``η̇ = D̄⁻¹ (P τ - C̄η - Ḡ)``, ``solve(D̄, rhs)`` a dense solve unless given."""
+    return solve(terms.D, terms.P @ tau - terms.h)
+
+
 def _cholesky_solve(D: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """D⁻¹ rhs with numpy alone (the core install has no scipy): D = L Lᵀ (raises
     :class:`numpy.linalg.LinAlgError` unless D is positive definite), then L y = rhs, Lᵀ x = y."""
@@ -79,7 +120,7 @@ class ReducedDynamics:
         B: (nv, nu) actuator map: tree generalized force = ``B τ``.
     """
 
-    def __init__(self, model: pin.Model, reduction: Reduction, B: np.ndarray, *, generic: bool = False):
+    def __init__(self, model: pin.Model, reduction: Reduction, B: np.ndarray, *, generic: bool = False) -> None:
         self.model = model
         self.data = model.createData()
         self.reduction = reduction
@@ -91,34 +132,28 @@ class ReducedDynamics:
         #: the compiled reduced dynamics (:func:`mmdyn.fast.compile`), or None: the numpy path
         self.fast: Compiled | None = compile(model, None if generic else fast_form(reduction), self.B)
 
-    def _check(self, q, eta):
+    def _check(self, q: ArrayLike, eta: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         q = check_configuration(self.model, q)
         eta = check_vector(eta, self.n_eta, "eta", hint=f"reduced velocities {list(self.reduction.names)}")
         return q, eta
 
-    def terms(self, q, eta, *, coriolis_matrix: bool = True) -> ReducedTerms:
+    def terms(self, q: ArrayLike, eta: ArrayLike, *, coriolis_matrix: bool = True) -> ReducedTerms:
         """D̄, C̄ (if ``coriolis_matrix``), C̄η, Ḡ, P, S and Ṡη at ``(q, η)``."""
         if self.fast is None or not self.fast.inputs_ok(q, eta):  # one compiled check when it applies
             q, eta = self._check(q, eta)
         model, data, red = self.model, self.data, self.reduction
-        if self.fast is not None:
+        if self.fast is not None:  # the compiled twin
             M, D, h, P, S, v, Sd_eta = self.fast.terms(q, eta)
-        else:
-            S = red.S(q)
-            Sd_eta = red.Sdot_eta(q, eta)
-            v = S @ eta
-            M = mass_matrix(model, data, q)
-            D = S.T @ M @ S
-            h = S.T @ pin.rnea(model, data, q, v, Sd_eta)
-            P = S.T @ self.B
+        else:  # the plain reference
+            M, D, h, P, S, v, Sd_eta = plain_terms(model, data, red, self.B, cast(np.ndarray, q), cast(np.ndarray, eta))
         G = S.T @ pin.computeGeneralizedGravity(model, data, q)
         C = None
         if coriolis_matrix:
             Cfull = pin.computeCoriolisMatrix(model, data, q, v)
-            C = S.T @ M @ red.Sdot(q, eta) + S.T @ Cfull @ S
+            C = S.T @ M @ red.Sdot(cast(np.ndarray, q), cast(np.ndarray, eta)) + S.T @ Cfull @ S
         return ReducedTerms(D=D, C=C, Ceta=h - G, G=G, P=P, S=S, Sdot_eta=Sd_eta)
 
-    def eta_dot(self, q, eta, tau) -> np.ndarray:
+    def eta_dot(self, q: ArrayLike, eta: ArrayLike, tau: ArrayLike) -> np.ndarray:
         """Forward dynamics: η̇ = D̄⁻¹ (P τ - C̄ η - Ḡ)."""
         if self.fast is not None:  # inputs that need no conversion: one compiled check
             out = self.fast.checked_eta_dot(q, eta, tau)
@@ -128,8 +163,7 @@ class ReducedDynamics:
         if self.fast is not None:
             q, eta = self._check(q, eta)
             return self.fast.eta_dot(q, eta, tau)
-        t = self.terms(q, eta, coriolis_matrix=False)
-        return self.solve(t.D, t.P @ tau - t.h)
+        return plain_eta_dot(self.terms(q, eta, coriolis_matrix=False), tau, self.solve)
 
     def solve(self, D: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         """D̄⁻¹ rhs by Cholesky; a clear error if D̄ is not positive definite."""
@@ -145,21 +179,21 @@ class ReducedDynamics:
             ) from None
         return _scipy_linalg.cho_solve(factor, rhs, check_finite=False)
 
-    def generalized_force(self, q, eta, eta_dot) -> np.ndarray:
+    def generalized_force(self, q: ArrayLike, eta: ArrayLike, eta_dot: ArrayLike) -> np.ndarray:
         """Inverse dynamics in reduced coordinates: D̄ η̇ + C̄ η + Ḡ (= P τ)."""
         eta_dot = check_vector(eta_dot, self.n_eta, "eta_dot")
         t = self.terms(q, eta, coriolis_matrix=False)
         return t.D @ eta_dot + t.h
 
-    def v(self, q, eta) -> np.ndarray:
+    def v(self, q: ArrayLike, eta: ArrayLike) -> np.ndarray:
         """Tree velocity v = S(q) η."""
         q, eta = self._check(q, eta)
         return self.reduction.S(q) @ eta
 
-    def kinetic_energy(self, q, eta) -> float:
+    def kinetic_energy(self, q: ArrayLike, eta: ArrayLike) -> float:
         """½ ηᵀ D̄ η = ½ vᵀ M v (J)."""
         return float(pin.computeKineticEnergy(self.model, self.data, q, self.v(q, eta)))
 
-    def potential_energy(self, q) -> float:
+    def potential_energy(self, q: ArrayLike) -> float:
         """Gravitational potential energy (J)."""
         return float(pin.computePotentialEnergy(self.model, self.data, check_configuration(self.model, q)))

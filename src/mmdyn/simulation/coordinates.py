@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..conventions import rotate
 from ..exceptions import MmdynError
 
 __all__ = ["TreeCoordinates"]
@@ -66,8 +67,6 @@ class TreeCoordinates:
 
     def rates(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
         """ẋ = W(θ) v: world-frame base rates, then the joint rates."""
-        c, s = np.cos(x[2]), np.sin(x[2])
         xd = np.array(v, dtype=float)
-        xd[0] = c * v[0] - s * v[1]
-        xd[1] = s * v[0] + c * v[1]
+        xd[0], xd[1] = rotate(x[2], v[0], v[1])
         return xd

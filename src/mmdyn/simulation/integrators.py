@@ -1,4 +1,9 @@
-"""Fixed-step integrators on vector states."""
+"""Fixed-step integrators on vector states.
+
+:func:`rk4_step` is the one plain classical Runge-Kutta step of mmdyn: the simulation's plain
+step (:class:`~.step.ZOHStep`) and the benchmark's baseline run it; the compiled step of
+:mod:`mmdyn.fast.step` is its twin (tested equal ≤ 1e-12).
+"""
 
 from __future__ import annotations
 

@@ -22,6 +22,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..conventions import rotate_back
 from ..exceptions import TrajectoryError
 from .harmonic import Harmonic, HarmonicBank
 from .sample import ReferenceSample
@@ -60,14 +61,12 @@ class JointSpaceReference:
         eta, eta_dot = qd, qdd
         if self.eta_frame == "body":
             th, w = q[..., 2], qd[..., 2]
-            c, s = np.cos(th), np.sin(th)
             eta = qd.copy()
             eta_dot = qdd.copy()
-            eta[..., 0] = c * qd[..., 0] + s * qd[..., 1]
-            eta[..., 1] = -s * qd[..., 0] + c * qd[..., 1]
+            eta[..., 0], eta[..., 1] = rotate_back(th, qd[..., 0], qd[..., 1])
             # d/dt (R(θ)ᵀ ṗ) = R(θ)ᵀ p̈ + θ̇ (dR(θ)ᵀ/dθ) ṗ
-            eta_dot[..., 0] = c * qdd[..., 0] + s * qdd[..., 1] + w * eta[..., 1]
-            eta_dot[..., 1] = -s * qdd[..., 0] + c * qdd[..., 1] - w * eta[..., 0]
+            a0, a1 = rotate_back(th, qdd[..., 0], qdd[..., 1])
+            eta_dot[..., 0], eta_dot[..., 1] = a0 + w * eta[..., 1], a1 - w * eta[..., 0]
         return ReferenceSample(t=t, q=q, qdot=qd, qddot=qdd, eta=eta, eta_dot=eta_dot)
 
 

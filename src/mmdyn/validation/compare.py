@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..conventions import world_bias, world_mass_matrix
+from ..conventions import rotate, rotate_back, world_bias, world_mass_matrix
 
 if TYPE_CHECKING:
     from ..robot import MobileManipulator
@@ -177,11 +177,10 @@ def validate_diff(
         for q, eta in _states(robot, rng, n_states):
             qm = robot.coordinates(q)
             th = qm[2]
-            c, s = np.cos(th), np.sin(th)
 
-            def tree_v(qd_w: np.ndarray, c: float = c, s: float = s, rows: list = rows, m: Any = m) -> np.ndarray:
+            def tree_v(qd_w: np.ndarray, th: float = th, rows: list = rows, m: Any = m) -> np.ndarray:
                 v = np.zeros(m.nv)
-                v[0], v[1] = c * qd_w[0] + s * qd_w[1], -s * qd_w[0] + c * qd_w[1]
+                v[0], v[1] = rotate_back(th, qd_w[0], qd_w[1])
                 v[2:3] = qd_w[2]
                 v[rows[3:]] = qd_w[3:]
                 return v
@@ -211,7 +210,7 @@ def validate_diff(
             # kinematics and input map, world coordinates: S (9) and P = Sᵀ B (10)
             S_b = robot.S(q)[rows]
             S_w = S_b.copy()
-            S_w[0], S_w[1] = c * S_b[0] - s * S_b[1], s * S_b[0] + c * S_b[1]
+            S_w[0], S_w[1] = rotate(th, S_b[0], S_b[1])
             acc.add("S (9)", P.S(qm), S_w, lambda idx: f"{qn[idx[0]]},{en[idx[1]]}")
             red_p = P.reduced(p, qm, eta)
             red_m = robot.reduced(q, eta)

@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..conventions import world_bias, world_mass_matrix
+from ..conventions import rotate_back, world_bias, world_mass_matrix
 from ..exceptions import MissingDependencyError, MmdynError
 
 if TYPE_CHECKING:
@@ -129,9 +129,8 @@ def compare_with_mujoco(robot: MobileManipulator, n_states: int = 20, seed: int 
         q, _ = robot.random_state(rng)
         th = np.arctan2(q[3], q[2])
         qdot_w = rng.standard_normal(robot.nv)
-        c, s = np.cos(th), np.sin(th)
         v = qdot_w.copy()
-        v[0], v[1] = c * qdot_w[0] + s * qdot_w[1], -s * qdot_w[0] + c * qdot_w[1]
+        v[0], v[1] = rotate_back(th, qdot_w[0], qdot_w[1])
         t = robot.full(q, v)
         M_pin, h_pin = world_mass_matrix(t.M, th), world_bias(t.M, t.nle, th, qdot_w)
         M_mj, h_mj = mj.terms(q, qdot_w)
