@@ -19,6 +19,7 @@ CHECKED = [
     "io.py", "optional.py", "overflow.py", "conventions.py", "exceptions.py", "_lazy.py", "__init__.py",
     "__main__.py", "reduction/maps.py", "reduction/wheels.py", "reduction/casters.py", "reduction/derivatives.py",
     "cases", "reproduce", "sweep", "cli.py",
+    "control", "reduction/reduced.py", "simulation/step.py", "simulation/integrators.py", "perf/reference.py",
 ]
 #: Documented and raising mmdyn exceptions only, but not yet 90 % typed: perf's robot parameters
 #: wait for its import rewrite (a ``MobileManipulator`` under ``TYPE_CHECKING``).

@@ -62,7 +62,9 @@ def computed_torque(model: Model, q: np.ndarray, eta: np.ndarray, a: np.ndarray)
     """
     fast = compiled_of(model)
     if fast is not None and fast.square:  # the robot itself: compiled, memoised
-        return fast.computed_torque(q, eta, np.asarray(a, dtype=float))
+        tau = fast.computed_torque(q, eta, np.asarray(a, dtype=float))
+        if tau is not None:  # (always, for a square P)
+            return tau
     red = model.reduced(q, eta, coriolis_matrix=False)
     rhs = red.D @ a + red.h
     P = np.asarray(red.P, dtype=float)
@@ -116,6 +118,8 @@ class Controller(ABC):
 
     #: the law's reference: ``reference(t) -> ReferenceSample`` (None: a law without one)
     reference: Any = None
+    _table: tuple[ReferenceSample, np.ndarray]  # set by prepare()
+    _rows: dict[float, int] | None
 
     def __init__(self, robot: MobileManipulator, *, model: Model | None = None,
                  limits: Sequence[float] | float | None = None) -> None:

@@ -30,7 +30,7 @@ References: :func:`holonomic_reference` and :func:`leader_follower_reference` bu
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -175,7 +175,7 @@ class HolonomicComputedTorque(Controller):
 
     #: the law, compiled (:func:`~mmdyn.fast.laws.holonomic_law`, the compiled closed loop's
     #: law 2); :meth:`reference_acceleration` is its plain reference, run by the general loop
-    law_kernel = staticmethod(holonomic_law)
+    law_kernel: Any = staticmethod(holonomic_law)
     law_fields = ("q", "qdot", "qddot")
 
     def world_rates(self, xi: np.ndarray, eta: np.ndarray) -> np.ndarray:
@@ -237,7 +237,7 @@ class ArmLeaderFollower(Controller):
 
     #: the law, compiled (:func:`~mmdyn.fast.laws.leader_follower_law`, the compiled closed
     #: loop's law 3); :meth:`reference_acceleration` is its plain reference, run by the general loop
-    law_kernel = staticmethod(leader_follower_law)
+    law_kernel: Any = staticmethod(leader_follower_law)
     law_fields = ("q", "eta", "eta_dot")
 
     def errors(self, t: float, q: np.ndarray, eta: np.ndarray) -> dict[str, np.ndarray]:
