@@ -19,7 +19,8 @@ Configuration ``q`` (Pinocchio layout, ``robot.nq`` entries)
 Velocity ``v`` (``robot.nv`` entries)
     ``v[0:3] = [v_x, v_y, ω]``: the base twist in the **base (body) frame**; then the
     joint rates.  World-frame rates are ``ẋ = cos θ v_x - sin θ v_y``,
-    ``ẏ = sin θ v_x + cos θ v_y``, ``θ̇ = ω`` (:func:`body_to_world`).  MuJoCo and Drake
+    ``ẏ = sin θ v_x + cos θ v_y``, ``θ̇ = ω`` (:func:`body_to_world`; the planar rotation
+    ``R(θ)`` itself: :func:`rotation`, component-wise :func:`rotate` and :func:`rotate_back`).  MuJoCo and Drake
     use world-frame planar velocities; convert with :func:`world_mass_matrix` and
     :func:`world_bias`.
 
