@@ -74,7 +74,7 @@ def input_map_rank(robot: MobileManipulator, q: np.ndarray | None = None) -> tup
 class _HarmonicArm:
     """Arm references: one Harmonic per arm joint (in ``robot.independent_joints`` order)."""
 
-    def __init__(self, arm: Sequence[Harmonic], n: int):
+    def __init__(self, arm: Sequence[Harmonic], n: int) -> None:
         arm = tuple(arm)
         if len(arm) != n:
             raise MmdynError(f"arm references: need one Harmonic per independent joint ({n}), got {len(arm)}")
