@@ -19,13 +19,10 @@ CHECKED = [
     "description", "dynamics", "trajectories", "validation", "viz", "ocp", "papers",
     "io.py", "optional.py", "overflow.py", "conventions.py", "exceptions.py", "_lazy.py", "__init__.py",
     "__main__.py", "reduction/maps.py", "reduction/wheels.py", "reduction/casters.py", "reduction/derivatives.py",
-    "cases", "reproduce", "sweep", "cli.py", "kinematics.py", "reduction/form.py",
-    # simulation: all but step.py (in progress elsewhere; then "simulation" replaces these)
-    "simulation/__init__.py", "simulation/coordinates.py", "simulation/derivatives.py", "simulation/failure.py",
-    "simulation/integrators.py", "simulation/monitor.py", "simulation/noise.py", "simulation/observers.py",
-    "simulation/result.py", "simulation/runner.py",
-    # perf: all but bench.py and reference.py (then "perf" joins and DOCUMENTED_ONLY goes)
-    "perf/__init__.py", "perf/cli.py", "perf/derivatives.py", "perf/observer.py", "perf/robots.py",
+    "cases", "reproduce", "sweep", "cli.py", "kinematics.py", "reduction/form.py", "reduction/reduced.py",
+    "simulation", "control",
+    # perf: all but bench.py (in progress elsewhere; then "perf" joins and DOCUMENTED_ONLY goes)
+    "perf/__init__.py", "perf/cli.py", "perf/derivatives.py", "perf/observer.py", "perf/robots.py", "perf/reference.py",
 ]
 #: Documented and raising mmdyn exceptions only, but not yet 90 % typed: perf's robot parameters
 #: wait for its import rewrite (a ``MobileManipulator`` under ``TYPE_CHECKING``).
