@@ -90,8 +90,8 @@ def test_lock_position_is_the_stated_one():
     assert r.locked_joints["suspension_left_joint"][0] == -0.003
     with pytest.raises(mmdyn.exceptions.JointNotFoundError, match="no_such_joint"):
         mmdyn.load(SMALL, lock_joints={"no_such_joint": 0.0})
-    with pytest.raises(MmdynError, match="suspension='passive'.*not implemented"):
-        mmdyn.load(SMALL, suspension="passive")
+    with pytest.raises(MmdynError, match="suspension='bogus'.*'lock'.*'passive'"):
+        mmdyn.load(SMALL, suspension="bogus")
 
 
 def test_Dbar_is_symmetric_positive_definite_and_A_S_vanishes(robot):

@@ -55,6 +55,15 @@ def add_robot_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--casters", choices=["rolling", "lock"],
                    help="passive caster joints: follow the base by rolling (default) or lock them (compiled path, "
                         "neglects their motion)")
+    p.add_argument("--suspension", choices=["lock", "passive"],
+                   help="passive suspension joints: lock them at their zero (default), or keep them passive: "
+                        "unactuated spring-damper coordinates (numpy path; the ground's vertical contact is not "
+                        "modelled)")
+    p.add_argument("--suspension-stiffness", type=float, metavar="K",
+                   help="--suspension passive: spring stiffness k (N/m; default: the carried weight deflects it 1 mm)")
+    p.add_argument("--suspension-damping", type=float, metavar="D",
+                   help="--suspension passive: damping d (N·s/m; default: the URDF's <dynamics damping>, "
+                        "else damping ratio 0.7)")
     p.add_argument("--lock-joint", action="append", metavar="JOINT=VALUE", type=_lock_joint,
                    help="make a joint fixed at VALUE (m or rad), e.g. a passive suspension (repeatable)")
     p.add_argument("--wheel-joints", nargs="+", metavar="JOINT", help="wheel joint names (found if omitted)")
@@ -114,6 +123,9 @@ def load_robot(args: argparse.Namespace) -> MobileManipulator:
         roller_angle_deg=getattr(args, "roller_angle_deg", None),
         icr_offset=getattr(args, "icr_offset", None),
         casters=getattr(args, "casters", None) or "rolling",
+        suspension=getattr(args, "suspension", None) or "lock",
+        suspension_stiffness=getattr(args, "suspension_stiffness", None),
+        suspension_damping=getattr(args, "suspension_damping", None),
         lock_joints=dict(getattr(args, "lock_joint", None) or []) or None,
         trusted=bool(getattr(args, "trust_xacro", False)),
         package_dirs=getattr(args, "package_dir", None),
@@ -150,6 +162,9 @@ def cmd_info(args: argparse.Namespace) -> int:
     for c in info.get("casters", []):
         print(f"    caster {c['swivel']} + {c['wheel']}: passive, follows the base (trail {c['trail_m']} m, "
               f"radius {c['radius_m']:.6g} m)")
+    for sp in info.get("passive_joints", []):
+        print(f"    kept passive: {sp['joint']}: spring k={sp['stiffness']:.6g}, damping d={sp['damping']:.6g}, "
+              f"rest {sp['rest']:g}, preload {sp['preload']:.6g} ({sp['how']})")
     for lk in info.get("locked_joints", []):
         print(f"    locked: {lk['joint']} at {lk['position']:g} ({lk['reason']})")
     for m in info.get("mimic_joints", []):

@@ -112,6 +112,8 @@ def load(
     suspension: str = "lock",
     casters: str = "rolling",
     ee_frame: str | None = None,
+    suspension_stiffness: float | Mapping[str, float] | None = None,
+    suspension_damping: float | Mapping[str, float] | None = None,
 ) -> MobileManipulator:
     """Load a mobile manipulator.
 
@@ -156,7 +158,16 @@ def load(
         suspension: ``"lock"`` (default): passive suspension joints (prismatic/revolute, no
             transmission, carrying a wheel; erd's tiago_dual) are fixed at their zero
             (clipped into the limits), so the wheels hang from the base through fixed
-            joints.  (Keeping them passive is not supported yet.)
+            joints.  ``"passive"``: vertical prismatic suspension joints stay joints of the
+            model, each an unactuated reduced coordinate (η entry = its rate, no actuator)
+            with the spring–damper force ``f = −k (q − q_rest) − d q̇ + f_preload``
+            (:mod:`mmdyn.reduction.passive`: q_rest the lock position, f_preload the weight
+            it carries so the robot at rest sits at q_rest; the ground's vertical contact
+            is not modelled; the compiled path does not apply).
+        suspension_stiffness: ``suspension="passive"``: k in N/m (one value, or
+            ``{joint: k}``); default: the carried weight deflects the spring by 1 mm.
+        suspension_damping: ``suspension="passive"``: d in N·s/m (one value, or
+            ``{joint: d}``); default: the URDF's ``<dynamics damping>``, else damping ratio 0.7.
         casters: passive caster joints (continuous, named ``*caster*``/``*castor*``, no
             transmission: a swivel on the base and its wheel).  ``"rolling"`` (default):
             they follow the base through the caster wheel's rolling and no-lateral-slip
@@ -187,6 +198,8 @@ def load(
         suspension=suspension,
         casters=casters,
         ee_frame=ee_frame,
+        suspension_stiffness=suspension_stiffness,
+        suspension_damping=suspension_damping,
     )
 
 
@@ -194,10 +207,10 @@ def _locks(desc: Description, lock_joints, suspension: str, casters: str) -> dic
     """``{joint: (position, why)}`` of the joints to make fixed."""
     from .description.passive import find_casters, find_suspension, lock_position
 
-    if suspension not in ("lock",):
+    if suspension not in ("lock", "passive"):
         raise MmdynError(
-            f"suspension={suspension!r}: only 'lock' is supported (passive suspension joints fixed at a stated "
-            f"position; choose it with lock_joints={{joint: position}}); keeping them passive is not implemented yet"
+            f"suspension={suspension!r}: use 'lock' (passive suspension joints fixed at a stated position; choose "
+            f"it with lock_joints={{joint: position}}) or 'passive' (kept as unactuated spring–damper joints)"
         )
     if casters not in ("lock", "rolling"):
         raise MmdynError(
@@ -205,7 +218,7 @@ def _locks(desc: Description, lock_joints, suspension: str, casters: str) -> dic
             f"or 'lock' (caster joints fixed at angle 0)"
         )
     out: dict[str, tuple[float, str]] = {}
-    for n in find_suspension(desc):
+    for n in find_suspension(desc) if suspension == "lock" else ():
         out[n] = (lock_position(desc, n), "passive suspension (suspension='lock')")
     for n in find_casters(desc) if casters == "lock" else ():
         out[n] = (lock_position(desc, n), "passive caster (casters='lock'): its mass rides on the base; its "
@@ -236,11 +249,19 @@ class MobileManipulator:
         suspension: str = "lock",
         casters: str = "rolling",
         ee_frame: str | None = None,
+        suspension_stiffness: float | Mapping[str, float] | None = None,
+        suspension_damping: float | Mapping[str, float] | None = None,
     ):
         from .description.passive import lock_joints as _lock
         from .description.passive import mimic_specs
 
         locks = _locks(description, lock_joints, suspension, casters)
+        from .description.passive import find_suspension, lock_position
+
+        springs = {} if suspension != "passive" else {  # suspension='passive': {joint: q_rest}
+            n: lock_position(description, n) for n in find_suspension(description) if n not in locks}
+        if suspension == "lock" and (suspension_stiffness is not None or suspension_damping is not None):
+            raise MmdynError("suspension_stiffness/suspension_damping apply to suspension='passive' only")
         #: joints made fixed before building the model: ``{joint: (position, why)}``
         self.locked_joints: dict[str, tuple[float, str]] = locks
         description = _lock(description, {n: v for n, (v, _) in locks.items()})
@@ -249,6 +270,12 @@ class MobileManipulator:
         self.model = build_model(description)
         self.data = self.model.createData()
         model = self.model
+        from .reduction.passive import suspension_springs
+
+        #: passive suspension joints kept as spring–dampers (suspension='passive'), or None
+        self.suspension = suspension_springs(model, springs, stiffness=suspension_stiffness,
+                                             damping=suspension_damping) if springs else None
+        self._through = tuple(model.getJointId(n) for n in springs)  # joints a wheel may hang from
         self.joint_names: tuple[str, ...] = tuple(model.names[j] for j in range(2, model.njoints))
         from .description.end_effector import choose_end_effector
 
@@ -268,6 +295,7 @@ class MobileManipulator:
             cylinder_radii=description.cylinder_radii,
             child_links=description.joint_children,
             radius=wheel_radius,
+            through=self._through,
         )
         base_map = self._base_map(kind, wheels, base_velocity, roller_angle_deg, icr_offset)
         self.base_map = base_map
@@ -338,7 +366,7 @@ class MobileManipulator:
             act = [n for n in act if n not in self.ignored_transmissions]
         gains = {a.joint: a.reduction for a in description.actuators}
         if not act:
-            act = list(self.wheel_joints) + [n for n in self.independent_joints]
+            act = list(self.wheel_joints) + [n for n in self.independent_joints if n not in springs]
         if kind == "planar" and actuators is None:
             act = [*PlanarBase.ACTUATORS, *(a for a in act if a not in PlanarBase.ACTUATORS)]
         B = np.zeros((model.nv, len(act)))
@@ -355,7 +383,7 @@ class MobileManipulator:
         self.actuator_names: tuple[str, ...] = tuple(act)
         self.effort_limits = np.array([description.effort_limits.get(n, np.inf) for n in act])
         self.B = B
-        self.dynamics = ReducedDynamics(model, self.reduction, B)
+        self.dynamics = ReducedDynamics(model, self.reduction, B, passive=self.suspension)
 
     # ------------------------------------------------------------------ construction
     def _resolve_base(self, base, wheel_joints) -> tuple[str, tuple[str, ...], str]:
@@ -515,8 +543,9 @@ class MobileManipulator:
         pin.forwardKinematics(model, data, pin.neutral(model))
         candidates = []
         for j in range(2, model.njoints):
-            if model.parents[j] != 1 or model.nvs[j] != 1 or model.nqs[j] != 2:
-                continue  # wheels are continuous (unbounded) joints on the base body
+            on_base = model.parents[j] == 1 or (model.parents[j] in self._through and model.parents[model.parents[j]] == 1)
+            if not on_base or model.nvs[j] != 1 or model.nqs[j] != 2:
+                continue  # wheels are continuous (unbounded) joints on the base body (or a passive suspension)
             motion = np.asarray(data.joints[j].S).reshape(6, -1)[:, 0]
             axis = (data.oMi[1].inverse() * data.oMi[j]).rotation @ motion[3:]
             if np.linalg.norm(motion[3:]) > 0.5 and abs(axis[2]) < 1e-6:
@@ -619,7 +648,8 @@ class MobileManipulator:
     # ------------------------------------------------------------------ configurations
     def neutral(self) -> np.ndarray:
         """Base at the world origin facing +x, every joint at zero (loops closed)."""
-        return self.close(pin.neutral(self.model))
+        q = pin.neutral(self.model)
+        return self.close(q if self.suspension is None else self.suspension.set_rest(q))  # suspension at rest
 
     def zero_velocity(self) -> np.ndarray:
         """η = 0."""
@@ -827,6 +857,8 @@ class MobileManipulator:
                     roles[n] = "wheel (follows η)"
             elif n in cast_roles:
                 roles[n] = cast_roles[n]
+            elif self.suspension is not None and n in {e.joint for e in self.suspension.elements}:
+                roles[n] = "passive suspension, kept passive: unactuated η entry with a spring–damper"
             elif n in self.mimic_joints:
                 p, m, off = self.mimic_joints[n]
                 roles[n] = f"mimic of {p!r}: q = {m:g}·q_{p} + {off:g} (follows η)"
@@ -889,6 +921,10 @@ class MobileManipulator:
             ],
             "locked_joints": [
                 {"joint": n, "position": v, "reason": why} for n, (v, why) in self.locked_joints.items()
+            ],
+            "passive_joints": [
+                {"joint": e.joint, "stiffness": e.stiffness, "damping": e.damping, "rest": e.rest,
+                 "preload": e.preload, "how": e.how} for e in (self.suspension.elements if self.suspension else ())
             ],
             "mimic_joints": [
                 {"joint": n, "primary": p, "multiplier": m, "offset": c} for n, (p, m, c) in self.mimic_joints.items()

@@ -105,7 +105,7 @@ class ReducedDerivatives:
         self.nv, self.n_eta, self.nu = red.nv, red.n_eta, self.B.shape[1]
         #: the maps whose S depends on q: (map, its η columns)
         self._varying = [(m, cols) for m, cols in zip(red.maps, red._eta_idx) if not m.constant]
-        self._form = None if generic else fast_form(red)
+        self._form = None if generic else fast_form(red, dynamics.passive)
         if self._form is not None:
             S0, rot = self._form
             self._S0 = S0
@@ -322,6 +322,8 @@ class ReducedDerivatives:
         if self._varying:
             dS, dc_dq, dc_deta = self.S_derivatives(q, eta)
             r = self.data.tau - B @ tau  # the constraint force Aᵀλ: Sᵀr = 0, r ≠ 0
+            if self.dynamics.passive is not None:
+                r = r - self.dynamics.passive.force(q, v)
             Gq = dtau_dq + M @ dc_dq
             for j, dSj in dS.items():
                 Gq[:, j] += dtau_dv @ (dSj @ eta) + M @ (dSj @ eta_dot)
@@ -334,6 +336,11 @@ class ReducedDerivatives:
             rhs[:, :nv] = S.T @ dtau_dq
             rhs[:, nv : nv + ne] = S.T @ dtau_dv @ S
         rhs[:, nv + ne :] = -(S.T @ B)
+        pf = self.dynamics.passive
+        if pf is not None:  # g −= Sᵀ f: ∂f/∂q = −k, ∂f/∂v = −d (diagonal; S's rows there are constant)
+            Si = S[pf.vi]
+            rhs[:, pf.vi] += Si.T * pf.k
+            rhs[:, nv : nv + ne] += (Si.T * pf.d) @ Si
         return rhs, S.T @ (M @ S)
 
 

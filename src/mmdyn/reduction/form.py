@@ -11,16 +11,22 @@ from __future__ import annotations
 import numpy as np
 
 from .maps import Reduction
+from .passive import PassiveForces
 from .wheels import OmniDrive
 
 __all__ = ["fast_form"]
 
 
-def fast_form(reduction: Reduction) -> tuple[np.ndarray, tuple[int, int, int, int] | None] | None:
+def fast_form(reduction: Reduction, passive: PassiveForces | None = None
+              ) -> tuple[np.ndarray, tuple[int, int, int, int] | None] | None:
     """``(S0, rot)`` if ``S(q) = S0 R_b(θ)`` (see the module doc), else None.
 
     ``rot`` is ``(ix, iy, itheta, cos_q_index)`` for world-frame omni bases, or None.
+    None, too, when the model has passive spring–damper joints (``passive``, :mod:`.passive`):
+    the compiled kernels have no passive force, so the numpy path runs.
     """
+    if passive is not None and len(passive):
+        return None
     rot = None
     for m in reduction.maps:
         if m.constant:

@@ -36,6 +36,7 @@ from ..exceptions import MmdynError
 from ..fast import Compiled, compile
 from .form import fast_form
 from .maps import Reduction
+from .passive import PassiveForces
 
 try:  # scipy (an extra, mmdyn[sim]): LAPACK's Cholesky solve; without it numpy's (≤ 1e-12 apart, tested)
     import scipy.linalg as _scipy_linalg
@@ -56,11 +57,12 @@ class ReducedTerms:
     P: np.ndarray  #: (nη, nu) P = Sᵀ B
     S: np.ndarray  #: (nv, nη)
     Sdot_eta: np.ndarray  #: (nv,) Ṡ η
+    F: np.ndarray | None = None  #: (nη,) Sᵀ f: passive joints' spring–damper force (:mod:`.passive`), or None
 
     @property
     def h(self) -> np.ndarray:
-        """C̄ η + Ḡ: the reduced bias force."""
-        return self.Ceta + self.G
+        """C̄ η + Ḡ (− Sᵀ f with passive joints): the reduced bias force, D̄ η̇ + h = P τ."""
+        return self.Ceta + self.G if self.F is None else self.Ceta + self.G - self.F
 
 
 def _cholesky_solve(D: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -77,9 +79,12 @@ class ReducedDynamics:
         model: the full tree (planar root joint first).
         reduction: its velocity map ``v = S(q) η``.
         B: (nv, nu) actuator map: tree generalized force = ``B τ``.
+        passive: spring–damper joints (:class:`~.passive.PassiveForces`): ``Sᵀ f(q, v)`` joins
+            ``P τ`` (numpy path only).
     """
 
-    def __init__(self, model: pin.Model, reduction: Reduction, B: np.ndarray, *, generic: bool = False):
+    def __init__(self, model: pin.Model, reduction: Reduction, B: np.ndarray, *, generic: bool = False,
+                 passive: PassiveForces | None = None):
         self.model = model
         self.data = model.createData()
         self.reduction = reduction
@@ -89,7 +94,8 @@ class ReducedDynamics:
         self.n_eta = reduction.n_eta
         self.nu = self.B.shape[1]
         #: the compiled reduced dynamics (:func:`mmdyn.fast.compile`), or None: the numpy path
-        self.fast: Compiled | None = compile(model, None if generic else fast_form(reduction), self.B)
+        self.passive = passive if passive is not None and len(passive) else None  #: spring–dampers, or None
+        self.fast: Compiled | None = compile(model, None if generic else fast_form(reduction, self.passive), self.B)
 
     def _check(self, q, eta):
         q = check_configuration(self.model, q)
@@ -116,7 +122,8 @@ class ReducedDynamics:
         if coriolis_matrix:
             Cfull = pin.computeCoriolisMatrix(model, data, q, v)
             C = S.T @ M @ red.Sdot(q, eta) + S.T @ Cfull @ S
-        return ReducedTerms(D=D, C=C, Ceta=h - G, G=G, P=P, S=S, Sdot_eta=Sd_eta)
+        F = None if self.passive is None else S.T @ self.passive.force(q, v)
+        return ReducedTerms(D=D, C=C, Ceta=h - G, G=G, P=P, S=S, Sdot_eta=Sd_eta, F=F)
 
     def eta_dot(self, q, eta, tau) -> np.ndarray:
         """Forward dynamics: η̇ = D̄⁻¹ (P τ - C̄ η - Ḡ)."""
@@ -161,5 +168,7 @@ class ReducedDynamics:
         return float(pin.computeKineticEnergy(self.model, self.data, q, self.v(q, eta)))
 
     def potential_energy(self, q) -> float:
-        """Gravitational potential energy (J)."""
-        return float(pin.computePotentialEnergy(self.model, self.data, check_configuration(self.model, q)))
+        """Gravitational potential energy (J), plus the passive springs' (:meth:`.PassiveForces.potential`)."""
+        q = check_configuration(self.model, q)
+        V = float(pin.computePotentialEnergy(self.model, self.data, q))
+        return V if self.passive is None else V + self.passive.potential(q)

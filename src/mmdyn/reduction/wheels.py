@@ -90,8 +90,12 @@ def wheel_geometry(
     cylinder_radii: Mapping[str, float] | None = None,
     child_links: Mapping[str, str] | None = None,
     radius: float | Mapping[str, float] | None = None,
+    through: Sequence[int] = (),
 ) -> list[Wheel]:
     """Read each wheel's centre, axle and radius from ``model`` (planar root = joint 1).
+
+    ``through``: ids of joints on the base body a wheel may hang from (passive vertical
+    suspension joints, :mod:`.passive`); otherwise a wheel's parent must be the base.
 
     The radius is, in order of preference: ``radius`` (a number, or a mapping joint →
     number); the radius of a cylinder in the wheel link's collision/visual geometry; the
@@ -111,7 +115,7 @@ def wheel_geometry(
                 f"wheel joint {name!r} is a {model.joints[j].shortname()} with {model.nvs[j]} DOF; "
                 f"a wheel joint must be revolute or continuous (1 DOF)"
             )
-        if model.parents[j] != 1:
+        if model.parents[j] != 1 and not (model.parents[j] in through and model.parents[model.parents[j]] == 1):
             raise BaseDetectionError(
                 f"wheel joint {name!r} hangs from joint {model.names[model.parents[j]]!r}, not from the "
                 f"base body; mmdyn needs wheels attached (through fixed joints only) to the root link"
