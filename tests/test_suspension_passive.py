@@ -236,3 +236,36 @@ def test_cli_info_says_kept_passive_and_refuses_bad_values(capsys):
     assert main(["info", str(SMALL), "--suspension", "passive", "--suspension-stiffness", "-2"]) == 2
     err = capsys.readouterr().err.strip()
     assert "suspension_stiffness" in err and "\n" not in err and "Traceback" not in err
+
+
+def test_computed_torque_prescribes_the_actuated_entries_and_leaves_the_suspension_alone():
+    from mmdyn.control import computed_torque
+
+    robot = _load(SMALL, suspension="passive")
+    iu = _susp_idx(robot)
+    ia = [i for i in range(robot.n_eta) if i not in iu]
+    rng = np.random.default_rng(7)
+    for q, eta in random_states(robot, 3, seed=31):
+        a = rng.standard_normal(robot.n_eta)
+        tau = computed_torque(robot, q, eta, a)
+        acc = robot.eta_dot(q, eta, tau)
+        assert np.abs(acc[ia] - a[ia]).max() < 1e-9 * max(1.0, np.abs(a).max())
+        # the suspension's acceleration is its own dynamics' (a[iu] is ignored)
+        a2 = a.copy()
+        a2[iu] += 10.0
+        assert np.abs(computed_torque(robot, q, eta, a2) - tau).max() < 1e-12 * max(1.0, np.abs(tau).max())
+
+
+def test_mmdyn_track_runs_with_the_suspension_passive(tmp_path):
+    import json
+
+    from mmdyn.cli import main
+
+    out = tmp_path / "trk"
+    assert main(["track", str(SMALL), "--suspension", "passive", "--quick", "--no-progress", "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    coords = {c["name"]: c for c in s["coordinates"]}
+    for n in SUSP:  # not tracked: starts at rest, stays there (the base's planar motion does not excite it)
+        assert coords[n]["initial"] == 0.0 and coords[n]["band"] < 1e-9
+    assert all(coords[j]["band"] < 2e-3 for j in ("arm_joint", "finger_a_joint"))
+    assert s["loop"] != "compiled"

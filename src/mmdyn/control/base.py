@@ -48,7 +48,9 @@ def computed_torque(model: Model, q: np.ndarray, eta: np.ndarray, a: np.ndarray)
     """τ with P τ = D̄ a + C̄η + Ḡ (least squares / minimum norm if P is not square).
 
     Raises :class:`MmdynError` if P cannot realise every reduced acceleration (rank < n_η:
-    an under-actuated robot, for which computed torque is undefined).
+    an under-actuated robot, for which computed torque is undefined).  η entries whose rows of P are zero (passive
+    joints kept as reduced coordinates) are left to the dynamics
+    (:func:`~.underactuated.collocated_torque`): their entries of ``a`` are ignored.
     """
     fast = compiled_of(model)
     if fast is not None and fast.square:  # the robot itself: compiled, memoised
@@ -61,6 +63,11 @@ def computed_torque(model: Model, q: np.ndarray, eta: np.ndarray, a: np.ndarray)
             return np.linalg.solve(P, rhs)
         except np.linalg.LinAlgError:
             pass
+    from .underactuated import collocated_torque, unactuated_rows
+
+    unact = unactuated_rows(P)  # passive joints kept as η entries: prescribe the actuated ones only
+    if unact.any() and not unact.all():
+        return collocated_torque(red, a, unact)
     tau, _, rank, _ = np.linalg.lstsq(P, rhs, rcond=None)
     if rank < P.shape[0]:
         raise MmdynError(

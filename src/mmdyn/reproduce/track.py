@@ -75,11 +75,22 @@ def base_path(name: str) -> PlanarPath:
     raise MmdynError(f"unknown path {name!r}: choose one of {', '.join(PATHS)} (--path)")
 
 
+def _passive_rest(robot: MobileManipulator) -> dict[str, float]:
+    """``{joint: rest position}`` of the passive spring–damper joints (none unless suspension='passive')."""
+    springs = getattr(robot, "suspension", None)
+    return {e.joint: e.rest for e in springs.elements} if springs is not None else {}
+
+
 def arm_references(robot: MobileManipulator) -> list[Harmonic]:
-    """One small sinusoid per independent joint, about its neutral and inside its limits."""
+    """One small sinusoid per independent joint, about its neutral and inside its limits
+    (a passive joint kept as a spring–damper, ``suspension="passive"``: its rest position)."""
     model = robot.model
     out = []
+    rest = _passive_rest(robot)
     for j, name in enumerate(robot.independent_joints):
+        if name in rest:  # unactuated: not tracked (computed torque leaves it to the dynamics)
+            out.append(Harmonic.sin(0.0, 0.6, 0.0, offset=rest[name]))
+            continue
         jid = model.getJointId(name)
         iq = model.idx_qs[jid]
         prismatic = "P" in model.joints[jid].shortname() and "Planar" not in model.joints[jid].shortname()
@@ -197,7 +208,8 @@ def track(robot: MobileManipulator, *, path: str = "circle", t_final: float = 20
     arm = arm_references(robot)
     law, ref, law_name = _controller(robot, base, arm)
     s0 = ref(0.0)
-    offset = np.full(len(arm), 0.02)
+    rest = _passive_rest(robot)
+    offset = np.array([0.0 if n in rest else 0.02 for n in robot.independent_joints])
     q0 = robot.configuration(s0.q[0] + 0.05, s0.q[1] - 0.05, s0.q[2] + 0.05, s0.q[3:] + offset)
     folder = io.OutputFolder(out, force=force)
     with folder:
