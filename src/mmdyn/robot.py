@@ -543,7 +543,8 @@ class MobileManipulator:
         pin.forwardKinematics(model, data, pin.neutral(model))
         candidates = []
         for j in range(2, model.njoints):
-            on_base = model.parents[j] == 1 or (model.parents[j] in self._through and model.parents[model.parents[j]] == 1)
+            pj = model.parents[j]
+            on_base = pj == 1 or (pj in self._through and model.parents[pj] == 1)
             if not on_base or model.nvs[j] != 1 or model.nqs[j] != 2:
                 continue  # wheels are continuous (unbounded) joints on the base body (or a passive suspension)
             motion = np.asarray(data.joints[j].S).reshape(6, -1)[:, 0]

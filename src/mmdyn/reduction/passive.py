@@ -125,9 +125,9 @@ def _check_parameter(value: float | Mapping[str, float] | None, joint: str, what
     except (TypeError, ValueError):
         x = float("nan")
     if not (np.isfinite(x) and x >= 0):
+        unit = "N/m" if what == "suspension_stiffness" else "N·s/m"
         raise MmdynError(
-            f"{what}={value!r} for suspension joint {joint!r}: give a finite number ≥ 0 "
-            f"({'N/m (prismatic) or N·m/rad' if what == 'suspension_stiffness' else 'N·s/m (prismatic) or N·m·s/rad'}), "
+            f"{what}={value!r} for suspension joint {joint!r}: give a finite number ≥ 0 ({unit}), "
             f"one for all joints or {{joint: value}}"
         )
     return x
