@@ -269,3 +269,17 @@ def test_mmdyn_track_runs_with_the_suspension_passive(tmp_path):
         assert coords[n]["initial"] == 0.0 and coords[n]["band"] < 1e-9
     assert all(coords[j]["band"] < 2e-3 for j in ("arm_joint", "finger_a_joint"))
     assert s["loop"] != "compiled"
+
+
+def test_passive_forces_turn_the_compiled_path_off_where_it_would_otherwise_run():
+    from mmdyn.optional import available
+
+    locked = _load(SMALL, casters="lock")  # no casters, suspension locked: S = S₀, compiled
+    robot = _load(SMALL, casters="lock", suspension="passive")
+    if available("numba"):
+        assert locked.compiled is not None
+    assert robot.compiled is None  # fast_form decides: passive forces → the numpy path
+    q, eta = robot.neutral(), robot.zero_velocity()
+    assert np.abs(robot.eta_dot(q, eta, np.zeros(robot.nu))).max() < 1e-9  # at rest, the spring holds
+    q = _lift(robot, q, 0.002)
+    assert robot.eta_dot(q, eta, np.zeros(robot.nu))[_susp_idx(robot)[0]] < -1.0  # lifted: pushed back down
