@@ -283,3 +283,21 @@ def test_passive_forces_turn_the_compiled_path_off_where_it_would_otherwise_run(
     assert np.abs(robot.eta_dot(q, eta, np.zeros(robot.nu))).max() < 1e-9  # at rest, the spring holds
     q = _lift(robot, q, 0.002)
     assert robot.eta_dot(q, eta, np.zeros(robot.nu))[_susp_idx(robot)[0]] < -1.0  # lifted: pushed back down
+
+
+@pytest.mark.parametrize("new", [
+    '<joint name="suspension_left_joint" type="revolute">\n    <parent link="base_link"/><child link="suspension_left_link"/>\n'
+    '    <origin xyz="0 0 0"/><axis xyz="0 1 0"/>',
+    '<joint name="suspension_left_joint" type="prismatic">\n    <parent link="base_link"/><child link="suspension_left_link"/>\n'
+    '    <origin xyz="0 0 0"/><axis xyz="1 0 0"/>',
+])
+def test_a_suspension_that_does_not_translate_vertically_cannot_be_kept_passive(tmp_path, new):
+    text = SMALL.read_text()
+    old = ('<joint name="suspension_left_joint" type="prismatic">\n    <parent link="base_link"/>'
+           '<child link="suspension_left_link"/>\n    <origin xyz="0 0 0"/><axis xyz="0 0 1"/>')
+    assert old in text
+    path = tmp_path / "bad_suspension.urdf"
+    path.write_text(text.replace(old, new))
+    with pytest.raises(MmdynError, match="suspension_left_joint.*does not translate along the base's vertical"):
+        _load(path, suspension="passive")
+    assert _load(path).n_eta == 4  # locked (the default): loads as before

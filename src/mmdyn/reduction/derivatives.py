@@ -44,6 +44,11 @@ takes them from each velocity map's :meth:`~.maps.VelocityMap.dS_dq` and
 ``None`` there (no analytic form) is differentiated by central finite differences on the
 manifold, step :data:`FD_EPS` (truncation ~ ε², round-off ~ 1e-16/ε: about 1e-10 relative).
 
+Passive spring–damper joints (:mod:`.passive`, ``g`` gains ``−Sᵀ f(q, v)``) are included:
+``∂f/∂q = −k`` and ``∂f/∂v = −d`` are diagonal on the passive joints' own rows, where S is
+constant (their identity columns), so ``∂g/∂q += Sᵀ diag(k)`` and ``∂g/∂η += Sᵀ diag(d) S``
+on those rows, and the constraint force ``r`` loses ``f``.
+
 Cost: one ``eta_dot`` (crba + rnea + the compiled projection), one
 ``computeRNEADerivatives``, a few products and one solve with ``nv + nη + nu`` right-hand
 sides; see :mod:`mmdyn.perf.derivatives` for the measured ratio to one ``eta_dot``.
