@@ -286,10 +286,10 @@ def test_passive_forces_turn_the_compiled_path_off_where_it_would_otherwise_run(
 
 
 @pytest.mark.parametrize("new", [
-    '<joint name="suspension_left_joint" type="revolute">\n    <parent link="base_link"/><child link="suspension_left_link"/>\n'
-    '    <origin xyz="0 0 0"/><axis xyz="0 1 0"/>',
-    '<joint name="suspension_left_joint" type="prismatic">\n    <parent link="base_link"/><child link="suspension_left_link"/>\n'
-    '    <origin xyz="0 0 0"/><axis xyz="1 0 0"/>',
+    '<joint name="suspension_left_joint" type="revolute">\n    <parent link="base_link"/>'
+    '<child link="suspension_left_link"/>\n    <origin xyz="0 0 0"/><axis xyz="0 1 0"/>',
+    '<joint name="suspension_left_joint" type="prismatic">\n    <parent link="base_link"/>'
+    '<child link="suspension_left_link"/>\n    <origin xyz="0 0 0"/><axis xyz="1 0 0"/>',
 ])
 def test_a_suspension_that_does_not_translate_vertically_cannot_be_kept_passive(tmp_path, new):
     text = SMALL.read_text()
