@@ -157,7 +157,7 @@ class ReducedDynamics:
         if coriolis_matrix:
             Cfull = pin.computeCoriolisMatrix(model, data, q, v)
             C = S.T @ M @ red.Sdot(cast(np.ndarray, q), cast(np.ndarray, eta)) + S.T @ Cfull @ S
-        F = None if self.passive is None else S.T @ self.passive.force(q, v)
+        F = None if self.passive is None else S.T @ self.passive.force(cast(np.ndarray, q), v)
         return ReducedTerms(D=D, C=C, Ceta=h - G, G=G, P=P, S=S, Sdot_eta=Sd_eta, F=F)
 
     def eta_dot(self, q: ArrayLike, eta: ArrayLike, tau: ArrayLike) -> np.ndarray:
