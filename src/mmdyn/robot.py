@@ -55,6 +55,8 @@ from .reduction.casters import Caster, CasteredBase, caster_geometry
 
 __all__ = ["BASE_KINDS", "MobileManipulator", "load"]
 
+_new = object.__new__
+
 _BASE_KINDS = {
     "diff": "differential",
     "differential": "differential",
@@ -761,6 +763,14 @@ class MobileManipulator:
         Raises :class:`~mmdyn.exceptions.NumericOverflowError` naming the η entry if the
         velocity terms C̄η (quadratic in η) overflow to inf/NaN from a finite, huge η.
         """
+        fast = self.dynamics.fast
+        if fast is not None and not coriolis_matrix:  # one compiled check (inputs, and a finite C̄η)
+            out = fast.checked_reduced(q, eta)
+            if out is not None:
+                D, Ceta, G, P, S, Sdot_eta = out
+                t = _new(ReducedTerms)  # the frozen dataclass without its __init__'s seven __setattr__s
+                t.__dict__.update(D=D, C=None, Ceta=Ceta, G=G, P=P, S=S, Sdot_eta=Sdot_eta)
+                return t
         terms = self.dynamics.terms(q, eta, coriolis_matrix=coriolis_matrix)
         if not (all_finite(terms.Ceta) and (terms.C is None or all_finite(terms.C))):
             from .overflow import largest

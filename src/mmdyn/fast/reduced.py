@@ -240,6 +240,37 @@ def _eta_dot_finite(M, hfull, tau, q, ints, fl, w, out):
     return 0
 
 
+#: The bound below which every entry of h₀ = S₀ᵀ rnea(…) and of the gravity torques must lie
+#: for :func:`_checked_project` to vouch for C̄η = R_bᵀh₀ - (S₀R_b)ᵀg being finite without
+#: computing it: then |C̄η| ≤ 2·SAFE + 2·Σ|S₀|·SAFE/(2·Σ|S₀| + 1) < 3·SAFE, far below 1.8e308.
+SAFE = 1e300
+
+
+@kernel
+def _checked_project(q, eta, M, hfull, g, ints, fl, D, h, T):
+    """:func:`_project` behind the boundary checks of ``robot.reduced``, in one call: 0 (the
+    inputs pass :func:`_inputs_ok` — with the sizes appended to ``ints``, after the layout,
+    and no τ — and C̄η is finite: every |h₀| below :data:`SAFE`, the gravity torques ``g`` below
+    SAFE/(2·Σ|S₀| + 1)), 1 (the inputs are refused; nothing computed) or 2 (C̄η may not be
+    finite: the caller computes it and looks).  The projection's arithmetic is
+    :func:`_project`'s (which reads only the layout's part of ``ints``): only tests are added."""
+    o_rows = _offsets(ints)[5]
+    if not _inputs_ok(q, eta, eta[:0], ints[o_rows + ints[Head.NNZ] :]):
+        return 1
+    _project(M, hfull, ints, fl, D, h, T)
+    for j in range(h.shape[0]):
+        if not abs(h[j]) < SAFE:
+            return 2
+    s1 = 1.0
+    for k in range(ints[Head.NNZ]):
+        s1 += 2.0 * abs(fl[k])
+    gmax = SAFE / s1
+    for r in range(g.shape[0]):
+        if not abs(g[r]) < gmax:
+            return 2
+    return 0
+
+
 def _unit_pairs(model: pin.Model) -> np.ndarray | None:
     """The q indices of the cos/sin pairs Pinocchio normalises (a planar joint's heading, a
     continuous joint's angle), or None when the model has another normalised joint (a
@@ -259,6 +290,7 @@ def _unit_pairs(model: pin.Model) -> np.ndarray | None:
 _F8 = np.dtype(np.float64)
 _ND = np.ndarray
 _NO_TAU = np.zeros(0)
+_C1 = (8,)  # the strides of a C-contiguous float64 vector
 
 
 def compile(model: pin.Model, form, B: np.ndarray) -> Compiled | None:
@@ -309,6 +341,12 @@ class Compiled:
         if pairs is not None:
             self._sizes = np.concatenate([[model.nq, self.n_eta, self.nu], pairs]).astype(np.int64)
             self._sizes_state = np.concatenate([[model.nq, self.n_eta, 0], pairs]).astype(np.int64)
+        # the layout's ints and the state's sizes for _checked_project, or None
+        self._checked_ints = None if pairs is None else np.concatenate([self.layout.ints, self._sizes_state])
+        # the projection of terms()/reduced_terms(): its own work buffer, its views made once
+        self._terms_views = _solver_views(self.layout.ints, np.empty_like(self.layout.work))
+        self._shapes = ((model.nq,), (self.n_eta,))
+        self._gdata = model.createData()  # the gravity torques' (the memoised crba/rnea stay in self.data)
 
     # -------------------------------------------------------------- structure
     def step_layout(self) -> Layout:
@@ -362,13 +400,63 @@ class Compiled:
         """``(M, D̄, C̄η + Ḡ, P, S, v, Ṡη)`` in the robot's coordinates (no input checks)."""
         M, hfull, v, a = self.evaluate(q, eta)
         v, a = v.copy(), a.copy()
-        D, h, _, _, T = _solver_views(self.layout.ints, np.empty_like(self.layout.work))
+        D, h, _, _, T = self._terms_views
         _project(M, hfull, self.layout.ints, self.layout.fl, D, h, T)
         D = D[:, : self.n_eta].copy()
         Rb = self.rotation(q)
         if Rb is None:
-            return M, D, h, self.P0.copy(), self.S0, v, a
+            return M, D, h.copy(), self.P0.copy(), self.S0, v, a
         return M, Rb.T @ D @ Rb, Rb.T @ h, Rb.T @ self.P0, self.S0 @ Rb, v, a
+
+    def _finish(self, q, D, h, g, a):
+        """``(D̄, C̄η, Ḡ, P, S, Ṡη)`` from a projection into ``D``, ``h`` and the gravity torques
+        ``g`` — :class:`mmdyn.reduction.ReducedDynamics.terms`' numpy expressions, in its order."""
+        D = D[:, : self.n_eta].copy()
+        if self.rot is None:
+            S = self.S0
+            G = S.T @ g
+            return D, h - G, G, self.P0.copy(), S, a.copy()
+        Rb = self.rotation(q)
+        S = self.S0 @ Rb
+        G = S.T @ g
+        return Rb.T @ D @ Rb, Rb.T @ h - G, G, Rb.T @ self.P0, S, a.copy()
+
+    def reduced_terms(self, q, eta):
+        """``(D̄, C̄η, Ḡ, P, S, Ṡη)`` at ``(q, η)``, no checks: the compiled evaluation the public
+        ``robot.reduced(q, η, coriolis_matrix=False)`` wraps (``mmdyn bench`` times the two)."""
+        M, hfull, _, a = self.evaluate(q, eta)
+        D, h, _, _, T = self._terms_views
+        _project(M, hfull, self.layout.ints, self.layout.fl, D, h, T)
+        return self._finish(q, D, h, pin.computeGeneralizedGravity(self.model, self._gdata, q), a)
+
+    def checked_reduced(self, q, eta):
+        """:meth:`reduced_terms` for inputs that need no conversion — C-contiguous float64 vectors
+        of the right sizes, finite, ``q`` on the configuration manifold (as
+        :func:`mmdyn.dynamics.check_configuration` checks it) — when C̄η is surely finite; else
+        None, and the caller's full checks explain the problem (or find C̄η finite after all).
+
+        The boundary check of the public ``reduced``, inside the call the evaluation makes
+        anyway (:func:`_checked_project`: values, and through numba's dispatcher the arrays'
+        exact types).  Before a new evaluation Python also checks what Pinocchio and the
+        velocity kernel need to run safely (sizes, contiguity); the memoised one was made
+        from the same bytes, so it runs nothing on the inputs before the kernel looks."""
+        ints = self._checked_ints
+        if not (q.__class__ is _ND and eta.__class__ is _ND and q.dtype is _F8 and eta.dtype is _F8) or ints is None:
+            return None
+        if (q.tobytes(), eta.tobytes()) == self._key:
+            M, hfull, a = self._M, self._hfull, self._a
+        elif q.shape == self._shapes[0] and eta.shape == self._shapes[1] and q.strides == _C1 and eta.strides == _C1:
+            M, hfull, _, a = self.evaluate(q, eta)
+        else:
+            return None
+        try:
+            g = pin.computeGeneralizedGravity(self.model, self._gdata, q)
+        except Exception:  # noqa: BLE001 — a q of the memo's bytes Pinocchio cannot read (2-D): the full checks explain
+            return None
+        D, h, _, _, T = self._terms_views
+        if _checked_project(q, eta, M, hfull, g, ints, self.layout.fl, D, h, T) != 0:
+            return None
+        return self._finish(q, D, h, g, a)
 
     def velocities(self, q, eta):
         """(v, Ṡη) as new arrays."""

@@ -32,7 +32,7 @@ __all__ = ["CASES", "TARGETS", "bench_case", "run_bench", "format_table", "forma
 #: The targets the benchmark reports against (printed, never asserted): a whole run within
 #: ``full_run_s`` wall seconds and ``real_time`` × faster than real time, and mmdyn's step
 #: within ``b_over_c`` × the bare Pinocchio calls it needs.
-TARGETS = {"full_run_s": 1.0, "real_time": 150.0, "b_over_c": 2.0}
+TARGETS = {"full_run_s": 1.0, "real_time": 150.0, "b_over_c": 1.8}
 
 #: name -> (scenario, horizon of the reference loop in s, step in s or None for the scenario's)
 CASES = {
@@ -145,9 +145,17 @@ def machine() -> str:
     return f"{m['cpu']}, {m['logical_cores']} cores, load {load}; Python {m['python']}, pin {m['pinocchio']}"
 
 
-def run_bench(cases: Sequence[str] = ("omni", "diff", "diff-5ms"), repeat: int = 3) -> dict:
-    """:func:`machine` and :func:`bench_case` of each of ``cases`` (``mmdyn bench``'s numbers)."""
-    return {"machine": machine(), "cases": [bench_case(c, repeat) for c in cases]}
+def run_bench(cases: Sequence[str] = ("omni", "diff", "diff-5ms"), repeat: int = 3, *,
+              overhead: bool = True) -> dict:
+    """:func:`machine`, :func:`bench_case` of each of ``cases`` and — unless ``overhead`` is
+    False — what the public ``eta_dot``/``reduced`` cost over their compiled evaluation
+    (:func:`mmdyn.perf.overhead.overhead`): ``mmdyn bench``'s numbers."""
+    res: dict = {"machine": machine(), "cases": [bench_case(c, repeat) for c in cases]}
+    if overhead:
+        from .overhead import overhead as boundary_overhead
+
+        res["overhead"] = boundary_overhead()
+    return res
 
 
 def format_table(res: dict) -> str:
@@ -168,6 +176,10 @@ def format_table(res: dict) -> str:
     lines.append("same, in this thread's CPU time (insensitive to other processes): " + "; ".join(
         f"{c['case']}: b/a {c['cpu_b_over_a']:.3f}, b/c {c['cpu_b_over_c']:.2f}, full run {c['b_full_run_cpu_s']:.2f} s"
         for c in res["cases"]))  # fmt: skip
+    if res.get("overhead"):
+        from .overhead import format_overhead
+
+        lines += ["", format_overhead(res["overhead"])]
     return "\n".join(lines)
 
 

@@ -1,0 +1,93 @@
+"""robot.reduced's compiled boundary check (Compiled.checked_reduced, coriolis_matrix=False)
+answers only for inputs the full checks accept and only when C̄η is surely finite — else None,
+and the full path raises (or finds C̄η finite) — and then gives the full path's numbers exactly."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import mmdyn
+from mmdyn.exceptions import DimensionError, InvalidStateError, NumericOverflowError
+
+FIELDS = ("D", "Ceta", "G", "P", "S", "Sdot_eta")
+
+
+def _same(terms, want) -> None:
+    for k in FIELDS:
+        assert np.array_equal(getattr(terms, k), getattr(want, k)), k
+    assert terms.C is None and want.C is None
+
+
+@pytest.mark.parametrize("name", ["diff", "omni", "tiago"])
+def test_checked_reduced_gives_the_full_paths_numbers(name):
+    robot = mmdyn.load(name)
+    fast = robot.compiled
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        q, eta = robot.random_state(rng, velocity_scale=0.3)
+        got = fast.checked_reduced(q, eta)
+        assert got is not None
+        want = robot.dynamics.terms(q.copy(), eta.copy(), coriolis_matrix=False)
+        _same(type("T", (), dict(zip(FIELDS, got), C=None)), want)
+        _same(robot.reduced(q, eta, coriolis_matrix=False), want)
+        _same(robot.reduced(q, eta, coriolis_matrix=False), want)  # the memoised evaluation: the same numbers
+        got_terms = robot.reduced(q, eta, coriolis_matrix=False)
+        assert isinstance(got_terms, mmdyn.reduction.ReducedTerms)
+        assert np.array_equal(got_terms.h, want.h)
+        with pytest.raises(AttributeError):  # still frozen
+            got_terms.D = None  # type: ignore[misc]
+
+
+def test_the_one_call_check_of_reduced_refuses_what_the_full_checks_refuse():
+    robot = mmdyn.load("omni")
+    fast = robot.compiled
+    rng = np.random.default_rng(3)
+    q, eta = robot.random_state(rng, velocity_scale=0.1)
+    bad_q = q.copy()
+    bad_q[2:4] *= 1 + 2e-9  # off the unit circle beyond Pinocchio's 1e-9
+    assert not pin.isNormalized(robot.model, bad_q, 1e-9)
+    near = q.copy()
+    near[2:4] *= 1 + 5e-10
+    assert pin.isNormalized(robot.model, near, 1e-9) and fast.checked_reduced(near, eta) is not None
+    nan_eta, inf_q = eta.copy(), q.copy()
+    nan_eta[1], inf_q[0] = np.nan, np.inf
+    wide = np.zeros(2 * robot.nq)
+    wide[::2] = q
+    refused = [(bad_q, eta, InvalidStateError), (q, nan_eta, InvalidStateError), (inf_q, eta, InvalidStateError),
+               (q, eta[:-1], DimensionError), (q[:-1], eta, DimensionError), (q, np.append(eta, 0.0), DimensionError),
+               (q[None, :], eta, DimensionError), (q, eta[None, :], DimensionError),
+               (q, eta.astype(np.float32), None), (list(q), eta, None), (wide[::2], eta, None)]  # fmt: skip
+    for memo in (False, True):
+        for qq, ee, error in refused:
+            if memo and np.size(qq) == robot.nq and np.size(ee) == robot.n_eta:
+                # the memoised evaluation holds these very bytes: the kernel alone must refuse
+                fast.evaluate(np.ascontiguousarray(qq, dtype=float).ravel(), np.ascontiguousarray(ee, float).ravel())
+            assert fast.checked_reduced(qq, ee) is None, (qq, ee)
+            if error is None:  # converted by the full path: the same numbers
+                _same(robot.reduced(qq, ee, coriolis_matrix=False),
+                      robot.dynamics.terms(np.array(qq), np.array(ee, float), coriolis_matrix=False))
+            else:
+                with pytest.raises(error):
+                    robot.reduced(qq, ee, coriolis_matrix=False)
+    assert fast.checked_reduced(q[:, None].copy().ravel(), eta) is not None
+    fast.evaluate(q, eta)
+    assert fast.checked_reduced(q[:, None], eta) is None  # 2-D of the memo's bytes: Pinocchio reads it, the kernel refuses
+
+
+def test_reduced_vouches_for_a_finite_velocity_term_only_when_it_is_sure():
+    """|h₀| beyond the bound: the kernel does not vouch (None); the full path then decides —
+    finite C̄η (the same numbers) or NumericOverflowError naming η."""
+    robot = mmdyn.load("diff")
+    fast = robot.compiled
+    q, eta = robot.random_state(np.random.default_rng(1), velocity_scale=1.0)
+    big = eta * 1e151  # C̄η ~ 1e302: finite, beyond SAFE = 1e300
+    assert fast.checked_reduced(q, big) is None
+    want = robot.dynamics.terms(q, big, coriolis_matrix=False)
+    assert np.isfinite(want.Ceta).all() and np.abs(want.Ceta).max() > 1e300
+    _same(robot.reduced(q, big, coriolis_matrix=False), want)
+    huge = eta * 1e200
+    assert fast.checked_reduced(q, huge) is None
+    with pytest.raises(NumericOverflowError, match="reduced velocity"):
+        robot.reduced(q, huge, coriolis_matrix=False)
