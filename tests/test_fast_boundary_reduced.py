@@ -73,7 +73,7 @@ def test_the_one_call_check_of_reduced_refuses_what_the_full_checks_refuse():
                     robot.reduced(qq, ee, coriolis_matrix=False)
     assert fast.checked_reduced(q[:, None].copy().ravel(), eta) is not None
     fast.evaluate(q, eta)
-    assert fast.checked_reduced(q[:, None], eta) is None  # 2-D of the memo's bytes: Pinocchio reads it, the kernel refuses
+    assert fast.checked_reduced(q[:, None], eta) is None  # 2-D with the memo's bytes: the kernel refuses
 
 
 def test_reduced_vouches_for_a_finite_velocity_term_only_when_it_is_sure():

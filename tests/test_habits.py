@@ -18,7 +18,7 @@ CHECKED = [
     "description", "dynamics", "trajectories", "validation", "viz", "ocp", "papers",
     "io.py", "optional.py", "overflow.py", "conventions.py", "exceptions.py", "_lazy.py", "__init__.py",
     "__main__.py", "reduction/maps.py", "reduction/wheels.py", "reduction/casters.py", "reduction/derivatives.py",
-    "cases", "reproduce", "sweep", "cli.py",
+    "cases", "reproduce", "sweep", "cli.py", "robot.py", "fast",
 ]
 #: Documented and raising mmdyn exceptions only, but not yet 90 % typed: perf's robot parameters
 #: wait for its import rewrite (a ``MobileManipulator`` under ``TYPE_CHECKING``).

@@ -47,6 +47,7 @@ from .reduction import (
     SkidSteer,
     SwedishDrive,
     VelocityMap,
+    Wheel,
     check_mecanum_angles,
     mecanum_roller_angles,
     wheel_geometry,
@@ -192,7 +193,8 @@ def load(
     )
 
 
-def _locks(desc: Description, lock_joints, suspension: str, casters: str) -> dict[str, tuple[float, str]]:
+def _locks(desc: Description, lock_joints: Mapping[str, float] | None, suspension: str, casters: str) -> dict[str,
+           tuple[float, str]]:
     """``{joint: (position, why)}`` of the joints to make fixed."""
     from .description.passive import find_casters, find_suspension, lock_position
 
@@ -238,7 +240,7 @@ class MobileManipulator:
         suspension: str = "lock",
         casters: str = "rolling",
         ee_frame: str | None = None,
-    ):
+    ) -> None:
         from .description.passive import lock_joints as _lock
         from .description.passive import mimic_specs
 
@@ -360,7 +362,7 @@ class MobileManipulator:
         self.dynamics = ReducedDynamics(model, self.reduction, B)
 
     # ------------------------------------------------------------------ construction
-    def _resolve_base(self, base, wheel_joints) -> tuple[str, tuple[str, ...], str]:
+    def _resolve_base(self, base: str | None, wheel_joints: Sequence[str] | None) -> tuple[str, tuple[str, ...], str]:
         """(kind, wheel joints, how they were found) from ``base=``, ``wheel_joints=``, the
         description's ``<mmdyn:base>`` and, failing those, the model's geometry."""
         desc, model = self.description, self.model
@@ -430,7 +432,9 @@ class MobileManipulator:
                 )
         return kind, names, "; ".join(how)
 
-    def _base_map(self, kind, wheels, base_velocity, roller_angle_deg, icr_offset):
+    def _base_map(self, kind: str, wheels: list[Wheel], base_velocity: str | None,
+                  roller_angle_deg: float | Mapping[str, float] | None,
+                  icr_offset: float | None) -> DifferentialDrive | SkidSteer | OmniDrive | PlanarBase | SwedishDrive:
         """The base's velocity map for ``kind`` (see :data:`BASE_KINDS`)."""
         spec = self.description.base
         if roller_angle_deg is None and spec is not None and spec.roller_angles_deg:
@@ -473,7 +477,7 @@ class MobileManipulator:
                 arrangement = check_mecanum_angles(wheels, given)
                 angles = {w.joint: float(given[w.joint]) for w in wheels}
             drive = SwedishDrive(wheels, angles, frame=frame, kind="mecanum")
-            drive.arrangement = arrangement
+            drive.arrangement = arrangement  # type: ignore[attr-defined]  # (a mecanum drive's own)
             return drive
         if roller_angle_deg is None:
             raise BaseDetectionError(
@@ -582,10 +586,12 @@ class MobileManipulator:
     # ------------------------------------------------------------------ sizes & names
     @property
     def nq(self) -> int:
+        """Size of the Pinocchio configuration q."""
         return self.model.nq
 
     @property
     def nv(self) -> int:
+        """Size of the Pinocchio (tree) velocity v."""
         return self.model.nv
 
     @property
@@ -600,10 +606,12 @@ class MobileManipulator:
 
     @property
     def eta_names(self) -> tuple[str, ...]:
+        """The names of the reduced velocities η, in order."""
         return self.reduction.names
 
     @property
     def eta_units(self) -> tuple[str, ...]:
+        """The units of the reduced velocities η (m/s, rad/s, …), in order."""
         return self.reduction.units
 
     @property
@@ -627,7 +635,7 @@ class MobileManipulator:
         """η = 0."""
         return np.zeros(self.n_eta)
 
-    def close(self, q) -> np.ndarray:
+    def close(self, q: np.ndarray) -> np.ndarray:
         """``q`` with closed-loop passive joints set from the independent ones (a copy)."""
         q = np.array(q, dtype=float)
         return self.coupling.close(q) if self.coupling is not None else q
@@ -666,7 +674,7 @@ class MobileManipulator:
                     q[model.idx_qs[j]] = value
         return self.close(q)
 
-    def coordinates(self, q, *, check: bool = True) -> np.ndarray:
+    def coordinates(self, q: np.ndarray, *, check: bool = True) -> np.ndarray:
         """Minimal coordinates ``[x, y, θ, independent joints...]`` (the papers' q).
 
         ``check=False`` skips the input checks (for hot loops that build q themselves).
@@ -681,7 +689,7 @@ class MobileManipulator:
         return out
 
     @property
-    def _coord_idx(self):
+    def _coord_idx(self) -> tuple[np.ndarray, np.ndarray]:
         cached = self.__dict__.get("_coord_idx_cache")
         if cached is None:
             idx, cont = [0, 1, 2], []
@@ -693,7 +701,7 @@ class MobileManipulator:
             cached = self.__dict__["_coord_idx_cache"] = (np.array(idx, dtype=int), np.array(cont, dtype=int))
         return cached
 
-    def random_state(self, rng: np.random.Generator, *, velocity_scale: float = 1.0):
+    def random_state(self, rng: np.random.Generator, *, velocity_scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
         """A random ``(q, η)``: base pose anywhere in ±5 m, joints in ±π, η ~ N(0, scale²)."""
         model = self.model
         q = pin.neutral(model)
@@ -711,30 +719,30 @@ class MobileManipulator:
                 q[i : i + model.nqs[j]] = pin.randomConfiguration(model)[i : i + model.nqs[j]]
         return self.close(q), velocity_scale * rng.standard_normal(self.n_eta)
 
-    def integrate(self, q, v, dt: float = 1.0) -> np.ndarray:
+    def integrate(self, q: np.ndarray, v: np.ndarray, dt: float = 1.0) -> np.ndarray:
         """``q ⊕ v·dt`` on the configuration manifold (``pinocchio.integrate``)."""
         return pin.integrate(self.model, q, np.asarray(v, dtype=float) * dt)
 
     # ------------------------------------------------------------------ kinematics
-    def S(self, q) -> np.ndarray:
+    def S(self, q: np.ndarray) -> np.ndarray:
         """S(q): v = S(q) η, shape (nv, n_eta)."""
         return self.reduction.S(check_configuration(self.model, q))
 
-    def Sdot(self, q, eta) -> np.ndarray:
+    def Sdot(self, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
         """Ṡ(q, η), shape (nv, n_eta)."""
         q, eta = self.dynamics._check(q, eta)
         return self.reduction.Sdot(q, eta)
 
-    def Sdot_eta(self, q, eta) -> np.ndarray:
+    def Sdot_eta(self, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
         """Ṡ(q, η) η, shape (nv,)."""
         q, eta = self.dynamics._check(q, eta)
         return self.reduction.Sdot_eta(q, eta)
 
-    def A(self, q) -> np.ndarray:
+    def A(self, q: np.ndarray) -> np.ndarray:
         """Constraint matrix A(q) with A v = 0 for admissible v (A S = 0)."""
         return self.reduction.A(check_configuration(self.model, q))
 
-    def v(self, q, eta) -> np.ndarray:
+    def v(self, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
         """Tree velocity v = S(q) η."""
         return self.dynamics.v(q, eta)
 
@@ -745,7 +753,7 @@ class MobileManipulator:
             raise JointNotFoundError(frame, names, role="frame")
         return self.model.getFrameId(frame)
 
-    def frame_placement(self, q, frame: str) -> pin.SE3:
+    def frame_placement(self, q: np.ndarray, frame: str) -> pin.SE3:
         """World placement of a frame (a URDF link or joint name) at ``q``."""
         fid = self.frame_id(frame)
         q = check_configuration(self.model, q)
@@ -753,11 +761,11 @@ class MobileManipulator:
         return pin.SE3(self.data.oMf[fid])
 
     # ------------------------------------------------------------------ dynamics
-    def full(self, q, v) -> FullTerms:
+    def full(self, q: np.ndarray, v: np.ndarray) -> FullTerms:
         """M, C, G, nle of the full tree at ``(q, v)`` (v: Pinocchio velocity, nv)."""
         return full_terms(self.model, self.data, q, v)
 
-    def reduced(self, q, eta, *, coriolis_matrix: bool = True) -> ReducedTerms:
+    def reduced(self, q: np.ndarray, eta: np.ndarray, *, coriolis_matrix: bool = True) -> ReducedTerms:
         """D̄, C̄, C̄η, Ḡ, P, S, Ṡη at ``(q, η)``.
 
         Raises :class:`~mmdyn.exceptions.NumericOverflowError` naming the η entry if the
@@ -789,7 +797,7 @@ class MobileManipulator:
         (no numba, or a velocity map not of the form S₀ R_b(θ))."""
         return self.dynamics.fast
 
-    def eta_dot(self, q, eta, tau) -> np.ndarray:
+    def eta_dot(self, q: np.ndarray, eta: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Forward dynamics η̇ = D̄⁻¹(P τ - C̄η - Ḡ); τ in ``actuator_names`` order.
 
         Raises :class:`~mmdyn.exceptions.NumericOverflowError` if finite but huge τ or η
@@ -808,7 +816,7 @@ class MobileManipulator:
             raise eta_dot_overflow(self, q, eta, np.asarray(tau, dtype=float)) from None
         return out
 
-    def energy(self, q, eta) -> tuple[float, float]:
+    def energy(self, q: np.ndarray, eta: np.ndarray) -> tuple[float, float]:
         """(kinetic, potential) energy in J."""
         return self.dynamics.kinetic_energy(q, eta), self.dynamics.potential_energy(q)
 
@@ -915,7 +923,7 @@ class MobileManipulator:
             f"n_eta={self.n_eta}, nu={self.nu})"
         )
 
-    def eta_dot_derivatives(self, q, eta, tau) -> Any:
+    def eta_dot_derivatives(self, q: np.ndarray, eta: np.ndarray, tau: np.ndarray) -> Any:
         """η̇ = f(q, η, τ) and its analytic Jacobians ∂f/∂q (nv columns: tangent coordinates of
         ``pinocchio.integrate``, the base's body-frame twist), ∂f/∂η and ∂f/∂τ.
 

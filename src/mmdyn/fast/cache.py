@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 __all__ = ["KERNEL_MODULES", "compiled_on_disk", "ensure_fresh", "refresh"]
@@ -51,7 +52,7 @@ def cache_dirs(src: Path) -> list[Path]:
 _checked = False
 
 
-def refresh(root: Path, modules=KERNEL_MODULES) -> bool:
+def refresh(root: Path, modules: Sequence[str]=KERNEL_MODULES) -> bool:
     """Remove the cached kernels of ``modules`` under package folder ``root`` if their
     sources changed since the last call (recorded in ``root/__pycache__``).  Returns whether
     it removed anything (or would have: the first call on a fresh folder records only)."""

@@ -11,7 +11,7 @@ __all__ = ["NO_CHECKS", "all_finite", "problem"]
 
 
 @kernel
-def problem(s, nx, mon):
+def problem(s: np.ndarray, nx: int, mon: np.ndarray) -> int:
     """0 if state ``s`` is fine, else 1 (non-finite), 2 (|η_i| too large) or 3 (loop-closure
     drift), from the packed checks ``mon`` (:attr:`mmdyn.simulation.DivergenceMonitor.packed`):
     ``[max_speed, drift_tol, nd, ni, dep (nd), ind (ni), c (nd), G (nd × ni, by rows)]``,
@@ -38,7 +38,7 @@ NO_CHECKS = np.array([np.inf, np.inf, 0.0, 0.0])
 
 
 @kernel
-def _all_finite(x):
+def _all_finite(x: np.ndarray) -> bool:
     for v in x.flat:
         if not np.isfinite(v):
             return False

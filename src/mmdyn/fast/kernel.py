@@ -21,7 +21,7 @@ try:  # numba is an extra (mmdyn[fast]); without it ReducedDynamics takes its nu
 except ImportError:  # the core install: the kernels stay plain (uncalled) Python functions
     HAVE_NUMBA = False
 
-    def njit(*args, **kwargs):  # type: ignore[no-redef]
+    def njit(*args: Any, **kwargs: Any) -> Any:  # type: ignore[no-redef]
         return (lambda f: f) if not args or not callable(args[0]) else args[0]
 
 

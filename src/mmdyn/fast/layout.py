@@ -69,7 +69,7 @@ class Row(IntEnum):
 
 
 @kernel(inline=True)
-def _offsets(ints):
+def _offsets(ints: np.ndarray) -> tuple[int, int, int, int, int, int]:
     """Where the packed int layout's arrays start: (iq1, jx1, iq2, jx2, ptr, rows).
 
     The kernels index ``ints`` at these offsets directly: a view (slice) costs ~10 ns in a
@@ -91,7 +91,7 @@ def solver_shape(m: int, nv: int) -> tuple[int, int]:
 
 
 @kernel(inline=True)
-def _solver_views(ints, w):
+def _solver_views(ints: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, ...]:
     """(D, h, L, rhs, T) views of the solver's work buffer ``w`` (2-D, :func:`solver_shape`):
     D₀ and h₀ of the last projection, the Cholesky factor, a right-hand side and the m × nv
     scratch T = S₀ᵀ M.  Blocks of whole rows (m × the buffer's width, of which the first m,
@@ -101,7 +101,7 @@ def _solver_views(ints, w):
 
 
 @kernel(inline=True)
-def _step_views(ints, W):
+def _step_views(ints: np.ndarray, W: np.ndarray) -> tuple[np.ndarray, ...]:
     """(s, τ, K, y, q, v, a, fl, solver work): the views of the step's work buffer ``W``
     (one row each, K four whole rows of which the first n = nx + n_eta entries are used, the
     solver's rows whole).  Rows, so no view needs a reshape; whole rows keep the 2-D views
@@ -144,7 +144,8 @@ class Layout:
     ``tree`` (optional): :func:`tree_indices` — for the simulation prelude.
     """
 
-    def __init__(self, model: pin.Model, S0: np.ndarray, rot, B: np.ndarray, tree=None):
+    def __init__(self, model: pin.Model, S0: np.ndarray, rot: tuple[int, int, int, int] | None, B: np.ndarray,
+                 tree: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None=None) -> None:
         m = S0.shape[1]
         nu = B.shape[1]
         cols = [np.flatnonzero(S0[:, j]) for j in range(m)]

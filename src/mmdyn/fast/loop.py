@@ -28,7 +28,8 @@ a :class:`ClosedLoop` or None.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -44,7 +45,9 @@ __all__ = ["ClosedLoop", "closed_loop"]
 
 
 @kernel
-def _control_record(M, hfull, k, ints, W, ref, cf, ci, rec, D, h, L, rhs, T):
+def _control_record(M: np.ndarray, hfull: np.ndarray, k: int, ints: np.ndarray, W: np.ndarray, ref: np.ndarray,
+                    cf: np.ndarray, ci: np.ndarray, rec: np.ndarray, D: np.ndarray, h: np.ndarray, L: np.ndarray,
+                    rhs: np.ndarray, T: np.ndarray) -> bool:
     """Row k of the run from the controller model's ``crba``/``rnea``; False if the
     commanded torque is not finite.  Leaves that model's projection in ``D``, ``h``.
 
@@ -78,7 +81,8 @@ def _control_record(M, hfull, k, ints, W, ref, cf, ci, rec, D, h, L, rhs, T):
 
 
 @kernel
-def _control_record_stage(M, hfull, k, ints, W, ref, cf, ci, rec):
+def _control_record_stage(M: np.ndarray, hfull: np.ndarray, k: int, ints: np.ndarray, W: np.ndarray, ref: np.ndarray,
+                          cf: np.ndarray, ci: np.ndarray, rec: np.ndarray) -> int:
     """:func:`_control_record` with the plant as the controller's model, then the first RK4
     stage from the same projection.  Returns 0, 1 (non-finite torque) or 2 (D̄ not positive
     definite)."""
@@ -92,7 +96,9 @@ def _control_record_stage(M, hfull, k, ints, W, ref, cf, ci, rec):
 
 
 @kernel
-def _control_record_then_stage(Mc, hc, M, hfull, k, ints, W, ref, cf, ci, rec):
+def _control_record_then_stage(Mc: np.ndarray, hc: np.ndarray, M: np.ndarray, hfull: np.ndarray, k: int,
+                               ints: np.ndarray, W: np.ndarray, ref: np.ndarray, cf: np.ndarray, ci: np.ndarray,
+                               rec: np.ndarray) -> int:
     """:func:`_control_record` on a controller model of the plant's structure (``Mc``,
     ``hc``: its ``crba``/``rnea`` at the same q, v, Ṡη), then the plant's first RK4 stage
     (``M``, ``hfull``).  Returns as :func:`_control_record_stage`."""
@@ -106,7 +112,7 @@ def _control_record_then_stage(Mc, hc, M, hfull, k, ints, W, ref, cf, ci, rec):
     return 0
 
 
-def closed_loop(step, law) -> ClosedLoop | None:
+def closed_loop(step: Any, law: tuple[Any, ...] | None) -> ClosedLoop | None:
     """The compiled closed loop of ``step`` under a controller's compiled law, or None.
 
     ``law``: what :meth:`mmdyn.control.Controller.compiled` returns — ``(kernel, reference
@@ -130,14 +136,16 @@ def closed_loop(step, law) -> ClosedLoop | None:
 class ClosedLoop:
     """One run of the compiled closed loop (built by :func:`closed_loop`)."""
 
-    def __init__(self, step: FastZOHStep, which: int, tables, pf, pi, lo, hi, cmodel: Compiled | None):
+    def __init__(self, step: FastZOHStep, which: int, tables: Sequence[np.ndarray], pf: np.ndarray, pi: np.ndarray,
+                 lo: np.ndarray, hi: np.ndarray, cmodel: Compiled | None) -> None:
         self.step = step
         self.which, self.tables, self.lo, self.hi = which, tables, lo, hi
         self.pf, self.pi = pf, pi
         self.cmodel = cmodel  # the controller's own model when it is not the plant (same structure)
 
-    def run(self, monitor, T: np.ndarray, s: np.ndarray, on_failure: Callable[..., Exception | None],
-            progress: Callable[[int], object], chunk: int, actuator_names) -> tuple[np.ndarray, np.ndarray]:
+    def run(self, monitor: Any, T: np.ndarray, s: np.ndarray, on_failure: Callable[..., Exception | None],
+            progress: Callable[[int], object], chunk: int,
+            actuator_names: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
         """Run the steps ``0 … n-1`` from ``s``; returns ``(rec, final state)`` with the rows
         ``rec[k] = [x | η | q | τ | τ_cmd]`` for ``k = 0 … n``.
 
@@ -176,7 +184,7 @@ class ClosedLoop:
                 code = first2(crba(cm, cd, q), rnea(cm, cd, q, v, a), crba(model, data, q), rnea(model, data, q, v, a),
                               k, ints, W, ref, cf, ci, rec)  # fmt: skip
             if code == 1:
-                bad = [actuator_names[i] for i in np.flatnonzero(~np.isfinite(rec[k, ns + nq + nu :]))]
+                bad = [actuator_names[int(i)] for i in np.flatnonzero(~np.isfinite(rec[k, ns + nq + nu :]))]
                 raise SimulationDivergedError(
                     f"simulation diverged at t = {T[k]:.6g} s (step {k}): the controller returned non-finite "
                     f"torques for {bad}", t=float(T[k]), step=k, what="non-finite torque")  # fmt: skip

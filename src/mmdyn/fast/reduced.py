@@ -43,7 +43,7 @@ __all__ = ["Compiled", "compile"]
 
 
 @kernel
-def _velocities(eta, q, ints, fl, v, a):
+def _velocities(eta: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
     """v = S₀ R_b η and a = Ṡη = S₀ Ṙ_b η."""
     o_ptr, o_rows = _offsets(ints)[4:]
     ix, iy, it = ints[Head.IX], ints[Head.IY], ints[Head.IT]
@@ -70,7 +70,8 @@ def _velocities(eta, q, ints, fl, v, a):
 
 
 @kernel
-def _project(M, hfull, ints, fl, D, h, T):
+def _project(M: np.ndarray, hfull: np.ndarray, ints: np.ndarray, fl: np.ndarray, D: np.ndarray, h: np.ndarray,
+             T: np.ndarray) -> None:
     """D₀ = S₀ᵀ M S₀ into ``D`` and h₀ = S₀ᵀ hfull into ``h``.
 
     Through ``T = S₀ᵀ M`` (m × nv scratch; rows of the symmetric M, so the inner loops run
@@ -98,7 +99,7 @@ def _project(M, hfull, ints, fl, D, h, T):
 
 
 @kernel
-def _cholesky_solve(D, rhs, L, out):
+def _cholesky_solve(D: np.ndarray, rhs: np.ndarray, L: np.ndarray, out: np.ndarray) -> bool:
     """Solve D out = rhs for symmetric positive definite D; False if D is not SPD.
 
     ``L`` holds the factor below its diagonal and the pivots' reciprocals 1/L_jj on it
@@ -132,7 +133,8 @@ def _cholesky_solve(D, rhs, L, out):
 
 
 @kernel
-def _solve_projected(tau, q, ints, fl, D, h, L, rhs, out):
+def _solve_projected(tau: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray, D: np.ndarray, h: np.ndarray,
+                     L: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> bool:
     """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``, from a projection (:func:`_project`);
     False if D₀ is not positive definite."""
     m, nu, nnz = ints[Head.M], ints[Head.NU], ints[Head.NNZ]
@@ -153,7 +155,8 @@ def _solve_projected(tau, q, ints, fl, D, h, L, rhs, out):
 
 
 @kernel
-def _eta_dot(M, hfull, tau, q, ints, fl, w, out):
+def _eta_dot(M: np.ndarray, hfull: np.ndarray, tau: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray,
+             w: np.ndarray, out: np.ndarray) -> bool:
     """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``; False if D₀ is not positive definite."""
     D, h, L, rhs, T = _solver_views(ints, w)
     _project(M, hfull, ints, fl, D, h, T)
@@ -161,7 +164,8 @@ def _eta_dot(M, hfull, tau, q, ints, fl, w, out):
 
 
 @kernel
-def _torque_projected(acc, q, ints, fl, D, h, L, rhs, tau):
+def _torque_projected(acc: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray, D: np.ndarray, h: np.ndarray,
+                      L: np.ndarray, rhs: np.ndarray, tau: np.ndarray) -> None:
     """τ = P₀⁻¹ (D₀ R_b a + h₀) from a projection (needs a square, invertible P₀: ``fl``
     holds P₀⁻¹).  Uses ``L`` and ``rhs`` as scratch; leaves D₀, h₀ as they were."""
     m, nu, nnz = ints[Head.M], ints[Head.NU], ints[Head.NNZ]
@@ -188,7 +192,8 @@ def _torque_projected(acc, q, ints, fl, D, h, L, rhs, tau):
 
 
 @kernel
-def _computed_torque(M, hfull, acc, q, ints, fl, w, tau):
+def _computed_torque(M: np.ndarray, hfull: np.ndarray, acc: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray,
+                     w: np.ndarray, tau: np.ndarray) -> None:
     """τ = P₀⁻¹ (D₀ R_b a + h₀) (needs a square, invertible P₀: ``fl`` holds P₀⁻¹)."""
     D, h, L, rhs, T = _solver_views(ints, w)
     _project(M, hfull, ints, fl, D, h, T)
@@ -200,7 +205,7 @@ UNIT_TOL = 1e-9
 
 
 @kernel
-def _inputs_ok(q, eta, tau, sizes):
+def _inputs_ok(q: np.ndarray, eta: np.ndarray, tau: np.ndarray, sizes: np.ndarray) -> bool:
     """Whether ``q``, ``η`` and ``τ`` are contiguous vectors of the sizes ``sizes[:3]``, finite,
     and every cos/sin pair of ``q`` (at ``sizes[3:]``) has unit norm within :data:`UNIT_TOL`
     (``|‖(c, s)‖ - 1| < tol``, Pinocchio's ``isNormalized``).  Shapes are checked here, not
@@ -229,7 +234,8 @@ def _inputs_ok(q, eta, tau, sizes):
 
 
 @kernel
-def _eta_dot_finite(M, hfull, tau, q, ints, fl, w, out):
+def _eta_dot_finite(M: np.ndarray, hfull: np.ndarray, tau: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray,
+                    w: np.ndarray, out: np.ndarray) -> int:
     """:func:`_eta_dot`, and whether its η̇ is finite: 0 (fine), 1 (D₀ not positive definite)
     or 2 (a non-finite entry)."""
     if not _eta_dot(M, hfull, tau, q, ints, fl, w, out):
@@ -247,7 +253,8 @@ SAFE = 1e300
 
 
 @kernel
-def _checked_project(q, eta, M, hfull, g, ints, fl, D, h, T):
+def _checked_project(q: np.ndarray, eta: np.ndarray, M: np.ndarray, hfull: np.ndarray, g: np.ndarray, ints: np.ndarray,
+                     fl: np.ndarray, D: np.ndarray, h: np.ndarray, T: np.ndarray) -> int:
     """:func:`_project` behind the boundary checks of ``robot.reduced``, in one call: 0 (the
     inputs pass :func:`_inputs_ok` — with the sizes appended to ``ints``, after the layout,
     and no τ — and C̄η is finite: every |h₀| below :data:`SAFE`, the gravity torques ``g`` below
@@ -293,7 +300,8 @@ _NO_TAU = np.zeros(0)
 _C1 = (8,)  # the strides of a C-contiguous float64 vector
 
 
-def compile(model: pin.Model, form, B: np.ndarray) -> Compiled | None:
+def compile(model: pin.Model, form: tuple[np.ndarray, tuple[int, int, int, int] | None] | None,
+            B: np.ndarray) -> Compiled | None:
     """The compiled reduced dynamics of ``model`` with actuator map ``B`` (nv × nu), or None.
 
     ``form``: ``(S0, rot)`` when the velocity map is ``S(q) = S0 R_b(θ)`` (see the module
@@ -316,7 +324,7 @@ class Compiled:
     ``layout`` (:class:`~.layout.Layout`), ``tree`` (:func:`~.layout.tree_indices`, or None).
     """
 
-    def __init__(self, model: pin.Model, S0: np.ndarray, rot, B: np.ndarray):
+    def __init__(self, model: pin.Model, S0: np.ndarray, rot: tuple[int, int, int, int] | None, B: np.ndarray) -> None:
         self.S0, self.rot = S0, rot
         self.model, self.data = model, model.createData()
         self.B = np.asarray(B, dtype=float)
@@ -374,7 +382,7 @@ class Compiled:
         return self._structure
 
     # -------------------------------------------------------------- evaluation
-    def evaluate(self, q, eta):
+    def evaluate(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(M, rnea(q, v, Ṡη), v, Ṡη)`` at ``(q, η)``, memoised for the last state."""
         key = (q.tobytes(), eta.tobytes())
         if key == self._key:
@@ -386,7 +394,7 @@ class Compiled:
         self._key = key
         return self._M, self._hfull, v, a
 
-    def rotation(self, q) -> np.ndarray | None:
+    def rotation(self, q: np.ndarray) -> np.ndarray | None:
         """R_b(θ) (n_eta × n_eta), or None when there is no world-frame base column."""
         if self.rot is None:
             return None
@@ -396,7 +404,7 @@ class Compiled:
         Rb[ix, ix], Rb[ix, iy], Rb[iy, ix], Rb[iy, iy] = c, s, -s, c
         return Rb
 
-    def terms(self, q, eta):
+    def terms(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, ...]:
         """``(M, D̄, C̄η + Ḡ, P, S, v, Ṡη)`` in the robot's coordinates (no input checks)."""
         M, hfull, v, a = self.evaluate(q, eta)
         v, a = v.copy(), a.copy()
@@ -408,20 +416,21 @@ class Compiled:
             return M, D, h.copy(), self.P0.copy(), self.S0, v, a
         return M, Rb.T @ D @ Rb, Rb.T @ h, Rb.T @ self.P0, self.S0 @ Rb, v, a
 
-    def _finish(self, q, D, h, g, a):
+    def _finish(self, q: np.ndarray, D: np.ndarray, h: np.ndarray, g: np.ndarray, a: np.ndarray) -> tuple[np.ndarray,
+                ...]:
         """``(D̄, C̄η, Ḡ, P, S, Ṡη)`` from a projection into ``D``, ``h`` and the gravity torques
         ``g`` — :class:`mmdyn.reduction.ReducedDynamics.terms`' numpy expressions, in its order."""
         D = D[:, : self.n_eta].copy()
-        if self.rot is None:
+        Rb = self.rotation(q)
+        if Rb is None:
             S = self.S0
             G = S.T @ g
             return D, h - G, G, self.P0.copy(), S, a.copy()
-        Rb = self.rotation(q)
         S = self.S0 @ Rb
         G = S.T @ g
         return Rb.T @ D @ Rb, Rb.T @ h - G, G, Rb.T @ self.P0, S, a.copy()
 
-    def reduced_terms(self, q, eta):
+    def reduced_terms(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, ...]:
         """``(D̄, C̄η, Ḡ, P, S, Ṡη)`` at ``(q, η)``, no checks: the compiled evaluation the public
         ``robot.reduced(q, η, coriolis_matrix=False)`` wraps (``mmdyn bench`` times the two)."""
         M, hfull, _, a = self.evaluate(q, eta)
@@ -429,7 +438,7 @@ class Compiled:
         _project(M, hfull, self.layout.ints, self.layout.fl, D, h, T)
         return self._finish(q, D, h, pin.computeGeneralizedGravity(self.model, self._gdata, q), a)
 
-    def checked_reduced(self, q, eta):
+    def checked_reduced(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, ...] | None:
         """:meth:`reduced_terms` for inputs that need no conversion — C-contiguous float64 vectors
         of the right sizes, finite, ``q`` on the configuration manifold (as
         :func:`mmdyn.dynamics.check_configuration` checks it) — when C̄η is surely finite; else
@@ -458,20 +467,20 @@ class Compiled:
             return None
         return self._finish(q, D, h, g, a)
 
-    def velocities(self, q, eta):
+    def velocities(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(v, Ṡη) as new arrays."""
         v, a = np.empty(self.model.nv), np.empty(self.model.nv)
         _velocities(eta, q, self.layout.ints, self.layout.fl, v, a)
         return v, a
 
-    def eta_dot(self, q, eta, tau) -> np.ndarray:
+    def eta_dot(self, q: np.ndarray, eta: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """η̇ in the robot's η coordinates (no input checks: the hot path)."""
         M, hfull, _, _ = self.evaluate(q, eta)
         out = np.empty(self.n_eta)
         self.solve(M, hfull, tau, q, out)
         return out
 
-    def inputs_ok(self, q, eta) -> bool:
+    def inputs_ok(self, q: np.ndarray, eta: np.ndarray) -> bool:
         """Whether ``(q, η)`` need no conversion and pass the checks of
         :func:`mmdyn.dynamics.check_configuration` / ``check_vector`` (see
         :meth:`checked_eta_dot`); False means: run those checks, they explain."""
@@ -479,7 +488,7 @@ class Compiled:
             return False
         return q.dtype is _F8 and eta.dtype is _F8 and bool(_inputs_ok(q, eta, _NO_TAU, self._sizes_state))
 
-    def checked_eta_dot(self, q, eta, tau) -> np.ndarray | None:
+    def checked_eta_dot(self, q: np.ndarray, eta: np.ndarray, tau: np.ndarray) -> np.ndarray | None:
         """η̇ for inputs that need no conversion — C-contiguous float64 vectors of the right
         sizes, finite, ``q`` on the configuration manifold (as
         :func:`mmdyn.dynamics.check_configuration` checks it) — when the result is finite;
@@ -496,7 +505,7 @@ class Compiled:
             return None
         return out
 
-    def solve(self, M, hfull, tau, q, out) -> None:
+    def solve(self, M: np.ndarray, hfull: np.ndarray, tau: np.ndarray, q: np.ndarray, out: np.ndarray) -> None:
         """η̇ from an evaluation, into ``out``."""
         lay = self.layout
         if not _eta_dot(M, hfull, tau, q, lay.ints, lay.fl, lay.work, out):
@@ -507,7 +516,7 @@ class Compiled:
                 f"velocity moves no inertia; check the description's masses and inertias"
             )
 
-    def computed_torque(self, q, eta, acc) -> np.ndarray | None:
+    def computed_torque(self, q: np.ndarray, eta: np.ndarray, acc: np.ndarray) -> np.ndarray | None:
         """τ with P τ = D̄ a + C̄η + Ḡ (square, invertible P); None if P is not square."""
         if not self.square:
             return None

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import MmdynError
+from ..exceptions import DimensionError, MmdynError, SimulationSetupError
 from .checks import NO_CHECKS, problem
 from .kernel import kernel
 from .layout import Head, Row, _offsets, _solver_views, _step_views, step_shape
@@ -43,7 +43,7 @@ __all__ = ["FastZOHStep", "as_step", "compiled_of", "same_structure", "step_for"
 
 
 @kernel
-def _to_q(y, ints, q):
+def _to_q(y: np.ndarray, ints: np.ndarray, q: np.ndarray) -> None:
     """q = to_q(y[:nx]) (the numba twin of TreeCoordinates.to_q)."""
     o_iq1, o_jx1, o_iq2, o_jx2 = _offsets(ints)[:4]
     q[0] = y[0]
@@ -59,7 +59,8 @@ def _to_q(y, ints, q):
 
 
 @kernel
-def _prelude(s, k_in, c, k_out, y, q, v, a, ints, fl):
+def _prelude(s: np.ndarray, k_in: np.ndarray, c: float, k_out: np.ndarray, y: np.ndarray, q: np.ndarray, v: np.ndarray,
+             a: np.ndarray, ints: np.ndarray, fl: np.ndarray) -> None:
     """The stage at ``y = s + c k_in`` (y = s when c = 0): its q = to_q(y), v = S η, a = Ṡη,
     and ``k_out[:nx] = W(θ) v`` (``k_in``, ``k_out``: rows of K)."""
     nx, n = ints[Head.NX], s.shape[0]
@@ -78,7 +79,7 @@ def _prelude(s, k_in, c, k_out, y, q, v, a, ints, fl):
 
 
 @kernel
-def _prime(s_in, ints, W):
+def _prime(s_in: np.ndarray, ints: np.ndarray, W: np.ndarray) -> None:
     """s = s_in and the first stage's prelude at it."""
     s, _, K, y, q, v, a, fl, _ = _step_views(ints, W)
     s[:] = s_in
@@ -86,7 +87,8 @@ def _prime(s_in, ints, W):
 
 
 @kernel
-def _stage_projected(k_i, c, k_next, ints, W, D, h, L, rhs):
+def _stage_projected(k_i: np.ndarray, c: float, k_next: np.ndarray, ints: np.ndarray, W: np.ndarray, D: np.ndarray,
+                     h: np.ndarray, L: np.ndarray, rhs: np.ndarray) -> bool:
     """``k_i[nx:]`` = η̇ of the stage from its projection ``D``, ``h`` (:func:`_project`); then
     the prelude of the next stage at ``y = s + c k_i`` into ``k_next``.  False if D̄ is not
     positive definite.  (Rows instead of a stage index: a constant index would make numba
@@ -100,7 +102,7 @@ def _stage_projected(k_i, c, k_next, ints, W, D, h, L, rhs):
 
 
 @kernel
-def _stage(M, hfull, i, ints, W):
+def _stage(M: np.ndarray, hfull: np.ndarray, i: int, ints: np.ndarray, W: np.ndarray) -> bool:
     """:func:`_stage_projected` for stage i (0, 1, 2: c = dt/2, dt/2, dt) from its
     ``crba``/``rnea``."""
     D, h, L, rhs, T = _solver_views(ints, W[Row.SOLVER:])
@@ -110,7 +112,7 @@ def _stage(M, hfull, i, ints, W):
 
 
 @kernel
-def _combine(M, hfull, ints, W):
+def _combine(M: np.ndarray, hfull: np.ndarray, ints: np.ndarray, W: np.ndarray) -> int:
     """K[3, nx:] = η̇ at the last stage; ``s ← s + dt/6 (k₁ + 2k₂ + 2k₃ + k₄)``; then the
     next step's first prelude at the new ``s`` and its divergence checks.  Returns -1 if D̄
     is not positive definite, else :func:`~.monitor._problem`'s code."""
@@ -129,12 +131,12 @@ def _combine(M, hfull, ints, W):
 class FastZOHStep:
     """``step(s, tau) -> s_next``: one RK4 step of the robot's own dynamics, τ held."""
 
-    def __init__(self, robot, dt: float):
+    def __init__(self, robot: Any, dt: float) -> None:
         fast = compiled_of(robot)
         if fast is None:
             raise MmdynError("this robot's reduction has no compiled form; use simulation.step.ZOHStep")
         if not (np.isfinite(dt) and dt > 0):
-            raise ValueError(f"the step dt must be a positive number of seconds, got {dt!r}")
+            raise SimulationSetupError(f"the step dt must be a positive number of seconds, got {dt!r}")
         self.robot, self.fast, self.dt = robot, fast, float(dt)
         self.model, self.data = robot.model, robot.model.createData()
         self.nx = robot.model.nv
@@ -177,7 +179,7 @@ class FastZOHStep:
         the returned array in place is stepped from what it holds now."""
         return s is self._last and bool((s == self._s).all())
 
-    def watch(self, monitor) -> None:
+    def watch(self, monitor: Any) -> None:
         """Check every new state as :class:`mmdyn.simulation.DivergenceMonitor` ``monitor`` does
         (finite, bounded η, loop closure), inside the last kernel; ``self.problem`` is then
         its code (0: fine) and the monitor explains a non-zero one.  None: finiteness only."""
@@ -189,7 +191,7 @@ class FastZOHStep:
         if not self._is_last(s):
             s_arr = np.asarray(s, dtype=float)
             if s_arr.shape != self._s.shape:
-                raise ValueError(
+                raise DimensionError(
                     f"the state must have {self._s.shape[0]} entries (the {self.nx} tree coordinates x, y, θ, "
                     f"joints, then the {self.robot.n_eta} reduced velocities η), got shape {s_arr.shape}")  # fmt: skip
             _prime(s_arr, self.layout.ints, self.work)
@@ -205,7 +207,7 @@ class FastZOHStep:
             hfull = pin.rnea(self.model, self.data, q, self._v, self._a)
         tau = np.asarray(tau, dtype=float)
         if tau.shape != self._tau.shape:
-            raise ValueError(f"the torque must have {self.robot.nu} entries {list(self.robot.actuator_names)}, "
+            raise DimensionError(f"the torque must have {self.robot.nu} entries {list(self.robot.actuator_names)}, "
                              f"got shape {tau.shape}")  # fmt: skip
         self._tau[:] = tau
         return self.advance(M, hfull)
@@ -228,7 +230,7 @@ class FastZOHStep:
         return out
 
 
-def compiled_of(model) -> Compiled | None:
+def compiled_of(model: Any) -> Compiled | None:
     """The compiled reduced dynamics of ``model`` — a robot's ``compiled`` (see
     :func:`mmdyn.fast.compile`) — or None (a robot without one, a paper's printed model, any
     other object with ``eta_dot``/``reduced``)."""
@@ -236,7 +238,7 @@ def compiled_of(model) -> Compiled | None:
     return fast if isinstance(fast, Compiled) else None
 
 
-def same_structure(a, b) -> bool:
+def same_structure(a: Any, b: Any) -> bool:
     """Whether robots ``a`` and ``b`` differ at most in masses and inertias (same joints,
     wheels, velocity map and actuators): then one's compiled step and kernels serve the other."""
     if a is b:
@@ -245,7 +247,7 @@ def same_structure(a, b) -> bool:
     return ca is not None and ca.same_structure(compiled_of(b))
 
 
-def step_for(robot, plant, dt: float) -> FastZOHStep | None:
+def step_for(robot: Any, plant: Any, dt: float) -> FastZOHStep | None:
     """The compiled step of the plant (default: the robot) when it has a compiled form with
     tree coordinates and, if it is another robot, the same structure as ``robot``
     (:func:`same_structure`: a perturbed copy); else None (then the caller's plain step)."""
@@ -258,6 +260,6 @@ def step_for(robot, plant, dt: float) -> FastZOHStep | None:
     return FastZOHStep(target, dt)
 
 
-def as_step(step) -> FastZOHStep | None:
+def as_step(step: Any) -> FastZOHStep | None:
     """``step`` if it is the compiled step (it runs the divergence checks itself), else None."""
     return step if isinstance(step, FastZOHStep) else None

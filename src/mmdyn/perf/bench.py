@@ -22,7 +22,8 @@ import os
 import platform
 import statistics
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -42,13 +43,13 @@ CASES = {
 }
 
 
-def _scenario(name: str, dt: float | None = None):
+def _scenario(name: str, dt: float | None = None) -> Any:
     from ..cases.scenarios import scenario
 
     return scenario(name, dt=dt)
 
 
-def _controller(scn, model=None):
+def _controller(scn: Any, model: Any = None) -> Any:
     return scn.controller(model=model)
 
 
@@ -74,7 +75,7 @@ def bench_case(name: str, repeat: int = 3) -> dict:
     V = np.array([robot.v(q, e) for q, e in zip(Q, E)])
     A = np.zeros_like(V)
 
-    def timed(fn) -> tuple[float, float]:
+    def timed(fn: Callable[[], object]) -> tuple[float, float]:
         """(wall s, this thread's CPU s) of fn(): CPU time ignores other processes' load."""
         w0, c0 = time.perf_counter(), time.thread_time()
         fn()
