@@ -14,33 +14,15 @@ ROOT = Path(__file__).resolve().parent.parent
 SCRIPT = ROOT / "scripts" / "habits.py"
 SRC = ROOT / "src" / "mmdyn"
 
-#: Packages and modules that keep every habit.
-CHECKED = [
-    "description", "dynamics", "trajectories", "validation", "viz", "ocp", "papers",
-    "io.py", "optional.py", "overflow.py", "conventions.py", "exceptions.py", "_lazy.py", "__init__.py",
-    "__main__.py", "reduction/maps.py", "reduction/wheels.py", "reduction/casters.py", "reduction/derivatives.py",
-    "cases", "reproduce", "sweep", "cli.py", "kinematics.py", "reduction/form.py", "reduction/reduced.py",
-    "simulation", "control",
-    # perf: all but bench.py (in progress elsewhere; then "perf" joins and DOCUMENTED_ONLY goes)
-    "perf/__init__.py", "perf/cli.py", "perf/derivatives.py", "perf/observer.py", "perf/robots.py", "perf/reference.py",
-]
-#: Documented and raising mmdyn exceptions only, but not yet 90 % typed: perf's robot parameters
-#: wait for its import rewrite (a ``MobileManipulator`` under ``TYPE_CHECKING``).
-DOCUMENTED_ONLY = ["perf"]
-
-
 def _check(paths: list[Path], *extra: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, str(SCRIPT), "--check", *extra, *map(str, paths)],
                           capture_output=True, text=True, cwd=ROOT)
 
 
-def test_checked_packages_keep_the_habits():
-    res = _check([SRC / p for p in CHECKED])
-    assert res.returncode == 0, res.stdout + res.stderr
-
-
-def test_perf_is_documented_and_raises_mmdyn_exceptions():
-    res = _check([SRC / p for p in DOCUMENTED_ONLY], "--min-typed", "0")
+def test_the_whole_package_keeps_the_habits():
+    """Every module of ``src/mmdyn``: ≥ 90 % typed, every public name documented, no bare
+    built-in exception raised (``scripts/habits.py --check``)."""
+    res = _check([SRC])
     assert res.returncode == 0, res.stdout + res.stderr
 
 

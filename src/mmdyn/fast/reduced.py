@@ -43,7 +43,7 @@ __all__ = ["Compiled", "compile"]
 
 
 @kernel
-def _velocities(eta, q, ints, fl, v, a):
+def _velocities(eta: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
     """v = S₀ R_b η and a = Ṡη = S₀ Ṙ_b η."""
     o_ptr, o_rows = _offsets(ints)[4:]
     ix, iy, it = ints[Head.IX], ints[Head.IY], ints[Head.IT]
@@ -70,7 +70,8 @@ def _velocities(eta, q, ints, fl, v, a):
 
 
 @kernel
-def _project(M, hfull, ints, fl, D, h, T):
+def _project(M: np.ndarray, hfull: np.ndarray, ints: np.ndarray, fl: np.ndarray, D: np.ndarray, h: np.ndarray,
+             T: np.ndarray) -> None:
     """D₀ = S₀ᵀ M S₀ into ``D`` and h₀ = S₀ᵀ hfull into ``h``.
 
     Through ``T = S₀ᵀ M`` (m × nv scratch; rows of the symmetric M, so the inner loops run
@@ -98,7 +99,7 @@ def _project(M, hfull, ints, fl, D, h, T):
 
 
 @kernel
-def _cholesky_solve(D, rhs, L, out):
+def _cholesky_solve(D: np.ndarray, rhs: np.ndarray, L: np.ndarray, out: np.ndarray) -> bool:
     """Solve D out = rhs for symmetric positive definite D; False if D is not SPD.
 
     ``L`` holds the factor below its diagonal and the pivots' reciprocals 1/L_jj on it
@@ -132,7 +133,8 @@ def _cholesky_solve(D, rhs, L, out):
 
 
 @kernel
-def _solve_projected(tau, q, ints, fl, D, h, L, rhs, out):
+def _solve_projected(tau: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray, D: np.ndarray, h: np.ndarray,
+                     L: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> bool:
     """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``, from a projection (:func:`_project`);
     False if D₀ is not positive definite."""
     m, nu, nnz = ints[Head.M], ints[Head.NU], ints[Head.NNZ]
@@ -153,7 +155,8 @@ def _solve_projected(tau, q, ints, fl, D, h, L, rhs, out):
 
 
 @kernel
-def _eta_dot(M, hfull, tau, q, ints, fl, w, out):
+def _eta_dot(M: np.ndarray, hfull: np.ndarray, tau: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray,
+             w: np.ndarray, out: np.ndarray) -> bool:
     """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``; False if D₀ is not positive definite."""
     D, h, L, rhs, T = _solver_views(ints, w)
     _project(M, hfull, ints, fl, D, h, T)
@@ -161,7 +164,8 @@ def _eta_dot(M, hfull, tau, q, ints, fl, w, out):
 
 
 @kernel
-def _torque_projected(acc, q, ints, fl, D, h, L, rhs, tau):
+def _torque_projected(acc: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray, D: np.ndarray, h: np.ndarray,
+                      L: np.ndarray, rhs: np.ndarray, tau: np.ndarray) -> None:
     """τ = P₀⁻¹ (D₀ R_b a + h₀) from a projection (needs a square, invertible P₀: ``fl``
     holds P₀⁻¹).  Uses ``L`` and ``rhs`` as scratch; leaves D₀, h₀ as they were."""
     m, nu, nnz = ints[Head.M], ints[Head.NU], ints[Head.NNZ]
@@ -188,7 +192,8 @@ def _torque_projected(acc, q, ints, fl, D, h, L, rhs, tau):
 
 
 @kernel
-def _computed_torque(M, hfull, acc, q, ints, fl, w, tau):
+def _computed_torque(M: np.ndarray, hfull: np.ndarray, acc: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray,
+                     w: np.ndarray, tau: np.ndarray) -> None:
     """τ = P₀⁻¹ (D₀ R_b a + h₀) (needs a square, invertible P₀: ``fl`` holds P₀⁻¹)."""
     D, h, L, rhs, T = _solver_views(ints, w)
     _project(M, hfull, ints, fl, D, h, T)
@@ -200,7 +205,7 @@ UNIT_TOL = 1e-9
 
 
 @kernel
-def _inputs_ok(q, eta, tau, sizes):
+def _inputs_ok(q: np.ndarray, eta: np.ndarray, tau: np.ndarray, sizes: np.ndarray) -> bool:
     """Whether ``q``, ``η`` and ``τ`` are contiguous vectors of the sizes ``sizes[:3]``, finite,
     and every cos/sin pair of ``q`` (at ``sizes[3:]``) has unit norm within :data:`UNIT_TOL`
     (``|‖(c, s)‖ - 1| < tol``, Pinocchio's ``isNormalized``).  Shapes are checked here, not
@@ -229,13 +234,46 @@ def _inputs_ok(q, eta, tau, sizes):
 
 
 @kernel
-def _eta_dot_finite(M, hfull, tau, q, ints, fl, w, out):
+def _eta_dot_finite(M: np.ndarray, hfull: np.ndarray, tau: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray,
+                    w: np.ndarray, out: np.ndarray) -> int:
     """:func:`_eta_dot`, and whether its η̇ is finite: 0 (fine), 1 (D₀ not positive definite)
     or 2 (a non-finite entry)."""
     if not _eta_dot(M, hfull, tau, q, ints, fl, w, out):
         return 1
     for i in range(out.shape[0]):
         if not np.isfinite(out[i]):
+            return 2
+    return 0
+
+
+#: The bound below which every entry of h₀ = S₀ᵀ rnea(…) and of the gravity torques must lie
+#: for :func:`_checked_project` to vouch for C̄η = R_bᵀh₀ - (S₀R_b)ᵀg being finite without
+#: computing it: then |C̄η| ≤ 2·SAFE + 2·Σ|S₀|·SAFE/(2·Σ|S₀| + 1) < 3·SAFE, far below 1.8e308.
+SAFE = 1e300
+
+
+@kernel
+def _checked_project(q: np.ndarray, eta: np.ndarray, M: np.ndarray, hfull: np.ndarray, g: np.ndarray, ints: np.ndarray,
+                     fl: np.ndarray, D: np.ndarray, h: np.ndarray, T: np.ndarray) -> int:
+    """:func:`_project` behind the boundary checks of ``robot.reduced``, in one call: 0 (the
+    inputs pass :func:`_inputs_ok` — with the sizes appended to ``ints``, after the layout,
+    and no τ — and C̄η is finite: every |h₀| below :data:`SAFE`, the gravity torques ``g`` below
+    SAFE/(2·Σ|S₀| + 1)), 1 (the inputs are refused; nothing computed) or 2 (C̄η may not be
+    finite: the caller computes it and looks).  The projection's arithmetic is
+    :func:`_project`'s (which reads only the layout's part of ``ints``): only tests are added."""
+    o_rows = _offsets(ints)[5]
+    if not _inputs_ok(q, eta, eta[:0], ints[o_rows + ints[Head.NNZ] :]):
+        return 1
+    _project(M, hfull, ints, fl, D, h, T)
+    for j in range(h.shape[0]):
+        if not abs(h[j]) < SAFE:
+            return 2
+    s1 = 1.0
+    for k in range(ints[Head.NNZ]):
+        s1 += 2.0 * abs(fl[k])
+    gmax = SAFE / s1
+    for r in range(g.shape[0]):
+        if not abs(g[r]) < gmax:
             return 2
     return 0
 
@@ -259,9 +297,11 @@ def _unit_pairs(model: pin.Model) -> np.ndarray | None:
 _F8 = np.dtype(np.float64)
 _ND = np.ndarray
 _NO_TAU = np.zeros(0)
+_C1 = (8,)  # the strides of a C-contiguous float64 vector
 
 
-def compile(model: pin.Model, form, B: np.ndarray) -> Compiled | None:
+def compile(model: pin.Model, form: tuple[np.ndarray, tuple[int, int, int, int] | None] | None,
+            B: np.ndarray) -> Compiled | None:
     """The compiled reduced dynamics of ``model`` with actuator map ``B`` (nv × nu), or None.
 
     ``form``: ``(S0, rot)`` when the velocity map is ``S(q) = S0 R_b(θ)`` (see the module
@@ -284,7 +324,7 @@ class Compiled:
     ``layout`` (:class:`~.layout.Layout`), ``tree`` (:func:`~.layout.tree_indices`, or None).
     """
 
-    def __init__(self, model: pin.Model, S0: np.ndarray, rot, B: np.ndarray):
+    def __init__(self, model: pin.Model, S0: np.ndarray, rot: tuple[int, int, int, int] | None, B: np.ndarray) -> None:
         self.S0, self.rot = S0, rot
         self.model, self.data = model, model.createData()
         self.B = np.asarray(B, dtype=float)
@@ -309,6 +349,12 @@ class Compiled:
         if pairs is not None:
             self._sizes = np.concatenate([[model.nq, self.n_eta, self.nu], pairs]).astype(np.int64)
             self._sizes_state = np.concatenate([[model.nq, self.n_eta, 0], pairs]).astype(np.int64)
+        # the layout's ints and the state's sizes for _checked_project, or None
+        self._checked_ints = None if pairs is None else np.concatenate([self.layout.ints, self._sizes_state])
+        # the projection of terms()/reduced_terms(): its own work buffer, its views made once
+        self._terms_views = _solver_views(self.layout.ints, np.empty_like(self.layout.work))
+        self._shapes = ((model.nq,), (self.n_eta,))
+        self._gdata = model.createData()  # the gravity torques' (the memoised crba/rnea stay in self.data)
 
     # -------------------------------------------------------------- structure
     def step_layout(self) -> Layout:
@@ -336,7 +382,7 @@ class Compiled:
         return self._structure
 
     # -------------------------------------------------------------- evaluation
-    def evaluate(self, q, eta):
+    def evaluate(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(M, rnea(q, v, Ṡη), v, Ṡη)`` at ``(q, η)``, memoised for the last state."""
         key = (q.tobytes(), eta.tobytes())
         if key == self._key:
@@ -348,7 +394,7 @@ class Compiled:
         self._key = key
         return self._M, self._hfull, v, a
 
-    def rotation(self, q) -> np.ndarray | None:
+    def rotation(self, q: np.ndarray) -> np.ndarray | None:
         """R_b(θ) (n_eta × n_eta), or None when there is no world-frame base column."""
         if self.rot is None:
             return None
@@ -358,32 +404,83 @@ class Compiled:
         Rb[ix, ix], Rb[ix, iy], Rb[iy, ix], Rb[iy, iy] = c, s, -s, c
         return Rb
 
-    def terms(self, q, eta):
+    def terms(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, ...]:
         """``(M, D̄, C̄η + Ḡ, P, S, v, Ṡη)`` in the robot's coordinates (no input checks)."""
         M, hfull, v, a = self.evaluate(q, eta)
         v, a = v.copy(), a.copy()
-        D, h, _, _, T = _solver_views(self.layout.ints, np.empty_like(self.layout.work))
+        D, h, _, _, T = self._terms_views
         _project(M, hfull, self.layout.ints, self.layout.fl, D, h, T)
         D = D[:, : self.n_eta].copy()
         Rb = self.rotation(q)
         if Rb is None:
-            return M, D, h, self.P0.copy(), self.S0, v, a
+            return M, D, h.copy(), self.P0.copy(), self.S0, v, a
         return M, Rb.T @ D @ Rb, Rb.T @ h, Rb.T @ self.P0, self.S0 @ Rb, v, a
 
-    def velocities(self, q, eta):
+    def _finish(self, q: np.ndarray, D: np.ndarray, h: np.ndarray, g: np.ndarray, a: np.ndarray) -> tuple[np.ndarray,
+                ...]:
+        """``(D̄, C̄η, Ḡ, P, S, Ṡη)`` from a projection into ``D``, ``h`` and the gravity torques
+        ``g`` — :class:`mmdyn.reduction.ReducedDynamics.terms`' numpy expressions, in its order."""
+        D = D[:, : self.n_eta].copy()
+        Rb = self.rotation(q)
+        if Rb is None:
+            S = self.S0
+            G = S.T @ g
+            return D, h - G, G, self.P0.copy(), S, a.copy()
+        S = self.S0 @ Rb
+        G = S.T @ g
+        return Rb.T @ D @ Rb, Rb.T @ h - G, G, Rb.T @ self.P0, S, a.copy()
+
+    def reduced_terms(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, ...]:
+        """``(D̄, C̄η, Ḡ, P, S, Ṡη)`` at ``(q, η)``, no checks: the compiled evaluation the public
+        ``robot.reduced(q, η, coriolis_matrix=False)`` wraps (``mmdyn bench`` times the two)."""
+        M, hfull, _, a = self.evaluate(q, eta)
+        D, h, _, _, T = self._terms_views
+        _project(M, hfull, self.layout.ints, self.layout.fl, D, h, T)
+        return self._finish(q, D, h, pin.computeGeneralizedGravity(self.model, self._gdata, q), a)
+
+    def checked_reduced(self, q: Any, eta: Any) -> tuple[np.ndarray, ...] | None:
+        """:meth:`reduced_terms` for inputs that need no conversion — C-contiguous float64 vectors
+        of the right sizes, finite, ``q`` on the configuration manifold (as
+        :func:`mmdyn.dynamics.check_configuration` checks it) — when C̄η is surely finite; else
+        None, and the caller's full checks explain the problem (or find C̄η finite after all).
+
+        The boundary check of the public ``reduced``, inside the call the evaluation makes
+        anyway (:func:`_checked_project`: values, and through numba's dispatcher the arrays'
+        exact types).  Before a new evaluation Python also checks what Pinocchio and the
+        velocity kernel need to run safely (sizes, contiguity); the memoised one was made
+        from the same bytes, so it runs nothing on the inputs before the kernel looks."""
+        ints = self._checked_ints
+        if not (q.__class__ is _ND and eta.__class__ is _ND and q.dtype is _F8 and eta.dtype is _F8) or ints is None:
+            return None
+        if (q.tobytes(), eta.tobytes()) == self._key:
+            M, hfull, a = self._M, self._hfull, self._a
+        elif q.shape == self._shapes[0] and eta.shape == self._shapes[1] and q.strides == _C1 and eta.strides == _C1:
+            M, hfull, _, a = self.evaluate(q, eta)
+        else:
+            return None
+        try:
+            g = pin.computeGeneralizedGravity(self.model, self._gdata, q)
+        except Exception:  # noqa: BLE001 — a q of the memo's bytes Pinocchio cannot read (2-D): the full checks explain
+            return None
+        D, h, _, _, T = self._terms_views
+        if _checked_project(q, eta, M, hfull, g, ints, self.layout.fl, D, h, T) != 0:
+            return None
+        return self._finish(q, D, h, g, a)
+
+    def velocities(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(v, Ṡη) as new arrays."""
         v, a = np.empty(self.model.nv), np.empty(self.model.nv)
         _velocities(eta, q, self.layout.ints, self.layout.fl, v, a)
         return v, a
 
-    def eta_dot(self, q, eta, tau) -> np.ndarray:
+    def eta_dot(self, q: np.ndarray, eta: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """η̇ in the robot's η coordinates (no input checks: the hot path)."""
         M, hfull, _, _ = self.evaluate(q, eta)
         out = np.empty(self.n_eta)
         self.solve(M, hfull, tau, q, out)
         return out
 
-    def inputs_ok(self, q, eta) -> bool:
+    def inputs_ok(self, q: Any, eta: Any) -> bool:
         """Whether ``(q, η)`` need no conversion and pass the checks of
         :func:`mmdyn.dynamics.check_configuration` / ``check_vector`` (see
         :meth:`checked_eta_dot`); False means: run those checks, they explain."""
@@ -391,7 +488,7 @@ class Compiled:
             return False
         return q.dtype is _F8 and eta.dtype is _F8 and bool(_inputs_ok(q, eta, _NO_TAU, self._sizes_state))
 
-    def checked_eta_dot(self, q, eta, tau) -> np.ndarray | None:
+    def checked_eta_dot(self, q: Any, eta: Any, tau: Any) -> np.ndarray | None:
         """η̇ for inputs that need no conversion — C-contiguous float64 vectors of the right
         sizes, finite, ``q`` on the configuration manifold (as
         :func:`mmdyn.dynamics.check_configuration` checks it) — when the result is finite;
@@ -408,7 +505,7 @@ class Compiled:
             return None
         return out
 
-    def solve(self, M, hfull, tau, q, out) -> None:
+    def solve(self, M: np.ndarray, hfull: np.ndarray, tau: np.ndarray, q: np.ndarray, out: np.ndarray) -> None:
         """η̇ from an evaluation, into ``out``."""
         lay = self.layout
         if not _eta_dot(M, hfull, tau, q, lay.ints, lay.fl, lay.work, out):
@@ -419,7 +516,7 @@ class Compiled:
                 f"velocity moves no inertia; check the description's masses and inertias"
             )
 
-    def computed_torque(self, q, eta, acc) -> np.ndarray | None:
+    def computed_torque(self, q: np.ndarray, eta: np.ndarray, acc: np.ndarray) -> np.ndarray | None:
         """τ with P τ = D̄ a + C̄η + Ḡ (square, invertible P); None if P is not square."""
         if not self.square:
             return None

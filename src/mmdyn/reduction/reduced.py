@@ -149,7 +149,7 @@ class ReducedDynamics:
             q, eta = self._check(q, eta)
         model, data, red = self.model, self.data, self.reduction
         if self.fast is not None:  # the compiled twin
-            M, D, h, P, S, v, Sd_eta = self.fast.terms(q, eta)
+            M, D, h, P, S, v, Sd_eta = self.fast.terms(cast(np.ndarray, q), cast(np.ndarray, eta))
         else:  # the plain reference
             M, D, h, P, S, v, Sd_eta = plain_terms(model, data, red, self.B, cast(np.ndarray, q), cast(np.ndarray, eta))
         G = S.T @ pin.computeGeneralizedGravity(model, data, q)
