@@ -185,8 +185,12 @@ def measure_module(path: Path) -> ModuleHabits:
             out.undocumented.append((node.lineno, node.name))
         if isinstance(node, ast.ClassDef):
             for item in node.body:
-                if (isinstance(item, (ast.FunctionDef, ast.AsyncFunctionDef)) and _is_public(item.name)
-                        and ast.get_docstring(item) is None and not _is_overload_or_setter(item)):
+                if (
+                    isinstance(item, (ast.FunctionDef, ast.AsyncFunctionDef))
+                    and _is_public(item.name)
+                    and ast.get_docstring(item) is None
+                    and not _is_overload_or_setter(item)
+                ):
                     out.undocumented.append((item.lineno, f"{node.name}.{item.name}"))
     return out
 
@@ -226,8 +230,9 @@ def _line(label: str, mods: list[ModuleHabits]) -> str:
 
 def _packages(root: Path) -> list[Path]:
     """The sub-packages of ``root`` and its top-level modules (one report row each)."""
-    return sorted([p for p in root.iterdir() if p.is_dir() and (p / "__init__.py").exists()]
-                  + [p for p in root.glob("*.py")])
+    return sorted(
+        [p for p in root.iterdir() if p.is_dir() and (p / "__init__.py").exists()] + [p for p in root.glob("*.py")]
+    )
 
 
 def report(paths: list[Path], verbose: bool = False) -> str:
@@ -261,8 +266,10 @@ def check(paths: list[Path], typed_min: float = TYPED_MIN) -> list[str]:
                 findings += [f"  {m.path}:{line}: {what}" for line, what in m.untyped]
         for m in mods:
             findings += [f"{m.path}:{line}: public name without a docstring: {what}" for line, what in m.undocumented]
-            findings += [f"{m.path}:{line}: bare built-in exception: {what} (raise an mmdyn exception)"
-                         for line, what in m.bare_raises]
+            findings += [
+                f"{m.path}:{line}: bare built-in exception: {what} (raise an mmdyn exception)"
+                for line, what in m.bare_raises
+            ]
     return findings
 
 
@@ -271,8 +278,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("paths", nargs="*", type=Path, help="packages or modules (default: src/mmdyn)")
     ap.add_argument("--check", action="store_true", help="exit 1 if a path breaks a habit")
-    ap.add_argument("--min-typed", type=float, default=TYPED_MIN, metavar="F",
-                    help=f"typed share --check requires (default {TYPED_MIN})")
+    ap.add_argument(
+        "--min-typed",
+        type=float,
+        default=TYPED_MIN,
+        metavar="F",
+        help=f"typed share --check requires (default {TYPED_MIN})",
+    )
     ap.add_argument("-v", "--verbose", action="store_true", help="also one row per module of each package")
     args = ap.parse_args(argv)
     paths = args.paths or [Path(__file__).resolve().parent.parent / "src" / "mmdyn"]

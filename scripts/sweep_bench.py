@@ -15,16 +15,22 @@ if __name__ == "__main__":
     from mmdyn.sweep.bench import benchmark, format_benchmark
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("case", nargs="?", default="omni",
-                   help="omni (default), diff-circle, diff-lemniscate, diff-lissajous")
+    p.add_argument(
+        "case", nargs="?", default="omni", help="omni (default), diff-circle, diff-lemniscate, diff-lissajous"
+    )
     p.add_argument("--runs", type=int, default=24, help="timed runs per mode (default 24)")
     p.add_argument("--t-final", type=float, default=20.0, help="length of each run in s (default 20)")
     p.add_argument("--workers", default="1,2", help="LocalCluster sizes to time (default 1,2)")
     p.add_argument("--no-in-process", action="store_true", help="skip the in-process baseline")
     p.add_argument("--out", help="write the result as JSON here")
     a = p.parse_args()
-    res = benchmark(a.case, runs=a.runs, t_final=a.t_final, workers=[int(w) for w in a.workers.split(",")],
-                    in_process=not a.no_in_process)
+    res = benchmark(
+        a.case,
+        runs=a.runs,
+        t_final=a.t_final,
+        workers=[int(w) for w in a.workers.split(",")],
+        in_process=not a.no_in_process,
+    )
     print(format_benchmark(res))
     if a.out:
         io.write_json(a.out, res)

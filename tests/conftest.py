@@ -42,4 +42,3 @@ def robots(diff, omni, omni_body, tiago):
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261214)
-

@@ -55,8 +55,10 @@ CASES = {
     "tiago_pro-mecanum-body": (TIAGO_PRO, dict(base="mecanum", base_velocity="body")),
     "tiago_pro-mecanum_o": (TIAGO_PRO, dict(base="mecanum_o")),
     "omni-swedish90": ("omni", dict(base="swedish", roller_angle_deg=90.0)),
-    "omni-swedish": ("omni", dict(base="swedish", roller_angle_deg={
-        "wheel1_joint": 60.0, "wheel2_joint": -75.0, "wheel3_joint": 120.0})),
+    "omni-swedish": (
+        "omni",
+        dict(base="swedish", roller_angle_deg={"wheel1_joint": 60.0, "wheel2_joint": -75.0, "wheel3_joint": 120.0}),
+    ),
     "skid": (SKID, dict(base="skid")),
     "skid-icr": (SKID, dict(base="skid", icr_offset=0.12)),
     "skid-planar": (SKID, dict(base="planar")),
@@ -75,6 +77,7 @@ def kind(request, kinds):
 
 
 # ---------------------------------------------------------------------------- the map itself
+
 
 def test_Dbar_is_symmetric_positive_definite_and_A_S_vanishes(kind):
     for q, eta in random_states(kind, 5, seed=1):
@@ -182,10 +185,18 @@ def test_mecanum_S_is_the_textbook_inverse_kinematics(kinds):
         lx, ly = 0.244, 0.223175
         r = 0.0762
         want = {
-            "X": {"front_left": [1, -1, -(lx + ly)], "front_right": [1, 1, lx + ly],
-                  "rear_left": [1, 1, -(lx + ly)], "rear_right": [1, -1, lx + ly]},
-            "O": {"front_left": [1, 1, lx - ly], "front_right": [1, -1, -(lx - ly)],
-                  "rear_left": [1, -1, lx - ly], "rear_right": [1, 1, -(lx - ly)]},
+            "X": {
+                "front_left": [1, -1, -(lx + ly)],
+                "front_right": [1, 1, lx + ly],
+                "rear_left": [1, 1, -(lx + ly)],
+                "rear_right": [1, -1, lx + ly],
+            },
+            "O": {
+                "front_left": [1, 1, lx - ly],
+                "front_right": [1, -1, -(lx - ly)],
+                "rear_left": [1, -1, lx - ly],
+                "rear_right": [1, 1, -(lx - ly)],
+            },
         }[arr]
         for w in robot.wheels:
             assert np.allclose(w.axis, [0, 1, 0], atol=1e-12)
@@ -237,7 +248,6 @@ def test_planar_base_is_driven_by_body_frame_forces(kinds):
 # ---------------------------------------------------------------------------- dynamics
 
 
-
 ENERGY = {  # (t_end, dt): dt large enough that the RK4 error is above round-off
     "tiago_pro-mecanum": (0.2, 0.01),
     "omni-swedish": (0.5, 0.02),
@@ -282,10 +292,12 @@ def _fd(robot, q, eta, tau, f):
         return (8.0 * (fq[1] - fq[2]) - (fq[0] - fq[3])) / (12.0 * EPS_Q)
 
     Jq = np.column_stack([dq(e) for e in np.eye(model.nv)])
-    Je = np.column_stack([(f(q, eta + EPS_ETA * e, tau) - f(q, eta - EPS_ETA * e, tau)) / (2 * EPS_ETA)
-                          for e in np.eye(robot.n_eta)])
-    Jt = np.column_stack([(f(q, eta, tau + EPS_TAU * e) - f(q, eta, tau - EPS_TAU * e)) / (2 * EPS_TAU)
-                          for e in np.eye(robot.nu)])
+    Je = np.column_stack(
+        [(f(q, eta + EPS_ETA * e, tau) - f(q, eta - EPS_ETA * e, tau)) / (2 * EPS_ETA) for e in np.eye(robot.n_eta)]
+    )
+    Jt = np.column_stack(
+        [(f(q, eta, tau + EPS_TAU * e) - f(q, eta, tau - EPS_TAU * e)) / (2 * EPS_TAU) for e in np.eye(robot.nu)]
+    )
     return Jq, Je, Jt
 
 
@@ -370,8 +382,19 @@ def test_cli_base_options(capsys):
     assert main(["info", str(TIAGO_PRO), "--base", "mecanum"]) == 0
     out = capsys.readouterr().out
     assert "X arrangement" in out and "roller -45°" in out
-    assert main(["info", "omni", "--base", "swedish", "--roller-angle-deg",
-                 "wheel1_joint=60,wheel2_joint=-75,wheel3_joint=120"]) == 0
+    assert (
+        main(
+            [
+                "info",
+                "omni",
+                "--base",
+                "swedish",
+                "--roller-angle-deg",
+                "wheel1_joint=60,wheel2_joint=-75,wheel3_joint=120",
+            ]
+        )
+        == 0
+    )
     assert "roller 120°" in capsys.readouterr().out
     assert main(["info", str(SKID)]) == 2
     err = capsys.readouterr().err.strip()
@@ -382,7 +405,8 @@ def test_mmdyn_base_element_declares_the_kind(tmp_path):
     text = SKID.read_text().replace(
         '<robot name="skid_arm">',
         '<robot name="skid_arm" xmlns:mmdyn="urn:mmdyn:urdf">\n  <mmdyn:base type="skid" icr_offset="0.05" '
-        'wheels="front_left_wheel_joint front_right_wheel_joint rear_left_wheel_joint rear_right_wheel_joint"/>')
+        'wheels="front_left_wheel_joint front_right_wheel_joint rear_left_wheel_joint rear_right_wheel_joint"/>',
+    )
     path = tmp_path / "skid_declared.urdf"
     path.write_text(text)
     robot = mmdyn.load(path)
@@ -398,12 +422,23 @@ def test_mmdyn_base_element_declares_the_kind(tmp_path):
 
 # ---------------------------------------------------------------------------- bad input
 
+
 def test_four_wheels_and_no_kind_lists_the_kinds_and_the_flag():
     with pytest.raises(mmdyn.BaseDetectionError) as err:
         mmdyn.load(SKID)
     msg = str(err.value)
-    for word in ("4 wheel joints", "front_left_wheel_joint", "base=KIND", "--base KIND", "'skid'", "'mecanum'",
-                 "'omni'", "'swedish'", "'planar'", "<mmdyn:base"):
+    for word in (
+        "4 wheel joints",
+        "front_left_wheel_joint",
+        "base=KIND",
+        "--base KIND",
+        "'skid'",
+        "'mecanum'",
+        "'omni'",
+        "'swedish'",
+        "'planar'",
+        "<mmdyn:base",
+    ):
         assert word in msg, word
     with pytest.raises(mmdyn.BaseDetectionError, match="does not say which kind"):
         mmdyn.load(TIAGO_PRO)
@@ -420,8 +455,12 @@ def test_non_coaxial_differential_wheels_name_the_joints_and_the_offsets():
 
 
 def test_inconsistent_mecanum_angles_name_the_wheel_and_its_geometry():
-    angles = {"wheel_front_left_joint": -45, "wheel_front_right_joint": 45,
-              "wheel_rear_left_joint": 45, "wheel_rear_right_joint": 45}
+    angles = {
+        "wheel_front_left_joint": -45,
+        "wheel_front_right_joint": 45,
+        "wheel_rear_left_joint": 45,
+        "wheel_rear_right_joint": 45,
+    }
     with pytest.raises(mmdyn.BaseDetectionError) as err:
         mmdyn.load(TIAGO_PRO, base="mecanum", roller_angle_deg=angles)
     msg = str(err.value)
@@ -431,17 +470,22 @@ def test_inconsistent_mecanum_angles_name_the_wheel_and_its_geometry():
     with pytest.raises(mmdyn.BaseDetectionError, match="fit neither the X nor the O"):
         mmdyn.load(TIAGO_PRO, base="mecanum", roller_angle_deg=45)
     # γ and γ ± 180° are the same roller line; the O angles given with base="mecanum" are an O base
-    robot = mmdyn.load(TIAGO_PRO, base="mecanum", roller_angle_deg={k: v + 180 for k, v in angles.items()
-                                                                    if k != "wheel_rear_right_joint"}
-                       | {"wheel_rear_right_joint": 135})
+    robot = mmdyn.load(
+        TIAGO_PRO,
+        base="mecanum",
+        roller_angle_deg={k: v + 180 for k, v in angles.items() if k != "wheel_rear_right_joint"}
+        | {"wheel_rear_right_joint": 135},
+    )
     assert robot.base_map.arrangement == "X"
     # a square O base cannot turn: a rank error that shows the geometry and the fix
     omni = mmdyn.load("omni")
     wheels = list(omni.wheels)
     from mmdyn.reduction.wheels import Wheel
 
-    square = [Wheel(f"w{i}", wheels[0].v_index, np.array([sx * 0.2, sy * 0.2, 0.05]), np.array([0, 1.0, 0]), 0.05)
-              for i, (sx, sy) in enumerate([(1, 1), (1, -1), (-1, 1), (-1, -1)])]
+    square = [
+        Wheel(f"w{i}", wheels[0].v_index, np.array([sx * 0.2, sy * 0.2, 0.05]), np.array([0, 1.0, 0]), 0.05)
+        for i, (sx, sy) in enumerate([(1, 1), (1, -1), (-1, 1), (-1, -1)])
+    ]
     from mmdyn.reduction import mecanum_roller_angles
 
     with pytest.raises(mmdyn.BaseDetectionError, match=r"rank < 3.*w0 at \[0.2, 0.2\] m, γ = 45°.*O arrangement"):
@@ -452,8 +496,16 @@ def test_inconsistent_mecanum_angles_name_the_wheel_and_its_geometry():
 
 def test_a_wheel_joint_that_does_not_exist_is_named():
     with pytest.raises(mmdyn.JointNotFoundError) as err:
-        mmdyn.load(SKID, base="skid", wheel_joints=["front_left_wheel_joint", "front_right_wheel_joint",
-                                                      "rear_left_wheel_joint", "rear_rigth_wheel_joint"])
+        mmdyn.load(
+            SKID,
+            base="skid",
+            wheel_joints=[
+                "front_left_wheel_joint",
+                "front_right_wheel_joint",
+                "rear_left_wheel_joint",
+                "rear_rigth_wheel_joint",
+            ],
+        )
     msg = str(err.value)
     assert "no wheel joint named 'rear_rigth_wheel_joint'" in msg and "Did you mean 'rear_right_wheel_joint'" in msg
 
@@ -461,17 +513,22 @@ def test_a_wheel_joint_that_does_not_exist_is_named():
 def test_wheels_that_do_not_fit_the_kind():
     # skid: an odd number of wheels; wheels of one side that would not turn together
     with pytest.raises(mmdyn.BaseDetectionError, match="even number ≥ 4 of wheels"):
-        mmdyn.load(SKID, base="skid", wheel_joints=["front_left_wheel_joint", "front_right_wheel_joint",
-                                                      "rear_left_wheel_joint"])
+        mmdyn.load(
+            SKID,
+            base="skid",
+            wheel_joints=["front_left_wheel_joint", "front_right_wheel_joint", "rear_left_wheel_joint"],
+        )
     text = SKID.read_text().replace('xyz="-0.256 0.2854 0.1651"', 'xyz="-0.256 0.3 0.1651"')
     import tempfile
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "skew.urdf"
         path.write_text(text)
-        with pytest.raises(mmdyn.BaseDetectionError,
-                           match="'front_left_wheel_joint' and 'rear_left_wheel_joint' are on one side but would not "
-                                 "turn together: lateral offsets 0.28175 m and 0.29635 m"):
+        with pytest.raises(
+            mmdyn.BaseDetectionError,
+            match="'front_left_wheel_joint' and 'rear_left_wheel_joint' are on one side but would not "
+            "turn together: lateral offsets 0.28175 m and 0.29635 m",
+        ):
             mmdyn.load(path, base="skid")
     with pytest.raises(mmdyn.BaseDetectionError, match="within the wheelbase, \\[-0.256, 0.256\\] m"):
         mmdyn.load(SKID, base="skid", icr_offset=0.3)
@@ -490,8 +547,7 @@ def test_wheels_that_do_not_fit_the_kind():
     with pytest.raises(mmdyn.BaseDetectionError, match="base='planar' has no wheels"):
         mmdyn.load(SKID, base="planar", wheel_joints=["front_left_wheel_joint"])
     with pytest.raises(mmdyn.BaseDetectionError, match="parallel wheel axles: wheel 'wheel2_joint'"):
-        mmdyn.load("omni", base="skid", wheel_joints=["wheel1_joint", "wheel2_joint", "wheel3_joint",
-                                                      "wheel1_joint"])
+        mmdyn.load("omni", base="skid", wheel_joints=["wheel1_joint", "wheel2_joint", "wheel3_joint", "wheel1_joint"])
 
 
 def test_erd_pr2_loads_as_a_planar_base():
@@ -511,8 +567,12 @@ def test_erd_pr2_loads_as_a_planar_base():
 
 def test_wheels_left_out_of_the_base_are_warned_about():
     """The issue's Husky case: two of four wheels named — the other two would silently be free joints."""
-    with pytest.warns(mmdyn.MmdynWarning, match=r"joints \['rear_left_wheel_joint', 'rear_right_wheel_joint'\] look "
-                                                r"like wheels .*base='skid'"):
-        robot = mmdyn.load(SKID, base="differential",
-                           wheel_joints=["front_left_wheel_joint", "front_right_wheel_joint"])
+    with pytest.warns(
+        mmdyn.MmdynWarning,
+        match=r"joints \['rear_left_wheel_joint', 'rear_right_wheel_joint'\] look "
+        r"like wheels .*base='skid'",
+    ):
+        robot = mmdyn.load(
+            SKID, base="differential", wheel_joints=["front_left_wheel_joint", "front_right_wheel_joint"]
+        )
     assert robot.unused_wheel_like == ("rear_left_wheel_joint", "rear_right_wheel_joint")

@@ -7,9 +7,21 @@ from mmdyn.perf.observer import format_observer
 
 
 def test_observer_line_reports_the_measurement():
-    res = {"steps": 1500, "step_s": 4e-4, "rate_hz": 30.0, "null_wall_s": [0.61, 0.6], "meshcat_wall_s": [0.64, 0.65],
-           "slowdown": 0.64 / 0.6 - 1, "observer_stats": {"overhead_fraction": 0.061, "update_time_s": 0.04,
-                                                           "draw_time_s": 0.0385, "updates": 1500, "draws": 12}}
+    res = {
+        "steps": 1500,
+        "step_s": 4e-4,
+        "rate_hz": 30.0,
+        "null_wall_s": [0.61, 0.6],
+        "meshcat_wall_s": [0.64, 0.65],
+        "slowdown": 0.64 / 0.6 - 1,
+        "observer_stats": {
+            "overhead_fraction": 0.061,
+            "update_time_s": 0.04,
+            "draw_time_s": 0.0385,
+            "updates": 1500,
+            "draws": 12,
+        },
+    }
     line = format_observer(res)
     assert line.startswith("live observer (meshcat, 30 Hz): 6.7 % slowdown of a 1500 × 400 µs loop (best of 2)")
     assert "overhead 6.1 % of the wall time, 1.0 µs bookkeeping per update, 12 draws" in line

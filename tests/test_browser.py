@@ -53,10 +53,19 @@ MAX_ORANGE_EMPTY = 50  # measured: 0 with the robot hidden
 MIN_TRACE = 20  # yellow pixels of the 1-px end-effector trace; measured 53-68 (0 before it starts)
 
 CHROMIUM_FLAGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--no-first-run", "--disable-quic", "--no-default-browser-check", "--disable-extensions",
-    "--hide-scrollbars", "--mute-audio",
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--enable-unsafe-swiftshader",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-quic",
+    "--no-default-browser-check",
+    "--disable-extensions",
+    "--hide-scrollbars",
+    "--mute-audio",
 ]
 
 
@@ -84,9 +93,18 @@ class Chromium:
         self.log_path = workdir / "chromium.log"
         self._log = open(self.log_path, "wb")
         self.proc = subprocess.Popen(
-            [exe, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", "--remote-debugging-port=0",
-             f"--window-size={size[0]},{size[1]}", "about:blank"],
-            stdin=subprocess.DEVNULL, stdout=self._log, stderr=self._log, start_new_session=True,
+            [
+                exe,
+                *CHROMIUM_FLAGS,
+                f"--user-data-dir={profile}",
+                "--remote-debugging-port=0",
+                f"--window-size={size[0]},{size[1]}",
+                "about:blank",
+            ],
+            stdin=subprocess.DEVNULL,
+            stdout=self._log,
+            stderr=self._log,
+            start_new_session=True,
         )
         self.loop = None
         self.ws = None
@@ -114,8 +132,9 @@ class Chromium:
 
             self.ws = self.loop.run_until_complete(asyncio.wait_for(connect(pages[0]["webSocketDebuggerUrl"]), 30))
             self._id = 0
-            self.call("Emulation.setDeviceMetricsOverride", width=size[0], height=size[1],
-                      deviceScaleFactor=1, mobile=False)
+            self.call(
+                "Emulation.setDeviceMetricsOverride", width=size[0], height=size[1], deviceScaleFactor=1, mobile=False
+            )
         except BaseException:
             self.close()
             raise
@@ -159,8 +178,11 @@ class Chromium:
 
     def goto(self, url: str, timeout: float = 60.0) -> None:
         self.call("Page.navigate", url=url)
-        self.wait_for("document.readyState === 'complete' && typeof viewer !== 'undefined'", timeout,
-                      what=f"the meshcat viewer of {url}")
+        self.wait_for(
+            "document.readyState === 'complete' && typeof viewer !== 'undefined'",
+            timeout,
+            what=f"the meshcat viewer of {url}",
+        )
 
     def screenshot(self):
         # two animation frames first, so that the latest scene change is rendered
@@ -171,7 +193,7 @@ class Chromium:
     def set_robot_visible(self, visible: bool) -> None:
         self.evaluate(
             'viewer.scene_tree.find(["meshcat", "mmdyn", "robot"]).object.visible = '
-            f'{"true" if visible else "false"}; viewer.set_dirty(); true'
+            f"{'true' if visible else 'false'}; viewer.set_dirty(); true"
         )
 
     def close(self) -> None:
@@ -260,8 +282,7 @@ def robot_detection(img, reference, box) -> dict:
     x0, y0, x1, y1 = box
     inside = int(mask[y0:y1, x0:x1].sum())
     total = int(mask.sum())
-    return {"changed": total, "inside": inside, "fraction_inside": inside / total if total else 0.0,
-            "box": box}
+    return {"changed": total, "inside": inside, "fraction_inside": inside / total if total else 0.0, "box": box}
 
 
 def robot_drawn(det: dict) -> bool:
@@ -350,8 +371,14 @@ def _trajectory(robot, n=121, duration=2.0):
     qs = []
     for t in ts:
         s = t / duration
-        qs.append(robot.configuration(x0 + 0.6 * s * np.cos(th0), y0 + 0.6 * s * np.sin(th0), th0 + 0.4 * s,
-                                      joints=[phi1 - 0.5 * s, phi2 + 0.3 * s]))
+        qs.append(
+            robot.configuration(
+                x0 + 0.6 * s * np.cos(th0),
+                y0 + 0.6 * s * np.sin(th0),
+                th0 + 0.4 * s,
+                joints=[phi1 - 0.5 * s, phi2 + 0.3 * s],
+            )
+        )
     return ts, np.array(qs)
 
 
@@ -400,7 +427,10 @@ def test_view_command_serves_the_robot(browser, artifacts, diff):
     """`mmdyn view diff` in a subprocess: its URL shows the robot at the start pose."""
     proc = subprocess.Popen(
         [sys.executable, "-m", "mmdyn", "view", "diff", "--seconds", "120"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
     )
     try:
         url = _readline(proc.stdout, 60).strip()
@@ -427,8 +457,10 @@ def test_view_command_serves_the_robot(browser, artifacts, diff):
 def test_live_stream_draws_robot_paths_and_trace(browser, artifacts, diff):
     ts, qs = _trajectory(diff, n=241, duration=2.0)
     ee = np.array([diff.frame_placement(q, "end_effector").translation for q in qs])
-    paths = {"base_desired": np.column_stack([qs[:, 0], qs[:, 1] + 0.05, np.zeros(len(qs))]),
-             "ee_desired": ee + [0.0, 0.0, 0.05]}
+    paths = {
+        "base_desired": np.column_stack([qs[:, 0], qs[:, 1] + 0.05, np.zeros(len(qs))]),
+        "ee_desired": ee + [0.0, 0.0, 0.05],
+    }
     obs = MeshcatObserver(diff, rate_hz=30.0)
     try:
         browser.goto(obs.url)

@@ -18,7 +18,11 @@ def test_info_json(capsys):
     assert info["total_mass_kg"] == pytest.approx(11.324)
     assert info["independent_coordinates"] == ["x", "y", "theta", "phi1_joint", "phi2_joint"]
     assert [a["joint"] for a in info["actuators"]] == [
-        "wheel_right_joint", "wheel_left_joint", "phi1_joint", "phi2_joint"]
+        "wheel_right_joint",
+        "wheel_left_joint",
+        "phi1_joint",
+        "phi2_joint",
+    ]
     assert {j["name"] for j in info["joints"]} >= {"wheel_left_joint", "phi2_joint"}
 
 
@@ -37,8 +41,9 @@ def test_info_unknown_robot_exits_2(capsys):
 
 
 def test_python_dash_m():
-    out = subprocess.run([sys.executable, "-m", "mmdyn", "info", "diff", "--json"],
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-m", "mmdyn", "info", "diff", "--json"], capture_output=True, text=True, check=True
+    ).stdout
     assert json.loads(out)["name"] == "diff"
 
 

@@ -122,8 +122,12 @@ def test_diff_closed_loop_19(diff, circle_ctl):
         ref = circle_ctl.reference(t)
         k, kp = circle_ctl.gains.k, circle_ctl.gains.kp
         er, e_phi = err["e_r"], err["e_phi"]
-        u = [k[0] * er[0], k[1] * ref.eta[0] * np.sinc(er[2] / np.pi) * er[1] + k[2] * er[2], k[3] * e_phi[0],
-             k[4] * e_phi[1]]
+        u = [
+            k[0] * er[0],
+            k[1] * ref.eta[0] * np.sinc(er[2] / np.pi) * er[1] + k[2] * er[2],
+            k[3] * e_phi[0],
+            k[4] * e_phi[1],
+        ]
         assert np.abs((ref.eta_dot - etadot) + kp * err["e_eta"] + u).max() < 1e-8  # (19)
 
 
@@ -194,8 +198,9 @@ def test_diff_scalar_acceleration_matches_the_vectorised_errors():
         ref = scn.reference(t)
         err = leader_follower_errors(scn.robot.coordinates(q), eta, ref)
         k, er, ep = ctl.gains.k, err["e_r"], err["e_phi"]
-        u = np.array([k[0] * er[0], k[1] * ref.eta[0] * _sinc(er[2]) * er[1] + k[2] * er[2],
-                      k[3] * ep[0], k[4] * ep[1]])
+        u = np.array(
+            [k[0] * er[0], k[1] * ref.eta[0] * _sinc(er[2]) * er[1] + k[2] * er[2], k[3] * ep[0], k[4] * ep[1]]
+        )
         expected = ref.eta_dot + ctl.gains.kp * err["e_eta"] + u
         np.testing.assert_allclose(ctl.acceleration(t, q, eta), expected, rtol=1e-12, atol=1e-9)
 

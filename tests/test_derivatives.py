@@ -54,10 +54,12 @@ def _fd_forward(robot, q, eta, tau, dynamics=None):
         return (8.0 * (fq[1] - fq[2]) - (fq[0] - fq[3])) / (12.0 * EPS_Q)
 
     Jq = np.column_stack([dq(e) for e in np.eye(model.nv)])
-    Je = np.column_stack([col(f(q, eta + EPS_ETA * e, tau), f(q, eta - EPS_ETA * e, tau), EPS_ETA)
-                          for e in np.eye(robot.n_eta)])
-    Jt = np.column_stack([col(f(q, eta, tau + EPS_TAU * e), f(q, eta, tau - EPS_TAU * e), EPS_TAU)
-                          for e in np.eye(robot.nu)])
+    Je = np.column_stack(
+        [col(f(q, eta + EPS_ETA * e, tau), f(q, eta - EPS_ETA * e, tau), EPS_ETA) for e in np.eye(robot.n_eta)]
+    )
+    Jt = np.column_stack(
+        [col(f(q, eta, tau + EPS_TAU * e), f(q, eta, tau - EPS_TAU * e), EPS_TAU) for e in np.eye(robot.nu)]
+    )
     return Jq, Je, Jt
 
 
@@ -192,8 +194,9 @@ def test_chain_rule_through_q_dependent_constraints(omni):
         r = pin.rnea(omni.model, omni.model.createData(), q, v, a) - omni.B @ tau
         dS = deriv.S_derivatives(q, eta)[0]
         assert dS  # S depends on q₁
-        Dinv_term = np.linalg.solve(S.T @ mass_matrix(omni.model, omni.model.createData(), q) @ S,
-                                    np.column_stack([dS[j].T @ r for j in dS]))
+        Dinv_term = np.linalg.solve(
+            S.T @ mass_matrix(omni.model, omni.model.createData(), q) @ S, np.column_stack([dS[j].T @ r for j in dS])
+        )
         term = max(term, np.abs(Dinv_term).max() / max(1.0, np.abs(d.dq).max()))
     assert worst <= TOL, worst
     assert term > 1e3 * TOL, term
@@ -231,8 +234,9 @@ def test_derivatives_bad_input(diff):
 
 def _fd_step(step, s, tau, eps_s=1e-5, eps_tau=1e-4):
     Js = np.column_stack([(step(s + eps_s * e, tau) - step(s - eps_s * e, tau)) / (2 * eps_s) for e in np.eye(s.size)])
-    Jt = np.column_stack([(step(s, tau + eps_tau * e) - step(s, tau - eps_tau * e)) / (2 * eps_tau)
-                          for e in np.eye(tau.size)])
+    Jt = np.column_stack(
+        [(step(s, tau + eps_tau * e) - step(s, tau - eps_tau * e)) / (2 * eps_tau) for e in np.eye(tau.size)]
+    )
     return Js, Jt
 
 
@@ -300,8 +304,10 @@ def test_dS_eta_dq_equals_manifold_fd(robots, name):
         q, eta = robot.random_state(rng)
         h = 1e-6
         fd = np.column_stack(
-            [(robot.S(robot.integrate(q, h * e)) @ eta - robot.S(robot.integrate(q, -h * e)) @ eta) / (2 * h)
-             for e in np.eye(robot.nv)]
+            [
+                (robot.S(robot.integrate(q, h * e)) @ eta - robot.S(robot.integrate(q, -h * e)) @ eta) / (2 * h)
+                for e in np.eye(robot.nv)
+            ]
         )
         a, b = closed.dS_eta_dq(q, eta), generic.dS_eta_dq(q, eta)
         assert _rel(a, fd) <= TOL and _rel(b, a) <= 1e-12

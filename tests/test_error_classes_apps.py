@@ -21,8 +21,11 @@ def test_a_case_without_a_method_says_which(tmp_path):
     class Half(Case):
         name = "half"
 
-    with pytest.raises(UnsupportedOperationError, match=r"case 'half' \(Half\) does not define metrics\(\); a Case "
-                                                        r"subclass must override it") as err:
+    with pytest.raises(
+        UnsupportedOperationError,
+        match=r"case 'half' \(Half\) does not define metrics\(\); a Case "
+        r"subclass must override it",
+    ) as err:
         Half().metrics(None, None)
     assert isinstance(err.value, NotImplementedError)
 
@@ -34,8 +37,11 @@ def test_table_cells_and_rows(tmp_path):
         parse_value("diverged", "yes")
     assert isinstance(err.value, ValueError) and isinstance(err.value, SweepError)
     with ResultsTable.create(tmp_path / "t.csv", ["point", "key", "status"]) as t:
-        with pytest.raises(TableRowError, match=r"row has columns the table does not: \['band'\]; the table's "
-                                                r"columns are fixed when it is created") as err:
+        with pytest.raises(
+            TableRowError,
+            match=r"row has columns the table does not: \['band'\]; the table's "
+            r"columns are fixed when it is created",
+        ) as err:
             t.append({"point": 0, "key": "k", "status": "ok", "band": 1.0})
         assert isinstance(err.value, ValueError)
         t.append({"point": 0, "key": "k", "status": "ok"})

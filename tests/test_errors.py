@@ -38,12 +38,15 @@ def test_wheels_that_cannot_be_found_ask_for_their_names(tmp_path):
     with pytest.warns(mmdyn.MmdynWarning, match="link1: triangle inequality"):
         robot = mmdyn.load(path)
     assert set(robot.wheel_joints) == {"roller_right_joint", "roller_left_joint"}
-    text3 = text.replace("</robot>", textwrap.dedent("""
+    text3 = text.replace(
+        "</robot>",
+        textwrap.dedent("""
         <joint name="extra_joint" type="continuous"><parent link="chassis"/><child link="extra"/>
           <origin xyz="0.1 0 0" rpy="-1.5707963267948966 0 0"/><axis xyz="0 0 1"/></joint>
         <joint name="extra2_joint" type="continuous"><parent link="chassis"/><child link="extra2"/>
           <origin xyz="-0.1 0 0" rpy="-1.5707963267948966 0 0"/><axis xyz="0 0 1"/></joint>
-        <link name="extra"/><link name="extra2"/></robot>"""))
+        <link name="extra"/><link name="extra2"/></robot>"""),
+    )
     path.write_text(text3)
     with pytest.raises(mmdyn.BaseDetectionError, match="wheel_joints="), pytest.warns(mmdyn.MmdynWarning):
         mmdyn.load(path)
@@ -99,15 +102,19 @@ def test_malformed_urdf_says_which_file_and_what(tmp_path):
     with pytest.raises(mmdyn.DescriptionError, match=r"broken.urdf: not well-formed XML: mismatched tag: line 2"):
         mmdyn.load(bad_xml)
     no_limits = tmp_path / "nolimits.urdf"
-    no_limits.write_text(textwrap.dedent("""\
+    no_limits.write_text(
+        textwrap.dedent("""\
         <robot name="x"><link name="a"/><link name="b"/>
-          <joint name="j" type="revolute"><parent link="a"/><child link="b"/></joint></robot>"""))
+          <joint name="j" type="revolute"><parent link="a"/><child link="b"/></joint></robot>""")
+    )
     with pytest.raises(mmdyn.DescriptionError, match=r"nolimits.urdf: Pinocchio cannot build.*does not specify limits"):
         mmdyn.load(no_limits)
     dangling = tmp_path / "dangling.urdf"
-    dangling.write_text(textwrap.dedent("""\
+    dangling.write_text(
+        textwrap.dedent("""\
         <robot name="x"><link name="a"/>
-          <joint name="j" type="fixed"><parent link="a"/><child link="nowhere"/></joint></robot>"""))
+          <joint name="j" type="fixed"><parent link="a"/><child link="nowhere"/></joint></robot>""")
+    )
     with pytest.raises(mmdyn.DescriptionError, match=r"dangling.urdf: joint 'j' names child link 'nowhere'"):
         mmdyn.load(dangling)
 
@@ -118,8 +125,10 @@ def test_malformed_xacro_says_which_file_and_what(tmp_path):
     with pytest.raises(mmdyn.DescriptionError, match=r"bad.urdf.xacro: xacro could not expand the file.*nope"):
         mmdyn.load(bad)
     find = tmp_path / "find.xacro"
-    find.write_text('<robot name="x" xmlns:xacro="http://www.ros.org/wiki/xacro">'
-                    '<xacro:include filename="$(find my_pkg)/a.xacro"/></robot>')
+    find.write_text(
+        '<robot name="x" xmlns:xacro="http://www.ros.org/wiki/xacro">'
+        '<xacro:include filename="$(find my_pkg)/a.xacro"/></robot>'
+    )
     with pytest.raises(mmdyn.DescriptionError, match=r"\$\(find pkg\) needs ROS"):
         mmdyn.load(find)
     with pytest.raises(mmdyn.UnknownRobotError):
@@ -146,7 +155,14 @@ def test_bad_base_options():
 
 
 def test_all_errors_are_mmdyn_errors():
-    for exc in (mmdyn.UnknownRobotError, mmdyn.DescriptionError, mmdyn.ParameterError,
-                mmdyn.NonPhysicalInertiaError, mmdyn.JointNotFoundError, mmdyn.BaseDetectionError,
-                mmdyn.DimensionError, mmdyn.InvalidStateError):
+    for exc in (
+        mmdyn.UnknownRobotError,
+        mmdyn.DescriptionError,
+        mmdyn.ParameterError,
+        mmdyn.NonPhysicalInertiaError,
+        mmdyn.JointNotFoundError,
+        mmdyn.BaseDetectionError,
+        mmdyn.DimensionError,
+        mmdyn.InvalidStateError,
+    ):
         assert issubclass(exc, mmdyn.MmdynError)

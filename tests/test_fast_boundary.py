@@ -82,8 +82,9 @@ def test_the_boundary_check_sees_a_breach(tmp_path):
 
     pkg = tmp_path / "mmdyn"
     shutil.copytree(SRC, pkg, ignore=shutil.ignore_patterns("__pycache__", "*.nb?"))
-    (pkg / "control" / "leak.py").write_text("from ..fast.reduced import _project\n\n"
-                                             "from ..fast import kernel\n\n\n@kernel\ndef law(x):\n    return x\n")
+    (pkg / "control" / "leak.py").write_text(
+        "from ..fast.reduced import _project\n\nfrom ..fast import kernel\n\n\n@kernel\ndef law(x):\n    return x\n"
+    )
     (pkg / "fast" / "up.py").write_text("from ..reduction import maps\n")
     found = violations(pkg)
     assert "control/leak.py imports private _project from mmdyn.fast.reduced" in found

@@ -66,8 +66,10 @@ def test_the_one_call_check_of_reduced_refuses_what_the_full_checks_refuse():
                 fast.evaluate(np.ascontiguousarray(qq, dtype=float).ravel(), np.ascontiguousarray(ee, float).ravel())
             assert fast.checked_reduced(qq, ee) is None, (qq, ee)
             if error is None:  # converted by the full path: the same numbers
-                _same(robot.reduced(qq, ee, coriolis_matrix=False),
-                      robot.dynamics.terms(np.array(qq), np.array(ee, float), coriolis_matrix=False))
+                _same(
+                    robot.reduced(qq, ee, coriolis_matrix=False),
+                    robot.dynamics.terms(np.array(qq), np.array(ee, float), coriolis_matrix=False),
+                )
             else:
                 with pytest.raises(error):
                     robot.reduced(qq, ee, coriolis_matrix=False)

@@ -35,8 +35,10 @@ def _load(name: str):
     where = {
         "tiago": ("tiago", {}),
         "tiago_pro": (lambda: _erd("tiago_pro_description", "robots/tiago_pro.urdf"), {"base": "mecanum"}),
-        "tiago_pro_body": (lambda: _erd("tiago_pro_description", "robots/tiago_pro.urdf"),
-                           {"base": "mecanum", "base_velocity": "body"}),
+        "tiago_pro_body": (
+            lambda: _erd("tiago_pro_description", "robots/tiago_pro.urdf"),
+            {"base": "mecanum", "base_velocity": "body"},
+        ),
         "skid": (SKID, {"base": "skid"}),
         "diff": ("diff", {}),
         "omni": ("omni", {}),
@@ -89,16 +91,18 @@ def test_the_papers_gains_on_the_generic_kernels_give_the_papers_kernels():
     diff = robot_named("diff")
     gains = DiffGains.paper("circle")
     dref = diff_paper_reference("circle", ArmGeometry.from_robot(diff))
-    lf = ArmLeaderFollower(diff, dref, base_kp=gains.kp[:2], base_k=gains.k[:3], arm_kp=gains.k[3:],
-                           arm_kd=gains.kp[2:])
+    lf = ArmLeaderFollower(
+        diff, dref, base_kp=gains.kp[:2], base_k=gains.k[:3], arm_kp=gains.k[3:], arm_kd=gains.kp[2:]
+    )
     dl = DiffLeaderFollower(diff, dref, gains)
     rng = np.random.default_rng(7)
     for robot, a, b in ((omni, g, p), (diff, lf, dl)):
         for _ in range(5):
             q, eta = robot.random_state(rng)
             t = float(rng.uniform(0, 10))
-            np.testing.assert_allclose(Controller.acceleration(a, t, q, eta), b.acceleration(t, q, eta),
-                                       rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(
+                Controller.acceleration(a, t, q, eta), b.acceleration(t, q, eta), rtol=1e-12, atol=1e-12
+            )
 
 
 @pytest.mark.parametrize("name", ["tiago", "tiago_pro", "skid"])

@@ -14,9 +14,11 @@ ROOT = Path(__file__).resolve().parent.parent
 SCRIPT = ROOT / "scripts" / "habits.py"
 SRC = ROOT / "src" / "mmdyn"
 
+
 def _check(paths: list[Path], *extra: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, str(SCRIPT), "--check", *extra, *map(str, paths)],
-                          capture_output=True, text=True, cwd=ROOT)
+    return subprocess.run(
+        [sys.executable, str(SCRIPT), "--check", *extra, *map(str, paths)], capture_output=True, text=True, cwd=ROOT
+    )
 
 
 def test_the_whole_package_keeps_the_habits():
@@ -31,10 +33,13 @@ BARE_IGNORE = re.compile(r"#\s*type:\s*ignore(?!\[)")
 
 
 def test_no_type_ignore_without_an_error_code():
-    found = [f"{path.relative_to(ROOT)}:{i}: {line.strip()}"
-             for folder in (SRC, ROOT / "scripts", ROOT / "tests") for path in sorted(folder.rglob("*.py"))
-             for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1)
-             if BARE_IGNORE.search(line)]
+    found = [
+        f"{path.relative_to(ROOT)}:{i}: {line.strip()}"
+        for folder in (SRC, ROOT / "scripts", ROOT / "tests")
+        for path in sorted(folder.rglob("*.py"))
+        for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1)
+        if BARE_IGNORE.search(line)
+    ]
     assert not found, "each mypy ignore comment must name its error code:\n" + "\n".join(found)
     ignore = "# type" + ": ignore"  # not spelled out, or this file would be a finding
     assert BARE_IGNORE.search(f"x = f()  {ignore}") and BARE_IGNORE.search(f"x = f()  {ignore}  # why")
@@ -43,7 +48,8 @@ def test_no_type_ignore_without_an_error_code():
 
 def test_the_check_finds_each_broken_habit(tmp_path):
     bad = tmp_path / "bad.py"
-    bad.write_text(textwrap.dedent('''
+    bad.write_text(
+        textwrap.dedent('''
         """A module that breaks every habit."""
 
         __all__ = ["public"]
@@ -63,7 +69,8 @@ def test_the_check_finds_each_broken_habit(tmp_path):
         def allowed() -> None:
             """Documented, typed, and its built-in raise is allowed with a reason."""
             raise NameError("eval's contract")  # habits: allow (eval's contract)
-    '''))
+    ''')
+    )
     res = _check([bad])
     assert res.returncode == 1
     out = res.stdout

@@ -108,6 +108,7 @@ def test_os_error_is_one_line_naming_the_path(capsys, monkeypatch):
 
     monkeypatch.setattr(cli, "cmd_robots", denied)
     line = _fails(capsys, ["robots"], "/data/results/report.md", "Permission denied", "permissions")
+
     def full(args):
         raise OSError(28, "No space left on device", "/data/x.npz")
 
@@ -201,8 +202,12 @@ def test_second_writer_fails_fast_naming_the_first(tmp_path, capsys):
         """)], stdout=subprocess.PIPE, text=True, env=dict(os.environ))  # fmt: skip
     try:
         assert holder.stdout.readline().strip() == "locked"
-        for argv in (["reproduce", "omni", "--quick"], ["validate", "diff", "--samples", "1"],
-                     ["sweep", "omni", *OMNI, "--in-process"], ["tune", "omni", *OMNI, "--in-process"]):
+        for argv in (
+            ["reproduce", "omni", "--quick"],
+            ["validate", "diff", "--samples", "1"],
+            ["sweep", "omni", *OMNI, "--in-process"],
+            ["tune", "omni", *OMNI, "--in-process"],
+        ):
             _fails(capsys, [*argv, "--out", str(out)], str(out), f"pid {holder.pid}", "another mmdyn process")
     finally:
         holder.kill()
@@ -211,12 +216,19 @@ def test_second_writer_fails_fast_naming_the_first(tmp_path, capsys):
 
 
 # ----------------------------------------------------------------------------- network
-@pytest.mark.parametrize("address", ["http://10.0.0.5:8787", "https://dask.example.org/status", "10.0.0.5",
-                                     "tcp://", "localhost:99999", "ftp://h:1"])
+@pytest.mark.parametrize(
+    "address",
+    ["http://10.0.0.5:8787", "https://dask.example.org/status", "10.0.0.5", "tcp://", "localhost:99999", "ftp://h:1"],
+)
 def test_scheduler_bad_forms(tmp_path, capsys, address):
     out = tmp_path / "x"
-    line = _fails(capsys, ["sweep", "omni", "--scheduler", address, "--out", str(out)], "--scheduler",
-                  "tcp://HOST:PORT", "HOST:PORT")
+    line = _fails(
+        capsys,
+        ["sweep", "omni", "--scheduler", address, "--out", str(out)],
+        "--scheduler",
+        "tcp://HOST:PORT",
+        "HOST:PORT",
+    )
     assert address in line
     assert not out.exists()  # refused before any work
     with pytest.raises(AddressError):
@@ -300,8 +312,12 @@ def test_view_host_that_cannot_be_bound(capsys, host):
 def test_huge_grid_refused_before_allocating(tmp_path, capsys):
     tracemalloc.start()
     try:
-        _fails(capsys, ["sweep", "omni", "--grid", "kp=1:4:100000000", "--out", str(tmp_path / "x")],
-               "100,000,000 runs", "--max-runs")
+        _fails(
+            capsys,
+            ["sweep", "omni", "--grid", "kp=1:4:100000000", "--out", str(tmp_path / "x")],
+            "100,000,000 runs",
+            "--max-runs",
+        )
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
@@ -330,8 +346,25 @@ def test_cap_in_the_api_and_raised_by_max_runs():
 # ----------------------------------------------------------------------------- honest tuning
 def test_tune_infeasible_in_bounds_is_not_tuned(tmp_path, capsys):
     out = tmp_path / "t"
-    argv = ["tune", "omni", *OMNI, "--bounds", "kp=50:100", "--bounds", "kd=50:100", "--popsize", "2", "--maxiter",
-            "0", "--no-verify", "--no-plots", "--in-process", "--no-progress", "--out", str(out)]
+    argv = [
+        "tune",
+        "omni",
+        *OMNI,
+        "--bounds",
+        "kp=50:100",
+        "--bounds",
+        "kd=50:100",
+        "--popsize",
+        "2",
+        "--maxiter",
+        "0",
+        "--no-verify",
+        "--no-plots",
+        "--in-process",
+        "--no-progress",
+        "--out",
+        str(out),
+    ]
     assert main(argv) == 1
     cap = capsys.readouterr()
     assert "Traceback" not in cap.err and "infeasible" in cap.err and "over the limit 3 N·m" in cap.err

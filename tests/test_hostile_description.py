@@ -111,12 +111,15 @@ def test_memory_bomb_within_the_caps_hits_the_memory_bound(tmp_path):
 
 
 # ----------------------------------------------------------------------------- xacro: env, files
-@pytest.mark.parametrize("ext, pattern", [
-    ("env HOME", r"\$\(env HOME\) reads the environment"),
-    ("optenv HOME nothing", r"\$\(optenv HOME nothing\) reads the environment"),
-    ("eval __import__('os').getcwd()", r"runs Python"),
-    ("cwd", r"\$\(cwd\) reads the working directory"),
-])
+@pytest.mark.parametrize(
+    "ext, pattern",
+    [
+        ("env HOME", r"\$\(env HOME\) reads the environment"),
+        ("optenv HOME nothing", r"\$\(optenv HOME nothing\) reads the environment"),
+        ("eval __import__('os').getcwd()", r"runs Python"),
+        ("cwd", r"\$\(cwd\) reads the working directory"),
+    ],
+)
 def test_xacro_cannot_read_the_environment(tmp_path, ext, pattern):
     path = _xacro(tmp_path, f'<link name="$({ext})"/>')
     _refused(path, pattern, r"only use \$\(arg NAME\) and \$\(dirname\)")
@@ -176,13 +179,14 @@ def test_xml_entities_are_inert_and_billion_laughs_is_stopped(tmp_path):
     secret = tmp_path / "secret.txt"
     secret.write_text("TOPSECRET")
     xxe = tmp_path / "xxe.urdf"
-    xxe.write_text(f'<?xml version="1.0"?><!DOCTYPE r [<!ENTITY s SYSTEM "file://{secret}">]>'
-                   '<robot name="&s;"><link name="a"/></robot>')
+    xxe.write_text(
+        f'<?xml version="1.0"?><!DOCTYPE r [<!ENTITY s SYSTEM "file://{secret}">]>'
+        '<robot name="&s;"><link name="a"/></robot>'
+    )
     with pytest.raises(mmdyn.DescriptionError, match="not well-formed XML") as err:
         mmdyn.load(xxe)
     assert "TOPSECRET" not in str(err.value)
-    lol = '<!ENTITY l0 "lol">' + "".join(
-        f'<!ENTITY l{i} "{f"&l{i - 1};" * 10}">' for i in range(1, 10))
+    lol = '<!ENTITY l0 "lol">' + "".join(f'<!ENTITY l{i} "{f"&l{i - 1};" * 10}">' for i in range(1, 10))
     laughs = tmp_path / "laughs.urdf"
     laughs.write_text(f'<?xml version="1.0"?><!DOCTYPE r [{lol}]><robot name="&l9;"><link name="a"/></robot>')
     with pytest.raises(mmdyn.DescriptionError, match="not well-formed XML.*amplification"):
@@ -204,8 +208,10 @@ def test_parameter_yaml_cannot_run_code_after_xacro_registered_its_tags(tmp_path
         mmdyn.load("diff")
         assert yaml.safe_load("a: !degrees 1+1")["a"] == pytest.approx(np.pi / 90)  # the hole
         marker = tmp_path / "PWNED"
-        for text, tag in (("chassis: !degrees 1+1\n", "'!degrees'"),
-                          (f"chassis: !!python/object/apply:os.system ['touch {marker}']\n", "python/object")):
+        for text, tag in (
+            ("chassis: !degrees 1+1\n", "'!degrees'"),
+            (f"chassis: !!python/object/apply:os.system ['touch {marker}']\n", "python/object"),
+        ):
             bad = tmp_path / "bad.yaml"
             bad.write_text(text)
             with pytest.raises(mmdyn.ParameterError, match=f"uses the YAML tag .*{re.escape(tag)}.* is data"):
@@ -249,11 +255,14 @@ CHASSIS_MASS = '<mass value="11.8316"/>'
 CHASSIS_INERTIA = '<inertia ixx="0.0127" ixy="0" ixz="0" iyy="0.0127" iyz="0" izz="0.011528125"/>'
 
 
-@pytest.mark.parametrize("mass, condition, detail", [
-    ("nan", "finiteness", "mass = nan kg is not a finite number"),
-    ("inf", "finiteness", "mass = inf kg is not a finite number"),
-    ("-11.8", "mass", "mass = -11.8 kg is negative"),
-])
+@pytest.mark.parametrize(
+    "mass, condition, detail",
+    [
+        ("nan", "finiteness", "mass = nan kg is not a finite number"),
+        ("inf", "finiteness", "mass = inf kg is not a finite number"),
+        ("-11.8", "mass", "mass = -11.8 kg is negative"),
+    ],
+)
 def test_bad_mass_is_refused_naming_the_link(tmp_path, omni_urdf, mass, condition, detail):
     path = _with(tmp_path, omni_urdf, CHASSIS_MASS, f'<mass value="{mass}"/>')
     with pytest.raises(mmdyn.NonPhysicalInertiaError) as err:
@@ -268,13 +277,18 @@ def test_non_finite_inertia_or_com_is_refused(tmp_path, omni_urdf):
         mmdyn.load(path)
     with pytest.raises(mmdyn.NonPhysicalInertiaError, match="NaN and infinity cannot be simulated"):
         mmdyn.load(path, allow_nonphysical={"chassis": "not even with a reason"})
-    path = _with(tmp_path, omni_urdf, '<origin rpy="0 0 0" xyz="0 0 0"/>\n      ' + CHASSIS_MASS,
-                 '<origin rpy="0 0 0" xyz="0 nan 0"/>\n      ' + CHASSIS_MASS)
+    path = _with(
+        tmp_path,
+        omni_urdf,
+        '<origin rpy="0 0 0" xyz="0 0 0"/>\n      ' + CHASSIS_MASS,
+        '<origin rpy="0 0 0" xyz="0 nan 0"/>\n      ' + CHASSIS_MASS,
+    )
     with pytest.raises(mmdyn.NonPhysicalInertiaError, match=r"'chassis'.*centre of mass = \[0.0, nan, 0.0\]"):
         mmdyn.load(path)
     path = _with(tmp_path, omni_urdf, 'xyz="0 0 0"/>\n      ' + CHASSIS_MASS, 'xyz="0 zero 0"/>\n      ' + CHASSIS_MASS)
-    with pytest.raises(mmdyn.DescriptionError,
-                       match=r"link 'chassis': <inertial><origin> xyz='0 zero 0' is not 3 numbers"):
+    with pytest.raises(
+        mmdyn.DescriptionError, match=r"link 'chassis': <inertial><origin> xyz='0 zero 0' is not 3 numbers"
+    ):
         mmdyn.load(path)
 
 
@@ -316,7 +330,9 @@ def test_tiago_loads_without_a_warning():
 def test_triangle_waiver_does_not_hide_a_negative_principal_moment():
     robot = mmdyn.load("diff")  # Table 1 waiver: still works, inertias as printed
     assert {(v.link, v.condition) for v in robot.description.waived} == {
-        ("link1", "triangle inequality"), ("link2", "triangle inequality")}
+        ("link1", "triangle inequality"),
+        ("link2", "triangle inequality"),
+    }
     assert np.allclose(np.diag(robot.description.links["link1"].inertia), [0.0003358, 0.016, 0.017], rtol=0, atol=0)
     with pytest.raises(mmdyn.NonPhysicalInertiaError) as err:
         mmdyn.load("diff", params={"arm": {"link1": {"ixy": 0.003}}})
@@ -343,7 +359,7 @@ def test_triangle_warning_in_a_user_file_points_at_the_callers_line(tmp_path):
 def test_zero_negative_or_nan_cylinder_radius_is_refused(tmp_path, omni_urdf, radius):
     wheel = omni_urdf.index('<link name="wheel1_link">')
     m = re.compile(r'radius="([^"]+)"').search(omni_urdf, wheel)
-    text = omni_urdf[: m.start()] + f'radius="{radius}"' + omni_urdf[m.end():]
+    text = omni_urdf[: m.start()] + f'radius="{radius}"' + omni_urdf[m.end() :]
     path = tmp_path / "wheels.urdf"
     path.write_text(text)
     with pytest.raises(mmdyn.DescriptionError) as err:
@@ -364,7 +380,8 @@ def test_missing_file_says_file_not_found(tmp_path, capsys):
     r = subprocess.run([sys.executable, "-m", "mmdyn", "info", "/no/such.urdf"], capture_output=True, text=True)
     assert r.returncode == 2 and r.stderr.strip() == (
         "mmdyn info: error: file not found: /no/such.urdf (robot file); check the path, or give a "
-        "built-in robot name (`mmdyn robots` lists them)")
+        "built-in robot name (`mmdyn robots` lists them)"
+    )
 
 
 def test_missing_package_mesh_names_the_mesh_and_the_fix(tmp_path):

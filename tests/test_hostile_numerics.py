@@ -246,17 +246,35 @@ def test_the_adaptive_run_checks_its_output_grid_and_step_cap(diff, q0):
         (lambda arm: circle((float("inf"), 3), 1.5), r"circle: center must be finite"),
         (lambda arm: Lemniscate((2, 3), 0.0), r"Lemniscate: the size a must be a finite number > 0 .* a = 0\.0"),
         (lambda arm: Lemniscate((2, 3), 2.0, float("inf")), r"omega = inf"),
-        (lambda arm: lissajous((2, 3), 2.0, 1.0, float("inf")),
-         r"lissajous: parameters must be finite, got \{'wx': inf\}"),
+        (
+            lambda arm: lissajous((2, 3), 2.0, 1.0, float("inf")),
+            r"lissajous: parameters must be finite, got \{'wx': inf\}",
+        ),
         (lambda arm: lissajous((2, 3), 0.0, 1.0, 2.0, 0.0), r"lissajous: the path does not move"),
         (lambda arm: Harmonic.sin(float("nan"), 1.0), r"Harmonic: offset and terms .* must be finite"),
         (lambda arm: ArmGeometry(R=0.1, h=0.2, L1=0.0, L2=0.3), r"first link length L1 must be > 0"),
         (lambda arm: ArmGeometry(R=0.1, h=float("nan"), L1=0.3, L2=0.3), r"lengths must be finite .*'h': nan"),
-        (lambda arm: DiffReference(circle(), Harmonic.constant(0.35), Harmonic.constant(0.0), arm, v_min=float("nan")),
-         r"v_min must be a finite speed > 0"),
+        (
+            lambda arm: DiffReference(
+                circle(), Harmonic.constant(0.35), Harmonic.constant(0.0), arm, v_min=float("nan")
+            ),
+            r"v_min must be a finite speed > 0",
+        ),
     ],
-    ids=["circle-r<0", "circle-r-nan", "circle-omega-0", "circle-center-inf", "lemniscate-a-0", "lemniscate-omega-inf",
-         "lissajous-inf", "lissajous-still", "harmonic-nan", "arm-L1-0", "arm-h-nan", "v_min-nan"],
+    ids=[
+        "circle-r<0",
+        "circle-r-nan",
+        "circle-omega-0",
+        "circle-center-inf",
+        "lemniscate-a-0",
+        "lemniscate-omega-inf",
+        "lissajous-inf",
+        "lissajous-still",
+        "harmonic-nan",
+        "arm-L1-0",
+        "arm-h-nan",
+        "v_min-nan",
+    ],
 )
 def test_bad_trajectory_parameters_are_named(arm, make, match):
     with pytest.raises(TrajectoryError, match=match):

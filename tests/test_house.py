@@ -57,8 +57,11 @@ def case_string_tests(tree: ast.AST, rel: str, literals: set[str]) -> list[str]:
             others = set().union(*(_names(o) for o in operands))
             if hits and "base_kind" not in others and not any((rel, n) in BASE_KIND_NAMES for n in others):
                 out.append(f"{rel}:{node.lineno}: comparison with {hits[0]!r}")
-        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) \
-                and node.func.attr in ("startswith", "endswith", "removeprefix"):
+        elif (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Attribute)
+            and node.func.attr in ("startswith", "endswith", "removeprefix")
+        ):
             for s in (s for a in node.args for s in _strings(a)):
                 if s.startswith(prefixes):
                     out.append(f"{rel}:{node.lineno}: .{node.func.attr}({s!r})")
@@ -66,8 +69,12 @@ def case_string_tests(tree: ast.AST, rel: str, literals: set[str]) -> list[str]:
             lo = node.slice.lower
             if isinstance(lo, ast.Constant) and lo.value == 5 and node.slice.upper is None:
                 out.append(f"{rel}:{node.lineno}: [5:] slice")
-            elif isinstance(lo, ast.Call) and _names(lo.func) == {"len"} and lo.args \
-                    and any(s.startswith(prefixes) for s in _strings(lo.args[0])):
+            elif (
+                isinstance(lo, ast.Call)
+                and _names(lo.func) == {"len"}
+                and lo.args
+                and any(s.startswith(prefixes) for s in _strings(lo.args[0]))
+            ):
                 out.append(f"{rel}:{node.lineno}: [len({_strings(lo.args[0])[0]!r}):] slice")
     return out
 
@@ -79,23 +86,31 @@ def _modules(under: str = ""):
 
 def test_no_case_string_test_outside_cases():
     literals = _case_literals()
-    found = [hit for rel, tree in _modules() if not rel.startswith("cases/")
-             for hit in case_string_tests(tree, rel, literals)]
-    assert not found, "case-kind string tests outside mmdyn/cases/ (make them a Case attribute or method):\n" \
-        + "\n".join(found)
+    found = [
+        hit
+        for rel, tree in _modules()
+        if not rel.startswith("cases/")
+        for hit in case_string_tests(tree, rel, literals)
+    ]
+    assert not found, (
+        "case-kind string tests outside mmdyn/cases/ (make them a Case attribute or method):\n" + "\n".join(found)
+    )
 
 
-@pytest.mark.parametrize("code, caught", [
-    ('if case == "omni": pass', True),
-    ('ok = "diff-circle" != name', True),
-    ('ok = name in ("diff-lemniscate", "x")', True),
-    ('ok = name.startswith("diff-")', True),
-    ('t = case[5:]', True),
-    ('t = name[len("mpc-diff-"):]', True),
-    ('ok = robot.base_kind != "omni"', False),
-    ('ok = case.paper_torque_limit is not None', False),
-    ('t = name[4:]', False),
-])
+@pytest.mark.parametrize(
+    "code, caught",
+    [
+        ('if case == "omni": pass', True),
+        ('ok = "diff-circle" != name', True),
+        ('ok = name in ("diff-lemniscate", "x")', True),
+        ('ok = name.startswith("diff-")', True),
+        ("t = case[5:]", True),
+        ('t = name[len("mpc-diff-"):]', True),
+        ('ok = robot.base_kind != "omni"', False),
+        ("ok = case.paper_torque_limit is not None", False),
+        ("t = name[4:]", False),
+    ],
+)
 def test_the_checker_catches_what_it_should(code, caught):
     assert bool(case_string_tests(ast.parse(code), "x.py", _case_literals())) is caught
 
@@ -113,20 +128,36 @@ def _imports(tree: ast.AST, rel: str):
                 yield a.name, []
 
 
-@pytest.mark.parametrize("pkg, forbidden", [("sweep", "mmdyn.reproduce"), ("reproduce", "mmdyn.sweep"),
-                                            ("cases", "mmdyn.reproduce"), ("cases", "mmdyn.sweep")])
+@pytest.mark.parametrize(
+    "pkg, forbidden",
+    [
+        ("sweep", "mmdyn.reproduce"),
+        ("reproduce", "mmdyn.sweep"),
+        ("cases", "mmdyn.reproduce"),
+        ("cases", "mmdyn.sweep"),
+    ],
+)
 def test_sweep_and_reproduce_sit_side_by_side_on_cases(pkg, forbidden):
-    bad = [f"{rel}: {mod}" for rel, tree in _modules(pkg) for mod, _ in _imports(tree, rel)
-           if mod == forbidden or mod.startswith(forbidden + ".")]
+    bad = [
+        f"{rel}: {mod}"
+        for rel, tree in _modules(pkg)
+        for mod, _ in _imports(tree, rel)
+        if mod == forbidden or mod.startswith(forbidden + ".")
+    ]
     assert not bad, f"{pkg}/ imports {forbidden}:\n" + "\n".join(bad)
 
 
 @pytest.mark.parametrize("pkg", ["cases", "sweep", "reproduce"])
 def test_no_private_name_crosses_a_package_boundary(pkg):
     own = f"mmdyn.{pkg}"
-    bad = [f"{rel}: {mod}.{n}" for rel, tree in _modules(pkg) for mod, names in _imports(tree, rel)
-           if mod.startswith("mmdyn") and not (mod == own or mod.startswith(own + "."))
-           for n in names if n.startswith("_") and not n.startswith("__")]
+    bad = [
+        f"{rel}: {mod}.{n}"
+        for rel, tree in _modules(pkg)
+        for mod, names in _imports(tree, rel)
+        if mod.startswith("mmdyn") and not (mod == own or mod.startswith(own + "."))
+        for n in names
+        if n.startswith("_") and not n.startswith("__")
+    ]
     assert not bad, "private names imported from another package:\n" + "\n".join(bad)
 
 
@@ -137,7 +168,7 @@ def test_no_scenario_is_changed_after_construction():
             if isinstance(node, (ast.Assign, ast.AugAssign)):
                 targets = node.targets if isinstance(node, ast.Assign) else [node.target]
                 for t in targets:
-                    for e in (t.elts if isinstance(t, ast.Tuple) else [t]):
+                    for e in t.elts if isinstance(t, ast.Tuple) else [t]:
                         if isinstance(e, ast.Attribute) and isinstance(e.value, ast.Name) and e.value.id == "scn":
                             bad.append(f"{rel}:{node.lineno}: scn.{e.attr} = …")
     assert not bad, "scenarios are built with their gains and horizon, not changed afterwards:\n" + "\n".join(bad)
@@ -147,8 +178,7 @@ def test_one_registry_for_reproduce_sweep_and_tune():
     from mmdyn import reproduce, sweep
 
     assert list(reproduce.CASES) == cases.names()
-    assert list(sweep.CASES) == cases.names(paper=True) == ["omni", "diff-circle", "diff-lemniscate",
-                                                            "diff-lissajous"]
+    assert list(sweep.CASES) == cases.names(paper=True) == ["omni", "diff-circle", "diff-lemniscate", "diff-lissajous"]
     assert reproduce.resolve_cases(["diff", "omni"]) == ["diff-circle", "diff-lemniscate", "diff-lissajous", "omni"]
     with pytest.raises(UnknownCaseError) as info:
         cases.get("diff-cirle")
@@ -179,7 +209,10 @@ def test_tune_is_small_functions():
 
     path = Path(tune_module.__file__)
     tree = ast.parse(path.read_text(encoding="utf-8"))
-    long = [f"{n.name}: {n.end_lineno - n.lineno + 1} lines" for n in ast.walk(tree)
-            if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef)) and n.end_lineno - n.lineno + 1 > 80]
+    long = [
+        f"{n.name}: {n.end_lineno - n.lineno + 1} lines"
+        for n in ast.walk(tree)
+        if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef)) and n.end_lineno - n.lineno + 1 > 80
+    ]
     assert not long, long
     assert not hasattr(tune_module.TuneResult, "best_gains")

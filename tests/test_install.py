@@ -25,8 +25,21 @@ from mmdyn.optional import available, command_needs, require
 ROOT = Path(__file__).resolve().parents[1]
 
 #: Every package that is not the core's (pyproject's extras), by import name.
-OPTIONAL = ("scipy", "numba", "llvmlite", "matplotlib", "sympy", "mujoco", "dask", "distributed", "tqdm",
-            "meshcat", "example_robot_data", "crocoddyl", "yourdfpy")
+OPTIONAL = (
+    "scipy",
+    "numba",
+    "llvmlite",
+    "matplotlib",
+    "sympy",
+    "mujoco",
+    "dask",
+    "distributed",
+    "tqdm",
+    "meshcat",
+    "example_robot_data",
+    "crocoddyl",
+    "yourdfpy",
+)
 
 
 def hide(monkeypatch, *names):
@@ -133,9 +146,15 @@ def test_core_runs_without_any_extra(tmp_path):
     for name in ("diff", "omni"):
         robot = mmdyn.load(name)
         q, eta, tau = next(_states(robot, rng, 1))
-        cases[name] = [q.tolist(), eta.tolist(), tau.tolist(), robot.eta_dot(q, eta, tau).tolist(),
-                       robot.reduced(q, eta).D.tolist()]
-    proc = _core_only(f"""
+        cases[name] = [
+            q.tolist(),
+            eta.tolist(),
+            tau.tolist(),
+            robot.eta_dot(q, eta, tau).tolist(),
+            robot.reduced(q, eta).D.tolist(),
+        ]
+    proc = _core_only(
+        f"""
         import json, sys
         import numpy as np, mmdyn
         from mmdyn.cli import main
@@ -150,7 +169,9 @@ def test_core_runs_without_any_extra(tmp_path):
         assert main(["info", "omni", "--json"]) == 0
         heavy = sorted(m for m in sys.modules if m.split(".")[0] in {set(OPTIONAL)!r})
         print(json.dumps({{"errors": out, "heavy": heavy}}))
-    """, tmp_path)
+    """,
+        tmp_path,
+    )
     assert proc.returncode == 0, proc.stderr
     report = json.loads(proc.stdout.strip().splitlines()[-1])
     assert report["heavy"] == []
@@ -174,14 +195,14 @@ def test_simulation_without_numba_matches_the_compiled_run(tmp_path):
         np.save(OUT, res.x)
         print(robot.dynamics.fast is None)
     """
-    blocker = textwrap.dedent('''
+    blocker = textwrap.dedent("""
         import importlib.abc, sys
         class Block(importlib.abc.MetaPathFinder):
             def find_spec(self, name, path=None, target=None):
                 if name.split(".")[0] in ("numba", "llvmlite"):
                     raise ModuleNotFoundError(name, name=name)
         sys.meta_path.insert(0, Block())
-    ''')
+    """)
     outs = []
     for label, prefix in (("compiled", ""), ("plain", blocker)):
         out = tmp_path / f"{label}.npy"
@@ -197,14 +218,17 @@ def test_simulation_without_numba_matches_the_compiled_run(tmp_path):
 
 def test_core_cli_names_the_extra(tmp_path):
     """Without the extras each feature command is one line naming its extra, exit 2."""
-    proc = _core_only("""
+    proc = _core_only(
+        """
         import sys
         from mmdyn.cli import main
         codes = [main(["info", "tiago"]), main(["validate", "--out", "never-written"]),
                  main(["reproduce", "--quick", "--out", "never-written"]), main(["sweep", "omni"]),
                  main(["view", "diff"])]
         print(codes)
-    """, tmp_path)
+    """,
+        tmp_path,
+    )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip().splitlines()[-1] == "[2, 2, 2, 2, 2]"
     lines = proc.stderr.strip().splitlines()
@@ -245,8 +269,10 @@ def test_validate_without_sympy_and_mujoco(monkeypatch, capsys, tmp_path):
 def test_tiago_without_example_robot_data(monkeypatch, capsys):
     hide(monkeypatch, "example_robot_data")
     assert main(["info", "tiago"]) == 2
-    assert capsys.readouterr().err == ("mmdyn info: error: robot 'tiago' comes from example-robot-data, which is "
-                                       "not installed: pip install 'mmdyn[robots]'\n")
+    assert capsys.readouterr().err == (
+        "mmdyn info: error: robot 'tiago' comes from example-robot-data, which is "
+        "not installed: pip install 'mmdyn[robots]'\n"
+    )
     with pytest.raises(MissingDependencyError, match=r"mmdyn\[robots\]"):
         mmdyn.load("tiago")
 
@@ -331,7 +357,7 @@ def test_every_requirement_is_pinned_in_constraints():
         assert req.specifier.contains(pins[_name(r)], prereleases=True), (r, pins[_name(r)])
     assert "mmdyn" not in pins
     # [all] is every feature extra, [test] is [all] plus the tools
-    assert set(extras["all"][0][len("mmdyn["):-1].split(",")) == set(extras) - {"all", "test"}
+    assert set(extras["all"][0][len("mmdyn[") : -1].split(",")) == set(extras) - {"all", "test"}
     assert "mmdyn[all]" in extras["test"] and {"pytest", "ruff", "mypy"} <= {_name(r) for r in extras["test"]}
 
 

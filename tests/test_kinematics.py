@@ -174,8 +174,9 @@ def test_mimic_coupled_fingertip_moves_its_primary(tiago_pro):
 
 
 def test_continuous_arm_joint_goes_through_integrate(tmp_path):
-    text = SKID.read_text().replace('<joint name="elbow_joint" type="revolute">',
-                                    '<joint name="elbow_joint" type="continuous">')
+    text = SKID.read_text().replace(
+        '<joint name="elbow_joint" type="revolute">', '<joint name="elbow_joint" type="continuous">'
+    )
     path = tmp_path / "skid_continuous.urdf"
     path.write_text(text)
     robot = mmdyn.load(path, base="skid")

@@ -40,8 +40,13 @@ def _rel(a, b) -> float:
 
 
 def _costs(robot):
-    return [BasePathCost(robot, [10.0, 20.0, 5.0]), JointTrackingCost(robot, 3.0), VelocityTrackingCost(robot, 0.5),
-            EndEffectorCost(robot, weights=[2.0, 1.0, 4.0]), TorqueRegularisation(robot, 0.05)]
+    return [
+        BasePathCost(robot, [10.0, 20.0, 5.0]),
+        JointTrackingCost(robot, 3.0),
+        VelocityTrackingCost(robot, 0.5),
+        EndEffectorCost(robot, weights=[2.0, 1.0, 4.0]),
+        TorqueRegularisation(robot, 0.05),
+    ]
 
 
 def _random_node(robot, rng, dt=0.02):
@@ -50,8 +55,9 @@ def _random_node(robot, rng, dt=0.02):
     s = m.tree_state.state_of(q, eta)
     u = rng.uniform(-2.0, 2.0, robot.nu)
     n_xi = 3 + len(robot.independent_joints)
-    m.ref = NodeReference(xi=rng.normal(size=n_xi), eta=rng.normal(size=robot.n_eta), tau=rng.normal(size=robot.nu),
-                          ee=rng.normal(size=3))
+    m.ref = NodeReference(
+        xi=rng.normal(size=n_xi), eta=rng.normal(size=robot.n_eta), tau=rng.normal(size=robot.nu), ee=rng.normal(size=3)
+    )
     return m, s, u
 
 
@@ -147,11 +153,16 @@ def test_state_round_trip_and_jacobians(omni):
 
 def _problem(robot, q0, limits, horizon=8, dt=0.02):
     st = TreeState(robot)
-    ref = NodeReference(xi=np.concatenate([robot.coordinates(q0)[:3] + [0.5, -0.4, 0.3],
-                                           robot.coordinates(q0)[3:] + 0.5]),
-                        eta=np.zeros(robot.n_eta))
-    costs = [BasePathCost(robot, 100.0), JointTrackingCost(robot, 100.0), VelocityTrackingCost(robot, 1.0),
-             TorqueRegularisation(robot, 1e-3)]
+    ref = NodeReference(
+        xi=np.concatenate([robot.coordinates(q0)[:3] + [0.5, -0.4, 0.3], robot.coordinates(q0)[3:] + 0.5]),
+        eta=np.zeros(robot.n_eta),
+    )
+    costs = [
+        BasePathCost(robot, 100.0),
+        JointTrackingCost(robot, 100.0),
+        VelocityTrackingCost(robot, 1.0),
+        TorqueRegularisation(robot, 1e-3),
+    ]
     run = [ReducedStepAction(robot, dt, costs, limits=limits, state=st) for _ in range(horizon)]
     term = ReducedStepAction(robot, dt, costs, terminal=True, state=st)
     for m in run + [term]:
@@ -197,12 +208,16 @@ def test_non_convergence_is_a_counted_event(omni):
     res = simulate(omni, mpc, t_final=0.05, dt=0.005, q0=scn.q0, closed_loop=False)
     summ = mpc.summary()
     assert summ["steps"] == 11 and summ["not_converged"] == 11  # every step, counted
-    assert all(e.kind == "not_converged" and e.reason == "max_iter" and e.applied == "last_iterate"
-               for e in mpc.events)
+    assert all(e.kind == "not_converged" and e.reason == "max_iter" and e.applied == "last_iterate" for e in mpc.events)
     assert np.all(np.abs(res.tau) <= 3.0 + 1e-12)
     # a zero time budget stops after one iteration, with that reason
-    mpc2 = MPCController(omni, scn.reference, dt=0.005, limits=3.0,
-                         settings=MPCSettings(horizon=3, max_iter=50, time_budget=0.0, th_stop=1e-12))
+    mpc2 = MPCController(
+        omni,
+        scn.reference,
+        dt=0.005,
+        limits=3.0,
+        settings=MPCSettings(horizon=3, max_iter=50, time_budget=0.0, th_stop=1e-12),
+    )
     simulate(omni, mpc2, t_final=0.01, dt=0.005, q0=scn.q0, closed_loop=False)
     assert [e.reason for e in mpc2.events] == ["time_budget"] * 3
     assert mpc2.log.iterations == [1, 1, 1]
@@ -212,8 +227,13 @@ def test_mpc_closed_loop_converges_on_diff(diff):
     from mmdyn.cases.scenarios import DiffScenario
 
     scn = DiffScenario("circle", diff, quick=True)
-    mpc = MPCController(diff, scn.reference, dt=0.005, limits=diff.effort_limits,
-                        settings=MPCSettings(horizon=4, node_dt=0.04, max_iter=1, w_base=[1000, 1000, 100]))
+    mpc = MPCController(
+        diff,
+        scn.reference,
+        dt=0.005,
+        limits=diff.effort_limits,
+        settings=MPCSettings(horizon=4, node_dt=0.04, max_iter=1, w_base=[1000, 1000, 100]),
+    )
     res = simulate(diff, mpc, t_final=1.0, dt=0.005, q0=scn.q0)
     e = scn.errors(res)
     pos0, pos1 = np.abs(e["e"][0, :2]).max(), np.abs(e["e"][-1, :2]).max()
@@ -226,8 +246,9 @@ def test_mpc_closed_loop_converges_on_omni(omni):
     from mmdyn.cases.scenarios import OmniScenario
 
     scn = OmniScenario(omni, quick=True)
-    mpc = MPCController(omni, scn.reference, dt=0.005, limits=3.0,
-                        settings=MPCSettings(horizon=4, node_dt=0.04, max_iter=1))
+    mpc = MPCController(
+        omni, scn.reference, dt=0.005, limits=3.0, settings=MPCSettings(horizon=4, node_dt=0.04, max_iter=1)
+    )
     res = simulate(omni, mpc, t_final=1.5, dt=0.005, q0=scn.q0)
     e = scn.errors(res)["e"]
     assert np.abs(e[-1]).max() < 0.2 * np.abs(e[0]).max(), (np.abs(e[0]).max(), np.abs(e[-1]).max())
@@ -265,8 +286,10 @@ def test_cli_mpc_quick_case_end_to_end(tmp_path, capsys):
     summary = json.loads((out / "mpc.json").read_text())["cases"][0]
     mpc = summary["runs"][0]
     assert mpc["mpc"]["steps"] == 201 and mpc["peak_abs_u"] <= 50.0 + 1e-9
-    assert mpc["mpc"]["not_converged"] == sum(e["kind"] == "not_converged" for e in summary["events"]) or \
-        len(summary["events"]) == 50
+    assert (
+        mpc["mpc"]["not_converged"] == sum(e["kind"] == "not_converged" for e in summary["events"])
+        or len(summary["events"]) == 50
+    )
     for f in ("mpc.npz", "ct_paper.npz", "errors.png", "torques.png", "solve_time.png", "compare_position.png"):
         assert (out / "mpc-diff-circle" / f).is_file(), f
 
@@ -277,9 +300,11 @@ def test_mpc_help_imports_no_heavy_package():
     from pathlib import Path
 
     src = Path(__file__).resolve().parents[1] / "src"
-    code = ("import sys, runpy\nsys.argv = ['mmdyn', 'mpc', '--help']\n"
-            "try:\n    runpy.run_module('mmdyn', run_name='__main__')\nexcept SystemExit:\n    pass\n"
-            "print('HEAVY', [m for m in ('numpy', 'pinocchio', 'matplotlib', 'crocoddyl') if m in sys.modules])")
+    code = (
+        "import sys, runpy\nsys.argv = ['mmdyn', 'mpc', '--help']\n"
+        "try:\n    runpy.run_module('mmdyn', run_name='__main__')\nexcept SystemExit:\n    pass\n"
+        "print('HEAVY', [m for m in ('numpy', 'pinocchio', 'matplotlib', 'crocoddyl') if m in sys.modules])"
+    )
     env = {**os.environ, "PYTHONPATH": str(src) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
     assert r.returncode == 0, r.stderr

@@ -65,6 +65,7 @@ def robot(request, robots):
 
 # ---------------------------------------------------------------------------- suspension
 
+
 def test_tiago_dual_loads_with_its_suspension_locked(robots):
     r = robots["tiago_dual"]
     assert r.base_kind == "differential"
@@ -118,8 +119,6 @@ def test_drive_wheels_roll_without_slipping(robot):
             assert np.abs(vc).max() < 1e-12 * speed, (w.joint, vc)
 
 
-
-
 ENERGY = {"tiago_dual": (0.2, 0.01), "small": (0.5, 0.01)}
 
 
@@ -135,6 +134,7 @@ def test_unforced_motion_conserves_energy_to_fourth_order(robots, key):
 
 
 # ---------------------------------------------------------------------------- mimic
+
 
 def _q_of(robot, q, name):
     j = robot.model.getJointId(name)
@@ -188,8 +188,11 @@ def _edited(tmp_path, old, new):
 
 
 def test_a_mimic_loop_names_both_joints(tmp_path):
-    path = _edited(tmp_path, '<limit lower="-1" upper="1" effort="2" velocity="2"/>',
-                   '<limit lower="-1" upper="1" effort="2" velocity="2"/><mimic joint="finger_b_joint"/>')
+    path = _edited(
+        tmp_path,
+        '<limit lower="-1" upper="1" effort="2" velocity="2"/>',
+        '<limit lower="-1" upper="1" effort="2" velocity="2"/><mimic joint="finger_b_joint"/>',
+    )
     with pytest.raises(MimicError, match="mimic loop.*finger_a_joint.*finger_b_joint"):
         mmdyn.load(path)
 
@@ -201,6 +204,7 @@ def test_a_mimic_of_a_missing_joint_names_both_joints(tmp_path):
 
 
 # ---------------------------------------------------------------------------- casters
+
 
 def test_caster_contact_points_do_not_move(robot):
     model = robot.model
@@ -252,15 +256,17 @@ def test_forward_derivatives_run_through_the_finite_difference_fallback(robots):
     out = r.eta_dot_derivatives(q, eta, tau)
     assert np.abs(out.eta_dot - r.eta_dot(q, eta, tau)).max() < 1e-10
     h = 1e-6
-    fd = np.column_stack([(r.eta_dot(q, eta + h * e, tau) - r.eta_dot(q, eta - h * e, tau)) / (2 * h)
-                          for e in np.eye(r.n_eta)])
+    fd = np.column_stack(
+        [(r.eta_dot(q, eta + h * e, tau) - r.eta_dot(q, eta - h * e, tau)) / (2 * h) for e in np.eye(r.n_eta)]
+    )
     assert np.abs(out.deta - fd).max() < 1e-6 * max(1.0, np.abs(fd).max())
 
 
 def test_a_zero_offset_caster_names_the_joints_and_the_geometry(tmp_path):
     path = _edited(tmp_path, '<origin xyz="-0.04 0 -0.07"/>', '<origin xyz="0 0 -0.07"/>')
-    with pytest.raises(CasterGeometryError,
-                       match="'caster_swivel_joint' \\(swivel\\) / 'caster_wheel_joint' \\(wheel\\).*trail d = 0"):
+    with pytest.raises(
+        CasterGeometryError, match="'caster_swivel_joint' \\(swivel\\) / 'caster_wheel_joint' \\(wheel\\).*trail d = 0"
+    ):
         mmdyn.load(path)
     assert mmdyn.load(path, casters="lock").locked_joints["caster_wheel_joint"][0] == 0.0
 
@@ -280,8 +286,9 @@ def test_cli_casters_and_lock_joint_flags(capsys):
     joint = rolling["locked_joints"][0]["joint"]
     assert main(["info", str(SMALL), "--lock-joint", f"{joint}=0.002", "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
-    assert {"joint": joint, "position": 0.002} in [{k: lk[k] for k in ("joint", "position")}
-                                                    for lk in info["locked_joints"]]
+    assert {"joint": joint, "position": 0.002} in [
+        {k: lk[k] for k in ("joint", "position")} for lk in info["locked_joints"]
+    ]
     assert main(["info", str(SMALL)]) == 0
     text = capsys.readouterr().out
     assert "caster " in text and "locked: " in text and "mimic: " in text

@@ -19,8 +19,9 @@ from .helpers import random_states
 def test_simulation_path_equals_the_straightforward_reference(case, t_final):
     scn = scenario(case)
     fast = simulate(scn.robot, scn.controller(), t_final=t_final, dt=scn.dt, q0=scn.q0, eta0=scn.eta0)
-    ref = reference_run(scn.robot, scn.controller(model=StraightModel(scn.robot)), t_final=t_final, dt=scn.dt,
-                        q0=scn.q0, eta0=scn.eta0)
+    ref = reference_run(
+        scn.robot, scn.controller(model=StraightModel(scn.robot)), t_final=t_final, dt=scn.dt, q0=scn.q0, eta0=scn.eta0
+    )
     for mine, theirs in ((fast.x, ref["x"]), (fast.eta, ref["eta"]), (fast.tau, ref["tau"])):
         assert mine.shape == theirs.shape
         assert np.abs(mine - theirs).max() <= 1e-12 * max(1.0, np.abs(theirs).max())
@@ -75,8 +76,15 @@ def test_compiled_closed_loop_equals_the_general_loop(case, t_final, limits):
     lim = None if limits is None else [limits] * scn.robot.nu
 
     def run(closed_loop):
-        return simulate(scn.robot, scn.controller(limits=lim), t_final=t_final, dt=scn.dt, q0=scn.q0, eta0=scn.eta0,
-                        closed_loop=closed_loop)
+        return simulate(
+            scn.robot,
+            scn.controller(limits=lim),
+            t_final=t_final,
+            dt=scn.dt,
+            q0=scn.q0,
+            eta0=scn.eta0,
+            closed_loop=closed_loop,
+        )
 
     fast, general = run(None), run(False)
     assert fast.meta.get("loop") == "compiled" and general.meta.get("loop") is None
@@ -114,8 +122,12 @@ def test_kernel_cache_modules_are_listed_and_refreshed(tmp_path):
     (tmp_path / "a").mkdir()
     (tmp_path / "a" / "k.py").write_text("x = 1\n")
     (tmp_path / "b.py").write_text("y = 1\n")
-    for d, name in ((tmp_path / "a", "k._f-3.py311.nbi"), (tmp_path / "a", "k._f-3.py311.1.nbc"),
-                    (tmp_path, "b._g-1.py311.nbi"), (tmp_path, "other._h-1.py311.nbi")):
+    for d, name in (
+        (tmp_path / "a", "k._f-3.py311.nbi"),
+        (tmp_path / "a", "k._f-3.py311.1.nbc"),
+        (tmp_path, "b._g-1.py311.nbi"),
+        (tmp_path, "other._h-1.py311.nbi"),
+    ):
         (d / "__pycache__").mkdir(exist_ok=True)
         (d / "__pycache__" / name).write_text("")
     mods = ("a/k.py", "b.py")
@@ -135,8 +147,16 @@ def test_benchmark_runs_and_reports_against_the_targets():
     from mmdyn.perf.bench import bench_case, format_table, format_targets
 
     c = bench_case("diff-5ms", repeat=1)
-    for key in ("a_reference_step_us", "b_mmdyn_step_us", "c_bare_pinocchio_step_us", "b_over_a", "b_over_c",
-                "b_full_run_s", "real_time_factor", "bare_calls_real_time_factor"):
+    for key in (
+        "a_reference_step_us",
+        "b_mmdyn_step_us",
+        "c_bare_pinocchio_step_us",
+        "b_over_a",
+        "b_over_c",
+        "b_full_run_s",
+        "real_time_factor",
+        "bare_calls_real_time_factor",
+    ):
         assert np.isfinite(c[key]) and c[key] > 0, key
     assert c["steps"] == 4000  # (no comparison of two timings: the machine is shared)
     # the marks follow the numbers

@@ -57,9 +57,7 @@ def test_diff_P_is_ST_B_of_eqs_9_10(diff):
     for q, eta in random_states(diff, 3, seed=4):
         c, s = q[2], q[3]
         S9 = np.array([[c, 0, 0, 0], [s, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
-        B10 = np.array(
-            [[c / R, c / R, 0, 0], [s / R, s / R, 0, 0], [L / R, -L / R, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
-        )
+        B10 = np.array([[c / R, c / R, 0, 0], [s / R, s / R, 0, 0], [L / R, -L / R, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
         np.testing.assert_allclose(diff.reduced(q, eta).P, S9.T @ B10, atol=1e-12)
 
 
@@ -117,8 +115,6 @@ def test_forward_and_inverse_dynamics_agree(robot):
         assert rel_err(Q, robot.reduced(q, eta).P @ tau) < 1e-9
 
 
-
-
 @pytest.mark.parametrize("name,t_end", [("diff", 2.0), ("omni", 2.0), ("tiago", 0.5)])
 def test_unforced_reduced_motion_conserves_energy(robots, name, t_end):
     robot = robots[name]
@@ -153,8 +149,10 @@ def _paper_H(J):
 @pytest.mark.parametrize("frame", ["body", "world"])
 def test_omni_base_block_contains_the_papers_H(frame):
     J_default = 7.8125e-4
-    robots = {J: mmdyn.load("omni", base_velocity=frame, params={"wheels": {"spin_inertia": J}})
-              for J in (0.0, J_default, 5 * J_default)}
+    robots = {
+        J: mmdyn.load("omni", base_velocity=frame, params={"wheels": {"spin_inertia": J}})
+        for J in (0.0, J_default, 5 * J_default)
+    }
     for q, eta in random_states(robots[0.0], 5, seed=13):
         D0 = robots[0.0].reduced(q, eta).D
         for J, robot in robots.items():
@@ -173,8 +171,9 @@ def test_omni_with_zero_wheel_inertia_has_no_wheel_term():
         M = robot.full(q, robot.v(q, eta)).M
         assert np.abs(M[wheels]).max() == 0.0
         S = robot.S(q)
-        np.testing.assert_allclose(robot.reduced(q, eta).D, S[others].T @ M[np.ix_(others, others)] @ S[others],
-                                   rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(
+            robot.reduced(q, eta).D, S[others].T @ M[np.ix_(others, others)] @ S[others], rtol=1e-12, atol=1e-15
+        )
 
 
 def test_diff_wheel_inertia_enters_through_S():

@@ -62,25 +62,33 @@ def _omni_body(robots):
 
 def _diff(robots):
     robot = robots["diff"]
-    return DiffLeaderFollower(robot, diff_paper_reference("lemniscate", ArmGeometry.from_robot(robot)),
-                              DiffGains([30, 40, 50, 60], [20, 30, 100, 300, 350]))  # distinct gains: no mix-up hides
+    return DiffLeaderFollower(
+        robot,
+        diff_paper_reference("lemniscate", ArmGeometry.from_robot(robot)),
+        DiffGains([30, 40, 50, 60], [20, 30, 100, 300, 350]),
+    )  # distinct gains: no mix-up hides
 
 
 def _holonomic(robots, name):
     robot = robots[name]
     frame = "body" if name == "omni_body" else "world"
-    ref = holonomic_reference(PATH, _arm(robot.n_eta - 3), theta=Harmonic.sin(0.4, 0.6),
-                              eta_frame=frame)
-    return HolonomicComputedTorque(robot, ref, kp=np.linspace(1.0, 3.0, robot.n_eta),
-                                   kd=np.linspace(2.0, 4.0, robot.n_eta))
+    ref = holonomic_reference(PATH, _arm(robot.n_eta - 3), theta=Harmonic.sin(0.4, 0.6), eta_frame=frame)
+    return HolonomicComputedTorque(
+        robot, ref, kp=np.linspace(1.0, 3.0, robot.n_eta), kd=np.linspace(2.0, 4.0, robot.n_eta)
+    )
 
 
 def _leader_follower(robots, name):
     robot = robots[name] if name in robots else _skid()
     n_arm = robot.n_eta - 2
-    return ArmLeaderFollower(robot, leader_follower_reference(PATH, _arm(n_arm)), base_kp=(40.0, 60.0),
-                             base_k=(30.0, 20.0, 150.0), arm_kp=np.linspace(100, 400, n_arm),
-                             arm_kd=np.linspace(20, 50, n_arm))
+    return ArmLeaderFollower(
+        robot,
+        leader_follower_reference(PATH, _arm(n_arm)),
+        base_kp=(40.0, 60.0),
+        base_k=(30.0, 20.0, 150.0),
+        arm_kp=np.linspace(100, 400, n_arm),
+        arm_kd=np.linspace(20, 50, n_arm),
+    )
 
 
 _SKID: list = []

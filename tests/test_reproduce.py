@@ -31,8 +31,16 @@ def omni_scn(omni):
 
 
 def _omni_deviation(scn, controller, t_final=4.0):
-    res = simulate_continuous(scn.robot, controller, t_final=t_final, q0=scn.q0, eta0=scn.eta0,
-                              t_eval=np.linspace(0, t_final, 81), rtol=1e-10, atol=1e-12)
+    res = simulate_continuous(
+        scn.robot,
+        controller,
+        t_final=t_final,
+        q0=scn.q0,
+        eta0=scn.eta0,
+        t_eval=np.linspace(0, t_final, 81),
+        rtol=1e-10,
+        atol=1e-12,
+    )
     z = scn.errors(res)["z"]
     A, _, _ = omni_lyapunov(scn.gains)
     return np.abs(z - linear_closed_loop(A, z[0], res.t)).max(), z
@@ -70,8 +78,9 @@ def test_diff_circle_errors_stay_within_the_bound_31(diff):
 
 def test_diff_arm_errors_follow_24_25(diff):
     scn = DiffScenario("lemniscate", diff)
-    res = simulate_continuous(diff, scn.controller(), t_final=0.5, q0=scn.q0, eta0=scn.eta0,
-                              t_eval=np.linspace(0, 0.5, 51))
+    res = simulate_continuous(
+        diff, scn.controller(), t_final=0.5, q0=scn.q0, eta0=scn.eta0, t_eval=np.linspace(0, 0.5, 51)
+    )
     err = scn.errors(res)
     kp, k = scn.gains.kp, scn.gains.k
     for i in range(2):
@@ -116,8 +125,10 @@ def test_reproduce_quick_end_to_end(tmp_path, capsys):
         assert (out / case / "nominal.npz").exists() or (out / case / "exact.npz").exists()
     for fig in ("fig3_position_errors", "fig4_controls", "fig5_end_effector", "lyapunov"):
         assert (out / "omni" / f"{fig}.png").exists()
-    for n, fig in zip(range(19, 26), ("workspace", "trajectory_space", "trajectory_plane", "errors_q", "errors_eta",
-                                      "torques", "stability")):
+    for n, fig in zip(
+        range(19, 26),
+        ("workspace", "trajectory_space", "trajectory_plane", "errors_q", "errors_eta", "torques", "stability"),
+    ):
         assert (out / "diff-lissajous" / f"fig{n}_{fig}.png").exists()  # the diff paper's Figs. 19-25
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["quick"] is True and set(metrics["cases"]) == set(CASES)

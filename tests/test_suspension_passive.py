@@ -82,8 +82,7 @@ def test_defaults_are_the_documented_ones(robots):
             assert e.damping == pytest.approx(d, rel=1e-12)
             # the preload is the weight hanging from the (vertical, prismatic) joint
             assert e.preload == pytest.approx(m * np.linalg.norm(r.model.gravity.linear), rel=1e-9)
-    r = _load(SMALL, suspension="passive", suspension_stiffness={"suspension_left_joint": 5e3},
-              suspension_damping=0.0)
+    r = _load(SMALL, suspension="passive", suspension_stiffness={"suspension_left_joint": 5e3}, suspension_damping=0.0)
     k = {e.joint: (e.stiffness, e.damping) for e in r.suspension.elements}
     assert k["suspension_left_joint"] == (5e3, 0.0) and k["suspension_right_joint"][1] == 0.0
 
@@ -198,8 +197,10 @@ def test_derivatives_include_the_spring_damper():
     for k in range(robot.nv):
         e = np.zeros(robot.nv)
         e[k] = h
-        fd = (robot.eta_dot(pin.integrate(robot.model, q, e), eta, tau)
-              - robot.eta_dot(pin.integrate(robot.model, q, -e), eta, tau)) / (2 * h)
+        fd = (
+            robot.eta_dot(pin.integrate(robot.model, q, e), eta, tau)
+            - robot.eta_dot(pin.integrate(robot.model, q, -e), eta, tau)
+        ) / (2 * h)
         assert np.abs(d.dq[:, k] - fd).max() < 1e-5 * max(1.0, np.abs(fd).max()), k
     for k in range(robot.n_eta):
         e = np.zeros(robot.n_eta)
@@ -208,13 +209,16 @@ def test_derivatives_include_the_spring_damper():
         assert np.abs(d.deta[:, k] - fd).max() < 1e-5 * max(1.0, np.abs(fd).max()), k
 
 
-@pytest.mark.parametrize("kw, word", [
-    ({"suspension_stiffness": -1.0}, "suspension_stiffness"),
-    ({"suspension_stiffness": float("nan")}, "suspension_stiffness"),
-    ({"suspension_damping": float("nan")}, "suspension_damping"),
-    ({"suspension_damping": {"suspension_left_joint": -3.0}}, "suspension_damping"),
-    ({"suspension_damping": {"no_such_joint": 3.0}}, "no_such_joint"),
-])
+@pytest.mark.parametrize(
+    "kw, word",
+    [
+        ({"suspension_stiffness": -1.0}, "suspension_stiffness"),
+        ({"suspension_stiffness": float("nan")}, "suspension_stiffness"),
+        ({"suspension_damping": float("nan")}, "suspension_damping"),
+        ({"suspension_damping": {"suspension_left_joint": -3.0}}, "suspension_damping"),
+        ({"suspension_damping": {"no_such_joint": 3.0}}, "no_such_joint"),
+    ],
+)
 def test_bad_spring_parameters_are_refused_by_name(kw, word):
     with pytest.raises(MmdynError, match=word):
         _load(SMALL, suspension="passive", **kw)
@@ -285,16 +289,21 @@ def test_passive_forces_turn_the_compiled_path_off_where_it_would_otherwise_run(
     assert robot.eta_dot(q, eta, np.zeros(robot.nu))[_susp_idx(robot)[0]] < -1.0  # lifted: pushed back down
 
 
-@pytest.mark.parametrize("new", [
-    '<joint name="suspension_left_joint" type="revolute">\n    <parent link="base_link"/>'
-    '<child link="suspension_left_link"/>\n    <origin xyz="0 0 0"/><axis xyz="0 1 0"/>',
-    '<joint name="suspension_left_joint" type="prismatic">\n    <parent link="base_link"/>'
-    '<child link="suspension_left_link"/>\n    <origin xyz="0 0 0"/><axis xyz="1 0 0"/>',
-])
+@pytest.mark.parametrize(
+    "new",
+    [
+        '<joint name="suspension_left_joint" type="revolute">\n    <parent link="base_link"/>'
+        '<child link="suspension_left_link"/>\n    <origin xyz="0 0 0"/><axis xyz="0 1 0"/>',
+        '<joint name="suspension_left_joint" type="prismatic">\n    <parent link="base_link"/>'
+        '<child link="suspension_left_link"/>\n    <origin xyz="0 0 0"/><axis xyz="1 0 0"/>',
+    ],
+)
 def test_a_suspension_that_does_not_translate_vertically_cannot_be_kept_passive(tmp_path, new):
     text = SMALL.read_text()
-    old = ('<joint name="suspension_left_joint" type="prismatic">\n    <parent link="base_link"/>'
-           '<child link="suspension_left_link"/>\n    <origin xyz="0 0 0"/><axis xyz="0 0 1"/>')
+    old = (
+        '<joint name="suspension_left_joint" type="prismatic">\n    <parent link="base_link"/>'
+        '<child link="suspension_left_link"/>\n    <origin xyz="0 0 0"/><axis xyz="0 0 1"/>'
+    )
     assert old in text
     path = tmp_path / "bad_suspension.urdf"
     path.write_text(text.replace(old, new))

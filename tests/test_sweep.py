@@ -73,8 +73,9 @@ def test_parsers_and_points():
     name, vals = parse_grid("kp=0.1:10:3:log")
     assert name == "kp" and np.allclose(vals, [0.1, 1.0, 10.0])
     assert parse_random("k1=10:200:log")[1].log
-    spec = SweepSpec("omni", grid={"kp": [1, 2], "kd": [2, 3, 4]}, random={"kp_q3": (1.0, 5.0)}, samples=2, seed=3,
-                     **OMNI)
+    spec = SweepSpec(
+        "omni", grid={"kp": [1, 2], "kd": [2, 3, 4]}, random={"kp_q3": (1.0, 5.0)}, samples=2, seed=3, **OMNI
+    )
     pts = spec.points()
     assert len(pts) == 12 and [p.id for p in pts] == list(range(12))
     assert len({p.key for p in pts}) == 12

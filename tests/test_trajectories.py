@@ -41,8 +41,14 @@ def test_omni_reference_is_39_to_44():
     ref = omni_paper_reference()
     t = 3.7
     w1, w2 = 2 * np.pi / 5, np.pi / 20
-    expect = [0.5 * np.sin(w1 * t) + np.sin(w2 * t), -0.5 * np.cos(w1 * t) - np.cos(w2 * t), np.pi * np.sin(w2 * t),
-              np.pi / 4 * np.sin(w2 * t), np.pi / 3 * np.sin(w2 * t), np.pi / 2 * np.sin(w2 * t)]
+    expect = [
+        0.5 * np.sin(w1 * t) + np.sin(w2 * t),
+        -0.5 * np.cos(w1 * t) - np.cos(w2 * t),
+        np.pi * np.sin(w2 * t),
+        np.pi / 4 * np.sin(w2 * t),
+        np.pi / 3 * np.sin(w2 * t),
+        np.pi / 2 * np.sin(w2 * t),
+    ]
     s = ref(t)
     assert np.allclose(s.q, expect, atol=1e-15)
     assert np.allclose(ref(0.0).q, [0, -1.5, 0, 0, 0, 0], atol=1e-15)
@@ -61,8 +67,11 @@ def test_omni_reference_body_frame_eta_is_consistent():
     assert np.abs(fd(lambda t: ref(t).eta, T) - S.eta_dot).max() < 1e-8
 
 
-@pytest.mark.parametrize("path", [circle(), Lemniscate(), lissajous(), Lemniscate((0, 0), 1.5, omega=0.7)],
-                         ids=["circle", "lemniscate", "lissajous", "lemniscate-scaled"])
+@pytest.mark.parametrize(
+    "path",
+    [circle(), Lemniscate(), lissajous(), Lemniscate((0, 0), 1.5, omega=0.7)],
+    ids=["circle", "lemniscate", "lissajous", "lemniscate-scaled"],
+)
 def test_path_derivatives_match_finite_differences(path):
     d = path.derivatives(T, 3)
     for k in range(3):

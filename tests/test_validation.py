@@ -97,8 +97,9 @@ def test_random_parameters_are_physical():
     rng = np.random.default_rng(0)
     for _ in range(50):
         t = random_inertia(rng, 1.0)
-        inertia = np.array([[t["ixx"], t["ixy"], t["ixz"]], [t["ixy"], t["iyy"], t["iyz"]],
-                            [t["ixz"], t["iyz"], t["izz"]]])
+        inertia = np.array(
+            [[t["ixx"], t["ixy"], t["ixz"]], [t["ixy"], t["iyy"], t["iyz"]], [t["ixz"], t["iyz"], t["izz"]]]
+        )
         lam = np.linalg.eigvalsh(inertia)
         assert lam[0] > 0 and lam[0] + lam[1] >= lam[2]
     # and the robots accept them (strict inertia checks), with non-zero offsets

@@ -89,8 +89,9 @@ def diff_trajectory(robot, n=61, duration=2.0):
     q0 = start_configuration(robot)
     phi1, phi2 = robot.coordinates(q0)[3:5]
     ts = np.linspace(0.0, duration, n)
-    qs = np.array([robot.configuration(3.5, 3.0 + 0.2 * t, np.pi / 2 + 0.3 * t, joints=[phi1 - 0.2 * t, phi2])
-                   for t in ts])
+    qs = np.array(
+        [robot.configuration(3.5, 3.0 + 0.2 * t, np.pi / 2 + 0.3 * t, joints=[phi1 - 0.2 * t, phi2]) for t in ts]
+    )
     return ts, qs
 
 
@@ -122,9 +123,11 @@ def test_start_configuration_other_robots_neutral(tiago):
 def replay(tmp_path_factory):
     robot = mmdyn.load("diff")
     ts, qs = diff_trajectory(robot)
-    paths = {"base_desired": np.column_stack([qs[:, 0], qs[:, 1], 0 * ts]),
-             "ee_desired": np.array([robot.frame_placement(q, "end_effector").translation for q in qs]),
-             "flat": np.column_stack([qs[:, 0] + 0.1, qs[:, 1]])}  # (N, 2): z = 0
+    paths = {
+        "base_desired": np.column_stack([qs[:, 0], qs[:, 1], 0 * ts]),
+        "ee_desired": np.array([robot.frame_placement(q, "end_effector").translation for q in qs]),
+        "flat": np.column_stack([qs[:, 0] + 0.1, qs[:, 1]]),
+    }  # (N, 2): z = 0
     path = save_replay(robot, ts, qs, tmp_path_factory.mktemp("replay") / "case" / "replay.html", paths=paths, fps=20)
     return robot, ts, qs, paths, path
 
@@ -187,8 +190,13 @@ def test_replay_has_a_legend_of_its_line_colours(replay):
     legend = [(label, colour) for colour, label in _legend(html)]
     assert legend[:2] == [("base, desired", "#00c853"), ("end effector, desired", "#ff1744")]
     assert legend[-2:] == [("end effector, actual", "#ffd600"), ("base, actual", "#ffffff")]
-    assert [lab for lab, _ in legend] == ["base, desired", "end effector, desired", "flat", "end effector, actual",
-                                          "base, actual"]
+    assert [lab for lab, _ in legend] == [
+        "base, desired",
+        "end effector, desired",
+        "flat",
+        "end effector, actual",
+        "base, actual",
+    ]
     # each legend colour is the colour of the line it names, as drawn in the scene
     cmds = decode_commands(html)
     objects = {c["path"]: c for c in cmds if c["type"] == "set_object"}
@@ -313,8 +321,13 @@ def test_tiago_replay_embeds_its_meshes(tiago):
         warnings.simplefilter("ignore")
         html = replay_html(tiago, [0.0, 0.1], [q, q], fps=10)
     cmds = decode_commands(html)
-    meshes = [c for c in cmds if c["type"] == "set_object"
-              and c["object"].get("geometries") and c["object"]["geometries"][0]["type"] == "_meshfile"]
+    meshes = [
+        c
+        for c in cmds
+        if c["type"] == "set_object"
+        and c["object"].get("geometries")
+        and c["object"]["geometries"][0]["type"] == "_meshfile"
+    ]
     assert len(meshes) >= 40  # TIAGo's STL files, inlined
     assert all(m["object"]["geometries"][0]["format"] == "stl" for m in meshes)
 
@@ -336,8 +349,10 @@ def test_missing_meshcat_says_what_to_install(monkeypatch, diff, tmp_path, capsy
 
 
 def test_import_and_help_do_not_import_meshcat():
-    code = ("import sys, mmdyn.viz, mmdyn.cli; mmdyn.cli.build_parser(); "
-            "print(any(m == 'meshcat' or m.startswith('meshcat.') for m in sys.modules))")
+    code = (
+        "import sys, mmdyn.viz, mmdyn.cli; mmdyn.cli.build_parser(); "
+        "print(any(m == 'meshcat' or m.startswith('meshcat.') for m in sys.modules))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
 
@@ -365,8 +380,10 @@ def test_server_binds_loopback_unless_asked(monkeypatch):
 
 
 def test_server_dies_with_its_parent(tmp_path):
-    code = ("import sys, time; from mmdyn.viz import MeshcatServer; s = MeshcatServer(); "
-            "print(s.pid, flush=True); time.sleep(60)")
+    code = (
+        "import sys, time; from mmdyn.viz import MeshcatServer; s = MeshcatServer(); "
+        "print(s.pid, flush=True); time.sleep(60)"
+    )
     parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
     try:
         pid = int(parent.stdout.readline())

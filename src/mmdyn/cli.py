@@ -43,42 +43,80 @@ def add_robot_options(p: argparse.ArgumentParser) -> None:
     """The ROBOT argument and the options of :func:`mmdyn.load`."""
     p.add_argument("robot", help="built-in robot name (diff, omni, tiago, ...) or a .urdf/.xacro path")
     p.add_argument("--params", help="built-in robots: a parameter file to use instead of the default")
-    p.add_argument("--base", choices=["differential", "diff", "skid", "omni", "mecanum", "mecanum_o", "swedish",
-                                      "planar"],
-                   help="base kind (found if omitted; needed for 4 or more wheels): differential, skid "
-                        "(skid-steer, ICR model), omni, mecanum (X arrangement), mecanum_o, swedish "
-                        "(with --roller-angle-deg), planar (no wheels: body-frame forces)")
-    p.add_argument("--roller-angle-deg", metavar="DEG|JOINT=DEG,...", type=_roller_angles,
-                   help="Swedish wheels' roller angle in degrees: one number, or JOINT=DEG,... per wheel")
-    p.add_argument("--icr-offset", type=float, metavar="M",
-                   help="skid-steer bases: the instantaneous centre of rotation's offset x_ICR (m, default 0)")
-    p.add_argument("--casters", choices=["rolling", "lock"],
-                   help="passive caster joints: follow the base by rolling (default) or lock them (compiled path, "
-                        "neglects their motion)")
-    p.add_argument("--suspension", choices=["lock", "passive"],
-                   help="passive suspension joints: lock them at their zero (default), or keep them passive: "
-                        "unactuated spring-damper coordinates (numpy path; the ground's vertical contact is not "
-                        "modelled)")
-    p.add_argument("--suspension-stiffness", type=float, metavar="K",
-                   help="--suspension passive: spring stiffness k (N/m; default: the carried weight deflects it 1 mm)")
-    p.add_argument("--suspension-damping", type=float, metavar="D",
-                   help="--suspension passive: damping d (N·s/m; default: the URDF's <dynamics damping>, "
-                        "else damping ratio 0.7)")
-    p.add_argument("--lock-joint", action="append", metavar="JOINT=VALUE", type=_lock_joint,
-                   help="make a joint fixed at VALUE (m or rad), e.g. a passive suspension (repeatable)")
+    p.add_argument(
+        "--base",
+        choices=["differential", "diff", "skid", "omni", "mecanum", "mecanum_o", "swedish", "planar"],
+        help="base kind (found if omitted; needed for 4 or more wheels): differential, skid "
+        "(skid-steer, ICR model), omni, mecanum (X arrangement), mecanum_o, swedish "
+        "(with --roller-angle-deg), planar (no wheels: body-frame forces)",
+    )
+    p.add_argument(
+        "--roller-angle-deg",
+        metavar="DEG|JOINT=DEG,...",
+        type=_roller_angles,
+        help="Swedish wheels' roller angle in degrees: one number, or JOINT=DEG,... per wheel",
+    )
+    p.add_argument(
+        "--icr-offset",
+        type=float,
+        metavar="M",
+        help="skid-steer bases: the instantaneous centre of rotation's offset x_ICR (m, default 0)",
+    )
+    p.add_argument(
+        "--casters",
+        choices=["rolling", "lock"],
+        help="passive caster joints: follow the base by rolling (default) or lock them (compiled path, "
+        "neglects their motion)",
+    )
+    p.add_argument(
+        "--suspension",
+        choices=["lock", "passive"],
+        help="passive suspension joints: lock them at their zero (default), or keep them passive: "
+        "unactuated spring-damper coordinates (numpy path; the ground's vertical contact is not "
+        "modelled)",
+    )
+    p.add_argument(
+        "--suspension-stiffness",
+        type=float,
+        metavar="K",
+        help="--suspension passive: spring stiffness k (N/m; default: the carried weight deflects it 1 mm)",
+    )
+    p.add_argument(
+        "--suspension-damping",
+        type=float,
+        metavar="D",
+        help="--suspension passive: damping d (N·s/m; default: the URDF's <dynamics damping>, else damping ratio 0.7)",
+    )
+    p.add_argument(
+        "--lock-joint",
+        action="append",
+        metavar="JOINT=VALUE",
+        type=_lock_joint,
+        help="make a joint fixed at VALUE (m or rad), e.g. a passive suspension (repeatable)",
+    )
     p.add_argument("--wheel-joints", nargs="+", metavar="JOINT", help="wheel joint names (found if omitted)")
     p.add_argument("--wheel-radius", type=float, metavar="M", help="wheel radius in m (read from the URDF if omitted)")
-    p.add_argument("--base-velocity", choices=["world", "body"],
-                   help="holonomic bases (omni, mecanum, swedish, planar): frame of the base velocities η_b")
-    p.add_argument("--trust-xacro", action="store_true",
-                   help="run a .xacro from outside mmdyn's urdf/ as the program it is (full Python, "
-                        "environment, any file); by default it is expanded under restricted, bounded rules")
-    p.add_argument("--package-dir", action="append", metavar="DIR",
-                   help="a folder in which to find package:// meshes (repeatable)")
-    p.add_argument("--ee-frame", metavar="FRAME",
-                   help="the end-effector frame traced and drawn (default: a guess — 'end_effector', else a "
-                        "frame named like tcp/grasp/ee/tool/gripper/flange/hand, else the last frame of the "
-                        "longest chain; `mmdyn info` says which)")
+    p.add_argument(
+        "--base-velocity",
+        choices=["world", "body"],
+        help="holonomic bases (omni, mecanum, swedish, planar): frame of the base velocities η_b",
+    )
+    p.add_argument(
+        "--trust-xacro",
+        action="store_true",
+        help="run a .xacro from outside mmdyn's urdf/ as the program it is (full Python, "
+        "environment, any file); by default it is expanded under restricted, bounded rules",
+    )
+    p.add_argument(
+        "--package-dir", action="append", metavar="DIR", help="a folder in which to find package:// meshes (repeatable)"
+    )
+    p.add_argument(
+        "--ee-frame",
+        metavar="FRAME",
+        help="the end-effector frame traced and drawn (default: a guess — 'end_effector', else a "
+        "frame named like tcp/grasp/ee/tool/gripper/flange/hand, else the last frame of the "
+        "longest chain; `mmdyn info` says which)",
+    )
 
 
 def _lock_joint(text: str) -> tuple[str, float]:
@@ -141,13 +179,18 @@ def cmd_info(args: argparse.Namespace) -> int:
         print(json.dumps(info, indent=2))
         return 0
     print(f"{info['name']}  ({info['source']})")
-    print(f"  nq = {info['nq']}   nv = {info['nv']}   reduced dimension n_eta = {info['n_eta']}   "
-          f"actuators nu = {info['nu']}")
+    print(
+        f"  nq = {info['nq']}   nv = {info['nv']}   reduced dimension n_eta = {info['n_eta']}   "
+        f"actuators nu = {info['nu']}"
+    )
     print(f"  total mass = {info['total_mass_kg']:.6g} kg")
     print(f"  root joint: {info['root_joint']}")
     base = info["base"]
-    extra = f", half track {base['half_track_m']:.6g} m" if "half_track_m" in base else (
-        f", base velocities in the {base['velocity_frame']} frame")
+    extra = (
+        f", half track {base['half_track_m']:.6g} m"
+        if "half_track_m" in base
+        else (f", base velocities in the {base['velocity_frame']} frame")
+    )
     if "arrangement" in base:
         extra += f", {base['arrangement']} arrangement"
     print(f"  base: {base['kind']}{extra}")
@@ -160,11 +203,15 @@ def cmd_info(args: argparse.Namespace) -> int:
         roller = f"  roller {g:g}°" if g is not None else ""
         print(f"    {w['joint']:<24} radius {w['radius_m']:.6g} m at {w['position_m']}  axle {w['axis']}{roller}")
     for c in info.get("casters", []):
-        print(f"    caster {c['swivel']} + {c['wheel']}: passive, follows the base (trail {c['trail_m']} m, "
-              f"radius {c['radius_m']:.6g} m)")
+        print(
+            f"    caster {c['swivel']} + {c['wheel']}: passive, follows the base (trail {c['trail_m']} m, "
+            f"radius {c['radius_m']:.6g} m)"
+        )
     for sp in info.get("passive_joints", []):
-        print(f"    kept passive: {sp['joint']}: spring k={sp['stiffness']:.6g}, damping d={sp['damping']:.6g}, "
-              f"rest {sp['rest']:g}, preload {sp['preload']:.6g} ({sp['how']})")
+        print(
+            f"    kept passive: {sp['joint']}: spring k={sp['stiffness']:.6g}, damping d={sp['damping']:.6g}, "
+            f"rest {sp['rest']:g}, preload {sp['preload']:.6g} ({sp['how']})"
+        )
     for lk in info.get("locked_joints", []):
         print(f"    locked: {lk['joint']} at {lk['position']:g} ({lk['reason']})")
     for m in info.get("mimic_joints", []):
@@ -176,18 +223,28 @@ def cmd_info(args: argparse.Namespace) -> int:
         print(f"    {j['name']:<28} {j['type']:<22} nq={j['nq']} nv={j['nv']}  {j['role']}")
     print("  independent coordinates: " + ", ".join(info["independent_coordinates"]))
     print("  reduced velocities eta: " + ", ".join(f"{e['name']} [{e['unit']}]" for e in info["eta"]))
-    print("  actuators (tau order): " + ", ".join(
-        a["joint"] + (f" (|tau| <= {a['effort_limit']:g} N·m)" if a["effort_limit"] is not None else "")
-        for a in info["actuators"]))
+    print(
+        "  actuators (tau order): "
+        + ", ".join(
+            a["joint"] + (f" (|tau| <= {a['effort_limit']:g} N·m)" if a["effort_limit"] is not None else "")
+            for a in info["actuators"]
+        )
+    )
     if info.get("unused_wheel_like_joints"):
-        print("  note: joints that look like wheels but are independent (not the base's): "
-              + ", ".join(info["unused_wheel_like_joints"]))
+        print(
+            "  note: joints that look like wheels but are independent (not the base's): "
+            + ", ".join(info["unused_wheel_like_joints"])
+        )
     if info.get("ignored_transmissions"):
-        print("  transmissions ignored (their joints are fixed in the URDF): "
-              + ", ".join(t["joint"] for t in info["ignored_transmissions"]))
+        print(
+            "  transmissions ignored (their joints are fixed in the URDF): "
+            + ", ".join(t["joint"] for t in info["ignored_transmissions"])
+        )
     for w in info["waived_inertia_checks"]:
-        print(f"  note: link {w['link']!r} violates the {w['condition']} ({w['detail']}); "
-              f"kept deliberately (waived by the parameter file's waive_physicality or by allow_nonphysical)")
+        print(
+            f"  note: link {w['link']!r} violates the {w['condition']} ({w['detail']}); "
+            f"kept deliberately (waived by the parameter file's waive_physicality or by allow_nonphysical)"
+        )
     return 0
 
 
@@ -243,8 +300,14 @@ def _version() -> str:
     return f"mmdyn {__version__}"
 
 
-def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
-                  file: TextIO | None = None, line: str | None = None) -> None:
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
     print(f"mmdyn: warning: {message}", file=sys.stderr)
 
 
@@ -270,8 +333,11 @@ def first_use_note(command: str, compiled: bool | None = None) -> str | None:
         from .fast.cache import compiled_on_disk
 
         compiled = compiled_on_disk()
-    return None if compiled else (f"mmdyn: compiling the simulation kernels first (numba; once per install, "
-                                  f"about {COMPILE_SECONDS})")
+    return (
+        None
+        if compiled
+        else (f"mmdyn: compiling the simulation kernels first (numba; once per install, about {COMPILE_SECONDS})")
+    )
 
 
 def _os_error_text(exc: OSError) -> str:

@@ -75,7 +75,6 @@ def rotation(theta: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-
 def rotate(theta: ArrayLike, x: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """The planar rotation ``R(θ) [x, y]`` component-wise: ``(c x - s y, s x + c y)``.
 

@@ -142,8 +142,10 @@ class FrameNotFoundError(MmdynError, KeyError):
             words = {w for w in self.name.lower().replace("-", "_").split("_") if len(w) > 1}
             near = [n for n in self.links if words & set(n.lower().split("_"))][:6] or self.links[-6:]
             hint = f" Close candidates: {', '.join(repr(n) for n in near)}." if near else ""
-        return (f"no frame named {self.name!r} in the model (ee_frame=, --ee-frame).{hint} "
-                f"`mmdyn info ROBOT --json` lists the frames under \"frames\"; omit ee_frame for the documented guess.")
+        return (
+            f"no frame named {self.name!r} in the model (ee_frame=, --ee-frame).{hint} "
+            f'`mmdyn info ROBOT --json` lists the frames under "frames"; omit ee_frame for the documented guess.'
+        )
 
 
 class BaseDetectionError(MmdynError):
@@ -188,8 +190,16 @@ class GainError(MmdynError, ValueError):
 class SimulationDivergedError(MmdynError):
     """A simulation that blew up: says when (time and step), what, and by how much."""
 
-    def __init__(self, message: str, *, t: float, step: int, what: str, value: float | None = None,
-                 tolerance: float | None = None) -> None:
+    def __init__(
+        self,
+        message: str,
+        *,
+        t: float,
+        step: int,
+        what: str,
+        value: float | None = None,
+        tolerance: float | None = None,
+    ) -> None:
         self.t = float(t)
         self.step = int(step)
         self.what = what
@@ -207,10 +217,7 @@ class UnknownCaseError(MmdynError, KeyError):
         super().__init__(name)
 
     def __str__(self) -> str:
-        return (
-            f"unknown case {self.name!r}.{_did_you_mean(self.name, self.known)} "
-            f"Cases: {', '.join(self.known)}."
-        )
+        return f"unknown case {self.name!r}.{_did_you_mean(self.name, self.known)} Cases: {', '.join(self.known)}."
 
 
 class SweepError(MmdynError, ValueError):
@@ -268,8 +275,9 @@ class ResourceLimitError(SimulationSetupError):
     memory or step cap, a sweep's number of runs — gives the size, the cap and the option or
     keyword that raises it (``steps``/``nbytes``/``cap`` are set for simulation runs)."""
 
-    def __init__(self, message: str, *, steps: int | None = None, nbytes: int | None = None,
-                 cap: str | None = None) -> None:
+    def __init__(
+        self, message: str, *, steps: int | None = None, nbytes: int | None = None, cap: str | None = None
+    ) -> None:
         self.steps = None if steps is None else int(steps)
         self.nbytes = None if nbytes is None else int(nbytes)
         self.cap = cap
@@ -322,8 +330,9 @@ class NonPhysicalDescriptionError(NonPhysicalInertiaError):
     fix — or the explicit per-link opt-out ``allow_nonphysical={link: reason}`` (never
     for a NaN or infinite value)."""
 
-    def __init__(self, link: str, condition: str, detail: str, source: str | None = None, *,
-                 waived_by_file: bool = False) -> None:
+    def __init__(
+        self, link: str, condition: str, detail: str, source: str | None = None, *, waived_by_file: bool = False
+    ) -> None:
         self.waived_by_file = waived_by_file
         super().__init__(link, condition, detail, source)
 
@@ -332,9 +341,7 @@ class NonPhysicalDescriptionError(NonPhysicalInertiaError):
         head = f"{where}link {self.link!r} is not physical: {self.condition} violated ({self.detail})."
         if self.condition == "finiteness":
             return f"{head} Fix the value in the link's <inertial>; NaN and infinity cannot be simulated."
-        note = (
-            " (Its waive_physicality entry covers the triangle inequality only.)" if self.waived_by_file else ""
-        )
+        note = " (Its waive_physicality entry covers the triangle inequality only.)" if self.waived_by_file else ""
         return (
             f"{head}{note} Fix the link's <inertial>; or, to load it anyway, pass "
             f"allow_nonphysical={{{self.link!r}: 'why'}} to mmdyn.load."
@@ -371,7 +378,6 @@ class UnsupportedOperationError(MmdynError, NotImplementedError):
     :class:`~mmdyn.ocp.costs.Cost` subclass without ``residual``): says what, and what does it."""
 
 
-
 class TableRowError(SweepError):
     """A row of a sweep's results table that does not fit it: a line of the CSV that does not
     parse (a torn write, a hand edit: dropped and run again on ``--resume``), or a row with
@@ -404,11 +410,13 @@ class IKError(MmdynError):
         r = self.result
         rot = "" if r.orientation_error is None else f", rotation error {r.orientation_error:.3g} rad"
         more = "" if self.joints == "all" else " joints='all' (let the base move),"
-        return (f"inverse kinematics of frame {r.frame!r} did not reach target {list(map(float, self.target))} "
-                f"(m): residual {r.residual:.3g} > tol {self.tol:g} after {r.iterations} iterations (position "
-                f"error {r.position_error:.3g} m{rot}). The target may be out of reach or behind a joint limit: try "
-                f"another start q0,{more} a closer target, or raise_on_failure=False to get the closest "
-                f"configuration found.")
+        return (
+            f"inverse kinematics of frame {r.frame!r} did not reach target {list(map(float, self.target))} "
+            f"(m): residual {r.residual:.3g} > tol {self.tol:g} after {r.iterations} iterations (position "
+            f"error {r.position_error:.3g} m{rot}). The target may be out of reach or behind a joint limit: try "
+            f"another start q0,{more} a closer target, or raise_on_failure=False to get the closest "
+            f"configuration found."
+        )
 
 
 __all__ += ["IKError"]

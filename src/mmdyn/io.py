@@ -43,6 +43,7 @@ try:
 except ImportError:  # pragma: no cover - Windows
     fcntl = None  # type: ignore[assignment]
 
+
 def _umask() -> int:
     mask = os.umask(0o022)
     os.umask(mask)
@@ -51,8 +52,20 @@ def _umask() -> int:
 
 _UMASK = _umask()
 
-__all__ = ["atomic_path", "write_bytes", "write_text", "write_json", "write_npz", "to_jsonable", "OutputFolder",
-           "FolderLock", "check_output_dir", "check_output_file", "MANIFEST", "LOCK"]
+__all__ = [
+    "atomic_path",
+    "write_bytes",
+    "write_text",
+    "write_json",
+    "write_npz",
+    "to_jsonable",
+    "OutputFolder",
+    "FolderLock",
+    "check_output_dir",
+    "check_output_file",
+    "MANIFEST",
+    "LOCK",
+]
 
 #: The manifest of an output folder: the files mmdyn wrote there.
 MANIFEST = ".mmdyn-manifest.json"
@@ -152,8 +165,9 @@ def check_output_dir(path: str | Path, *, option: str = "--out") -> Path:
             f"{option} {p}: {anc} is a file, so no folder can be made under it; give another {option}"
         )
     if not os.access(anc, os.W_OK | os.X_OK):
-        raise OutputPathError(f"{option} {p}: {anc} is not writable (permission denied); give a folder you can "
-                              f"write with {option}")
+        raise OutputPathError(
+            f"{option} {p}: {anc} is not writable (permission denied); give a folder you can write with {option}"
+        )
     return p
 
 
@@ -166,16 +180,18 @@ def check_output_file(path: str | Path, *, option: str = "--json") -> Path:
         raise OutputPathError(f"{option} {p}: is a folder; give a file name, e.g. {option} {p / 'out.json'}")
     anc = _first_existing(p.absolute().parent)
     if not anc.is_dir():
-        raise OutputPathError(f"{option} {p}: {anc} is a file, so nothing can be written under it; give another "
-                              f"{option} path")
+        raise OutputPathError(
+            f"{option} {p}: {anc} is a file, so nothing can be written under it; give another {option} path"
+        )
     try:
         p.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
         os.close(fd)
         os.unlink(tmp)
     except OSError as exc:
-        raise OutputPathError(f"{option} {p}: cannot write in {p.parent} ({exc.strerror or exc}); give another "
-                              f"{option} path") from None
+        raise OutputPathError(
+            f"{option} {p}: cannot write in {p.parent} ({exc.strerror or exc}); give another {option} path"
+        ) from None
     return p
 
 
@@ -195,23 +211,27 @@ class FolderLock:
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
-            raise OutputPathError(f"cannot create the output folder {self.folder} ({exc.strerror or exc}); choose "
-                                  f"another --out") from None
+            raise OutputPathError(
+                f"cannot create the output folder {self.folder} ({exc.strerror or exc}); choose another --out"
+            ) from None
         if fcntl is None:  # pragma: no cover
             return self
         try:
             fh = open(self.folder / self.NAME, "a+", encoding="utf-8")
         except OSError as exc:
-            raise OutputPathError(f"cannot write in the output folder {self.folder} ({exc.strerror or exc}); "
-                                  f"choose another --out") from None
+            raise OutputPathError(
+                f"cannot write in the output folder {self.folder} ({exc.strerror or exc}); choose another --out"
+            ) from None
         try:
             fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             fh.seek(0)
             owner = fh.read().strip() or "unknown"
             fh.close()
-            raise FolderBusyError(f"{self.folder} is being written by another mmdyn process (pid {owner}); wait for "
-                                  f"it to finish or stop it (Ctrl-C), or choose another --out folder") from None
+            raise FolderBusyError(
+                f"{self.folder} is being written by another mmdyn process (pid {owner}); wait for "
+                f"it to finish or stop it (Ctrl-C), or choose another --out folder"
+            ) from None
         fh.seek(0)
         fh.truncate()
         fh.write(f"{os.getpid()}\n")
@@ -329,7 +349,8 @@ class OutputFolder:
             raise ForeignFilesError(
                 f"{self.path} holds files mmdyn did not write there (e.g. {foreign[0]}); choose a new or "
                 f"empty {self.option} folder, or pass --force to write into it anyway (files of the same name "
-                f"are replaced)")
+                f"are replaced)"
+            )
 
     def open(self) -> OutputFolder:
         """Check, lock, clean and register the folder (see the class docstring)."""

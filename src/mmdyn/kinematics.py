@@ -96,7 +96,8 @@ def _frame_id(robot: MobileManipulator, frame: str | None) -> tuple[str, int]:
         frame = robot.ee_frame
         if frame is None:
             raise InvalidArgumentError(
-                f"{robot.name}: the model has no link frame to aim (robot.ee_frame is None); pass frame=NAME")
+                f"{robot.name}: the model has no link frame to aim (robot.ee_frame is None); pass frame=NAME"
+            )
     name, _ = choose_end_effector(robot.model, frame)  # an unknown name: FrameNotFoundError
     assert name is not None
     return name, int(robot.model.getFrameId(name))
@@ -149,7 +150,8 @@ def _rotation(orientation: ArrayLike) -> np.ndarray:
     if err > 1e-6 or np.linalg.det(R) < 0:
         raise InvalidStateError(
             f"orientation is not a rotation matrix (|RᵀR - I| = {err:.2g}, det = {np.linalg.det(R):.3g}); "
-            f"give an orthonormal 3×3 matrix with det +1 (e.g. pinocchio.rpy.rpyToMatrix(r, p, y))")
+            f"give an orthonormal 3×3 matrix with det +1 (e.g. pinocchio.rpy.rpyToMatrix(r, p, y))"
+        )
     return R
 
 
@@ -168,7 +170,8 @@ def _basis(robot: MobileManipulator, fid: int, joints: str, q: np.ndarray) -> tu
         if model.joints[1].shortname() != "JointModelPlanar":
             raise InvalidArgumentError(
                 f"joints='all' moves the planar base, but {robot.name}'s root joint is a "
-                f"{model.joints[1].shortname()}; use joints='arm'")
+                f"{model.joints[1].shortname()}; use joints='arm'"
+            )
         for k in range(3):
             col = np.zeros(model.nv)
             col[model.idx_vs[1] + k] = 1.0
@@ -194,7 +197,8 @@ def _basis(robot: MobileManipulator, fid: int, joints: str, q: np.ndarray) -> tu
     if not cols:
         raise InvalidArgumentError(
             f"no independent joint moves frame {model.frames[fid].name!r} with joints={joints!r} "
-            f"(it hangs on the base or on dependent joints only); use joints='all' to move the base")
+            f"(it hangs on the base or on dependent joints only); use joints='all' to move the base"
+        )
     return np.column_stack(cols), names, limits
 
 

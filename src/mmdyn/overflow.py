@@ -38,8 +38,9 @@ def largest(values: np.ndarray, names: Sequence[str]) -> tuple[int, str, float]:
     return k, name, float(values[k])
 
 
-def terms_overflow(robot: Any, q: np.ndarray, eta: np.ndarray, tau: np.ndarray, *,
-                   where: str = "eta_dot") -> NumericOverflowError | None:
+def terms_overflow(
+    robot: Any, q: np.ndarray, eta: np.ndarray, tau: np.ndarray, *, where: str = "eta_dot"
+) -> NumericOverflowError | None:
     """The error naming the input at fault when ``P τ`` or ``C̄η`` at (q, η, τ) is not finite
     (or, with neither, the larger of them), or None if every term is finite and small enough
     that D̄⁻¹ of their sum is finite."""
@@ -51,17 +52,22 @@ def terms_overflow(robot: Any, q: np.ndarray, eta: np.ndarray, tau: np.ndarray, 
     ki, tname, tval = largest(tau, robot.actuator_names)
     ke, ename, evalue = largest(eta, robot.eta_names)
     eunit = robot.eta_units[ke] if ke < len(robot.eta_units) else ""
-    tau_msg = (f"{where}: the torque {tname} = {tval:.4g} N·m is too large — it drives η̇ = D̄⁻¹(P τ - C̄η - Ḡ) out "
-               f"of the floating-point range (|x| ≤ 1.8e308), so η̇ would be inf/NaN; {_PLAUSIBLE}: check the "
-               f"controller (gains, saturation limits=...) or the torque you passed")
-    eta_msg = (f"{where}: the reduced velocity {ename} = {evalue:.4g} {eunit} is too large — the velocity-product "
-               f"terms C̄η (quadratic in η) leave the floating-point range (|x| ≤ 1.8e308), so η̇ would be inf/NaN; "
-               f"{_PLAUSIBLE}: check the state you passed (or the run that produced it)")
+    tau_msg = (
+        f"{where}: the torque {tname} = {tval:.4g} N·m is too large — it drives η̇ = D̄⁻¹(P τ - C̄η - Ḡ) out "
+        f"of the floating-point range (|x| ≤ 1.8e308), so η̇ would be inf/NaN; {_PLAUSIBLE}: check the "
+        f"controller (gains, saturation limits=...) or the torque you passed"
+    )
+    eta_msg = (
+        f"{where}: the reduced velocity {ename} = {evalue:.4g} {eunit} is too large — the velocity-product "
+        f"terms C̄η (quadratic in η) leave the floating-point range (|x| ≤ 1.8e308), so η̇ would be inf/NaN; "
+        f"{_PLAUSIBLE}: check the state you passed (or the run that produced it)"
+    )
     if not np.isfinite(D).all():
         bad = np.flatnonzero(~np.isfinite(np.ravel(q))).tolist()
         return NumericOverflowError(
-            f"{where}: the reduced inertia D̄ is not finite at this configuration (q entries {bad} non-finite); "
-            f"check q", quantity="q")
+            f"{where}: the reduced inertia D̄ is not finite at this configuration (q entries {bad} non-finite); check q",
+            quantity="q",
+        )
     if not np.isfinite(ptau).all():
         return NumericOverflowError(tau_msg, quantity="tau", name=tname, value=tval)
     if not np.isfinite(ceta).all():
@@ -87,4 +93,5 @@ def eta_dot_overflow(robot: Any, q: np.ndarray, eta: np.ndarray, tau: np.ndarray
     return NumericOverflowError(
         "eta_dot: the forward dynamics returned a non-finite η̇ from finite q, η and τ although every term is "
         "finite; the reduced inertia D̄ is nearly singular at this q — check the description's masses and inertias",
-        quantity="D")
+        quantity="D",
+    )

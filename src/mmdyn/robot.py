@@ -88,7 +88,7 @@ def _kinds_hint() -> str:
 
 
 def _rate_unit(model: pin.Model, j: int) -> str:
-    """"m/s" for a translational 1-DOF joint, else "rad/s" (from its motion subspace)."""
+    """ "m/s" for a translational 1-DOF joint, else "rad/s" (from its motion subspace)."""
     data = model.createData()
     pin.forwardKinematics(model, data, pin.neutral(model))
     motion = np.asarray(data.joints[j].S).reshape(6, -1)
@@ -185,8 +185,14 @@ def load(
             ``robot.ee_frame_how`` how it was chosen; an unknown name raises
             :class:`~mmdyn.exceptions.FrameNotFoundError` with close candidates.
     """
-    desc = describe(robot, params=params, strict_inertia=strict_inertia, trusted=trusted,
-                    allow_nonphysical=allow_nonphysical, package_dirs=package_dirs)
+    desc = describe(
+        robot,
+        params=params,
+        strict_inertia=strict_inertia,
+        trusted=trusted,
+        allow_nonphysical=allow_nonphysical,
+        package_dirs=package_dirs,
+    )
     return MobileManipulator(
         desc,
         base=base,
@@ -206,8 +212,9 @@ def load(
     )
 
 
-def _locks(desc: Description, lock_joints: Mapping[str, float] | None, suspension: str, casters: str) -> dict[str,
-           tuple[float, str]]:
+def _locks(
+    desc: Description, lock_joints: Mapping[str, float] | None, suspension: str, casters: str
+) -> dict[str, tuple[float, str]]:
     """``{joint: (position, why)}`` of the joints to make fixed."""
     from .description.passive import find_casters, find_suspension, lock_position
 
@@ -225,8 +232,11 @@ def _locks(desc: Description, lock_joints: Mapping[str, float] | None, suspensio
     for n in find_suspension(desc) if suspension == "lock" else ():
         out[n] = (lock_position(desc, n), "passive suspension (suspension='lock')")
     for n in find_casters(desc) if casters == "lock" else ():
-        out[n] = (lock_position(desc, n), "passive caster (casters='lock'): its mass rides on the base; its "
-                  "swivel/spin inertia and rolling constraint are neglected")
+        out[n] = (
+            lock_position(desc, n),
+            "passive caster (casters='lock'): its mass rides on the base; its "
+            "swivel/spin inertia and rolling constraint are neglected",
+        )
     for n, value in (lock_joints or {}).items():
         if n not in desc.joint_types:
             raise JointNotFoundError(n, desc.joint_order, role="locked joint")
@@ -262,8 +272,13 @@ class MobileManipulator:
         locks = _locks(description, lock_joints, suspension, casters)
         from .description.passive import find_suspension, lock_position
 
-        springs = {} if suspension != "passive" else {  # suspension='passive': {joint: q_rest}
-            n: lock_position(description, n) for n in find_suspension(description) if n not in locks}
+        springs = (
+            {}
+            if suspension != "passive"
+            else {  # suspension='passive': {joint: q_rest}
+                n: lock_position(description, n) for n in find_suspension(description) if n not in locks
+            }
+        )
         if suspension == "lock" and (suspension_stiffness is not None or suspension_damping is not None):
             raise MmdynError("suspension_stiffness/suspension_damping apply to suspension='passive' only")
         #: joints made fixed before building the model: ``{joint: (position, why)}``
@@ -277,8 +292,11 @@ class MobileManipulator:
         from .reduction.passive import suspension_springs
 
         #: passive suspension joints kept as spring–dampers (suspension='passive'), or None
-        self.suspension = suspension_springs(model, springs, stiffness=suspension_stiffness,
-                                             damping=suspension_damping) if springs else None
+        self.suspension = (
+            suspension_springs(model, springs, stiffness=suspension_stiffness, damping=suspension_damping)
+            if springs
+            else None
+        )
         self._through = tuple(model.getJointId(n) for n in springs)  # joints a wheel may hang from
         self.joint_names: tuple[str, ...] = tuple(model.names[j] for j in range(2, model.njoints))
         from .description.end_effector import choose_end_effector
@@ -291,7 +309,8 @@ class MobileManipulator:
         self.base_kind = kind
         if locks:  # (the CLI's text view prints this line)
             how += "; locked before building the model: " + ", ".join(
-                f"{n} at {v:g} ({why.split(' (')[0].split(':')[0]})" for n, (v, why) in locks.items())
+                f"{n} at {v:g} ({why.split(' (')[0].split(':')[0]})" for n, (v, why) in locks.items()
+            )
         self.base_detection = how
         wheels = wheel_geometry(
             model,
@@ -310,7 +329,8 @@ class MobileManipulator:
         #: joints that look like wheels (continuous, horizontal axle on the base body, named
         #: *wheel*) but are not the base's: independent driven joints (warned about)
         self.unused_wheel_like: tuple[str, ...] = tuple(
-            n for n in self._wheel_candidates() if "wheel" in n.lower() and n not in wheel_names)
+            n for n in self._wheel_candidates() if "wheel" in n.lower() and n not in wheel_names
+        )
         if self.unused_wheel_like and kind != "planar":
             from .description.robots import warn_user
 
@@ -366,7 +386,8 @@ class MobileManipulator:
         self.ignored_transmissions: tuple[str, ...] = ()
         if actuators is None:
             self.ignored_transmissions = tuple(
-                n for n in act if not model.existJointName(n) and description.joint_types.get(n) == "fixed")
+                n for n in act if not model.existJointName(n) and description.joint_types.get(n) == "fixed"
+            )
             act = [n for n in act if n not in self.ignored_transmissions]
         gains = {a.joint: a.reduction for a in description.actuators}
         if not act:
@@ -424,9 +445,7 @@ class MobileManipulator:
                 return kind, (), "; ".join(how)
         else:
             names = self._find_wheels()
-            how.append(
-                f"wheels found: {len(names)} continuous joint(s) with a horizontal axle on the base body"
-            )
+            how.append(f"wheels found: {len(names)} continuous joint(s) with a horizontal axle on the base body")
         for n in names:
             if not model.existJointName(n):
                 raise JointNotFoundError(n, self.joint_names, role="wheel joint")
@@ -460,14 +479,22 @@ class MobileManipulator:
                 )
         return kind, names, "; ".join(how)
 
-    def _base_map(self, kind: str, wheels: list[Wheel], base_velocity: str | None,
-                  roller_angle_deg: float | Mapping[str, float] | None,
-                  icr_offset: float | None) -> DifferentialDrive | SkidSteer | OmniDrive | PlanarBase | SwedishDrive:
+    def _base_map(
+        self,
+        kind: str,
+        wheels: list[Wheel],
+        base_velocity: str | None,
+        roller_angle_deg: float | Mapping[str, float] | None,
+        icr_offset: float | None,
+    ) -> DifferentialDrive | SkidSteer | OmniDrive | PlanarBase | SwedishDrive:
         """The base's velocity map for ``kind`` (see :data:`BASE_KINDS`)."""
         spec = self.description.base
         if roller_angle_deg is None and spec is not None and spec.roller_angles_deg:
-            roller_angle_deg = dict(zip(spec.wheels, spec.roller_angles_deg)) if len(
-                spec.roller_angles_deg) > 1 else spec.roller_angles_deg[0]
+            roller_angle_deg = (
+                dict(zip(spec.wheels, spec.roller_angles_deg))
+                if len(spec.roller_angles_deg) > 1
+                else spec.roller_angles_deg[0]
+            )
         if icr_offset is None and spec is not None and spec.icr_offset is not None:
             icr_offset = spec.icr_offset
         if roller_angle_deg is not None and kind not in ("swedish", "mecanum", "mecanum_o"):
@@ -497,8 +524,11 @@ class MobileManipulator:
             arrangement = "X" if kind == "mecanum" else "O"
             angles = mecanum_roller_angles(wheels, arrangement)
             if roller_angle_deg is not None:
-                given = (roller_angle_deg if isinstance(roller_angle_deg, Mapping)
-                         else {w.joint: float(roller_angle_deg) for w in wheels})
+                given = (
+                    roller_angle_deg
+                    if isinstance(roller_angle_deg, Mapping)
+                    else {w.joint: float(roller_angle_deg) for w in wheels}
+                )
                 missing = [w.joint for w in wheels if w.joint not in given]
                 if missing:
                     raise BaseDetectionError(f"roller_angle_deg gives no angle for wheel(s) {missing}")
@@ -539,8 +569,9 @@ class MobileManipulator:
                 f"caster joints {stray} are not part of a swivel (on the base body) + wheel pair; lock the casters "
                 f"(casters='lock') or lock these joints (lock_joints={{...}})"
             )
-        return caster_geometry(model, pairs, cylinder_radii=self.description.cylinder_radii,
-                               child_links=self.description.joint_children)
+        return caster_geometry(
+            model, pairs, cylinder_radii=self.description.cylinder_radii, child_links=self.description.joint_children
+        )
 
     def _wheel_candidates(self) -> list[str]:
         """Continuous (unbounded) joints on the base body with a horizontal axle."""
@@ -562,8 +593,17 @@ class MobileManipulator:
     def _find_wheels(self) -> tuple[str, ...]:
         candidates = self._wheel_candidates()
         named = [n for n in candidates if "wheel" in n.lower()]
-        pick = (named if len(named) in (2, 3) else candidates if len(candidates) in (2, 3)
-                else named if len(named) >= 4 else candidates if len(candidates) >= 4 else None)
+        pick = (
+            named
+            if len(named) in (2, 3)
+            else candidates
+            if len(candidates) in (2, 3)
+            else named
+            if len(named) >= 4
+            else candidates
+            if len(candidates) >= 4
+            else None
+        )
         if pick is None:
             raise BaseDetectionError(
                 f"{self.description.source}: cannot find the wheel joints (continuous joints with a "
@@ -571,8 +611,11 @@ class MobileManipulator:
                 f"wheel_joints=[...] and base=KIND (one of {_kinds_hint()}; base='planar' for a base "
                 f"without wheels); joints of the model: {', '.join(self.joint_names)}"
             )
-        return tuple(sorted(pick, key=lambda n: self.description.joint_order.index(n)
-                            if n in self.description.joint_order else 0))
+        return tuple(
+            sorted(
+                pick, key=lambda n: self.description.joint_order.index(n) if n in self.description.joint_order else 0
+            )
+        )
 
     def _coupling(self, specs: list[CouplingSpec]) -> LinearCoupling:
         model = self.model
@@ -819,7 +862,10 @@ class MobileManipulator:
                 f"reduced: the reduced velocity {name} = {value:.4g} {self.eta_units[k]} is too large — the "
                 f"velocity terms C̄η (quadratic in η) leave the floating-point range (|x| ≤ 1.8e308); a physical "
                 f"robot's reduced velocities are below about 1e3: check the state",
-                quantity="eta", name=name, value=value)
+                quantity="eta",
+                name=name,
+                value=value,
+            )
         return terms
 
     @property
@@ -889,18 +935,35 @@ class MobileManipulator:
         for n in self.joint_names:
             j = model.getJointId(n)
             joints.append(
-                {"name": n, "type": model.joints[j].shortname(), "nq": int(model.nqs[j]),
-                 "nv": int(model.nvs[j]), "role": roles[n]}
+                {
+                    "name": n,
+                    "type": model.joints[j].shortname(),
+                    "nq": int(model.nqs[j]),
+                    "nv": int(model.nvs[j]),
+                    "role": roles[n],
+                }
             )
-        base: dict[str, Any] = {"kind": self.base_kind, "found": self.base_detection, "wheels": [
-            {"joint": w.joint, "radius_m": w.radius, "position_m": np.round(w.position, 9).tolist(),
-             "axis": np.round(w.axis, 9).tolist()} for w in self.wheels]}
+        base: dict[str, Any] = {
+            "kind": self.base_kind,
+            "found": self.base_detection,
+            "wheels": [
+                {
+                    "joint": w.joint,
+                    "radius_m": w.radius,
+                    "position_m": np.round(w.position, 9).tolist(),
+                    "axis": np.round(w.axis, 9).tolist(),
+                }
+                for w in self.wheels
+            ],
+        }
         if isinstance(bm, (DifferentialDrive, SkidSteer)):
             base["half_track_m"] = bm.half_track
             if isinstance(bm, SkidSteer):
                 base["icr_offset_m"] = bm.icr_offset
-                base["model"] = ("Kozłowski–Pazderski ICR: no longitudinal slip; the base point "
-                                 f"{bm.icr_line:.6g} m ahead of the origin has no lateral velocity")
+                base["model"] = (
+                    "Kozłowski–Pazderski ICR: no longitudinal slip; the base point "
+                    f"{bm.icr_line:.6g} m ahead of the origin has no lateral velocity"
+                )
         else:
             base["velocity_frame"] = bm.frame
             base["A_bar"] = np.round(bm.A_bar, 12).tolist()
@@ -935,15 +998,26 @@ class MobileManipulator:
                 for n in self.ignored_transmissions
             ],
             "casters": [
-                {"swivel": c.swivel, "wheel": c.wheel, "swivel_position_m": np.round(c.position, 9).tolist(),
-                 "trail_m": np.round(c.trail, 9).tolist(), "radius_m": c.radius} for c in self.casters
+                {
+                    "swivel": c.swivel,
+                    "wheel": c.wheel,
+                    "swivel_position_m": np.round(c.position, 9).tolist(),
+                    "trail_m": np.round(c.trail, 9).tolist(),
+                    "radius_m": c.radius,
+                }
+                for c in self.casters
             ],
-            "locked_joints": [
-                {"joint": n, "position": v, "reason": why} for n, (v, why) in self.locked_joints.items()
-            ],
+            "locked_joints": [{"joint": n, "position": v, "reason": why} for n, (v, why) in self.locked_joints.items()],
             "passive_joints": [
-                {"joint": e.joint, "stiffness": e.stiffness, "damping": e.damping, "rest": e.rest,
-                 "preload": e.preload, "how": e.how} for e in (self.suspension.elements if self.suspension else ())
+                {
+                    "joint": e.joint,
+                    "stiffness": e.stiffness,
+                    "damping": e.damping,
+                    "rest": e.rest,
+                    "preload": e.preload,
+                    "how": e.how,
+                }
+                for e in (self.suspension.elements if self.suspension else ())
             ],
             "mimic_joints": [
                 {"joint": n, "primary": p, "multiplier": m, "offset": c} for n, (p, m, c) in self.mimic_joints.items()

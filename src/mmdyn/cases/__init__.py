@@ -27,5 +27,20 @@ lazy_exports(__name__, {
     ".gains": ("GainParameter",),
 })  # fmt: skip
 
-__all__ = ["Case", "DiffCase", "DiffScenario", "GainParameter", "OmniCase", "OmniScenario", "RobustnessCase",
-           "Scenario", "get", "groups", "names", "register", "resolve", "scenario", "titles"]
+__all__ = [
+    "Case",
+    "DiffCase",
+    "DiffScenario",
+    "GainParameter",
+    "OmniCase",
+    "OmniScenario",
+    "RobustnessCase",
+    "Scenario",
+    "get",
+    "groups",
+    "names",
+    "register",
+    "resolve",
+    "scenario",
+    "titles",
+]

@@ -72,12 +72,22 @@ class Case:
     def _undefined(self, method: str) -> NoReturn:
         from ..exceptions import UnsupportedOperationError
 
-        raise UnsupportedOperationError(f"case {self.name!r} ({type(self).__name__}) does not define {method}(); "
-                                        f"a Case subclass must override it (see mmdyn.cases.base.OmniCase)")
+        raise UnsupportedOperationError(
+            f"case {self.name!r} ({type(self).__name__}) does not define {method}(); "
+            f"a Case subclass must override it (see mmdyn.cases.base.OmniCase)"
+        )
 
     # -------------------------------------------------------------- scenario
-    def scenario(self, robot: MobileManipulator | None = None, *, quick: bool = False, gains: Any = None,
-                 t_final: float | None = None, t_conv: float | None = None, dt: float | None = None) -> Scenario:
+    def scenario(
+        self,
+        robot: MobileManipulator | None = None,
+        *,
+        quick: bool = False,
+        gains: Any = None,
+        t_final: float | None = None,
+        t_conv: float | None = None,
+        dt: float | None = None,
+    ) -> Scenario:
         """The case's :class:`~mmdyn.cases.scenarios.Scenario`, built with ``gains`` (default:
         the paper's), ``t_final``, ``t_conv`` and step ``dt`` (default: the scenario's, shorter with ``quick``)."""
         self._undefined("scenario")
@@ -132,8 +142,10 @@ class Case:
                 raise GainError(f"gain {name} = {v!r} is not a number") from None
             if not (np.isfinite(v) and v > 0):
                 p = params[name]
-                raise GainError(f"gain {name} = {v!r} {p.unit}: every gain must be finite and > 0 (the stability "
-                                f"analysis needs k > 0); give {name} positive values")
+                raise GainError(
+                    f"gain {name} = {v!r} {p.unit}: every gain must be finite and > 0 (the stability "
+                    f"analysis needs k > 0); give {name} positive values"
+                )
             vec[params[name].vector][list(params[name].indices)] = v
         return self.make_gains(vec)
 
@@ -205,8 +217,16 @@ class OmniCase(Case):
         self.groups = ("paper",)
         self.figure_numbers = (3, 4, 5)
 
-    def scenario(self, robot: MobileManipulator | None = None, *, quick: bool = False, gains: Any = None,
-                 t_final: float | None = None, t_conv: float | None = None, dt: float | None = None) -> Scenario:
+    def scenario(
+        self,
+        robot: MobileManipulator | None = None,
+        *,
+        quick: bool = False,
+        gains: Any = None,
+        t_final: float | None = None,
+        t_conv: float | None = None,
+        dt: float | None = None,
+    ) -> Scenario:
         """The omni paper's :class:`~mmdyn.cases.scenarios.OmniScenario` (see :meth:`Case.scenario`)."""
         from .scenarios import OmniScenario
 
@@ -313,14 +333,21 @@ class DiffCase(Case):
         self.constant_speed = trajectory == "circle"
         self.groups = ("paper", "diff")
 
-    def scenario(self, robot: MobileManipulator | None = None, *, quick: bool = False, gains: Any = None,
-                 t_final: float | None = None, t_conv: float | None = None, dt: float | None = None) -> Scenario:
+    def scenario(
+        self,
+        robot: MobileManipulator | None = None,
+        *,
+        quick: bool = False,
+        gains: Any = None,
+        t_final: float | None = None,
+        t_conv: float | None = None,
+        dt: float | None = None,
+    ) -> Scenario:
         """The diff paper's :class:`~mmdyn.cases.scenarios.DiffScenario` of this trajectory (see
         :meth:`Case.scenario`)."""
         from .scenarios import DiffScenario
 
-        return DiffScenario(self.trajectory, robot, quick=quick, gains=gains, t_final=t_final, t_conv=t_conv,
-                            dt=dt)
+        return DiffScenario(self.trajectory, robot, quick=quick, gains=gains, t_final=t_final, t_conv=t_conv, dt=dt)
 
     def parameters(self) -> dict[str, Any]:
         """``kp``, ``k`` and their entries ``kp1`` … ``k5`` (:func:`~mmdyn.cases.gains.diff_parameters`)."""
@@ -384,8 +411,13 @@ class DiffCase(Case):
     def per_coordinate_band(self, metrics: Mapping[str, Any]) -> tuple[dict[str, float], float]:
         """(the band per coordinate x, y, θ, φ1, φ2, max ‖e_Γ‖ after convergence)."""
         mm = metrics
-        per = {"x": mm["band_e"]["e_x"], "y": mm["band_e"]["e_y"], "theta": mm["band_e"]["e_theta"],
-               "phi1": mm["band_e_phi"]["e_phi1"], "phi2": mm["band_e_phi"]["e_phi2"]}
+        per = {
+            "x": mm["band_e"]["e_x"],
+            "y": mm["band_e"]["e_y"],
+            "theta": mm["band_e"]["e_theta"],
+            "phi1": mm["band_e_phi"]["e_phi1"],
+            "phi2": mm["band_e_phi"]["e_phi2"],
+        }
         return per, mm["max_norm_e_gamma_after"]
 
     def error_norms(self, errors: Mapping[str, Any]) -> tuple[Any, Any]:
@@ -393,8 +425,10 @@ class DiffCase(Case):
         import numpy as np
 
         e = errors
-        return (np.linalg.norm(e["e"][:, :2], axis=1),
-                np.linalg.norm(np.column_stack([e["e"][:, 2:], e["e_phi"]]), axis=1))
+        return (
+            np.linalg.norm(e["e"][:, :2], axis=1),
+            np.linalg.norm(np.column_stack([e["e"][:, 2:], e["e_phi"]]), axis=1),
+        )
 
 
 class RobustnessCase(Case):
@@ -413,8 +447,16 @@ class RobustnessCase(Case):
         self.t_final = t_final
         self.groups = ("robustness",)
 
-    def scenario(self, robot: MobileManipulator | None = None, *, quick: bool = False, gains: Any = None,
-                 t_final: float | None = None, t_conv: float | None = None, dt: float | None = None) -> Scenario:
+    def scenario(
+        self,
+        robot: MobileManipulator | None = None,
+        *,
+        quick: bool = False,
+        gains: Any = None,
+        t_final: float | None = None,
+        t_conv: float | None = None,
+        dt: float | None = None,
+    ) -> Scenario:
         """The base case's scenario, ``t_final`` defaulting to this case's (not with ``quick``)."""
         if t_final is None and self.t_final is not None and not quick:
             t_final = self.t_final

@@ -102,13 +102,15 @@ def diff_metrics(scn: DiffScenario, result: SimulationResult, errors: dict | Non
         "vd_max_m_s": float(np.abs(ref.eta[:, 0]).max()),
         "vd_limit_for_c30_m_s": float((scn.gains.kp[0] + scn.gains.kp[1]) / scn.gains.k[1]),
         "bound31_min": float(np.nanmin(sc.bound31)) if defined.any() else None,
-        "c31_holds_where_defined": (bool(np.all(sc.norm_e_gamma[defined] <= sc.bound31[defined]))
-                                    if defined.any() else None),
+        "c31_holds_where_defined": (
+            bool(np.all(sc.norm_e_gamma[defined] <= sc.bound31[defined])) if defined.any() else None
+        ),
         "c31_holds_fraction_of_run": float(np.mean(sc.holds31)),
         "c31_max_ratio": float(np.nanmax(ratio)) if defined.any() else None,
         "c31_max_ratio_after": float(np.nanmax(ratio[late])) if (defined & late).any() else None,
         "c31_caption_holds_where_defined": bool(np.all(sc.norm_e_r[defined] <= sc.bound31_caption[defined]))
-        if defined.any() else None,
+        if defined.any()
+        else None,
         "c31_caption_max_ratio": float(np.nanmax(ratio_c)) if defined.any() else None,
         "torque": torque_metrics(result),
     }

@@ -58,8 +58,9 @@ def _bodies(params: Mapping) -> list[tuple[str, ...]]:
     return out
 
 
-def perturbed_params(robot: MobileManipulator, magnitude: float = PERTURBATION,
-                     seed: int = PERTURBATION_SEED) -> tuple[dict[str, Any], dict[str, float]]:
+def perturbed_params(
+    robot: MobileManipulator, magnitude: float = PERTURBATION, seed: int = PERTURBATION_SEED
+) -> tuple[dict[str, Any], dict[str, float]]:
     """Overrides for ``mmdyn.load(robot.name, params=...)`` scaling each body's mass and
     inertia by ``1 ± magnitude`` (random sign per body, seeded), and the factors used."""
     params = robot.description.params

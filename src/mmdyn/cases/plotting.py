@@ -38,8 +38,9 @@ def new_figure(w: float, h: float) -> Any:
     """A ``w`` × ``h`` inch matplotlib figure (constrained layout, Agg canvas, no pyplot)."""
     from ..optional import require
 
-    FigureCanvasAgg = require("matplotlib.backends.backend_agg", feature="mmdyn's figures",
-                              extra="reproduce").FigureCanvasAgg
+    FigureCanvasAgg = require(
+        "matplotlib.backends.backend_agg", feature="mmdyn's figures", extra="reproduce"
+    ).FigureCanvasAgg
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(w, h), layout="constrained")

@@ -74,8 +74,16 @@ class Scenario:
 class OmniScenario(Scenario):
     """The omni paper's run (see the module docstring)."""
 
-    def __init__(self, robot: MobileManipulator | None = None, *, quick: bool = False, gains: OmniGains | None = None,
-                 t_final: float | None = None, t_conv: float | None = None, dt: float | None = None) -> None:
+    def __init__(
+        self,
+        robot: MobileManipulator | None = None,
+        *,
+        quick: bool = False,
+        gains: OmniGains | None = None,
+        t_final: float | None = None,
+        t_conv: float | None = None,
+        dt: float | None = None,
+    ) -> None:
         import mmdyn
 
         robot = mmdyn.load("omni") if robot is None else robot
@@ -105,8 +113,13 @@ class OmniScenario(Scenario):
         """e = ξ_d - ξ (θ wrapped), ė = ξ̇_d - ξ̇, z = [e, ė] (34) along a run."""
         robot = self.robot
         ref = self.reference(result.t)
-        err = holonomic_errors(result.coordinates(robot), result.eta, ref.q, ref.qdot,
-                               body=getattr(robot.base_map, "frame", "world") == "body")
+        err = holonomic_errors(
+            result.coordinates(robot),
+            result.eta,
+            ref.q,
+            ref.qdot,
+            body=getattr(robot.base_map, "frame", "world") == "body",
+        )
         e, edot = err["e"], err["edot"]
         return {"e": e, "edot": edot, "z": np.hstack([e, edot])}
 
@@ -123,9 +136,17 @@ class OmniScenario(Scenario):
 class DiffScenario(Scenario):
     """One of the diff paper's runs: ``trajectory`` in circle, lemniscate, lissajous."""
 
-    def __init__(self, trajectory: str, robot: MobileManipulator | None = None, *, quick: bool = False,
-                 gains: DiffGains | None = None, t_final: float | None = None, t_conv: float | None = None,
-                 dt: float | None = None) -> None:
+    def __init__(
+        self,
+        trajectory: str,
+        robot: MobileManipulator | None = None,
+        *,
+        quick: bool = False,
+        gains: DiffGains | None = None,
+        t_final: float | None = None,
+        t_conv: float | None = None,
+        dt: float | None = None,
+    ) -> None:
         import mmdyn
 
         robot = mmdyn.load("diff") if robot is None else robot
@@ -162,12 +183,15 @@ class DiffScenario(Scenario):
         """World points of the desired base path and end-effector path (the arm's FK at ξ_d(t))."""
         t = self.times(n)
         q = self.reference(t).q
-        return {"base_desired": np.column_stack([q[:, 0], q[:, 1], np.zeros(len(t))]),
-                "ee_desired": self.arm.end_effector(q)}
+        return {
+            "base_desired": np.column_stack([q[:, 0], q[:, 1], np.zeros(len(t))]),
+            "ee_desired": self.arm.end_effector(q),
+        }
 
 
-def scenario(name: str, robot: MobileManipulator | None = None, *, quick: bool = False,
-             dt: float | None = None) -> Scenario:
+def scenario(
+    name: str, robot: MobileManipulator | None = None, *, quick: bool = False, dt: float | None = None
+) -> Scenario:
     """The scenario of case ``name`` (:func:`mmdyn.cases.get`; unknown → UnknownCaseError),
     with step ``dt`` (s; default the scenario's)."""
     from .registry import get

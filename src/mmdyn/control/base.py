@@ -128,8 +128,9 @@ class Controller(ABC):
     _table: tuple[ReferenceSample, np.ndarray]  # set by prepare()
     _rows: dict[float, int] | None
 
-    def __init__(self, robot: MobileManipulator, *, model: Model | None = None,
-                 limits: Sequence[float] | float | None = None) -> None:
+    def __init__(
+        self, robot: MobileManipulator, *, model: Model | None = None, limits: Sequence[float] | float | None = None
+    ) -> None:
         self.robot = robot
         self.model = robot if model is None else model
         self.nu = robot.nu

@@ -37,8 +37,14 @@ if TYPE_CHECKING:
     from ..robot import MobileManipulator
     from ..trajectories.sample import ReferenceSample
 
-__all__ = ["DiffGains", "DiffLeaderFollower", "leader_follower_errors", "stability_conditions",
-           "StabilityConditions", "PAPER_DIFF_GAINS"]
+__all__ = [
+    "DiffGains",
+    "DiffLeaderFollower",
+    "leader_follower_errors",
+    "stability_conditions",
+    "StabilityConditions",
+    "PAPER_DIFF_GAINS",
+]
 
 
 @dataclass(frozen=True)
@@ -90,8 +96,15 @@ class DiffLeaderFollower(Controller):
         model: the controller's model (default: the robot); limits: saturation (N·m).
     """
 
-    def __init__(self, robot: MobileManipulator, reference: Callable[..., ReferenceSample], gains: DiffGains, *,
-                 model: Model | None = None, limits: Sequence[float] | float | None = None) -> None:
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        reference: Callable[..., ReferenceSample],
+        gains: DiffGains,
+        *,
+        model: Model | None = None,
+        limits: Sequence[float] | float | None = None,
+    ) -> None:
         super().__init__(robot, model=model, limits=limits)
         if robot.base_kind != "differential" or robot.n_eta != 4:
             raise RobotMismatchError(
@@ -119,8 +132,17 @@ class DiffLeaderFollower(Controller):
         e_φ, k_p3, k_p4 on ė_φ): the readable twin of ``diff_law``."""
         rq, reta, retad = self.ref_fields(t, self.law_fields)
         kp, k = self.gains.kp, self.gains.k
-        return leader_follower_acceleration(self.robot.coordinates(q, check=False), np.asarray(eta, dtype=float), rq,
-                                            reta, retad, kp[:2], k[:3], k[3:], kp[2:])
+        return leader_follower_acceleration(
+            self.robot.coordinates(q, check=False),
+            np.asarray(eta, dtype=float),
+            rq,
+            reta,
+            retad,
+            kp[:2],
+            k[:3],
+            k[3:],
+            kp[2:],
+        )
 
     def command(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
         """τ = P⁻¹(D̄ a + C̄η + Ḡ) with the compiled law's ``a`` (N·m, unsaturated)."""

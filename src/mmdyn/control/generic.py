@@ -95,8 +95,9 @@ class holonomic_reference:  # noqa: N801 - a callable reference, named like the 
     ``eta_frame``: ``"world"`` (η_d = ξ̇_d) or ``"body"`` (η_d,b = R(θ_d)ᵀ ξ̇_d,b).
     """
 
-    def __init__(self, path: PlanarPath, arm: Sequence[Harmonic], *, theta: Harmonic | None = None,
-                 eta_frame: str = "world") -> None:
+    def __init__(
+        self, path: PlanarPath, arm: Sequence[Harmonic], *, theta: Harmonic | None = None, eta_frame: str = "world"
+    ) -> None:
         self.path = path
         self.theta = Harmonic.constant(0.0) if theta is None else theta
         self._arm = _HarmonicArm(arm, len(tuple(arm)))
@@ -154,14 +155,22 @@ class HolonomicComputedTorque(Controller):
         model: the controller's model (default: the robot); limits: saturation (N·m).
     """
 
-    def __init__(self, robot: MobileManipulator, reference: Callable[..., ReferenceSample], *,
-                 kp: ArrayLike = 1.5791, kd: ArrayLike = 2.5133, model: Model | None = None,
-                 limits: Sequence[float] | float | None = None) -> None:
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        reference: Callable[..., ReferenceSample],
+        *,
+        kp: ArrayLike = 1.5791,
+        kd: ArrayLike = 2.5133,
+        model: Model | None = None,
+        limits: Sequence[float] | float | None = None,
+    ) -> None:
         super().__init__(robot, model=model, limits=limits)
         if robot.base_kind not in HOLONOMIC_KINDS:
             raise MmdynError(
                 f"HolonomicComputedTorque needs a holonomic base ({', '.join(HOLONOMIC_KINDS)}); {robot.name} has a "
-                f"{robot.base_kind} base: use ArmLeaderFollower for differential and skid bases")
+                f"{robot.base_kind} base: use ArmLeaderFollower for differential and skid bases"
+            )
         n = robot.n_eta
         self.kp = check_gains(kp, n, "holonomic gains k_p")
         self.kd = check_gains(kd, n, "holonomic gains k_d")
@@ -191,8 +200,16 @@ class HolonomicComputedTorque(Controller):
         """a = ξ̈_d + k_d ė + k_p e (world frame; converted for body-frame η) by
         :func:`.laws.holonomic_acceleration`: the readable twin of ``holonomic_law``."""
         rq, rqd, rqdd = self.ref_fields(t, self.law_fields)
-        return holonomic_acceleration(self.robot.coordinates(q, check=False), np.asarray(eta, dtype=float), rq, rqd,
-                                      rqdd, self.kp, self.kd, body=self.body)
+        return holonomic_acceleration(
+            self.robot.coordinates(q, check=False),
+            np.asarray(eta, dtype=float),
+            rq,
+            rqd,
+            rqdd,
+            self.kp,
+            self.kd,
+            body=self.body,
+        )
 
     acceleration = reference_acceleration  # the general loop runs the plain law
 
@@ -214,15 +231,24 @@ class ArmLeaderFollower(Controller):
         model, limits: as :class:`~.base.Controller`.
     """
 
-    def __init__(self, robot: MobileManipulator, reference: Callable[..., ReferenceSample], *,
-                 base_kp: ArrayLike = (50.0, 50.0), base_k: ArrayLike = (50.0, 50.0, 200.0),
-                 arm_kp: ArrayLike = 400.0, arm_kd: ArrayLike = 50.0, model: Model | None = None,
-                 limits: Sequence[float] | float | None = None) -> None:
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        reference: Callable[..., ReferenceSample],
+        *,
+        base_kp: ArrayLike = (50.0, 50.0),
+        base_k: ArrayLike = (50.0, 50.0, 200.0),
+        arm_kp: ArrayLike = 400.0,
+        arm_kd: ArrayLike = 50.0,
+        model: Model | None = None,
+        limits: Sequence[float] | float | None = None,
+    ) -> None:
         super().__init__(robot, model=model, limits=limits)
         if robot.base_kind not in LEADER_FOLLOWER_KINDS:
             raise MmdynError(
                 f"ArmLeaderFollower needs a differential or skid base; {robot.name} has a {robot.base_kind} base: "
-                f"use HolonomicComputedTorque for {', '.join(HOLONOMIC_KINDS)}")
+                f"use HolonomicComputedTorque for {', '.join(HOLONOMIC_KINDS)}"
+            )
         n_arm = robot.n_eta - 2
         self.base_kp = check_gains(base_kp, 2, "leader-follower base gains [k_p1, k_p2]")
         self.base_k = check_gains(base_k, 3, "leader-follower base gains [k1, k2, k3]")
@@ -248,8 +274,17 @@ class ArmLeaderFollower(Controller):
         """The reduced acceleration of (14)-(18) with per-joint arm gains by
         :func:`.laws.leader_follower_acceleration`: the readable twin of ``leader_follower_law``."""
         rq, reta, retad = self.ref_fields(t, self.law_fields)
-        return leader_follower_acceleration(self.robot.coordinates(q, check=False), np.asarray(eta, dtype=float), rq,
-                                            reta, retad, self.base_kp, self.base_k, self.arm_kp, self.arm_kd)
+        return leader_follower_acceleration(
+            self.robot.coordinates(q, check=False),
+            np.asarray(eta, dtype=float),
+            rq,
+            reta,
+            retad,
+            self.base_kp,
+            self.base_k,
+            self.arm_kp,
+            self.arm_kd,
+        )
 
     acceleration = reference_acceleration  # the general loop runs the plain law
 

@@ -54,8 +54,9 @@ def world_rates(xi: np.ndarray, eta: ArrayLike, *, body: bool) -> np.ndarray:
     return out
 
 
-def holonomic_errors(xi: np.ndarray, eta: ArrayLike, ref_q: np.ndarray, ref_qdot: np.ndarray, *,
-                     body: bool) -> dict[str, np.ndarray]:
+def holonomic_errors(
+    xi: np.ndarray, eta: ArrayLike, ref_q: np.ndarray, ref_qdot: np.ndarray, *, body: bool
+) -> dict[str, np.ndarray]:
     """The omni paper's errors: ``e = ξ_d - ξ`` (heading wrapped to (-π, π]), ``ė = ξ̇_d - ξ̇``.
 
     ``ref_q``, ``ref_qdot`` = ξ_d, ξ̇_d (world frame); ``body``: η is body-frame.  One state or
@@ -66,8 +67,17 @@ def holonomic_errors(xi: np.ndarray, eta: ArrayLike, ref_q: np.ndarray, ref_qdot
     return {"e": e, "edot": ref_qdot - world_rates(xi, eta, body=body)}
 
 
-def holonomic_acceleration(xi: np.ndarray, eta: np.ndarray, ref_q: np.ndarray, ref_qdot: np.ndarray,
-                           ref_qddot: np.ndarray, kp: np.ndarray, kd: np.ndarray, *, body: bool) -> np.ndarray:
+def holonomic_acceleration(
+    xi: np.ndarray,
+    eta: np.ndarray,
+    ref_q: np.ndarray,
+    ref_qdot: np.ndarray,
+    ref_qddot: np.ndarray,
+    kp: np.ndarray,
+    kd: np.ndarray,
+    *,
+    body: bool,
+) -> np.ndarray:
     """The omni paper's (33): ``v = ξ̈_d + K_p e + K_d ė``, in the robot's η coordinates.
 
     World-frame η: ``a = v``.  Body-frame η: ``a_b = R(θ)ᵀ v + θ̇ (dR(θ)ᵀ/dθ) ξ̇`` on the base
@@ -109,9 +119,17 @@ def leader_follower_errors(xi: ArrayLike, eta: ArrayLike, ref: ReferenceSample) 
     return {"e": e, "e_r": er, "e_eta": e_eta, "e_phi": e_phi, "e_gamma": np.stack(cols, axis=-1)}
 
 
-def leader_follower_acceleration(xi: np.ndarray, eta: np.ndarray, ref_q: np.ndarray, ref_eta: np.ndarray,
-                                 ref_eta_dot: np.ndarray, base_kp: np.ndarray, base_k: np.ndarray,
-                                 arm_kp: np.ndarray, arm_kd: np.ndarray) -> np.ndarray:
+def leader_follower_acceleration(
+    xi: np.ndarray,
+    eta: np.ndarray,
+    ref_q: np.ndarray,
+    ref_eta: np.ndarray,
+    ref_eta_dot: np.ndarray,
+    base_kp: np.ndarray,
+    base_k: np.ndarray,
+    arm_kp: np.ndarray,
+    arm_kd: np.ndarray,
+) -> np.ndarray:
     """The diff paper's (14)-(18): the reduced acceleration, each arm joint its own gains.
 
     With e_r = R(θ)ᵀ e (13), ``u1 = k1 e_rx``, ``u2 = k2 v_d sinc(e_θ) e_ry + k3 e_θ``:

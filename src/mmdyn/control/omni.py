@@ -83,23 +83,32 @@ class OmniComputedTorque(Controller):
         model: the controller's model (default: the robot); limits: saturation (N·m).
     """
 
-    def __init__(self, robot: MobileManipulator, reference: Callable[..., ReferenceSample], *,
-                 gains: OmniGains | None = None, model: Model | None = None,
-                 limits: Sequence[float] | float | None = None) -> None:
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        reference: Callable[..., ReferenceSample],
+        *,
+        gains: OmniGains | None = None,
+        model: Model | None = None,
+        limits: Sequence[float] | float | None = None,
+    ) -> None:
         super().__init__(robot, model=model, limits=limits)
         n = len(robot.independent_joints) + 3
         self.gains = gains if gains is not None else OmniGains(n=n)
         if self.gains.kp.size != n:
-            raise DimensionError(f"gains are for {self.gains.kp.size} coordinates, the robot has {n}: "
-                                 f"give OmniGains(kp, kd, n={n})")
+            raise DimensionError(
+                f"gains are for {self.gains.kp.size} coordinates, the robot has {n}: give OmniGains(kp, kd, n={n})"
+            )
         self.reference = reference
         self.body = getattr(robot.base_map, "frame", "world") == "body"
         idx, cont = self.coordinate_layout
         self.law_params = (np.concatenate([self.gains.kp, self.gains.kd]),
                            np.concatenate([[int(self.body)], idx, cont]).astype(np.int64))  # fmt: skip
         if robot.base_kind != "omni":
-            raise RobotMismatchError(f"OmniComputedTorque needs an omni base, {robot.name} has a {robot.base_kind} "
-                                     f"base (HolonomicComputedTorque takes any holonomic base)")
+            raise RobotMismatchError(
+                f"OmniComputedTorque needs an omni base, {robot.name} has a {robot.base_kind} "
+                f"base (HolonomicComputedTorque takes any holonomic base)"
+            )
 
     def world_rates(self, xi: np.ndarray, eta: np.ndarray) -> np.ndarray:
         """ξ̇ from η (η itself for world-frame η; :func:`.laws.world_rates`)."""
@@ -118,8 +127,16 @@ class OmniComputedTorque(Controller):
     def reference_acceleration(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
         """(33)'s ``a`` by :func:`.laws.holonomic_acceleration`: the readable twin of ``omni_law``."""
         rq, rqd, rqdd = self.ref_fields(t, self.law_fields)
-        return holonomic_acceleration(self.robot.coordinates(q, check=False), np.asarray(eta, dtype=float), rq, rqd,
-                                      rqdd, self.gains.kp, self.gains.kd, body=self.body)
+        return holonomic_acceleration(
+            self.robot.coordinates(q, check=False),
+            np.asarray(eta, dtype=float),
+            rq,
+            rqd,
+            rqdd,
+            self.gains.kp,
+            self.gains.kd,
+            body=self.body,
+        )
 
     def command(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
         """τ = P⁻¹(D̄ a + C̄η + Ḡ) with the compiled law's ``a`` (N·m, unsaturated)."""

@@ -36,7 +36,12 @@ __all__ = ["KEYWORD_GROUPS", "choose_end_effector", "frame_depth"]
 
 #: the keyword groups of the guess (2b), in order of preference
 KEYWORD_GROUPS: tuple[tuple[str, ...], ...] = (
-    ("tcp",), ("grasp",), ("ee", "eef", "end_effector", "endeffector"), ("tool",), ("gripper",), ("flange",),
+    ("tcp",),
+    ("grasp",),
+    ("ee", "eef", "end_effector", "endeffector"),
+    ("tool",),
+    ("gripper",),
+    ("flange",),
     ("hand", "palm"),
 )
 
@@ -89,8 +94,9 @@ def choose_end_effector(model: pin.Model, ee_frame: str | None = None) -> tuple[
         if hits:
             i, n = min(hits, key=lambda h: (-frame_depth(model, h[0]), h[1]))
             others = len(hits) - 1
-            more = f" ({others} other frame{'s' if others != 1 else ''} match; deepest, then name order)" if others \
-                else ""
+            more = (
+                f" ({others} other frame{'s' if others != 1 else ''} match; deepest, then name order)" if others else ""
+            )
             return n, f"guessed: the deepest frame named like {'/'.join(group)!r}{more}"
     depth = max(frame_depth(model, i) for i, _ in cand)
     i, n = [(i, n) for i, n in cand if frame_depth(model, i) == depth][-1]

@@ -36,8 +36,9 @@ class InertiaViolation:
     detail: str
 
 
-def inertia_matrix(ixx: float, iyy: float, izz: float, ixy: float = 0.0, ixz: float = 0.0,
-                   iyz: float = 0.0) -> np.ndarray:
+def inertia_matrix(
+    ixx: float, iyy: float, izz: float, ixy: float = 0.0, ixz: float = 0.0, iyz: float = 0.0
+) -> np.ndarray:
     """The 3×3 tensor from its six URDF entries (kg·m²)."""
     return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]], dtype=float)
 
@@ -79,8 +80,7 @@ def check_inertia(link: str, mass: float, inertia: np.ndarray) -> list[InertiaVi
             InertiaViolation(
                 link,
                 "triangle inequality",
-                f"principal moments ({fmt}) kg·m²: {lam[0]:.6g} + {lam[1]:.6g} = "
-                f"{lam[0] + lam[1]:.6g} < {lam[2]:.6g}",
+                f"principal moments ({fmt}) kg·m²: {lam[0]:.6g} + {lam[1]:.6g} = {lam[0] + lam[1]:.6g} < {lam[2]:.6g}",
             )
         )
     return out

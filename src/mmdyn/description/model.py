@@ -69,8 +69,8 @@ def build_geometry(desc: Description, model: pin.Model, kind: str = "visual") ->
                 f"{desc.source}: the {kind} mesh {mesh!r} of link {link!r}{more} is not on disk; looked "
                 f"in {', '.join(dirs) or 'no package folder'}. Fix: pass package_dirs=[folder] to "
                 f"mmdyn.load (--package-dir on the command line) with the folder that holds the "
-                f"package {_package(mesh)!r}" + (f" (so that folder/{mesh[len('package://'):]} exists)"
-                                                   if mesh.startswith("package://") else "")
+                f"package {_package(mesh)!r}"
+                + (f" (so that folder/{mesh[len('package://') :]} exists)" if mesh.startswith("package://") else "")
                 + ", or write the mesh's path (relative to the URDF, or absolute) in its filename"
             ) from None
         raise DescriptionError(
@@ -80,7 +80,7 @@ def build_geometry(desc: Description, model: pin.Model, kind: str = "visual") ->
 
 
 def _package(mesh: str) -> str:
-    return mesh[len("package://"):].split("/", 1)[0] if mesh.startswith("package://") else mesh
+    return mesh[len("package://") :].split("/", 1)[0] if mesh.startswith("package://") else mesh
 
 
 def _search_dirs(desc: Description) -> list[str]:
@@ -106,11 +106,11 @@ def missing_meshes(desc: Description) -> list[tuple[str, str, str]]:
             for mesh in link.findall(f"{tag}/geometry/mesh"):
                 name = mesh.get("filename", "")
                 if name.startswith("package://"):
-                    rest = name[len("package://"):]
+                    rest = name[len("package://") :]
                     tail = rest.split("/", 1)[1] if "/" in rest else rest
                     candidates = [d / rest for d in dirs] + [d / tail for d in dirs]
                 elif name.startswith("file://"):
-                    candidates = [Path(name[len("file://"):])]
+                    candidates = [Path(name[len("file://") :])]
                 else:
                     candidates = [Path(name)] if os.path.isabs(name) else [base / name, *(d / name for d in dirs)]
                 if not any(c.is_file() for c in candidates):

@@ -30,8 +30,21 @@ __all__ = ["load_params", "merge_params", "check_params", "dump_params"]
 _TEXT_KEYS = {"robot", "paper"}
 #: Keys that must be strictly positive (lengths, radii, masses of the main bodies).
 _POSITIVE_KEYS = {
-    "radius", "half_track", "lever", "length", "height", "l1", "l2", "l3", "l4", "l5",
-    "mass", "gravity", "ixx", "iyy", "izz",
+    "radius",
+    "half_track",
+    "lever",
+    "length",
+    "height",
+    "l1",
+    "l2",
+    "l3",
+    "l4",
+    "l5",
+    "mass",
+    "gravity",
+    "ixx",
+    "iyy",
+    "izz",
 }
 #: Keys allowed to be zero although they are in _POSITIVE_KEYS' family.
 _NONNEGATIVE_KEYS = {"spin_inertia", "effort_limit", "wheel_effort_limit"}
@@ -85,9 +98,7 @@ def merge_params(defaults: Mapping[str, Any], overrides: Mapping[str, Any], *, w
         if key not in out:
             hint = close_matches(str(key), [str(k) for k in out])
             did = f" Did you mean {', '.join(map(repr, hint))}?" if hint else ""
-            raise ParameterError(
-                f"unknown parameter {path!r}.{did} Known at this level: {', '.join(map(str, out))}."
-            )
+            raise ParameterError(f"unknown parameter {path!r}.{did} Known at this level: {', '.join(map(str, out))}.")
         if isinstance(out[key], dict) and key != "waive_physicality":
             if not isinstance(value, Mapping):
                 raise ParameterError(f"parameter {path!r} is a group; give a mapping, not {value!r}")
@@ -135,15 +146,11 @@ def _check_shape(params: Any, reference: Any, source: str, where: str) -> None:
         if where == "waive_physicality":
             for key, reason in params.items():
                 if not isinstance(reason, str) or not reason.strip():
-                    raise ParameterError(
-                        f"{source}: waive_physicality.{key} needs a reason (a non-empty string)"
-                    )
+                    raise ParameterError(f"{source}: waive_physicality.{key} needs a reason (a non-empty string)")
             return
         missing = [k for k in reference if k not in params]
         if missing:
-            raise ParameterError(
-                f"{source}: missing parameter(s) {', '.join(_join(where, k) for k in missing)}"
-            )
+            raise ParameterError(f"{source}: missing parameter(s) {', '.join(_join(where, k) for k in missing)}")
         for key in params:
             if key not in reference:
                 hint = close_matches(str(key), [str(k) for k in reference])

@@ -62,8 +62,10 @@ def find_casters(desc: Description) -> tuple[str, ...]:
     """Passive caster joints (continuous, named ``*caster*``/``*castor*``, no transmission)."""
     actuated = _actuated(_root(desc))
     return tuple(
-        n for n in desc.joint_order
-        if desc.joint_types[n] == "continuous" and n not in actuated
+        n
+        for n in desc.joint_order
+        if desc.joint_types[n] == "continuous"
+        and n not in actuated
         and ("caster" in n.lower() or "castor" in n.lower())
     )
 

@@ -67,12 +67,7 @@ _FILE_SUFFIXES = (".urdf", ".xacro", ".xml", ".sdf", ".yaml")
 
 
 def _looks_like_path(key: str) -> bool:
-    return (
-        os.sep in key
-        or "/" in key
-        or key.startswith(("~", "."))
-        or key.lower().endswith(_FILE_SUFFIXES)
-    )
+    return os.sep in key or "/" in key or key.startswith(("~", ".")) or key.lower().endswith(_FILE_SUFFIXES)
 
 
 @dataclass(frozen=True)
@@ -159,8 +154,13 @@ def describe(
     return desc
 
 
-def _describe(robot: str | Path, params: str | Path | Mapping[str, Any] | None, strict_inertia: bool | None,
-              trusted: bool, allow: Mapping[str, str]) -> Description:
+def _describe(
+    robot: str | Path,
+    params: str | Path | Mapping[str, Any] | None,
+    strict_inertia: bool | None,
+    trusted: bool,
+    allow: Mapping[str, str],
+) -> Description:
     key = str(robot)
     if key in _BUILTIN:
         spec = _BUILTIN[key]
@@ -200,8 +200,9 @@ def _allowances(allow: Mapping[str, str] | None) -> dict[str, str]:
     return dict(allow)
 
 
-def _describe_builtin(name: str, spec: _Builtin, params: str | Path | Mapping[str, Any] | None, strict: bool,
-                      allow: Mapping[str, str]) -> Description:
+def _describe_builtin(
+    name: str, spec: _Builtin, params: str | Path | Mapping[str, Any] | None, strict: bool, allow: Mapping[str, str]
+) -> Description:
     folder = urdf_dir()
     default_file = folder / spec.params
     defaults = load_params(default_file)
@@ -277,7 +278,10 @@ def _checked(
     if hard:
         first = hard[0]
         raise NonPhysicalDescriptionError(
-            first.link, first.condition, first.detail, source or desc.source,
+            first.link,
+            first.condition,
+            first.detail,
+            source or desc.source,
             waived_by_file=first.link in waivers,
         )
     if soft:

@@ -141,10 +141,14 @@ def safe_load_yaml(text: str, *, extra_constructors: dict | None = None) -> Any:
     """
     loader_cls: type = _DataLoader
     if extra_constructors:
-        loader_cls = type("_DataLoaderWithUnits", (_DataLoader,), {
-            "yaml_constructors": {**_STANDARD_CONSTRUCTORS, **extra_constructors},
-            "yaml_multi_constructors": {},
-        })
+        loader_cls = type(
+            "_DataLoaderWithUnits",
+            (_DataLoader,),
+            {
+                "yaml_constructors": {**_STANDARD_CONSTRUCTORS, **extra_constructors},
+                "yaml_multi_constructors": {},
+            },
+        )
     loader = loader_cls(text)
     try:
         data = loader.get_single_data()
@@ -160,30 +164,86 @@ def safe_load_yaml(text: str, *, extra_constructors: dict | None = None) -> Any:
 
 # --------------------------------------------------------------------------- expressions
 _BINOPS = {
-    ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
-    ast.FloorDiv: operator.floordiv, ast.Mod: operator.mod, ast.Pow: operator.pow,
-    ast.LShift: operator.lshift, ast.RShift: operator.rshift, ast.BitAnd: operator.and_,
-    ast.BitOr: operator.or_, ast.BitXor: operator.xor,
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.FloorDiv: operator.floordiv,
+    ast.Mod: operator.mod,
+    ast.Pow: operator.pow,
+    ast.LShift: operator.lshift,
+    ast.RShift: operator.rshift,
+    ast.BitAnd: operator.and_,
+    ast.BitOr: operator.or_,
+    ast.BitXor: operator.xor,
 }
 _UNARY: dict[type, Callable[[Any], Any]] = {
-    ast.UAdd: operator.pos, ast.USub: operator.neg, ast.Not: operator.not_, ast.Invert: operator.invert,
+    ast.UAdd: operator.pos,
+    ast.USub: operator.neg,
+    ast.Not: operator.not_,
+    ast.Invert: operator.invert,
 }
 _CMPOPS = {
-    ast.Eq: operator.eq, ast.NotEq: operator.ne, ast.Lt: operator.lt, ast.LtE: operator.le,
-    ast.Gt: operator.gt, ast.GtE: operator.ge, ast.In: lambda a, b: a in b,
-    ast.NotIn: lambda a, b: a not in b, ast.Is: operator.is_, ast.IsNot: operator.is_not,
+    ast.Eq: operator.eq,
+    ast.NotEq: operator.ne,
+    ast.Lt: operator.lt,
+    ast.LtE: operator.le,
+    ast.Gt: operator.gt,
+    ast.GtE: operator.ge,
+    ast.In: lambda a, b: a in b,
+    ast.NotIn: lambda a, b: a not in b,
+    ast.Is: operator.is_,
+    ast.IsNot: operator.is_not,
 }
 #: Methods of plain values an untrusted expression may call.
 _METHODS = {
-    str: {"upper", "lower", "strip", "lstrip", "rstrip", "split", "rsplit", "join", "replace",
-          "startswith", "endswith", "capitalize", "title", "count", "find", "index", "isdigit"},
+    str: {
+        "upper",
+        "lower",
+        "strip",
+        "lstrip",
+        "rstrip",
+        "split",
+        "rsplit",
+        "join",
+        "replace",
+        "startswith",
+        "endswith",
+        "capitalize",
+        "title",
+        "count",
+        "find",
+        "index",
+        "isdigit",
+    },
     dict: {"get", "keys", "values", "items"},
     list: {"index", "count"},
     tuple: {"index", "count"},
 }
 #: Built-in callables an untrusted expression may call (whatever name reaches them).
-_SAFE_BUILTINS = (list, dict, tuple, len, str, float, int, bool, min, max, round, abs, sorted,
-                  map, zip, enumerate, reversed, all, any, sum, range)
+_SAFE_BUILTINS = (
+    list,
+    dict,
+    tuple,
+    len,
+    str,
+    float,
+    int,
+    bool,
+    min,
+    max,
+    round,
+    abs,
+    sorted,
+    map,
+    zip,
+    enumerate,
+    reversed,
+    all,
+    any,
+    sum,
+    range,
+)
 #: math functions whose cost grows with their integer argument.
 _EXPENSIVE_MATH = {"factorial", "comb", "perm", "prod"}
 _FORMAT_WIDTH = re.compile(r"%[-+ #0]*(\*|\d{4,})|%[-+ #0]*\d*\.(\*|\d{4,})")
@@ -216,8 +276,7 @@ class _Evaluator:
         method = getattr(self, "_" + type(node).__name__, None)
         if method is None:
             raise RestrictedError(
-                f"{type(node).__name__} expressions ({ast.unparse(node)!r}) are not allowed in an "
-                f"untrusted xacro"
+                f"{type(node).__name__} expressions ({ast.unparse(node)!r}) are not allowed in an untrusted xacro"
             )
         return method(node)
 
@@ -263,9 +322,7 @@ class _Evaluator:
                 raise NameError(f"name '{attr}' is not defined") from None  # habits: allow (eval's contract)
         if isinstance(obj, dict) and attr in obj:
             return obj[attr]  # xacro's dotted access to YAML mappings
-        raise RestrictedError(
-            f"attribute '.{attr}' of a {type(obj).__name__} is not allowed in an untrusted xacro"
-        )
+        raise RestrictedError(f"attribute '.{attr}' of a {type(obj).__name__} is not allowed in an untrusted xacro")
 
     def _Subscript(self, node: ast.Subscript) -> Any:
         obj = self.eval(node.value)
@@ -384,8 +441,9 @@ def _check_method(obj: Any, attr: str, args: list) -> None:
             raise RestrictedError(f"str.join would make more than {MAX_SEQ} characters; not allowed")
 
 
-def restricted_eval(text: str, symbols: Any, allowed: dict[int, Any] | None = None,
-                    namespaces: tuple[type, ...] = ()) -> Any:
+def restricted_eval(
+    text: str, symbols: Any, allowed: dict[int, Any] | None = None, namespaces: tuple[type, ...] = ()
+) -> Any:
     """Evaluate the xacro expression ``text`` with the whitelisting evaluator.
 
     ``symbols`` maps names to values (a dict or xacro's symbol ``Table``); ``allowed``
@@ -437,9 +495,11 @@ def _install_restrictions(root: str) -> None:
 
     unit_constructors = {}
     for unit in xacro.ConstructUnits:
+
         def construct(loader: Any, node: Any, factor: float = unit.value.conversion_constant) -> float:
             value = loader.construct_scalar(node)
             return float(restricted_eval(value, {}, allowed)) * factor
+
         unit_constructors[unit.value.tag] = construct
 
     def load_yaml(filename: str) -> Any:
@@ -475,12 +535,15 @@ def _install_restrictions(root: str) -> None:
                 raise xacro.XacroException("Undefined substitution argument", exc=KeyError(words[1])) from None
         if command == "dirname" and len(words) == 1:
             return os.path.dirname(os.path.abspath(xacro.filestack[-1]))
-        what = {"env": "reads the environment", "optenv": "reads the environment",
-                "eval": "runs Python", "find": "needs ROS", "cwd": "reads the working directory",
-                "anon": "is not supported"}.get(command, "is not supported")
-        raise RestrictedError(
-            f"$({inner}) {what}; an untrusted xacro may only use $(arg NAME) and $(dirname)"
-        )
+        what = {
+            "env": "reads the environment",
+            "optenv": "reads the environment",
+            "eval": "runs Python",
+            "find": "needs ROS",
+            "cwd": "reads the working directory",
+            "anon": "is not supported",
+        }.get(command, "is not supported")
+        raise RestrictedError(f"$({inner}) {what}; an untrusted xacro may only use $(arg NAME) and $(dirname)")
 
     xacro.safe_eval = restricted_safe_eval
     xacro.load_yaml = load_yaml
@@ -488,8 +551,10 @@ def _install_restrictions(root: str) -> None:
     xacro.eval_extension = eval_extension
     xacro._global_symbols = xacro.create_global_symbols()  # picks up the restricted load_yaml
     allowed[id(xacro.YamlDictWrapper)] = xacro.YamlDictWrapper
-    for value in list(xacro._global_symbols.values()) + list(xacro._global_symbols["xacro"].values()) + list(
-        xacro._global_symbols["math"].values()
+    for value in (
+        list(xacro._global_symbols.values())
+        + list(xacro._global_symbols["xacro"].values())
+        + list(xacro._global_symbols["math"].values())
     ):
         if callable(value) and not isinstance(value, type) and id(value) not in allowed:
             name = getattr(value, "__name__", "")
@@ -514,9 +579,7 @@ def render_restricted(path: str, mappings: dict[str, str] | None = None) -> str:
     doc = xacro.process_file(path, mappings=dict(mappings or {}))
     text = doc.toprettyxml(indent="  ")
     if len(text) > MAX_URDF_CHARS:
-        raise RestrictedError(
-            f"the expanded URDF has {len(text)} characters, more than the {MAX_URDF_CHARS} allowed"
-        )
+        raise RestrictedError(f"the expanded URDF has {len(text)} characters, more than the {MAX_URDF_CHARS} allowed")
     return text
 
 
@@ -554,8 +617,12 @@ def _child_main() -> int:  # pragma: no cover - runs in the child process
     except RestrictedError as exc:
         answer = {"ok": False, "kind": "refused", "message": str(exc)}
     except RecursionError:
-        answer = {"ok": False, "kind": "error", "type": "RecursionError",
-                  "message": "the expansion nests too deeply (a macro that calls itself?)"}
+        answer = {
+            "ok": False,
+            "kind": "error",
+            "type": "RecursionError",
+            "message": "the expansion nests too deeply (a macro that calls itself?)",
+        }
     except Exception as exc:  # noqa: BLE001 - reported to the parent, which raises
         inner = _cause(exc)
         if isinstance(inner, RestrictedError):

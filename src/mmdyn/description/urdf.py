@@ -135,8 +135,9 @@ class Description:
         out: list[InertiaViolation] = []
         for name, inertial in self.links.items():
             if not np.all(np.isfinite(inertial.com)):
-                out.append(InertiaViolation(
-                    name, "finiteness", f"centre of mass = {inertial.com.tolist()!r} m is not finite"))
+                out.append(
+                    InertiaViolation(name, "finiteness", f"centre of mass = {inertial.com.tolist()!r} m is not finite")
+                )
             out.extend(check_inertia(name, inertial.mass, inertial.inertia))
         return out
 
@@ -199,8 +200,7 @@ def _find_hint(path: Path, msg: str) -> str:
         text = ""
     if "substitution args not supported" in msg or "$(find" in text:
         return (
-            " Hint: $(find pkg) needs ROS, which mmdyn does not use; replace it with a "
-            "path relative to the xacro file."
+            " Hint: $(find pkg) needs ROS, which mmdyn does not use; replace it with a path relative to the xacro file."
         )
     return ""
 
@@ -283,7 +283,8 @@ def _render_untrusted(path: Path, mappings: Mapping[str, str] | None, *, max_sec
         answer = None
     if answer is None:  # killed by RLIMIT_CPU (SIGXCPU/SIGKILL) or out of memory outside Python
         how = {-24: "stopped at the CPU-time limit", -9: "killed at the hard limit"}.get(
-            proc.returncode, f"the expanding process ended with status {proc.returncode}")
+            proc.returncode, f"the expanding process ended with status {proc.returncode}"
+        )
         raise UntrustedXacroError(f"{path}: xacro expansion exceeded {limits} ({how}); simplify the file, or {_OPT_IN}")
     if answer["ok"]:
         return answer["urdf"]
@@ -414,8 +415,7 @@ def parse_description(
         for role, el in (("parent", parent), ("child", child)):
             if el.get("link") not in link_names:
                 raise DescriptionError(
-                    f"{source}: joint {jname!r} names {role} link {el.get('link')!r}, "
-                    f"which is not a <link> of the file"
+                    f"{source}: joint {jname!r} names {role} link {el.get('link')!r}, which is not a <link> of the file"
                 )
         types[jname] = jtype
         parents[jname] = parent.get("link", "")  # checked above: a <link> of the file
@@ -474,9 +474,7 @@ def parse_description(
         base = BaseSpec(kind, wheels_attr, gammas, icr)
     couplings = []
     for cel in root.findall("mmdyn:coupling", _NS):
-        terms = tuple(
-            (t.get("joint", ""), _float(t, "gain", source)) for t in cel.findall("mmdyn:term", _NS)
-        )
+        terms = tuple((t.get("joint", ""), _float(t, "gain", source)) for t in cel.findall("mmdyn:term", _NS))
         couplings.append(CouplingSpec(cel.get("joint", ""), terms, _float(cel, "offset", source, 0.0)))
     closures = tuple(
         ClosureSpec(c.get("frame_a", ""), c.get("frame_b", "")) for c in root.findall("mmdyn:closure", _NS)

@@ -49,10 +49,12 @@ def cache_dirs(src: Path) -> list[Path]:
     if user:
         dirs.append(Path(user) / f"{os.path.basename(folder)}_{hashlib.sha1(folder.encode()).hexdigest()}")
     return dirs
+
+
 _checked = False
 
 
-def refresh(root: Path, modules: Sequence[str]=KERNEL_MODULES) -> bool:
+def refresh(root: Path, modules: Sequence[str] = KERNEL_MODULES) -> bool:
     """Remove the cached kernels of ``modules`` under package folder ``root`` if their
     sources changed since the last call (recorded in ``root/__pycache__``).  Returns whether
     it removed anything (or would have: the first call on a fresh folder records only)."""

@@ -30,8 +30,16 @@ __all__ = ["holonomic_law", "leader_follower_law"]
 
 
 @kernel
-def holonomic_law(q: np.ndarray, eta: np.ndarray, rq: np.ndarray, rqd: np.ndarray, rqdd: np.ndarray, pf: np.ndarray,
-                  pi: np.ndarray, out: np.ndarray) -> None:
+def holonomic_law(
+    q: np.ndarray,
+    eta: np.ndarray,
+    rq: np.ndarray,
+    rqd: np.ndarray,
+    rqdd: np.ndarray,
+    pf: np.ndarray,
+    pi: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """The omni paper's (33) on any holonomic base: ``a = ξ̈_d + k_p e + k_d ė`` (world frame).
 
     ``rq, rqd, rqdd`` = ξ_d, ξ̇_d, ξ̈_d (n = n_η each); ``pf = [k_p (n), k_d (n)]``;
@@ -70,8 +78,16 @@ def holonomic_law(q: np.ndarray, eta: np.ndarray, rq: np.ndarray, rqd: np.ndarra
 
 
 @kernel
-def leader_follower_law(q: np.ndarray, eta: np.ndarray, rq: np.ndarray, reta: np.ndarray, retad: np.ndarray,
-                        pf: np.ndarray, pi: np.ndarray, out: np.ndarray) -> None:
+def leader_follower_law(
+    q: np.ndarray,
+    eta: np.ndarray,
+    rq: np.ndarray,
+    reta: np.ndarray,
+    retad: np.ndarray,
+    pf: np.ndarray,
+    pi: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """The diff paper's (14)-(18) on any differential/skid base, each arm joint its own gains.
 
     ``rq`` = q_d = [x_d, y_d, θ_d, arm…] (n_η + 1), ``reta``, ``retad`` = η_d, η̇_d (n_η);

@@ -23,8 +23,16 @@ __all__ = ["LAWS", "apply_law", "diff_law", "holonomic_law", "leader_follower_la
 
 
 @kernel
-def omni_law(q: np.ndarray, eta: np.ndarray, rq: np.ndarray, rqd: np.ndarray, rqdd: np.ndarray, pf: np.ndarray,
-             pi: np.ndarray, out: np.ndarray) -> None:
+def omni_law(
+    q: np.ndarray,
+    eta: np.ndarray,
+    rq: np.ndarray,
+    rqd: np.ndarray,
+    rqdd: np.ndarray,
+    pf: np.ndarray,
+    pi: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """v_ξ = ξ̈_d + K_p e + K_d ė into ``out`` (robot's η coordinates).
 
     ``rq, rqd, rqdd`` = ξ_d, ξ̇_d, ξ̈_d; ``pf`` = [k_p (n), k_d (n)]; ``pi`` = [body frame?,
@@ -64,8 +72,16 @@ def omni_law(q: np.ndarray, eta: np.ndarray, rq: np.ndarray, rqd: np.ndarray, rq
 
 
 @kernel
-def diff_law(q: np.ndarray, eta: np.ndarray, rq: np.ndarray, reta: np.ndarray, retad: np.ndarray, pf: np.ndarray,
-             pi: np.ndarray, out: np.ndarray) -> None:
+def diff_law(
+    q: np.ndarray,
+    eta: np.ndarray,
+    rq: np.ndarray,
+    reta: np.ndarray,
+    retad: np.ndarray,
+    pf: np.ndarray,
+    pi: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """The law (14)-(18)'s reduced acceleration into ``out`` (see DiffLeaderFollower).
 
     ``rq, reta, retad`` = q_d, η_d, η̇_d; ``pf`` = [k_p1..k_p4, k1..k5]; ``pi`` = [q index of
@@ -101,8 +117,17 @@ LAWS = (omni_law, diff_law, holonomic_law, leader_follower_law)
 
 
 @kernel(inline=True)
-def apply_law(which: int, q: np.ndarray, eta: np.ndarray, r0: np.ndarray, r1: np.ndarray, r2: np.ndarray,
-              pf: np.ndarray, pi: np.ndarray, out: np.ndarray) -> None:
+def apply_law(
+    which: int,
+    q: np.ndarray,
+    eta: np.ndarray,
+    r0: np.ndarray,
+    r1: np.ndarray,
+    r2: np.ndarray,
+    pf: np.ndarray,
+    pi: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """``LAWS[which](q, eta, r0, r1, r2, pf, pi, out)``: one branch per law."""
     if which == 0:
         omni_law(q, eta, r0, r1, r2, pf, pi, out)

@@ -144,8 +144,14 @@ class Layout:
     ``tree`` (optional): :func:`tree_indices` — for the simulation prelude.
     """
 
-    def __init__(self, model: pin.Model, S0: np.ndarray, rot: tuple[int, int, int, int] | None, B: np.ndarray,
-                 tree: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None=None) -> None:
+    def __init__(
+        self,
+        model: pin.Model,
+        S0: np.ndarray,
+        rot: tuple[int, int, int, int] | None,
+        B: np.ndarray,
+        tree: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None,
+    ) -> None:
         m = S0.shape[1]
         nu = B.shape[1]
         cols = [np.flatnonzero(S0[:, j]) for j in range(m)]

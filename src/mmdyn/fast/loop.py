@@ -45,9 +45,22 @@ __all__ = ["ClosedLoop", "closed_loop"]
 
 
 @kernel
-def _control_record(M: np.ndarray, hfull: np.ndarray, k: int, ints: np.ndarray, W: np.ndarray, ref: np.ndarray,
-                    cf: np.ndarray, ci: np.ndarray, rec: np.ndarray, D: np.ndarray, h: np.ndarray, L: np.ndarray,
-                    rhs: np.ndarray, T: np.ndarray) -> bool:
+def _control_record(
+    M: np.ndarray,
+    hfull: np.ndarray,
+    k: int,
+    ints: np.ndarray,
+    W: np.ndarray,
+    ref: np.ndarray,
+    cf: np.ndarray,
+    ci: np.ndarray,
+    rec: np.ndarray,
+    D: np.ndarray,
+    h: np.ndarray,
+    L: np.ndarray,
+    rhs: np.ndarray,
+    T: np.ndarray,
+) -> bool:
     """Row k of the run from the controller model's ``crba``/``rnea``; False if the
     commanded torque is not finite.  Leaves that model's projection in ``D``, ``h``.
 
@@ -81,8 +94,17 @@ def _control_record(M: np.ndarray, hfull: np.ndarray, k: int, ints: np.ndarray, 
 
 
 @kernel
-def _control_record_stage(M: np.ndarray, hfull: np.ndarray, k: int, ints: np.ndarray, W: np.ndarray, ref: np.ndarray,
-                          cf: np.ndarray, ci: np.ndarray, rec: np.ndarray) -> int:
+def _control_record_stage(
+    M: np.ndarray,
+    hfull: np.ndarray,
+    k: int,
+    ints: np.ndarray,
+    W: np.ndarray,
+    ref: np.ndarray,
+    cf: np.ndarray,
+    ci: np.ndarray,
+    rec: np.ndarray,
+) -> int:
     """:func:`_control_record` with the plant as the controller's model, then the first RK4
     stage from the same projection.  Returns 0, 1 (non-finite torque) or 2 (D̄ not positive
     definite)."""
@@ -96,9 +118,19 @@ def _control_record_stage(M: np.ndarray, hfull: np.ndarray, k: int, ints: np.nda
 
 
 @kernel
-def _control_record_then_stage(Mc: np.ndarray, hc: np.ndarray, M: np.ndarray, hfull: np.ndarray, k: int,
-                               ints: np.ndarray, W: np.ndarray, ref: np.ndarray, cf: np.ndarray, ci: np.ndarray,
-                               rec: np.ndarray) -> int:
+def _control_record_then_stage(
+    Mc: np.ndarray,
+    hc: np.ndarray,
+    M: np.ndarray,
+    hfull: np.ndarray,
+    k: int,
+    ints: np.ndarray,
+    W: np.ndarray,
+    ref: np.ndarray,
+    cf: np.ndarray,
+    ci: np.ndarray,
+    rec: np.ndarray,
+) -> int:
     """:func:`_control_record` on a controller model of the plant's structure (``Mc``,
     ``hc``: its ``crba``/``rnea`` at the same q, v, Ṡη), then the plant's first RK4 stage
     (``M``, ``hfull``).  Returns as :func:`_control_record_stage`."""
@@ -136,16 +168,32 @@ def closed_loop(step: Any, law: tuple[Any, ...] | None) -> ClosedLoop | None:
 class ClosedLoop:
     """One run of the compiled closed loop (built by :func:`closed_loop`)."""
 
-    def __init__(self, step: FastZOHStep, which: int, tables: Sequence[np.ndarray], pf: np.ndarray, pi: np.ndarray,
-                 lo: np.ndarray, hi: np.ndarray, cmodel: Compiled | None) -> None:
+    def __init__(
+        self,
+        step: FastZOHStep,
+        which: int,
+        tables: Sequence[np.ndarray],
+        pf: np.ndarray,
+        pi: np.ndarray,
+        lo: np.ndarray,
+        hi: np.ndarray,
+        cmodel: Compiled | None,
+    ) -> None:
         self.step = step
         self.which, self.tables, self.lo, self.hi = which, tables, lo, hi
         self.pf, self.pi = pf, pi
         self.cmodel = cmodel  # the controller's own model when it is not the plant (same structure)
 
-    def run(self, monitor: Any, T: np.ndarray, s: np.ndarray, on_failure: Callable[..., Exception | None],
-            progress: Callable[[int], object], chunk: int,
-            actuator_names: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+    def run(
+        self,
+        monitor: Any,
+        T: np.ndarray,
+        s: np.ndarray,
+        on_failure: Callable[..., Exception | None],
+        progress: Callable[[int], object],
+        chunk: int,
+        actuator_names: Sequence[str],
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Run the steps ``0 … n-1`` from ``s``; returns ``(rec, final state)`` with the rows
         ``rec[k] = [x | η | q | τ | τ_cmd]`` for ``k = 0 … n``.
 

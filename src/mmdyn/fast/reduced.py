@@ -70,8 +70,9 @@ def _velocities(eta: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray
 
 
 @kernel
-def _project(M: np.ndarray, hfull: np.ndarray, ints: np.ndarray, fl: np.ndarray, D: np.ndarray, h: np.ndarray,
-             T: np.ndarray) -> None:
+def _project(
+    M: np.ndarray, hfull: np.ndarray, ints: np.ndarray, fl: np.ndarray, D: np.ndarray, h: np.ndarray, T: np.ndarray
+) -> None:
     """D₀ = S₀ᵀ M S₀ into ``D`` and h₀ = S₀ᵀ hfull into ``h``.
 
     Through ``T = S₀ᵀ M`` (m × nv scratch; rows of the symmetric M, so the inner loops run
@@ -133,8 +134,17 @@ def _cholesky_solve(D: np.ndarray, rhs: np.ndarray, L: np.ndarray, out: np.ndarr
 
 
 @kernel
-def _solve_projected(tau: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray, D: np.ndarray, h: np.ndarray,
-                     L: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> bool:
+def _solve_projected(
+    tau: np.ndarray,
+    q: np.ndarray,
+    ints: np.ndarray,
+    fl: np.ndarray,
+    D: np.ndarray,
+    h: np.ndarray,
+    L: np.ndarray,
+    rhs: np.ndarray,
+    out: np.ndarray,
+) -> bool:
     """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``, from a projection (:func:`_project`);
     False if D₀ is not positive definite."""
     m, nu, nnz = ints[Head.M], ints[Head.NU], ints[Head.NNZ]
@@ -155,8 +165,16 @@ def _solve_projected(tau: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.nd
 
 
 @kernel
-def _eta_dot(M: np.ndarray, hfull: np.ndarray, tau: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray,
-             w: np.ndarray, out: np.ndarray) -> bool:
+def _eta_dot(
+    M: np.ndarray,
+    hfull: np.ndarray,
+    tau: np.ndarray,
+    q: np.ndarray,
+    ints: np.ndarray,
+    fl: np.ndarray,
+    w: np.ndarray,
+    out: np.ndarray,
+) -> bool:
     """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``; False if D₀ is not positive definite."""
     D, h, L, rhs, T = _solver_views(ints, w)
     _project(M, hfull, ints, fl, D, h, T)
@@ -164,8 +182,17 @@ def _eta_dot(M: np.ndarray, hfull: np.ndarray, tau: np.ndarray, q: np.ndarray, i
 
 
 @kernel
-def _torque_projected(acc: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray, D: np.ndarray, h: np.ndarray,
-                      L: np.ndarray, rhs: np.ndarray, tau: np.ndarray) -> None:
+def _torque_projected(
+    acc: np.ndarray,
+    q: np.ndarray,
+    ints: np.ndarray,
+    fl: np.ndarray,
+    D: np.ndarray,
+    h: np.ndarray,
+    L: np.ndarray,
+    rhs: np.ndarray,
+    tau: np.ndarray,
+) -> None:
     """τ = P₀⁻¹ (D₀ R_b a + h₀) from a projection (needs a square, invertible P₀: ``fl``
     holds P₀⁻¹).  Uses ``L`` and ``rhs`` as scratch; leaves D₀, h₀ as they were."""
     m, nu, nnz = ints[Head.M], ints[Head.NU], ints[Head.NNZ]
@@ -192,8 +219,16 @@ def _torque_projected(acc: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.n
 
 
 @kernel
-def _computed_torque(M: np.ndarray, hfull: np.ndarray, acc: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray,
-                     w: np.ndarray, tau: np.ndarray) -> None:
+def _computed_torque(
+    M: np.ndarray,
+    hfull: np.ndarray,
+    acc: np.ndarray,
+    q: np.ndarray,
+    ints: np.ndarray,
+    fl: np.ndarray,
+    w: np.ndarray,
+    tau: np.ndarray,
+) -> None:
     """τ = P₀⁻¹ (D₀ R_b a + h₀) (needs a square, invertible P₀: ``fl`` holds P₀⁻¹)."""
     D, h, L, rhs, T = _solver_views(ints, w)
     _project(M, hfull, ints, fl, D, h, T)
@@ -214,8 +249,11 @@ def _inputs_ok(q: np.ndarray, eta: np.ndarray, tau: np.ndarray, sizes: np.ndarra
         return False
     if q.shape[0] != sizes[0] or eta.shape[0] != sizes[1] or tau.shape[0] != sizes[2]:
         return False
-    if (q.shape[0] > 1 and q.strides[0] != 8) or (eta.shape[0] > 1 and eta.strides[0] != 8) \
-            or (tau.shape[0] > 1 and tau.strides[0] != 8):  # (an array of ≤ 1 entry is contiguous)
+    if (
+        (q.shape[0] > 1 and q.strides[0] != 8)
+        or (eta.shape[0] > 1 and eta.strides[0] != 8)
+        or (tau.shape[0] > 1 and tau.strides[0] != 8)
+    ):  # (an array of ≤ 1 entry is contiguous)
         return False
     for i in range(q.shape[0]):
         if not np.isfinite(q[i]):
@@ -234,8 +272,16 @@ def _inputs_ok(q: np.ndarray, eta: np.ndarray, tau: np.ndarray, sizes: np.ndarra
 
 
 @kernel
-def _eta_dot_finite(M: np.ndarray, hfull: np.ndarray, tau: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray,
-                    w: np.ndarray, out: np.ndarray) -> int:
+def _eta_dot_finite(
+    M: np.ndarray,
+    hfull: np.ndarray,
+    tau: np.ndarray,
+    q: np.ndarray,
+    ints: np.ndarray,
+    fl: np.ndarray,
+    w: np.ndarray,
+    out: np.ndarray,
+) -> int:
     """:func:`_eta_dot`, and whether its η̇ is finite: 0 (fine), 1 (D₀ not positive definite)
     or 2 (a non-finite entry)."""
     if not _eta_dot(M, hfull, tau, q, ints, fl, w, out):
@@ -253,8 +299,18 @@ SAFE = 1e300
 
 
 @kernel
-def _checked_project(q: np.ndarray, eta: np.ndarray, M: np.ndarray, hfull: np.ndarray, g: np.ndarray, ints: np.ndarray,
-                     fl: np.ndarray, D: np.ndarray, h: np.ndarray, T: np.ndarray) -> int:
+def _checked_project(
+    q: np.ndarray,
+    eta: np.ndarray,
+    M: np.ndarray,
+    hfull: np.ndarray,
+    g: np.ndarray,
+    ints: np.ndarray,
+    fl: np.ndarray,
+    D: np.ndarray,
+    h: np.ndarray,
+    T: np.ndarray,
+) -> int:
     """:func:`_project` behind the boundary checks of ``robot.reduced``, in one call: 0 (the
     inputs pass :func:`_inputs_ok` — with the sizes appended to ``ints``, after the layout,
     and no τ — and C̄η is finite: every |h₀| below :data:`SAFE`, the gravity torques ``g`` below
@@ -300,8 +356,9 @@ _NO_TAU = np.zeros(0)
 _C1 = (8,)  # the strides of a C-contiguous float64 vector
 
 
-def compile(model: pin.Model, form: tuple[np.ndarray, tuple[int, int, int, int] | None] | None,
-            B: np.ndarray) -> Compiled | None:
+def compile(
+    model: pin.Model, form: tuple[np.ndarray, tuple[int, int, int, int] | None] | None, B: np.ndarray
+) -> Compiled | None:
     """The compiled reduced dynamics of ``model`` with actuator map ``B`` (nv × nu), or None.
 
     ``form``: ``(S0, rot)`` when the velocity map is ``S(q) = S0 R_b(θ)`` (see the module
@@ -416,8 +473,9 @@ class Compiled:
             return M, D, h.copy(), self.P0.copy(), self.S0, v, a
         return M, Rb.T @ D @ Rb, Rb.T @ h, Rb.T @ self.P0, self.S0 @ Rb, v, a
 
-    def _finish(self, q: np.ndarray, D: np.ndarray, h: np.ndarray, g: np.ndarray, a: np.ndarray) -> tuple[np.ndarray,
-                ...]:
+    def _finish(
+        self, q: np.ndarray, D: np.ndarray, h: np.ndarray, g: np.ndarray, a: np.ndarray
+    ) -> tuple[np.ndarray, ...]:
         """``(D̄, C̄η, Ḡ, P, S, Ṡη)`` from a projection into ``D``, ``h`` and the gravity torques
         ``g`` — :class:`mmdyn.reduction.ReducedDynamics.terms`' numpy expressions, in its order."""
         D = D[:, : self.n_eta].copy()

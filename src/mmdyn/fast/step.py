@@ -59,8 +59,18 @@ def _to_q(y: np.ndarray, ints: np.ndarray, q: np.ndarray) -> None:
 
 
 @kernel
-def _prelude(s: np.ndarray, k_in: np.ndarray, c: float, k_out: np.ndarray, y: np.ndarray, q: np.ndarray, v: np.ndarray,
-             a: np.ndarray, ints: np.ndarray, fl: np.ndarray) -> None:
+def _prelude(
+    s: np.ndarray,
+    k_in: np.ndarray,
+    c: float,
+    k_out: np.ndarray,
+    y: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    ints: np.ndarray,
+    fl: np.ndarray,
+) -> None:
     """The stage at ``y = s + c k_in`` (y = s when c = 0): its q = to_q(y), v = S η, a = Ṡη,
     and ``k_out[:nx] = W(θ) v`` (``k_in``, ``k_out``: rows of K)."""
     nx, n = ints[Head.NX], s.shape[0]
@@ -87,8 +97,17 @@ def _prime(s_in: np.ndarray, ints: np.ndarray, W: np.ndarray) -> None:
 
 
 @kernel
-def _stage_projected(k_i: np.ndarray, c: float, k_next: np.ndarray, ints: np.ndarray, W: np.ndarray, D: np.ndarray,
-                     h: np.ndarray, L: np.ndarray, rhs: np.ndarray) -> bool:
+def _stage_projected(
+    k_i: np.ndarray,
+    c: float,
+    k_next: np.ndarray,
+    ints: np.ndarray,
+    W: np.ndarray,
+    D: np.ndarray,
+    h: np.ndarray,
+    L: np.ndarray,
+    rhs: np.ndarray,
+) -> bool:
     """``k_i[nx:]`` = η̇ of the stage from its projection ``D``, ``h`` (:func:`_project`); then
     the prelude of the next stage at ``y = s + c k_i`` into ``k_next``.  False if D̄ is not
     positive definite.  (Rows instead of a stage index: a constant index would make numba
@@ -105,7 +124,7 @@ def _stage_projected(k_i: np.ndarray, c: float, k_next: np.ndarray, ints: np.nda
 def _stage(M: np.ndarray, hfull: np.ndarray, i: int, ints: np.ndarray, W: np.ndarray) -> bool:
     """:func:`_stage_projected` for stage i (0, 1, 2: c = dt/2, dt/2, dt) from its
     ``crba``/``rnea``."""
-    D, h, L, rhs, T = _solver_views(ints, W[Row.SOLVER:])
+    D, h, L, rhs, T = _solver_views(ints, W[Row.SOLVER :])
     _project(M, hfull, ints, W[Row.FL], D, h, T)
     K = W[Row.K : Row.K + 4]
     return _stage_projected(K[i], W[Row.DT, 1 if i == 2 else 0], K[i + 1], ints, W, D, h, L, rhs)

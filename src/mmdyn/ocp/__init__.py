@@ -19,17 +19,42 @@ from __future__ import annotations
 
 from .._lazy import lazy_exports
 
-lazy_exports(__name__, {
-    ".errors": ("OCPError", "InfeasibleBoxError", "OCPDependencyError"),
-    ".state": ("TreeState",),
-    ".costs": ("BasePathCost", "JointTrackingCost", "VelocityTrackingCost", "EndEffectorCost",
-               "TorqueRegularisation", "NodeReference"),
-    ".action": ("ReducedStepAction",),
-    ".solver": ("check_box", "gravity_torque", "solve_budgeted", "SolveStats"),
-    ".mpc": ("MPCController", "MPCSettings", "MPCEvent"),
-})
+lazy_exports(
+    __name__,
+    {
+        ".errors": ("OCPError", "InfeasibleBoxError", "OCPDependencyError"),
+        ".state": ("TreeState",),
+        ".costs": (
+            "BasePathCost",
+            "JointTrackingCost",
+            "VelocityTrackingCost",
+            "EndEffectorCost",
+            "TorqueRegularisation",
+            "NodeReference",
+        ),
+        ".action": ("ReducedStepAction",),
+        ".solver": ("check_box", "gravity_torque", "solve_budgeted", "SolveStats"),
+        ".mpc": ("MPCController", "MPCSettings", "MPCEvent"),
+    },
+)
 
-__all__ = ["OCPError", "InfeasibleBoxError", "OCPDependencyError", "TreeState", "BasePathCost",
-           "JointTrackingCost", "VelocityTrackingCost", "EndEffectorCost", "TorqueRegularisation",
-           "NodeReference", "ReducedStepAction", "check_box", "gravity_torque", "solve_budgeted", "SolveStats",
-           "MPCController", "MPCSettings", "MPCEvent"]
+__all__ = [
+    "OCPError",
+    "InfeasibleBoxError",
+    "OCPDependencyError",
+    "TreeState",
+    "BasePathCost",
+    "JointTrackingCost",
+    "VelocityTrackingCost",
+    "EndEffectorCost",
+    "TorqueRegularisation",
+    "NodeReference",
+    "ReducedStepAction",
+    "check_box",
+    "gravity_torque",
+    "solve_budgeted",
+    "SolveStats",
+    "MPCController",
+    "MPCSettings",
+    "MPCEvent",
+]

@@ -57,8 +57,16 @@ class ReducedStepAction(croc.ActionModelAbstract):
         state: a :class:`~.state.TreeState` to share (default: a new one).
     """
 
-    def __init__(self, robot: MobileManipulator, dt: float, costs: Sequence[Cost], *,
-                 limits: ArrayLike | None = None, terminal: bool = False, state: TreeState | None = None) -> None:
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        dt: float,
+        costs: Sequence[Cost],
+        *,
+        limits: ArrayLike | None = None,
+        terminal: bool = False,
+        state: TreeState | None = None,
+    ) -> None:
         state = TreeState(robot) if state is None else state
         croc.ActionModelAbstract.__init__(self, state, robot.nu, 1)
         if not (np.isfinite(dt) and dt > 0):

@@ -37,8 +37,15 @@ from .errors import OCPError
 if TYPE_CHECKING:
     from ..robot import MobileManipulator
 
-__all__ = ["NodeReference", "Cost", "BasePathCost", "JointTrackingCost", "VelocityTrackingCost",
-           "EndEffectorCost", "TorqueRegularisation"]
+__all__ = [
+    "NodeReference",
+    "Cost",
+    "BasePathCost",
+    "JointTrackingCost",
+    "VelocityTrackingCost",
+    "EndEffectorCost",
+    "TorqueRegularisation",
+]
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
@@ -75,11 +82,14 @@ class Cost:
     def __init__(self, weights: np.ndarray) -> None:
         self.w = weights
 
-    def residual(self, s: np.ndarray, u: np.ndarray | None,
-                 ref: NodeReference) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    def residual(
+        self, s: np.ndarray, u: np.ndarray | None, ref: NodeReference
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """``(r, R_s, R_u)``: residual and its Jacobians (``R_u`` None if it does not depend on u)."""
-        raise UnsupportedOperationError(f"{type(self).__name__} does not define residual(s, u, ref); a Cost "
-                                        f"subclass must (see TorqueRegularisation)")
+        raise UnsupportedOperationError(
+            f"{type(self).__name__} does not define residual(s, u, ref); a Cost "
+            f"subclass must (see TorqueRegularisation)"
+        )
 
     def value(self, s: np.ndarray, u: np.ndarray | None, ref: NodeReference) -> float:
         """``½ Σ w r²`` at ``(s, u)``."""
@@ -90,8 +100,9 @@ class Cost:
 class _Selection(Cost):
     """Residual ``s[idx] - target`` (angular entries wrapped)."""
 
-    def __init__(self, n: int, idx: np.ndarray, angular: np.ndarray, weights: ArrayLike, field: str, lo: int,
-             what: str) -> None:
+    def __init__(
+        self, n: int, idx: np.ndarray, angular: np.ndarray, weights: ArrayLike, field: str, lo: int, what: str
+    ) -> None:
         super().__init__(_weights(weights, len(idx), what))
         self.idx = np.asarray(idx, dtype=int)
         self.ang = np.asarray(angular, dtype=bool)
@@ -99,8 +110,9 @@ class _Selection(Cost):
         self.Rs = np.zeros((len(idx), n))
         self.Rs[np.arange(len(idx)), self.idx] = 1.0
 
-    def residual(self, s: np.ndarray, u: np.ndarray | None,
-                 ref: NodeReference) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    def residual(
+        self, s: np.ndarray, u: np.ndarray | None, ref: NodeReference
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """``(r, R_s, R_u)`` (see :meth:`Cost.residual`)."""
         target = getattr(ref, self.field)
         r = s[self.idx].copy()
@@ -140,8 +152,15 @@ class VelocityTrackingCost(_Selection):
 
     def __init__(self, robot: MobileManipulator, weights: ArrayLike = 1.0) -> None:
         nv, ne = robot.nv, robot.n_eta
-        super().__init__(nv + ne, nv + np.arange(ne), np.zeros(ne, bool), weights, "eta", 0,
-                         f"VelocityTrackingCost weights {list(robot.eta_names)}")
+        super().__init__(
+            nv + ne,
+            nv + np.arange(ne),
+            np.zeros(ne, bool),
+            weights,
+            "eta",
+            0,
+            f"VelocityTrackingCost weights {list(robot.eta_names)}",
+        )
 
 
 class TorqueRegularisation(Cost):
@@ -156,8 +175,9 @@ class TorqueRegularisation(Cost):
         self.Ru = np.eye(robot.nu)
         self.Rs = np.zeros((robot.nu, self.n))
 
-    def residual(self, s: np.ndarray, u: np.ndarray | None,
-                 ref: NodeReference) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    def residual(
+        self, s: np.ndarray, u: np.ndarray | None, ref: NodeReference
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """``(r, R_s, R_u)`` (see :meth:`Cost.residual`)."""
         r = np.asarray(u, dtype=float).copy()
         if ref.tau is not None:
@@ -181,8 +201,9 @@ class EndEffectorCost(Cost):
         self.coords = TreeCoordinates(robot)
         self.n = robot.nv + robot.n_eta
 
-    def residual(self, s: np.ndarray, u: np.ndarray | None,
-                 ref: NodeReference) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    def residual(
+        self, s: np.ndarray, u: np.ndarray | None, ref: NodeReference
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """``(r, R_s, R_u)`` (see :meth:`Cost.residual`)."""
         model, data = self.robot.model, self.data
         x = s[: self.coords.nx]

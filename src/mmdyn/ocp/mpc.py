@@ -80,8 +80,10 @@ class MPCSettings:
 
     def as_dict(self) -> dict:
         """The settings as plain JSON-able values."""
-        return {k: (np.asarray(v).tolist() if isinstance(v, (np.ndarray, list, tuple)) else v)
-                for k, v in asdict(self).items()}
+        return {
+            k: (np.asarray(v).tolist() if isinstance(v, (np.ndarray, list, tuple)) else v)
+            for k, v in asdict(self).items()
+        }
 
 
 @dataclass
@@ -121,8 +123,16 @@ class MPCController(Controller):
         costs: replace the default running costs (a list of :class:`~.costs.Cost`).
     """
 
-    def __init__(self, robot: MobileManipulator, reference: Callable[[np.ndarray], ReferenceSample], *, dt: float,
-                 limits: ArrayLike, settings: MPCSettings | None = None, costs: Sequence[Cost] | None = None) -> None:
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        reference: Callable[[np.ndarray], ReferenceSample],
+        *,
+        dt: float,
+        limits: ArrayLike,
+        settings: MPCSettings | None = None,
+        costs: Sequence[Cost] | None = None,
+    ) -> None:
         super().__init__(robot, limits=limits)
         if self.limits is None:
             raise OCPError("MPCController needs a torque box: limits (N·m) per actuator or one for all")
@@ -138,13 +148,21 @@ class MPCController(Controller):
         self.dt = float(dt)
         self.state = TreeState(robot)
         if costs is None:
-            costs = [BasePathCost(robot, st.w_base), JointTrackingCost(robot, st.w_joints),
-                     VelocityTrackingCost(robot, st.w_eta), TorqueRegularisation(robot, st.w_tau)]
+            costs = [
+                BasePathCost(robot, st.w_base),
+                JointTrackingCost(robot, st.w_joints),
+                VelocityTrackingCost(robot, st.w_eta),
+                TorqueRegularisation(robot, st.w_tau),
+            ]
         self.cost_terms = list(costs)
         n = int(st.horizon)
         self.offsets = np.concatenate([[0.0], self.dt + st.node_dt * np.arange(n)])  # node start times, + terminal
-        self.running = [ReducedStepAction(robot, self.dt if k == 0 else st.node_dt, self.cost_terms,
-                                          limits=self.limits, state=self.state) for k in range(n)]
+        self.running = [
+            ReducedStepAction(
+                robot, self.dt if k == 0 else st.node_dt, self.cost_terms, limits=self.limits, state=self.state
+            )
+            for k in range(n)
+        ]
         for m in self.running:
             m.scale = m.dt / st.node_dt
         self.terminal = ReducedStepAction(robot, st.node_dt, self.cost_terms, terminal=True, state=self.state)
@@ -228,18 +246,21 @@ class MPCController(Controller):
             j = np.clip(np.searchsorted(prev_t, times + 1e-12, side="right") - 1, 0, len(prev_u) - 1)
             us = [prev_u[i].copy() for i in j]
         xs = self.problem.rollout(us)
-        stats = solve_budgeted(self.solver, xs, us, max_iter=st.max_iter, time_budget=st.time_budget,
-                               is_feasible=True)
+        stats = solve_budgeted(self.solver, xs, us, max_iter=st.max_iter, time_budget=st.time_budget, is_feasible=True)
         u = np.array(self.solver.us[0])
         sol_us = [np.array(v) for v in self.solver.us]
         if not np.all(np.isfinite(u)) or not all(np.all(np.isfinite(v)) for v in sol_us):
             u = np.clip(us[0], -self.limits, self.limits)
             sol_us = [np.clip(v, -self.limits, self.limits) for v in us]
-            self.events.append(MPCEvent(float(t), "solver_failure", "non-finite solution", stats.iterations,
-                                        stats.stop, "previous_shifted"))
+            self.events.append(
+                MPCEvent(
+                    float(t), "solver_failure", "non-finite solution", stats.iterations, stats.stop, "previous_shifted"
+                )
+            )
         elif not stats.converged:
-            self.events.append(MPCEvent(float(t), "not_converged", stats.reason, stats.iterations, stats.stop,
-                                        "last_iterate"))
+            self.events.append(
+                MPCEvent(float(t), "not_converged", stats.reason, stats.iterations, stats.stop, "last_iterate")
+            )
         self._prev = (times, sol_us)
         log = self.log
         log.t.append(float(t))

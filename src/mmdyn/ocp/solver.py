@@ -48,13 +48,16 @@ def check_box(robot: MobileManipulator, q: np.ndarray, limits: ArrayLike) -> np.
     tau_g = gravity_torque(robot, q)
     bad = np.flatnonzero(np.abs(tau_g) > lim)
     if bad.size:
-        parts = ", ".join(f"{robot.actuator_names[i]} needs |τ| = {abs(tau_g[i]):.4g} N·m > limit {lim[i]:.4g}"
-                          for i in bad)
+        parts = ", ".join(
+            f"{robot.actuator_names[i]} needs |τ| = {abs(tau_g[i]):.4g} N·m > limit {lim[i]:.4g}" for i in bad
+        )
         raise InfeasibleBoxError(
             f"infeasible torque box: gravity compensation at the start configuration is outside the limits "
             f"({parts}); no torque within the box can hold the robot still, so nothing was solved — raise "
             f"those limits to at least the torque needed, or start from a configuration that needs less",
-            needed=tau_g, limits=lim)
+            needed=tau_g,
+            limits=lim,
+        )
     return tau_g
 
 
@@ -81,9 +84,15 @@ def box_solver(problem: Any, th_stop: float = 1e-6) -> Any:
     return solver
 
 
-def solve_budgeted(solver: Any, xs: Sequence[np.ndarray], us: Sequence[np.ndarray], *,
-                   max_iter: int = 10, time_budget: float | None = None,
-                   is_feasible: bool = False) -> SolveStats:
+def solve_budgeted(
+    solver: Any,
+    xs: Sequence[np.ndarray],
+    us: Sequence[np.ndarray],
+    *,
+    max_iter: int = 10,
+    time_budget: float | None = None,
+    is_feasible: bool = False,
+) -> SolveStats:
     """Run ``solver`` from ``(xs, us)`` within ``max_iter`` iterations and ``time_budget`` s."""
     t0 = time.perf_counter()
     if time_budget is None:

@@ -307,8 +307,9 @@ class PaperDiffModel:
 
     def __init__(self, robot: MobileManipulator, params: DiffParams | None = None) -> None:
         if robot.base_kind != "differential" or robot.n_eta != 4:
-            raise RobotMismatchError("PaperDiffModel needs the diff robot (differential base, 2 arm joints): "
-                                     "pass mmdyn.load('diff')")
+            raise RobotMismatchError(
+                "PaperDiffModel needs the diff robot (differential base, 2 arm joints): pass mmdyn.load('diff')"
+            )
         self.robot = robot
         self.params = params or DiffParams.from_params(robot.description.params)
 

@@ -357,8 +357,9 @@ def _rot_T(phi: float, dphi: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     return RT, RTdot
 
 
-def coupled_world(p: OmniParams, q: np.ndarray,
-                  qdot_w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def coupled_world(
+    p: OmniParams, q: np.ndarray, qdot_w: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The coupled model (26) at ``q = [x, y, φ, q1, q2, q3]``, ``q̇_w = [ẋ, ẏ, φ̇, q̇1, q̇2, q̇3]``.
 
     Returns ``(A26, b26, G, U)`` with ``A26 [η̈_w; ϑ̈] + b26 + G = U u``; ``b26`` is the
@@ -402,8 +403,9 @@ class PaperOmniModel:
 
     def __init__(self, robot: MobileManipulator, params: OmniParams | None = None) -> None:
         if robot.base_kind != "omni" or robot.n_eta != 6:
-            raise RobotMismatchError("PaperOmniModel needs the omni robot (omni base, 3 arm joints): "
-                                     "pass mmdyn.load('omni')")
+            raise RobotMismatchError(
+                "PaperOmniModel needs the omni robot (omni base, 3 arm joints): pass mmdyn.load('omni')"
+            )
         self.robot = robot
         self.params = params or OmniParams.from_params(robot.description.params)
         self.frame = robot.base_map.frame

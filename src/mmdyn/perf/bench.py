@@ -146,8 +146,7 @@ def machine() -> str:
     return f"{m['cpu']}, {m['logical_cores']} cores, load {load}; Python {m['python']}, pin {m['pinocchio']}"
 
 
-def run_bench(cases: Sequence[str] = ("omni", "diff", "diff-5ms"), repeat: int = 3, *,
-              overhead: bool = True) -> dict:
+def run_bench(cases: Sequence[str] = ("omni", "diff", "diff-5ms"), repeat: int = 3, *, overhead: bool = True) -> dict:
     """:func:`machine`, :func:`bench_case` of each of ``cases`` and — unless ``overhead`` is
     False — what the public ``eta_dot``/``reduced`` cost over their compiled evaluation
     (:func:`mmdyn.perf.overhead.overhead`): ``mmdyn bench``'s numbers."""
@@ -190,6 +189,7 @@ def format_targets(res: dict) -> str:
     t = TARGETS
     lines = [f"targets: whole run ≤ {t['full_run_s']:g} s, ≥ {t['real_time']:g}× real time, b/c ≤ {t['b_over_c']:g}"]
     for c in res["cases"]:
+
         def mark(ok: bool) -> str:
             return "✓" if ok else "✗"
 

@@ -19,12 +19,21 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                    help="omni, diff (1 ms) and/or diff-5ms (default: all three)")  # fmt: skip
     p.add_argument("--repeat", type=int, default=3, help="repetitions; medians are reported (default 3)")
     p.add_argument("--json", metavar="FILE", help="also write the numbers as JSON (atomically)")
-    p.add_argument("--no-observer", action="store_true",
-                   help="skip the live observer's slowdown (a meshcat server streaming a stand-in loop)")
-    p.add_argument("--no-derivatives", action="store_true",
-                   help="skip the cost of the reduced dynamics' derivatives against one forward-dynamics call")
-    p.add_argument("--no-robots", action="store_true",
-                   help="skip the µs per simulation step of each robot (papers', TIAGo family, skid-steer)")
+    p.add_argument(
+        "--no-observer",
+        action="store_true",
+        help="skip the live observer's slowdown (a meshcat server streaming a stand-in loop)",
+    )
+    p.add_argument(
+        "--no-derivatives",
+        action="store_true",
+        help="skip the cost of the reduced dynamics' derivatives against one forward-dynamics call",
+    )
+    p.add_argument(
+        "--no-robots",
+        action="store_true",
+        help="skip the µs per simulation step of each robot (papers', TIAGo family, skid-steer)",
+    )
     p.set_defaults(func=cmd_bench)
 
 

@@ -52,7 +52,10 @@ def _load(name: str) -> MobileManipulator:
 
 
 def bench_derivatives(
-    robots: Sequence[str] = ("diff", "omni", "omni-body", "tiago"), *, states: int = 200, repeat: int = 7,
+    robots: Sequence[str] = ("diff", "omni", "omni-body", "tiago"),
+    *,
+    states: int = 200,
+    repeat: int = 7,
     seed: int = 14,
 ) -> list[dict]:
     """Time f, its derivatives, Pinocchio's ABA and its derivatives, a step and its
@@ -86,13 +89,15 @@ def bench_derivatives(
             for q, eta, tau in X:
                 robot.eta_dot_derivatives(q, eta, tau)
 
-        def aba(X: list = X, V: np.ndarray = V, T: np.ndarray = T, model: pin.Model = model,
-        data: pin.Data = data) -> None:
+        def aba(
+            X: list = X, V: np.ndarray = V, T: np.ndarray = T, model: pin.Model = model, data: pin.Data = data
+        ) -> None:
             for (q, _, _), v, t in zip(X, V, T):
                 pin.aba(model, data, q, v, t)
 
-        def daba(X: list = X, V: np.ndarray = V, T: np.ndarray = T, model: pin.Model = model,
-         data: pin.Data = data) -> None:
+        def daba(
+            X: list = X, V: np.ndarray = V, T: np.ndarray = T, model: pin.Model = model, data: pin.Data = data
+        ) -> None:
             for (q, _, _), v, t in zip(X, V, T):
                 pin.computeABADerivatives(model, data, q, v, t)
 

@@ -31,8 +31,9 @@ class _Null:
         pass
 
 
-def _fake_run(robot: MobileManipulator, observer: Observer, qs: np.ndarray, ts: np.ndarray, steps: int,
-              step_s: float) -> float:
+def _fake_run(
+    robot: MobileManipulator, observer: Observer, qs: np.ndarray, ts: np.ndarray, steps: int, step_s: float
+) -> float:
     """Wall seconds of ``steps`` iterations of ``step_s`` busy work each, ``observer`` told of each."""
     zeros_eta, zeros_tau = np.zeros(robot.n_eta), np.zeros(robot.nu)
     observer.start(robot, {"paths": {"base_desired": qs[:, :2]}, "dt": 0.01})

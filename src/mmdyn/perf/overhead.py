@@ -41,8 +41,7 @@ def _best(calls: dict[str, Callable[[], Any]], number: int, rounds: int) -> dict
     return best
 
 
-def robot_overhead(robot: MobileManipulator, *, number: int = 2000, rounds: int = 15,
-                   seed: int = 0) -> dict[str, Any]:
+def robot_overhead(robot: MobileManipulator, *, number: int = 2000, rounds: int = 15, seed: int = 0) -> dict[str, Any]:
     """µs per call of ``robot.eta_dot``/``robot.reduced(…, coriolis_matrix=False)`` and of
     the compiled evaluations they wrap, and the differences (None without a compiled path)."""
     fast = robot.compiled

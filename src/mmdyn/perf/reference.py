@@ -51,8 +51,15 @@ class StraightModel:
         return self.reduction.S(q) @ eta
 
 
-def reference_run(robot: MobileManipulator, controller: Callable[[float, np.ndarray, np.ndarray], np.ndarray], *,
-                  t_final: float, dt: float, q0: np.ndarray, eta0: np.ndarray | None = None) -> dict:
+def reference_run(
+    robot: MobileManipulator,
+    controller: Callable[[float, np.ndarray, np.ndarray], np.ndarray],
+    *,
+    t_final: float,
+    dt: float,
+    q0: np.ndarray,
+    eta0: np.ndarray | None = None,
+) -> dict:
     """The reference closed loop: controller sampled every step, RK4 with τ held.
 
     ``controller`` should use a :class:`StraightModel` (``model=``) so that nothing of the

@@ -83,8 +83,9 @@ def _kind_law(robot: MobileManipulator) -> tuple[Controller, holonomic_reference
     return ArmLeaderFollower(robot, ref, arm_kp=100.0, arm_kd=20.0), ref
 
 
-def _closed_loop_cost(robot: MobileManipulator, dt: float, steps: int, repeat: int, closed_loop: bool | None = None
-                      ) -> tuple[str, float, int]:
+def _closed_loop_cost(
+    robot: MobileManipulator, dt: float, steps: int, repeat: int, closed_loop: bool | None = None
+) -> tuple[str, float, int]:
     """(loop taken, µs per closed-loop step, steps timed) for the kind's law on ``robot``
     (``closed_loop=False``: the general loop, as :func:`~mmdyn.simulation.simulate`)."""
     from ..simulation import simulate
@@ -106,8 +107,9 @@ def _closed_loop_cost(robot: MobileManipulator, dt: float, steps: int, repeat: i
     return loop, statistics.median(times) * 1e6, n
 
 
-def bench_robot_steps(robots: Sequence[str] = tuple(ROBOTS), *, dt: float = 1e-3, steps: int = 200,
-                      repeat: int = 5, seed: int = 11) -> list[dict]:
+def bench_robot_steps(
+    robots: Sequence[str] = tuple(ROBOTS), *, dt: float = 1e-3, steps: int = 200, repeat: int = 5, seed: int = 11
+) -> list[dict]:
     """µs per simulation step for each robot (see the module docstring); a robot that cannot
     be loaded here (no example-robot-data, an installed package without ``tests/``) is left out."""
     from ..fast import step_for as fast_step_for
@@ -141,22 +143,40 @@ def bench_robot_steps(robots: Sequence[str] = tuple(ROBOTS), *, dt: float = 1e-3
                 s = step(s, tau)
             times.append((time.perf_counter() - t0) / n)
         loop, loop_us, loop_n = _closed_loop_cost(robot, dt, steps, repeat)
-        rows.append({"robot": name, "nv": robot.nv, "n_eta": robot.n_eta, "path": "compiled" if compiled else "numpy",
-                     "us_per_step": statistics.median(times) * 1e6, "dt": dt, "steps": n, "repeat": repeat,
-                     "loop": loop, "loop_us_per_step": loop_us, "loop_steps": loop_n})
+        rows.append(
+            {
+                "robot": name,
+                "nv": robot.nv,
+                "n_eta": robot.n_eta,
+                "path": "compiled" if compiled else "numpy",
+                "us_per_step": statistics.median(times) * 1e6,
+                "dt": dt,
+                "steps": n,
+                "repeat": repeat,
+                "loop": loop,
+                "loop_us_per_step": loop_us,
+                "loop_steps": loop_n,
+            }
+        )
     return rows
 
 
 def format_robot_steps(rows: list[dict]) -> str:
     """A plain-text table of :func:`bench_robot_steps`' rows."""
-    lines = [f"{'robot':<12}{'nv':>5}{'nη':>5}  {'path':<9}{'µs/step':>10}{'× real time at dt':>20}"
-             f"   {'closed loop':<12}{'µs/step':>10}"]
+    lines = [
+        f"{'robot':<12}{'nv':>5}{'nη':>5}  {'path':<9}{'µs/step':>10}{'× real time at dt':>20}"
+        f"   {'closed loop':<12}{'µs/step':>10}"
+    ]
     for r in rows:
         factor = r["dt"] / (r["us_per_step"] * 1e-6)
-        lines.append(f"{r['robot']:<12}{r['nv']:>5}{r['n_eta']:>5}  {r['path']:<9}{r['us_per_step']:>10.1f}"
-                     f"{factor:>14.1f} at {r['dt'] * 1e3:g} ms   {r.get('loop', '-'):<12}"
-                     f"{r.get('loop_us_per_step', float('nan')):>10.1f}")
-    lines.append("one RK4 + ZOH step from a seeded random state, zero torque; closed loop: one step of a run of "
-                 "the kind's law (compiled: the compiled closed loop; python: the general loop); median of "
-                 f"{rows[0]['repeat'] if rows else 0} repetitions (wall; numpy-path robots over fewer steps)")
+        lines.append(
+            f"{r['robot']:<12}{r['nv']:>5}{r['n_eta']:>5}  {r['path']:<9}{r['us_per_step']:>10.1f}"
+            f"{factor:>14.1f} at {r['dt'] * 1e3:g} ms   {r.get('loop', '-'):<12}"
+            f"{r.get('loop_us_per_step', float('nan')):>10.1f}"
+        )
+    lines.append(
+        "one RK4 + ZOH step from a seeded random state, zero torque; closed loop: one step of a run of "
+        "the kind's law (compiled: the compiled closed loop; python: the general loop); median of "
+        f"{rows[0]['repeat'] if rows else 0} repetitions (wall; numpy-path robots over fewer steps)"
+    )
     return "\n".join(lines)

@@ -137,8 +137,20 @@ def caster_geometry(
                 f"caster {swivel!r}/{wheel!r}: the spin axis {np.round(a, 6).tolist()} is parallel to the trail "
                 f"{np.round(trail, 6).tolist()} m: the wheel would roll around the swivel axis"
             )
-        out.append(Caster(swivel, wheel, int(model.idx_qs[js]), int(model.idx_vs[js]), int(model.idx_vs[jw]),
-                          Ts.translation[:2].copy(), trail, a, float(np.sign(zs[2])), float(radius)))
+        out.append(
+            Caster(
+                swivel,
+                wheel,
+                int(model.idx_qs[js]),
+                int(model.idx_vs[js]),
+                int(model.idx_vs[jw]),
+                Ts.translation[:2].copy(),
+                trail,
+                a,
+                float(np.sign(zs[2])),
+                float(radius),
+            )
+        )
     return out
 
 

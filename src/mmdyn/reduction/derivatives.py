@@ -245,8 +245,9 @@ class ReducedDerivatives:
 
     # the three paths: _constant and _generic return (rhs = [∂g/∂q, ∂g/∂η, ∂g/∂τ = -P], D̄)
     # (_constant without the P block for large S), _rotating the derivatives themselves
-    def _constant(self, q: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray,
-                  D: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def _constant(
+        self, q: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray, D: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """S = S₀ constant: ∂g/∂q = Sᵀ ∂_q rnea, ∂g/∂η = Sᵀ ∂_v rnea S (``D``: D₀ if known)."""
         S, nv, ne = self._S0, self.nv, self.n_eta
         dtau_dq, dtau_dv, M = pin.computeRNEADerivatives(self.model, self.data, q, S @ eta, S @ eta_dot)
@@ -266,8 +267,9 @@ class ReducedDerivatives:
                 D = sp.XS(sp.StX(M))
             return rhs, D
 
-    def _rotating(self, q: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray,
-                  D0: np.ndarray | None = None) -> ForwardDerivatives:
+    def _rotating(
+        self, q: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray, D0: np.ndarray | None = None
+    ) -> ForwardDerivatives:
         r"""S = S₀ R_b(θ) (world-frame omni base), through the body-frame system.
 
         With ``η_b = R_b η`` the system is the constant-S₀ one, ``η̇_b = f₀(q, η_b, τ)``
@@ -315,8 +317,9 @@ class ReducedDerivatives:
         Z[iy, it] += ex
         return ForwardDerivatives(eta_dot=eta_dot, dq=X[:, :nv], deta=Z, dtau=X[:, nv + ne :])
 
-    def _generic(self, q: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray,
-                 tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _generic(
+        self, q: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray, tau: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Any reduction: S, Ṡη and their derivatives from the velocity maps."""
         red, B, nv, ne = self.reduction, self.B, self.nv, self.n_eta
         S = red.S(q)

@@ -17,8 +17,9 @@ from .wheels import OmniDrive
 __all__ = ["fast_form"]
 
 
-def fast_form(reduction: Reduction, passive: PassiveForces | None = None
-              ) -> tuple[np.ndarray, tuple[int, int, int, int] | None] | None:
+def fast_form(
+    reduction: Reduction, passive: PassiveForces | None = None
+) -> tuple[np.ndarray, tuple[int, int, int, int] | None] | None:
     """``(S0, rot)`` if ``S(q) = S0 R_b(θ)`` (see the module doc), else None.
 
     ``rot`` is ``(ix, iy, itheta, cos_q_index)`` for world-frame omni bases, or None.

@@ -174,8 +174,12 @@ def suspension_springs(
     for name, j, r in js:
         motion = np.asarray(data.joints[j].S).reshape(6, -1)
         axis = (base_inv * data.oMi[j]).rotation @ motion[:3, 0] if motion.shape[1] == 1 else np.zeros(3)
-        if model.nqs[j] != 1 or model.nvs[j] != 1 or np.linalg.norm(motion[3:, 0]) > 1e-12 or abs(
-                abs(axis[2]) - 1.0) > 1e-9:
+        if (
+            model.nqs[j] != 1
+            or model.nvs[j] != 1
+            or np.linalg.norm(motion[3:, 0]) > 1e-12
+            or abs(abs(axis[2]) - 1.0) > 1e-9
+        ):
             raise MmdynError(
                 f"suspension joint {name!r} ({model.joints[j].shortname()}) does not translate along the base's "
                 f"vertical; suspension='passive' keeps only vertical prismatic suspension joints passive (the "
@@ -197,6 +201,7 @@ def suspension_springs(
             if not d > 0:
                 d = 2.0 * DAMPING_RATIO * float(np.sqrt(k * m))
                 how_d = f"default damping ratio ζ = {DAMPING_RATIO:g} on m = {m:.4g} kg"
-        elements.append(SpringDamper(name, iq, iv, float(k), float(d), r, float(G[iv]),
-                                     f"stiffness {how_k}; damping {how_d}"))
+        elements.append(
+            SpringDamper(name, iq, iv, float(k), float(d), r, float(G[iv]), f"stiffness {how_k}; damping {how_d}")
+        )
     return PassiveForces(model.nv, elements)

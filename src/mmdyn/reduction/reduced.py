@@ -82,8 +82,9 @@ class PlainTerms(NamedTuple):
     Sdot_eta: np.ndarray  #: (nv,) Ṡ η
 
 
-def plain_terms(model: pin.Model, data: pin.Data, reduction: Reduction, B: np.ndarray, q: np.ndarray,
-                eta: np.ndarray) -> PlainTerms:
+def plain_terms(
+    model: pin.Model, data: pin.Data, reduction: Reduction, B: np.ndarray, q: np.ndarray, eta: np.ndarray
+) -> PlainTerms:
     """D̄, C̄η + Ḡ and P at ``(q, η)``, plainly: the reduced dynamics' reference.
 
     ``S = S(q)``, ``v = S η``, ``D̄ = Sᵀ M S`` (M by CRBA), ``C̄η + Ḡ = Sᵀ rnea(q, v, Ṡη)``
@@ -99,8 +100,9 @@ def plain_terms(model: pin.Model, data: pin.Data, reduction: Reduction, B: np.nd
     return PlainTerms(M=M, D=D, h=h, P=P, S=S, v=v, Sdot_eta=Sdot_eta)
 
 
-def plain_eta_dot(terms: Any, tau: np.ndarray,
-                  solve: Callable[[np.ndarray, np.ndarray], np.ndarray] = np.linalg.solve) -> np.ndarray:
+def plain_eta_dot(
+    terms: Any, tau: np.ndarray, solve: Callable[[np.ndarray, np.ndarray], np.ndarray] = np.linalg.solve
+) -> np.ndarray:
     """Forward dynamics from the terms (anything with ``.D``, ``.P``, ``.h``):
     ``η̇ = D̄⁻¹ (P τ - C̄η - Ḡ)``, ``solve(D̄, rhs)`` a dense solve unless given."""
     return solve(terms.D, terms.P @ tau - terms.h)
@@ -124,8 +126,15 @@ class ReducedDynamics:
             ``P τ`` (numpy path only).
     """
 
-    def __init__(self, model: pin.Model, reduction: Reduction, B: np.ndarray, *, generic: bool = False,
-                 passive: PassiveForces | None = None) -> None:
+    def __init__(
+        self,
+        model: pin.Model,
+        reduction: Reduction,
+        B: np.ndarray,
+        *,
+        generic: bool = False,
+        passive: PassiveForces | None = None,
+    ) -> None:
         self.model = model
         self.data = model.createData()
         self.reduction = reduction

@@ -137,8 +137,13 @@ def wheel_geometry(
     return wheels
 
 
-def _radius(name: str, position: np.ndarray, radius: float | Mapping[str, float] | None,
-            cylinder_radii: Mapping[str, float] | None, child_links: Mapping[str, str] | None) -> float:
+def _radius(
+    name: str,
+    position: np.ndarray,
+    radius: float | Mapping[str, float] | None,
+    cylinder_radii: Mapping[str, float] | None,
+    child_links: Mapping[str, str] | None,
+) -> float:
     if isinstance(radius, Mapping):
         radius = radius.get(name)
     if radius is not None:
@@ -165,8 +170,7 @@ def _radius(name: str, position: np.ndarray, radius: float | Mapping[str, float]
     )
 
 
-def _unicycle_block(d: np.ndarray, n: np.ndarray, c: float,
-                    wheels: Sequence[Wheel]) -> tuple[np.ndarray, np.ndarray]:
+def _unicycle_block(d: np.ndarray, n: np.ndarray, c: float, wheels: Sequence[Wheel]) -> tuple[np.ndarray, np.ndarray]:
     """S and A of a base that moves along ``d`` and turns, with no velocity along ``n`` at the
     point ``c`` (m) along ``d`` from the body origin (a differential base's axle, a skid
     base's ICR line): η_b = [v, ω], S's wheel rows from each wheel's traction column over its

@@ -33,9 +33,17 @@ def resolve_cases(names: Sequence[str] | None) -> list[str]:
     return resolve(names)
 
 
-def reproduce(cases: Sequence[str] | None = None, *, out: str | Path = "reproduction", quick: bool = False,
-              meshcat: bool = False, progress: bool = True, command: str | None = None, force: bool = False,
-              log: bool | None = None) -> Path:
+def reproduce(
+    cases: Sequence[str] | None = None,
+    *,
+    out: str | Path = "reproduction",
+    quick: bool = False,
+    meshcat: bool = False,
+    progress: bool = True,
+    command: str | None = None,
+    force: bool = False,
+    log: bool | None = None,
+) -> Path:
     """Run ``cases`` (default: all), write ``out/`` and return the report's path.
 
     ``progress``: progress bars per run; ``log`` (default: as ``progress``): one line per
@@ -49,12 +57,21 @@ def reproduce(cases: Sequence[str] | None = None, *, out: str | Path = "reproduc
 
     names = resolve_cases(cases)
     with OutputFolder(Path(out).resolve(), force=force):
-        return _reproduce(names, cases, Path(out).resolve(), quick, meshcat, progress, command,
-                          progress if log is None else log)
+        return _reproduce(
+            names, cases, Path(out).resolve(), quick, meshcat, progress, command, progress if log is None else log
+        )
 
 
-def _reproduce(names: list[str], cases: Sequence[str] | None, out: Path, quick: bool, meshcat: bool, progress: bool,
-               command: str | None, log: bool) -> Path:
+def _reproduce(
+    names: list[str],
+    cases: Sequence[str] | None,
+    out: Path,
+    quick: bool,
+    meshcat: bool,
+    progress: bool,
+    command: str | None,
+    log: bool,
+) -> Path:
     from ..cases.plotting import DPI, resolution
     from .cases import CaseOutcome, run_case
     from .report import write_report
@@ -74,10 +91,15 @@ def _reproduce(names: list[str], cases: Sequence[str] | None, out: Path, quick: 
             oc.extra["runtime_s"] = time.perf_counter() - t1
             outcomes.append(oc)
             if log:
-                print(f"mmdyn reproduce: {ctx.position}: {name} done in {oc.extra['runtime_s']:.1f} s "
-                      f"({time.perf_counter() - t0:.0f} s so far)", file=sys.stderr, flush=True)
+                print(
+                    f"mmdyn reproduce: {ctx.position}: {name} done in {oc.extra['runtime_s']:.1f} s "
+                    f"({time.perf_counter() - t0:.0f} s so far)",
+                    file=sys.stderr,
+                    flush=True,
+                )
     finally:
         ctx.close()
     cmd = command or ("mmdyn reproduce " + " ".join(list(cases or []) + (["--quick"] if quick else []))).strip()
-    return write_report(outcomes, out=out, quick=quick, notes=ctx.notes, runtime_s=time.perf_counter() - t0,
-                        command=cmd)
+    return write_report(
+        outcomes, out=out, quick=quick, notes=ctx.notes, runtime_s=time.perf_counter() - t0, command=cmd
+    )

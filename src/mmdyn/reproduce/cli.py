@@ -24,10 +24,14 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="reproduction", metavar="DIR", help="output folder (default: ./reproduction)")
     p.add_argument("--quick", action="store_true", help="short runs for CI (seconds); numbers are not the papers'")
     p.add_argument("--meshcat", action="store_true", help="stream the runs live to a meshcat viewer")
-    p.add_argument("--no-progress", action="store_true",
-                   help="no progress: neither the bars (on a terminal) nor the line per case")
-    p.add_argument("--force", action="store_true",
-                   help="write into an --out folder that holds files mmdyn did not write there (same names replaced)")
+    p.add_argument(
+        "--no-progress", action="store_true", help="no progress: neither the bars (on a terminal) nor the line per case"
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="write into an --out folder that holds files mmdyn did not write there (same names replaced)",
+    )
     p.set_defaults(func=cmd_reproduce)
 
 
@@ -37,8 +41,15 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
     resolve_cases(args.cases)  # unknown names fail before anything runs
     cmd = "mmdyn reproduce" + "".join(f" {c}" for c in args.cases) + (" --quick" if args.quick else "")
-    report = reproduce(args.cases, out=args.out, quick=args.quick, meshcat=args.meshcat,
-                       progress=not args.no_progress and sys.stderr.isatty(), command=cmd, force=args.force,
-                       log=not args.no_progress)
+    report = reproduce(
+        args.cases,
+        out=args.out,
+        quick=args.quick,
+        meshcat=args.meshcat,
+        progress=not args.no_progress and sys.stderr.isatty(),
+        command=cmd,
+        force=args.force,
+        log=not args.no_progress,
+    )
     print(f"mmdyn reproduce: report written to {report}")
     return 0

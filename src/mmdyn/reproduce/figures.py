@@ -94,18 +94,27 @@ def log_floor(t: np.ndarray, values: np.ndarray, *, at_most: float | None = None
 
 
 #: Styles that tell overlapping curves apart (line style, width, alpha), in turn.
-_STYLES = [dict(ls="-", lw=2.6, alpha=0.45), dict(ls="-", lw=1.0), dict(ls="--", lw=1.2), dict(ls=":", lw=1.6),
-           dict(ls="-.", lw=1.2), dict(ls=(0, (5, 1, 1, 1)), lw=1.0)]
+_STYLES = [
+    dict(ls="-", lw=2.6, alpha=0.45),
+    dict(ls="-", lw=1.0),
+    dict(ls="--", lw=1.2),
+    dict(ls=":", lw=1.6),
+    dict(ls="-.", lw=1.2),
+    dict(ls=(0, (5, 1, 1, 1)), lw=1.0),
+]
 
 
-def coinciding(curves: Mapping[str, tuple[np.ndarray, np.ndarray]], *, height: float = 0.02,
-               floor: float = 1e-300) -> dict[str, tuple[str, float]]:
+def coinciding(
+    curves: Mapping[str, tuple[np.ndarray, np.ndarray]], *, height: float = 0.02, floor: float = 1e-300
+) -> dict[str, tuple[str, float]]:
     """label → (the earlier label whose curve it follows, their largest relative difference)
     for curves a reader could not tell apart on a log axis: wherever both are defined, they
     are less than ``height`` (2 %) of the axis' height apart (the axis spans all curves,
     values clipped at ``floor``)."""
-    logs = {k: (np.asarray(t, dtype=float), np.log10(np.maximum(np.asarray(y, dtype=float), floor)))
-            for k, (t, y) in curves.items()}
+    logs = {
+        k: (np.asarray(t, dtype=float), np.log10(np.maximum(np.asarray(y, dtype=float), floor)))
+        for k, (t, y) in curves.items()
+    }
     allv = np.concatenate([v[np.isfinite(v)] for _, v in logs.values()]) if logs else np.zeros(1)
     tol = height * max(float(allv.max() - allv.min()), 1e-12) if allv.size else 0.0
     out: dict[str, tuple[str, float]] = {}
@@ -123,8 +132,9 @@ def coinciding(curves: Mapping[str, tuple[np.ndarray, np.ndarray]], *, height: f
     return out
 
 
-def _numbered(labels: Sequence[str], panels: Sequence[Mapping[str, tuple[str, float]]],
-              names: Sequence[str] = ("",)) -> list[str]:
+def _numbered(
+    labels: Sequence[str], panels: Sequence[Mapping[str, tuple[str, float]]], names: Sequence[str] = ("",)
+) -> list[str]:
     """Legend texts "[k] label", with "— on top of [j] in (a) (≤ 3 % apart)" for a curve
     that coincides with an earlier one (``panels``: one :func:`coinciding` result per
     panel, ``names`` theirs)."""
@@ -149,8 +159,9 @@ def _percent(r: float) -> str:
 
 
 # ---------------------------------------------------------------------------- omni
-def omni_errors(path: str | Path, t: np.ndarray, e: np.ndarray, *, t_conv: float, band_paper: float = 1e-3,
-                title: str | None = None) -> Path:
+def omni_errors(
+    path: str | Path, t: np.ndarray, e: np.ndarray, *, t_conv: float, band_paper: float = 1e-3, title: str | None = None
+) -> Path:
     """Fig. 3: position errors e = ξ_d - ξ: (a) base x, y (m); (b) θ, q1..q3 (rad); (c) |e| (log)."""
     fig = _figure(11, 9)
     ax = fig.subplots(3, 1, sharex=True)
@@ -213,8 +224,15 @@ def _torque_panels(t: np.ndarray, tau: np.ndarray, names: Sequence[str], paper: 
     return fig, ax, nw, sym
 
 
-def omni_controls(path: str | Path, t: np.ndarray, tau: np.ndarray, names: Sequence[str], *, limit: float = 3.0,
-                  title: str | None = None) -> Path:
+def omni_controls(
+    path: str | Path,
+    t: np.ndarray,
+    tau: np.ndarray,
+    names: Sequence[str],
+    *,
+    limit: float = 3.0,
+    title: str | None = None,
+) -> Path:
     """Fig. 4: control signals u (N·m): (a) wheels τ4..τ6, (b) arm τ1..τ3, with ±limit."""
     fig, ax, nw, sym = _torque_panels(t, tau, names, "omni")
     for a, idx, what in zip(ax, (range(nw), range(nw, len(names))), ("(a) wheel", "(b) arm")):
@@ -228,8 +246,15 @@ def omni_controls(path: str | Path, t: np.ndarray, tau: np.ndarray, names: Seque
     return _save(fig, Path(path))
 
 
-def end_effector_paths(path: str | Path, actual: np.ndarray, desired: np.ndarray, *, base: np.ndarray | None = None,
-                       base_desired: np.ndarray | None = None, title: str | None = None) -> Path:
+def end_effector_paths(
+    path: str | Path,
+    actual: np.ndarray,
+    desired: np.ndarray,
+    *,
+    base: np.ndarray | None = None,
+    base_desired: np.ndarray | None = None,
+    title: str | None = None,
+) -> Path:
     """Fig. 5: end-effector path (m, world frame), (a) isometric 3D view, (b) from above."""
     import mpl_toolkits.mplot3d  # noqa: F401  (registers the 3d projection)
 
@@ -265,8 +290,9 @@ def end_effector_paths(path: str | Path, actual: np.ndarray, desired: np.ndarray
     return _save(fig, Path(path))
 
 
-def lyapunov_plot(path: str | Path, runs: Mapping[str, tuple[np.ndarray, np.ndarray]], *,
-                  title: str | None = None) -> Path:
+def lyapunov_plot(
+    path: str | Path, runs: Mapping[str, tuple[np.ndarray, np.ndarray]], *, title: str | None = None
+) -> Path:
     """V(z(t)) = ½ zᵀPz along runs (label → (t, V)), log scale.  Each run has its own line
     style (the first wide and pale), so that runs that coincide stay visible; the legend
     says which ones coincide."""
@@ -276,8 +302,9 @@ def lyapunov_plot(path: str | Path, runs: Mapping[str, tuple[np.ndarray, np.ndar
     texts = _numbered(list(runs), [same])
     for i, (t, V) in enumerate(runs.values()):
         tc, _, hi = _envelope(t, V)
-        ax.semilogy(tc, np.maximum(hi, 1e-300), color=_COLORS[i % len(_COLORS)], **_STYLES[i % len(_STYLES)],
-                    label=texts[i])
+        ax.semilogy(
+            tc, np.maximum(hi, 1e-300), color=_COLORS[i % len(_COLORS)], **_STYLES[i % len(_STYLES)], label=texts[i]
+        )
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("V(z) = ½ zᵀPz\n(mixed: m², rad², (m/s)², (rad/s)²)")
     ax.grid(True, alpha=0.3)
@@ -287,9 +314,18 @@ def lyapunov_plot(path: str | Path, runs: Mapping[str, tuple[np.ndarray, np.ndar
 
 
 # ---------------------------------------------------------------------------- diff
-def workspace_map(path: str | Path, base_xy: np.ndarray, theta: np.ndarray, psi: np.ndarray, z_target: np.ndarray,
-                  arm: ArmGeometry, *, ee_desired: np.ndarray | None = None, t: np.ndarray | None = None,
-                  title: str | None = None) -> Path:
+def workspace_map(
+    path: str | Path,
+    base_xy: np.ndarray,
+    theta: np.ndarray,
+    psi: np.ndarray,
+    z_target: np.ndarray,
+    arm: ArmGeometry,
+    *,
+    ee_desired: np.ndarray | None = None,
+    t: np.ndarray | None = None,
+    title: str | None = None,
+) -> Path:
     """Figs. 5/12/19: the end effector's reachable set along the base path at the desired
     pitch ψ_ef,d(t): every φ1 with φ2 = ψ - φ1 (a circle arc of radius L1 per base pose),
     with the chosen z_ef,d; (b) z_ef,d(t) inside the reachable height interval."""
@@ -304,8 +340,15 @@ def workspace_map(path: str | Path, base_xy: np.ndarray, theta: np.ndarray, psi:
         coords = np.column_stack([np.full_like(f1, base_xy[j, 0]), np.full_like(f1, base_xy[j, 1]),
                                   np.full_like(f1, theta[j]), f1, psi[j] - f1])  # fmt: skip
         p = arm.end_effector(coords)
-        a3.plot(p[:, 0], p[:, 1], p[:, 2], color="tab:green", lw=0.4 if j else 1.0, alpha=0.5 if j else 0.9,
-                label=None if j else "reachable (φ1 ∈ [-π/2, π/2], φ1+φ2 = ψ_ef,d)")
+        a3.plot(
+            p[:, 0],
+            p[:, 1],
+            p[:, 2],
+            color="tab:green",
+            lw=0.4 if j else 1.0,
+            alpha=0.5 if j else 0.9,
+            label=None if j else "reachable (φ1 ∈ [-π/2, π/2], φ1+φ2 = ψ_ef,d)",
+        )
     if ee_desired is not None:
         a3.plot(ee_desired[:, 0], ee_desired[:, 1], ee_desired[:, 2], "k", lw=1.2, label="desired end effector")
     a3.plot(base_xy[:, 0], base_xy[:, 1], 0 * base_xy[:, 0], color="tab:orange", lw=1, label="base path")
@@ -327,8 +370,15 @@ def workspace_map(path: str | Path, base_xy: np.ndarray, theta: np.ndarray, psi:
     return _save(fig, Path(path))
 
 
-def trajectory_space(path: str | Path, base: np.ndarray, base_desired: np.ndarray, ee: np.ndarray,
-                     ee_desired: np.ndarray, *, title: str | None = None) -> Path:
+def trajectory_space(
+    path: str | Path,
+    base: np.ndarray,
+    base_desired: np.ndarray,
+    ee: np.ndarray,
+    ee_desired: np.ndarray,
+    *,
+    title: str | None = None,
+) -> Path:
     """Figs. 6/13/20: base and end-effector trajectories in space (m)."""
     import mpl_toolkits.mplot3d  # noqa: F401
 
@@ -350,8 +400,15 @@ def trajectory_space(path: str | Path, base: np.ndarray, base_desired: np.ndarra
     return _save(fig, Path(path))
 
 
-def trajectory_plane(path: str | Path, base: np.ndarray, base_desired: np.ndarray, ee: np.ndarray,
-                     ee_desired: np.ndarray, *, title: str | None = None) -> Path:
+def trajectory_plane(
+    path: str | Path,
+    base: np.ndarray,
+    base_desired: np.ndarray,
+    ee: np.ndarray,
+    ee_desired: np.ndarray,
+    *,
+    title: str | None = None,
+) -> Path:
     """Figs. 7/14/21: the same in the xy plane (m)."""
     fig = _figure(7.5, 6.5)
     a = fig.subplots()
@@ -372,8 +429,16 @@ def trajectory_plane(path: str | Path, base: np.ndarray, base_desired: np.ndarra
     return _save(fig, Path(path))
 
 
-def errors_with_zoom(path: str | Path, t: np.ndarray, err: np.ndarray, labels: Sequence[str], *, ylabel: str,
-                     t_zoom: float, title: str | None = None) -> Path:
+def errors_with_zoom(
+    path: str | Path,
+    t: np.ndarray,
+    err: np.ndarray,
+    labels: Sequence[str],
+    *,
+    ylabel: str,
+    t_zoom: float,
+    title: str | None = None,
+) -> Path:
     """Figs. 8/9 (15/16, 22/23): (a) errors over the run, (b) zoom on t ≥ t_zoom."""
     fig = _figure(11, 7)
     ax = fig.subplots(2, 1)
@@ -393,8 +458,15 @@ def errors_with_zoom(path: str | Path, t: np.ndarray, err: np.ndarray, labels: S
     return _save(fig, Path(path))
 
 
-def torques_plot(path: str | Path, t: np.ndarray, tau: np.ndarray, names: Sequence[str], *,
-                 limits: ArrayLike | None = None, title: str | None = None) -> Path:
+def torques_plot(
+    path: str | Path,
+    t: np.ndarray,
+    tau: np.ndarray,
+    names: Sequence[str],
+    *,
+    limits: ArrayLike | None = None,
+    title: str | None = None,
+) -> Path:
     """Figs. 10/17/24: τ_red(t) (N·m), with the actuators' effort limits if given."""
     fig, ax, nw, sym = _torque_panels(t, tau, names, "diff")
     for a, what, idx in zip(ax, ("(a) wheel", "(b) arm"), (range(nw), range(nw, len(names)))):
@@ -450,14 +522,17 @@ def error_norms(path: str | Path, runs: Mapping[str, tuple[np.ndarray, np.ndarra
     that coincide stay visible; the legends say which ones coincide."""
     fig = _figure(11, 8)
     ax = fig.subplots(2, 1, sharex=True)
-    same = [coinciding({lab: (np.asarray(r[0]), np.asarray(r[1 + k])) for lab, r in runs.items()}, floor=1e-16)
-            for k in (0, 1)]
+    same = [
+        coinciding({lab: (np.asarray(r[0]), np.asarray(r[1 + k])) for lab, r in runs.items()}, floor=1e-16)
+        for k in (0, 1)
+    ]
     texts = _numbered(list(runs), same, ("(a)", "(b)"))
     for k, a in enumerate(ax):
         for i, r in enumerate(runs.values()):
             tc, _, hi = _envelope(r[0], r[1 + k])
-            a.semilogy(tc, np.maximum(hi, 1e-16), color=_COLORS[i % len(_COLORS)], **_STYLES[i % len(_STYLES)],
-                       label=texts[i])
+            a.semilogy(
+                tc, np.maximum(hi, 1e-16), color=_COLORS[i % len(_COLORS)], **_STYLES[i % len(_STYLES)], label=texts[i]
+            )
     for a, lab, panel in zip(ax, labels, ("(a) position", "(b) angles")):
         a.set_ylabel(lab)
         a.set_title(panel, fontsize=PANEL_PT, loc="left")

@@ -58,6 +58,7 @@ def _base(name: str) -> tuple[Case, bool]:
     case = get(MPC_BASES[name])
     return case, isinstance(case, OmniCase)
 
+
 #: ``mmdyn tune omni``'s gains (README, "Sweeps and tuning"): band 0.037 rad on q3, 2.97 N·m over 150 s.
 OMNI_TUNED = (4.017, 1.715)
 DT = 0.005
@@ -68,19 +69,41 @@ def case_settings(name: str, quick: bool = False) -> tuple[MPCSettings, float, f
     from ..ocp import MPCSettings
 
     if _base(name)[1]:
-        st = MPCSettings(horizon=4 if quick else 6, node_dt=0.04, w_base=100.0, w_joints=100.0, w_eta=1.0,
-                         w_tau=1e-2, terminal_scale=10.0, max_iter=2, th_stop=1e-4)
-        why = (f"horizon {st.horizon} nodes (5 ms, then {st.horizon - 1} × 40 ms: "
-               f"{0.005 + 0.04 * (st.horizon - 1):.3g} s look-ahead;"
-               " 40 ms is below the RK4 stability "
-               "limit of the light arm's fastest mode — 50 ms nodes diverge); weights 100 on every pose "
-               "coordinate (1 cm or 0.01 rad costs like 0.1 N·m of torque beyond the feed-forward), 1 on η, "
-               "1e-2 on u − τ_ff; terminal ×10; at most 2 Box-FDDP iterations per 5 ms step")
+        st = MPCSettings(
+            horizon=4 if quick else 6,
+            node_dt=0.04,
+            w_base=100.0,
+            w_joints=100.0,
+            w_eta=1.0,
+            w_tau=1e-2,
+            terminal_scale=10.0,
+            max_iter=2,
+            th_stop=1e-4,
+        )
+        why = (
+            f"horizon {st.horizon} nodes (5 ms, then {st.horizon - 1} × 40 ms: "
+            f"{0.005 + 0.04 * (st.horizon - 1):.3g} s look-ahead;"
+            " 40 ms is below the RK4 stability "
+            "limit of the light arm's fastest mode — 50 ms nodes diverge); weights 100 on every pose "
+            "coordinate (1 cm or 0.01 rad costs like 0.1 N·m of torque beyond the feed-forward), 1 on η, "
+            "1e-2 on u − τ_ff; terminal ×10; at most 2 Box-FDDP iterations per 5 ms step"
+        )
         return st, (2.0 if quick else 25.0), (1.5 if quick else 20.0), why
-    st = MPCSettings(horizon=4 if quick else 6, node_dt=0.04, w_base=[1000.0, 1000.0, 100.0], w_joints=100.0,
-                     w_eta=1.0, w_tau=1e-2, terminal_scale=10.0, max_iter=2, th_stop=1e-4)
-    why = ("as omni, with the base position weighted 1000 (the nonholonomic base corrects a lateral error "
-           "only by turning: a heavier position weight makes the horizon plan that turn)")
+    st = MPCSettings(
+        horizon=4 if quick else 6,
+        node_dt=0.04,
+        w_base=[1000.0, 1000.0, 100.0],
+        w_joints=100.0,
+        w_eta=1.0,
+        w_tau=1e-2,
+        terminal_scale=10.0,
+        max_iter=2,
+        th_stop=1e-4,
+    )
+    why = (
+        "as omni, with the base position weighted 1000 (the nonholonomic base corrects a lateral error "
+        "only by turning: a heavier position weight makes the horizon plan that turn)"
+    )
     return st, (1.0 if quick else 10.0), (0.75 if quick else 5.0), why
 
 
@@ -98,9 +121,15 @@ class _Run:
     files: list = field(default_factory=list)
 
     def row(self) -> dict:
-        out = {"run": self.key, "label": self.label, "band": self.band, "peak_abs_u": self.peak_u,
-               "peak_abs_u_after_band_start": self.peak_u_after, "wall_s": self.wall_s,
-               "real_time_factor": float(self.result.t[-1] / self.wall_s)}
+        out = {
+            "run": self.key,
+            "label": self.label,
+            "band": self.band,
+            "peak_abs_u": self.peak_u,
+            "peak_abs_u_after_band_start": self.peak_u_after,
+            "wall_s": self.wall_s,
+            "real_time_factor": float(self.result.t[-1] / self.wall_s),
+        }
         if self.mpc is not None:
             out["mpc"] = self.mpc
         return out
@@ -117,13 +146,23 @@ def _simulate(scn: Scenario, controller: Controller, t_final: float, progress: b
     from ..simulation import simulate
 
     t0 = time.perf_counter()
-    res = simulate(scn.robot, controller, t_final=t_final, dt=DT, q0=scn.q0, eta0=scn.eta0, closed_loop=False,
-                   progress=progress, desc=desc)
+    res = simulate(
+        scn.robot,
+        controller,
+        t_final=t_final,
+        dt=DT,
+        q0=scn.q0,
+        eta0=scn.eta0,
+        closed_loop=False,
+        progress=progress,
+        desc=desc,
+    )
     return res, time.perf_counter() - t0
 
 
-def run_mpc_case(name: str, out: Path, *, quick: bool = False, progress: bool = False,
-                 limit: float | None = None) -> dict[str, Any]:
+def run_mpc_case(
+    name: str, out: Path, *, quick: bool = False, progress: bool = False, limit: float | None = None
+) -> dict[str, Any]:
     """Run case ``name`` into ``out/<name>/``; returns its summary dict."""
     from ..control import OmniComputedTorque, OmniGains
     from ..ocp import MPCController, check_box
@@ -148,9 +187,17 @@ def run_mpc_case(name: str, out: Path, *, quick: bool = False, progress: bool = 
     def record(key: str, label: str, ctrl: Controller, mpc: MPCController | None = None) -> _Run:
         res, wall = _simulate(scn, ctrl, t_final, progress, f"{name}:{key}")
         late = res.t >= after
-        run = _Run(key, label, res, wall, _bands(case, scn, res, after), float(np.abs(res.tau).max()),
-                   float(np.abs(res.tau[late]).max()), mpc.summary() if mpc is not None else None,
-                   mpc.log if mpc is not None else None)
+        run = _Run(
+            key,
+            label,
+            res,
+            wall,
+            _bands(case, scn, res, after),
+            float(np.abs(res.tau).max()),
+            float(np.abs(res.tau[late]).max()),
+            mpc.summary() if mpc is not None else None,
+            mpc.log if mpc is not None else None,
+        )
         run.files.append(res.save(directory / f"{key}.npz", metrics=run.row()))
         runs.append(run)
         return run
@@ -158,20 +205,40 @@ def run_mpc_case(name: str, out: Path, *, quick: bool = False, progress: bool = 
     mpc = MPCController(robot, scn.reference, dt=DT, limits=box, settings=st)
     record("mpc", "MPC (Box-FDDP, receding horizon)", mpc, mpc)
     if omni:
-        record("ct_tuned", f"computed torque, tuned gains k_p = {OMNI_TUNED[0]}, k_d = {OMNI_TUNED[1]}",
-               OmniComputedTorque(robot, scn.reference, gains=OmniGains(*OMNI_TUNED), limits=box))
+        record(
+            "ct_tuned",
+            f"computed torque, tuned gains k_p = {OMNI_TUNED[0]}, k_d = {OMNI_TUNED[1]}",
+            OmniComputedTorque(robot, scn.reference, gains=OmniGains(*OMNI_TUNED), limits=box),
+        )
         record("ct_table1", "computed torque, Table I gains", scn.controller(limits=box))
     else:
         record("ct_paper", f"the paper's law, {case.gains_table} gains", scn.controller(limits=box))
     figs = _figures(scn, runs, directory, box, after, name)
-    summary = {"name": name, "title": MPC_TITLES[name], "t_final_s": t_final, "band_after_s": after, "dt_s": DT,
-               "box_Nm": box.tolist(), "settings": st.as_dict(), "why": why, "runs": [r.row() for r in runs],
-               "events": [e.__dict__ for e in mpc.events[:50]], "figures": figs}
+    summary = {
+        "name": name,
+        "title": MPC_TITLES[name],
+        "t_final_s": t_final,
+        "band_after_s": after,
+        "dt_s": DT,
+        "box_Nm": box.tolist(),
+        "settings": st.as_dict(),
+        "why": why,
+        "runs": [r.row() for r in runs],
+        "events": [e.__dict__ for e in mpc.events[:50]],
+        "figures": figs,
+    }
     try:
         from ..viz import save_replay
 
-        p = save_replay(robot, runs[0].result.t, runs[0].result.q, directory / "replay.html",
-                        paths=scn.desired_paths(), fps=30, title=f"{name}: {MPC_TITLES[name]}")
+        p = save_replay(
+            robot,
+            runs[0].result.t,
+            runs[0].result.q,
+            directory / "replay.html",
+            paths=scn.desired_paths(),
+            fps=30,
+            title=f"{name}: {MPC_TITLES[name]}",
+        )
         summary["replay"] = str(Path(p).relative_to(Path(out)))
     except ImportError as exc:
         summary["replay"] = None
@@ -183,8 +250,15 @@ def run_mpc_case(name: str, out: Path, *, quick: bool = False, progress: bool = 
 
 
 # ---------------------------------------------------------------------------- figures
-def solve_time_plot(path: str | Path, t: ArrayLike, solve_s: ArrayLike, iterations: Sequence[int], *, dt: float,
-                    title: str | None = None) -> Path:
+def solve_time_plot(
+    path: str | Path,
+    t: ArrayLike,
+    solve_s: ArrayLike,
+    iterations: Sequence[int],
+    *,
+    dt: float,
+    title: str | None = None,
+) -> Path:
     """Solve time per control step (ms) with the control period, and iterations per step."""
     from .figures import PANEL_PT, _figure, _legend, _save, _title
 
@@ -208,8 +282,14 @@ def solve_time_plot(path: str | Path, t: ArrayLike, solve_s: ArrayLike, iteratio
     return _save(fig, Path(path))
 
 
-def comparison_plot(path: str | Path, curves: dict[str, tuple[np.ndarray, np.ndarray]], *, ylabel: str, after: float,
-                    title: str | None = None) -> Path:
+def comparison_plot(
+    path: str | Path,
+    curves: dict[str, tuple[np.ndarray, np.ndarray]],
+    *,
+    ylabel: str,
+    after: float,
+    title: str | None = None,
+) -> Path:
     """|error| of one quantity for several runs, log scale (``curves``: label → (t, |e|))."""
     from .figures import _envelope, _figure, _legend, _save, _title, log_floor
 
@@ -239,36 +319,70 @@ def _figures(scn: Scenario, runs: Sequence[_Run], directory: Path, box: np.ndarr
     names = list(res.actuator_names)
     if _base(name)[1]:
         e = scn.errors(res)["e"]
-        p = figures.omni_errors(directory / "errors.png", res.t, e, t_conv=after,
-                                title="MPC: position error, omni paper task (cf. omni paper Fig. 3)")
+        p = figures.omni_errors(
+            directory / "errors.png",
+            res.t,
+            e,
+            t_conv=after,
+            title="MPC: position error, omni paper task (cf. omni paper Fig. 3)",
+        )
         out["MPC tracking errors"] = p.name
-        p = figures.omni_controls(directory / "torques.png", res.t, res.tau, names, limit=float(box.max()),
-                                  title="MPC: torques within the 3 N·m box (cf. omni paper Fig. 4)")
+        p = figures.omni_controls(
+            directory / "torques.png",
+            res.t,
+            res.tau,
+            names,
+            limit=float(box.max()),
+            title="MPC: torques within the 3 N·m box (cf. omni paper Fig. 4)",
+        )
         out["MPC torques, ±3 N·m box"] = p.name
         curves = {r.label: (r.result.t, np.abs(scn.errors(r.result)["e"][:, 5])) for r in runs}
-        p = comparison_plot(directory / "compare_q3.png", curves, ylabel="|e_q3| (rad)", after=after,
-                            title="Last link q3: MPC vs computed torque, |u| ≤ 3 N·m")
+        p = comparison_plot(
+            directory / "compare_q3.png",
+            curves,
+            ylabel="|e_q3| (rad)",
+            after=after,
+            title="Last link q3: MPC vs computed torque, |u| ≤ 3 N·m",
+        )
         out["|e_q3|: MPC vs computed torque"] = p.name
     else:
         err = scn.errors(res)
         e = np.hstack([err["e"], err["e_phi"]])
-        p = figures.errors_with_zoom(directory / "errors.png", res.t, e,
-                                     ["e_x (m)", "e_y (m)", "e_θ (rad)", "e_φ1 (rad)", "e_φ2 (rad)"],
-                                     ylabel="error (m or rad)", t_zoom=after, title=f"MPC: tracking errors, {name}")
+        p = figures.errors_with_zoom(
+            directory / "errors.png",
+            res.t,
+            e,
+            ["e_x (m)", "e_y (m)", "e_θ (rad)", "e_φ1 (rad)", "e_φ2 (rad)"],
+            ylabel="error (m or rad)",
+            t_zoom=after,
+            title=f"MPC: tracking errors, {name}",
+        )
         out["MPC tracking errors"] = p.name
-        p = figures.torques_plot(directory / "torques.png", res.t, res.tau, names, limits=box,
-                                 title=f"MPC: torques within the box, {name}")
+        p = figures.torques_plot(
+            directory / "torques.png", res.t, res.tau, names, limits=box, title=f"MPC: torques within the box, {name}"
+        )
         out["MPC torques with the box"] = p.name
         curves = {}
         for r in runs:
             er = scn.errors(r.result)
             curves[r.label] = (r.result.t, np.linalg.norm(er["e"][:, :2], axis=1))
-        p = comparison_plot(directory / "compare_position.png", curves, ylabel="base position error ‖e_xy‖ (m)",
-                            after=after, title=f"Base position error: MPC vs the paper's law, {name}")
+        p = comparison_plot(
+            directory / "compare_position.png",
+            curves,
+            ylabel="base position error ‖e_xy‖ (m)",
+            after=after,
+            title=f"Base position error: MPC vs the paper's law, {name}",
+        )
         out["‖e_xy‖: MPC vs the paper's law"] = p.name
     log = mpc.log
-    p = solve_time_plot(directory / "solve_time.png", np.asarray(log.t), log.solve_time, log.iterations, dt=DT,
-                        title=f"MPC solve time per control step, {name}")
+    p = solve_time_plot(
+        directory / "solve_time.png",
+        np.asarray(log.t),
+        log.solve_time,
+        log.iterations,
+        dt=DT,
+        title=f"MPC solve time per control step, {name}",
+    )
     out["MPC solve time per step"] = p.name
     return out
 
@@ -282,48 +396,87 @@ def _fmt(x: float | None, p: int = 3) -> str:
 
 
 def _report(summaries: Sequence[dict], command: str, runtime_s: float, quick: bool) -> str:
-    lines = ["# MPC on the reduced dynamics vs computed torque", "",
-             f"Command: `{command}` — {runtime_s:.0f} s in all." + (" **Quick run: short horizons, the numbers are "
-                                                                   "not the comparison's.**" if quick else ""), "",
-             "Every run: mmdyn's simulator (RK4, torque held over each 5 ms step — zero-order hold), the plant "
-             "the robot's Pinocchio dynamics; MPC = crocoddyl Box-FDDP on `mmdyn.ocp.ReducedStepAction` (the "
-             "same RK4 + ZOH step, analytic derivatives).  Band = max |error| after the stated time.  Solve "
-             "time = wall clock of one MPC solve on the shared 2-core machine; real-time factor = simulated "
-             "time / wall time of the whole run (≥ 1: faster than real time).  Not converged = control steps "
-             "whose solve stopped on its budget before crocoddyl's stopping criterion (the torque applied "
-             "then is the solver's last iterate — the previous solution shifted if no iteration was "
-             "accepted; see `mmdyn/ocp/mpc.py`).", ""]
+    lines = [
+        "# MPC on the reduced dynamics vs computed torque",
+        "",
+        f"Command: `{command}` — {runtime_s:.0f} s in all."
+        + (" **Quick run: short horizons, the numbers are not the comparison's.**" if quick else ""),
+        "",
+        "Every run: mmdyn's simulator (RK4, torque held over each 5 ms step — zero-order hold), the plant "
+        "the robot's Pinocchio dynamics; MPC = crocoddyl Box-FDDP on `mmdyn.ocp.ReducedStepAction` (the "
+        "same RK4 + ZOH step, analytic derivatives).  Band = max |error| after the stated time.  Solve "
+        "time = wall clock of one MPC solve on the shared 2-core machine; real-time factor = simulated "
+        "time / wall time of the whole run (≥ 1: faster than real time).  Not converged = control steps "
+        "whose solve stopped on its budget before crocoddyl's stopping criterion (the torque applied "
+        "then is the solver's last iterate — the previous solution shifted if no iteration was "
+        "accepted; see `mmdyn/ocp/mpc.py`).",
+        "",
+    ]
     for s in summaries:
-        lines += [f"## {s['name']}: {s['title']}", "",
-                  f"{s['t_final_s']:g} s simulated, band after {s['band_after_s']:g} s, box |u_i| ≤ "
-                  f"{', '.join(_fmt(b) for b in s['box_Nm'])} N·m.  MPC settings: horizon {s['settings']['horizon']} "
-                  f"nodes, node step {s['settings']['node_dt']:g} s, max {s['settings']['max_iter']} iterations, "
-                  f"th_stop {s['settings']['th_stop']:g} — {s['why']}.", ""]
+        lines += [
+            f"## {s['name']}: {s['title']}",
+            "",
+            f"{s['t_final_s']:g} s simulated, band after {s['band_after_s']:g} s, box |u_i| ≤ "
+            f"{', '.join(_fmt(b) for b in s['box_Nm'])} N·m.  MPC settings: horizon {s['settings']['horizon']} "
+            f"nodes, node step {s['settings']['node_dt']:g} s, max {s['settings']['max_iter']} iterations, "
+            f"th_stop {s['settings']['th_stop']:g} — {s['why']}.",
+            "",
+        ]
         coords = list(s["runs"][0]["band"])
-        head = ["run"] + [f"band {c}" for c in coords] + ["peak abs u (N·m)", "peak after band start",
-                                                           "solve median / p95 / max (ms)", "real-time factor",
-                                                           "not converged"]
+        head = (
+            ["run"]
+            + [f"band {c}" for c in coords]
+            + [
+                "peak abs u (N·m)",
+                "peak after band start",
+                "solve median / p95 / max (ms)",
+                "real-time factor",
+                "not converged",
+            ]
+        )
         lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for r in s["runs"]:
             m = r.get("mpc")
-            solve = (f"{1e3 * m['solve_time_median_s']:.1f} / {1e3 * m['solve_time_p95_s']:.1f} / "
-                     f"{1e3 * m['solve_time_max_s']:.1f}") if m else "–"
-            nc = f"{m['not_converged']} of {m['steps']}" + (f" (+{m['solver_failure']} failures)"
-                                                            if m["solver_failure"] else "") if m else "–"
-            cells = [r["label"]] + [_fmt(r["band"][c]) for c in coords] + [
-                _fmt(r["peak_abs_u"]), _fmt(r["peak_abs_u_after_band_start"]), solve, _fmt(r["real_time_factor"]),
-                nc]
+            solve = (
+                (
+                    f"{1e3 * m['solve_time_median_s']:.1f} / {1e3 * m['solve_time_p95_s']:.1f} / "
+                    f"{1e3 * m['solve_time_max_s']:.1f}"
+                )
+                if m
+                else "–"
+            )
+            nc = (
+                f"{m['not_converged']} of {m['steps']}"
+                + (f" (+{m['solver_failure']} failures)" if m["solver_failure"] else "")
+                if m
+                else "–"
+            )
+            cells = (
+                [r["label"]]
+                + [_fmt(r["band"][c]) for c in coords]
+                + [
+                    _fmt(r["peak_abs_u"]),
+                    _fmt(r["peak_abs_u_after_band_start"]),
+                    solve,
+                    _fmt(r["real_time_factor"]),
+                    nc,
+                ]
+            )
             lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
         if _base(s["name"])[1]:
             mpc, ct = s["runs"][0], s["runs"][1]
             a, b = mpc["band"]["q3"], ct["band"]["q3"]
-            verdict = (f"MPC's q3 band {_fmt(a)} rad is {b / a:.3g}× smaller than tuned computed torque's "
-                       f"{_fmt(b)} rad" if a < b else
-                       f"MPC's q3 band {_fmt(a)} rad does **not** beat tuned computed torque's {_fmt(b)} rad "
-                       f"(by {_fmt(a - b)} rad)")
-            lines += [f"q3: {verdict}, within |u| ≤ {_fmt(max(s['box_Nm']))} N·m (MPC peak {_fmt(mpc['peak_abs_u'])} "
-                      f"N·m).", ""]
+            verdict = (
+                f"MPC's q3 band {_fmt(a)} rad is {b / a:.3g}× smaller than tuned computed torque's {_fmt(b)} rad"
+                if a < b
+                else f"MPC's q3 band {_fmt(a)} rad does **not** beat tuned computed torque's {_fmt(b)} rad "
+                f"(by {_fmt(a - b)} rad)"
+            )
+            lines += [
+                f"q3: {verdict}, within |u| ≤ {_fmt(max(s['box_Nm']))} N·m (MPC peak {_fmt(mpc['peak_abs_u'])} N·m).",
+                "",
+            ]
         for cap, f in s["figures"].items():
             lines.append(f"![{cap}]({s['name']}/{f})")
         if s.get("replay"):
@@ -332,9 +485,16 @@ def _report(summaries: Sequence[dict], command: str, runtime_s: float, quick: bo
     return "\n".join(lines)
 
 
-def run_mpc(cases: Sequence[str] | None = None, *, out: str | Path = "mpc", quick: bool = False,
-            progress: bool = False, command: str | None = None, force: bool = False,
-            limit: float | None = None) -> Path:
+def run_mpc(
+    cases: Sequence[str] | None = None,
+    *,
+    out: str | Path = "mpc",
+    quick: bool = False,
+    progress: bool = False,
+    command: str | None = None,
+    force: bool = False,
+    limit: float | None = None,
+) -> Path:
     """Run the MPC ``cases`` (default: all) into ``out/``; returns the report's path (``mpc.md``)."""
     from .. import io
     from ..exceptions import UnknownCaseError

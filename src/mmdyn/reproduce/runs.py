@@ -58,9 +58,17 @@ class RunRecord:
 
     def summary(self, root: Path | None = None) -> dict:
         """The record as JSON-ready data; file paths relative to ``root`` (the result folder)."""
-        return {"key": self.key, "label": self.label, "plant": self.plant, "controller_model": self.model,
-                "integrator": self.integrator, "status": self.status(), "runtime_s": self.runtime_s,
-                "metrics": self.metrics, "files": [relative_path(p, root) for p in self.files]}
+        return {
+            "key": self.key,
+            "label": self.label,
+            "plant": self.plant,
+            "controller_model": self.model,
+            "integrator": self.integrator,
+            "status": self.status(),
+            "runtime_s": self.runtime_s,
+            "metrics": self.metrics,
+            "files": [relative_path(p, root) for p in self.files],
+        }
 
 
 def relative_path(path: str | Path, root: Path | None) -> str:

@@ -120,16 +120,29 @@ def _controller(robot: MobileManipulator, path: PlanarPath, arm: Sequence[Harmon
         ref = leader_follower_reference(path, arm)
         v = float(np.mean(heading(path, np.linspace(0.0, 20.0, 401)).v))
         k3 = 200.0
-        law = ArmLeaderFollower(robot, ref, base_kp=(50.0, 50.0), base_k=(200.0, 2.0 * k3 / v**2, k3),
-                                arm_kp=100.0, arm_kd=20.0)
+        law = ArmLeaderFollower(
+            robot, ref, base_kp=(50.0, 50.0), base_k=(200.0, 2.0 * k3 / v**2, k3), arm_kp=100.0, arm_kd=20.0
+        )
         return law, ref, "leader-follower (diff paper (14)-(18))"
     kinds = ", ".join(HOLONOMIC_KINDS + LEADER_FOLLOWER_KINDS)
     raise MmdynError(f"mmdyn track has no law for a {kind} base; kinds with a law: {kinds}")
 
 
-def _figures(folder: Path, t: np.ndarray, e: np.ndarray, names: Sequence[str], tau: np.ndarray, act: Sequence[str],
-             limits: np.ndarray, xy: np.ndarray, xy_d: np.ndarray, title: str, ee: np.ndarray | None = None,
-             ee_d: np.ndarray | None = None, ee_name: str | None = None) -> None:
+def _figures(
+    folder: Path,
+    t: np.ndarray,
+    e: np.ndarray,
+    names: Sequence[str],
+    tau: np.ndarray,
+    act: Sequence[str],
+    limits: np.ndarray,
+    xy: np.ndarray,
+    xy_d: np.ndarray,
+    title: str,
+    ee: np.ndarray | None = None,
+    ee_d: np.ndarray | None = None,
+    ee_name: str | None = None,
+) -> None:
     from .figures import _COLORS, _figure, _legend, _save, _thin
 
     fig = _figure(11, 7)
@@ -143,8 +156,9 @@ def _figures(folder: Path, t: np.ndarray, e: np.ndarray, names: Sequence[str], t
         for i in range(arm.shape[1]):
             ax[1].semilogy(tt, np.maximum(arm[:, i], floor), color=_COLORS[i], lw=0.9, label=f"|e| {names[3 + i]}")
     elif arm.shape[1]:
-        ax[1].semilogy(tt, np.maximum(arm.max(axis=1), floor), color="k", lw=0.9,
-                       label=f"max over {arm.shape[1]} joints")
+        ax[1].semilogy(
+            tt, np.maximum(arm.max(axis=1), floor), color="k", lw=0.9, label=f"max over {arm.shape[1]} joints"
+        )
     ax[0].set_title("(a) base: x, y (m), θ (rad)", fontsize=9)
     ax[1].set_title("(b) arm joints (rad or m)", fontsize=9)
     for a in ax:
@@ -191,9 +205,17 @@ def _figures(folder: Path, t: np.ndarray, e: np.ndarray, names: Sequence[str], t
     _save(fig, folder / "path.png")
 
 
-def track(robot: MobileManipulator, *, path: str = "circle", t_final: float = 20.0, dt: float = 0.001,
-          out: str | Path = "track", progress: bool = False, force: bool = False,
-          command: str | None = None) -> dict[str, Any]:
+def track(
+    robot: MobileManipulator,
+    *,
+    path: str = "circle",
+    t_final: float = 20.0,
+    dt: float = 0.001,
+    out: str | Path = "track",
+    progress: bool = False,
+    force: bool = False,
+    command: str | None = None,
+) -> dict[str, Any]:
     """Run the kind's law on ``robot`` along ``path`` and write the folder ``out``.
 
     Returns the summary (also ``out/summary.json``): per coordinate the initial error and
@@ -214,8 +236,9 @@ def track(robot: MobileManipulator, *, path: str = "circle", t_final: float = 20
     folder = io.OutputFolder(out, force=force)
     with folder:
         t0 = time.perf_counter()
-        res = simulate(robot, law, t_final=t_final, dt=dt, q0=q0, eta0=s0.eta, progress=progress,
-                       desc=f"mmdyn track {robot.name}")
+        res = simulate(
+            robot, law, t_final=t_final, dt=dt, q0=q0, eta0=s0.eta, progress=progress, desc=f"mmdyn track {robot.name}"
+        )
         wall = time.perf_counter() - t0
         n_steps = int(res.n_steps)
         t = np.asarray(res.t)
@@ -235,18 +258,30 @@ def track(robot: MobileManipulator, *, path: str = "circle", t_final: float = 20
         converged = bool(np.all(band <= 0.1 * e_init.max()) and np.isfinite(e).all())
         P_shape, P_rank = _p_info(robot, q0)
         summary = {
-            "robot": robot.name, "base_kind": robot.base_kind, "law": law_name, "path": path,
-            "t_final_s": t_final, "dt_s": dt, "steps": n_steps, "wall_s": wall,
+            "robot": robot.name,
+            "base_kind": robot.base_kind,
+            "law": law_name,
+            "path": path,
+            "t_final_s": t_final,
+            "dt_s": dt,
+            "steps": n_steps,
+            "wall_s": wall,
             "loop": "compiled" if res.meta.get("loop") == "compiled" else "python",
             "us_per_step": 1e6 * wall / max(n_steps, 1),
-            "converged": converged, "max_initial_error": float(e_init.max()), "max_band": float(band.max()),
+            "converged": converged,
+            "max_initial_error": float(e_init.max()),
+            "max_band": float(band.max()),
             "worst_coordinate": names[int(np.argmax(band))],
             "coordinates": [{"name": n, "initial": float(a), "band": float(b)} for n, a, b in zip(names, e_init, band)],
-            "actuators": [{"name": n, "peak_abs_tau": float(p), "peak_abs_tau_late": float(pl), "limit": float(lim)}
-                          for n, p, pl, lim in zip(robot.actuator_names, peak, peak_late, limits)],
+            "actuators": [
+                {"name": n, "peak_abs_tau": float(p), "peak_abs_tau_late": float(pl), "limit": float(lim)}
+                for n, p, pl, lim in zip(robot.actuator_names, peak, peak_late, limits)
+            ],
             "over_limit": [n for n, p, lim in zip(robot.actuator_names, peak, limits) if p > lim],
             "over_limit_late": [n for n, p, lim in zip(robot.actuator_names, peak_late, limits) if p > lim],
-            "P_shape": list(P_shape), "P_rank": P_rank, "command": command,
+            "P_shape": list(P_shape),
+            "P_rank": P_rank,
+            "command": command,
         }
         ee_rows, ee, ee_d = _ee_trace(robot, np.asarray(res.q), r.q)
         summary["ee_frame"], summary["ee_frame_how"] = robot.ee_frame, robot.ee_frame_how
@@ -256,8 +291,21 @@ def track(robot: MobileManipulator, *, path: str = "circle", t_final: float = 20
         extra = {} if ee is None else {"ee_rows": ee_rows, "ee": ee, "ee_d": ee_d}
         io.write_npz(folder.path / "track.npz", t=t, q=res.q, eta=res.eta, tau=tau, e=e, xi=xi, xi_d=r.q, **extra)
         title = f"{robot.name} ({robot.base_kind}), {path}"
-        _figures(folder.path, t, e, names, tau, list(robot.actuator_names), limits, xi[:, :2], r.q[:, :2], title,
-                 ee, ee_d, robot.ee_frame)
+        _figures(
+            folder.path,
+            t,
+            e,
+            names,
+            tau,
+            list(robot.actuator_names),
+            limits,
+            xi[:, :2],
+            r.q[:, :2],
+            title,
+            ee,
+            ee_d,
+            robot.ee_frame,
+        )
         if available("meshcat"):
             from ..viz import save_replay
 
@@ -302,18 +350,26 @@ def _report(s: dict[str, Any]) -> str:
     if s.get("command"):
         lines += [f"Command: `{s['command']}`", ""]
     nu, ne = s["P_shape"][1], s["P_shape"][0]
-    act = ("P square: τ solves P τ = D̄ a + C̄η + Ḡ" if nu == ne else
-           f"P is {ne}×{nu} (rank {s['P_rank']}): more actuators than reduced velocities, the minimum-norm "
-           f"torque (null space of dimension {nu - s['P_rank']} left at zero)")
+    act = (
+        "P square: τ solves P τ = D̄ a + C̄η + Ḡ"
+        if nu == ne
+        else f"P is {ne}×{nu} (rank {s['P_rank']}): more actuators than reduced velocities, the minimum-norm "
+        f"torque (null space of dimension {nu - s['P_rank']} left at zero)"
+    )
     lines += [
         f"Law: {s['law']}; {act}.",
         f"Run: {s['t_final_s']:g} s at dt = {s['dt_s']:g} s ({s['steps']} RK4 steps, "
         f"{'compiled closed loop' if s.get('loop') == 'compiled' else 'general (Python) loop'}), "
         f"wall {s['wall_s']:.2f} s = {s['us_per_step']:.0f} µs/step.",
         "",
-        *([f"End effector: frame `{s['ee_frame']}` ({s['ee_frame_how']}; `--ee-frame` to choose); its position "
-           f"error over the last half ≤ {s['ee_error_late_m']:.3g} m (path.png: seen from above)."]
-          if s.get("ee_error_late_m") is not None else []),
+        *(
+            [
+                f"End effector: frame `{s['ee_frame']}` ({s['ee_frame_how']}; `--ee-frame` to choose); its position "
+                f"error over the last half ≤ {s['ee_error_late_m']:.3g} m (path.png: seen from above)."
+            ]
+            if s.get("ee_error_late_m") is not None
+            else []
+        ),
         "",
         f"**{'Converged' if s['converged'] else 'Did not converge'}**: largest band after convergence "
         f"(max |e| over the last half) {s['max_band']:.3g} ({s['worst_coordinate']}), largest initial error "
@@ -323,21 +379,35 @@ def _report(s: dict[str, Any]) -> str:
         "|---|---|---|",
     ]
     lines += [f"| {c['name']} | {c['initial']:.3g} | {c['band']:.3g} |" for c in s["coordinates"]]
-    lines += ["", "Commanded torques (no saturation applied) vs the effort limits:", "",
-              "| actuator | peak abs(τ) (N·m or N) | limit | peak / limit | peak / limit, last half |",
-              "|---|---|---|---|---|"]
+    lines += [
+        "",
+        "Commanded torques (no saturation applied) vs the effort limits:",
+        "",
+        "| actuator | peak abs(τ) (N·m or N) | limit | peak / limit | peak / limit, last half |",
+        "|---|---|---|---|---|",
+    ]
     for a in s["actuators"]:
         if math.isfinite(a["limit"]):
             lim = a["limit"]
-            lines.append(f"| {a['name']} | {a['peak_abs_tau']:.3g} | {lim:.3g} | {a['peak_abs_tau'] / lim:.2f} | "
-                         f"{a['peak_abs_tau_late'] / lim:.2f} |")
+            lines.append(
+                f"| {a['name']} | {a['peak_abs_tau']:.3g} | {lim:.3g} | {a['peak_abs_tau'] / lim:.2f} | "
+                f"{a['peak_abs_tau_late'] / lim:.2f} |"
+            )
         else:  # the URDF gives no effort limit
             lines.append(f"| {a['name']} | {a['peak_abs_tau']:.3g} | none in the URDF | – | – |")
     over, late = s["over_limit"], s["over_limit_late"]
-    lines += ["", f"Over their limit: {', '.join(over)}." if over else "Every actuator stays within its limit.",
-              (f"Over their limit in the last half: {', '.join(late)}." if late else
-               "In the last half (after the start's transient) every actuator stays within its limit."), "",
-              "Figures: errors.png, torques.png, path.png" + ("; replay: replay.html." if s.get("replay") else "."), ""]
+    lines += [
+        "",
+        f"Over their limit: {', '.join(over)}." if over else "Every actuator stays within its limit.",
+        (
+            f"Over their limit in the last half: {', '.join(late)}."
+            if late
+            else "In the last half (after the start's transient) every actuator stays within its limit."
+        ),
+        "",
+        "Figures: errors.png, torques.png, path.png" + ("; replay: replay.html." if s.get("replay") else "."),
+        "",
+    ]
     if s.get("replay_skipped"):
         lines += [f"Replay skipped: {s['replay_skipped']}", ""]
     return "\n".join(lines)

@@ -28,8 +28,9 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="track", metavar="DIR", help="output folder (default: ./track)")
     p.add_argument("--quick", action="store_true", help="a short, coarse run (seconds; for CI)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)")
-    p.add_argument("--force", action="store_true",
-                   help="write into an --out folder that holds files mmdyn did not write there")
+    p.add_argument(
+        "--force", action="store_true", help="write into an --out folder that holds files mmdyn did not write there"
+    )
     p.set_defaults(func=cmd_track)
 
 
@@ -42,9 +43,19 @@ def cmd_track(args: argparse.Namespace) -> int:
     dt = args.dt if args.dt is not None else (0.01 if args.quick else 0.001)
     cmd = " ".join(["mmdyn", "track", *sys.argv[2:]]) if len(sys.argv) > 2 else None
     robot = load_robot(args)
-    s = track(robot, path=args.path, t_final=t_final, dt=dt, out=args.out, force=args.force, command=cmd,
-              progress=not args.no_progress and sys.stderr.isatty())
-    print(f"mmdyn track: {s['robot']} ({s['base_kind']}, {s['law']}): "
-          f"{'converged' if s['converged'] else 'NOT converged'}, band {s['max_band']:.3g} "
-          f"({s['worst_coordinate']}), {s['us_per_step']:.0f} µs/step; report written to {args.out}/report.md")
+    s = track(
+        robot,
+        path=args.path,
+        t_final=t_final,
+        dt=dt,
+        out=args.out,
+        force=args.force,
+        command=cmd,
+        progress=not args.no_progress and sys.stderr.isatty(),
+    )
+    print(
+        f"mmdyn track: {s['robot']} ({s['base_kind']}, {s['law']}): "
+        f"{'converged' if s['converged'] else 'NOT converged'}, band {s['max_band']:.3g} "
+        f"({s['worst_coordinate']}), {s['us_per_step']:.0f} µs/step; report written to {args.out}/report.md"
+    )
     return 0

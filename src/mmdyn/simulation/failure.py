@@ -38,8 +38,16 @@ def _dynamics(plant: Any) -> Any:
     return dyn if callable(getattr(dyn, "terms", None)) else None
 
 
-def step_failure(robot: MobileManipulator, plant: Any, coords: TreeCoordinates, s: ArrayLike, tau: ArrayLike,
-                 dt: float, t: float, step: int) -> SimulationDivergedError | None:
+def step_failure(
+    robot: MobileManipulator,
+    plant: Any,
+    coords: TreeCoordinates,
+    s: ArrayLike,
+    tau: ArrayLike,
+    dt: float,
+    t: float,
+    step: int,
+) -> SimulationDivergedError | None:
     """The error explaining a failed RK4 step from state ``s`` with torque ``tau`` held, or
     None when the numpy re-run of the step finds nothing wrong (the caller then reports the
     original error with the time and step)."""
@@ -79,7 +87,11 @@ def step_failure(robot: MobileManipulator, plant: Any, coords: TreeCoordinates, 
             f"{where}: the plant's reduced inertia D̄ is not positive definite at {at} (smallest eigenvalue "
             f"{w[0]:.3g}, along the reduced velocity {eta_names[k]}): that motion moves no inertia — check the "
             f"plant's masses and inertias (a link with zero mass and inertia, or a wrong joint axis)",
-            t=t, step=step, what="singular D̄", value=float(w[0]))
+            t=t,
+            step=step,
+            what="singular D̄",
+            value=float(w[0]),
+        )
 
     try:
         k0, D0, ptau0, ceta0 = evaluate(s)
@@ -122,17 +134,29 @@ def step_failure(robot: MobileManipulator, plant: Any, coords: TreeCoordinates, 
     aunit = units[ka] + "²" if units[ka].endswith("/s") else units[ka] + "/s"
     atext = f"{aval:.4g} {aunit}" if np.isfinite(aval) else "inf/NaN"
     ke, ename, evalue = largest(s[nx:], eta_names)
-    tail = (f"the RK4 stage {fault} of this step leaves the floating-point range (the stage state or its rate is "
-            f"inf/NaN, which the solver reports as D̄ losing definiteness); D̄ itself is positive definite at the "
-            f"step's start (smallest eigenvalue {lam0:.3g})")
+    tail = (
+        f"the RK4 stage {fault} of this step leaves the floating-point range (the stage state or its rate is "
+        f"inf/NaN, which the solver reports as D̄ losing definiteness); D̄ itself is positive definite at the "
+        f"step's start (smallest eigenvalue {lam0:.3g})"
+    )
     pt = float(np.max(np.abs(ptau0))) if np.isfinite(ptau0).all() else np.inf
     ce = float(np.max(np.abs(ceta0))) if np.isfinite(ceta0).all() else np.inf
     if pt >= ce:
         return SimulationDivergedError(
             f"{where}: the held torque {tname} = {tval:.4g} N·m drives the acceleration {aname} to {atext} "
             f"and {tail}: the torque is the cause — saturate the controller (limits=...) or lower its "
-            f"gains", t=t, step=step, what="torque overflow", value=abs(tval))
+            f"gains",
+            t=t,
+            step=step,
+            what="torque overflow",
+            value=abs(tval),
+        )
     return SimulationDivergedError(
         f"{where}: the reduced velocity {ename} = {evalue:.4g} {units[ke]} makes the velocity terms C̄η "
         f"({ce:.4g}) drive the acceleration {aname} to {atext} and {tail}: the velocities run away "
-        f"— use a smaller step dt or lower the gains", t=t, step=step, what="velocity overflow", value=abs(evalue))
+        f"— use a smaller step dt or lower the gains",
+        t=t,
+        step=step,
+        what="velocity overflow",
+        value=abs(evalue),
+    )

@@ -39,8 +39,16 @@ class DivergenceMonitor:
     ``drift_tol`` (rad) or, every ``closure_every`` steps, a frame closure gap over
     ``closure_tol`` (m)."""
 
-    def __init__(self, robot: MobileManipulator, coords: TreeCoordinates, *, drift_tol: float = 1e-6,
-                 closure_tol: float = 1e-6, max_speed: float = 1e3, closure_every: int = 50) -> None:
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        coords: TreeCoordinates,
+        *,
+        drift_tol: float = 1e-6,
+        closure_tol: float = 1e-6,
+        max_speed: float = 1e3,
+        closure_every: int = 50,
+    ) -> None:
         self.robot = robot
         self.coords = coords
         self.nx = coords.nx
@@ -60,8 +68,9 @@ class DivergenceMonitor:
         dep, ind = (self._dep, self._ind) if self._dep is not None else (np.zeros(0), np.zeros(0))
         G, c = (np.ravel(self._G), np.ravel(self._c)) if self._dep is not None else (np.zeros(0), np.zeros(0))
         #: the checks, packed for :func:`mmdyn.fast.checks.problem` (and the simulation step's last kernel)
-        self.packed = np.concatenate([[self.max_speed, self.drift_tol, len(dep), len(ind)],
-                                      dep, ind, c, G]).astype(float)
+        self.packed = np.concatenate([[self.max_speed, self.drift_tol, len(dep), len(ind)], dep, ind, c, G]).astype(
+            float
+        )
         self._closures: list[tuple[str, str, int, int]] = []
         for c in getattr(robot.description, "closures", ()):
             if model.existFrame(c.frame_a) and model.existFrame(c.frame_b):
@@ -117,7 +126,9 @@ class DivergenceMonitor:
             raise SimulationDivergedError(
                 f"simulation diverged at t = {t:.6g} s (step {step}): non-finite state entries {names} "
                 f"({s[bad].tolist()}); the step may be too large for the gains, or the torques unbounded",
-                t=t, step=step, what="non-finite state",
+                t=t,
+                step=step,
+                what="non-finite state",
             )
         eta = s[self.nx :]
         k = int(np.argmax(np.abs(eta)))
@@ -126,7 +137,11 @@ class DivergenceMonitor:
             raise SimulationDivergedError(
                 f"simulation diverged at t = {t:.6g} s (step {step}): reduced velocity {name} = {eta[k]:.4g} "
                 f"{self.robot.eta_units[k]} exceeds the bound {self.max_speed:g} by {abs(eta[k]) - self.max_speed:.4g}",
-                t=t, step=step, what=f"|{name}| too large", value=float(abs(eta[k])), tolerance=self.max_speed,
+                t=t,
+                step=step,
+                what=f"|{name}| too large",
+                value=float(abs(eta[k])),
+                tolerance=self.max_speed,
             )
         drift = self.coupling_drift(s[: self.nx])
         if drift > self.drift_tol:
@@ -135,7 +150,11 @@ class DivergenceMonitor:
                 f"simulation diverged at t = {t:.6g} s (step {step}): loop-closure drift of the passive joints "
                 f"{list(cp.dependent) if cp is not None else []} is {drift:.3g} rad, above the tolerance "
                 f"{self.drift_tol:.3g} rad (by {drift - self.drift_tol:.3g} rad)",
-                t=t, step=step, what="loop-closure drift", value=drift, tolerance=self.drift_tol,
+                t=t,
+                step=step,
+                what="loop-closure drift",
+                value=drift,
+                tolerance=self.drift_tol,
             )
         self._check_closure(t, step, s)
 
@@ -147,7 +166,11 @@ class DivergenceMonitor:
                     f"simulation diverged at t = {t:.6g} s (step {step}): the closed chain opened, frames {which} "
                     f"are {gap:.3g} m apart (tolerance {self.closure_tol:.3g} m, exceeded by "
                     f"{gap - self.closure_tol:.3g} m)",
-                    t=t, step=step, what="closure gap", value=gap, tolerance=self.closure_tol,
+                    t=t,
+                    step=step,
+                    what="closure gap",
+                    value=gap,
+                    tolerance=self.closure_tol,
                 )
 
     def _state_names(self, idx: Sequence[int] | np.ndarray) -> list[str]:

@@ -44,14 +44,20 @@ class MeasurementNoise:
             if not (np.isfinite(v) and v >= 0):
                 raise SimulationSetupError(
                     f"noise {name} must be a standard deviation >= 0, got {v!r}; pass a finite value >= 0 "
-                    f"(0 adds no noise)")
+                    f"(0 adds no noise)"
+                )
         self.rng = np.random.default_rng(self.seed)
         self._robot: MobileManipulator | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """The deviations (with their units in the keys) and the seed, for a run's metadata."""
-        return {"position_m": self.position, "angle_rad": self.angle, "linear_velocity_m_s": self.linear_velocity,
-                "angular_velocity_rad_s": self.angular_velocity, "seed": self.seed}
+        return {
+            "position_m": self.position,
+            "angle_rad": self.angle,
+            "linear_velocity_m_s": self.linear_velocity,
+            "angular_velocity_rad_s": self.angular_velocity,
+            "seed": self.seed,
+        }
 
     def _bind(self, robot: MobileManipulator) -> None:
         model = robot.model
@@ -59,11 +65,13 @@ class MeasurementNoise:
         idx = [0, 1, 2] + [int(model.idx_vs[model.getJointId(n)]) for n in robot.independent_joints]
         self._x_idx = np.array(idx)
         self._x_std = np.array([self.position, self.position] + [self.angle] * (len(idx) - 2))
-        self._eta_std = np.array([self.linear_velocity if u == "m/s" else self.angular_velocity
-                                  for u in robot.eta_units])
+        self._eta_std = np.array(
+            [self.linear_velocity if u == "m/s" else self.angular_velocity for u in robot.eta_units]
+        )
 
-    def measure(self, robot: MobileManipulator, coords: TreeCoordinates, x: np.ndarray, eta: np.ndarray
-                ) -> tuple[np.ndarray, np.ndarray]:
+    def measure(
+        self, robot: MobileManipulator, coords: TreeCoordinates, x: np.ndarray, eta: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """(noisy q, noisy η) for true tree coordinates ``x`` and velocities ``eta``."""
         if self._robot is not robot:
             self._bind(robot)

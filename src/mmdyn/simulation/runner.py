@@ -97,23 +97,41 @@ def _check_size(steps: float, rows: float, per_row: int, max_steps: float, max_b
         raise ResourceLimitError(
             f"{what} is {steps:.4g} steps, over the cap max_steps = {max_steps:.4g} (its result arrays would take "
             f"about {_size(nbytes)}); use a larger dt or a shorter t_final, or raise the cap with "
-            f"max_steps=...", steps=int(min(steps, 2**62)), nbytes=int(min(nbytes, 2**62)), cap="max_steps")
+            f"max_steps=...",
+            steps=int(min(steps, 2**62)),
+            nbytes=int(min(nbytes, 2**62)),
+            cap="max_steps",
+        )
     if nbytes > max_bytes:
         raise ResourceLimitError(
             f"{what} is {steps:.4g} steps; their result arrays ({per_row} numbers per step: t, x, q, η, τ, τ_cmd) "
             f"would take about {_size(nbytes)} (and about as much again while running), over the cap "
             f"max_bytes = {_size(max_bytes)}; use a larger dt or a shorter t_final, or raise the cap with "
-            f"max_bytes=...", steps=int(min(steps, 2**62)), nbytes=int(min(nbytes, 2**62)), cap="max_bytes")
+            f"max_bytes=...",
+            steps=int(min(steps, 2**62)),
+            nbytes=int(min(nbytes, 2**62)),
+            cap="max_bytes",
+        )
 
 
-def _step_failed(exc: Exception, robot: MobileManipulator, plant: Any, coords: TreeCoordinates, s: np.ndarray,
-                 tau: np.ndarray, dt: float, t: float, k: int) -> SimulationDivergedError:
+def _step_failed(
+    exc: Exception,
+    robot: MobileManipulator,
+    plant: Any,
+    coords: TreeCoordinates,
+    s: np.ndarray,
+    tau: np.ndarray,
+    dt: float,
+    t: float,
+    k: int,
+) -> SimulationDivergedError:
     """The error to raise for a step that raised ``exc`` (see :mod:`.failure`)."""
     err = step_failure(robot, plant, coords, s, tau, dt, t, k)
     if err is not None:
         return err
-    return SimulationDivergedError(f"simulation failed at t = {t:.6g} s (step {k}): {exc}", t=t, step=k,
-                                   what=type(exc).__name__)
+    return SimulationDivergedError(
+        f"simulation failed at t = {t:.6g} s (step {k}): {exc}", t=t, step=k, what=type(exc).__name__
+    )
 
 
 def _control(controller: ControlLaw, t: float, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -125,8 +143,9 @@ def _control(controller: ControlLaw, t: float, q: np.ndarray, eta: np.ndarray) -
     return np.asarray(tau, dtype=float), np.asarray(cmd, dtype=float)
 
 
-def _controller_call(controller: ControlLaw) -> Callable[[float, np.ndarray, np.ndarray],
-                                                          tuple[np.ndarray, np.ndarray]]:
+def _controller_call(
+    controller: ControlLaw,
+) -> Callable[[float, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
     """``f(t, q, eta) -> (tau, cmd)`` for the controller, resolved once (hot loop)."""
     control = getattr(controller, "control", None)
     if control is None:
@@ -141,23 +160,31 @@ def _weights(n: int) -> np.ndarray:
     return np.full(n, 2.0**-40)
 
 
-def _check_torque(tau: np.ndarray, robot: MobileManipulator, t: float, step: int, w: np.ndarray | None = None
-                  ) -> None:
+def _check_torque(tau: np.ndarray, robot: MobileManipulator, t: float, step: int, w: np.ndarray | None = None) -> None:
     if tau.ndim != 1 or tau.shape[0] != robot.B.shape[1]:
         raise DimensionError(
             f"the controller returned a torque of shape {tau.shape} at t = {t:.6g} s; the robot has "
-            f"{robot.nu} actuators {list(robot.actuator_names)}")
+            f"{robot.nu} actuators {list(robot.actuator_names)}"
+        )
     if w is None:
         w = _weights(tau.shape[0])
     if not math.isfinite(tau.dot(w)) and not np.isfinite(tau).all():  # the cheap test first
         bad = [robot.actuator_names[i] for i in np.flatnonzero(~np.isfinite(tau))]
         raise SimulationDivergedError(
-            f"simulation diverged at t = {t:.6g} s (step {step}): the controller returned non-finite torques "
-            f"for {bad}", t=t, step=step, what="non-finite torque")
+            f"simulation diverged at t = {t:.6g} s (step {step}): the controller returned non-finite torques for {bad}",
+            t=t,
+            step=step,
+            what="non-finite torque",
+        )
 
 
-def _compiled_loop(controller: ControlLaw, step: StepFunction, noise: MeasurementNoise | None,
-                   observers: Sequence[Observer], closed_loop_wanted: bool | None) -> ClosedLoop | None:
+def _compiled_loop(
+    controller: ControlLaw,
+    step: StepFunction,
+    noise: MeasurementNoise | None,
+    observers: Sequence[Observer],
+    closed_loop_wanted: bool | None,
+) -> ClosedLoop | None:
     """The compiled closed loop (:func:`mmdyn.fast.closed_loop` decides) when nothing observes
     or perturbs the run and the caller did not ask for the general loop; else None."""
     if closed_loop_wanted is False or noise is not None or observers:
@@ -166,9 +193,21 @@ def _compiled_loop(controller: ControlLaw, step: StepFunction, noise: Measuremen
     return closed_loop(step, law() if callable(law) else None)
 
 
-def _run_compiled(loop: ClosedLoop, robot: MobileManipulator, plant: Any, monitor: DivergenceMonitor,
-                  T: np.ndarray, s: np.ndarray, X: np.ndarray, Q: np.ndarray, E: np.ndarray, U: np.ndarray,
-                  Uc: np.ndarray, bar: ProgressBar, chunk: int) -> np.ndarray:
+def _run_compiled(
+    loop: ClosedLoop,
+    robot: MobileManipulator,
+    plant: Any,
+    monitor: DivergenceMonitor,
+    T: np.ndarray,
+    s: np.ndarray,
+    X: np.ndarray,
+    Q: np.ndarray,
+    E: np.ndarray,
+    U: np.ndarray,
+    Uc: np.ndarray,
+    bar: ProgressBar,
+    chunk: int,
+) -> np.ndarray:
     """Run the compiled closed loop and fill X, Q, E, U, Uc; returns the final state."""
     nx, nq, nu = X.shape[1], Q.shape[1], U.shape[1]
     ns = nx + E.shape[1]
@@ -286,10 +325,16 @@ def simulate(
     q = q0
     limits = getattr(controller, "limits", None)
     meta = {
-        "method": "rk4-zoh", "dt": float(dt), "t_final": float(n * dt), "steps": n, "robot": robot.name,
-        "plant": _describe(plant), "controller": type(controller).__name__,
-        "controller_model": _describe(getattr(controller, "model", None) if getattr(controller, "model", None)
-                                      is not robot else None),
+        "method": "rk4-zoh",
+        "dt": float(dt),
+        "t_final": float(n * dt),
+        "steps": n,
+        "robot": robot.name,
+        "plant": _describe(plant),
+        "controller": type(controller).__name__,
+        "controller_model": _describe(
+            getattr(controller, "model", None) if getattr(controller, "model", None) is not robot else None
+        ),
         "noise": noise.as_dict() if noise is not None else None,
         "saturation": limits.tolist() if limits is not None else None,
         **_scalars(info),
@@ -386,23 +431,38 @@ def simulate_continuous(
         if t_eval.ndim != 1 or not np.isfinite(t_eval).all() or np.any(np.diff(t_eval) <= 0) \
                 or (t_eval.size and (t_eval[0] < 0 or t_eval[-1] > t_final)):  # fmt: skip
             raise SimulationSetupError(
-                f"t_eval must be finite, strictly increasing times within [0, t_final = {t_final:g}] s")
+                f"t_eval must be finite, strictly increasing times within [0, t_final = {t_final:g}] s"
+            )
     rows = 1001 if t_eval is None else t_eval.size
-    _check_size(float(t_final) / max_step, rows, per_row, max_steps, max_bytes,
-                f"t_final = {float(t_final):g} s at max_step = {max_step:g} s")
+    _check_size(
+        float(t_final) / max_step,
+        rows,
+        per_row,
+        max_steps,
+        max_bytes,
+        f"t_final = {float(t_final):g} s at max_step = {max_step:g} s",
+    )
     q0, eta0 = _initial(robot, q0, eta0)
     rate = StateRate(robot, plant)
     coords, nx = rate.coords, rate.nx
     monitor = DivergenceMonitor(robot, coords, drift_tol=drift_tol)
     t_eval = np.linspace(0.0, t_final, 1001) if t_eval is None else np.asarray(t_eval, dtype=float)
-    bar = tqdm(total=float(t_final), desc=desc or robot.name, unit="s", disable=not progress, leave=False,
-               mininterval=0.5, bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} s")
+    bar = tqdm(
+        total=float(t_final),
+        desc=desc or robot.name,
+        unit="s",
+        disable=not progress,
+        leave=False,
+        mininterval=0.5,
+        bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} s",
+    )
     state = {"t": 0.0}
 
     def f(t: float, s: np.ndarray) -> np.ndarray:
         if not np.all(np.isfinite(s)):
-            raise SimulationDivergedError(f"simulation diverged at t = {t:.6g} s: non-finite state",
-                                          t=t, step=-1, what="non-finite state")
+            raise SimulationDivergedError(
+                f"simulation diverged at t = {t:.6g} s: non-finite state", t=t, step=-1, what="non-finite state"
+            )
         q = coords.to_q(s[:nx])
         tau, _ = _control(controller, t, q, s[nx:])
         _check_torque(tau, robot, t, -1)
@@ -414,20 +474,35 @@ def simulate_continuous(
         except (SimulationDivergedError, DimensionError):
             raise
         except MmdynError as exc:  # an overflow or a singular D̄ at this state: say when
-            raise SimulationDivergedError(f"simulation diverged at t = {t:.6g} s: {exc}", t=t, step=-1,
-                                          what=getattr(exc, "quantity", type(exc).__name__)) from exc
+            raise SimulationDivergedError(
+                f"simulation diverged at t = {t:.6g} s: {exc}",
+                t=t,
+                step=-1,
+                what=getattr(exc, "quantity", type(exc).__name__),
+            ) from exc
 
     t0 = time.perf_counter()
     try:
-        sol = solve_ivp(f, (0.0, float(t_final)), np.concatenate([coords.from_q(q0), eta0]), method=method,
-                        t_eval=t_eval, rtol=rtol, atol=atol, max_step=max_step)
+        sol = solve_ivp(
+            f,
+            (0.0, float(t_final)),
+            np.concatenate([coords.from_q(q0), eta0]),
+            method=method,
+            t_eval=t_eval,
+            rtol=rtol,
+            atol=atol,
+            max_step=max_step,
+        )
     finally:
         bar.close()
     if not sol.success:
         t_fail = float(sol.t[-1]) if sol.t.size else 0.0
         raise SimulationDivergedError(
             f"the adaptive integrator ({method}) stopped at t = {t_fail:.6g} s of {t_final:g} s: {sol.message}",
-            t=t_fail, step=-1, what="integrator failure")
+            t=t_fail,
+            step=-1,
+            what="integrator failure",
+        )
     S = sol.y.T
     X, E = S[:, :nx], S[:, nx:]
     Q = np.array([coords.to_q(x) for x in X])
@@ -438,8 +513,15 @@ def simulate_continuous(
         U[k], Uc[k] = _control(controller, float(t), Q[k], E[k])
         _check_torque(U[k], robot, float(t), k)
     meta = {
-        "method": f"solve_ivp-{method}", "rtol": rtol, "atol": atol, "t_final": float(t_final), "robot": robot.name,
-        "plant": _describe(plant), "controller": type(controller).__name__, "nfev": int(sol.nfev),
-        "runtime_s": time.perf_counter() - t0, **_scalars(info),
+        "method": f"solve_ivp-{method}",
+        "rtol": rtol,
+        "atol": atol,
+        "t_final": float(t_final),
+        "robot": robot.name,
+        "plant": _describe(plant),
+        "controller": type(controller).__name__,
+        "nfev": int(sol.nfev),
+        "runtime_s": time.perf_counter() - t0,
+        **_scalars(info),
     }
     return SimulationResult(sol.t, X, Q, E, U, Uc, tuple(robot.eta_names), tuple(robot.actuator_names), meta)

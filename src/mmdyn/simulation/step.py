@@ -44,8 +44,10 @@ class StateRate:
         self.robot = robot
         self.plant = robot if plant is None else plant
         if not callable(getattr(self.plant, "eta_dot", None)):
-            raise SimulationSetupError(f"the plant must have eta_dot(q, eta, tau) (a robot, or a model in its "
-                                       f"coordinates); got {type(self.plant).__name__}")
+            raise SimulationSetupError(
+                f"the plant must have eta_dot(q, eta, tau) (a robot, or a model in its "
+                f"coordinates); got {type(self.plant).__name__}"
+            )
         self.coords = TreeCoordinates(robot) if coords is None else coords
         self.nx = self.coords.nx
         self.n_eta = robot.n_eta

@@ -112,8 +112,10 @@ def format_benchmark(b: dict[str, Any]) -> str:
              f"{_load(m)} before, {_load(b['machine_after'])} after"]  # fmt: skip
     lines.append(f"  {'mode':<12} {'runs/s':>8} {'wall s':>8} {'s/run':>8} {'efficiency':>10} {'processes':>9}")
     for k, s in b["modes"].items():
-        lines.append(f"  {k:<12} {s['runs_per_s']:8.3f} {s['wall_s']:8.2f} {s['mean_run_s']:8.3f} "
-                     f"{s['efficiency']:10.2f} {s['processes']:9d}")
+        lines.append(
+            f"  {k:<12} {s['runs_per_s']:8.3f} {s['wall_s']:8.2f} {s['mean_run_s']:8.3f} "
+            f"{s['efficiency']:10.2f} {s['processes']:9d}"
+        )
     if "scaling_2_over_1" in b:
         lines.append(f"  scaling, 2 workers over 1: {b['scaling_2_over_1']:.2f}×")
     lines.append(f"  metrics identical in every mode: {'yes' if b['identical_metrics'] else 'NO'}")

@@ -32,23 +32,34 @@ _CASES = ", ".join(_case_names(paper=True))
 def _where(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("where the runs execute (default: an embedded Dask LocalCluster on all cores)")
     m = g.add_mutually_exclusive_group()
-    m.add_argument("--workers", type=int, metavar="N",
-                   help="worker processes of the embedded LocalCluster (1 thread each)")
-    m.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run on an existing Dask cluster: tcp://HOST:PORT, tls://HOST:PORT or HOST:PORT, e.g. "
-                   "tcp://10.0.0.5:8786 (the embedded cluster listens on 127.0.0.1 only)")
+    m.add_argument(
+        "--workers", type=int, metavar="N", help="worker processes of the embedded LocalCluster (1 thread each)"
+    )
+    m.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on an existing Dask cluster: tcp://HOST:PORT, tls://HOST:PORT or HOST:PORT, e.g. "
+        "tcp://10.0.0.5:8786 (the embedded cluster listens on 127.0.0.1 only)",
+    )
     m.add_argument("--in-process", action="store_true", help="run here, one after the other, without Dask (debugging)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar / messages on stderr")
     p.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
-    p.add_argument("--force", action="store_true",
-                   help="write into an --out folder that holds files mmdyn did not write there (same names replaced)")
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="write into an --out folder that holds files mmdyn did not write there (same names replaced)",
+    )
 
 
 def _horizon(p: argparse.ArgumentParser, default: str = "the scenario's: omni 150, diff 20") -> None:
     p.add_argument("--quick", action="store_true", help="the scenario's short run (omni 6 s, diff 1 s)")
     p.add_argument("--t-final", type=float, metavar="T", help=f"run length in s (default: {default})")
-    p.add_argument("--band-after", type=float, metavar="S",
-                   help="measure the error band on [S, T] (default: the scenario's t_conv)")
+    p.add_argument(
+        "--band-after",
+        type=float,
+        metavar="S",
+        help="measure the error band on [S, T] (default: the scenario's t_conv)",
+    )
 
 
 def add_parsers(subparsers: argparse._SubParsersAction) -> None:
@@ -66,33 +77,65 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )  # fmt: skip
     p.add_argument("case", metavar="CASE", help=_CASES)
-    p.add_argument("--grid", action="append", default=[], metavar="NAME=a,b,c",
-                   help="grid values of a gain (also NAME=LO:HI:N or NAME=LO:HI:N:log); repeat for a product")
-    p.add_argument("--random", action="append", default=[], metavar="NAME=LO:HI",
-                   help="draw a gain uniformly in [LO, HI] (NAME=LO:HI:log: log-uniform); with --samples")
+    p.add_argument(
+        "--grid",
+        action="append",
+        default=[],
+        metavar="NAME=a,b,c",
+        help="grid values of a gain (also NAME=LO:HI:N or NAME=LO:HI:N:log); repeat for a product",
+    )
+    p.add_argument(
+        "--random",
+        action="append",
+        default=[],
+        metavar="NAME=LO:HI",
+        help="draw a gain uniformly in [LO, HI] (NAME=LO:HI:log: log-uniform); with --samples",
+    )
     p.add_argument("--samples", type=int, default=0, metavar="N", help="number of random draws")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the draws (default 0)")
-    p.add_argument("--perturb", type=float, default=0.0, metavar="P",
-                   help="relative error of every body's mass and inertia, e.g. 0.1 for ±10 %%")
-    p.add_argument("--perturb-samples", type=int, default=None, metavar="N",
-                   help="perturbed samples per gain point (default 20)")
-    p.add_argument("--perturb-dist", choices=["uniform", "corners"], default="uniform",
-                   help="factor per body uniform in [1-P, 1+P] (default) or 1±P with random signs")
-    p.add_argument("--perturb-target", choices=["model", "plant"], default="model",
-                   help="perturb the controller's model (default, as `mmdyn reproduce robustness-*`) or the plant")
-    p.add_argument("--perturb-seed", type=int, default=None, metavar="S",
-                   help="seed of the perturbations (default: --seed)")
+    p.add_argument(
+        "--perturb",
+        type=float,
+        default=0.0,
+        metavar="P",
+        help="relative error of every body's mass and inertia, e.g. 0.1 for ±10 %%",
+    )
+    p.add_argument(
+        "--perturb-samples", type=int, default=None, metavar="N", help="perturbed samples per gain point (default 20)"
+    )
+    p.add_argument(
+        "--perturb-dist",
+        choices=["uniform", "corners"],
+        default="uniform",
+        help="factor per body uniform in [1-P, 1+P] (default) or 1±P with random signs",
+    )
+    p.add_argument(
+        "--perturb-target",
+        choices=["model", "plant"],
+        default="model",
+        help="perturb the controller's model (default, as `mmdyn reproduce robustness-*`) or the plant",
+    )
+    p.add_argument(
+        "--perturb-seed", type=int, default=None, metavar="S", help="seed of the perturbations (default: --seed)"
+    )
     _horizon(p)
     p.add_argument("--saturate", action="store_true", help="clip the torques at the robot's effort limits")
     p.add_argument("--noise", action="store_true", help="the robustness case's measurement noise (seeded)")
     p.add_argument("--out", metavar="DIR", help="output folder (default: sweeps/CASE)")
-    p.add_argument("--resume", action="store_true",
-                   help="continue the sweep in DIR (same options): run only what is missing")
+    p.add_argument(
+        "--resume", action="store_true", help="continue the sweep in DIR (same options): run only what is missing"
+    )
     p.add_argument("--retry-failed", action="store_true", help="with --resume: run the failed points again")
-    p.add_argument("--list-params", action="store_true",
-                   help="list CASE's gain names, units and paper values, and exit")
-    p.add_argument("--max-runs", type=int, default=None, metavar="N",
-                   help="refuse a sweep of more than N runs (default 100000), checked before anything is allocated")
+    p.add_argument(
+        "--list-params", action="store_true", help="list CASE's gain names, units and paper values, and exit"
+    )
+    p.add_argument(
+        "--max-runs",
+        type=int,
+        default=None,
+        metavar="N",
+        help="refuse a sweep of more than N runs (default 100000), checked before anything is allocated",
+    )
     _where(p)
     p.set_defaults(func=cmd_sweep)
 
@@ -112,25 +155,41 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )  # fmt: skip
     t.add_argument("case", metavar="CASE", help=_CASES)
-    t.add_argument("--limit", metavar="N·m",
-                   help="peak |u| limit: one value for all actuators or one per actuator (a,b,…)")
+    t.add_argument(
+        "--limit", metavar="N·m", help="peak |u| limit: one value for all actuators or one per actuator (a,b,…)"
+    )
     t.add_argument("--params", metavar="A,B,…", help="gains to tune (default omni: kp,kd; diff: kp,k1,k2,k3,k4,k5)")
-    t.add_argument("--bounds", action="append", default=[], metavar="NAME=LO:HI",
-                   help="search range of a gain (default: the paper's value ÷ 10 … × 10)")
-    t.add_argument("--objective", default="band", choices=["band", "band_position_m", "band_angles_rad"],
-                   help="which band to minimise (default: band, the max over all coordinates)")
-    t.add_argument("--require-stability", action=argparse.BooleanOptionalAction, default=True,
-                   help="require the papers' stability conditions (diff: (30) throughout, (31) where defined; "
-                   "default: yes)")
+    t.add_argument(
+        "--bounds",
+        action="append",
+        default=[],
+        metavar="NAME=LO:HI",
+        help="search range of a gain (default: the paper's value ÷ 10 … × 10)",
+    )
+    t.add_argument(
+        "--objective",
+        default="band",
+        choices=["band", "band_position_m", "band_angles_rad"],
+        help="which band to minimise (default: band, the max over all coordinates)",
+    )
+    t.add_argument(
+        "--require-stability",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="require the papers' stability conditions (diff: (30) throughout, (31) where defined; default: yes)",
+    )
     _horizon(t, default="omni 40, diff 15")
     t.add_argument("--seed", type=int, default=0, metavar="S", help="optimiser seed (default 0)")
     t.add_argument("--popsize", type=int, default=8, metavar="M", help="population = M × number of gains (default 8)")
-    t.add_argument("--maxiter", type=int, default=12, metavar="G",
-                   help="at most G generations after the first (default 12)")
-    t.add_argument("--tol", type=float, default=0.01,
-                   help="differential evolution's convergence tolerance (default 0.01)")
-    t.add_argument("--no-verify", action="store_true",
-                   help="do not re-run paper and tuned gains over the scenario's full run")
+    t.add_argument(
+        "--maxiter", type=int, default=12, metavar="G", help="at most G generations after the first (default 12)"
+    )
+    t.add_argument(
+        "--tol", type=float, default=0.01, help="differential evolution's convergence tolerance (default 0.01)"
+    )
+    t.add_argument(
+        "--no-verify", action="store_true", help="do not re-run paper and tuned gains over the scenario's full run"
+    )
     t.add_argument("--out", metavar="DIR", help="output folder (default: tuning/CASE)")
     t.add_argument("--resume", action="store_true", help="continue the tuning in DIR (same options)")
     _where(t)
@@ -161,8 +220,9 @@ def _list_params(case: str) -> int:
     check_case(case)
     params = parameters(case)
     pv = paper_values(case, params)
-    print(f"gain parameters of {case} (the others keep the paper's values; general names first, "
-          "specific ones override):")
+    print(
+        f"gain parameters of {case} (the others keep the paper's values; general names first, specific ones override):"
+    )
     for n, p in params.items():
         v = "–" if pv[n] is None else f"{pv[n]:g}"
         print(f"  {n:<10} {p.unit:<9} paper {v:<7} {p.description}")
@@ -196,8 +256,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if max_runs < 1:
         raise SweepError(f"--max-runs {max_runs}: must be ≥ 1")
     # the size from the specs alone, before any grid is made
-    check_run_count(run_count([grid_size(g) for g in args.grid], args.samples if args.random else 0,
-                              perturb_samples), max_runs)
+    check_run_count(
+        run_count([grid_size(g) for g in args.grid], args.samples if args.random else 0, perturb_samples), max_runs
+    )
     grid, random = {}, {}
     for g in args.grid:
         name, vals = parse_grid(g, max_runs)
@@ -227,27 +288,35 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                         plots=not args.no_plots, command=_command("sweep"), force=args.force)  # fmt: skip
     c = res.counts
     print(f"mmdyn sweep: {spec.describe()}")
-    print(f"  {res.n_points} point{'s' if res.n_points != 1 else ''}: {res.n_run} run now, {res.n_skipped} already done"
-          + (f", {res.dropped} torn/unreadable rows dropped" if res.dropped else "")
-          + f"; {c['ok']} ok, {c['diverged']} diverged, {c['failed']} failed ("
-          + (f"{res.wall_s:.1f} s on {res.executor})" if res.n_run else "nothing to run)"))
+    print(
+        f"  {res.n_points} point{'s' if res.n_points != 1 else ''}: {res.n_run} run now, {res.n_skipped} already done"
+        + (f", {res.dropped} torn/unreadable rows dropped" if res.dropped else "")
+        + f"; {c['ok']} ok, {c['diverged']} diverged, {c['failed']} failed ("
+        + (f"{res.wall_s:.1f} s on {res.executor})" if res.n_run else "nothing to run)")
+    )
     best = res.summary.get("best_within_limits")
     if best:
         print("  best within the effort limits: " + ", ".join(f"{k} = {fmt(v)}" for k, v in best.items()))
     rob = res.summary.get("robustness", [])
     for entry in rob[:8]:
         gains = ", ".join(f"{k} = {fmt(v)}" for k, v in entry["gains"].items()) or "paper's gains"
-        print(f"  {gains} over {entry['samples']} perturbed samples ({entry['diverged']} diverged, "
-              f"{entry['failed']} failed):")
+        print(
+            f"  {gains} over {entry['samples']} perturbed samples ({entry['diverged']} diverged, "
+            f"{entry['failed']} failed):"
+        )
         for m in ("band", "peak_tau_cmd"):
             s = entry["metrics"].get(m)
             if s:
-                print(f"    {m}: nominal {fmt(s['nominal'])}, perturbed mean {fmt(s['mean'])}, 95 % {fmt(s['p95'])}, "
-                      f"worst {fmt(s['worst'])} ({fmt(s['worst_over_nominal'])} × nominal)")
+                print(
+                    f"    {m}: nominal {fmt(s['nominal'])}, perturbed mean {fmt(s['mean'])}, 95 % {fmt(s['p95'])}, "
+                    f"worst {fmt(s['worst'])} ({fmt(s['worst_over_nominal'])} × nominal)"
+                )
     if len(rob) > 8:
         print(f"  … {len(rob) - 8} more gain points in summary.md")
-    print(f"  table {res.table}; summary {res.out / 'summary.md'}"
-          + (f"; figures {', '.join(p.name for p in res.files)}" if res.files else ""))
+    print(
+        f"  table {res.table}; summary {res.out / 'summary.md'}"
+        + (f"; figures {', '.join(p.name for p in res.files)}" if res.files else "")
+    )
     return 0
 
 
@@ -278,12 +347,16 @@ def cmd_tune(args: argparse.Namespace) -> int:
                    verify=not args.no_verify, resume=args.resume, workers=args.workers, scheduler=args.scheduler,
                    in_process=args.in_process, progress=not args.no_progress, plots=not args.no_plots,
                    command=_command("tune"), force=args.force)  # fmt: skip
-    print(f"mmdyn tune {res.case}: {res.n_evaluations} evaluations ({res.n_new} run now), {res.generations} "
-          f"generations, {res.wall_s:.0f} s on {res.executor}")
+    print(
+        f"mmdyn tune {res.case}: {res.n_evaluations} evaluations ({res.n_new} run now), {res.generations} "
+        f"generations, {res.wall_s:.0f} s on {res.executor}"
+    )
     rows = [("paper", res.paper), ("tuned", res.best)]
     if res.verification:
-        rows += [(f"paper, {res.verification['t_final']:g} s", res.verification["paper"]),
-                 (f"tuned, {res.verification['t_final']:g} s", res.verification["best"])]
+        rows += [
+            (f"paper, {res.verification['t_final']:g} s", res.verification["paper"]),
+            (f"tuned, {res.verification['t_final']:g} s", res.verification["best"]),
+        ]
     if res.outcome == "infeasible":
         rows = [("paper", res.paper), ("closest (infeasible)", res.closest)]
     for label, r in rows:
@@ -291,12 +364,18 @@ def cmd_tune(args: argparse.Namespace) -> int:
             print(f"  {label:<16} none within the limit")
             continue
         gains = ", ".join(f"{k} = {fmt(r[k])}" for k in res.params)
-        print(f"  {label:<16} {gains}: {res.objective} {fmt(r.get(res.objective))}, peak |u| "
-              f"{fmt(r.get('peak_tau_cmd'))} N·m, margin {fmt(r.get('stability_margin'))} 1/s ({r['status']})")
+        print(
+            f"  {label:<16} {gains}: {res.objective} {fmt(r.get(res.objective))}, peak |u| "
+            f"{fmt(r.get('peak_tau_cmd'))} N·m, margin {fmt(r.get('stability_margin'))} 1/s ({r['status']})"
+        )
     print(f"  report {res.out / 'tune.md'}")
     if res.outcome == "infeasible":
-        print(f"mmdyn tune {res.case}: infeasible: no evaluated gains within --bounds meet the limit"
-              + (" and the stability conditions" if res.require_stability else "") + f"; closest: {res.why}; widen "
-              f"--bounds, raise --limit or add generations (exit status 1)", file=sys.stderr)
+        print(
+            f"mmdyn tune {res.case}: infeasible: no evaluated gains within --bounds meet the limit"
+            + (" and the stability conditions" if res.require_stability else "")
+            + f"; closest: {res.why}; widen "
+            f"--bounds, raise --limit or add generations (exit status 1)",
+            file=sys.stderr,
+        )
         return 1
     return 0

@@ -32,8 +32,16 @@ from typing import Any
 
 from ..exceptions import AddressError, ExecutorStateError, SweepError
 
-__all__ = ["InProcessExecutor", "DaskExecutor", "Executor", "make_executor", "worker_info", "scheduler_address",
-           "LOCAL_HOST", "SCHEDULER_PROTOCOLS"]
+__all__ = [
+    "InProcessExecutor",
+    "DaskExecutor",
+    "Executor",
+    "make_executor",
+    "worker_info",
+    "scheduler_address",
+    "LOCAL_HOST",
+    "SCHEDULER_PROTOCOLS",
+]
 
 #: The address every socket of the embedded LocalCluster binds.
 LOCAL_HOST = "127.0.0.1"
@@ -50,10 +58,12 @@ def scheduler_address(text: str) -> str:
     proto, sep, rest = t.partition("://")
     if sep:
         if proto.lower() not in SCHEDULER_PROTOCOLS:
-            hint = " (that is a web address, e.g. the dashboard's; the scheduler's port is usually 8786)" if \
-                proto.lower() in ("http", "https") else ""
-            raise AddressError(f"--scheduler {text!r}: {proto}:// is not a Dask scheduler protocol{hint}; give "
-                               f"{forms}")
+            hint = (
+                " (that is a web address, e.g. the dashboard's; the scheduler's port is usually 8786)"
+                if proto.lower() in ("http", "https")
+                else ""
+            )
+            raise AddressError(f"--scheduler {text!r}: {proto}:// is not a Dask scheduler protocol{hint}; give {forms}")
         if not rest or rest.startswith(":") or "/" in rest.rstrip("/"):
             raise AddressError(f"--scheduler {text!r}: no host; give {forms}")
         return t.rstrip("/")
@@ -124,8 +134,10 @@ class DaskExecutor:
     def __init__(self, workers: int | None = None, scheduler: str | None = None, *, timeout: float = 30.0,
                  dashboard: bool = False) -> None:  # fmt: skip
         if scheduler is not None and workers is not None:
-            raise SweepError("--workers sizes the embedded LocalCluster; with --scheduler the cluster's own workers "
-                             "run the tasks: give one of the two")
+            raise SweepError(
+                "--workers sizes the embedded LocalCluster; with --scheduler the cluster's own workers "
+                "run the tasks: give one of the two"
+            )
         if workers is not None and int(workers) < 1:
             raise SweepError(f"--workers {workers}: need at least 1 worker (or --in-process to run without Dask)")
         if scheduler is not None:
@@ -181,18 +193,22 @@ class DaskExecutor:
                 raise SweepError(
                     f"cannot reach the Dask scheduler at {self.scheduler} within {self.timeout:g} s ({exc}); start one "
                     f"with `dask scheduler` and workers with `dask worker {self.scheduler}`, or leave out --scheduler "
-                    f"to use an embedded LocalCluster") from None
+                    f"to use an embedded LocalCluster"
+                ) from None
             where = f"Dask scheduler {self.scheduler}"
         try:
             self.client.wait_for_workers(1, timeout=self.timeout)
         except TimeoutError:
-            raise SweepError(f"{where}: no worker joined within {self.timeout:g} s; start some with "
-                             f"`dask worker {self.scheduler or '<address>'}`") from None
+            raise SweepError(
+                f"{where}: no worker joined within {self.timeout:g} s; start some with "
+                f"`dask worker {self.scheduler or '<address>'}`"
+            ) from None
         self._check_workers(where)
         self.nthreads = sum(self.client.nthreads().values())
         nw = len(self.client.nthreads())
-        self.description = (f"{where}: {nw} worker{'s' if nw != 1 else ''}, "
-                            f"{self.nthreads} thread{'s' if self.nthreads != 1 else ''}")
+        self.description = (
+            f"{where}: {nw} worker{'s' if nw != 1 else ''}, {self.nthreads} thread{'s' if self.nthreads != 1 else ''}"
+        )
         if self.dashboard:
             self.dashboard_link = self.client.dashboard_link
 
@@ -204,11 +220,14 @@ class DaskExecutor:
         except Exception as exc:
             raise SweepError(
                 f"{where}: the workers cannot run mmdyn tasks ({type(exc).__name__}: {exc}); install mmdyn "
-                f"{mmdyn.__version__} (with its dependencies) in every worker's environment") from None
+                f"{mmdyn.__version__} (with its dependencies) in every worker's environment"
+            ) from None
         bad = {addr: i["mmdyn"] for addr, i in info.items() if i["mmdyn"] != mmdyn.__version__}
         if bad:
-            raise SweepError(f"{where}: workers run another mmdyn version than this one ({mmdyn.__version__}): {bad}; "
-                             f"install the same version everywhere")
+            raise SweepError(
+                f"{where}: workers run another mmdyn version than this one ({mmdyn.__version__}): {bad}; "
+                f"install the same version everywhere"
+            )
 
     def close(self) -> None:
         """Cancel what is pending, close the client, shut the embedded cluster down."""
@@ -235,8 +254,10 @@ class DaskExecutor:
         from distributed import as_completed
 
         if self.client is None:
-            raise ExecutorStateError("DaskExecutor used outside its `with` block (not started, or closed): run "
-                                     "the tasks inside `with make_executor(...) as ex:`")
+            raise ExecutorStateError(
+                "DaskExecutor used outside its `with` block (not started, or closed): run "
+                "the tasks inside `with make_executor(...) as ex:`"
+            )
         if not tasks:
             return
         prefix = f"mmdyn-{getattr(fn, '__name__', 'task')}-{uuid.uuid4().hex[:8]}"

@@ -102,11 +102,26 @@ def heatmap(path: str | Path, case: str, rows: Rows, xname: str, xs: Sequence[fl
     im = ax.imshow(np.ma.masked_invalid(Z), origin="lower", aspect="auto", cmap=cmap, norm=norm)
     for (i, j), (v, status, lr) in marks.items():
         if v is None:
-            ax.text(j, i, {"diverged": "div.", "failed": "fail", "missing": "–"}.get(status, status), ha="center",
-                    va="center", fontsize=8, color="0.3")
+            ax.text(
+                j,
+                i,
+                {"diverged": "div.", "failed": "fail", "missing": "–"}.get(status, status),
+                ha="center",
+                va="center",
+                fontsize=8,
+                color="0.3",
+            )
         else:
-            ax.text(j, i, f"{v:.3g}" + ("!" if lr is not None and lr > 1 else ""), ha="center", va="center",
-                    fontsize=8, color="black", bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.6))
+            ax.text(
+                j,
+                i,
+                f"{v:.3g}" + ("!" if lr is not None and lr > 1 else ""),
+                ha="center",
+                va="center",
+                fontsize=8,
+                color="black",
+                bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.6),
+            )
     ax.set_xticks(range(len(xs)), [f"{x:.3g}" for x in xs])
     ax.set_yticks(range(len(ys)), [f"{y:.3g}" for y in ys])
     ax.set_xlabel(_axis_label(case, xname))
@@ -147,8 +162,10 @@ def line_plot(path: str | Path, case: str, rows: Rows, xname: str, xs: Sequence[
         ax2.axhline(min(limits), color="tab:red", ls="--", lw=1, label=f"smallest effort limit {min(limits):g} N·m")
         ax2.legend(fontsize=8)
     ax2.set_xlabel(_axis_label(case, xname))
-    ax1.set_title((title or f"{case}: sweep over {xname}") + "\nerror band: max |e| over the coordinates after "
-                  "convergence", fontsize=9)
+    ax1.set_title(
+        (title or f"{case}: sweep over {xname}") + "\nerror band: max |e| over the coordinates after convergence",
+        fontsize=9,
+    )
     return _save(fig, Path(path))
 
 
@@ -182,11 +199,18 @@ def scatter_plot(path: str | Path, case: str, rows: Rows, xname: str, yname: str
             fig.colorbar(sc, ax=ax, label=_LABELS.get(metric, metric))
             over = [(p[0][0], p[0][1]) for p in pts if p[2] is not None and p[2] > 1]
             if over:
-                ax.scatter(*zip(*over), s=70, facecolors="none", edgecolors="tab:red", linewidths=0.8,
-                           label="beyond the effort limits")
+                ax.scatter(
+                    *zip(*over),
+                    s=70,
+                    facecolors="none",
+                    edgecolors="tab:red",
+                    linewidths=0.8,
+                    label="beyond the effort limits",
+                )
         if bad:
-            ax.scatter([b[0][0] for b in bad], [b[0][1] for b in bad], marker="x", color="tab:red",
-                       label="diverged / failed")
+            ax.scatter(
+                [b[0][0] for b in bad], [b[0][1] for b in bad], marker="x", color="tab:red", label="diverged / failed"
+            )
         ax.set_ylabel(_axis_label(case, yname))
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8)
@@ -208,8 +232,9 @@ def scatter_plot(path: str | Path, case: str, rows: Rows, xname: str, yname: str
     return _save(fig, Path(path))
 
 
-def robustness_plot(path: str | Path, case: str, rows: Rows, *, title: str = "",
-                    limits: Sequence[float] | None = None) -> Path:
+def robustness_plot(
+    path: str | Path, case: str, rows: Rows, *, title: str = "", limits: Sequence[float] | None = None
+) -> Path:
     """Histograms of band and peak |τ| over the perturbation samples (nominal marked)."""
     fig = _figure(8.0, 3.4)
     axes = fig.subplots(1, 2)
@@ -251,6 +276,7 @@ def sweep_plots(spec: SweepSpec, rows: Rows, out: str | Path) -> list[Path]:
                 return spec.random[n].log
             vals = spec.grid.get(n, ())
             return bool(vals) and min(vals) > 0 and max(vals) / min(vals) > 20
+
         for metric, log in (("band", True), ("peak_tau_cmd", False)):
             files.append(scatter_plot(out / f"scatter_{'band' if metric == 'band' else 'peak_tau'}.png", spec.case,
                                       rows, x, y, metric, log=log, xlog=is_log(x), ylog=bool(y) and is_log(y),
@@ -259,11 +285,32 @@ def sweep_plots(spec: SweepSpec, rows: Rows, out: str | Path) -> list[Path]:
         x, y = dims[0], dims[1]
         extra = "" if len(dims) == 2 else f"; other swept names {dims[2:]} pooled (worst)"
         for metric, log, fname in (("band", True, "heatmap_band.png"), ("peak_tau_cmd", False, "heatmap_peak_tau.png")):
-            files.append(heatmap(out / fname, spec.case, rows, x, spec.grid[x], y, spec.grid[y], metric, log=log,
-                                 title=f"{spec.case}: {_TITLES[metric]}{tag}{extra}\n'!': beyond the effort limits"))
+            files.append(
+                heatmap(
+                    out / fname,
+                    spec.case,
+                    rows,
+                    x,
+                    spec.grid[x],
+                    y,
+                    spec.grid[y],
+                    metric,
+                    log=log,
+                    title=f"{spec.case}: {_TITLES[metric]}{tag}{extra}\n'!': beyond the effort limits",
+                )
+            )
     elif len(dims) == 1:
-        files.append(line_plot(out / f"sweep_{dims[0]}.png", spec.case, rows, dims[0], spec.grid[dims[0]],
-                               limits=limits, title=f"{spec.case}: sweep over {dims[0]}{tag}"))
+        files.append(
+            line_plot(
+                out / f"sweep_{dims[0]}.png",
+                spec.case,
+                rows,
+                dims[0],
+                spec.grid[dims[0]],
+                limits=limits,
+                title=f"{spec.case}: sweep over {dims[0]}{tag}",
+            )
+        )
     if spec.perturb > 0 and not dims and not spec.random:
         files.append(robustness_plot(out / "robustness.png", spec.case, rows, limits=limits,
                                      title=f"{spec.case}: ±{spec.perturb:.0%} masses/inertias ({spec.perturb_dist}, "
@@ -271,9 +318,18 @@ def sweep_plots(spec: SweepSpec, rows: Rows, out: str | Path) -> list[Path]:
     return files
 
 
-def tune_plot(path: str | Path, case: str, evals: Sequence[Mapping[str, Any]], names: Sequence[str], *, objective: str,
-              feasible: Callable[[Mapping[str, Any]], bool], best: Mapping[str, Any] | None,
-              paper: Mapping[str, float | None], title: str = "") -> Path:
+def tune_plot(
+    path: str | Path,
+    case: str,
+    evals: Sequence[Mapping[str, Any]],
+    names: Sequence[str],
+    *,
+    objective: str,
+    feasible: Callable[[Mapping[str, Any]], bool],
+    best: Mapping[str, Any] | None,
+    paper: Mapping[str, float | None],
+    title: str = "",
+) -> Path:
     """Evaluations of a tuning over its first two gains (or against the only one)."""
     from matplotlib.colors import LogNorm
 
@@ -286,12 +342,26 @@ def tune_plot(path: str | Path, case: str, evals: Sequence[Mapping[str, Any]], n
         y = names[1]
         if good:
             c = np.array([r[objective] for r in good])
-            sc = ax.scatter([r[x] for r in good], [r[y] for r in good], c=c, cmap="viridis",
-                            norm=LogNorm() if np.all(c > 0) else None, s=22, edgecolors="k", linewidths=0.3)
+            sc = ax.scatter(
+                [r[x] for r in good],
+                [r[y] for r in good],
+                c=c,
+                cmap="viridis",
+                norm=LogNorm() if np.all(c > 0) else None,
+                s=22,
+                edgecolors="k",
+                linewidths=0.3,
+            )
             fig.colorbar(sc, ax=ax, label=f"{objective} (m / rad)")
         if infeas:
-            ax.scatter([r[x] for r in infeas], [r[y] for r in infeas], marker="x", color="tab:red", s=18,
-                       label="beyond the limit / diverged")
+            ax.scatter(
+                [r[x] for r in infeas],
+                [r[y] for r in infeas],
+                marker="x",
+                color="tab:red",
+                s=18,
+                label="beyond the limit / diverged",
+            )
         if paper.get(x) is not None and paper.get(y) is not None:
             ax.plot(paper[x], paper[y], "*", color="white", mec="k", ms=15, label="paper")
         if best:
@@ -299,11 +369,17 @@ def tune_plot(path: str | Path, case: str, evals: Sequence[Mapping[str, Any]], n
         ax.set_ylabel(_axis_label(case, y))
         ax.set_yscale("log")
     else:
-        ax.plot([r[x] for r in good], [r[objective] for r in good], "o", color="tab:blue", ms=4,
-                label="within the limit")
+        ax.plot(
+            [r[x] for r in good], [r[objective] for r in good], "o", color="tab:blue", ms=4, label="within the limit"
+        )
         if infeas:
-            ax.plot([r[x] for r in infeas], [min([r[objective] for r in good] or [1.0])] * len(infeas), "x",
-                    color="tab:red", label="beyond the limit / diverged")
+            ax.plot(
+                [r[x] for r in infeas],
+                [min([r[objective] for r in good] or [1.0])] * len(infeas),
+                "x",
+                color="tab:red",
+                label="beyond the limit / diverged",
+            )
         if paper.get(x) is not None:
             ax.axvline(paper[x], color="k", ls=":", label="paper")
         if best:

@@ -171,16 +171,23 @@ def run_point(spec: Mapping[str, Any], point: Mapping[str, Any]) -> dict[str, An
         row[f"factor.{body}"] = f
     caught: list[warnings.WarningMessage] = []
     try:
-        with warnings.catch_warnings(record=True) as caught, np.errstate(over="ignore", invalid="ignore",
-                                                                         divide="ignore"):
+        with (
+            warnings.catch_warnings(record=True) as caught,
+            np.errstate(over="ignore", invalid="ignore", divide="ignore"),
+        ):
             warnings.simplefilter("always")
             c = get(check_case(case))
             name = c.robot_name
             gains = c.gains(point["params"])
             row.update({f"gain.{k}": v for k, v in c.gain_values(gains).items()})
             robot = _robot(name)
-            scn = c.scenario(robot, quick=bool(spec["quick"]), gains=gains, t_final=float(spec["t_final"]),
-                             t_conv=float(spec["band_after"]))
+            scn = c.scenario(
+                robot,
+                quick=bool(spec["quick"]),
+                gains=gains,
+                t_final=float(spec["t_final"]),
+                t_conv=float(spec["band_after"]),
+            )
             model = plant = None
             if point.get("factors"):
                 perturbed = perturbed_model(name, point["factors"])
@@ -190,12 +197,24 @@ def run_point(spec: Mapping[str, Any], point: Mapping[str, Any]) -> dict[str, An
                     model = perturbed
             limits = robot.effort_limits if spec["saturate"] else None
             ctl = scn.controller(model=model, limits=limits)
-            res = simulate(robot, ctl, t_final=scn.t_final, dt=scn.dt, q0=scn.q0, eta0=scn.eta0, plant=plant,
-                           noise=robustness_noise() if spec["noise"] else None, progress=False)
+            res = simulate(
+                robot,
+                ctl,
+                t_final=scn.t_final,
+                dt=scn.dt,
+                q0=scn.q0,
+                eta0=scn.eta0,
+                plant=plant,
+                noise=robustness_noise() if spec["noise"] else None,
+                progress=False,
+            )
             row.update(_metrics(spec, scn, res, limits))
         finite = math.isfinite(row["band"]) and math.isfinite(row["peak_tau"])
-        row.update(status="ok" if finite else "diverged", diverged=not finite,
-                   message="" if finite else "non-finite metrics (the run blew up without tripping the monitor)")
+        row.update(
+            status="ok" if finite else "diverged",
+            diverged=not finite,
+            message="" if finite else "non-finite metrics (the run blew up without tripping the monitor)",
+        )
     except SimulationDivergedError as exc:
         row.update(status="diverged", diverged=True, t_diverged=exc.t, message=_message(exc))
     except Exception as exc:  # a bad point is a row, not a crashed sweep

@@ -163,8 +163,10 @@ def check_run_count(n: int, max_runs: int | None = None) -> None:
     (default :data:`MAX_RUNS`)."""
     cap = MAX_RUNS if max_runs is None else int(max_runs)
     if n > cap:
-        raise ResourceLimitError(f"the sweep has {n:,} runs, more than the cap of {cap:,}: give fewer grid values, "
-                                 f"--samples or --perturb-samples, or raise the cap with --max-runs {n}")
+        raise ResourceLimitError(
+            f"the sweep has {n:,} runs, more than the cap of {cap:,}: give fewer grid values, "
+            f"--samples or --perturb-samples, or raise the cap with --max-runs {n}"
+        )
 
 
 def grid_size(spec: str) -> int:
@@ -204,8 +206,10 @@ def parse_grid(spec: str, max_values: int | None = None) -> tuple[str, tuple[flo
             raise SweepError(f"{what}: N must be ≥ 1")
         cap = MAX_RUNS if max_values is None else int(max_values)
         if n > cap:
-            raise ResourceLimitError(f"{what}: {n:,} values, more than the cap of {cap:,} runs; give fewer values, "
-                                     f"or raise the cap with --max-runs {n}")
+            raise ResourceLimitError(
+                f"{what}: {n:,} values, more than the cap of {cap:,} runs; give fewer values, "
+                f"or raise the cap with --max-runs {n}"
+            )
         if log:
             if lo <= 0 or hi <= 0:
                 raise SweepError(f"{what}: a log range needs LO, HI > 0")
@@ -261,8 +265,9 @@ class SweepSpec:
     def __post_init__(self) -> None:
         check_case(self.case)
         self.grid = {str(k): tuple(float(v) for v in vals) for k, vals in dict(self.grid).items()}
-        self.random = {str(k): (v if isinstance(v, RandomRange) else RandomRange(*v))
-                       for k, v in dict(self.random).items()}
+        self.random = {
+            str(k): (v if isinstance(v, RandomRange) else RandomRange(*v)) for k, v in dict(self.random).items()
+        }
         check_names(self.case, list(self.grid) + list(self.random))
         both = set(self.grid) & set(self.random)
         if both:
@@ -292,8 +297,10 @@ class SweepSpec:
             raise SweepError("a perturbation needs a number of samples ≥ 1 (--perturb-samples N)")
         if self.perturb == 0 and self.perturb_samples:
             raise SweepError("--perturb-samples without --perturb P: give the relative error, e.g. --perturb 0.1")
-        check_run_count(run_count([len(v) for v in self.grid.values()], self.samples if self.random else 0,
-                                  self.perturb_samples), self.max_runs)  # before any draw or point is made
+        check_run_count(
+            run_count([len(v) for v in self.grid.values()], self.samples if self.random else 0, self.perturb_samples),
+            self.max_runs,
+        )  # before any draw or point is made
         self.perturb_seed = self.seed if self.perturb_seed is None else int(self.perturb_seed)
         if self.perturb_dist not in _DISTS:
             raise SweepError(f"perturb_dist {self.perturb_dist!r}: one of {', '.join(_DISTS)}")
@@ -306,14 +313,17 @@ class SweepSpec:
             raise SweepError(f"t_final = {self.t_final} s must be > 0")
         n = round(self.t_final / self.dt)
         if n < 1 or abs(n * self.dt - self.t_final) > 1e-9 * max(1.0, self.t_final):
-            raise SweepError(f"t_final = {self.t_final:g} s is not a whole number of steps of dt = {self.dt:g} s "
-                             f"(the {self.case} scenario's); e.g. --t-final {max(1, n) * self.dt:g}")
+            raise SweepError(
+                f"t_final = {self.t_final:g} s is not a whole number of steps of dt = {self.dt:g} s "
+                f"(the {self.case} scenario's); e.g. --t-final {max(1, n) * self.dt:g}"
+            )
         if self.band_after is None:
             self.band_after = float(d["t_conv"])
             if self.band_after >= self.t_final:
                 raise SweepError(
                     f"the error band is measured after t_conv = {self.band_after:g} s, but the run ends at "
-                    f"t_final = {self.t_final:g} s; give a longer --t-final or --band-after S < {self.t_final:g}")
+                    f"t_final = {self.t_final:g} s; give a longer --t-final or --band-after S < {self.t_final:g}"
+                )
         self.band_after = float(self.band_after)
         if not (0 <= self.band_after < self.t_final):
             raise SweepError(f"band_after = {self.band_after:g} s must be in [0, t_final = {self.t_final:g} s)")
@@ -397,6 +407,7 @@ class SweepSpec:
 
     def describe(self) -> str:
         """One line: what is swept, how many runs."""
+
         def values(v: Sequence[float]) -> str:
             shown = [f"{x:.4g}" for x in v]
             return ", ".join(shown) if len(v) <= 8 else f"{', '.join(shown[:3])}, …, {shown[-1]} ({len(v)} values)"
@@ -406,16 +417,23 @@ class SweepSpec:
         if self.random:
             parts.append(f"{self.samples} draws (seed {self.seed})")
         if self.perturb:
-            parts.append(f"±{self.perturb:.0%} {self.perturb_dist} masses/inertias of the {self.perturb_target} "
-                         f"× {self.perturb_samples} samples + nominal")
+            parts.append(
+                f"±{self.perturb:.0%} {self.perturb_dist} masses/inertias of the {self.perturb_target} "
+                f"× {self.perturb_samples} samples + nominal"
+            )
         gains = "; ".join(parts) if parts else "the paper's gains"
-        return (f"{self.case}: {gains}; t_final {self.t_final:g} s, band after {self.band_after:g} s, dt {self.dt:g} s"
-                + (", saturated" if self.saturate else "") + (", noisy" if self.noise else ""))
+        return (
+            f"{self.case}: {gains}; t_final {self.t_final:g} s, band after {self.band_after:g} s, dt {self.dt:g} s"
+            + (", saturated" if self.saturate else "")
+            + (", noisy" if self.noise else "")
+        )
 
 
 def _check_gain(case: str, name: str, value: float, where: str) -> None:
     try:
         gains_for(case, {name: value})
     except GainError as exc:
-        raise GainError(f"{where} {name} = {value:g} {parameters(case)[name].unit}: every gain must be finite "
-                        f"and > 0 (the stability analysis needs k > 0); give {name} positive values") from exc
+        raise GainError(
+            f"{where} {name} = {value:g} {parameters(case)[name].unit}: every gain must be finite "
+            f"and > 0 (the stability analysis needs k > 0); give {name} positive values"
+        ) from exc

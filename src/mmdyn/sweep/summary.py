@@ -119,28 +119,50 @@ def summary_markdown(summary: Mapping[str, Any], *, files: Sequence[str] = (), e
     label = {k: v.replace("|", "\\|") for k, v in HEADLINE}
     stats = {k: v for k, v in summary["statistics"].items() if v}
     if stats:
-        lines += ["## Statistics over the runs that finished", "",
-                  "| metric | min | mean | std | 5 % | median | 95 % | max |", "|---|---|---|---|---|---|---|---|"]
+        lines += [
+            "## Statistics over the runs that finished",
+            "",
+            "| metric | min | mean | std | 5 % | median | 95 % | max |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
         for k, s in stats.items():
-            lines.append(f"| {label[k]} | " + " | ".join(fmt(s[q]) for q in ("min", "mean", "std", "p5", "median",
-                                                                              "p95", "max")) + " |")
+            lines.append(
+                f"| {label[k]} | "
+                + " | ".join(fmt(s[q]) for q in ("min", "mean", "std", "p5", "median", "p95", "max"))
+                + " |"
+            )
         lines.append("")
     best = summary.get("best_within_limits")
     if best:
-        lines += ["Best point within the effort limits (smallest band): "
-                  + ", ".join(f"{k} = {fmt(v)}" for k, v in best.items()), ""]
+        lines += [
+            "Best point within the effort limits (smallest band): "
+            + ", ".join(f"{k} = {fmt(v)}" for k, v in best.items()),
+            "",
+        ]
     for entry in summary.get("robustness", []):
         gains = ", ".join(f"{k} = {fmt(v)}" for k, v in entry["gains"].items()) or "the paper's gains"
-        lines += [f"## Robustness: {gains}", "",
-                  f"{entry['samples']} perturbed samples ({entry['diverged']} diverged, {entry['failed']} failed)"
-                  + (f"; within the effort limits in {entry['within_limits_fraction']:.0%} of them"
-                     if "within_limits_fraction" in entry else "") + ".", "",
-                  "| metric | nominal | mean | std | 95 % | worst | worst / nominal |", "|---|---|---|---|---|---|---|"]
+        lines += [
+            f"## Robustness: {gains}",
+            "",
+            f"{entry['samples']} perturbed samples ({entry['diverged']} diverged, {entry['failed']} failed)"
+            + (
+                f"; within the effort limits in {entry['within_limits_fraction']:.0%} of them"
+                if "within_limits_fraction" in entry
+                else ""
+            )
+            + ".",
+            "",
+            "| metric | nominal | mean | std | 95 % | worst | worst / nominal |",
+            "|---|---|---|---|---|---|---|",
+        ]
         for k, m in entry["metrics"].items():
             if m["nominal"] is None and m["mean"] is None:
                 continue
-            lines.append(f"| {label[k]} | " + " | ".join(fmt(m[q]) for q in ("nominal", "mean", "std", "p95", "worst",
-                                                                              "worst_over_nominal")) + " |")
+            lines.append(
+                f"| {label[k]} | "
+                + " | ".join(fmt(m[q]) for q in ("nominal", "mean", "std", "p95", "worst", "worst_over_nominal"))
+                + " |"
+            )
         lines.append("")
     if summary["failures"]:
         lines += ["## Runs that did not finish", ""]

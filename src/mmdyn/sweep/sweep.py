@@ -115,11 +115,14 @@ def _open_table(spec: SweepSpec, out: Path, columns: list[str], n_points: int, *
     table_path, sidecar = out / table_name, out / sidecar_name
     if sidecar.exists() or table_path.exists():
         if not resume:
-            raise SweepError(f"{out} already holds a {what} ({table_path.name}); pass --resume to continue it, or "
-                             f"choose another --out folder (nothing was overwritten)")
+            raise SweepError(
+                f"{out} already holds a {what} ({table_path.name}); pass --resume to continue it, or "
+                f"choose another --out folder (nothing was overwritten)"
+            )
         if not sidecar.exists():
-            raise SweepResumeError(f"{table_path} has no sidecar {sidecar.name}: cannot tell which {what} wrote it; "
-                                   f"use a new --out folder")
+            raise SweepResumeError(
+                f"{table_path} has no sidecar {sidecar.name}: cannot tell which {what} wrote it; use a new --out folder"
+            )
         stored = read_sidecar(sidecar)
         diffs = spec.differences(stored.get("spec", {}))
         if extra is not None:
@@ -127,7 +130,9 @@ def _open_table(spec: SweepSpec, out: Path, columns: list[str], n_points: int, *
         if diffs:
             raise SweepResumeError(
                 f"{out} holds a different {what} than the one asked for, so it cannot be resumed:\n  "
-                + "\n  ".join(diffs) + "\nRerun with the stored options to resume it, or use a new --out folder.")
+                + "\n  ".join(diffs)
+                + "\nRerun with the stored options to resume it, or use a new --out folder."
+            )
         return ResultsTable.resume(table_path, columns)
     out.mkdir(parents=True, exist_ok=True)
     write_sidecar(sidecar, {"kind": what, "mmdyn_version": mmdyn.__version__, "spec": spec.to_dict(),
@@ -137,10 +142,21 @@ def _open_table(spec: SweepSpec, out: Path, columns: list[str], n_points: int, *
     return ResultsTable.create(table_path, columns)
 
 
-def run_sweep(spec: SweepSpec, out: str | Path, *, resume: bool = False, retry_failed: bool = False,
-              workers: int | None = None, scheduler: str | None = None, in_process: bool = False,
-              executor: Executor | None = None, progress: bool = True, plots: bool = True,
-              command: str | None = None, force: bool = False) -> SweepResult:
+def run_sweep(
+    spec: SweepSpec,
+    out: str | Path,
+    *,
+    resume: bool = False,
+    retry_failed: bool = False,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    in_process: bool = False,
+    executor: Executor | None = None,
+    progress: bool = True,
+    plots: bool = True,
+    command: str | None = None,
+    force: bool = False,
+) -> SweepResult:
     """Run every point of ``spec`` not yet in ``out`` (see the module docstring).
 
     Args:
@@ -155,14 +171,35 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, resume: bool = False, retry_f
         force: write into ``out`` even if it holds files mmdyn did not write there.
     """
     with io.OutputFolder(out, force=force):  # one writer per folder; nobody else's files overwritten
-        return _run_sweep(spec, out, resume=resume, retry_failed=retry_failed, workers=workers, scheduler=scheduler,
-                          in_process=in_process, executor=executor, progress=progress, plots=plots, command=command)
+        return _run_sweep(
+            spec,
+            out,
+            resume=resume,
+            retry_failed=retry_failed,
+            workers=workers,
+            scheduler=scheduler,
+            in_process=in_process,
+            executor=executor,
+            progress=progress,
+            plots=plots,
+            command=command,
+        )
 
 
-def _run_sweep(spec: SweepSpec, out: str | Path, *, resume: bool = False, retry_failed: bool = False,
-               workers: int | None = None, scheduler: str | None = None, in_process: bool = False,
-               executor: Executor | None = None, progress: bool = True, plots: bool = True,
-               command: str | None = None) -> SweepResult:
+def _run_sweep(
+    spec: SweepSpec,
+    out: str | Path,
+    *,
+    resume: bool = False,
+    retry_failed: bool = False,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    in_process: bool = False,
+    executor: Executor | None = None,
+    progress: bool = True,
+    plots: bool = True,
+    command: str | None = None,
+) -> SweepResult:
     import mmdyn
 
     t0 = time.perf_counter()
@@ -180,16 +217,22 @@ def _run_sweep(spec: SweepSpec, out: str | Path, *, resume: bool = False, retry_
                 if executor is None:
                     with make_executor(workers=workers, scheduler=scheduler, in_process=in_process) as ex:
                         desc = ex.description
-                        _note(progress, f"mmdyn sweep: {len(todo)} runs on {desc}"
-                              + (f" ({skipped} already in {table.path})" if skipped else ""))
+                        _note(
+                            progress,
+                            f"mmdyn sweep: {len(todo)} runs on {desc}"
+                            + (f" ({skipped} already in {table.path})" if skipped else ""),
+                        )
                         evaluate(spec, todo, table, ex, progress=progress, desc=f"sweep {spec.case}")
                 else:
                     desc = getattr(executor, "description", type(executor).__name__)
                     evaluate(spec, todo, table, executor, progress=progress, desc=f"sweep {spec.case}")
         except KeyboardInterrupt:
             n = len(latest(table.rows))
-            print(f"mmdyn sweep: interrupted; {n} of {len(points)} runs are in {table.path}; continue with the same "
-                  f"command and --resume", file=sys.stderr)
+            print(
+                f"mmdyn sweep: interrupted; {n} of {len(points)} runs are in {table.path}; continue with the same "
+                f"command and --resume",
+                file=sys.stderr,
+            )
             raise
         rows = latest(table.rows)
     finally:
@@ -204,8 +247,12 @@ def _run_sweep(spec: SweepSpec, out: str | Path, *, resume: bool = False, retry_
     io.write_json(out / "summary.json", dict(summary, executor=desc, files=names))
     io.write_text(out / "summary.md", summary_markdown(summary, files=names, executor=desc, command=command))
     sidecar = read_sidecar(out / SIDECAR)
-    sidecar.update(state="complete" if len(rows) == len(points) else "incomplete", counts=summary["counts"],
-                   finished=time.strftime("%Y-%m-%dT%H:%M:%S"), mmdyn_version=mmdyn.__version__)
+    sidecar.update(
+        state="complete" if len(rows) == len(points) else "incomplete",
+        counts=summary["counts"],
+        finished=time.strftime("%Y-%m-%dT%H:%M:%S"),
+        mmdyn_version=mmdyn.__version__,
+    )
     write_sidecar(out / SIDECAR, sidecar)
     return SweepResult(spec, out, rows, len(points), skipped, len(todo), table.dropped,
                        summary, desc, time.perf_counter() - t0, files)  # fmt: skip

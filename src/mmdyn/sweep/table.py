@@ -32,8 +32,16 @@ from .. import io
 from ..exceptions import SweepResumeError, TableRowError
 from ..io import FolderLock
 
-__all__ = ["ResultsTable", "FolderLock", "latest", "read_rows", "parse_value", "write_sidecar", "read_sidecar",
-           "STRING_COLUMNS"]
+__all__ = [
+    "ResultsTable",
+    "FolderLock",
+    "latest",
+    "read_rows",
+    "parse_value",
+    "write_sidecar",
+    "read_sidecar",
+    "STRING_COLUMNS",
+]
 
 #: Columns kept as text; ``diverged`` is a bool, ``point``/``perturb_sample`` ints, the rest floats.
 STRING_COLUMNS = frozenset({"key", "status", "message", "worker", "warnings"})
@@ -144,7 +152,8 @@ class ResultsTable:
             extra = [c for c in header if c not in columns]
             raise SweepResumeError(
                 f"{path} has other columns than this sweep writes (missing {missing}, extra {extra}): it was written "
-                f"by another sweep or mmdyn version; resume it with the same options, or use a new --out folder")
+                f"by another sweep or mmdyn version; resume it with the same options, or use a new --out folder"
+            )
         unique = list(latest(rows))
         dropped += len(rows) - len(unique)
         if dropped or not header:
@@ -156,8 +165,10 @@ class ResultsTable:
         (None where ``row`` has no value), as :func:`read_rows` would give it back."""
         unknown = set(row) - set(self.columns)
         if unknown:
-            raise TableRowError(f"row has columns the table does not: {sorted(unknown)}; the table's columns are "
-                                f"fixed when it is created (ResultsTable.create(path, columns))")
+            raise TableRowError(
+                f"row has columns the table does not: {sorted(unknown)}; the table's columns are "
+                f"fixed when it is created (ResultsTable.create(path, columns))"
+            )
         full = {c: row.get(c, "" if c in STRING_COLUMNS else None) for c in self.columns}
         self._fh.write(_line(_format(full[c]) for c in self.columns))
         self._fh.flush()
@@ -191,5 +202,7 @@ def read_sidecar(path: str | Path) -> dict[str, Any]:
     try:
         return json.loads(Path(path).read_text(encoding="utf-8"))
     except (OSError, ValueError) as exc:
-        raise SweepResumeError(f"cannot read the sweep's sidecar {path} ({exc}); it is written atomically, so "
-                               f"this is not an interrupted sweep: use a new --out folder") from None
+        raise SweepResumeError(
+            f"cannot read the sweep's sidecar {path} ({exc}); it is written atomically, so "
+            f"this is not an interrupted sweep: use a new --out folder"
+        ) from None

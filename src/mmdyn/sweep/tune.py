@@ -64,8 +64,16 @@ if TYPE_CHECKING:
     from numpy.typing import ArrayLike
     from scipy.optimize import OptimizeResult
 
-__all__ = ["tune", "TuneSpec", "TuneResult", "DEFAULT_PARAMS", "TUNE_HORIZON", "default_bounds", "default_limit",
-           "OBJECTIVES"]
+__all__ = [
+    "tune",
+    "TuneSpec",
+    "TuneResult",
+    "DEFAULT_PARAMS",
+    "TUNE_HORIZON",
+    "default_bounds",
+    "default_limit",
+    "OBJECTIVES",
+]
 
 #: Gains tuned by default per robot (the paper's structure: omni one k_p and one k_d for all).
 DEFAULT_PARAMS = {get(n).robot_name: get(n).default_tuned for n in CASES}
@@ -165,15 +173,18 @@ def _limit_vector(limit: float | Sequence[float], actuators: Sequence[str]) -> l
     if lim.size == 1:
         lim = np.full(n, float(lim[0]))
     if lim.shape != (n,):
-        raise SweepError(f"--limit {','.join(f'{v:g}' for v in lim)}: give one value (N·m) for all actuators or one "
-                         f"per actuator ({n}: {', '.join(actuators)})")
+        raise SweepError(
+            f"--limit {','.join(f'{v:g}' for v in lim)}: give one value (N·m) for all actuators or one "
+            f"per actuator ({n}: {', '.join(actuators)})"
+        )
     if not np.all(np.isfinite(lim) & (lim > 0)):
         raise SweepError(f"--limit must be > 0 N·m, got {lim.tolist()}")
     return lim.tolist()
 
 
-def _check_bounds(case: str, params: list[str], bounds: Mapping[str, tuple[float, float]] | None
-                  ) -> dict[str, tuple[float, float]]:
+def _check_bounds(
+    case: str, params: list[str], bounds: Mapping[str, tuple[float, float]] | None
+) -> dict[str, tuple[float, float]]:
     """The search range of each tuned name: ``bounds`` where given (0 < LO < HI), else the default."""
     b = default_bounds(case, [p for p in params if p not in (bounds or {})]) if params else {}
     for k, v in dict(bounds or {}).items():
@@ -210,11 +221,24 @@ class TuneSpec:
     defaults: dict[str, Any]
 
     @classmethod
-    def build(cls, case: str, *, params: Sequence[str] | None = None,
-              bounds: Mapping[str, tuple[float, float]] | None = None, limit: float | Sequence[float] | None = None,
-              objective: str = "band", require_stability: bool = True, t_final: float | None = None,
-              band_after: float | None = None, quick: bool = False, seed: int = 0, popsize: int = 8,
-              maxiter: int = 12, tol: float = 0.01, verify: bool = True) -> TuneSpec:
+    def build(
+        cls,
+        case: str,
+        *,
+        params: Sequence[str] | None = None,
+        bounds: Mapping[str, tuple[float, float]] | None = None,
+        limit: float | Sequence[float] | None = None,
+        objective: str = "band",
+        require_stability: bool = True,
+        t_final: float | None = None,
+        band_after: float | None = None,
+        quick: bool = False,
+        seed: int = 0,
+        popsize: int = 8,
+        maxiter: int = 12,
+        tol: float = 0.01,
+        verify: bool = True,
+    ) -> TuneSpec:
         """Check the settings of :func:`tune` (mmdyn errors naming the option) and fill the defaults."""
         c = get(check_case(case))
         params = list(c.default_tuned if not params else params)
@@ -235,8 +259,22 @@ class TuneSpec:
                 band_after = default_after
         space = SweepSpec(case, random={k: RandomRange(lo, hi, True) for k, (lo, hi) in b.items()}, samples=1,
                           seed=seed, quick=quick, t_final=t_final, band_after=band_after)  # fmt: skip
-        return cls(case, params, b, lim, objective, bool(require_stability), int(seed), int(popsize), int(maxiter),
-                   float(tol), bool(verify), bool(quick), space, defaults)
+        return cls(
+            case,
+            params,
+            b,
+            lim,
+            objective,
+            bool(require_stability),
+            int(seed),
+            int(popsize),
+            int(maxiter),
+            float(tol),
+            bool(verify),
+            bool(quick),
+            space,
+            defaults,
+        )
 
     def options(self) -> dict[str, Any]:
         """The tuning's settings as stored in the sidecar (``--resume`` must match them)."""
@@ -262,7 +300,7 @@ class TuneSpec:
 
     def to_params(self, x: ArrayLike) -> dict[str, float]:
         """The gains of a point ``x`` of the search space (log10 of the gains)."""
-        return {k: float(10.0 ** xi) for k, xi in zip(self.params, np.asarray(x, dtype=float))}
+        return {k: float(10.0**xi) for k, xi in zip(self.params, np.asarray(x, dtype=float))}
 
     def ratio(self, row: Mapping[str, Any]) -> float | None:
         """max over actuators of peak |τ_cmd| / limit (None if not finite)."""
@@ -311,8 +349,10 @@ class TuneSpec:
         elif r > 1.0:
             over = max(((row[f"peak_tau_cmd.{a}"] / lim_a, a, row[f"peak_tau_cmd.{a}"], lim_a)
                         for a, lim_a in zip(self.actuators, self.limit)))  # fmt: skip
-            reasons.append(f"peak |u| {over[2]:.4g} N·m on {over[1]} is over the limit {over[3]:g} N·m by "
-                           f"{over[2] - over[3]:.4g} N·m ({over[0]:.3g} × the limit)")
+            reasons.append(
+                f"peak |u| {over[2]:.4g} N·m on {over[1]} is over the limit {over[3]:g} N·m by "
+                f"{over[2] - over[3]:.4g} N·m ({over[0]:.3g} × the limit)"
+            )
         if self.require_stability and not self.stable(row):
             margin, c31 = row.get("stability_margin"), row.get("c31_max_ratio")
             if margin is None or not margin > 0:
@@ -397,8 +437,11 @@ def tune(
                   else _Entered(executor)) as ex:  # fmt: skip
                 _search(spec, run, table, ex, out, resume, progress)
         except KeyboardInterrupt:
-            print(f"mmdyn tune: interrupted; {len(latest(table.rows))} evaluations are in {table.path}; continue with "
-                  f"the same command and --resume", file=sys.stderr)
+            print(
+                f"mmdyn tune: interrupted; {len(latest(table.rows))} evaluations are in {table.path}; continue with "
+                f"the same command and --resume",
+                file=sys.stderr,
+            )
             raise
         finally:
             table.close()
@@ -434,16 +477,20 @@ class _BatchMap:
         return [func(x) for x in xs]
 
 
-def _search(spec: TuneSpec, run: _TuneRun, table: ResultsTable, ex: Executor, out: Path, resume: bool,
-            progress: bool) -> None:
+def _search(
+    spec: TuneSpec, run: _TuneRun, table: ResultsTable, ex: Executor, out: Path, resume: bool, progress: bool
+) -> None:
     """Differential evolution on ``ex``, then the best, the paper's and the verification rows into ``run``."""
     b, case = spec.bounds, spec.case
     run.desc = getattr(ex, "description", "")
     if progress:
-        print(f"mmdyn tune: {case}, gains {', '.join(spec.params)} in "
-              + ", ".join(f"[{b[k][0]:.3g}, {b[k][1]:.3g}]" for k in spec.params)
-              + f", peak |τ| ≤ {_limits_text(spec.limit)} N·m, horizon {spec.space.t_final:g} s (band after "
-              f"{spec.space.band_after:g} s); on {run.desc}", file=sys.stderr)
+        print(
+            f"mmdyn tune: {case}, gains {', '.join(spec.params)} in "
+            + ", ".join(f"[{b[k][0]:.3g}, {b[k][1]:.3g}]" for k in spec.params)
+            + f", peak |τ| ≤ {_limits_text(spec.limit)} N·m, horizon {spec.space.t_final:g} s (band after "
+            f"{spec.space.band_after:g} s); on {run.desc}",
+            file=sys.stderr,
+        )
     run.ev = ev = _Evaluator(spec.space, table, ex, progress, f"tune {case}")
     res = _differential_evolution(spec, run, ev, progress)
     run.message = str(res.message).rstrip(".")
@@ -474,10 +521,13 @@ def _differential_evolution(spec: TuneSpec, run: _TuneRun, ev: _Evaluator, progr
         run.generations += 1
         if progress:
             f = float(intermediate_result.fun)
-            text = f"{spec.objective} {10 ** f:.4g}" if f < _INFEASIBLE else "no feasible gains yet"
-            print(f"mmdyn tune: generation {run.generations}: best {text} at "
-                  + ", ".join(f"{k} = {v:.4g}" for k, v in spec.to_params(intermediate_result.x).items())
-                  + f" ({len(ev.cache)} evaluations)", file=sys.stderr)
+            text = f"{spec.objective} {10**f:.4g}" if f < _INFEASIBLE else "no feasible gains yet"
+            print(
+                f"mmdyn tune: generation {run.generations}: best {text} at "
+                + ", ".join(f"{k} = {v:.4g}" for k, v in spec.to_params(intermediate_result.x).items())
+                + f" ({len(ev.cache)} evaluations)",
+                file=sys.stderr,
+            )
 
     try:
         return differential_evolution(
@@ -507,12 +557,28 @@ def _finish(spec: TuneSpec, run: _TuneRun, out: Path, plots: bool, command: str 
     evals = latest(read_rows(out / TABLE)[1])
     best, closest = run.best, run.closest
     files: list[Path] = []
-    result = TuneResult(spec.case, spec.params, spec.limit, spec.objective, spec.require_stability, best,
-                        run.paper_row, run.verification, len(evals), run.ev.n_new if run.ev is not None else 0,
-                        run.generations, run.message, out, run.desc, time.perf_counter() - t0,
-                        outcome="tuned" if best is not None else "infeasible", closest=closest,
-                        why=spec.why(closest) if closest is not None else (None if best is not None else
-                                                                           "no gains within the bounds were evaluated"))
+    result = TuneResult(
+        spec.case,
+        spec.params,
+        spec.limit,
+        spec.objective,
+        spec.require_stability,
+        best,
+        run.paper_row,
+        run.verification,
+        len(evals),
+        run.ev.n_new if run.ev is not None else 0,
+        run.generations,
+        run.message,
+        out,
+        run.desc,
+        time.perf_counter() - t0,
+        outcome="tuned" if best is not None else "infeasible",
+        closest=closest,
+        why=spec.why(closest)
+        if closest is not None
+        else (None if best is not None else "no gains within the bounds were evaluated"),
+    )
     pv = spec.paper_values()
     payload = _payload(result, spec.space, spec.bounds, spec.ratio, spec.feasible, pv)
     io.write_json(out / "result.json", payload)
@@ -521,8 +587,17 @@ def _finish(spec: TuneSpec, run: _TuneRun, out: Path, plots: bool, command: str 
                                feasible=spec.feasible, best=best, paper=pv,
                                title=f"{spec.case}: {spec.objective} over the evaluations (peak |τ| ≤ "
                                f"{_limits_text(spec.limit)} N·m; {len(evals)} runs)"))  # fmt: skip
-    io.write_text(out / "tune.md", _markdown(result, payload, command, [TABLE, SIDECAR, "result.json", "tune.md"]
-                                             + ([VERIFY] if run.verification else []) + [f.name for f in files]))
+    io.write_text(
+        out / "tune.md",
+        _markdown(
+            result,
+            payload,
+            command,
+            [TABLE, SIDECAR, "result.json", "tune.md"]
+            + ([VERIFY] if run.verification else [])
+            + [f.name for f in files],
+        ),
+    )
     sidecar = read_sidecar(out / SIDECAR)
     sidecar.update(state="complete", evaluations=len(evals), finished=time.strftime("%Y-%m-%dT%H:%M:%S"))
     write_sidecar(out / SIDECAR, sidecar)
@@ -560,15 +635,18 @@ def _limits_text(lim: Sequence[float]) -> str:
     return f"{lim[0]:g}" if len(set(lim)) == 1 else "[" + ", ".join(f"{v:g}" for v in lim) + "]"
 
 
-def _summary_row(row: Mapping[str, Any] | None, params: Sequence[str],
-                 ratio: Callable[[Mapping[str, Any]], float | None],
-                 feasible: Callable[[Mapping[str, Any]], bool]) -> dict[str, Any] | None:
+def _summary_row(
+    row: Mapping[str, Any] | None,
+    params: Sequence[str],
+    ratio: Callable[[Mapping[str, Any]], float | None],
+    feasible: Callable[[Mapping[str, Any]], bool],
+) -> dict[str, Any] | None:
     if row is None:
         return None
     worst = None
     acts = [k for k in row if k.startswith("peak_tau_cmd.")]
     if acts and all(row[k] is not None for k in acts):
-        worst = max(acts, key=lambda k: row[k])[len("peak_tau_cmd."):]
+        worst = max(acts, key=lambda k: row[k])[len("peak_tau_cmd.") :]
     keep = ["status", "message", "band", "band_position_m", "band_angles_rad", "peak_tau_cmd", "stability_margin",
             "c31_max_ratio", "wall_s"]  # fmt: skip
     return {"gains": {k: row.get(k) for k in params},
@@ -578,9 +656,14 @@ def _summary_row(row: Mapping[str, Any] | None, params: Sequence[str],
                                                                    if k.startswith("band.")}}  # fmt: skip
 
 
-def _payload(result: TuneResult, space: SweepSpec, bounds: Mapping[str, tuple[float, float]],
-             ratio: Callable[[Mapping[str, Any]], float | None], feasible: Callable[[Mapping[str, Any]], bool],
-             pv: Mapping[str, float | None]) -> dict[str, Any]:
+def _payload(
+    result: TuneResult,
+    space: SweepSpec,
+    bounds: Mapping[str, tuple[float, float]],
+    ratio: Callable[[Mapping[str, Any]], float | None],
+    feasible: Callable[[Mapping[str, Any]], bool],
+    pv: Mapping[str, float | None],
+) -> dict[str, Any]:
     v = result.verification
     return {
         "case": result.case, "outcome": result.outcome, "objective": result.objective, "tuned": result.params,
@@ -612,11 +695,19 @@ def _markdown(result: TuneResult, p: Mapping[str, Any], command: str | None, fil
         lines += [f"Command: `{command}`", ""]
     if result.outcome == "infeasible":
         c = p["closest_infeasible"]
-        lines += ["**Outcome: infeasible.** No evaluated gains within the bounds ("
-                  + ", ".join(f"{k} ∈ [{fmt(lo)}, {fmt(hi)}]" for k, (lo, hi) in p["bounds"].items())
-                  + ") meet the constraints; nothing here is tuned."
-                  + (" Closest to feasible: " + ", ".join(f"{k} = {fmt(v)}" for k, v in c["gains"].items())
-                     + f" — {c['why']}." if c else f" {result.why}."), ""]
+        lines += [
+            "**Outcome: infeasible.** No evaluated gains within the bounds ("
+            + ", ".join(f"{k} ∈ [{fmt(lo)}, {fmt(hi)}]" for k, (lo, hi) in p["bounds"].items())
+            + ") meet the constraints; nothing here is tuned."
+            + (
+                " Closest to feasible: "
+                + ", ".join(f"{k} = {fmt(v)}" for k, v in c["gains"].items())
+                + f" — {c['why']}."
+                if c
+                else f" {result.why}."
+            ),
+            "",
+        ]
     else:
         lines += ["**Outcome: tuned** (feasible gains within the bounds).", ""]
     h = p["horizon"]
@@ -628,33 +719,63 @@ def _markdown(result: TuneResult, p: Mapping[str, Any], command: str | None, fil
               f"Optimiser: {p['optimiser']['method']}; {p['optimiser']['generations']} generations, "
               f"{p['optimiser']['evaluations']} evaluations ({p['optimiser']['new_evaluations']} run now); "
               f"{p['optimiser']['message']}. Executed on {result.executor}.", ""]  # fmt: skip
-    head = "| gains | " + " | ".join(result.params) + " | band (m/rad) | position band (m) | angle band (rad) | " \
-           "peak \\|τ\\| (N·m) | at | peak / limit | stability margin (1/s) | feasible |"
+    head = (
+        "| gains | " + " | ".join(result.params) + " | band (m/rad) | position band (m) | angle band (rad) | "
+        "peak \\|τ\\| (N·m) | at | peak / limit | stability margin (1/s) | feasible |"
+    )
     sep = "|" + "---|" * (len(result.params) + 9)
 
     def line(label: str, s: Mapping[str, Any] | None) -> str:
         if s is None:
-            return (f"| {label} | " + " | ".join("–" for _ in result.params) + " | "
-                    + " | ".join("–" for _ in range(8)) + " |")
+            return (
+                f"| {label} | "
+                + " | ".join("–" for _ in result.params)
+                + " | "
+                + " | ".join("–" for _ in range(8))
+                + " |"
+            )
         if s["status"] != "ok":
-            return f"| {label} | " + " | ".join(fmt(s["gains"][k]) for k in result.params) + f" | {s['status']}: " \
-                   f"{s['message'][:80]} |" + " |" * 7
-        return (f"| {label} | " + " | ".join(fmt(s["gains"][k]) for k in result.params)
-                + f" | {fmt(s['band'])} | {fmt(s['band_position_m'])} | {fmt(s['band_angles_rad'])} | "
-                f"{fmt(s['peak_tau_cmd'])} | {s['peak_tau_actuator'] or '–'} | {fmt(s['peak_over_limit'])} | "
-                f"{fmt(s['stability_margin'])} | {fmt(s['feasible'])} |")
+            return (
+                f"| {label} | " + " | ".join(fmt(s["gains"][k]) for k in result.params) + f" | {s['status']}: "
+                f"{s['message'][:80]} |" + " |" * 7
+            )
+        return (
+            f"| {label} | "
+            + " | ".join(fmt(s["gains"][k]) for k in result.params)
+            + f" | {fmt(s['band'])} | {fmt(s['band_position_m'])} | {fmt(s['band_angles_rad'])} | "
+            f"{fmt(s['peak_tau_cmd'])} | {s['peak_tau_actuator'] or '–'} | {fmt(s['peak_over_limit'])} | "
+            f"{fmt(s['stability_margin'])} | {fmt(s['feasible'])} |"
+        )
 
-    lines += [f"## At the tuning horizon ({h['t_final_s']:g} s)", "", head, sep,
-              line(f"paper ({ref})", p["paper"]),
-              line("tuned", p["best"]) if p["best"] is not None or p["closest_infeasible"] is None
-              else line("closest (infeasible)", p["closest_infeasible"]), ""]
+    lines += [
+        f"## At the tuning horizon ({h['t_final_s']:g} s)",
+        "",
+        head,
+        sep,
+        line(f"paper ({ref})", p["paper"]),
+        line("tuned", p["best"])
+        if p["best"] is not None or p["closest_infeasible"] is None
+        else line("closest (infeasible)", p["closest_infeasible"]),
+        "",
+    ]
     v = p["verification"]
     if v:
-        lines += [f"## Over the scenario's full run ({v['t_final_s']:g} s, band after {v['band_after_s']:g} s)", "",
-                  head, sep, line(f"paper ({ref})", v["paper"]), line("tuned", v["best"]), ""]
+        lines += [
+            f"## Over the scenario's full run ({v['t_final_s']:g} s, band after {v['band_after_s']:g} s)",
+            "",
+            head,
+            sep,
+            line(f"paper ({ref})", v["paper"]),
+            line("tuned", v["best"]),
+            "",
+        ]
     if p["best"] is None:
-        lines += ["No evaluated gains were feasible (torque within the limit" + (", stability conditions" if
-                  result.require_stability else "") + "): widen --bounds, raise --limit or add generations.", ""]
+        lines += [
+            "No evaluated gains were feasible (torque within the limit"
+            + (", stability conditions" if result.require_stability else "")
+            + "): widen --bounds, raise --limit or add generations.",
+            "",
+        ]
     else:
         bb = p["best"]
         pc = bb["band_per_coordinate"]

@@ -74,8 +74,9 @@ class ArmGeometry:
         if bad:
             raise TrajectoryError(f"ArmGeometry: lengths must be finite (m), got {bad}")
         if not self.L1 > 0:
-            raise TrajectoryError(f"ArmGeometry: the first link length L1 must be > 0 (m) (the IK (5) divides "
-                                  f"by it), got {self.L1!r}")
+            raise TrajectoryError(
+                f"ArmGeometry: the first link length L1 must be > 0 (m) (the IK (5) divides by it), got {self.L1!r}"
+            )
 
     @classmethod
     def from_robot(cls, robot: MobileManipulator) -> ArmGeometry:
@@ -121,8 +122,9 @@ class ArmGeometry:
             axis=-1,
         )
 
-    def ik(self, t: ArrayLike, z: Sequence[np.ndarray],
-           psi: Sequence[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray]]:
+    def ik(
+        self, t: ArrayLike, z: Sequence[np.ndarray], psi: Sequence[np.ndarray]
+    ) -> list[tuple[np.ndarray, np.ndarray]]:
         """IK (5) with derivatives: ``[(φ1, φ2), (φ̇1, φ̇2), (φ̈1, φ̈2)]``.
 
         ``z`` and ``psi`` are ``[value, rate, acceleration]`` arrays at times ``t``.
@@ -150,7 +152,8 @@ class ArmGeometry:
                 f"(|sin φ1| must be < 1), i.e. {excess:.6g} m {side} reachable height {limit:.6g} m "
                 f"(at that ψ the arm reaches z in [{float(lo):.6g}, {float(hi):.6g}] m); lower the target or "
                 f"change ψ_ef,d",
-                t=float(tt[k]), excess=float(excess),
+                t=float(tt[k]),
+                excess=float(excess),
             )
         a1 = (z1 - L2 * np.cos(p0) * p1) / L1
         a2 = (z2 - L2 * (np.cos(p0) * p2 - np.sin(p0) * p1**2)) / L1
@@ -175,8 +178,9 @@ class DiffReference:
         name: for plots and messages.
     """
 
-    def __init__(self, path: PlanarPath, z: Harmonic, psi: Harmonic, arm: ArmGeometry, *,
-                 v_min: float = 1e-6, name: str = "diff") -> None:
+    def __init__(
+        self, path: PlanarPath, z: Harmonic, psi: Harmonic, arm: ArmGeometry, *, v_min: float = 1e-6, name: str = "diff"
+    ) -> None:
         self.path, self.z, self.psi, self.arm = path, z, psi, arm
         if not (np.isfinite(v_min) and v_min > 0):
             raise TrajectoryError(f"v_min must be a finite speed > 0 (m/s), got {v_min!r}")
@@ -209,11 +213,13 @@ def diff_paper_reference(name: str, arm: ArmGeometry) -> DiffReference:
     """The diff paper's trajectory ``name`` (``"circle"`` (33), ``"lemniscate"`` (34) or
     ``"lissajous"`` (35)-(37)) with its end-effector references, centre (2, 3) m."""
     if name == "circle":  # (33), ψ_ef,d = 0, z_ef,d = 0.35 m
-        return DiffReference(circle((2.0, 3.0), 1.5, 1.0), Harmonic.constant(0.35), Harmonic.constant(0.0), arm,
-                             name=name)
+        return DiffReference(
+            circle((2.0, 3.0), 1.5, 1.0), Harmonic.constant(0.35), Harmonic.constant(0.0), arm, name=name
+        )
     if name == "lemniscate":  # (34), a = 2, ψ_ef,d = 0, z_ef,d = 0.35 m
-        return DiffReference(Lemniscate((2.0, 3.0), 2.0), Harmonic.constant(0.35), Harmonic.constant(0.0), arm,
-                             name=name)
+        return DiffReference(
+            Lemniscate((2.0, 3.0), 2.0), Harmonic.constant(0.35), Harmonic.constant(0.0), arm, name=name
+        )
     if name == "lissajous":  # (35) ω_x = 2, ω_y = 3, δ = 0, A_x = 2, A_y = 1; (36) A_ψ = 0.5; (37) A_z = 0.04, b = 0.4
         psi = Harmonic.sin(0.5, 1.0, -np.pi / 2, offset=0.5)
         z = Harmonic.sin(0.04, 1.0, 0.0, offset=0.4)

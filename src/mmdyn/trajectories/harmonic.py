@@ -34,8 +34,10 @@ class Harmonic:
     def __post_init__(self) -> None:
         terms = tuple((float(a), float(w), float(p)) for a, w, p in self.terms)
         if not np.isfinite([self.offset, *np.ravel(terms)]).all():
-            raise TrajectoryError(f"Harmonic: offset and terms (amplitude, omega, phase) must be finite, got "
-                                  f"offset = {self.offset!r}, terms = {terms!r}")
+            raise TrajectoryError(
+                f"Harmonic: offset and terms (amplitude, omega, phase) must be finite, got "
+                f"offset = {self.offset!r}, terms = {terms!r}"
+            )
         object.__setattr__(self, "offset", float(self.offset))
         object.__setattr__(self, "terms", terms)
 

@@ -42,8 +42,16 @@ from ..description.robots import warn_user
 from ..exceptions import TrajectoryError, UndefinedHeadingError
 from .harmonic import Harmonic
 
-__all__ = ["PlanarPath", "HarmonicPath", "Lemniscate", "circle", "lissajous", "Heading", "heading",
-           "grid_speed_minimum"]
+__all__ = [
+    "PlanarPath",
+    "HarmonicPath",
+    "Lemniscate",
+    "circle",
+    "lissajous",
+    "Heading",
+    "heading",
+    "grid_speed_minimum",
+]
 
 
 class PlanarPath(ABC):
@@ -72,23 +80,32 @@ class HarmonicPath(PlanarPath):
 def circle(center: tuple[float, float] = (2.0, 3.0), radius: float = 1.5, omega: float = 1.0) -> HarmonicPath:
     """Diff paper (33): x_d = x_c + r cos(ωt), y_d = y_c + r sin(ωt) (ω = 1 rad/s in the paper)."""
     if not (math.isfinite(radius) and radius > 0) or not (math.isfinite(omega) and omega != 0):
-        raise TrajectoryError(f"circle: the radius must be a finite number > 0 (m) and omega a finite, non-zero "
-                              f"rate (rad/s), got radius = {radius!r}, omega = {omega!r}")
+        raise TrajectoryError(
+            f"circle: the radius must be a finite number > 0 (m) and omega a finite, non-zero "
+            f"rate (rad/s), got radius = {radius!r}, omega = {omega!r}"
+        )
     xc, yc = _center("circle", center)
     return HarmonicPath(Harmonic.cos(radius, omega, offset=xc), Harmonic.sin(radius, omega, offset=yc), "circle")
 
 
-def lissajous(center: tuple[float, float] = (2.0, 3.0),
-              ax: float = 2.0, ay: float = 1.0, wx: float = 2.0, wy: float = 3.0,
-              delta: float = 0.0) -> HarmonicPath:
+def lissajous(
+    center: tuple[float, float] = (2.0, 3.0),
+    ax: float = 2.0,
+    ay: float = 1.0,
+    wx: float = 2.0,
+    wy: float = 3.0,
+    delta: float = 0.0,
+) -> HarmonicPath:
     """Diff paper (35): x_d = x_c + A_x sin(ω_x t), y_d = y_c + A_y sin(ω_y t + δ)."""
     vals = {"ax": ax, "ay": ay, "wx": wx, "wy": wy, "delta": delta}
     bad = {k: v for k, v in vals.items() if not math.isfinite(float(v))}
     if bad:
         raise TrajectoryError(f"lissajous: parameters must be finite, got {bad}")
     if (ax == 0 or wx == 0) and (ay == 0 or wy == 0):
-        raise TrajectoryError(f"lissajous: the path does not move (ax·wx = {ax * wx:g}, ay·wy = {ay * wy:g}); "
-                              f"give a non-zero amplitude and frequency on at least one axis")
+        raise TrajectoryError(
+            f"lissajous: the path does not move (ax·wx = {ax * wx:g}, ay·wy = {ay * wy:g}); "
+            f"give a non-zero amplitude and frequency on at least one axis"
+        )
     xc, yc = _center("lissajous", center)
     return HarmonicPath(Harmonic.sin(ax, wx, offset=xc), Harmonic.sin(ay, wy, delta, offset=yc), "lissajous")
 
@@ -111,8 +128,10 @@ class Lemniscate(PlanarPath):
     def __post_init__(self) -> None:
         _center("Lemniscate", self.center)
         if not (math.isfinite(self.a) and self.a > 0) or not (math.isfinite(self.omega) and self.omega != 0):
-            raise TrajectoryError(f"Lemniscate: the size a must be a finite number > 0 (m) and omega a finite, "
-                                  f"non-zero rate (rad/s), got a = {self.a!r}, omega = {self.omega!r}")
+            raise TrajectoryError(
+                f"Lemniscate: the size a must be a finite number > 0 (m) and omega a finite, "
+                f"non-zero rate (rad/s), got a = {self.a!r}, omega = {self.omega!r}"
+            )
 
     def derivatives(self, t: ArrayLike, order: int = 3) -> list[np.ndarray]:
         """``[p, ṗ, p̈, p⃛][:order+1]`` (see :meth:`PlanarPath.derivatives`)."""
@@ -175,7 +194,8 @@ def heading(path: PlanarPath, t: ArrayLike, *, v_min: float = 1e-6) -> Heading:
         tk = float(np.ravel(np.broadcast_to(t, v.shape))[k])
         raise TrajectoryError(
             f"the base reference's velocity is not finite at t = {tk:.6g} s (v_d = {float(np.ravel(v)[k])}); "
-            f"check the time (it must be finite) and the path's parameters")
+            f"check the time (it must be finite) and the path's parameters"
+        )
     if np.any(v < v_min):
         flat = np.ravel(v)
         k = int(np.argmin(flat))
@@ -185,7 +205,8 @@ def heading(path: PlanarPath, t: ArrayLike, *, v_min: float = 1e-6) -> Heading:
             f"{v_min:g} m/s (by {v_min - flat[k]:.3g} m/s), so the heading θ_d = atan2(ẏ_d, ẋ_d) and its "
             f"rate θ̇_d = (ẋ_d ÿ_d - ẍ_d ẏ_d)/v_d² are undefined there; a differential base needs a path "
             f"with v_d > 0 at all times (reparametrise it, or shift its time window)",
-            t=tk, speed=float(flat[k]),
+            t=tk,
+            speed=float(flat[k]),
         )
     theta = np.arctan2(yd, xd)
     if t.ndim == 1 and t.shape[0] >= 2:
@@ -233,16 +254,21 @@ def grid_speed_minimum(path: PlanarPath, t0: float, t1: float, *, samples: int =
             tt = brentq(slope, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps)
             cand = _speed2(path, tt)
         else:
-            res = minimize_scalar(lambda tt: _speed2(path, tt), bounds=(lo, hi), method="bounded",
-                                  options={"xatol": 1e-12 * max(1.0, abs(hi))})
+            res = minimize_scalar(
+                lambda tt: _speed2(path, tt),
+                bounds=(lo, hi),
+                method="bounded",
+                options={"xatol": 1e-12 * max(1.0, abs(hi))},
+            )
             tt, cand = float(res.x), float(res.fun)
         if cand < best:
             best_t, best = float(tt), cand
     return best_t, math.sqrt(max(best, 0.0))
 
 
-def _check_between_samples(path: PlanarPath, t: np.ndarray, v: np.ndarray, d2: np.ndarray, d3: np.ndarray,
-                           theta: np.ndarray, v_min: float) -> None:
+def _check_between_samples(
+    path: PlanarPath, t: np.ndarray, v: np.ndarray, d2: np.ndarray, d3: np.ndarray, theta: np.ndarray, v_min: float
+) -> None:
     """Refuse a speed that vanishes between consecutive grid times, warn on a heading that turns
     by more than π/2 from one sample to the next (an increasing 1-D ``t``; else nothing)."""
     h = np.diff(t)
@@ -270,7 +296,8 @@ def _check_between_samples(path: PlanarPath, t: np.ndarray, v: np.ndarray, d2: n
             f"one sample to the next and the torque needed to follow it is unbounded. A differential base needs a "
             f"path that never stops: shift or scale the path (a phase, a different amplitude or frequency), start "
             f"at a different time, or split the motion at t = {tm:.6g} s",
-            t=tm, speed=vm,
+            t=tm,
+            speed=vm,
         )
     turn = np.abs(_wrap(np.diff(theta)))
     for k in np.flatnonzero(turn > np.pi / 2):

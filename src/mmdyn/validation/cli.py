@@ -26,8 +26,11 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-symbolic", action="store_true", help="skip the exact sympy derivations (faster)")
     p.add_argument("--no-engine", action="store_true", help="skip the MuJoCo cross-check")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--force", action="store_true",
-                   help="write into an --out folder that holds files mmdyn did not write there (same names replaced)")
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="write into an --out folder that holds files mmdyn did not write there (same names replaced)",
+    )
     p.set_defaults(func=cmd_validate)
 
 

@@ -36,8 +36,18 @@ from ..conventions import rotate, rotate_back, world_bias, world_mass_matrix
 if TYPE_CHECKING:
     from ..robot import MobileManipulator
 
-__all__ = ["RTOL", "RTOL_FD", "FLOOR", "Entry", "Accumulator", "validate_diff", "validate_omni", "mismatches",
-           "summarize", "term_name"]
+__all__ = [
+    "RTOL",
+    "RTOL_FD",
+    "FLOOR",
+    "Entry",
+    "Accumulator",
+    "validate_diff",
+    "validate_omni",
+    "mismatches",
+    "summarize",
+    "term_name",
+]
 
 RTOL = 1e-9  #: rounding-level agreement (closed forms vs Pinocchio)
 RTOL_FD = 1e-5  #: agreement with the finite-difference references of :mod:`.reference`
@@ -139,8 +149,9 @@ def term_name(label: str) -> tuple[int, str]:
     return int(head.split()[1]), term
 
 
-def _parameter_sets(sampler: Callable[[np.random.Generator], dict], rng: np.random.Generator, n: int,
-                    include_table: bool) -> list:
+def _parameter_sets(
+    sampler: Callable[[np.random.Generator], dict], rng: np.random.Generator, n: int, include_table: bool
+) -> list:
     """``n`` parameter override sets: the tables' values (None) first if asked, then random."""
     n = max(n, 1)
     return ([None] if include_table else []) + [sampler(rng) for _ in range(n - int(include_table))]
@@ -152,7 +163,10 @@ def _states(robot: MobileManipulator, rng: np.random.Generator, n: int) -> list[
 
 # --------------------------------------------------------------------------- diff
 def validate_diff(
-    n_params: int = 100, n_states: int = 10, seed: int = 0, include_table: bool = True,
+    n_params: int = 100,
+    n_states: int = 10,
+    seed: int = 0,
+    include_table: bool = True,
     progress: Callable[..., Iterable[Any]] | None = None,
 ) -> dict:
     """Compare the diff paper's (A.1)-(A.3), (9), (10), (11) with mmdyn; see the module doc."""
@@ -190,8 +204,9 @@ def validate_diff(
                 out[rows] = qd_w
                 return out
 
-            def mine_bias(qd_w: np.ndarray, q: np.ndarray = q, th: float = th, rows: list = rows,
-              robot: MobileManipulator = robot) -> np.ndarray:
+            def mine_bias(
+                qd_w: np.ndarray, q: np.ndarray = q, th: float = th, rows: list = rows, robot: MobileManipulator = robot
+            ) -> np.ndarray:
                 t = robot.full(q, tree_v(qd_w))
                 return (world_bias(t.M, t.nle, th, full_qd(qd_w)) - world_bias(t.M, t.G, th, 0 * full_qd(qd_w)))[rows]
 
@@ -214,8 +229,12 @@ def validate_diff(
             acc.add("S (9)", P.S(qm), S_w, lambda idx: f"{qn[idx[0]]},{en[idx[1]]}")
             red_p = P.reduced(p, qm, eta)
             red_m = robot.reduced(q, eta)
-            acc.add("P = Sᵀ B (9)-(10)", red_p.P, red_m.P,
-                    lambda idx, robot=robot: f"{en[idx[0]]},{robot.actuator_names[idx[1]]}")
+            acc.add(
+                "P = Sᵀ B (9)-(10)",
+                red_p.P,
+                red_m.P,
+                lambda idx, robot=robot: f"{en[idx[0]]},{robot.actuator_names[idx[1]]}",
+            )
             acc.add("D̄ (11)", red_p.D, red_m.D, _labels_matrix(en))
             acc.add("C̄ η (11)", red_p.Ceta, red_m.Ceta, _labels_vector(en))
             acc.add("Ḡ (11)", red_p.G, red_m.G, _labels_vector(en))
@@ -235,7 +254,10 @@ def validate_diff(
 
 # --------------------------------------------------------------------------- omni
 def validate_omni(
-    n_params: int = 100, n_states: int = 10, seed: int = 0, include_table: bool = True,
+    n_params: int = 100,
+    n_states: int = 10,
+    seed: int = 0,
+    include_table: bool = True,
     progress: Callable[..., Iterable[Any]] | None = None,
 ) -> dict:
     """Compare the omni paper's appendix M, C, G, Ā, H and (26) with mmdyn; see the module doc."""
@@ -310,14 +332,13 @@ def validate_omni(
         "entries": acc.finish(),
         "paper_C_skew_violation": skew,
         "alternative_convention_mismatching_terms": len(alt_mismatch),
-        "forward_dynamics": {
-            f"(26), {k}": {"max_abs_diff": v[0], "max_abs_eta_dot": v[1]} for k, v in fd.items()
-        },
+        "forward_dynamics": {f"(26), {k}": {"max_abs_diff": v[0], "max_abs_eta_dot": v[1]} for k, v in fd.items()},
     }
 
 
-def _eta_dot_26_corrected(world: MobileManipulator, p: Any, q: np.ndarray, eta_w: np.ndarray,
-                          tau: np.ndarray) -> np.ndarray:
+def _eta_dot_26_corrected(
+    world: MobileManipulator, p: Any, q: np.ndarray, eta_w: np.ndarray, tau: np.ndarray
+) -> np.ndarray:
     """(26) with the paper's M, G, H, Ā but C q̇ replaced by the Euler–Poincaré terms of M."""
     from ..papers import omni as P
     from .reference import euler_poincare_se2

@@ -74,8 +74,9 @@ def christoffel(M: Callable[[np.ndarray], np.ndarray], q: ArrayLike, qd: ArrayLi
     return Mdot @ qd - 0.5 * np.array([qd @ dM[k] @ qd for k in range(n)])
 
 
-def euler_poincare_se2(M: Callable[[np.ndarray], np.ndarray], q: ArrayLike, eta: ArrayLike,
-                      joint_slice: slice = slice(3, None)) -> np.ndarray:
+def euler_poincare_se2(
+    M: Callable[[np.ndarray], np.ndarray], q: ArrayLike, eta: ArrayLike, joint_slice: slice = slice(3, None)
+) -> np.ndarray:
     """C η for a planar base in body-frame twist (see the module docstring)."""
     q, eta = np.asarray(q, float), np.asarray(eta, float)
     idx = range(len(q))[joint_slice]
@@ -92,8 +93,9 @@ def euler_poincare_se2(M: Callable[[np.ndarray], np.ndarray], q: ArrayLike, eta:
     return out
 
 
-def mdot_skew_violation(M: Callable[[np.ndarray], np.ndarray], C: Callable, q: ArrayLike, qd: ArrayLike,
-                        rates: ArrayLike | None = None) -> float:
+def mdot_skew_violation(
+    M: Callable[[np.ndarray], np.ndarray], C: Callable, q: ArrayLike, qd: ArrayLike, rates: ArrayLike | None = None
+) -> float:
     """max |N + Nᵀ| / max|Ṁ| with N = Ṁ - 2C, Ṁ by central differences along ``rates``.
 
     ``rates`` is dq/dt for the configuration (default ``qd``; for quasi-velocities pass the

@@ -55,7 +55,9 @@ def run_validation(
         "machine": f"{platform.python_implementation()} {platform.python_version()}, {platform.machine()}",
         "seed": seed,
         "tolerances": {
-            "rtol": RTOL, "floor": FLOOR, "rtol_finite_differences": RTOL_FD,
+            "rtol": RTOL,
+            "floor": FLOOR,
+            "rtol_finite_differences": RTOL_FD,
             "rule": "match iff max|paper - mmdyn| <= rtol * max(entry scale, floor * largest entry of the quantity)",
         },  # fmt: skip
         "robots": {},
@@ -101,8 +103,11 @@ def _robot_section(name: str, res: dict, *, symbolic: bool, engine: bool, seed: 
         mism.append(d)
     # a row-level diagnosis only stands if that row really has mismatching terms
     for d in mism:
-        if (d["diagnosis"] and d["diagnosis"]["kind"] == "follows from its terms"
-                and d["index"][0] + 1 not in rows_with_bad_terms):
+        if (
+            d["diagnosis"]
+            and d["diagnosis"]["kind"] == "follows from its terms"
+            and d["index"][0] + 1 not in rows_with_bad_terms
+        ):
             d["diagnosis"] = None
     worst_match = {}
     for e in entries:

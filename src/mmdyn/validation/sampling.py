@@ -42,8 +42,14 @@ def random_diff_params(rng: np.random.Generator) -> dict:
     L1, L2 = rng.uniform(0.2, 0.6), rng.uniform(0.15, 0.5)
     link = []
     for length in (L1, L2):
-        link.append({"mass": rng.uniform(0.3, 3.0), "length": length, "com": rng.uniform(0.1, 0.9) * length,
-                     **random_inertia(rng, 0.02, diagonal=True)})
+        link.append(
+            {
+                "mass": rng.uniform(0.3, 3.0),
+                "length": length,
+                "com": rng.uniform(0.1, 0.9) * length,
+                **random_inertia(rng, 0.02, diagonal=True),
+            }
+        )
     return {
         "chassis": {"mass": rng.uniform(3.0, 20.0), **random_inertia(rng, 0.1, diagonal=True),
                     "p_x": rng.uniform(-0.05, 0.05), "p_y": rng.uniform(-0.05, 0.05), "p_z": rng.uniform(-0.01, 0.01),

@@ -41,8 +41,9 @@ def _label(mono: Sequence[int], names: Sequence[str]) -> str:
     return f"{parts[0]}^2" if len(parts) == 2 and parts[0] == parts[1] else "*".join(parts)
 
 
-def _differences(printed_rows: Sequence[Any], derived_rows: Sequence[Any], velocities: Sequence[Any],
-                 names: Sequence[str]) -> dict:
+def _differences(
+    printed_rows: Sequence[Any], derived_rows: Sequence[Any], velocities: Sequence[Any], names: Sequence[str]
+) -> dict:
     sp = _sympy()
 
     a, b = _terms(printed_rows, velocities), _terms(derived_rows, velocities)

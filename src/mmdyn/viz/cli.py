@@ -41,8 +41,13 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="address the web server binds (default 127.0.0.1, or $MMDYN_MESHCAT_HOST; 0.0.0.0: every interface)",
     )
-    p.add_argument("--seconds", type=_seconds, default=None, metavar="N",
-                   help="serve for N seconds, then exit (default: until Ctrl-C)")
+    p.add_argument(
+        "--seconds",
+        type=_seconds,
+        default=None,
+        metavar="N",
+        help="serve for N seconds, then exit (default: until Ctrl-C)",
+    )
     p.set_defaults(func=cmd_view)
 
 

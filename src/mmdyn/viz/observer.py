@@ -70,8 +70,9 @@ class MeshcatObserver:
     #: Seconds to wait for the server's answer while streaming (setup: 15 s).
     send_timeout = 2.0
 
-    def __init__(self, robot: MobileManipulator | None, *, open: bool = False, rate_hz: float = 30.0,
-             zmq_url: str | None = None) -> None:
+    def __init__(
+        self, robot: MobileManipulator | None, *, open: bool = False, rate_hz: float = 30.0, zmq_url: str | None = None
+    ) -> None:
         if not (isinstance(rate_hz, numbers.Real) and math.isfinite(rate_hz) and rate_hz > 0):
             raise MmdynError(f"rate_hz must be a positive number of draws per second, got {rate_hz!r}")
         require_meshcat()

@@ -91,24 +91,21 @@ class RecordingWindow:
                 animations.append(node.animation)
         return out + animations
 
-    def static_html(self, title: str = "mmdyn", caption: str | None = None,
-                    legend: Sequence[tuple[str, str]] = ()) -> str:
+    def static_html(
+        self, title: str = "mmdyn", caption: str | None = None, legend: Sequence[tuple[str, str]] = ()
+    ) -> str:
         """A self-contained HTML page showing the recorded scene (and playing its animation),
         with ``caption`` at the bottom and a ``legend`` of (label, CSS colour) at the top left."""
         script = viewer_script().replace("</script", "<\\/script")
         cmds = json.dumps([base64.b64encode(c).decode("ascii") for c in self.commands()])
-        caption_html = (
-            f'<div id="mmdyn-caption">{html.escape(caption)}</div>' if caption else ""
-        )
+        caption_html = f'<div id="mmdyn-caption">{html.escape(caption)}</div>' if caption else ""
         if legend:
             items = "".join(
                 f'<li><span class="swatch" style="background:{html.escape(color)}"></span>{html.escape(label)}</li>'
                 for label, color in legend
             )
             caption_html += f'\n<ul id="mmdyn-legend">{items}</ul>'
-        return _PAGE.format(
-            title=html.escape(title), script=script, commands=cmds, caption=caption_html
-        )
+        return _PAGE.format(title=html.escape(title), script=script, commands=cmds, caption=caption_html)
 
 
 _PAGE = """<!DOCTYPE html>

@@ -43,12 +43,16 @@ LINE_LABELS = {
 }
 
 
-def legend_entries(paths: Mapping[str, np.ndarray],
-                   traces: tuple[str, ...] = ("ee_actual", "base_actual")) -> list[tuple[str, str]]:
+def legend_entries(
+    paths: Mapping[str, np.ndarray], traces: tuple[str, ...] = ("ee_actual", "base_actual")
+) -> list[tuple[str, str]]:
     """(label, CSS colour) of each line a replay draws: the ``paths`` of two points or more
     (coloured as :meth:`RobotScene.draw_paths` does), then the actual ``traces``."""
-    out = [(LINE_LABELS.get(n, n.replace("_", " ")), f"#{path_color(n, k):06x}")
-           for k, (n, pts) in enumerate(paths.items()) if len(pts) >= 2]
+    out = [
+        (LINE_LABELS.get(n, n.replace("_", " ")), f"#{path_color(n, k):06x}")
+        for k, (n, pts) in enumerate(paths.items())
+        if len(pts) >= 2
+    ]
     return out + [(LINE_LABELS.get(n, n.replace("_", " ")), f"#{path_color(n):06x}") for n in traces]
 
 
@@ -84,9 +88,15 @@ def resample(robot: MobileManipulator, times: ArrayLike, qs: ArrayLike, fps: flo
     return frame_t, frames
 
 
-def replay_html(robot: MobileManipulator, times: ArrayLike, qs: ArrayLike, *,
-                paths: Mapping[str, np.ndarray] | None = None, fps: float = 30,
-                title: str | None = None) -> str:
+def replay_html(
+    robot: MobileManipulator,
+    times: ArrayLike,
+    qs: ArrayLike,
+    *,
+    paths: Mapping[str, np.ndarray] | None = None,
+    fps: float = 30,
+    title: str | None = None,
+) -> str:
     """The replay page of :func:`save_replay`, as a string."""
     mc = require_meshcat()
     frame_t, frames = resample(robot, times, qs, fps)
@@ -150,9 +160,16 @@ def _animated_trace(scene: RobotScene, anim: Any, vis: Any, name: str, points: n
             frame[node].set_property("visible", "boolean", True)
 
 
-def save_replay(robot: MobileManipulator, times: ArrayLike, qs: ArrayLike, path: str | Path, *,
-                paths: Mapping[str, np.ndarray] | None = None, fps: float = 30,
-                title: str | None = None) -> Path:
+def save_replay(
+    robot: MobileManipulator,
+    times: ArrayLike,
+    qs: ArrayLike,
+    path: str | Path,
+    *,
+    paths: Mapping[str, np.ndarray] | None = None,
+    fps: float = 30,
+    title: str | None = None,
+) -> Path:
     """Write a self-contained, offline-playable HTML replay of a recorded trajectory.
 
     Args:

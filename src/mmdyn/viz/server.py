@@ -40,8 +40,10 @@ _SCRIPT = Path(__file__).with_name("_meshcat_server.py")
 def check_host(host: str) -> str:
     """Raise :class:`~mmdyn.exceptions.AddressError` unless this machine can listen on
     ``host`` (a name or address: a free port is bound there and released); returns it."""
-    fix = ("give an address of this machine: 127.0.0.1 (the default, this machine only), 0.0.0.0 (every "
-           "interface) or one of its network addresses")
+    fix = (
+        "give an address of this machine: 127.0.0.1 (the default, this machine only), 0.0.0.0 (every "
+        "interface) or one of its network addresses"
+    )
     try:
         infos = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
     except (socket.gaierror, UnicodeError) as exc:
@@ -157,7 +159,7 @@ def _value(line: str, key: str) -> str:
     prefix = key + "="
     if not line.startswith(prefix):
         raise MmdynError(f"unexpected output from the meshcat server: {line!r}")
-    return line[len(prefix):].strip()
+    return line[len(prefix) :].strip()
 
 
 class ServerWindow:

@@ -27,8 +27,14 @@ __all__ = ["view", "show", "close_views"]
 _VIEWS: list[LiveViewer] = []
 
 
-def show(robot: MobileManipulator, q: ArrayLike | None = None, *, open: bool = False, host: str | None = None,
-         zmq_url: str | None = None) -> tuple[LiveViewer, RobotScene]:
+def show(
+    robot: MobileManipulator,
+    q: ArrayLike | None = None,
+    *,
+    open: bool = False,
+    host: str | None = None,
+    zmq_url: str | None = None,
+) -> tuple[LiveViewer, RobotScene]:
     """Draw ``robot`` at ``q`` in a new live viewer; returns ``(LiveViewer, RobotScene)``."""
     q = start_configuration(robot) if q is None else check_configuration(robot.model, np.asarray(q, dtype=float))
     live = LiveViewer(host=host, zmq_url=zmq_url)
