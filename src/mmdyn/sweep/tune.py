@@ -686,10 +686,29 @@ def _payload(
     }  # fmt: skip
 
 
+def _table_line(label: str, s: Mapping[str, Any] | None, params: Sequence[str]) -> str:
+    """One row of the tuning report's gains table (``s``: a judged evaluation, or None)."""
+    if s is None:
+        return f"| {label} | " + " | ".join("–" for _ in params) + " | " + " | ".join("–" for _ in range(8)) + " |"
+    if s["status"] != "ok":
+        return (
+            f"| {label} | " + " | ".join(fmt(s["gains"][k]) for k in params) + f" | {s['status']}: "
+            f"{s['message'][:80]} |" + " |" * 7
+        )
+    return (
+        f"| {label} | "
+        + " | ".join(fmt(s["gains"][k]) for k in params)
+        + f" | {fmt(s['band'])} | {fmt(s['band_position_m'])} | {fmt(s['band_angles_rad'])} | "
+        f"{fmt(s['peak_tau_cmd'])} | {s['peak_tau_actuator'] or '–'} | {fmt(s['peak_over_limit'])} | "
+        f"{fmt(s['stability_margin'])} | {fmt(s['feasible'])} |"
+    )
+
+
 def _markdown(result: TuneResult, p: Mapping[str, Any], command: str | None, files: Sequence[str]) -> str:
     case = result.case
     ref = get(case).gains_table
     units = parameters(case)
+    line = _table_line
     lines = [f"# Tuning {case}", ""]
     if command:
         lines += [f"Command: `{command}`", ""]
@@ -725,37 +744,15 @@ def _markdown(result: TuneResult, p: Mapping[str, Any], command: str | None, fil
     )
     sep = "|" + "---|" * (len(result.params) + 9)
 
-    def line(label: str, s: Mapping[str, Any] | None) -> str:
-        if s is None:
-            return (
-                f"| {label} | "
-                + " | ".join("–" for _ in result.params)
-                + " | "
-                + " | ".join("–" for _ in range(8))
-                + " |"
-            )
-        if s["status"] != "ok":
-            return (
-                f"| {label} | " + " | ".join(fmt(s["gains"][k]) for k in result.params) + f" | {s['status']}: "
-                f"{s['message'][:80]} |" + " |" * 7
-            )
-        return (
-            f"| {label} | "
-            + " | ".join(fmt(s["gains"][k]) for k in result.params)
-            + f" | {fmt(s['band'])} | {fmt(s['band_position_m'])} | {fmt(s['band_angles_rad'])} | "
-            f"{fmt(s['peak_tau_cmd'])} | {s['peak_tau_actuator'] or '–'} | {fmt(s['peak_over_limit'])} | "
-            f"{fmt(s['stability_margin'])} | {fmt(s['feasible'])} |"
-        )
-
     lines += [
         f"## At the tuning horizon ({h['t_final_s']:g} s)",
         "",
         head,
         sep,
-        line(f"paper ({ref})", p["paper"]),
-        line("tuned", p["best"])
+        line(f"paper ({ref})", p["paper"], result.params),
+        line("tuned", p["best"], result.params)
         if p["best"] is not None or p["closest_infeasible"] is None
-        else line("closest (infeasible)", p["closest_infeasible"]),
+        else line("closest (infeasible)", p["closest_infeasible"], result.params),
         "",
     ]
     v = p["verification"]
@@ -765,8 +762,8 @@ def _markdown(result: TuneResult, p: Mapping[str, Any], command: str | None, fil
             "",
             head,
             sep,
-            line(f"paper ({ref})", v["paper"]),
-            line("tuned", v["best"]),
+            line(f"paper ({ref})", v["paper"], result.params),
+            line("tuned", v["best"], result.params),
             "",
         ]
     if p["best"] is None:
