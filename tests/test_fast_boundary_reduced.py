@@ -93,3 +93,30 @@ def test_reduced_vouches_for_a_finite_velocity_term_only_when_it_is_sure():
     assert fast.checked_reduced(q, huge) is None
     with pytest.raises(NumericOverflowError, match="reduced velocity"):
         robot.reduced(q, huge, coriolis_matrix=False)
+
+
+@pytest.mark.parametrize("name", ["diff", "omni", "tiago"])
+def test_the_kernel_refuses_to_vouch_when_the_gravity_torques_pass_their_bound(name):
+    """The gravity torques' bound SAFE/(2·Σ|S₀| + 1), computed once and appended to the
+    kernel's floats: a torque just below it lets the kernel vouch (0), one at it does not (2)."""
+    from mmdyn.fast.layout import Head
+    from mmdyn.fast.reduced import SAFE, _checked_project
+
+    robot = mmdyn.load(name)
+    fast = robot.compiled
+    lay = fast.layout
+    nnz = int(lay.ints[Head.NNZ])
+    gmax = SAFE / (1.0 + 2.0 * np.abs(lay.fl[:nnz]).sum())
+    assert fast._checked_fl[-1] == pytest.approx(gmax, rel=1e-12) and np.array_equal(fast._checked_fl[:-1], lay.fl)
+    q, eta = robot.random_state(np.random.default_rng(2), velocity_scale=0.1)
+    M, hfull, _, _ = fast.evaluate(q, eta)
+    g = pin.computeGeneralizedGravity(fast.model, fast._gdata, q).copy()
+    args = (q, eta, M, hfull)
+    assert _checked_project(*args, g, fast._checked_ints, fast._checked_fl, fast._terms_work) == 0
+    for value in (fast._checked_fl[-1], -fast._checked_fl[-1], np.inf, np.nan):
+        bad = g.copy()
+        bad[-1] = value
+        assert _checked_project(*args, bad, fast._checked_ints, fast._checked_fl, fast._terms_work) == 2, value
+    near = g.copy()
+    near[-1] = 0.999 * fast._checked_fl[-1]
+    assert _checked_project(*args, near, fast._checked_ints, fast._checked_fl, fast._terms_work) == 0

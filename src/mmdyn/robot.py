@@ -56,7 +56,7 @@ from .reduction.casters import Caster, CasteredBase, caster_geometry
 
 __all__ = ["BASE_KINDS", "MobileManipulator", "load"]
 
-_new = object.__new__
+_tuple_new = tuple.__new__  # builds a ReducedTerms (a named tuple) from a tuple in one call
 
 _BASE_KINDS = {
     "diff": "differential",
@@ -850,9 +850,7 @@ class MobileManipulator:
             out = fast.checked_reduced(q, eta)
             if out is not None:
                 D, Ceta, G, P, S, Sdot_eta = out
-                t = _new(ReducedTerms)  # the frozen dataclass without its __init__'s seven __setattr__s
-                t.__dict__.update(D=D, C=None, Ceta=Ceta, G=G, P=P, S=S, Sdot_eta=Sdot_eta)
-                return t
+                return _tuple_new(ReducedTerms, (D, None, Ceta, G, P, S, Sdot_eta, None))  # one C call
         terms = self.dynamics.terms(q, eta, coriolis_matrix=coriolis_matrix)
         if not (all_finite(terms.Ceta) and (terms.C is None or all_finite(terms.C))):
             from .overflow import largest

@@ -307,31 +307,39 @@ def _checked_project(
     g: np.ndarray,
     ints: np.ndarray,
     fl: np.ndarray,
-    D: np.ndarray,
-    h: np.ndarray,
-    T: np.ndarray,
+    w: np.ndarray,
 ) -> int:
-    """:func:`_project` behind the boundary checks of ``robot.reduced``, in one call: 0 (the
-    inputs pass :func:`_inputs_ok` — with the sizes appended to ``ints``, after the layout,
-    and no τ — and C̄η is finite: every |h₀| below :data:`SAFE`, the gravity torques ``g`` below
-    SAFE/(2·Σ|S₀| + 1)), 1 (the inputs are refused; nothing computed) or 2 (C̄η may not be
-    finite: the caller computes it and looks).  The projection's arithmetic is
-    :func:`_project`'s (which reads only the layout's part of ``ints``): only tests are added."""
+    """:func:`_project` (into the views :func:`~.layout._solver_views` makes of ``w``) behind
+    the boundary checks of ``robot.reduced``, in one call: 0 (the inputs pass
+    :func:`_inputs_ok` — with the sizes appended to ``ints``, after the layout, and no τ — and
+    C̄η is finite: every |h₀| below :data:`SAFE`, the gravity torques ``g`` below
+    SAFE/(2·Σ|S₀| + 1), which :func:`_gravity_bound` appends to ``fl``), 1 (the inputs are
+    refused; nothing computed) or 2 (C̄η may not be finite: the caller computes it and looks).
+    The projection's arithmetic is :func:`_project`'s (which reads only the layout's part of
+    ``ints`` and ``fl``): only tests are added.  Eight arguments: numba's dispatcher costs
+    about 0.07 µs per array it is handed."""
     o_rows = _offsets(ints)[5]
     if not _inputs_ok(q, eta, eta[:0], ints[o_rows + ints[Head.NNZ] :]):
         return 1
+    D, h, _, _, T = _solver_views(ints, w)
     _project(M, hfull, ints, fl, D, h, T)
     for j in range(h.shape[0]):
         if not abs(h[j]) < SAFE:
             return 2
-    s1 = 1.0
-    for k in range(ints[Head.NNZ]):
-        s1 += 2.0 * abs(fl[k])
-    gmax = SAFE / s1
+    gmax = fl[fl.shape[0] - 1]
     for r in range(g.shape[0]):
         if not abs(g[r]) < gmax:
             return 2
     return 0
+
+
+def _gravity_bound(fl: np.ndarray, nnz: int) -> float:
+    """SAFE/(2·Σ|S₀| + 1), the bound on the gravity torques of :func:`_checked_project` (``fl[:nnz]``
+    holds S₀'s nonzero entries)."""
+    s1 = 1.0
+    for k in range(nnz):
+        s1 += 2.0 * abs(float(fl[k]))
+    return SAFE / s1
 
 
 def _unit_pairs(model: pin.Model) -> np.ndarray | None:
@@ -354,6 +362,7 @@ _F8 = np.dtype(np.float64)
 _ND = np.ndarray
 _NO_TAU = np.zeros(0)
 _C1 = (8,)  # the strides of a C-contiguous float64 vector
+_gravity = pin.computeGeneralizedGravity
 
 
 def compile(
@@ -408,8 +417,12 @@ class Compiled:
             self._sizes_state = np.concatenate([[model.nq, self.n_eta, 0], pairs]).astype(np.int64)
         # the layout's ints and the state's sizes for _checked_project, or None
         self._checked_ints = None if pairs is None else np.concatenate([self.layout.ints, self._sizes_state])
+        # ... and the layout's floats with the gravity torques' bound appended
+        lay = self.layout
+        self._checked_fl = np.append(lay.fl, _gravity_bound(lay.fl, int(lay.ints[Head.NNZ])))
         # the projection of terms()/reduced_terms(): its own work buffer, its views made once
-        self._terms_views = _solver_views(self.layout.ints, np.empty_like(self.layout.work))
+        self._terms_work = np.empty_like(self.layout.work)
+        self._terms_views = _solver_views(self.layout.ints, self._terms_work)
         self._shapes = ((model.nq,), (self.n_eta,))
         self._gdata = model.createData()  # the gravity torques' (the memoised crba/rnea stay in self.data)
 
@@ -494,7 +507,7 @@ class Compiled:
         M, hfull, _, a = self.evaluate(q, eta)
         D, h, _, _, T = self._terms_views
         _project(M, hfull, self.layout.ints, self.layout.fl, D, h, T)
-        return self._finish(q, D, h, pin.computeGeneralizedGravity(self.model, self._gdata, q), a)
+        return self._finish(q, D, h, _gravity(self.model, self._gdata, q), a)
 
     def checked_reduced(self, q: Any, eta: Any) -> tuple[np.ndarray, ...] | None:
         """:meth:`reduced_terms` for inputs that need no conversion — C-contiguous float64 vectors
@@ -517,12 +530,12 @@ class Compiled:
         else:
             return None
         try:
-            g = pin.computeGeneralizedGravity(self.model, self._gdata, q)
+            g = _gravity(self.model, self._gdata, q)
         except Exception:  # noqa: BLE001 — a q of the memo's bytes Pinocchio cannot read (2-D): the full checks explain
             return None
-        D, h, _, _, T = self._terms_views
-        if _checked_project(q, eta, M, hfull, g, ints, self.layout.fl, D, h, T) != 0:
+        if _checked_project(q, eta, M, hfull, g, ints, self._checked_fl, self._terms_work) != 0:
             return None
+        D, h, _, _, _ = self._terms_views
         return self._finish(q, D, h, g, a)
 
     def velocities(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

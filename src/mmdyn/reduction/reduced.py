@@ -29,7 +29,6 @@ twin in :mod:`mmdyn.fast` runs instead (:func:`mmdyn.fast.compile` decides; test
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any, NamedTuple, cast
 
 import numpy as np
@@ -51,9 +50,11 @@ except ImportError:  # the core install
 __all__ = ["ReducedTerms", "ReducedDynamics", "PlainTerms", "plain_terms", "plain_eta_dot"]
 
 
-@dataclass(frozen=True)
-class ReducedTerms:
-    """``D̄ η̇ + C̄ η + Ḡ = P τ`` at one state (SI units; η as in ``Reduction.names``)."""
+class ReducedTerms(NamedTuple):
+    """``D̄ η̇ + C̄ η + Ḡ = P τ`` at one state (SI units; η as in ``Reduction.names``).
+
+    Immutable (a named tuple: built in one call on ``robot.reduced``'s hot path; ``_replace``
+    gives a changed copy)."""
 
     D: np.ndarray  #: (nη, nη) D̄ = Sᵀ M S
     C: np.ndarray | None  #: (nη, nη) C̄ = Sᵀ M Ṡ + Sᵀ C S (None unless asked for)
