@@ -75,7 +75,39 @@ def test_the_one_call_check_of_reduced_refuses_what_the_full_checks_refuse():
                     robot.reduced(qq, ee, coriolis_matrix=False)
     assert fast.checked_reduced(q[:, None].copy().ravel(), eta) is not None
     fast.evaluate(q, eta)
-    assert fast.checked_reduced(q[:, None], eta) is None  # 2-D with the memo's bytes: the kernel refuses
+    assert fast.checked_reduced(q[:, None], eta) is None  # 2-D with the memo's bytes: refused before the kernel
+
+
+@pytest.mark.parametrize("name", ["diff", "omni"])
+def test_the_kernels_entry_point_takes_read_only_and_unaligned_vectors(name):
+    """checked_reduced calls its kernel through the entry point resolved at the first call
+    (no type dispatch): a read-only or an unaligned (but contiguous float64) vector — other
+    numba types than the first call's — gives the full path's numbers, memoised or not, and
+    a non-contiguous one with the memo's bytes is refused before the kernel."""
+    robot = mmdyn.load(name)
+    fast = robot.compiled
+    rng = np.random.default_rng(7)
+    for _ in range(2):
+        q, eta = robot.random_state(rng, velocity_scale=0.3)
+        frozen = q.copy()
+        frozen.flags.writeable = False
+        odd = np.frombuffer(bytearray(8 * q.size + 1), offset=1, count=q.size)
+        odd[:] = q
+        assert not odd.flags.aligned and odd.strides == (8,)
+        want = robot.dynamics.terms(q.copy(), eta.copy(), coriolis_matrix=False)
+        for qq in (odd, frozen, q):  # a new evaluation first, then the memoised one
+            got = fast.checked_reduced(qq, eta)
+            assert got is not None
+            _same(type("T", (), dict(zip(FIELDS, got), C=None)), want)
+        kernel, seen = fast._checked_entry, []  # the entry point does not check types: it must not see these
+        fast._checked_entry = lambda *args, seen=seen, kernel=kernel: seen.append(args) or kernel(*args)
+        strided = np.repeat(q, 2)[::2]
+        assert strided.tobytes() == q.tobytes()
+        for qq, ee in ((strided, eta), (q[:, None], eta), (q, eta[None, :]), (q, np.repeat(eta, 2)[::2])):
+            assert fast.checked_reduced(qq, ee) is None and not seen
+        assert fast.checked_reduced(q, eta) is not None and len(seen) == 1
+        fast._checked_entry = kernel
+        _same(robot.reduced(strided, eta, coriolis_matrix=False), want)
 
 
 def test_reduced_vouches_for_a_finite_velocity_term_only_when_it_is_sure():

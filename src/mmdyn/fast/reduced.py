@@ -36,7 +36,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import MmdynError
-from .kernel import HAVE_NUMBA, kernel
+from .kernel import HAVE_NUMBA, entry, kernel
 from .layout import Head, Layout, _offsets, _solver_views, tree_indices
 
 __all__ = ["Compiled", "compile"]
@@ -423,6 +423,7 @@ class Compiled:
         # the projection of terms()/reduced_terms(): its own work buffer, its views made once
         self._terms_work = np.empty_like(self.layout.work)
         self._terms_views = _solver_views(self.layout.ints, self._terms_work)
+        self._checked_entry: Any = None  # _checked_project's entry point (see checked_reduced), once resolved
         self._shapes = ((model.nq,), (self.n_eta,))
         self._gdata = model.createData()  # the gravity torques' (the memoised crba/rnea stay in self.data)
 
@@ -516,24 +517,36 @@ class Compiled:
         None, and the caller's full checks explain the problem (or find C̄η finite after all).
 
         The boundary check of the public ``reduced``, inside the call the evaluation makes
-        anyway (:func:`_checked_project`: values, and through numba's dispatcher the arrays'
-        exact types).  Before a new evaluation Python also checks what Pinocchio and the
-        velocity kernel need to run safely (sizes, contiguity); the memoised one was made
-        from the same bytes, so it runs nothing on the inputs before the kernel looks."""
+        anyway (:func:`_checked_project`, on values).  Python checks the arrays' exact types
+        first — ndarray, float64, and strides ``(8,)``, i.e. one-dimensional and contiguous —
+        so the kernel is called through its entry point (:func:`~.kernel.entry`, resolved at
+        the first call), which skips numba's per-argument type dispatch (≈ 0.3 µs here) but
+        would not check them; the other arguments are Pinocchio's results (fixed types) and
+        this object's buffers.  Before a new evaluation Python also checks the sizes (what
+        Pinocchio and the velocity kernel need to run safely); the memoised one was made from
+        the same bytes."""
         ints = self._checked_ints
-        if not (q.__class__ is _ND and eta.__class__ is _ND and q.dtype is _F8 and eta.dtype is _F8) or ints is None:
+        if not (
+            q.__class__ is _ND and eta.__class__ is _ND and q.dtype is _F8 and eta.dtype is _F8
+            and q.strides == _C1 and eta.strides == _C1
+        ) or ints is None:  # fmt: skip
             return None
         if (q.tobytes(), eta.tobytes()) == self._key:
             M, hfull, a = self._M, self._hfull, self._a
-        elif q.shape == self._shapes[0] and eta.shape == self._shapes[1] and q.strides == _C1 and eta.strides == _C1:
+        elif q.shape == self._shapes[0] and eta.shape == self._shapes[1]:
             M, hfull, _, a = self.evaluate(q, eta)
         else:
             return None
         try:
             g = _gravity(self.model, self._gdata, q)
-        except Exception:  # noqa: BLE001 — a q of the memo's bytes Pinocchio cannot read (2-D): the full checks explain
+        except Exception:  # noqa: BLE001 — a q Pinocchio cannot read: the full checks explain
             return None
-        if _checked_project(q, eta, M, hfull, g, ints, self._checked_fl, self._terms_work) != 0:
+        project = self._checked_entry
+        if project is None:  # resolved for fresh (writable, aligned) copies: the cached signature
+            project = self._checked_entry = entry(
+                _checked_project, q.copy(), eta.copy(), M, hfull, g, ints, self._checked_fl, self._terms_work
+            )
+        if project(q, eta, M, hfull, g, ints, self._checked_fl, self._terms_work) != 0:
             return None
         D, h, _, _, _ = self._terms_views
         return self._finish(q, D, h, g, a)
