@@ -3,8 +3,8 @@ r"""The control laws, compiled: each writes the reduced acceleration ``a`` its l
 A law is ``law(q, eta, r0, r1, r2, pf, pi, out)``: the Pinocchio configuration ``q``, the
 reduced velocity ``η``, the three reference fields at the time (the controller's
 ``law_fields``), float and int parameters ``(pf, pi)`` (the controller's ``law_params``);
-it writes ``a`` (robot's η coordinates) into ``out``.  The readable descriptions are the
-controllers' (:class:`mmdyn.control.OmniComputedTorque`, :class:`mmdyn.control.DiffLeaderFollower`).
+it writes ``a`` (robot's η coordinates) into ``out``.  The plain references a reader reads
+are in :mod:`mmdyn.control.laws` (``tests/test_references.py``: equal ≤ 1e-12).
 
 :data:`LAWS` lists the laws the compiled closed loop knows and :func:`apply_law` dispatches
 on their index: adding a law is one entry there and one branch here.

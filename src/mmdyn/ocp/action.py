@@ -5,7 +5,7 @@ with the torque held over the node's ``dt`` (zero-order hold),
 
 .. math:: s_{k+1} = \Phi_{dt}(s_k, u_k), \qquad \ell_k = \textstyle\sum_c \tfrac12 \|r_c(s_k, u_k)\|^2_{W_c},
 
-``Φ`` computed by :class:`~mmdyn.simulation.fast.FastZOHStep` (or :class:`~mmdyn.simulation.ZOHStep`
+``Φ`` computed by :class:`~mmdyn.fast.FastZOHStep` (or :class:`~mmdyn.simulation.ZOHStep`
 for a robot without a compiled form) and its Jacobians ``F_s = ∂Φ/∂s``, ``F_u = ∂Φ/∂u`` by
 :class:`~mmdyn.simulation.derivatives.StepDerivatives` — the chain rule through the four
 RK4 stages of the analytic reduced-dynamics derivatives (no finite differences).  With

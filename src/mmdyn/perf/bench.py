@@ -7,7 +7,7 @@ over repetitions:
 (a) the straightforward reference loop (:mod:`.reference`: build S, form SᵀMS,
     ``np.linalg.solve``, one RK4 step at a time) — on a shorter horizon, per step;
 (b) mmdyn's simulation path (:func:`mmdyn.simulation.simulate`, the compiled
-    :class:`~mmdyn.simulation.fast.FastZOHStep`), the whole run;
+    :class:`~mmdyn.fast.FastZOHStep`), the whole run;
 (c) the bare Pinocchio calls a step needs: ``crba`` + ``rnea`` per RK4 stage, 4 per step,
     called from Python in a loop over the run's states;
 

@@ -21,7 +21,7 @@ through ``Sᵀ M S``.
 
 :class:`CasteredBase` wraps the base's velocity map: its S stacks the base block and, for
 each caster, ``K(β) S_b[0:3]`` (the base rows of the base block), so S is no longer
-``S₀ R_b(θ)`` and the compiled path (:func:`~.fast.fast_form`) does not apply.  Ṡ is
+``S₀ R_b(θ)`` and the compiled path (:func:`~.form.fast_form`) does not apply.  Ṡ is
 analytic (``dK/dβ = -M⁻¹(dM/dβ K + dN/dβ)``); ∂S/∂q and ∂(Ṡη)/∂q come from the finite
 difference fallback of :mod:`.derivatives` (``dS_dq``/``dSdot_eta`` return None).
 """

@@ -222,7 +222,7 @@ class ReducedDerivatives:
         if dyn.fast is not None:
             eta_dot = dyn.fast.eta_dot(q, eta, tau)
             # the kernel has just projected D₀ = S₀ᵀ M S₀ into its work buffer (rows :nη, see
-            # fast._work_views): reuse it (for S₀ R_b(θ), D₀ is what the body-frame system needs)
+            # mmdyn.fast.layout): reuse it (for S₀ R_b(θ), D₀ is what the body-frame system needs)
             D0 = dyn.fast.layout.work[:ne, :ne].copy()
         else:
             eta_dot = dyn.eta_dot(q, eta, tau)
