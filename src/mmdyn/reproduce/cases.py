@@ -135,6 +135,32 @@ def _replay(
         outcome.notes.append(f"no replay.html: {exc}")
 
 
+def _run_continuous(
+    ctx: Context, robot: MobileManipulator, scn: Scenario, label: str, *, sample_dt: float
+) -> RunRecord:
+    """The ``continuous`` run: the adaptive cross-check (solve_ivp, control evaluated
+    continuously), sampled every ``sample_dt`` s."""
+    rec = RunRecord(
+        "continuous",
+        "adaptive cross-check, continuous control",
+        integrator="solve_ivp DOP853, rtol 1e-10, continuous control",
+    )
+    return execute(
+        rec,
+        lambda: simulate_continuous(
+            robot,
+            scn.controller(),
+            t_final=scn.t_final,
+            q0=scn.q0,
+            eta0=scn.eta0,
+            t_eval=np.arange(0.0, scn.t_final + 1e-9, sample_dt),
+            progress=ctx.progress,
+            desc=ctx.desc(label),
+        ),
+        tolerate=False,
+    )
+
+
 def _run_paper_models(
     ctx: Context, scn: Scenario, runs: dict[str, RunRecord], make: Callable[..., SimulationResult]
 ) -> Any:
@@ -225,25 +251,7 @@ def run_omni(ctx: Context, case: OmniCase | None = None) -> CaseOutcome:
         lambda: make(desc=ctx.desc("omni:nominal"), observers=ctx.observers()),
         tolerate=False,
     )
-    rec = RunRecord(
-        "continuous",
-        "adaptive cross-check, continuous control",
-        integrator="solve_ivp DOP853, rtol 1e-10, continuous control",
-    )
-    runs["continuous"] = execute(
-        rec,
-        lambda: simulate_continuous(
-            robot,
-            scn.controller(),
-            t_final=scn.t_final,
-            q0=scn.q0,
-            eta0=scn.eta0,
-            t_eval=np.arange(0.0, scn.t_final + 1e-9, 0.05),
-            progress=ctx.progress,
-            desc=ctx.desc("omni:continuous"),
-        ),
-        tolerate=False,
-    )
+    runs["continuous"] = _run_continuous(ctx, robot, scn, "omni:continuous", sample_dt=0.05)
     _run_paper_models(ctx, scn, runs, make)
     if not ctx.quick:
         rec = RunRecord("half_step", "nominal with dt = 2.5 ms, 40 s", integrator="RK4 + ZOH, dt = 2.5 ms")
@@ -456,25 +464,7 @@ def run_diff(ctx: Context, case: DiffCase | str) -> CaseOutcome:
         lambda: make(desc=ctx.desc(f"{scn.name}:nominal"), observers=ctx.observers()),
         tolerate=False,
     )
-    rec = RunRecord(
-        "continuous",
-        "adaptive cross-check, continuous control",
-        integrator="solve_ivp DOP853, rtol 1e-10, continuous control",
-    )
-    runs["continuous"] = execute(
-        rec,
-        lambda: simulate_continuous(
-            robot,
-            scn.controller(),
-            t_final=scn.t_final,
-            q0=scn.q0,
-            eta0=scn.eta0,
-            t_eval=np.arange(0.0, scn.t_final + 1e-9, 0.01),
-            progress=ctx.progress,
-            desc=ctx.desc(f"{scn.name}:continuous"),
-        ),
-        tolerate=False,
-    )
+    runs["continuous"] = _run_continuous(ctx, robot, scn, f"{scn.name}:continuous", sample_dt=0.01)
     _run_paper_models(ctx, scn, runs, make)
     errors = {}
     for key, r in runs.items():
