@@ -19,9 +19,7 @@ SRC = Path(mmdyn.__file__).resolve().parent
 
 
 def _case_literals() -> set[str]:
-    from mmdyn.reproduce.mpc import MPC_CASES
-
-    return {"omni", "diff", *cases.names(), *MPC_CASES}
+    return {"omni", "diff", *cases.names(kind=None)}
 
 
 #: (module, name) pairs whose comparison against "omni" is about a *base kind* (the robot's

@@ -2,6 +2,8 @@
 
 * :mod:`.base` — :class:`Case` and its subclasses :class:`OmniCase`, :class:`DiffCase`
   (circle, lemniscate, lissajous), :class:`RobustnessCase`;
+* :mod:`.mpc` — the ``mmdyn mpc`` cases (kind ``"mpc"``): :class:`MPCCase`, :class:`OmniMPC`,
+  :class:`DiffMPC`;
 * :mod:`.registry` — :func:`get`, :func:`names`, :func:`resolve`, :func:`register`;
 * :mod:`.scenarios` — the papers' runs (robot, reference, gains, step, duration, start);
 * :mod:`.gains` — the gain space (names, units, the papers' values);
@@ -22,6 +24,7 @@ from .._lazy import lazy_exports
 
 lazy_exports(__name__, {
     ".base": ("Case", "DiffCase", "OmniCase", "RobustnessCase"),
+    ".mpc": ("DiffMPC", "MPCCase", "OmniMPC"),
     ".registry": ("get", "groups", "names", "register", "resolve", "titles"),
     ".scenarios": ("DiffScenario", "OmniScenario", "Scenario", "scenario"),
     ".gains": ("GainParameter",),
@@ -30,9 +33,12 @@ lazy_exports(__name__, {
 __all__ = [
     "Case",
     "DiffCase",
+    "DiffMPC",
     "DiffScenario",
     "GainParameter",
+    "MPCCase",
     "OmniCase",
+    "OmniMPC",
     "OmniScenario",
     "RobustnessCase",
     "Scenario",

@@ -6,7 +6,9 @@ case; they never test the case's name.  Its subclasses:
 * :class:`OmniCase` — the omni paper's run (computed torque (33), gains k_p, k_d);
 * :class:`DiffCase` — one of the diff paper's runs (leader-follower (14)-(18), gains K_p,
   k1..k5), one per trajectory: circle, lemniscate, lissajous;
-* :class:`RobustnessCase` — a paper case re-run with model error, saturation and noise.
+* :class:`RobustnessCase` — a paper case re-run with model error, saturation and noise;
+* :class:`~mmdyn.cases.mpc.MPCCase` (:mod:`mmdyn.cases.mpc`, kind ``"mpc"``) — MPC on a
+  paper case's task, beside the controllers it is compared with.
 
 A case knows: its :meth:`~Case.scenario` (built with its gains, never changed afterwards),
 its gain space (:meth:`~Case.parameters`, :meth:`~Case.gains` from values,
@@ -55,6 +57,9 @@ class Case:
     gains_table: str = ""
     #: A paper run: ``mmdyn sweep``/``tune``/``mpc`` accept it.
     paper: ClassVar[bool] = True
+    #: Which command runs it: ``"reproduce"`` (``mmdyn reproduce``; with :attr:`paper` also
+    #: ``sweep``/``tune``) or ``"mpc"`` (``mmdyn mpc``: :class:`~mmdyn.cases.mpc.MPCCase`).
+    kind: ClassVar[str] = "reproduce"
     groups: tuple[str, ...] = ()
     default_tuned: ClassVar[tuple[str, ...]] = ()
     tune_horizon: ClassVar[tuple[float, float]] = (0.0, 0.0)

@@ -1,7 +1,8 @@
 r"""MPC cases: receding-horizon Box-FDDP (:mod:`mmdyn.ocp`) on the papers' tasks, beside
 computed torque, through mmdyn's own simulator (``mmdyn mpc [CASE…]``).
 
-Cases (:data:`MPC_CASES`):
+Cases (the registry's ``kind="mpc"`` cases, :mod:`mmdyn.cases.mpc`: each an
+:class:`~mmdyn.cases.mpc.MPCCase` that owns its settings and the runs beside MPC):
 
 * ``mpc-omni`` — the omni paper's task (references (39)-(44), χ(0) of the paper), every
   actuator boxed to |u| ≤ 3 N·m, 25 s simulated, band after 20 s; beside the same run with
@@ -14,6 +15,10 @@ Cases (:data:`MPC_CASES`):
 Every run: RK4 with the torque held over each 5 ms step (zero-order hold), the plant the
 robot's Pinocchio dynamics.  ``quick=True``: 2 s (omni, band after 1.5 s) and 1 s (diff,
 after 0.75 s), a shorter horizon — for CI; the numbers are then not the comparison's.
+
+A new MPC case is one :class:`~mmdyn.cases.mpc.OmniMPC`/:class:`~mmdyn.cases.mpc.DiffMPC`
+instance registered (:func:`mmdyn.cases.register`); a new MPCCase subclass also names its
+figures in :data:`MPC_FIGURES`.
 
 Files: ``DIR/<case>/<run>.npz`` + ``.json``, figures (errors, torques with the limit,
 solve time per step, MPC vs CT errors), ``replay.html``; ``DIR/mpc.md`` and ``DIR/mpc.json``.
@@ -30,81 +35,28 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..cases.mpc import OMNI_TUNED, DiffMPC, MPCCase, MPCPlan, OmniMPC, mpc_case
+from ..cases.registry import names as case_names
+
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     from numpy.typing import ArrayLike
 
     from ..cases import Case
     from ..cases.scenarios import Scenario
     from ..control import Controller
-    from ..ocp import MPCController, MPCSettings
+    from ..ocp import MPCController
     from ..simulation import SimulationResult
 
-__all__ = ["MPC_CASES", "MPC_TITLES", "OMNI_TUNED", "run_mpc", "run_mpc_case", "case_settings"]
+__all__ = ["OMNI_TUNED", "run_mpc", "run_mpc_case", "case_settings", "MPC_FIGURES"]
 
-MPC_TITLES = {
-    "mpc-omni": "omni paper task, |u| ≤ 3 N·m: MPC vs computed torque (tuned, Table I)",
-    "mpc-diff-circle": "diff paper circle: MPC vs the paper's law (Table 2)",
-    "mpc-diff-lemniscate": "diff paper lemniscate: MPC vs the paper's law (Table 3)",
-}
-MPC_CASES = tuple(MPC_TITLES)
-#: MPC case → the paper case (:func:`mmdyn.cases.get`) whose task it runs.
-MPC_BASES = {"mpc-omni": "omni", "mpc-diff-circle": "diff-circle", "mpc-diff-lemniscate": "diff-lemniscate"}
-
-
-def _base(name: str) -> tuple[Case, bool]:
-    """The paper case of MPC case ``name``, and whether it is the omni paper's task."""
-    from ..cases import OmniCase, get
-
-    case = get(MPC_BASES[name])
-    return case, isinstance(case, OmniCase)
-
-
-#: ``mmdyn tune omni``'s gains (README, "Sweeps and tuning"): band 0.037 rad on q3, 2.97 N·m over 150 s.
-OMNI_TUNED = (4.017, 1.715)
 DT = 0.005
 
 
-def case_settings(name: str, quick: bool = False) -> tuple[MPCSettings, float, float, str]:
-    """(MPCSettings, t_final, band_after) of a case, and why (a sentence)."""
-    from ..ocp import MPCSettings
-
-    if _base(name)[1]:
-        st = MPCSettings(
-            horizon=4 if quick else 6,
-            node_dt=0.04,
-            w_base=100.0,
-            w_joints=100.0,
-            w_eta=1.0,
-            w_tau=1e-2,
-            terminal_scale=10.0,
-            max_iter=2,
-            th_stop=1e-4,
-        )
-        why = (
-            f"horizon {st.horizon} nodes (5 ms, then {st.horizon - 1} × 40 ms: "
-            f"{0.005 + 0.04 * (st.horizon - 1):.3g} s look-ahead;"
-            " 40 ms is below the RK4 stability "
-            "limit of the light arm's fastest mode — 50 ms nodes diverge); weights 100 on every pose "
-            "coordinate (1 cm or 0.01 rad costs like 0.1 N·m of torque beyond the feed-forward), 1 on η, "
-            "1e-2 on u − τ_ff; terminal ×10; at most 2 Box-FDDP iterations per 5 ms step"
-        )
-        return st, (2.0 if quick else 25.0), (1.5 if quick else 20.0), why
-    st = MPCSettings(
-        horizon=4 if quick else 6,
-        node_dt=0.04,
-        w_base=[1000.0, 1000.0, 100.0],
-        w_joints=100.0,
-        w_eta=1.0,
-        w_tau=1e-2,
-        terminal_scale=10.0,
-        max_iter=2,
-        th_stop=1e-4,
-    )
-    why = (
-        "as omni, with the base position weighted 1000 (the nonholonomic base corrects a lateral error "
-        "only by turning: a heavier position weight makes the horizon plan that turn)"
-    )
-    return st, (1.0 if quick else 10.0), (0.75 if quick else 5.0), why
+def case_settings(name: str, quick: bool = False) -> MPCPlan:
+    """(MPCSettings, t_final, band_after, why) of MPC case ``name`` (its :meth:`~mmdyn.cases.mpc.MPCCase.plan`)."""
+    return mpc_case(name).plan(quick)
 
 
 @dataclass
@@ -163,17 +115,12 @@ def _simulate(scn: Scenario, controller: Controller, t_final: float, progress: b
 def run_mpc_case(
     name: str, out: Path, *, quick: bool = False, progress: bool = False, limit: float | None = None
 ) -> dict[str, Any]:
-    """Run case ``name`` into ``out/<name>/``; returns its summary dict."""
-    from ..control import OmniComputedTorque, OmniGains
+    """Run MPC case ``name`` (:func:`~mmdyn.cases.mpc.mpc_case`) into ``out/<name>/``; returns its summary dict."""
     from ..ocp import MPCController, check_box
 
-    if name not in MPC_TITLES:
-        from ..exceptions import UnknownCaseError
-
-        raise UnknownCaseError(name, list(MPC_CASES))
+    case = mpc_case(name)
     directory = Path(out) / name
     directory.mkdir(parents=True, exist_ok=True)
-    case, omni = _base(name)
     scn = case.scenario(quick=quick)
     robot = scn.robot
     if limit is not None:
@@ -181,7 +128,7 @@ def run_mpc_case(
     else:
         box = np.asarray(case.default_limits(robot.effort_limits), dtype=float)
     check_box(robot, scn.q0, box)  # an infeasible box fails here, before anything runs or is solved
-    st, t_final, after, why = case_settings(name, quick)
+    st, t_final, after, why = case.plan(quick)
     runs: list[_Run] = []
 
     def record(key: str, label: str, ctrl: Controller, mpc: MPCController | None = None) -> _Run:
@@ -204,19 +151,12 @@ def run_mpc_case(
 
     mpc = MPCController(robot, scn.reference, dt=DT, limits=box, settings=st)
     record("mpc", "MPC (Box-FDDP, receding horizon)", mpc, mpc)
-    if omni:
-        record(
-            "ct_tuned",
-            f"computed torque, tuned gains k_p = {OMNI_TUNED[0]}, k_d = {OMNI_TUNED[1]}",
-            OmniComputedTorque(robot, scn.reference, gains=OmniGains(*OMNI_TUNED), limits=box),
-        )
-        record("ct_table1", "computed torque, Table I gains", scn.controller(limits=box))
-    else:
-        record("ct_paper", f"the paper's law, {case.gains_table} gains", scn.controller(limits=box))
-    figs = _figures(scn, runs, directory, box, after, name)
+    for key, label, ctrl in case.comparisons(scn, box):
+        record(key, label, ctrl)
+    figs = _figures(case, scn, runs, directory, box, after)
     summary = {
         "name": name,
-        "title": MPC_TITLES[name],
+        "title": case.title,
         "t_final_s": t_final,
         "band_after_s": after,
         "dt_s": DT,
@@ -237,7 +177,7 @@ def run_mpc_case(
             directory / "replay.html",
             paths=scn.desired_paths(),
             fps=30,
-            title=f"{name}: {MPC_TITLES[name]}",
+            title=f"{name}: {case.title}",
         )
         summary["replay"] = str(Path(p).relative_to(Path(out)))
     except ImportError as exc:
@@ -310,78 +250,114 @@ def comparison_plot(
     return _save(fig, Path(path))
 
 
-def _figures(scn: Scenario, runs: Sequence[_Run], directory: Path, box: np.ndarray, after: float, name: str) -> dict:
+def _omni_figures(case: MPCCase, scn: Scenario, runs: Sequence[_Run], directory: Path, box: np.ndarray, after: float
+                  ) -> dict:  # fmt: skip
+    """The omni task's figures: errors and torques as the omni paper's Figs. 3-4, |e_q3| per run."""
     from . import figures
 
-    mpc = runs[0]
-    res = mpc.result
+    res = runs[0].result
     out = {}
-    names = list(res.actuator_names)
-    if _base(name)[1]:
-        e = scn.errors(res)["e"]
-        p = figures.omni_errors(
-            directory / "errors.png",
-            res.t,
-            e,
-            t_conv=after,
-            title="MPC: position error, omni paper task (cf. omni paper Fig. 3)",
+    e = scn.errors(res)["e"]
+    p = figures.omni_errors(
+        directory / "errors.png",
+        res.t,
+        e,
+        t_conv=after,
+        title="MPC: position error, omni paper task (cf. omni paper Fig. 3)",
+    )
+    out["MPC tracking errors"] = p.name
+    p = figures.omni_controls(
+        directory / "torques.png",
+        res.t,
+        res.tau,
+        list(res.actuator_names),
+        limit=float(box.max()),
+        title="MPC: torques within the 3 N·m box (cf. omni paper Fig. 4)",
+    )
+    out["MPC torques, ±3 N·m box"] = p.name
+    curves = {r.label: (r.result.t, np.abs(scn.errors(r.result)["e"][:, 5])) for r in runs}
+    p = comparison_plot(
+        directory / "compare_q3.png",
+        curves,
+        ylabel="|e_q3| (rad)",
+        after=after,
+        title="Last link q3: MPC vs computed torque, |u| ≤ 3 N·m",
+    )
+    out["|e_q3|: MPC vs computed torque"] = p.name
+    return out
+
+
+def _diff_figures(case: MPCCase, scn: Scenario, runs: Sequence[_Run], directory: Path, box: np.ndarray, after: float
+                  ) -> dict:  # fmt: skip
+    """A diff path's figures: errors with a zoom, torques with the box, ‖e_xy‖ per run."""
+    from . import figures
+
+    name = case.name
+    res = runs[0].result
+    out = {}
+    err = scn.errors(res)
+    e = np.hstack([err["e"], err["e_phi"]])
+    p = figures.errors_with_zoom(
+        directory / "errors.png",
+        res.t,
+        e,
+        ["e_x (m)", "e_y (m)", "e_θ (rad)", "e_φ1 (rad)", "e_φ2 (rad)"],
+        ylabel="error (m or rad)",
+        t_zoom=after,
+        title=f"MPC: tracking errors, {name}",
+    )
+    out["MPC tracking errors"] = p.name
+    p = figures.torques_plot(
+        directory / "torques.png",
+        res.t,
+        res.tau,
+        list(res.actuator_names),
+        limits=box,
+        title=f"MPC: torques within the box, {name}",
+    )
+    out["MPC torques with the box"] = p.name
+    curves = {}
+    for r in runs:
+        er = scn.errors(r.result)
+        curves[r.label] = (r.result.t, np.linalg.norm(er["e"][:, :2], axis=1))
+    p = comparison_plot(
+        directory / "compare_position.png",
+        curves,
+        ylabel="base position error ‖e_xy‖ (m)",
+        after=after,
+        title=f"Base position error: MPC vs the paper's law, {name}",
+    )
+    out["‖e_xy‖: MPC vs the paper's law"] = p.name
+    return out
+
+
+#: The figures of an MPC case of each class (beside the solve-time figure every case has);
+#: looked up along the case's class's MRO, as :data:`mmdyn.reproduce.cases.RUNNERS`.
+MPC_FIGURES: dict[type[MPCCase], Callable[[MPCCase, Scenario, Sequence[_Run], Path, np.ndarray, float], dict]] = {
+    OmniMPC: _omni_figures,
+    DiffMPC: _diff_figures,
+}
+
+
+def _figures(case: MPCCase, scn: Scenario, runs: Sequence[_Run], directory: Path, box: np.ndarray, after: float
+             ) -> dict:  # fmt: skip
+    draw = next((MPC_FIGURES[k] for k in type(case).__mro__ if k in MPC_FIGURES), None)
+    if draw is None:
+        from ..exceptions import MmdynError
+
+        raise MmdynError(
+            f"no MPC figures for {case!r}: make it an OmniMPC or DiffMPC, or add its class to "
+            "mmdyn.reproduce.mpc.MPC_FIGURES"
         )
-        out["MPC tracking errors"] = p.name
-        p = figures.omni_controls(
-            directory / "torques.png",
-            res.t,
-            res.tau,
-            names,
-            limit=float(box.max()),
-            title="MPC: torques within the 3 N·m box (cf. omni paper Fig. 4)",
-        )
-        out["MPC torques, ±3 N·m box"] = p.name
-        curves = {r.label: (r.result.t, np.abs(scn.errors(r.result)["e"][:, 5])) for r in runs}
-        p = comparison_plot(
-            directory / "compare_q3.png",
-            curves,
-            ylabel="|e_q3| (rad)",
-            after=after,
-            title="Last link q3: MPC vs computed torque, |u| ≤ 3 N·m",
-        )
-        out["|e_q3|: MPC vs computed torque"] = p.name
-    else:
-        err = scn.errors(res)
-        e = np.hstack([err["e"], err["e_phi"]])
-        p = figures.errors_with_zoom(
-            directory / "errors.png",
-            res.t,
-            e,
-            ["e_x (m)", "e_y (m)", "e_θ (rad)", "e_φ1 (rad)", "e_φ2 (rad)"],
-            ylabel="error (m or rad)",
-            t_zoom=after,
-            title=f"MPC: tracking errors, {name}",
-        )
-        out["MPC tracking errors"] = p.name
-        p = figures.torques_plot(
-            directory / "torques.png", res.t, res.tau, names, limits=box, title=f"MPC: torques within the box, {name}"
-        )
-        out["MPC torques with the box"] = p.name
-        curves = {}
-        for r in runs:
-            er = scn.errors(r.result)
-            curves[r.label] = (r.result.t, np.linalg.norm(er["e"][:, :2], axis=1))
-        p = comparison_plot(
-            directory / "compare_position.png",
-            curves,
-            ylabel="base position error ‖e_xy‖ (m)",
-            after=after,
-            title=f"Base position error: MPC vs the paper's law, {name}",
-        )
-        out["‖e_xy‖: MPC vs the paper's law"] = p.name
-    log = mpc.log
+    out = draw(case, scn, runs, directory, box, after)
+    log = runs[0].log
     p = solve_time_plot(
         directory / "solve_time.png",
         np.asarray(log.t),
         log.solve_time,
         log.iterations,
         dt=DT,
-        title=f"MPC solve time per control step, {name}",
+        title=f"MPC solve time per control step, {case.name}",
     )
     out["MPC solve time per step"] = p.name
     return out
@@ -464,19 +440,7 @@ def _report(summaries: Sequence[dict], command: str, runtime_s: float, quick: bo
             )
             lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
-        if _base(s["name"])[1]:
-            mpc, ct = s["runs"][0], s["runs"][1]
-            a, b = mpc["band"]["q3"], ct["band"]["q3"]
-            verdict = (
-                f"MPC's q3 band {_fmt(a)} rad is {b / a:.3g}× smaller than tuned computed torque's {_fmt(b)} rad"
-                if a < b
-                else f"MPC's q3 band {_fmt(a)} rad does **not** beat tuned computed torque's {_fmt(b)} rad "
-                f"(by {_fmt(a - b)} rad)"
-            )
-            lines += [
-                f"q3: {verdict}, within |u| ≤ {_fmt(max(s['box_Nm']))} N·m (MPC peak {_fmt(mpc['peak_abs_u'])} N·m).",
-                "",
-            ]
+        lines += mpc_case(s["name"]).verdict(s)
         for cap, f in s["figures"].items():
             lines.append(f"![{cap}]({s['name']}/{f})")
         if s.get("replay"):
@@ -495,15 +459,14 @@ def run_mpc(
     force: bool = False,
     limit: float | None = None,
 ) -> Path:
-    """Run the MPC ``cases`` (default: all) into ``out/``; returns the report's path (``mpc.md``)."""
+    """Run the MPC ``cases`` (default: every ``kind="mpc"`` case of the registry) into ``out/``;
+    returns the report's path (``mpc.md``).  An unknown name → UnknownCaseError listing the MPC cases."""
     from .. import io
-    from ..exceptions import UnknownCaseError
     from ..io import OutputFolder
 
-    names = list(cases) if cases else list(MPC_CASES)
+    names = list(cases) if cases else case_names(kind="mpc")
     for n in names:
-        if n not in MPC_TITLES:
-            raise UnknownCaseError(n, list(MPC_CASES))
+        mpc_case(n)  # an unknown name fails here, listing the MPC cases, before anything runs
     out = Path(out).resolve()
     t0 = time.perf_counter()
     with OutputFolder(out, force=force):

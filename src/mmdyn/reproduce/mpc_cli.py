@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-__all__ = ["add_parsers", "cmd_mpc"]
+from ..cases.registry import names
 
-_CASES = ("mpc-omni", "mpc-diff-circle", "mpc-diff-lemniscate")  # = mpc.MPC_CASES (kept light for --help)
+__all__ = ["add_parsers", "cmd_mpc"]
 
 
 def add_parsers(subparsers: argparse._SubParsersAction) -> None:
@@ -17,7 +17,7 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
         help="receding-horizon optimal control (crocoddyl Box-FDDP) on the papers' tasks, beside computed torque",
         description='Run MPC on the reduced dynamics (needs crocoddyl: pip install "mmdyn[ocp]") and the '
         "computed-torque runs it is compared with; write DIR/ with data, figures, replays and mpc.md.\n\n"
-        "cases: " + ", ".join(_CASES) + " (default: all; a few minutes in all)",
+        "cases: " + ", ".join(names(kind="mpc")) + " (default: all; a few minutes in all)",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("cases", nargs="*", metavar="CASE", help="cases to run (default: all)")
