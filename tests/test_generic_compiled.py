@@ -1,8 +1,8 @@
-"""The generic laws' compiled kernels (mmdyn.fast.generic_laws) and the compiled closed loop.
+"""The generic laws' compiled kernels (mmdyn.fast.laws) and the compiled closed loop.
 
 (a) kernel law = numpy law (≤ 1e-12) at seeded random states; (b) the compiled closed loop
 gives the general (Python) loop's run (≤ 1e-12); (c) the run took the compiled path
-(``result.meta["loop"]``); the papers' laws keep their own kernels (ids 0, 1).
+(``result.meta["loop"]``); the papers' controllers run the same two kernels (ids 0, 1).
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ def test_kernel_law_equals_the_numpy_law_at_random_states(name):
     assert worst <= 1e-12, worst
 
 
-def test_the_papers_gains_on_the_generic_kernels_give_the_papers_kernels():
+def test_the_papers_gains_on_the_generic_controllers_give_the_papers_controllers_exactly():
     omni = robot_named("omni")
     ref = omni_paper_reference()
     g, p = HolonomicComputedTorque(omni, ref), OmniComputedTorque(omni, ref)
@@ -97,12 +97,13 @@ def test_the_papers_gains_on_the_generic_kernels_give_the_papers_kernels():
     dl = DiffLeaderFollower(diff, dref, gains)
     rng = np.random.default_rng(7)
     for robot, a, b in ((omni, g, p), (diff, lf, dl)):
+        assert a.law_kernel is b.law_kernel  # one kernel per law kind, one gain layout
+        for x, y in zip(a.law_params, b.law_params):
+            np.testing.assert_array_equal(x, y)
         for _ in range(5):
             q, eta = robot.random_state(rng)
             t = float(rng.uniform(0, 10))
-            np.testing.assert_allclose(
-                Controller.acceleration(a, t, q, eta), b.acceleration(t, q, eta), rtol=1e-12, atol=1e-12
-            )
+            np.testing.assert_array_equal(Controller.acceleration(a, t, q, eta), b.acceleration(t, q, eta))
 
 
 @pytest.mark.parametrize("name", ["tiago", "tiago_pro", "skid"])
@@ -117,7 +118,7 @@ def test_compiled_closed_loop_equals_the_general_loop(name):
     assert fast.meta.get("loop") == "compiled"  # (c) the run took the compiled closed loop
     assert "loop" not in slow.meta
     compiled = law.compiled()
-    assert compiled is not None and LAWS.index(compiled[0]) == (2 if robot.base_kind == "mecanum" else 3)
+    assert compiled is not None and LAWS.index(compiled[0]) == (0 if robot.base_kind == "mecanum" else 1)
     for field in ("x", "q", "eta", "tau", "tau_cmd"):
         a, b = np.asarray(getattr(fast, field)), np.asarray(getattr(slow, field))
         scale = np.maximum(1.0, np.abs(b))
@@ -126,13 +127,14 @@ def test_compiled_closed_loop_equals_the_general_loop(name):
     assert float(np.abs(np.asarray(fast.eta)[-1] - np.asarray(fast.eta)[0]).max()) > 1e-3
 
 
-def test_the_papers_laws_keep_their_own_kernels():
+def test_the_papers_controllers_run_the_generic_kernels():
     omni, diff = robot_named("omni"), robot_named("diff")
     p = OmniComputedTorque(omni, omni_paper_reference())
     dref = diff_paper_reference("circle", ArmGeometry.from_robot(diff))
     d = DiffLeaderFollower(diff, dref, DiffGains.paper("circle"))
     for law in (p, d):
         law.prepare(np.arange(11) * 1e-3)
+    assert p.compiled()[0] is holonomic_law and d.compiled()[0] is leader_follower_law
     assert LAWS.index(p.compiled()[0]) == 0 and LAWS.index(d.compiled()[0]) == 1
 
 

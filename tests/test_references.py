@@ -34,7 +34,7 @@ from mmdyn.control import (
 )
 from mmdyn.control.generic import holonomic_reference, leader_follower_reference
 from mmdyn.conventions import rotate, rotate_back, rotation
-from mmdyn.fast.laws import LAWS, diff_law, holonomic_law, leader_follower_law, omni_law
+from mmdyn.fast.laws import LAWS, holonomic_law, leader_follower_law
 from mmdyn.perf import StraightModel
 from mmdyn.reduction.reduced import plain_eta_dot, plain_terms
 from mmdyn.trajectories import Harmonic, diff_paper_reference, omni_paper_reference
@@ -100,11 +100,12 @@ def _skid():
     return _SKID[0]
 
 
-#: (case, its compiled kernel, the controller builder)
+#: (case, its compiled kernel, the controller builder); the papers' controllers run the
+#: generic kernels on their own gain layout (checked here with distinct gains)
 CASES = [
-    ("omni", omni_law, _omni),
-    ("omni_body", omni_law, _omni_body),
-    ("diff", diff_law, _diff),
+    ("omni", holonomic_law, _omni),
+    ("omni_body", holonomic_law, _omni_body),
+    ("diff", leader_follower_law, _diff),
     ("holonomic-omni", holonomic_law, lambda r: _holonomic(r, "omni")),
     ("holonomic-omni_body", holonomic_law, lambda r: _holonomic(r, "omni_body")),
     ("leader_follower-diff", leader_follower_law, lambda r: _leader_follower(r, "diff")),

@@ -23,7 +23,7 @@ from mmdyn.trajectories.diff import ArmGeometry
 SKID = Path(__file__).parent / "data" / "skid_arm.urdf"
 
 
-def test_holonomic_law_matches_the_omni_papers_kernel_and_gives_its_acceleration():
+def test_holonomic_law_matches_the_omni_papers_controller_and_gives_its_acceleration():
     robot = mmdyn.load("omni")
     ref = omni_paper_reference()
     rng = np.random.default_rng(11)
@@ -174,7 +174,7 @@ def test_leader_follower_on_a_skid_base_with_3_arm_joints_against_the_formula():
         np.testing.assert_allclose([np.hypot(dq[0], dq[1]), dq[2]], s.eta[:2], atol=1e-6)
 
 
-def test_holonomic_law_with_body_frame_velocities_matches_the_omni_papers_kernel():
+def test_holonomic_law_with_body_frame_velocities_matches_the_omni_papers_controller():
     robot = mmdyn.load("omni", base_velocity="body")
     ref = omni_paper_reference(eta_frame="body")
     generic, paper = HolonomicComputedTorque(robot, ref), OmniComputedTorque(robot, ref)

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..exceptions import GainError, InvalidArgumentError, RobotMismatchError
-from ..fast import diff_law
+from ..fast import leader_follower_law
 from .base import Controller, Model, check_gains, computed_torque
 from .laws import leader_follower_acceleration, leader_follower_errors
 
@@ -116,20 +116,23 @@ class DiffLeaderFollower(Controller):
         self.reference = reference
         self.gains = gains
         idx, cont = self.coordinate_layout
-        self.law_params = (np.concatenate([gains.kp, gains.k]), np.concatenate([idx, cont]).astype(np.int64))
+        # the generic kernel's layout: [k_p1, k_p2, k1, k2, k3, arm_kp = [k4, k5], arm_kd = [k_p3, k_p4]]
+        pf = np.concatenate([gains.kp[:2], gains.k[:3], gains.k[3:], gains.kp[2:]])
+        self.law_params = (pf, np.concatenate([idx, cont]).astype(np.int64))
 
     def errors(self, t: float, q: np.ndarray, eta: np.ndarray) -> dict[str, np.ndarray]:
         """(12), (13), e_η, e_φ and e_Γ (20) at (t, q, η) (:func:`.laws.leader_follower_errors`)."""
         return leader_follower_errors(self.robot.coordinates(q, check=False), eta, self.ref(t))
 
-    #: the law, compiled: ``diff_law(q, η, q_d, η_d, η̇_d, pf, pi, out)``; its plain reference is
-    #: :meth:`reference_acceleration`, its errors those of :func:`leader_follower_errors`
-    law_kernel = staticmethod(diff_law)
+    #: the law, compiled: ``leader_follower_law(q, η, q_d, η_d, η̇_d, pf, pi, out)`` (the kernel of
+    #: any differential/skid base); its plain reference is :meth:`reference_acceleration`, its
+    #: errors those of :func:`leader_follower_errors`
+    law_kernel = staticmethod(leader_follower_law)
     law_fields = ("q", "eta", "eta_dot")
 
     def reference_acceleration(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
         """(14)-(18)'s ``a`` by :func:`.laws.leader_follower_acceleration` (arm gains: k4, k5 on
-        e_φ, k_p3, k_p4 on ė_φ): the readable twin of ``diff_law``."""
+        e_φ, k_p3, k_p4 on ė_φ): the readable twin of ``leader_follower_law``."""
         rq, reta, retad = self.ref_fields(t, self.law_fields)
         kp, k = self.gains.kp, self.gains.k
         return leader_follower_acceleration(

@@ -1,9 +1,10 @@
 r"""The papers' laws for any robot of their kind (numpy references; compiled twins in
-:mod:`mmdyn.fast.generic_laws` run the compiled closed loop).
+:mod:`mmdyn.fast.laws` run the compiled closed loop).
 
-:mod:`.omni` and :mod:`.diff` hold the papers' laws with compiled kernels sized for the
-papers' robots (a 3-joint arm on an omni base; a 2-joint arm on a (2,0) base).  This module
-states the same laws for any base of the kind and any number of arm joints:
+:mod:`.omni` and :mod:`.diff` hold the papers' controllers for the papers' robots (a 3-joint
+arm on an omni base; a 2-joint arm on a (2,0) base) with the papers' gain tables; they run
+the same two compiled kernels as this module, which states the laws for any base of the
+kind and any number of arm joints:
 
 * :class:`HolonomicComputedTorque` — the omni paper's (33) on any holonomic base
   (``omni``, ``swedish``, ``mecanum``, ``mecanum_o``, ``planar``): with ξ = [x, y, θ, arm…],
@@ -183,7 +184,7 @@ class HolonomicComputedTorque(Controller):
             self.law_kernel = None
 
     #: the law, compiled (:func:`~mmdyn.fast.laws.holonomic_law`, the compiled closed loop's
-    #: law 2); :meth:`reference_acceleration` is its plain reference, run by the general loop
+    #: law 0); :meth:`reference_acceleration` is its plain reference, run by the general loop
     law_kernel: Any = staticmethod(holonomic_law)
     law_fields = ("q", "qdot", "qddot")
 
@@ -262,7 +263,7 @@ class ArmLeaderFollower(Controller):
             self.law_kernel = None
 
     #: the law, compiled (:func:`~mmdyn.fast.laws.leader_follower_law`, the compiled closed
-    #: loop's law 3); :meth:`reference_acceleration` is its plain reference, run by the general loop
+    #: loop's law 1); :meth:`reference_acceleration` is its plain reference, run by the general loop
     law_kernel: Any = staticmethod(leader_follower_law)
     law_fields = ("q", "eta", "eta_dot")
 

@@ -11,11 +11,11 @@ states:
 ===============================  ===============================  ==================================
 law                              plain reference (here)           compiled twin, controller
 ===============================  ===============================  ==================================
-omni (33)                        :func:`holonomic_acceleration`   ``omni_law``, OmniComputedTorque
-(33) on any holonomic base       :func:`holonomic_acceleration`   ``holonomic_law``,
+omni (33), on any holonomic base :func:`holonomic_acceleration`   ``holonomic_law``,
+                                                                  OmniComputedTorque,
                                                                   HolonomicComputedTorque
-diff (14)-(18)                   :func:`leader_follower_acceleration`  ``diff_law``, DiffLeaderFollower
-(14)-(18), per-joint arm gains   :func:`leader_follower_acceleration`  ``leader_follower_law``,
+diff (14)-(18), per-joint arm    :func:`leader_follower_acceleration`  ``leader_follower_law``,
+gains on any differential base                                    DiffLeaderFollower,
                                                                   ArmLeaderFollower
 ===============================  ===============================  ==================================
 

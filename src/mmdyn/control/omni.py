@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..exceptions import DimensionError, RobotMismatchError
-from ..fast import omni_law
+from ..fast import holonomic_law
 from .base import Controller, Model, check_gains, computed_torque
 from .laws import holonomic_acceleration, holonomic_errors
 from .laws import world_rates as _world_rates
@@ -119,13 +119,13 @@ class OmniComputedTorque(Controller):
         ref = self.ref(t)
         return holonomic_errors(self.robot.coordinates(q, check=False), eta, ref.q, ref.qdot, body=self.body)
 
-    #: the law, compiled: ``omni_law(q, η, ξ_d, ξ̇_d, ξ̈_d, pf, pi, out)`` (see Controller.acceleration);
-    #: its plain reference is :meth:`reference_acceleration`
-    law_kernel = staticmethod(omni_law)
+    #: the law, compiled: ``holonomic_law(q, η, ξ_d, ξ̇_d, ξ̈_d, pf, pi, out)`` (the kernel of any
+    #: holonomic base; see Controller.acceleration); its plain reference is :meth:`reference_acceleration`
+    law_kernel = staticmethod(holonomic_law)
     law_fields = ("q", "qdot", "qddot")
 
     def reference_acceleration(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
-        """(33)'s ``a`` by :func:`.laws.holonomic_acceleration`: the readable twin of ``omni_law``."""
+        """(33)'s ``a`` by :func:`.laws.holonomic_acceleration`: the readable twin of ``holonomic_law``."""
         rq, rqd, rqdd = self.ref_fields(t, self.law_fields)
         return holonomic_acceleration(
             self.robot.coordinates(q, check=False),

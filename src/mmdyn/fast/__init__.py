@@ -28,7 +28,7 @@ if TYPE_CHECKING:  # what the lazy table below gives, for type checkers
     from .cache import KERNEL_MODULES, compiled_on_disk, ensure_fresh, refresh
     from .checks import NO_CHECKS, all_finite, problem
     from .kernel import HAVE_NUMBA, kernel
-    from .laws import LAWS, apply_law, diff_law, omni_law
+    from .laws import LAWS, apply_law, holonomic_law, leader_follower_law
     from .layout import Head, Layout, Row, tree_indices
     from .loop import ClosedLoop, closed_loop
     from .reduced import Compiled, compile
@@ -38,7 +38,7 @@ lazy_exports(__name__, {
     ".cache": ("KERNEL_MODULES", "compiled_on_disk", "ensure_fresh", "refresh"),
     ".checks": ("NO_CHECKS", "all_finite", "problem"),
     ".kernel": ("HAVE_NUMBA", "kernel"),
-    ".laws": ("LAWS", "apply_law", "diff_law", "omni_law"),
+    ".laws": ("LAWS", "apply_law", "holonomic_law", "leader_follower_law"),
     ".layout": ("Head", "Layout", "Row", "tree_indices"),
     ".loop": ("ClosedLoop", "closed_loop"),
     ".reduced": ("Compiled", "compile"),
@@ -48,6 +48,6 @@ lazy_exports(__name__, {
 __all__ = [
     "HAVE_NUMBA", "KERNEL_MODULES", "LAWS", "NO_CHECKS", "all_finite", "ClosedLoop", "Compiled", "FastZOHStep", "Head",
     "Layout", "Row", "apply_law", "as_step", "closed_loop", "compile", "compiled_of", "compiled_on_disk",
-    "diff_law", "ensure_fresh", "kernel", "omni_law", "problem", "refresh", "same_structure", "step_for",
-    "tree_indices",
+    "ensure_fresh", "holonomic_law", "kernel", "leader_follower_law", "problem", "refresh", "same_structure",
+    "step_for", "tree_indices",
 ]  # fmt: skip

@@ -13,7 +13,7 @@ r"""``mmdyn track``: the kind's controller on any robot — a base path plus har
   ≈ 2 1/s for the path's mean speed v̄_d), arm position/rate gains 100 / 20 per joint;
 * a run (RK4, no saturation: the commanded torques are compared with the effort limits)
   from an offset start (5 cm, 0.05 rad on the base, 0.02 on each joint), on the compiled
-  closed loop where it applies (the laws' kernels, :mod:`mmdyn.fast.generic_laws`, on a
+  closed loop where it applies (the laws' kernels, :mod:`mmdyn.fast.laws`, on a
   compiled reduction whose P₀ has full row rank: TIAGo, TIAGo Pro, the skid URDF), else the
   general Python loop (rolling casters: TIAGo Dual); ``summary["loop"]`` says which,
 * the end effector's trace — the robot's ``ee_frame`` (``--ee-frame``, else the guess of
