@@ -321,7 +321,7 @@ def run_omni(ctx: Context, case: OmniCase | None = None) -> CaseOutcome:
         )
     )
     _replay(ctx, outcome, robot, nom, paths)
-    outcome.claims = omni_claims(scn, runs, outcome, ee, paths, nom, idx)
+    outcome.claims = omni_claims(scn, runs, outcome, ee, nom, idx)
     return outcome
 
 
@@ -330,7 +330,6 @@ def omni_claims(
     runs: Mapping[str, RunRecord],
     outcome: CaseOutcome,
     ee: np.ndarray,
-    paths: Mapping[str, np.ndarray],
     nom: SimulationResult,
     idx: np.ndarray,
 ) -> list[Claim]:

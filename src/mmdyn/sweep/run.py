@@ -50,6 +50,7 @@ from ..cases.gains import check_case, gain_columns
 from ..cases.metrics import omni_stability_margin
 from ..cases.registry import get
 from ..exceptions import SimulationDivergedError
+from .space import _robot
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -85,12 +86,6 @@ def row_columns(spec: SweepSpec) -> list[str]:
 
 
 @functools.lru_cache(maxsize=4)
-def _robot(name: str) -> MobileManipulator:
-    import mmdyn
-
-    return mmdyn.load(name)
-
-
 @functools.lru_cache(maxsize=4)
 def _nominal_overrides(name: str) -> dict:
     from ..cases.perturb import perturbed_params

@@ -113,6 +113,7 @@ def _scenario_info(case: str, quick: bool) -> tuple[float, float, float, tuple[s
 
 @functools.lru_cache(maxsize=4)
 def _robot(name: str) -> MobileManipulator:
+    """The built-in robot ``name`` (:func:`mmdyn.load`; the sweep's one loader, also :mod:`.run`'s)."""
     import mmdyn
 
     return mmdyn.load(name)
