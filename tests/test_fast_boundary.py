@@ -135,3 +135,38 @@ def test_the_one_call_input_check_refuses_what_the_full_checks_refuse():
             with pytest.raises(error):
                 robot.eta_dot(qq, ee, tt)
     assert not fast.inputs_ok(bad_q, eta) and not fast.inputs_ok(q, nan_eta)
+
+
+def test_the_eta_dot_entry_point_takes_read_only_and_unaligned_vectors_and_sees_no_refused_type():
+    """checked_eta_dot calls its kernel through the entry point resolved at the first call
+    (no type dispatch): read-only or unaligned contiguous float64 vectors give the same η̇;
+    a 2-D or float32 vector is refused before the kernel (which would not check its type), a
+    strided one (read by its strides) and a τ of the wrong size (before it solves) by the kernel."""
+    import numpy as np
+
+    robot = mmdyn.load("diff")
+    fast = robot.compiled
+    rng = np.random.default_rng(11)
+    q, eta = robot.random_state(rng, velocity_scale=0.3)
+    tau = rng.standard_normal(robot.nu)
+    want = fast.eta_dot(q.copy(), eta.copy(), tau.copy())
+    frozen = tau.copy()
+    frozen.flags.writeable = False
+    odd = np.frombuffer(bytearray(8 * q.size + 1), offset=1, count=q.size)
+    odd[:] = q
+    assert not odd.flags.aligned and odd.strides == (8,)
+    for qq, tt in ((odd, tau), (q, frozen), (q, tau)):
+        got = fast.checked_eta_dot(qq, eta, tt)
+        assert got is not None and np.array_equal(got, want)
+    kernel, seen = fast._eta_entry, []
+    fast._eta_entry = lambda *args, seen=seen, kernel=kernel: seen.append(args) or kernel(*args)
+    try:
+        for qq, ee, tt in ((q[:, None], eta, tau), (q, eta, tau[None, :]), (q, eta.astype(np.float32), tau)):
+            assert fast.checked_eta_dot(qq, ee, tt) is None and not seen
+        for qq, ee, tt in ((np.repeat(q, 2)[::2], eta, tau), (q, eta, np.repeat(tau, 2)[::2]),
+                           (q, eta, np.append(tau, 0.0)), (q, eta, tau[:-1])):  # fmt: skip
+            assert fast.checked_eta_dot(qq, ee, tt) is None  # the memo's q and η: the kernel refuses
+        assert len(seen) == 4
+    finally:
+        fast._eta_entry = kernel
+    assert np.array_equal(robot.eta_dot(q, eta, tau), want)

@@ -30,7 +30,8 @@ def test_checked_reduced_gives_the_full_paths_numbers(name):
         got = fast.checked_reduced(q, eta)
         assert got is not None
         want = robot.dynamics.terms(q.copy(), eta.copy(), coriolis_matrix=False)
-        _same(type("T", (), dict(zip(FIELDS, got), C=None)), want)
+        assert len(got) == len(mmdyn.reduction.ReducedTerms._fields) and got[1] is None and got[7] is None
+        _same(mmdyn.reduction.ReducedTerms(*got), want)
         _same(robot.reduced(q, eta, coriolis_matrix=False), want)
         _same(robot.reduced(q, eta, coriolis_matrix=False), want)  # the memoised evaluation: the same numbers
         got_terms = robot.reduced(q, eta, coriolis_matrix=False)
@@ -82,8 +83,9 @@ def test_the_one_call_check_of_reduced_refuses_what_the_full_checks_refuse():
 def test_the_kernels_entry_point_takes_read_only_and_unaligned_vectors(name):
     """checked_reduced calls its kernel through the entry point resolved at the first call
     (no type dispatch): a read-only or an unaligned (but contiguous float64) vector — other
-    numba types than the first call's — gives the full path's numbers, memoised or not, and
-    a non-contiguous one with the memo's bytes is refused before the kernel."""
+    numba types than the first call's — gives the full path's numbers, memoised or not; a 2-D
+    or float32 one with the memo's bytes is refused before the kernel, a strided one (which the
+    entry point reads by its strides) by the kernel."""
     robot = mmdyn.load(name)
     fast = robot.compiled
     rng = np.random.default_rng(7)
@@ -98,14 +100,18 @@ def test_the_kernels_entry_point_takes_read_only_and_unaligned_vectors(name):
         for qq in (odd, frozen, q):  # a new evaluation first, then the memoised one
             got = fast.checked_reduced(qq, eta)
             assert got is not None
-            _same(type("T", (), dict(zip(FIELDS, got), C=None)), want)
+            assert len(got) == len(mmdyn.reduction.ReducedTerms._fields) and got[1] is None and got[7] is None
+        _same(mmdyn.reduction.ReducedTerms(*got), want)
         kernel, seen = fast._checked_entry, []  # the entry point does not check types: it must not see these
         fast._checked_entry = lambda *args, seen=seen, kernel=kernel: seen.append(args) or kernel(*args)
         strided = np.repeat(q, 2)[::2]
         assert strided.tobytes() == q.tobytes()
-        for qq, ee in ((strided, eta), (q[:, None], eta), (q, eta[None, :]), (q, np.repeat(eta, 2)[::2])):
+        for qq, ee in ((q[:, None], eta), (q, eta[None, :]), (q.astype(np.float32), eta)):
             assert fast.checked_reduced(qq, ee) is None and not seen
-        assert fast.checked_reduced(q, eta) is not None and len(seen) == 1
+        for qq, ee in ((strided, eta), (q, np.repeat(eta, 2)[::2])):  # the memo's bytes: to the kernel, refused
+            assert fast.checked_reduced(qq, ee) is None
+        assert len(seen) == 2
+        assert fast.checked_reduced(q, eta) is not None and len(seen) == 3
         fast._checked_entry = kernel
         _same(robot.reduced(strided, eta, coriolis_matrix=False), want)
 

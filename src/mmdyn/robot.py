@@ -56,7 +56,6 @@ from .reduction.casters import Caster, CasteredBase, caster_geometry
 
 __all__ = ["BASE_KINDS", "MobileManipulator", "load"]
 
-_tuple_new = tuple.__new__  # builds a ReducedTerms (a named tuple) from a tuple in one call
 
 _BASE_KINDS = {
     "diff": "differential",
@@ -848,9 +847,8 @@ class MobileManipulator:
         fast = self.dynamics.fast
         if fast is not None and not coriolis_matrix:  # one compiled check (inputs, and a finite C̄η)
             out = fast.checked_reduced(q, eta)
-            if out is not None:
-                D, Ceta, G, P, S, Sdot_eta = out
-                return _tuple_new(ReducedTerms, (D, None, Ceta, G, P, S, Sdot_eta, None))  # one C call
+            if out is not None:  # built as our ReducedTerms (``compile``'s ``terms_type``)
+                return out  # type: ignore[return-value]
         terms = self.dynamics.terms(q, eta, coriolis_matrix=coriolis_matrix)
         if not (all_finite(terms.Ceta) and (terms.C is None or all_finite(terms.C))):
             from .overflow import largest

@@ -69,7 +69,7 @@ def _velocities(eta: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray
                 a[r] += fl[k] * d
 
 
-@kernel
+@kernel(inline=True)
 def _project(
     M: np.ndarray, hfull: np.ndarray, ints: np.ndarray, fl: np.ndarray, D: np.ndarray, h: np.ndarray, T: np.ndarray
 ) -> None:
@@ -77,6 +77,12 @@ def _project(
 
     Through ``T = S₀ᵀ M`` (m × nv scratch; rows of the symmetric M, so the inner loops run
     over contiguous memory), then ``D₀ = T S₀`` (upper triangle, mirrored).
+
+    Inlined into every kernel that calls it (numba IR, so each caller compiles its own copy):
+    called through a symbol from another cached kernel, its speed depended on the order the
+    kernels were loaded in — TIAGo's ``robot.reduced`` check ran it at 8.5 µs against 6.6 µs
+    when the ``eta_dot`` kernels had loaded first.  Inlining changes no arithmetic (the
+    reproduced and validated numbers are bit-identical).
     """
     o_ptr, o_rows = _offsets(ints)[4:]
     m, nv = ints[Head.M], ints[Head.NV]
@@ -164,7 +170,7 @@ def _solve_projected(
     return True
 
 
-@kernel
+@kernel(inline=True)
 def _eta_dot(
     M: np.ndarray,
     hfull: np.ndarray,
@@ -175,7 +181,8 @@ def _eta_dot(
     w: np.ndarray,
     out: np.ndarray,
 ) -> bool:
-    """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``; False if D₀ is not positive definite."""
+    """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``; False if D₀ is not positive definite.
+    Inlined into its callers (:func:`_checked_eta_dot`), as :func:`_project` is."""
     D, h, L, rhs, T = _solver_views(ints, w)
     _project(M, hfull, ints, fl, D, h, T)
     return _solve_projected(tau, q, ints, fl, D, h, L, rhs, out)
@@ -272,19 +279,29 @@ def _inputs_ok(q: np.ndarray, eta: np.ndarray, tau: np.ndarray, sizes: np.ndarra
 
 
 @kernel
-def _eta_dot_finite(
+def _checked_eta_dot(
     M: np.ndarray,
     hfull: np.ndarray,
     tau: np.ndarray,
     q: np.ndarray,
+    eta: np.ndarray,
     ints: np.ndarray,
     fl: np.ndarray,
     w: np.ndarray,
     out: np.ndarray,
 ) -> int:
-    """:func:`_eta_dot`, and whether its η̇ is finite: 0 (fine), 1 (D₀ not positive definite)
-    or 2 (a non-finite entry)."""
+    """:func:`_eta_dot` and the boundary checks of ``robot.eta_dot``, in one call: 0 (the
+    inputs pass :func:`_inputs_ok` — with the sizes ``[nq, n_η, nu, cos/sin pairs]`` appended
+    to ``ints``, after the layout — and η̇ is finite), 1 (the inputs are refused: ``out`` is to
+    be ignored) or 2 (D₀ not positive definite, or a non-finite η̇).  The sizes the solve
+    indexes are checked before it; the values after it (the solve reads ``q`` only for the
+    base's cos/sin, and a NaN there is refused afterwards).  Nine arguments, no tuple."""
+    sizes = ints[_offsets(ints)[5] + ints[Head.NNZ] :]
+    if q.shape[0] != sizes[0] or eta.shape[0] != sizes[1] or tau.shape[0] != sizes[2] or out.shape[0] != sizes[1]:
+        return 1
     if not _eta_dot(M, hfull, tau, q, ints, fl, w, out):
+        return 2
+    if not _inputs_ok(q, eta, tau, sizes):
         return 1
     for i in range(out.shape[0]):
         if not np.isfinite(out[i]):
@@ -309,20 +326,21 @@ def _checked_project(
     fl: np.ndarray,
     w: np.ndarray,
 ) -> int:
-    """:func:`_project` (into the views :func:`~.layout._solver_views` makes of ``w``) behind
+    """:func:`_project` (into the views :func:`~.layout._solver_views` makes of ``w``) and
     the boundary checks of ``robot.reduced``, in one call: 0 (the inputs pass
     :func:`_inputs_ok` — with the sizes appended to ``ints``, after the layout, and no τ — and
     C̄η is finite: every |h₀| below :data:`SAFE`, the gravity torques ``g`` below
     SAFE/(2·Σ|S₀| + 1), which :func:`_gravity_bound` appends to ``fl``), 1 (the inputs are
-    refused; nothing computed) or 2 (C̄η may not be finite: the caller computes it and looks).
-    The projection's arithmetic is :func:`_project`'s (which reads only the layout's part of
-    ``ints`` and ``fl``): only tests are added.  Eight arguments: numba's dispatcher costs
-    about 0.07 µs per array it is handed."""
+    refused: the projection is to be ignored) or 2 (C̄η may not be finite: the caller computes
+    it and looks).  The projection's arithmetic is :func:`_project`'s (inlined; it reads only
+    the layout's part of ``ints`` and ``fl``, and neither ``q`` nor ``η``, so it runs first,
+    which is also faster than behind the checks: TIAGo 6.6 against 7.1 µs); only tests are
+    added.  Eight arguments: numba's dispatcher costs about 0.07 µs per array it is handed."""
+    D, h, _, _, T = _solver_views(ints, w)
+    _project(M, hfull, ints, fl, D, h, T)  # reads no q or η: safe before their check, and faster first
     o_rows = _offsets(ints)[5]
     if not _inputs_ok(q, eta, eta[:0], ints[o_rows + ints[Head.NNZ] :]):
         return 1
-    D, h, _, _, T = _solver_views(ints, w)
-    _project(M, hfull, ints, fl, D, h, T)
     for j in range(h.shape[0]):
         if not abs(h[j]) < SAFE:
             return 2
@@ -362,13 +380,29 @@ _F8 = np.dtype(np.float64)
 _ND = np.ndarray
 _NO_TAU = np.zeros(0)
 _C1 = (8,)  # the strides of a C-contiguous float64 vector
+
+
+def _strided(x: np.ndarray) -> np.ndarray:
+    """A fresh, writable, aligned float64 copy of vector ``x`` as a strided view (numba types
+    it ``'A'``: an entry point resolved on it reads any vector's strides)."""
+    return np.repeat(np.asarray(x, dtype=np.float64), 2)[::2]
+
+
 _gravity = pin.computeGeneralizedGravity
+_tuple_new = tuple.__new__  # a named tuple from a tuple, in one call
 
 
 def compile(
-    model: pin.Model, form: tuple[np.ndarray, tuple[int, int, int, int] | None] | None, B: np.ndarray
+    model: pin.Model,
+    form: tuple[np.ndarray, tuple[int, int, int, int] | None] | None,
+    B: np.ndarray,
+    terms_type: type[tuple] = tuple,
 ) -> Compiled | None:
     """The compiled reduced dynamics of ``model`` with actuator map ``B`` (nv × nu), or None.
+
+    ``terms_type``: the tuple type :meth:`Compiled.reduced_terms` and
+    :meth:`~Compiled.checked_reduced` build their result as (the reduction's named tuple
+    ``ReducedTerms``, which this layer does not import).
 
     ``form``: ``(S0, rot)`` when the velocity map is ``S(q) = S0 R_b(θ)`` (see the module
     doc; ``rot`` = ``(ix, iy, itheta, cos_q_index)`` of a world-frame base, or None), else
@@ -378,7 +412,7 @@ def compile(
     if form is None or not HAVE_NUMBA:
         return None
     S0, rot = form
-    return Compiled(model, np.asarray(S0, dtype=float), rot, B)
+    return Compiled(model, np.asarray(S0, dtype=float), rot, B, terms_type)
 
 
 class Compiled:
@@ -387,11 +421,20 @@ class Compiled:
     Built by :func:`compile`.  Attributes: ``S0`` (nv × n_η), ``rot`` (see :func:`compile`),
     ``B``, ``P0 = S0ᵀ B``, ``square`` (P₀ square and invertible), ``right_inverse`` (P₀ of full
     row rank, square or wide: computed torque in a kernel, through P₀⁻¹ or the pseudo-inverse P₀⁺),
-    ``layout`` (:class:`~.layout.Layout`), ``tree`` (:func:`~.layout.tree_indices`, or None).
+    ``layout`` (:class:`~.layout.Layout`), ``tree`` (:func:`~.layout.tree_indices`, or None),
+    ``terms_type`` (see :func:`compile`).
     """
 
-    def __init__(self, model: pin.Model, S0: np.ndarray, rot: tuple[int, int, int, int] | None, B: np.ndarray) -> None:
+    def __init__(
+        self,
+        model: pin.Model,
+        S0: np.ndarray,
+        rot: tuple[int, int, int, int] | None,
+        B: np.ndarray,
+        terms_type: type[tuple] = tuple,
+    ) -> None:
         self.S0, self.rot = S0, rot
+        self.terms_type = terms_type
         self.model, self.data = model, model.createData()
         self.B = np.asarray(B, dtype=float)
         self.layout = Layout(model, self.S0, self.rot, self.B)
@@ -417,12 +460,16 @@ class Compiled:
             self._sizes_state = np.concatenate([[model.nq, self.n_eta, 0], pairs]).astype(np.int64)
         # the layout's ints and the state's sizes for _checked_project, or None
         self._checked_ints = None if pairs is None else np.concatenate([self.layout.ints, self._sizes_state])
+        # ... and with τ's size, for _checked_eta_dot
+        self._eta_ints = None if pairs is None else np.concatenate([self.layout.ints, self._sizes])
+        self._eta_entry: Any = None  # _checked_eta_dot's entry point (see checked_eta_dot), once resolved
         # ... and the layout's floats with the gravity torques' bound appended
         lay = self.layout
         self._checked_fl = np.append(lay.fl, _gravity_bound(lay.fl, int(lay.ints[Head.NNZ])))
         # the projection of terms()/reduced_terms(): its own work buffer, its views made once
         self._terms_work = np.empty_like(self.layout.work)
         self._terms_views = _solver_views(self.layout.ints, self._terms_work)
+        self._project_entry: Any = None  # _project's entry point (see reduced_terms), once resolved
         self._checked_entry: Any = None  # _checked_project's entry point (see checked_reduced), once resolved
         self._shapes = ((model.nq,), (self.n_eta,))
         self._gdata = model.createData()  # the gravity torques' (the memoised crba/rnea stay in self.data)
@@ -489,51 +536,59 @@ class Compiled:
 
     def _finish(
         self, q: np.ndarray, D: np.ndarray, h: np.ndarray, g: np.ndarray, a: np.ndarray
-    ) -> tuple[np.ndarray, ...]:
-        """``(D̄, C̄η, Ḡ, P, S, Ṡη)`` from a projection into ``D``, ``h`` and the gravity torques
-        ``g`` — :class:`mmdyn.reduction.ReducedDynamics.terms`' numpy expressions, in its order."""
+    ) -> tuple[np.ndarray | None, ...]:
+        """``(D̄, None, C̄η, Ḡ, P, S, Ṡη, None)`` as a :attr:`terms_type` — the fields of
+        :class:`mmdyn.reduction.ReducedTerms` in its order (no C̄, no passive force) — from a
+        projection into ``D``, ``h`` and the gravity torques ``g``:
+        :class:`mmdyn.reduction.ReducedDynamics.terms`' numpy expressions."""
         D = D[:, : self.n_eta].copy()
         Rb = self.rotation(q)
         if Rb is None:
             S = self.S0
             G = S.T @ g
-            return D, h - G, G, self.P0.copy(), S, a.copy()
+            return _tuple_new(self.terms_type, (D, None, h - G, G, self.P0.copy(), S, a.copy(), None))
         S = self.S0 @ Rb
         G = S.T @ g
-        return Rb.T @ D @ Rb, Rb.T @ h - G, G, Rb.T @ self.P0, S, a.copy()
+        return _tuple_new(self.terms_type, (Rb.T @ D @ Rb, None, Rb.T @ h - G, G, Rb.T @ self.P0, S, a.copy(), None))
 
-    def reduced_terms(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, ...]:
-        """``(D̄, C̄η, Ḡ, P, S, Ṡη)`` at ``(q, η)``, no checks: the compiled evaluation the public
-        ``robot.reduced(q, η, coriolis_matrix=False)`` wraps (``mmdyn bench`` times the two)."""
+    def reduced_terms(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray | None, ...]:
+        """``(D̄, None, C̄η, Ḡ, P, S, Ṡη, None)`` as a :attr:`terms_type` (:meth:`_finish`) at
+        ``(q, η)``, no checks: the compiled evaluation the public ``robot.reduced(q, η,
+        coriolis_matrix=False)`` wraps and returns as it is (``mmdyn bench`` times the two).
+        The projection is called through its entry point, as the checked call does: no user
+        array reaches it (``q`` and ``η`` go to Pinocchio, which checks their types)."""
         M, hfull, _, a = self.evaluate(q, eta)
         D, h, _, _, T = self._terms_views
-        _project(M, hfull, self.layout.ints, self.layout.fl, D, h, T)
+        lay, project = self.layout, self._project_entry
+        if project is None:  # its arguments are Pinocchio's results and our buffers: fixed types
+            project = self._project_entry = entry(_project, M, hfull, lay.ints, lay.fl, D, h, T)
+        project(M, hfull, lay.ints, lay.fl, D, h, T)
         return self._finish(q, D, h, _gravity(self.model, self._gdata, q), a)
 
-    def checked_reduced(self, q: Any, eta: Any) -> tuple[np.ndarray, ...] | None:
+    def checked_reduced(self, q: Any, eta: Any) -> tuple[np.ndarray | None, ...] | None:
         """:meth:`reduced_terms` for inputs that need no conversion — C-contiguous float64 vectors
         of the right sizes, finite, ``q`` on the configuration manifold (as
         :func:`mmdyn.dynamics.check_configuration` checks it) — when C̄η is surely finite; else
         None, and the caller's full checks explain the problem (or find C̄η finite after all).
 
         The boundary check of the public ``reduced``, inside the call the evaluation makes
-        anyway (:func:`_checked_project`, on values).  Python checks the arrays' exact types
-        first — ndarray, float64, and strides ``(8,)``, i.e. one-dimensional and contiguous —
-        so the kernel is called through its entry point (:func:`~.kernel.entry`, resolved at
-        the first call), which skips numba's per-argument type dispatch (≈ 0.3 µs here) but
-        would not check them; the other arguments are Pinocchio's results (fixed types) and
-        this object's buffers.  Before a new evaluation Python also checks the sizes (what
-        Pinocchio and the velocity kernel need to run safely); the memoised one was made from
-        the same bytes."""
+        anyway (:func:`_checked_project`, on values).  Python checks what the kernel's entry
+        point (:func:`~.kernel.entry`, resolved at the first call: no numba type dispatch,
+        ≈ 0.3 µs here) would not — ``ndarray``, float64, one dimension; the entry point takes
+        ``q`` and ``η`` as strided vectors (numba's ``'A'`` layout), so a non-contiguous one
+        reads right and the kernel refuses it (strides ≠ 8).  The other arguments are
+        Pinocchio's results (fixed types) and this object's buffers.  Before a new evaluation
+        Python also checks the sizes and contiguity (what Pinocchio and the velocity kernel
+        need); the memoised one was made from the same bytes."""
         ints = self._checked_ints
         if not (
             q.__class__ is _ND and eta.__class__ is _ND and q.dtype is _F8 and eta.dtype is _F8
-            and q.strides == _C1 and eta.strides == _C1
+            and q.ndim == 1 and eta.ndim == 1
         ) or ints is None:  # fmt: skip
             return None
         if (q.tobytes(), eta.tobytes()) == self._key:
             M, hfull, a = self._M, self._hfull, self._a
-        elif q.shape == self._shapes[0] and eta.shape == self._shapes[1]:
+        elif q.shape == self._shapes[0] and eta.shape == self._shapes[1] and q.strides == _C1 and eta.strides == _C1:
             M, hfull, _, a = self.evaluate(q, eta)
         else:
             return None
@@ -542,9 +597,9 @@ class Compiled:
         except Exception:  # noqa: BLE001 — a q Pinocchio cannot read: the full checks explain
             return None
         project = self._checked_entry
-        if project is None:  # resolved for fresh (writable, aligned) copies: the cached signature
+        if project is None:  # resolved for fresh (writable, aligned) strided vectors: the cached signature
             project = self._checked_entry = entry(
-                _checked_project, q.copy(), eta.copy(), M, hfull, g, ints, self._checked_fl, self._terms_work
+                _checked_project, _strided(q), _strided(eta), M, hfull, g, ints, self._checked_fl, self._terms_work
             )
         if project(q, eta, M, hfull, g, ints, self._checked_fl, self._terms_work) != 0:
             return None
@@ -577,15 +632,30 @@ class Compiled:
         sizes, finite, ``q`` on the configuration manifold (as
         :func:`mmdyn.dynamics.check_configuration` checks it) — when the result is finite;
         else None, and the caller's full checks explain the problem.  The boundary check of
-        the public ``eta_dot``, at the cost of one compiled call."""
-        if not (q.__class__ is _ND and eta.__class__ is _ND and tau.__class__ is _ND) or self._sizes is None:
+        the public ``eta_dot``, inside the one compiled call the evaluation makes anyway
+        (:func:`_checked_eta_dot`), through its entry point after Python's type checks, as
+        :meth:`checked_reduced` (``q``, ``η`` and ``τ`` strided)."""
+        ints = self._eta_ints
+        if not (
+            q.__class__ is _ND and eta.__class__ is _ND and tau.__class__ is _ND
+            and q.dtype is _F8 and eta.dtype is _F8 and tau.dtype is _F8
+            and q.ndim == 1 and eta.ndim == 1 and tau.ndim == 1
+        ) or ints is None:  # fmt: skip
             return None
-        if not (q.dtype is _F8 and eta.dtype is _F8 and tau.dtype is _F8 and _inputs_ok(q, eta, tau, self._sizes)):
+        if (q.tobytes(), eta.tobytes()) == self._key:
+            M, hfull = self._M, self._hfull
+        elif q.shape == self._shapes[0] and eta.shape == self._shapes[1] and q.strides == _C1 and eta.strides == _C1:
+            M, hfull, _, _ = self.evaluate(q, eta)
+        else:
             return None
-        M, hfull, _, _ = self.evaluate(q, eta)
         out = np.empty(self.n_eta)
         lay = self.layout
-        if _eta_dot_finite(M, hfull, tau, q, lay.ints, lay.fl, lay.work, out) != 0:
+        solve = self._eta_entry
+        if solve is None:  # resolved for fresh (writable, aligned) copies: the cached signature
+            solve = self._eta_entry = entry(
+                _checked_eta_dot, M, hfull, _strided(tau), _strided(q), _strided(eta), ints, lay.fl, lay.work, out
+            )
+        if solve(M, hfull, tau, q, eta, ints, lay.fl, lay.work, out) != 0:
             return None
         return out
 

@@ -146,7 +146,8 @@ class ReducedDynamics:
         self.nu = self.B.shape[1]
         #: the compiled reduced dynamics (:func:`mmdyn.fast.compile`), or None: the numpy path
         self.passive = passive if passive is not None and len(passive) else None  #: spring–dampers, or None
-        self.fast: Compiled | None = compile(model, None if generic else fast_form(reduction, self.passive), self.B)
+        form = None if generic else fast_form(reduction, self.passive)
+        self.fast: Compiled | None = compile(model, form, self.B, ReducedTerms)
 
     def _check(self, q: ArrayLike, eta: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         q = check_configuration(self.model, q)
