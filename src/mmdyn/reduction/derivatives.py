@@ -217,14 +217,18 @@ class ReducedDerivatives:
         """``f`` and ``∂f/∂q`` (tangent), ``∂f/∂η``, ``∂f/∂τ`` at ``(q, η, τ)``."""
         dyn = self.dynamics
         nv, ne = self.nv, self.n_eta
-        q, eta = dyn._check(q, eta)
-        tau = check_vector(tau, dyn.nu, "tau")
-        if dyn.fast is not None:
-            eta_dot = dyn.fast.eta_dot(q, eta, tau)
+        if dyn.fast is not None:  # float64 vectors, valid, finite η̇: checked in the one compiled call
+            eta_dot = dyn.fast.checked_eta_dot(q, eta, tau)
+            if eta_dot is None:  # the full checks convert or explain
+                q, eta = dyn._check(q, eta)
+                tau = check_vector(tau, dyn.nu, "tau")
+                eta_dot = dyn.fast.eta_dot(q, eta, tau)
             # the kernel has just projected D₀ = S₀ᵀ M S₀ into its work buffer (rows :nη, see
             # mmdyn.fast.layout): reuse it (for S₀ R_b(θ), D₀ is what the body-frame system needs)
             D0 = dyn.fast.layout.work[:ne, :ne].copy()
         else:
+            q, eta = dyn._check(q, eta)
+            tau = check_vector(tau, dyn.nu, "tau")
             eta_dot = dyn.eta_dot(q, eta, tau)
             D0 = None
         if self._form is None:
