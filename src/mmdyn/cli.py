@@ -13,11 +13,12 @@ exit status 2.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import json
 import sys
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import TYPE_CHECKING, TextIO
 
 from .exceptions import MmdynError
@@ -321,8 +322,10 @@ _SIMULATING = ("reproduce", "bench", "sweep", "tune", "view")
 
 
 def first_use_note(command: str, compiled: bool | None = None) -> str | None:
-    """The line to print before a simulating ``command`` runs while the kernels are not yet
-    compiled (the first simulation after an install pauses for that), else None."""
+    """The line to print when a simulating ``command`` starts compiling the kernels while they
+    are not yet compiled (the first simulation after an install pauses for that), else None.
+    :func:`main` prints it through :func:`note_at_first_compile`: only once numba actually
+    starts compiling, so a command that fails at once on bad input shows only its error."""
     if command not in _SIMULATING:
         return None
     from .optional import available
@@ -338,6 +341,37 @@ def first_use_note(command: str, compiled: bool | None = None) -> str | None:
         if compiled
         else (f"mmdyn: compiling the simulation kernels first (numba; once per install, about {COMPILE_SECONDS})")
     )
+
+
+@contextlib.contextmanager
+def note_at_first_compile(note: str | None, file: TextIO | None = None) -> Iterator[None]:
+    """Print ``note`` (if any) on ``file`` (default: stderr) when numba starts its first
+    compilation inside the ``with`` block, at most once; nothing if nothing compiles.
+
+    Printing the note lazily, rather than before the command runs, keeps it off the screen
+    of a command that fails on its arguments first (an unknown case or robot, a bad output
+    folder): every check a command makes before simulating runs before any kernel compiles.
+    It listens to numba's ``numba:compile`` event, which numba raises only when it compiles
+    (a kernel loaded from the on-disk cache raises none) — ``numba>=0.68.1,<0.69`` (the
+    ``fast`` extra) has it."""
+    if not note:
+        yield
+        return
+    from numba.core import event
+
+    class _Once(event.Listener):  # type: ignore[misc]
+        printed = False
+
+        def on_start(self, ev: event.Event) -> None:
+            if not self.printed:
+                self.printed = True
+                print(note, file=sys.stderr if file is None else file, flush=True)
+
+        def on_end(self, ev: event.Event) -> None:
+            pass
+
+    with event.install_listener("numba:compile", _Once()):
+        yield
 
 
 def _os_error_text(exc: OSError) -> str:
@@ -360,10 +394,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         from .optional import check_command
 
         check_command(args.command, args)  # a missing extra: one line before any work
-        note = first_use_note(args.command)
-        if note:
-            print(note, file=sys.stderr)
-        return int(args.func(args) or 0)
+        with note_at_first_compile(first_use_note(args.command)):  # printed only if it compiles
+            return int(args.func(args) or 0)
     except MmdynError as exc:
         print(f"mmdyn {args.command}: error: {exc}", file=sys.stderr)
         return 2
