@@ -211,7 +211,7 @@ def solve_time_plot(
     ax[0].set_ylabel("solve time (ms)")
     ax[0].set_yscale("log")
     ax[1].step(t, iterations, where="post", lw=0.6, color="tab:green", label="Box-FDDP iterations")
-    ax[1].set_ylabel("iterations")
+    ax[1].set_ylabel("iterations (count)")
     ax[1].set_ylim(0, max(iterations, default=1) + 0.5)
     ax[1].set_xlabel("time t (s)")
     for a, what in zip(ax, ("(a) wall-clock solve time per 5 ms control step", "(b) iterations per step")):

@@ -161,11 +161,12 @@ def _figures(
         )
     ax[0].set_title("(a) base: x, y (m), θ (rad)", fontsize=9)
     ax[1].set_title("(b) arm joints (rad or m)", fontsize=9)
-    for a in ax:
+    for a, unit in zip(ax, ("m or rad", "rad or m")):
         a.set_xlabel("time t (s)")
-        a.set_ylabel("|ξ_d - ξ|")
+        a.set_ylabel(f"|ξ_d - ξ| ({unit})")
         a.grid(True, alpha=0.3)
         if a.lines:
+            _mark_coinciding(a)
             _legend(a, outside=True)
     fig.suptitle(f"{title}: tracking errors per coordinate", fontsize=11)
     _save(fig, folder / "errors.png")
@@ -182,7 +183,7 @@ def _figures(
     a.axhline(1.0, color="k", ls="--", lw=0.7, label="± effort limit")
     a.axhline(-1.0, color="k", ls="--", lw=0.7)
     a.set_xlabel("time t (s)")
-    a.set_ylabel("τ / effort limit (dotted: τ / peak)" if free.any() else "τ / effort limit")
+    a.set_ylabel("τ / effort limit (ratio; dotted: τ / peak)" if free.any() else "τ / effort limit (ratio)")
     a.grid(True, alpha=0.3)
     _legend(a, outside=True)
     fig.suptitle(f"{title}: commanded torques relative to the effort limits ({uu.shape[1]} actuators)", fontsize=11)
@@ -203,6 +204,20 @@ def _figures(
     _legend(a)
     fig.suptitle(f"{title}: base path", fontsize=11)
     _save(fig, folder / "path.png")
+
+
+def _mark_coinciding(ax: Any) -> None:
+    """Curves of ``ax`` a reader could not tell apart (:func:`~mmdyn.reproduce.figures.coinciding`,
+    e.g. the base errors of equal gains from equal offsets): drawn dashed or dotted, and the
+    legend says which curve each lies on."""
+    from .figures import _percent, coinciding
+
+    lines = {ln.get_label(): ln for ln in ax.lines if not ln.get_label().startswith("_")}
+    same = coinciding({k: (np.asarray(ln.get_xdata()), np.asarray(ln.get_ydata())) for k, ln in lines.items()})
+    for k, (label, (other, rel)) in enumerate(same.items()):
+        lines[label].set_linestyle(("--", ":", "-.")[k % 3])
+        lines[label].set_linewidth(0.9 + 0.5 * (k // 3 + 1))  # wider than the solid curves, and per round of 3
+        lines[label].set_label(f"{label} — on top of {other} (≤ {_percent(rel)} apart)")
 
 
 def track(
