@@ -351,26 +351,14 @@ def note_at_first_compile(note: str | None, file: TextIO | None = None) -> Itera
     Printing the note lazily, rather than before the command runs, keeps it off the screen
     of a command that fails on its arguments first (an unknown case or robot, a bad output
     folder): every check a command makes before simulating runs before any kernel compiles.
-    It listens to numba's ``numba:compile`` event, which numba raises only when it compiles
-    (a kernel loaded from the on-disk cache raises none) — ``numba>=0.68.1,<0.69`` (the
-    ``fast`` extra) has it."""
+    It listens to numba's ``numba:compile`` event (:func:`mmdyn.fast.kernel.on_first_compile`),
+    which numba raises only when it compiles (a kernel loaded from the on-disk cache raises none)."""
     if not note:
         yield
         return
-    from numba.core import event
+    from .fast.kernel import on_first_compile
 
-    class _Once(event.Listener):  # type: ignore[misc]
-        printed = False
-
-        def on_start(self, ev: event.Event) -> None:
-            if not self.printed:
-                self.printed = True
-                print(note, file=sys.stderr if file is None else file, flush=True)
-
-        def on_end(self, ev: event.Event) -> None:
-            pass
-
-    with event.install_listener("numba:compile", _Once()):
+    with on_first_compile(lambda: print(note, file=sys.stderr if file is None else file, flush=True)):
         yield
 
 

@@ -7,12 +7,13 @@ dynamics take their numpy path.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import contextlib
+from collections.abc import Callable, Iterator
 from typing import Any
 
 from .cache import ensure_fresh
 
-__all__ = ["HAVE_NUMBA", "entry", "kernel"]
+__all__ = ["HAVE_NUMBA", "entry", "kernel", "on_first_compile"]
 
 try:  # numba is an extra (mmdyn[fast]); without it ReducedDynamics takes its numpy path
     from numba import njit
@@ -56,3 +57,29 @@ def entry(fn: Any, *args: Any) -> Any:
         return fn.compile(tuple(typeof(a) for a in args))
     except Exception:  # noqa: BLE001 — the dispatcher always works
         return fn
+
+
+@contextlib.contextmanager
+def on_first_compile(callback: Callable[[], None]) -> Iterator[None]:
+    """Call ``callback()`` once, when numba starts its first compilation inside the ``with``
+    block (never if nothing compiles).  It listens to numba's ``numba:compile`` event, which
+    numba raises only when it compiles — a kernel loaded from the on-disk cache raises none.
+    Without numba the block just runs."""
+    if not HAVE_NUMBA:
+        yield
+        return
+    from numba.core import event
+
+    class _Once(event.Listener):  # type: ignore[misc]
+        called = False
+
+        def on_start(self, ev: event.Event) -> None:
+            if not self.called:
+                self.called = True
+                callback()
+
+        def on_end(self, ev: event.Event) -> None:
+            pass
+
+    with event.install_listener("numba:compile", _Once()):
+        yield
