@@ -12,7 +12,9 @@ compiled path does not apply (the caller then takes its plain numpy path):
 * :func:`step_for` ``(robot, plant, dt) -> FastZOHStep | None`` — the RK4 + zero-order-hold
   step (:mod:`.step`);
 * :func:`closed_loop` ``(step, law) -> ClosedLoop | None`` — the whole closed loop with a
-  compiled control law (:mod:`.loop`, the laws in :mod:`.laws`).
+  compiled control law (:mod:`.loop`, the laws in :mod:`.laws`);
+* :class:`CompiledDerivatives` ``(compiled, theta_index)`` — the reduced derivatives
+  ∂f/∂(q, η, τ) (:mod:`.derivatives`; ``mmdyn.reduction.ReducedDerivatives`` decides when).
 
 :mod:`.layout` is the packed layout the kernels exchange (:class:`Head`, :class:`Row`,
 :class:`Layout`); :mod:`.checks` the compiled divergence checks; :mod:`.cache` keeps numba's
@@ -27,6 +29,7 @@ from .._lazy import lazy_exports
 if TYPE_CHECKING:  # what the lazy table below gives, for type checkers
     from .cache import KERNEL_MODULES, compiled_on_disk, ensure_fresh, refresh
     from .checks import NO_CHECKS, all_finite, problem
+    from .derivatives import CompiledDerivatives
     from .kernel import HAVE_NUMBA, kernel
     from .laws import LAWS, apply_law, holonomic_law, leader_follower_law
     from .layout import Head, Layout, Row, tree_indices
@@ -37,6 +40,7 @@ if TYPE_CHECKING:  # what the lazy table below gives, for type checkers
 lazy_exports(__name__, {
     ".cache": ("KERNEL_MODULES", "compiled_on_disk", "ensure_fresh", "refresh"),
     ".checks": ("NO_CHECKS", "all_finite", "problem"),
+    ".derivatives": ("CompiledDerivatives",),
     ".kernel": ("HAVE_NUMBA", "kernel"),
     ".laws": ("LAWS", "apply_law", "holonomic_law", "leader_follower_law"),
     ".layout": ("Head", "Layout", "Row", "tree_indices"),
@@ -46,8 +50,8 @@ lazy_exports(__name__, {
 })  # fmt: skip
 
 __all__ = [
-    "HAVE_NUMBA", "KERNEL_MODULES", "LAWS", "NO_CHECKS", "all_finite", "ClosedLoop", "Compiled", "FastZOHStep", "Head",
-    "Layout", "Row", "apply_law", "as_step", "closed_loop", "compile", "compiled_of", "compiled_on_disk",
-    "ensure_fresh", "holonomic_law", "kernel", "leader_follower_law", "problem", "refresh", "same_structure",
-    "step_for", "tree_indices",
+    "HAVE_NUMBA", "KERNEL_MODULES", "LAWS", "NO_CHECKS", "all_finite", "ClosedLoop", "Compiled", "CompiledDerivatives",
+    "FastZOHStep", "Head", "Layout", "Row", "apply_law", "as_step", "closed_loop", "compile", "compiled_of",
+    "compiled_on_disk", "ensure_fresh", "holonomic_law", "kernel", "leader_follower_law", "problem", "refresh",
+    "same_structure", "step_for", "tree_indices",
 ]  # fmt: skip

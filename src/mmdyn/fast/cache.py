@@ -28,6 +28,7 @@ __all__ = ["KERNEL_MODULES", "compiled_on_disk", "ensure_fresh", "refresh"]
 #: mmdyn kernels (``@kernel``).  ``tests/test_perf.py`` checks that this list names every one.
 KERNEL_MODULES = (
     "checks.py",
+    "derivatives.py",
     "laws.py",
     "layout.py",
     "loop.py",

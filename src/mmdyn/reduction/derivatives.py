@@ -36,7 +36,11 @@ joints included (f is defined on the whole tree manifold; an admissible motion
 ``∂f/∂τ = D̄⁻¹ P`` is ``(n_η, n_u)`` in the actuators' order.
 
 Three paths, the same numbers (tested to 1e-9): a constant S (differential bases, body-frame
-omni bases, TIAGo) needs only Pinocchio's derivatives projected (large S by index gathers);
+omni bases, TIAGo) needs only Pinocchio's derivatives projected (large S by index gathers;
+with the compiled dynamics, one kernel, :class:`mmdyn.fast.CompiledDerivatives`, does the
+products and the solve through ``eta_dot``'s Cholesky factor — and the rotation below for
+``S₀ R_b(θ)`` — tested equal to these numpy paths to 1e-12 in
+``tests/test_derivatives_compiled.py``);
 ``S = S₀ R_b(θ)`` (a world-frame omni base, :mod:`.fast`) has closed forms for ``∂S/∂θ``,
 ``Ṡη`` and their derivatives (:meth:`ReducedDerivatives._rotating`); any other reduction
 takes them from each velocity map's :meth:`~.maps.VelocityMap.dS_dq` and
@@ -67,6 +71,7 @@ except ImportError:  # the core install
     lapack = None
 
 from ..dynamics import check_configuration, check_vector
+from ..fast import CompiledDerivatives
 from .form import fast_form
 from .maps import VelocityMap
 from .reduced import ReducedDynamics
@@ -97,9 +102,15 @@ class ReducedDerivatives:
             (:meth:`~.maps.VelocityMap.dS_dq`, :meth:`~.maps.VelocityMap.dSdot_eta`, or
             finite differences) even when S has the form ``S₀ R_b(θ)``, for which a closed
             form is used by default (every built-in robot).
+        compiled: for ``S = S₀ R_b(θ)`` with the compiled dynamics (``dynamics.fast``), take
+            the compiled twin :class:`mmdyn.fast.CompiledDerivatives` (default); False: the
+            numpy paths :meth:`_constant` / :meth:`_rotating` (the readable reference, tested
+            equal to 1e-12).
     """
 
-    def __init__(self, dynamics: ReducedDynamics, *, fd_eps: float = FD_EPS, generic: bool = False) -> None:
+    def __init__(
+        self, dynamics: ReducedDynamics, *, fd_eps: float = FD_EPS, generic: bool = False, compiled: bool = True
+    ) -> None:
         self.dynamics = dynamics
         self.model = dynamics.model
         self.data = self.model.createData()
@@ -124,6 +135,10 @@ class ReducedDerivatives:
                 self._rot = (ix, iy, it, ic, int(omni.v_idx[2]))  # + the θ tangent direction
                 self._xy = slice(ix, ix + 2) if iy == ix + 1 else [ix, iy]
                 self._s0x, self._s0y = S0[:, ix].copy(), S0[:, iy].copy()
+        #: the compiled twin of the S₀ R_b(θ) paths _constant and _rotating (None: the numpy paths below)
+        self._kernel: CompiledDerivatives | None = None
+        if compiled and dynamics.fast is not None and self._form is not None:
+            self._kernel = CompiledDerivatives(dynamics.fast, None if self._form[1] is None else self._rot[4])
 
     # -------------------------------------------------------------- kinematic terms
     def S_derivatives(self, q: np.ndarray, eta: np.ndarray) -> tuple[dict[int, np.ndarray], np.ndarray, np.ndarray]:
@@ -223,6 +238,9 @@ class ReducedDerivatives:
                 q, eta = dyn._check(q, eta)
                 tau = check_vector(tau, dyn.nu, "tau")
                 eta_dot = dyn.fast.eta_dot(q, eta, tau)
+            if self._kernel is not None:  # S₀ R_b(θ): one compiled call, through eta_dot's Cholesky factor
+                X = self._kernel(q, eta, eta_dot)
+                return ForwardDerivatives(eta_dot=eta_dot, dq=X[:, :nv], deta=X[:, nv : nv + ne], dtau=X[:, nv + ne :])
             # the kernel has just projected D₀ = S₀ᵀ M S₀ into its work buffer (rows :nη, see
             # mmdyn.fast.layout): reuse it (for S₀ R_b(θ), D₀ is what the body-frame system needs)
             D0 = dyn.fast.layout.work[:ne, :ne].copy()
