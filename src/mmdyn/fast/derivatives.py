@@ -66,6 +66,23 @@ def _tree_rates(
             out[1, r] += val * d
 
 
+@kernel(inline=True)
+def _subtract_rows(X: np.ndarray, row: np.ndarray, xi: np.ndarray, k0: int, k1: int, n: int) -> None:
+    """``xi[:n] -= Σ_{k0 ≤ k < k1} row[k] X[k, :n]`` (``row``: one of L's rows), four rows at a time."""
+    k = k0
+    while k + 4 <= k1:
+        l0, l1, l2, l3 = row[k], row[k + 1], row[k + 2], row[k + 3]
+        x0, x1, x2, x3 = X[k], X[k + 1], X[k + 2], X[k + 3]
+        for c in range(n):
+            xi[c] -= (l0 * x0[c] + l1 * x1[c]) + (l2 * x2[c] + l3 * x3[c])
+        k += 4
+    while k < k1:
+        lk, xk = row[k], X[k]
+        for c in range(n):
+            xi[c] -= lk * xk[c]
+        k += 1
+
+
 @kernel
 def _derivatives(
     dq: np.ndarray,
@@ -108,25 +125,31 @@ def _derivatives(
             X[i, nv + j] = -acc
         for k in range(nu):
             X[i, nv + m + k] = fl[nnz + i * nu + k]
-    # D₀ X = rhs by rows: L Z = rhs, then Lᵀ X = Z (the inner loops run along contiguous rows)
+    # D₀ X = rhs by rows: L Z = rhs, then Lᵀ X = Z (the inner loops run along contiguous rows;
+    # four rows at a time, about 30 % faster than one for TIAGo's 48 × 147)
     for i in range(m):
-        for k in range(i):
-            lik = L[i, k]
-            if lik != 0.0:
-                for c in range(n):
-                    X[i, c] -= lik * X[k, c]
+        _subtract_rows(X, L[i], X[i], 0, i, n)
         p = L[i, i]
+        xi = X[i]
         for c in range(n):
-            X[i, c] *= p
+            xi[c] *= p
     for i in range(m - 1, -1, -1):
-        for k in range(i + 1, m):
-            lki = L[k, i]
-            if lki != 0.0:
-                for c in range(n):
-                    X[i, c] -= lki * X[k, c]
+        xi = X[i]
+        k = i + 1
+        while k + 4 <= m:
+            l0, l1, l2, l3 = L[k, i], L[k + 1, i], L[k + 2, i], L[k + 3, i]
+            x0, x1, x2, x3 = X[k], X[k + 1], X[k + 2], X[k + 3]
+            for c in range(n):
+                xi[c] -= (l0 * x0[c] + l1 * x1[c]) + (l2 * x2[c] + l3 * x3[c])
+            k += 4
+        while k < m:
+            lk, xk = L[k, i], X[k]
+            for c in range(n):
+                xi[c] -= lk * xk[c]
+            k += 1
         p = L[i, i]
         for c in range(n):
-            X[i, c] *= p
+            xi[c] *= p
     ix, iy, it = ints[Head.IX], ints[Head.IY], ints[Head.IT]
     if ix < 0:
         return
