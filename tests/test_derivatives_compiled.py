@@ -5,7 +5,8 @@ against the numpy reference paths (``ReducedDerivatives(dynamics, compiled=False
 Error measure: ``max|X - X_np| / max(1, max|X_np|)`` per block (η̇, ∂f/∂q, ∂f/∂η, ∂f/∂τ),
 tolerance 1e-12 (the two paths differ only in rounding: sparse against dense products,
 triangular solves with eta_dot's Cholesky factor against LAPACK or an explicit inverse), at
-50 seeded random states per robot.
+50 seeded random states per robot (worst seen: 1.6e-13 TIAGo, 4.7e-13 TIAGo Pro, both ∂f/∂η,
+whose D₀ is the worst conditioned; ≤ 1.2e-15 for the small robots).
 """
 
 from __future__ import annotations
@@ -32,13 +33,11 @@ def _blocks(d) -> tuple[np.ndarray, ...]:
     return d.eta_dot, d.dq, d.deta, d.dtau
 
 
-def _tiago_pro():
+def _tiago_pro(**kw):
     from example_robot_data.robots_loader import getModelPath
 
     sub = "tiago_pro_description"
-    return mmdyn.load(
-        Path(getModelPath(sub)).resolve() / sub / "robots/tiago_pro.urdf", base="mecanum", base_velocity="body"
-    )
+    return mmdyn.load(Path(getModelPath(sub)).resolve() / sub / "robots/tiago_pro.urdf", base="mecanum", **kw)
 
 
 CASES = {
@@ -47,7 +46,8 @@ CASES = {
     "omni-body": lambda: mmdyn.load("omni", base_velocity="body"),
     "tiago": lambda: mmdyn.load("tiago"),
     "skid": lambda: mmdyn.load(SKID, base="skid"),
-    "tiago_pro-mecanum-body": _tiago_pro,
+    "tiago_pro-mecanum-body": lambda: _tiago_pro(base_velocity="body"),
+    "tiago_pro-mecanum": _tiago_pro,  # world-frame: the rotation after the solve
 }
 
 
