@@ -107,3 +107,14 @@ def test_strided_and_readonly_inputs(robot):
     got, want = robot.eta_dot_derivatives(qs, es, ts), ref(q, eta, tau)
     for x, y in zip(_blocks(got), _blocks(want)):
         assert _rel(x, y) < TOL
+
+
+def test_theta_index_exactly_with_a_rotation(omni, diff):
+    """The heading's tangent direction is required for S₀ R_b(θ) and refused without R_b."""
+    from mmdyn.exceptions import MmdynError
+    from mmdyn.fast import CompiledDerivatives
+
+    with pytest.raises(MmdynError, match="theta_index"):
+        CompiledDerivatives(omni.dynamics.fast)
+    with pytest.raises(MmdynError, match="theta_index"):
+        CompiledDerivatives(diff.dynamics.fast, 2)

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from ..exceptions import MmdynError
 from .kernel import entry, kernel
 from .layout import Head, _offsets, _solver_views
 from .reduced import Compiled
@@ -191,7 +192,10 @@ class CompiledDerivatives:
 
     def __init__(self, compiled: Compiled, theta_index: int | None = None) -> None:
         if (compiled.rot is None) != (theta_index is None):
-            raise ValueError("CompiledDerivatives: theta_index is needed exactly when S₀ has a base rotation")
+            raise MmdynError(
+                "CompiledDerivatives: give theta_index (the base heading's tangent direction) exactly when the "
+                "compiled model has a world-frame base rotation (compiled.rot is not None)"
+            )
         self.compiled = compiled
         self.model, self.data = compiled.model, compiled.model.createData()
         nv, m = compiled.model.nv, compiled.n_eta
