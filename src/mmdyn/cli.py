@@ -41,7 +41,10 @@ PLUGINS = (
 
 def add_robot_options(p: argparse.ArgumentParser) -> None:
     """The ROBOT argument and the options of :func:`mmdyn.load`."""
-    p.add_argument("robot", help="built-in robot name (diff, omni, tiago, ...) or a .urdf/.xacro path")
+    p.add_argument(
+        "robot",
+        help="built-in robot name (diff, omni, tiago, tiago_pro, ...: `mmdyn robots`) or a .urdf/.xacro path",
+    )
     p.add_argument("--params", help="built-in robots: a parameter file to use instead of the default")
     p.add_argument(
         "--base",

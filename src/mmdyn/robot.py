@@ -3,7 +3,7 @@
 Entry point::
 
     import mmdyn
-    robot = mmdyn.load("diff")                 # or "omni", "tiago", or a URDF/xacro path
+    robot = mmdyn.load("diff")                 # or "omni", "tiago", "tiago_pro", or a URDF/xacro path
     q, eta = robot.neutral(), robot.zero_velocity()
     red = robot.reduced(q, eta)                # D̄, C̄, C̄η, Ḡ, P, S, Ṡη  (reduced coordinates η)
     full = robot.full(q, robot.S(q) @ eta)     # M, C, G, nle of the full Pinocchio tree
@@ -32,6 +32,7 @@ import numpy as np
 import pinocchio as pin
 
 from .description import CouplingSpec, Description, build_model, describe
+from .description.robots import builtin_defaults
 from .dynamics import FullTerms, check_configuration, full_terms
 from .exceptions import BaseDetectionError, DimensionError, JointNotFoundError, MmdynError, NumericOverflowError
 from .fast import Compiled, all_finite
@@ -120,8 +121,12 @@ def load(
     """Load a mobile manipulator.
 
     Args:
-        robot: a built-in name (``mmdyn.known_robots()``: diff, omni, tiago ...) or the
-            path of a ``.urdf`` or ``.xacro`` file.
+        robot: a built-in name (``mmdyn.known_robots()``: diff, omni, tiago, tiago_pro,
+            tiago_dual ...) or the path of a ``.urdf`` or ``.xacro`` file.  A built-in may
+            carry load options of its own (:func:`mmdyn.description.robots.builtin_defaults`:
+            ``tiago_pro`` loads with ``base="mecanum"``); they fill only the arguments
+            below left at ``None``, so ``mmdyn.load("tiago_pro", base="mecanum_o")`` is the
+            O arrangement.
         params: built-in diff/omni only: a parameter file, or nested overrides such as
             ``{"wheels": {"spin_inertia": 1e-3}}``.
         base: the base kind (:data:`BASE_KINDS`): ``"differential"`` (``"diff"``), ``"skid"``,
@@ -192,8 +197,7 @@ def load(
         allow_nonphysical=allow_nonphysical,
         package_dirs=package_dirs,
     )
-    return MobileManipulator(
-        desc,
+    options: dict[str, Any] = dict(
         base=base,
         wheel_joints=wheel_joints,
         wheel_radius=wheel_radius,
@@ -209,6 +213,10 @@ def load(
         suspension_stiffness=suspension_stiffness,
         suspension_damping=suspension_damping,
     )
+    for key, value in builtin_defaults(robot).items():  # the built-in's own options; explicit ones win
+        if options[key] is None:
+            options[key] = value
+    return MobileManipulator(desc, **options)
 
 
 def _locks(

@@ -11,6 +11,18 @@ Built-in robots:
 ``tiago``, ``tiago_no_hand``
     PAL Robotics' TIAGo from ``example-robot-data`` (differential base with
     ``wheel_left_joint`` / ``wheel_right_joint``), which nobody here modelled.
+``tiago_pro``
+    PAL's TIAGo Pro (example-robot-data 5.0.0, ``tiago_pro_description/robots/tiago_pro.urdf``):
+    two arms on 4 mecanum wheels; loads with ``base="mecanum"`` (X arrangement) by default.
+``tiago_dual``
+    PAL's TIAGo Dual (``tiago_description/robots/tiago_dual.urdf``): two arms on a
+    differential base with passive suspension (locked by default) and four rolling casters.
+
+The example-robot-data robots are that package's files as they are: ``mmdyn.load("tiago_pro")``
+is ``mmdyn.load(<erd>/tiago_pro_description/robots/tiago_pro.urdf, base="mecanum")``, with
+the ``package://`` meshes resolved in erd's ``share/`` folder.  A built-in's load options
+(:func:`builtin_defaults`, e.g. tiago_pro's ``base="mecanum"``) fill only the
+:func:`mmdyn.load` arguments left at ``None``: the caller's explicit arguments win.
 """
 
 from __future__ import annotations
@@ -20,7 +32,7 @@ import sys
 import tempfile
 import warnings
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from types import FrameType
@@ -38,7 +50,7 @@ from ..exceptions import (
 from .params import check_params, dump_params, load_params, merge_params
 from .urdf import Description, parse_description, read_description_file
 
-__all__ = ["MmdynWarning", "urdf_dir", "known_robots", "describe", "warn_user"]
+__all__ = ["MmdynWarning", "urdf_dir", "known_robots", "builtin_defaults", "describe", "warn_user"]
 
 
 class MmdynWarning(UserWarning):
@@ -82,6 +94,8 @@ class _ExampleRobotData:
     subpath: str
     urdf: str
     summary: str
+    #: :func:`mmdyn.load` options for this robot, used where the caller leaves them at None
+    defaults: Mapping[str, Any] = field(default_factory=dict)
 
 
 _BUILTIN: dict[str, _Builtin | _ExampleRobotData] = {
@@ -91,12 +105,32 @@ _BUILTIN: dict[str, _Builtin | _ExampleRobotData] = {
     "tiago_no_hand": _ExampleRobotData(
         "tiago_description", "robots/tiago_no_hand.urdf", "PAL TIAGo without hand (example-robot-data)"
     ),
+    "tiago_pro": _ExampleRobotData(
+        "tiago_pro_description",
+        "robots/tiago_pro.urdf",
+        "PAL TIAGo Pro, two arms, mecanum base (example-robot-data)",
+        defaults={"base": "mecanum"},
+    ),
+    "tiago_dual": _ExampleRobotData(
+        "tiago_description", "robots/tiago_dual.urdf", "PAL TIAGo Dual, two arms, casters (example-robot-data)"
+    ),
 }
 
 
 def known_robots() -> dict[str, str]:
     """Built-in robot names with a one-line summary each."""
     return {name: spec.summary for name, spec in _BUILTIN.items()}
+
+
+def builtin_defaults(robot: str | Path) -> dict[str, Any]:
+    """The :func:`mmdyn.load` options a built-in robot loads with unless the caller gives them.
+
+    ``{}`` for robots without any and for paths; ``{"base": "mecanum"}`` for ``tiago_pro``.
+    Each key is a :func:`mmdyn.load` keyword whose own default is ``None``; it applies only
+    where the caller left that argument at ``None``.
+    """
+    spec = _BUILTIN.get(str(robot))
+    return dict(spec.defaults) if isinstance(spec, _ExampleRobotData) else {}
 
 
 def urdf_dir() -> Path:
