@@ -108,6 +108,17 @@ class MPCCase(Case):
         return []
 
 
+def _settings(quick: bool, w_base: float | list[float]) -> MPCSettings:
+    """The MPC settings of both papers' tasks — horizon 6 nodes (4 with ``quick``) of 40 ms
+    after the first 5 ms, 100 on the arm joints, 1 on η, 1e-2 on u − τ_ff, the terminal node
+    ×10, at most 2 Box-FDDP iterations per step (``th_stop`` 1e-4) — with the base pose
+    weighted ``w_base``."""
+    from ..ocp import MPCSettings
+
+    return MPCSettings(horizon=4 if quick else 6, node_dt=0.04, w_base=w_base, w_joints=100.0, w_eta=1.0,
+                       w_tau=1e-2, terminal_scale=10.0, max_iter=2, th_stop=1e-4)  # fmt: skip
+
+
 def _g(x: float) -> str:
     """``x`` to 3 significant digits (0 as ``0``), as the report prints numbers."""
     x = float(x)
@@ -120,19 +131,7 @@ class OmniMPC(MPCCase):
     def plan(self, quick: bool = False) -> MPCPlan:
         """Horizon 6 (4 with ``quick``) nodes of 40 ms, every pose coordinate weighted 100; 25 s,
         band after 20 s (``quick``: 2 s, after 1.5 s)."""
-        from ..ocp import MPCSettings
-
-        st = MPCSettings(
-            horizon=4 if quick else 6,
-            node_dt=0.04,
-            w_base=100.0,
-            w_joints=100.0,
-            w_eta=1.0,
-            w_tau=1e-2,
-            terminal_scale=10.0,
-            max_iter=2,
-            th_stop=1e-4,
-        )
+        st = _settings(quick, w_base=100.0)
         why = (
             f"horizon {st.horizon} nodes (5 ms, then {st.horizon - 1} × 40 ms: "
             f"{0.005 + 0.04 * (st.horizon - 1):.3g} s look-ahead;"
@@ -177,19 +176,7 @@ class DiffMPC(MPCCase):
     def plan(self, quick: bool = False) -> MPCPlan:
         """As :class:`OmniMPC`, the base position weighted 1000; 10 s, band after 5 s (``quick``:
         1 s, after 0.75 s)."""
-        from ..ocp import MPCSettings
-
-        st = MPCSettings(
-            horizon=4 if quick else 6,
-            node_dt=0.04,
-            w_base=[1000.0, 1000.0, 100.0],
-            w_joints=100.0,
-            w_eta=1.0,
-            w_tau=1e-2,
-            terminal_scale=10.0,
-            max_iter=2,
-            th_stop=1e-4,
-        )
+        st = _settings(quick, w_base=[1000.0, 1000.0, 100.0])
         why = (
             "as omni, with the base position weighted 1000 (the nonholonomic base corrects a lateral error "
             "only by turning: a heavier position weight makes the horizon plan that turn)"
