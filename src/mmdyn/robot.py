@@ -732,9 +732,14 @@ class MobileManipulator:
 
         ``joints``: a mapping name → position, or a sequence in the order of
         ``robot.independent_joints``.  Wheels start at angle 0; closed loops are closed.
+        With ``suspension="passive"`` each passive suspension joint not given in ``joints``
+        starts at its spring's rest position q_rest (``robot.suspension.rest``), where the
+        preload holds the robot at rest; other joints not given start at 0.
         """
         model = self.model
         q = pin.neutral(model)
+        if self.suspension is not None:
+            self.suspension.set_rest(q)  # springs in equilibrium unless ``joints`` says otherwise
         q[0:4] = [x, y, np.cos(theta), np.sin(theta)]
         if joints is not None:
             if not isinstance(joints, Mapping):
