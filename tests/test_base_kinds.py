@@ -48,12 +48,12 @@ def _erd_urdf(sub: str, urdf: str) -> Path:
     return robots / sub / urdf
 
 
-TIAGO_PRO = _erd_urdf("tiago_pro_description", "robots/tiago_pro.urdf")
+TIAGO_PRO = _erd_urdf("tiago_pro_description", "robots/tiago_pro.urdf")  # the file: no base default
 
 CASES = {
-    "tiago_pro-mecanum": (TIAGO_PRO, dict(base="mecanum")),
-    "tiago_pro-mecanum-body": (TIAGO_PRO, dict(base="mecanum", base_velocity="body")),
-    "tiago_pro-mecanum_o": (TIAGO_PRO, dict(base="mecanum_o")),
+    "tiago_pro-mecanum": ("tiago_pro", dict(base="mecanum")),
+    "tiago_pro-mecanum-body": ("tiago_pro", dict(base="mecanum", base_velocity="body")),
+    "tiago_pro-mecanum_o": ("tiago_pro", dict(base="mecanum_o")),
     "omni-swedish90": ("omni", dict(base="swedish", roller_angle_deg=90.0)),
     "omni-swedish": (
         "omni",
@@ -379,7 +379,7 @@ def test_cli_base_options(capsys):
     assert main(["info", str(SKID), "--base", "skid", "--icr-offset", "0.1"]) == 0
     out = capsys.readouterr().out
     assert "base: skid" in out and "Kozłowski–Pazderski" in out
-    assert main(["info", str(TIAGO_PRO), "--base", "mecanum"]) == 0
+    assert main(["info", "tiago_pro", "--base", "mecanum"]) == 0
     out = capsys.readouterr().out
     assert "X arrangement" in out and "roller -45°" in out
     assert (
@@ -462,16 +462,16 @@ def test_inconsistent_mecanum_angles_name_the_wheel_and_its_geometry():
         "wheel_rear_right_joint": 45,
     }
     with pytest.raises(mmdyn.BaseDetectionError) as err:
-        mmdyn.load(TIAGO_PRO, base="mecanum", roller_angle_deg=angles)
+        mmdyn.load("tiago_pro", base="mecanum", roller_angle_deg=angles)
     msg = str(err.value)
     assert "inconsistent mecanum roller angles" in msg
     assert "wheel_rear_right_joint at (-0.244, -0.223175) m has γ = 45°, the X arrangement needs -45°" in msg
     # the same angle on every wheel: neither X nor O
     with pytest.raises(mmdyn.BaseDetectionError, match="fit neither the X nor the O"):
-        mmdyn.load(TIAGO_PRO, base="mecanum", roller_angle_deg=45)
+        mmdyn.load("tiago_pro", base="mecanum", roller_angle_deg=45)
     # γ and γ ± 180° are the same roller line; the O angles given with base="mecanum" are an O base
     robot = mmdyn.load(
-        TIAGO_PRO,
+        "tiago_pro",
         base="mecanum",
         roller_angle_deg={k: v + 180 for k, v in angles.items() if k != "wheel_rear_right_joint"}
         | {"wheel_rear_right_joint": 135},
@@ -541,7 +541,7 @@ def test_wheels_that_do_not_fit_the_kind():
     with pytest.raises(mmdyn.BaseDetectionError, match="roller angle 0.0° is not a Swedish wheel's"):
         mmdyn.load("omni", base="swedish", roller_angle_deg=0.0)
     with pytest.raises(mmdyn.BaseDetectionError, match="icr_offset applies to skid-steered bases"):
-        mmdyn.load(TIAGO_PRO, base="mecanum", icr_offset=0.1)
+        mmdyn.load("tiago_pro", base="mecanum", icr_offset=0.1)
     with pytest.raises(mmdyn.BaseDetectionError, match="roller_angle_deg applies to Swedish wheels"):
         mmdyn.load(SKID, base="skid", roller_angle_deg=45)
     with pytest.raises(mmdyn.BaseDetectionError, match="base='planar' has no wheels"):

@@ -25,26 +25,17 @@ from mmdyn.trajectories.diff import ArmGeometry
 SKID = Path(__file__).parent / "data" / "skid_arm.urdf"
 
 
-def _erd(sub: str, urdf: str) -> Path:
-    from example_robot_data.robots_loader import getModelPath
-
-    return Path(getModelPath(sub)).resolve() / sub / urdf
-
-
 def _load(name: str):
     where = {
         "tiago": ("tiago", {}),
-        "tiago_pro": (lambda: _erd("tiago_pro_description", "robots/tiago_pro.urdf"), {"base": "mecanum"}),
-        "tiago_pro_body": (
-            lambda: _erd("tiago_pro_description", "robots/tiago_pro.urdf"),
-            {"base": "mecanum", "base_velocity": "body"},
-        ),
+        "tiago_pro": ("tiago_pro", {"base": "mecanum"}),
+        "tiago_pro_body": ("tiago_pro", {"base": "mecanum", "base_velocity": "body"}),
         "skid": (SKID, {"base": "skid"}),
         "diff": ("diff", {}),
         "omni": ("omni", {}),
         "omni_body": ("omni", {"base_velocity": "body"}),
     }[name]
-    path = where[0]() if callable(where[0]) else where[0]
+    path = where[0]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", mmdyn.MmdynWarning)
         return mmdyn.load(path, **where[1])
@@ -152,4 +143,4 @@ def test_casters_stay_on_the_general_loop():
 def _load_dual():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", mmdyn.MmdynWarning)
-        return mmdyn.load(str(_erd("tiago_description", "robots/tiago_dual.urdf")))
+        return mmdyn.load("tiago_dual")

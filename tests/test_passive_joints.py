@@ -37,15 +37,7 @@ DATA = Path(__file__).parent / "data"
 SMALL = DATA / "caster_mimic.urdf"
 
 
-def _erd_urdf(sub: str, urdf: str) -> Path:
-    from example_robot_data.robots_loader import getModelPath
-
-    robots = Path(getModelPath(sub)).resolve()
-    return robots / sub / urdf
-
-
-TIAGO_DUAL = _erd_urdf("tiago_description", "robots/tiago_dual.urdf")
-TIAGO_PRO = _erd_urdf("tiago_pro_description", "robots/tiago_pro.urdf")
+TIAGO_DUAL = "tiago_dual"  # built-in: erd's tiago_description/robots/tiago_dual.urdf
 
 CASES = {
     "tiago_dual": (TIAGO_DUAL, {}),
@@ -148,7 +140,7 @@ def _v_of(robot, v, name):
 
 @pytest.mark.parametrize("key", ["small", "tiago_pro"])
 def test_mimic_joints_follow_their_primary(robots, key):
-    robot = robots[key] if key in robots else mmdyn.load(TIAGO_PRO, base="mecanum")
+    robot = robots[key] if key in robots else mmdyn.load("tiago_pro", base="mecanum")
     assert robot.mimic_joints
     for dep, (primary, _, _) in robot.mimic_joints.items():
         assert dep not in robot.independent_joints and primary in robot.independent_joints
@@ -173,7 +165,7 @@ def test_mimic_chain_resolves_onto_the_first_primary(robots):
 
 
 def test_tiago_pro_gripper_fingers_are_mimic_joints():
-    r = mmdyn.load(TIAGO_PRO, base="mecanum")
+    r = mmdyn.load("tiago_pro", base="mecanum")
     primaries = {p for p, _, _ in r.mimic_joints.values()}
     assert primaries == {"gripper_left_finger_joint", "gripper_right_finger_joint"}
     assert len(r.mimic_joints) == 10
