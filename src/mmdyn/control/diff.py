@@ -27,9 +27,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..exceptions import GainError, InvalidArgumentError, RobotMismatchError
-from ..fast import leader_follower_law
-from .base import Controller, Model, check_gains, computed_torque
-from .laws import leader_follower_acceleration, leader_follower_errors
+from .base import Controller, Model, check_gains
+from .generic import ArmLeaderFollower
+from .laws import leader_follower_errors
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -85,8 +85,10 @@ def _sinc(x: ArrayLike) -> np.ndarray:
     return np.sinc(np.asarray(x, dtype=float) / np.pi)
 
 
-class DiffLeaderFollower(Controller):
-    """The diff paper's law (14).
+class DiffLeaderFollower(ArmLeaderFollower):
+    """The diff paper's law (14): :class:`~.generic.ArmLeaderFollower` on the diff robot with
+    the paper's gains (arm gains k4, k5 on e_φ, k_p3, k_p4 on ė_φ), run through the compiled
+    law (its plain reference is the inherited :meth:`reference_acceleration`).
 
     Args:
         robot: the diff robot (η = [v, ω, φ̇1, φ̇2]).
@@ -105,7 +107,6 @@ class DiffLeaderFollower(Controller):
         model: Model | None = None,
         limits: Sequence[float] | float | None = None,
     ) -> None:
-        super().__init__(robot, model=model, limits=limits)
         if robot.base_kind != "differential" or robot.n_eta != 4:
             raise RobotMismatchError(
                 f"DiffLeaderFollower needs a differential base with a 2-joint arm (η = [v, ω, φ̇1, φ̇2]); "
@@ -113,43 +114,11 @@ class DiffLeaderFollower(Controller):
             )
         if not isinstance(gains, DiffGains):
             raise GainError(f"gains must be a DiffGains (e.g. DiffGains.paper('circle')), got {type(gains).__name__}")
-        self.reference = reference
         self.gains = gains
-        idx, cont = self.coordinate_layout
-        # the generic kernel's layout: [k_p1, k_p2, k1, k2, k3, arm_kp = [k4, k5], arm_kd = [k_p3, k_p4]]
-        pf = np.concatenate([gains.kp[:2], gains.k[:3], gains.k[3:], gains.kp[2:]])
-        self.law_params = (pf, np.concatenate([idx, cont]).astype(np.int64))
+        super().__init__(robot, reference, base_kp=gains.kp[:2], base_k=gains.k[:3], arm_kp=gains.k[3:],
+                         arm_kd=gains.kp[2:], model=model, limits=limits)  # fmt: skip
 
-    def errors(self, t: float, q: np.ndarray, eta: np.ndarray) -> dict[str, np.ndarray]:
-        """(12), (13), e_η, e_φ and e_Γ (20) at (t, q, η) (:func:`.laws.leader_follower_errors`)."""
-        return leader_follower_errors(self.robot.coordinates(q, check=False), eta, self.ref(t))
-
-    #: the law, compiled: ``leader_follower_law(q, η, q_d, η_d, η̇_d, pf, pi, out)`` (the kernel of
-    #: any differential/skid base); its plain reference is :meth:`reference_acceleration`, its
-    #: errors those of :func:`leader_follower_errors`
-    law_kernel = staticmethod(leader_follower_law)
-    law_fields = ("q", "eta", "eta_dot")
-
-    def reference_acceleration(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
-        """(14)-(18)'s ``a`` by :func:`.laws.leader_follower_acceleration` (arm gains: k4, k5 on
-        e_φ, k_p3, k_p4 on ė_φ): the readable twin of ``leader_follower_law``."""
-        rq, reta, retad = self.ref_fields(t, self.law_fields)
-        kp, k = self.gains.kp, self.gains.k
-        return leader_follower_acceleration(
-            self.robot.coordinates(q, check=False),
-            np.asarray(eta, dtype=float),
-            rq,
-            reta,
-            retad,
-            kp[:2],
-            k[:3],
-            k[3:],
-            kp[2:],
-        )
-
-    def command(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
-        """τ = P⁻¹(D̄ a + C̄η + Ḡ) with the compiled law's ``a`` (N·m, unsaturated)."""
-        return computed_torque(self.model, q, eta, self.acceleration(t, q, eta))
+    acceleration = Controller.acceleration  # the compiled law, also in the general loop (as before)
 
 
 @dataclass(frozen=True)

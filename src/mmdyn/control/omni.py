@@ -30,10 +30,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..exceptions import DimensionError, RobotMismatchError
-from ..fast import holonomic_law
-from .base import Controller, Model, check_gains, computed_torque
-from .laws import holonomic_acceleration, holonomic_errors
-from .laws import world_rates as _world_rates
+from .base import Controller, Model, check_gains
+from .generic import HolonomicComputedTorque
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -72,8 +70,10 @@ def closed_loop_matrix(gains: OmniGains) -> np.ndarray:
     return np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(gains.kp), -np.diag(gains.kd)]])
 
 
-class OmniComputedTorque(Controller):
-    """Omni computed-torque law (33).
+class OmniComputedTorque(HolonomicComputedTorque):
+    """Omni computed-torque law (33): :class:`~.generic.HolonomicComputedTorque` on the omni
+    base with the paper's gains, run through the compiled law (its plain reference is the
+    inherited :meth:`reference_acceleration`).
 
     Args:
         robot: the omni robot (its ``coordinates(q)`` give ξ; η world or body frame).
@@ -92,52 +92,17 @@ class OmniComputedTorque(Controller):
         model: Model | None = None,
         limits: Sequence[float] | float | None = None,
     ) -> None:
-        super().__init__(robot, model=model, limits=limits)
         n = len(robot.independent_joints) + 3
         self.gains = gains if gains is not None else OmniGains(n=n)
         if self.gains.kp.size != n:
             raise DimensionError(
                 f"gains are for {self.gains.kp.size} coordinates, the robot has {n}: give OmniGains(kp, kd, n={n})"
             )
-        self.reference = reference
-        self.body = getattr(robot.base_map, "frame", "world") == "body"
-        idx, cont = self.coordinate_layout
-        self.law_params = (np.concatenate([self.gains.kp, self.gains.kd]),
-                           np.concatenate([[int(self.body)], idx, cont]).astype(np.int64))  # fmt: skip
         if robot.base_kind != "omni":
             raise RobotMismatchError(
                 f"OmniComputedTorque needs an omni base, {robot.name} has a {robot.base_kind} "
                 f"base (HolonomicComputedTorque takes any holonomic base)"
             )
+        super().__init__(robot, reference, kp=self.gains.kp, kd=self.gains.kd, model=model, limits=limits)
 
-    def world_rates(self, xi: np.ndarray, eta: np.ndarray) -> np.ndarray:
-        """ξ̇ from η (η itself for world-frame η; :func:`.laws.world_rates`)."""
-        return _world_rates(xi, eta, body=self.body)
-
-    def errors(self, t: float, q: np.ndarray, eta: np.ndarray) -> dict[str, np.ndarray]:
-        """``e = ξ_d - ξ`` (heading wrapped), ``ė = ξ̇_d - ξ̇`` (:func:`.laws.holonomic_errors`)."""
-        ref = self.ref(t)
-        return holonomic_errors(self.robot.coordinates(q, check=False), eta, ref.q, ref.qdot, body=self.body)
-
-    #: the law, compiled: ``holonomic_law(q, η, ξ_d, ξ̇_d, ξ̈_d, pf, pi, out)`` (the kernel of any
-    #: holonomic base; see Controller.acceleration); its plain reference is :meth:`reference_acceleration`
-    law_kernel = staticmethod(holonomic_law)
-    law_fields = ("q", "qdot", "qddot")
-
-    def reference_acceleration(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
-        """(33)'s ``a`` by :func:`.laws.holonomic_acceleration`: the readable twin of ``holonomic_law``."""
-        rq, rqd, rqdd = self.ref_fields(t, self.law_fields)
-        return holonomic_acceleration(
-            self.robot.coordinates(q, check=False),
-            np.asarray(eta, dtype=float),
-            rq,
-            rqd,
-            rqdd,
-            self.gains.kp,
-            self.gains.kd,
-            body=self.body,
-        )
-
-    def command(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
-        """τ = P⁻¹(D̄ a + C̄η + Ḡ) with the compiled law's ``a`` (N·m, unsaturated)."""
-        return computed_torque(self.model, q, eta, self.acceleration(t, q, eta))
+    acceleration = Controller.acceleration  # the compiled law, also in the general loop (as before)
