@@ -80,12 +80,14 @@ def test_the_one_call_check_of_reduced_refuses_what_the_full_checks_refuse():
 
 
 @pytest.mark.parametrize("name", ["diff", "omni"])
-def test_the_kernels_entry_point_takes_read_only_and_unaligned_vectors(name):
-    """checked_reduced calls its kernel through the entry point resolved at the first call
+def test_the_kernels_entry_points_take_read_only_and_unaligned_vectors(name):
+    """checked_reduced calls its kernels through entry points resolved at their first call
     (no type dispatch): a read-only or an unaligned (but contiguous float64) vector — other
-    numba types than the first call's — gives the full path's numbers, memoised or not; a 2-D
-    or float32 one with the memo's bytes is refused before the kernel, a strided one (which the
-    entry point reads by its strides) by the kernel."""
+    numba types than the first call's — gives the full path's numbers, memoised or not.  A new
+    state's vectors reach the checking velocity kernel only as 1-D float64 arrays (a 2-D or
+    float32 one is refused before it), a strided one is refused by it; the memoised state,
+    once checked, is reused for the same bytes (a strided vector of them reads the same); the
+    projection's kernel sees only Pinocchio's results and the object's own buffers."""
     robot = mmdyn.load(name)
     fast = robot.compiled
     rng = np.random.default_rng(7)
@@ -98,22 +100,36 @@ def test_the_kernels_entry_point_takes_read_only_and_unaligned_vectors(name):
         assert not odd.flags.aligned and odd.strides == (8,)
         want = robot.dynamics.terms(q.copy(), eta.copy(), coriolis_matrix=False)
         for qq in (odd, frozen, q):  # a new evaluation first, then the memoised one
-            got = fast.checked_reduced(qq, eta)
-            assert got is not None
-            assert len(got) == len(mmdyn.reduction.ReducedTerms._fields) and got[1] is None and got[7] is None
-        _same(mmdyn.reduction.ReducedTerms(*got), want)
-        kernel, seen = fast._checked_entry, []  # the entry point does not check types: it must not see these
-        fast._checked_entry = lambda *args, seen=seen, kernel=kernel: seen.append(args) or kernel(*args)
-        strided = np.repeat(q, 2)[::2]
-        assert strided.tobytes() == q.tobytes()
+            fast.evaluate(q + 1.0, eta)  # (an unchecked evaluation in between: the memo is not vouched for)
+            for _ in range(2):
+                got = fast.checked_reduced(qq, eta)
+                assert got is not None
+                assert len(got) == len(mmdyn.reduction.ReducedTerms._fields) and got[1] is None and got[7] is None
+                _same(mmdyn.reduction.ReducedTerms(*got), want)
+        vel, project, seen, projected = fast._checked_vel_entry, fast._into_entry, [], []
+        fast._checked_vel_entry = lambda *args, seen=seen, vel=vel: seen.append(args) or vel(*args)
+        fast._into_entry = lambda *args, rec=projected, project=project: (
+            rec.append((args, fast._M, fast._hfull)) or project(*args)
+        )
+        strided_q, strided_eta = np.repeat(q, 2)[::2], np.repeat(eta, 2)[::2]
+        assert strided_q.tobytes() == q.tobytes()
         for qq, ee in ((q[:, None], eta), (q, eta[None, :]), (q.astype(np.float32), eta)):
-            assert fast.checked_reduced(qq, ee) is None and not seen
-        for qq, ee in ((strided, eta), (q, np.repeat(eta, 2)[::2])):  # the memo's bytes: to the kernel, refused
             assert fast.checked_reduced(qq, ee) is None
-        assert len(seen) == 2
-        assert fast.checked_reduced(q, eta) is not None and len(seen) == 3
-        fast._checked_entry = kernel
-        _same(robot.reduced(strided, eta, coriolis_matrix=False), want)
+        assert not seen and not projected
+        for qq, ee in ((strided_q, eta), (q, strided_eta)):  # the checked memo's bytes: the same values
+            _same(mmdyn.reduction.ReducedTerms(*fast.checked_reduced(qq, ee)), want)
+        assert not seen and len(projected) == 2
+        fast.evaluate(q + 1.0, eta)
+        for qq, ee in ((strided_q, eta), (q, strided_eta)):  # a new state: the checking kernel refuses
+            assert fast.checked_reduced(qq, ee) is None
+        assert len(seen) == 2 and len(projected) == 2
+        assert fast.checked_reduced(q, eta) is not None and len(seen) == 3 and len(projected) == 3
+        for args, M, hfull in projected:  # the memo's crba and rnea, Pinocchio's gravity torques, our buffers
+            assert args[0] is M and args[1] is hfull and args[2].shape == (fast.model.nv,)
+            assert not any(np.shares_memory(args[2], x) for x in (q, eta, strided_q, strided_eta))
+            assert args[4] is fast._checked_fl and args[5] is fast._terms_work
+        fast._checked_vel_entry, fast._into_entry = vel, project
+        _same(robot.reduced(strided_q, eta, coriolis_matrix=False), want)
 
 
 def test_reduced_vouches_for_a_finite_velocity_term_only_when_it_is_sure():
@@ -138,7 +154,7 @@ def test_the_kernel_refuses_to_vouch_when_the_gravity_torques_pass_their_bound(n
     """The gravity torques' bound SAFE/(2·Σ|S₀| + 1), computed once and appended to the
     kernel's floats: a torque just below it lets the kernel vouch (0), one at it does not (2)."""
     from mmdyn.fast.layout import Head
-    from mmdyn.fast.reduced import SAFE, _checked_project
+    from mmdyn.fast.reduced import SAFE, _project_into
 
     robot = mmdyn.load(name)
     fast = robot.compiled
@@ -149,12 +165,12 @@ def test_the_kernel_refuses_to_vouch_when_the_gravity_torques_pass_their_bound(n
     q, eta = robot.random_state(np.random.default_rng(2), velocity_scale=0.1)
     M, hfull, _, _ = fast.evaluate(q, eta)
     g = pin.computeGeneralizedGravity(fast.model, fast._gdata, q).copy()
-    args = (q, eta, M, hfull)
-    assert _checked_project(*args, g, fast._checked_ints, fast._checked_fl, fast._terms_work) == 0
+    args = (M, hfull)
+    assert _project_into(*args, g, lay.ints, fast._checked_fl, fast._terms_work) == 0
     for value in (fast._checked_fl[-1], -fast._checked_fl[-1], np.inf, np.nan):
         bad = g.copy()
         bad[-1] = value
-        assert _checked_project(*args, bad, fast._checked_ints, fast._checked_fl, fast._terms_work) == 2, value
+        assert _project_into(*args, bad, lay.ints, fast._checked_fl, fast._terms_work) == 2, value
     near = g.copy()
     near[-1] = 0.999 * fast._checked_fl[-1]
-    assert _checked_project(*args, near, fast._checked_ints, fast._checked_fl, fast._terms_work) == 0
+    assert _project_into(*args, near, lay.ints, fast._checked_fl, fast._terms_work) == 0

@@ -310,37 +310,39 @@ def _checked_eta_dot(
 
 
 #: The bound below which every entry of h₀ = S₀ᵀ rnea(…) and of the gravity torques must lie
-#: for :func:`_checked_project` to vouch for C̄η = R_bᵀh₀ - (S₀R_b)ᵀg being finite without
+#: for :func:`_project_into` to vouch for C̄η = R_bᵀh₀ - (S₀R_b)ᵀg being finite without
 #: computing it: then |C̄η| ≤ 2·SAFE + 2·Σ|S₀|·SAFE/(2·Σ|S₀| + 1) < 3·SAFE, far below 1.8e308.
 SAFE = 1e300
 
 
 @kernel
-def _checked_project(
-    q: np.ndarray,
-    eta: np.ndarray,
-    M: np.ndarray,
-    hfull: np.ndarray,
-    g: np.ndarray,
-    ints: np.ndarray,
-    fl: np.ndarray,
-    w: np.ndarray,
+def _checked_velocities(
+    eta: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray, v: np.ndarray, a: np.ndarray
 ) -> int:
-    """:func:`_project` (into the views :func:`~.layout._solver_views` makes of ``w``) and
-    the boundary checks of ``robot.reduced``, in one call: 0 (the inputs pass
-    :func:`_inputs_ok` — with the sizes appended to ``ints``, after the layout, and no τ — and
-    C̄η is finite: every |h₀| below :data:`SAFE`, the gravity torques ``g`` below
-    SAFE/(2·Σ|S₀| + 1), which :func:`_gravity_bound` appends to ``fl``), 1 (the inputs are
-    refused: the projection is to be ignored) or 2 (C̄η may not be finite: the caller computes
-    it and looks).  The projection's arithmetic is :func:`_project`'s (inlined; it reads only
-    the layout's part of ``ints`` and ``fl``, and neither ``q`` nor ``η``, so it runs first,
-    which is also faster than behind the checks: TIAGo 6.6 against 7.1 µs); only tests are
-    added.  Eight arguments: numba's dispatcher costs about 0.07 µs per array it is handed."""
-    D, h, _, _, T = _solver_views(ints, w)
-    _project(M, hfull, ints, fl, D, h, T)  # reads no q or η: safe before their check, and faster first
-    o_rows = _offsets(ints)[5]
-    if not _inputs_ok(q, eta, eta[:0], ints[o_rows + ints[Head.NNZ] :]):
+    """The input checks of the public ``reduced``/``eta_dot`` for a new state, then
+    :func:`_velocities`, in the one call a new evaluation makes anyway: 0, or 1 (the state
+    is refused: :func:`_inputs_ok` — with the sizes ``[nq, n_η, 0, cos/sin pairs]`` appended
+    to ``ints``, after the layout, and no τ — fails; ``v`` and ``a`` are left as they were)."""
+    if not _inputs_ok(q, eta, eta[:0], ints[_offsets(ints)[5] + ints[Head.NNZ] :]):
         return 1
+    _velocities(eta, q, ints, fl, v, a)
+    return 0
+
+
+@kernel
+def _project_into(
+    M: np.ndarray, hfull: np.ndarray, g: np.ndarray, ints: np.ndarray, fl: np.ndarray, w: np.ndarray
+) -> int:
+    """:func:`_project` into the views :func:`~.layout._solver_views` makes of ``w``, and
+    whether C̄η = R_bᵀh₀ - (S₀R_b)ᵀg is then surely finite: 0 when every |h₀| is below
+    :data:`SAFE` and the gravity torques ``g`` below SAFE/(2·Σ|S₀| + 1), which
+    :func:`_gravity_bound` appends to ``fl`` (:attr:`Compiled._checked_fl`), else 2 (the
+    caller computes C̄η and looks).  The one projection kernel of :meth:`Compiled.terms`,
+    :meth:`~Compiled.reduced_terms` and the public ``reduced``'s check (which alone reads the
+    answer): one machine code for all, a few comparisons (≈ 0.03 µs on TIAGo) after the
+    projection's arithmetic (:func:`_project`'s, inlined)."""
+    D, h, _, _, T = _solver_views(ints, w)
+    _project(M, hfull, ints, fl, D, h, T)
     for j in range(h.shape[0]):
         if not abs(h[j]) < SAFE:
             return 2
@@ -352,7 +354,7 @@ def _checked_project(
 
 
 def _gravity_bound(fl: np.ndarray, nnz: int) -> float:
-    """SAFE/(2·Σ|S₀| + 1), the bound on the gravity torques of :func:`_checked_project` (``fl[:nnz]``
+    """SAFE/(2·Σ|S₀| + 1), the bound on the gravity torques of :func:`_project_into` (``fl[:nnz]``
     holds S₀'s nonzero entries)."""
     s1 = 1.0
     for k in range(nnz):
@@ -379,7 +381,6 @@ def _unit_pairs(model: pin.Model) -> np.ndarray | None:
 _F8 = np.dtype(np.float64)
 _ND = np.ndarray
 _NO_TAU = np.zeros(0)
-_C1 = (8,)  # the strides of a C-contiguous float64 vector
 
 
 def _strided(x: np.ndarray) -> np.ndarray:
@@ -458,7 +459,7 @@ class Compiled:
         if pairs is not None:
             self._sizes = np.concatenate([[model.nq, self.n_eta, self.nu], pairs]).astype(np.int64)
             self._sizes_state = np.concatenate([[model.nq, self.n_eta, 0], pairs]).astype(np.int64)
-        # the layout's ints and the state's sizes for _checked_project, or None
+        # the layout's ints and the state's sizes for _checked_velocities, or None
         self._checked_ints = None if pairs is None else np.concatenate([self.layout.ints, self._sizes_state])
         # ... and with τ's size, for _checked_eta_dot
         self._eta_ints = None if pairs is None else np.concatenate([self.layout.ints, self._sizes])
@@ -469,9 +470,12 @@ class Compiled:
         # the projection of terms()/reduced_terms(): its own work buffer, its views made once
         self._terms_work = np.empty_like(self.layout.work)
         self._terms_views = _solver_views(self.layout.ints, self._terms_work)
-        self._project_entry: Any = None  # _project's entry point (see reduced_terms), once resolved
-        self._checked_entry: Any = None  # _checked_project's entry point (see checked_reduced), once resolved
-        self._shapes = ((model.nq,), (self.n_eta,))
+        # entry points (see :func:`~.kernel.entry`), each resolved at its first call
+        self._vel_entry: Any = None  # _velocities' (evaluate)
+        self._solve_entry: Any = None  # _eta_dot's (solve)
+        self._into_entry: Any = None  # _project_into's (terms, reduced_terms, checked_reduced)
+        self._checked_vel_entry: Any = None  # _checked_velocities' (_checked_evaluate)
+        self._vetted: tuple[bytes, bytes] | None = None  # the memo's key once its state passed the checks
         self._gdata = model.createData()  # the gravity torques' (the memoised crba/rnea stay in self.data)
 
     # -------------------------------------------------------------- structure
@@ -501,16 +505,43 @@ class Compiled:
 
     # -------------------------------------------------------------- evaluation
     def evaluate(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(M, rnea(q, v, Ṡη), v, Ṡη)`` at ``(q, η)``, memoised for the last state."""
+        """``(M, rnea(q, v, Ṡη), v, Ṡη)`` at ``(q, η)``, memoised for the last state (no input
+        checks: ``q`` and ``η`` are arrays; float64 vectors take the velocity kernel's entry
+        point, read by their strides, anything else numba's dispatcher)."""
         key = (q.tobytes(), eta.tobytes())
         if key == self._key:
             return self._M, self._hfull, self._v, self._a
-        v, a = self._v, self._a  # reused: the memo below always describes their content
-        _velocities(eta, q, self.layout.ints, self.layout.fl, v, a)
+        v, a, lay = self._v, self._a, self.layout  # reused: the memo below always describes their content
+        self._key = None
+        if q.dtype is _F8 and eta.dtype is _F8 and q.ndim == 1 and eta.ndim == 1:
+            vel = self._vel_entry
+            if vel is None:
+                vel = self._vel_entry = entry(_velocities, _strided(eta), _strided(q), lay.ints, lay.fl, v, a)
+            vel(eta, q, lay.ints, lay.fl, v, a)
+        else:
+            _velocities(eta, q, lay.ints, lay.fl, v, a)
         self._M = pin.crba(self.model, self.data, q)
         self._hfull = pin.rnea(self.model, self.data, q, v, a)
         self._key = key
         return self._M, self._hfull, v, a
+
+    def _checked_evaluate(self, q: np.ndarray, eta: np.ndarray, key: tuple[bytes, bytes]) -> bool:
+        """:meth:`evaluate` of a new state for the public calls, its input checks inside the
+        velocity kernel's call (:func:`_checked_velocities`): False if the state is refused (the
+        memo unchanged), else True, and the memo is marked as checked (``_vetted``).  ``q`` and
+        ``η`` are float64 vectors (the caller's type tests); the entry point reads them by their
+        strides and the kernel refuses a non-contiguous one."""
+        ints, fl, v, a = self._checked_ints, self.layout.fl, self._v, self._a
+        vel = self._checked_vel_entry
+        if vel is None:
+            vel = self._checked_vel_entry = entry(_checked_velocities, _strided(eta), _strided(q), ints, fl, v, a)
+        if vel(eta, q, ints, fl, v, a) != 0:
+            return False
+        self._key = None  # v and a are new
+        self._M = pin.crba(self.model, self.data, q)
+        self._hfull = pin.rnea(self.model, self.data, q, v, a)
+        self._key = self._vetted = key
+        return True
 
     def rotation(self, q: np.ndarray) -> np.ndarray | None:
         """R_b(θ) (n_eta × n_eta), or None when there is no world-frame base column."""
@@ -526,8 +557,8 @@ class Compiled:
         """``(M, D̄, C̄η + Ḡ, P, S, v, Ṡη)`` in the robot's coordinates (no input checks)."""
         M, hfull, v, a = self.evaluate(q, eta)
         v, a = v.copy(), a.copy()
-        D, h, _, _, T = self._terms_views
-        _project(M, hfull, self.layout.ints, self.layout.fl, D, h, T)
+        self._project(M, hfull, _NO_TAU)
+        D, h, _, _, _ = self._terms_views
         D = D[:, : self.n_eta].copy()
         Rb = self.rotation(q)
         if Rb is None:
@@ -551,60 +582,53 @@ class Compiled:
         G = S.T @ g
         return _tuple_new(self.terms_type, (Rb.T @ D @ Rb, None, Rb.T @ h - G, G, Rb.T @ self.P0, S, a.copy(), None))
 
+    def _project(self, M: np.ndarray, hfull: np.ndarray, g: np.ndarray) -> int:
+        """D₀ and h₀ into :attr:`_terms_views`, and whether C̄η is surely finite with gravity
+        torques ``g`` (:func:`_project_into`, through its entry point: its arguments are
+        Pinocchio's results and this object's buffers, of fixed types)."""
+        ints, fl, project = self.layout.ints, self._checked_fl, self._into_entry
+        if project is None:
+            project = self._into_entry = entry(_project_into, M, hfull, g, ints, fl, self._terms_work)
+        return project(M, hfull, g, ints, fl, self._terms_work)  # type: ignore[no-any-return]
+
     def reduced_terms(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray | None, ...]:
         """``(D̄, None, C̄η, Ḡ, P, S, Ṡη, None)`` as a :attr:`terms_type` (:meth:`_finish`) at
         ``(q, η)``, no checks: the compiled evaluation the public ``robot.reduced(q, η,
         coriolis_matrix=False)`` wraps and returns as it is (``mmdyn bench`` times the two).
-        The projection is called through its entry point, as the checked call does: no user
-        array reaches it (``q`` and ``η`` go to Pinocchio, which checks their types)."""
+        Its kernels are called through entry points, as the checked call's are."""
         M, hfull, _, a = self.evaluate(q, eta)
-        D, h, _, _, T = self._terms_views
-        lay, project = self.layout, self._project_entry
-        if project is None:  # its arguments are Pinocchio's results and our buffers: fixed types
-            project = self._project_entry = entry(_project, M, hfull, lay.ints, lay.fl, D, h, T)
-        project(M, hfull, lay.ints, lay.fl, D, h, T)
-        return self._finish(q, D, h, _gravity(self.model, self._gdata, q), a)
+        g = _gravity(self.model, self._gdata, q)
+        self._project(M, hfull, g)  # (its answer is the public call's check)
+        D, h, _, _, _ = self._terms_views
+        return self._finish(q, D, h, g, a)
 
     def checked_reduced(self, q: Any, eta: Any) -> tuple[np.ndarray | None, ...] | None:
-        """:meth:`reduced_terms` for inputs that need no conversion — C-contiguous float64 vectors
-        of the right sizes, finite, ``q`` on the configuration manifold (as
+        """:meth:`reduced_terms` for inputs that need no conversion — contiguous float64
+        vectors of the right sizes, finite, ``q`` on the configuration manifold (as
         :func:`mmdyn.dynamics.check_configuration` checks it) — when C̄η is surely finite; else
         None, and the caller's full checks explain the problem (or find C̄η finite after all).
 
-        The boundary check of the public ``reduced``, inside the call the evaluation makes
-        anyway (:func:`_checked_project`, on values).  Python checks what the kernel's entry
-        point (:func:`~.kernel.entry`, resolved at the first call: no numba type dispatch,
-        ≈ 0.3 µs here) would not — ``ndarray``, float64, one dimension; the entry point takes
-        ``q`` and ``η`` as strided vectors (numba's ``'A'`` layout), so a non-contiguous one
-        reads right and the kernel refuses it (strides ≠ 8).  The other arguments are
-        Pinocchio's results (fixed types) and this object's buffers.  Before a new evaluation
-        Python also checks the sizes and contiguity (what Pinocchio and the velocity kernel
-        need); the memoised one was made from the same bytes."""
+        The boundary check of the public ``reduced``, validated once per state, inside calls
+        the evaluation makes anyway: Python tests what a kernel's entry point (:func:`~.kernel.entry`:
+        no numba type dispatch) would not — ``ndarray``, float64, one dimension; a new state's
+        values and sizes are checked inside the velocity kernel of its evaluation
+        (:meth:`_checked_evaluate`), and the memoised state is reused only if it passed them
+        (the same bytes: the same values; a strided vector of those bytes reads the same);
+        the projection's kernel bounds C̄η (:func:`_project_into`) on every call."""
         ints = self._checked_ints
         if not (
             q.__class__ is _ND and eta.__class__ is _ND and q.dtype is _F8 and eta.dtype is _F8
             and q.ndim == 1 and eta.ndim == 1
         ) or ints is None:  # fmt: skip
             return None
-        if (q.tobytes(), eta.tobytes()) == self._key:
-            M, hfull, a = self._M, self._hfull, self._a
-        elif q.shape == self._shapes[0] and eta.shape == self._shapes[1] and q.strides == _C1 and eta.strides == _C1:
-            M, hfull, _, a = self.evaluate(q, eta)
-        else:
+        key = (q.tobytes(), eta.tobytes())
+        if (self._vetted is not self._key or key != self._key) and not self._checked_evaluate(q, eta, key):
             return None
-        try:
-            g = _gravity(self.model, self._gdata, q)
-        except Exception:  # noqa: BLE001 — a q Pinocchio cannot read: the full checks explain
-            return None
-        project = self._checked_entry
-        if project is None:  # resolved for fresh (writable, aligned) strided vectors: the cached signature
-            project = self._checked_entry = entry(
-                _checked_project, _strided(q), _strided(eta), M, hfull, g, ints, self._checked_fl, self._terms_work
-            )
-        if project(q, eta, M, hfull, g, ints, self._checked_fl, self._terms_work) != 0:
+        g = _gravity(self.model, self._gdata, q)
+        if self._project(self._M, self._hfull, g) != 0:  # C̄η may not be finite: the full path looks
             return None
         D, h, _, _, _ = self._terms_views
-        return self._finish(q, D, h, g, a)
+        return self._finish(q, D, h, g, self._a)
 
     def velocities(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(v, Ṡη) as new arrays."""
@@ -632,9 +656,10 @@ class Compiled:
         sizes, finite, ``q`` on the configuration manifold (as
         :func:`mmdyn.dynamics.check_configuration` checks it) — when the result is finite;
         else None, and the caller's full checks explain the problem.  The boundary check of
-        the public ``eta_dot``, inside the one compiled call the evaluation makes anyway
-        (:func:`_checked_eta_dot`), through its entry point after Python's type checks, as
-        :meth:`checked_reduced` (``q``, ``η`` and ``τ`` strided)."""
+        the public ``eta_dot``, as :meth:`checked_reduced`'s: a new state is checked inside its
+        evaluation's velocity kernel (:meth:`_checked_evaluate`), and the solve's kernel
+        (:func:`_checked_eta_dot`, through its entry point after Python's type checks; ``q``,
+        ``η`` and ``τ`` strided) checks τ, the state again (a few comparisons) and a finite η̇."""
         ints = self._eta_ints
         if not (
             q.__class__ is _ND and eta.__class__ is _ND and tau.__class__ is _ND
@@ -642,12 +667,10 @@ class Compiled:
             and q.ndim == 1 and eta.ndim == 1 and tau.ndim == 1
         ) or ints is None:  # fmt: skip
             return None
-        if (q.tobytes(), eta.tobytes()) == self._key:
-            M, hfull = self._M, self._hfull
-        elif q.shape == self._shapes[0] and eta.shape == self._shapes[1] and q.strides == _C1 and eta.strides == _C1:
-            M, hfull, _, _ = self.evaluate(q, eta)
-        else:
+        key = (q.tobytes(), eta.tobytes())
+        if (self._vetted is not self._key or key != self._key) and not self._checked_evaluate(q, eta, key):
             return None
+        M, hfull = self._M, self._hfull
         out = np.empty(self.n_eta)
         lay = self.layout
         solve = self._eta_entry
@@ -660,9 +683,17 @@ class Compiled:
         return out
 
     def solve(self, M: np.ndarray, hfull: np.ndarray, tau: np.ndarray, q: np.ndarray, out: np.ndarray) -> None:
-        """η̇ from an evaluation, into ``out``."""
+        """η̇ from an evaluation, into ``out`` (float64 ``τ`` and ``q`` vectors take the kernel's
+        entry point, read by their strides; anything else numba's dispatcher)."""
         lay = self.layout
-        if not _eta_dot(M, hfull, tau, q, lay.ints, lay.fl, lay.work, out):
+        fn: Any = _eta_dot
+        if tau.dtype is _F8 and q.dtype is _F8 and tau.ndim == 1 and q.ndim == 1:
+            fn = self._solve_entry
+            if fn is None:
+                fn = self._solve_entry = entry(
+                    _eta_dot, M, hfull, _strided(tau), _strided(q), lay.ints, lay.fl, lay.work, out
+                )
+        if not fn(M, hfull, tau, q, lay.ints, lay.fl, lay.work, out):
             m = self.n_eta
             w = np.linalg.eigvalsh(lay.work[:m, :m])
             raise MmdynError(

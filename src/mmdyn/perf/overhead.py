@@ -5,8 +5,9 @@ float64 arrays; the full checks only explain a refusal) and build their result; 
 evaluations they wrap — :meth:`mmdyn.fast.Compiled.eta_dot` and
 :meth:`~mmdyn.fast.Compiled.reduced_terms` (``coriolis_matrix=False``) — skip the checks.
 :func:`overhead` times both at one seeded random state (the same state every call, so the
-memoised ``crba``/``rnea`` is shared and the difference is the boundary), interleaved in
-short rounds, and reports the best round of each and the difference in µs.  Benchmarks are
+memoised ``crba``/``rnea`` is shared and the difference is the boundary) and over a cycle of
+new states (every call a new evaluation, whose checks a new state costs), interleaved in
+short rounds, and reports the best round of each and the median of the rounds' differences in µs.  Benchmarks are
 not tests: nothing asserts a time.
 """
 
@@ -27,41 +28,65 @@ __all__ = ["ROBOTS", "format_overhead", "overhead", "robot_overhead"]
 ROBOTS = ("diff", "omni", "tiago")
 
 
-def _best(calls: dict[str, Callable[[], Any]], number: int, rounds: int) -> dict[str, float]:
-    """The best per-call time (µs of this thread's CPU time, which other processes do not
-    count into) of each of ``calls`` over ``rounds`` interleaved rounds of ``number`` calls
-    (the best round is the least disturbed)."""
-    best = dict.fromkeys(calls, float("inf"))
-    for _ in range(rounds):
-        for name, fn in calls.items():
-            t0 = time.thread_time()
-            for _ in range(number):
-                fn()
-            best[name] = min(best[name], (time.thread_time() - t0) / number * 1e6)
-    return best
+def _time(fn: Callable[..., Any], states: Sequence[tuple[np.ndarray, ...]]) -> float:
+    """µs per call of ``fn`` called once on each of ``states`` (this thread's CPU time, which
+    other processes do not count into)."""
+    t0 = time.thread_time()
+    for args in states:
+        fn(*args)
+    return (time.thread_time() - t0) / len(states) * 1e6
 
 
-def robot_overhead(robot: MobileManipulator, *, number: int = 2000, rounds: int = 15, seed: int = 0) -> dict[str, Any]:
+def _paired(
+    public: Callable[..., Any], compiled: Callable[..., Any], states: Sequence[tuple[np.ndarray, ...]], rounds: int
+) -> tuple[float, float, float]:
+    """(best µs per call of ``public``, of ``compiled``, median of the per-round differences):
+    ``rounds`` rounds, each timing both back to back over ``states``, in alternating order
+    (a disturbance of one round touches both; the median ignores the odd disturbed one)."""
+    best_p = best_c = float("inf")
+    diffs = []
+    for k in range(rounds):
+        if k % 2:
+            c, p = _time(compiled, states), _time(public, states)
+        else:
+            p, c = _time(public, states), _time(compiled, states)
+        best_p, best_c = min(best_p, p), min(best_c, c)
+        diffs.append(p - c)
+    return best_p, best_c, float(np.median(diffs))
+
+
+def robot_overhead(
+    robot: MobileManipulator, *, number: int = 1000, rounds: int = 21, seed: int = 0, new_states: int = 64
+) -> dict[str, Any]:
     """µs per call of ``robot.eta_dot``/``robot.reduced(…, coriolis_matrix=False)`` and of
-    the compiled evaluations they wrap, and the differences (None without a compiled path)."""
+    the compiled evaluations they wrap (the best of ``rounds`` rounds), and the public call's
+    overhead (``*_over_us``: the median of the per-round differences, see :func:`_paired`):
+    ``number`` calls a round at one state (keys ``eta_dot_us``, …, ``reduced_over_us``: the
+    memoised evaluation, so the difference is the boundary), and ``number`` calls a round
+    cycling through ``new_states`` states (keys prefixed ``new_``: every call a new
+    evaluation, as in a loop — its checks included; noisier, on calls 2–3× as long)."""
     fast = robot.compiled
     if fast is None:
         return {"robot": robot.name, "compiled": False}
     rng = np.random.default_rng(seed)
-    q, eta = robot.random_state(rng, velocity_scale=0.1)
-    tau = 0.1 * rng.standard_normal(robot.nu)
+    pool = []
+    for _ in range(max(2, new_states)):
+        q, eta = robot.random_state(rng, velocity_scale=0.1)
+        pool.append((q, eta, 0.1 * rng.standard_normal(robot.nu)))
     calls = {
-        "eta_dot": lambda: robot.eta_dot(q, eta, tau),
-        "eta_dot_compiled": lambda: fast.eta_dot(q, eta, tau),
-        "reduced": lambda: robot.reduced(q, eta, coriolis_matrix=False),
-        "reduced_compiled": lambda: fast.reduced_terms(q, eta),
+        "eta_dot": robot.eta_dot,
+        "eta_dot_compiled": fast.eta_dot,
+        "reduced": lambda q, eta, tau: robot.reduced(q, eta, coriolis_matrix=False),
+        "reduced_compiled": lambda q, eta, tau: fast.reduced_terms(q, eta),
     }
     for fn in calls.values():  # compile and warm every path
-        fn()
-    t = _best(calls, number, rounds)
-    return {"robot": robot.name, "compiled": True, **{f"{k}_us": v for k, v in t.items()},
-            "eta_dot_over_us": t["eta_dot"] - t["eta_dot_compiled"],
-            "reduced_over_us": t["reduced"] - t["reduced_compiled"]}  # fmt: skip
+        fn(*pool[0])
+    row: dict[str, Any] = {"robot": robot.name, "compiled": True}
+    for prefix, states in (("", [pool[0]] * number), ("new_", [pool[i % len(pool)] for i in range(number)])):
+        for name in ("eta_dot", "reduced"):
+            p, c, over = _paired(calls[name], calls[f"{name}_compiled"], states, rounds)
+            row[f"{prefix}{name}_us"], row[f"{prefix}{name}_compiled_us"], row[f"{prefix}{name}_over_us"] = p, c, over
+    return row
 
 
 def overhead(robots: Sequence[str] = ROBOTS, **kwargs: Any) -> list[dict[str, Any]]:
@@ -72,15 +97,21 @@ def overhead(robots: Sequence[str] = ROBOTS, **kwargs: Any) -> list[dict[str, An
 
 
 def format_overhead(rows: Sequence[dict[str, Any]]) -> str:
-    """:func:`overhead`'s rows as lines: each public call, its compiled evaluation, the difference."""
-    lines = ["public call over its compiled evaluation (CPU µs, best of interleaved rounds, same state each call):"]
+    """:func:`overhead`'s rows as lines: each public call, its compiled evaluation, the
+    difference — at one state (memoised) and over new states."""
+    lines = ["public call over its compiled evaluation (CPU µs, best of paired rounds, (+ median difference); "
+             "same state each call / a new state each call):"]  # fmt: skip
     for r in rows:
         if not r["compiled"]:
             lines.append(f"  {r['robot']}: no compiled path")
             continue
-        lines.append(
-            f"  {r['robot']}: eta_dot {r['eta_dot_us']:.2f} µs vs {r['eta_dot_compiled_us']:.2f} µs "
-            f"(+{r['eta_dot_over_us']:.2f} µs); reduced {r['reduced_us']:.2f} µs vs "
-            f"{r['reduced_compiled_us']:.2f} µs (+{r['reduced_over_us']:.2f} µs)"
-        )
+        for prefix, label in (("", "same state"), ("new_", "new states")):
+            if f"{prefix}eta_dot_us" not in r:
+                continue
+            lines.append(
+                f"  {r['robot']} ({label}): eta_dot {r[prefix + 'eta_dot_us']:.2f} µs vs "
+                f"{r[prefix + 'eta_dot_compiled_us']:.2f} µs (+{r[prefix + 'eta_dot_over_us']:.2f} µs); reduced "
+                f"{r[prefix + 'reduced_us']:.2f} µs vs {r[prefix + 'reduced_compiled_us']:.2f} µs "
+                f"(+{r[prefix + 'reduced_over_us']:.2f} µs)"
+            )
     return "\n".join(lines)
