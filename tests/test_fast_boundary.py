@@ -121,7 +121,7 @@ def test_the_one_call_input_check_refuses_what_the_full_checks_refuse():
     nan_eta = eta.copy()
     nan_eta[1] = np.nan
     wide = np.zeros(2 * robot.nq)
-    wide[::2] = q
+    wide[::2] = robot.random_state(rng, velocity_scale=0.1)[0]  # a new state, strided: refused when evaluated
     refused = [(bad_q, eta, tau, InvalidStateError), (q, nan_eta, tau, InvalidStateError),
                (q, eta[:-1], tau, DimensionError), (q, eta, np.append(tau, 0.0), DimensionError),
                (q, eta.astype(np.float32), tau, None), (list(q), eta, tau, None), (wide[::2], eta, tau, None),
@@ -140,8 +140,10 @@ def test_the_one_call_input_check_refuses_what_the_full_checks_refuse():
 def test_the_eta_dot_entry_point_takes_read_only_and_unaligned_vectors_and_sees_no_refused_type():
     """checked_eta_dot calls its kernel through the entry point resolved at the first call
     (no type dispatch): read-only or unaligned contiguous float64 vectors give the same η̇;
-    a 2-D or float32 vector is refused before the kernel (which would not check its type), a
-    strided one (read by its strides) and a τ of the wrong size (before it solves) by the kernel."""
+    a 2-D or float32 vector is refused before the kernel (which would not check its type), a τ
+    of the wrong size by the kernel before it solves; a strided τ, or a strided vector with
+    the checked memo's bytes, is read by its strides; a new strided state is refused when it
+    is evaluated."""
     import numpy as np
 
     robot = mmdyn.load("diff")
@@ -158,15 +160,74 @@ def test_the_eta_dot_entry_point_takes_read_only_and_unaligned_vectors_and_sees_
     for qq, tt in ((odd, tau), (q, frozen), (q, tau)):
         got = fast.checked_eta_dot(qq, eta, tt)
         assert got is not None and np.array_equal(got, want)
-    kernel, seen = fast._eta_entry, []
-    fast._eta_entry = lambda *args, seen=seen, kernel=kernel: seen.append(args) or kernel(*args)
+    kernel, seen = fast._solve_entry, []
+    fast._solve_entry = lambda *args, seen=seen, kernel=kernel: seen.append(args) or kernel(*args)
     try:
         for qq, ee, tt in ((q[:, None], eta, tau), (q, eta, tau[None, :]), (q, eta.astype(np.float32), tau)):
             assert fast.checked_eta_dot(qq, ee, tt) is None and not seen
-        for qq, ee, tt in ((np.repeat(q, 2)[::2], eta, tau), (q, eta, np.repeat(tau, 2)[::2]),
-                           (q, eta, np.append(tau, 0.0)), (q, eta, tau[:-1])):  # fmt: skip
-            assert fast.checked_eta_dot(qq, ee, tt) is None  # the memo's q and η: the kernel refuses
+        for qq, ee, tt in ((q, eta, np.append(tau, 0.0)), (q, eta, tau[:-1])):
+            assert fast.checked_eta_dot(qq, ee, tt) is None  # the memo's q and η: the kernel refuses τ
+        assert len(seen) == 2
+        for qq, ee, tt in ((np.repeat(q, 2)[::2], eta, tau), (q, eta, np.repeat(tau, 2)[::2])):
+            got = fast.checked_eta_dot(qq, ee, tt)  # the checked memo's bytes, a strided τ: read by strides
+            assert got is not None and np.array_equal(got, want)
         assert len(seen) == 4
+        fast.evaluate(q + 1.0, eta)  # a new state, strided: refused before the solve (by the velocity kernel)
+        assert fast.checked_eta_dot(np.repeat(q, 2)[::2], eta, tau) is None and len(seen) == 4
     finally:
-        fast._eta_entry = kernel
+        fast._solve_entry = kernel
     assert np.array_equal(robot.eta_dot(q, eta, tau), want)
+
+
+def test_a_non_finite_torque_always_makes_the_compiled_check_refuse():
+    """The solve's kernel does not test τ's values: a NaN or inf in any entry makes η̇
+    non-finite (P₀τ is dense: NaN·0 = inf·0 = NaN), so the kernel refuses and the full checks
+    name τ — for every entry, on every built-in kind of base."""
+    import numpy as np
+    import pytest
+
+    from mmdyn.exceptions import InvalidStateError
+
+    for name in ("diff", "omni", "tiago"):
+        robot = mmdyn.load(name)
+        fast = robot.compiled
+        q, eta = robot.random_state(np.random.default_rng(4), velocity_scale=0.1)
+        tau = np.zeros(robot.nu)
+        assert fast.checked_eta_dot(q, eta, tau) is not None
+        for k in range(robot.nu):
+            for value in (np.nan, np.inf, -np.inf):
+                bad = tau.copy()
+                bad[k] = value
+                assert fast.checked_eta_dot(q, eta, bad) is None, (name, k, value)
+                with pytest.raises(InvalidStateError, match="tau"):
+                    robot.eta_dot(q, eta, bad)
+
+
+def test_one_kernel_serves_the_checked_and_the_unchecked_evaluation():
+    """The velocity and solve kernels take a ``check`` flag (one machine code for the public
+    calls and the compiled evaluations they wrap): unchecked, a non-finite state goes through;
+    checked, it is refused; a τ of the wrong size is refused either way (the unchecked solve
+    raises naming the sizes) before the solve indexes it."""
+    import numpy as np
+    import pytest
+
+    from mmdyn.exceptions import MmdynError
+    from mmdyn.fast.reduced import _solve, _velocities_into
+
+    robot = mmdyn.load("omni")
+    fast = robot.compiled
+    q, eta = robot.random_state(np.random.default_rng(9), velocity_scale=0.1)
+    v, a = np.empty(robot.model.nv), np.empty(robot.model.nv)
+    bad = q.copy()
+    bad[0] = np.nan
+    for qq, want in ((q, 0), (bad, 1)):
+        assert _velocities_into(eta, qq, fast._ints, fast.layout.fl, v, a, True) == want
+        assert _velocities_into(eta, qq, fast._ints, fast.layout.fl, v, a, False) == 0
+    M, hfull, _, _ = fast.evaluate(q, eta)
+    lay, out = fast.layout, np.empty(robot.n_eta)
+    for check in (False, True):
+        assert _solve(M, hfull, np.zeros(robot.nu), q, fast._ints, lay.fl, lay.work, out, check) == 0
+        assert _solve(M, hfull, np.zeros(robot.nu + 1), q, fast._ints, lay.fl, lay.work, out, check) == 1
+        assert _solve(M, hfull, np.full(robot.nu, np.nan), q, fast._ints, lay.fl, lay.work, out, check) == 2 * check
+    with pytest.raises(MmdynError, match=f"τ of {robot.nu + 1} entries"):
+        fast.eta_dot(q, eta, np.zeros(robot.nu + 1))

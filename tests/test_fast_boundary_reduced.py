@@ -106,8 +106,9 @@ def test_the_kernels_entry_points_take_read_only_and_unaligned_vectors(name):
                 assert got is not None
                 assert len(got) == len(mmdyn.reduction.ReducedTerms._fields) and got[1] is None and got[7] is None
                 _same(mmdyn.reduction.ReducedTerms(*got), want)
-        vel, project, seen, projected = fast._checked_vel_entry, fast._into_entry, [], []
-        fast._checked_vel_entry = lambda *args, seen=seen, vel=vel: seen.append(args) or vel(*args)
+        vel, project, seen, projected = fast._vel_entry, fast._into_entry, [], []
+        # (the checked calls: check=True; fast.evaluate below calls the same kernel unchecked)
+        fast._vel_entry = lambda *args, seen=seen, vel=vel: (args[-1] and seen.append(args)) or vel(*args)
         fast._into_entry = lambda *args, rec=projected, project=project: (
             rec.append((args, fast._M, fast._hfull)) or project(*args)
         )
@@ -128,7 +129,7 @@ def test_the_kernels_entry_points_take_read_only_and_unaligned_vectors(name):
             assert args[0] is M and args[1] is hfull and args[2].shape == (fast.model.nv,)
             assert not any(np.shares_memory(args[2], x) for x in (q, eta, strided_q, strided_eta))
             assert args[4] is fast._checked_fl and args[5] is fast._terms_work
-        fast._checked_vel_entry, fast._into_entry = vel, project
+        fast._vel_entry, fast._into_entry = vel, project
         _same(robot.reduced(strided_q, eta, coriolis_matrix=False), want)
 
 

@@ -42,9 +42,9 @@ from .layout import Head, Layout, _offsets, _solver_views, tree_indices
 __all__ = ["Compiled", "compile"]
 
 
-@kernel
+@kernel(inline=True)
 def _velocities(eta: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
-    """v = S₀ R_b η and a = Ṡη = S₀ Ṙ_b η."""
+    """v = S₀ R_b η and a = Ṡη = S₀ Ṙ_b η (inlined into its callers, as :func:`_project` is)."""
     o_ptr, o_rows = _offsets(ints)[4:]
     ix, iy, it = ints[Head.IX], ints[Head.IY], ints[Head.IT]
     cb, sb = 1.0, 0.0
@@ -182,7 +182,7 @@ def _eta_dot(
     out: np.ndarray,
 ) -> bool:
     """η̇ = R_bᵀ D₀⁻¹ (P₀ τ - h₀) into ``out``; False if D₀ is not positive definite.
-    Inlined into its callers (:func:`_checked_eta_dot`), as :func:`_project` is."""
+    Inlined into its callers (:func:`_solve`), as :func:`_project` is."""
     D, h, L, rhs, T = _solver_views(ints, w)
     _project(M, hfull, ints, fl, D, h, T)
     return _solve_projected(tau, q, ints, fl, D, h, L, rhs, out)
@@ -246,30 +246,23 @@ def _computed_torque(
 UNIT_TOL = 1e-9
 
 
-@kernel
-def _inputs_ok(q: np.ndarray, eta: np.ndarray, tau: np.ndarray, sizes: np.ndarray) -> bool:
-    """Whether ``q``, ``η`` and ``τ`` are contiguous vectors of the sizes ``sizes[:3]``, finite,
-    and every cos/sin pair of ``q`` (at ``sizes[3:]``) has unit norm within :data:`UNIT_TOL`
+@kernel(inline=True)
+def _inputs_ok(q: np.ndarray, eta: np.ndarray, sizes: np.ndarray) -> bool:
+    """Whether ``q`` and ``η`` are contiguous vectors of the sizes ``sizes[:2]``, finite, and
+    every cos/sin pair of ``q`` (at ``sizes[3:]``) has unit norm within :data:`UNIT_TOL`
     (``|‖(c, s)‖ - 1| < tol``, Pinocchio's ``isNormalized``).  Shapes are checked here, not
     in Python, where they cost more than this whole call."""
-    if q.ndim != 1 or eta.ndim != 1 or tau.ndim != 1:
+    if q.ndim != 1 or eta.ndim != 1:
         return False
-    if q.shape[0] != sizes[0] or eta.shape[0] != sizes[1] or tau.shape[0] != sizes[2]:
+    if q.shape[0] != sizes[0] or eta.shape[0] != sizes[1]:
         return False
-    if (
-        (q.shape[0] > 1 and q.strides[0] != 8)
-        or (eta.shape[0] > 1 and eta.strides[0] != 8)
-        or (tau.shape[0] > 1 and tau.strides[0] != 8)
-    ):  # (an array of ≤ 1 entry is contiguous)
-        return False
+    if (q.shape[0] > 1 and q.strides[0] != 8) or (eta.shape[0] > 1 and eta.strides[0] != 8):
+        return False  # (an array of ≤ 1 entry is contiguous)
     for i in range(q.shape[0]):
         if not np.isfinite(q[i]):
             return False
     for i in range(eta.shape[0]):
         if not np.isfinite(eta[i]):
-            return False
-    for i in range(tau.shape[0]):
-        if not np.isfinite(tau[i]):
             return False
     for k in range(3, sizes.shape[0]):
         c, s = q[sizes[k]], q[sizes[k] + 1]
@@ -278,34 +271,58 @@ def _inputs_ok(q: np.ndarray, eta: np.ndarray, tau: np.ndarray, sizes: np.ndarra
     return True
 
 
+@kernel(inline=True)
+def _sizes(ints: np.ndarray) -> np.ndarray:
+    """The sizes ``[nq, n_η, nu, cos/sin pair indices]`` appended to ``ints`` after the layout
+    (:attr:`Compiled._ints`)."""
+    return ints[_offsets(ints)[5] + ints[Head.NNZ] :]
+
+
 @kernel
-def _checked_eta_dot(
+def _velocities_into(
+    eta: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray, v: np.ndarray, a: np.ndarray, check: bool
+) -> int:
+    """:func:`_velocities`, first checking the state if ``check`` — the input checks of the
+    public ``reduced``/``eta_dot`` (:func:`_inputs_ok` with :func:`_sizes`), in the one call a
+    new evaluation makes anyway: 0, or 1 (refused; ``v`` and ``a`` are left as they were).
+    One kernel for the checked and the unchecked evaluation: the same machine code, so the
+    two differ only by the checks (separately compiled copies of one loop run up to a few
+    tenths of a µs apart, by where they land in memory)."""
+    if check and not _inputs_ok(q, eta, _sizes(ints)):
+        return 1
+    _velocities(eta, q, ints, fl, v, a)
+    return 0
+
+
+@kernel
+def _solve(
     M: np.ndarray,
     hfull: np.ndarray,
     tau: np.ndarray,
     q: np.ndarray,
-    eta: np.ndarray,
     ints: np.ndarray,
     fl: np.ndarray,
     w: np.ndarray,
     out: np.ndarray,
+    check: bool,
 ) -> int:
-    """:func:`_eta_dot` and the boundary checks of ``robot.eta_dot``, in one call: 0 (the
-    inputs pass :func:`_inputs_ok` — with the sizes ``[nq, n_η, nu, cos/sin pairs]`` appended
-    to ``ints``, after the layout — and η̇ is finite), 1 (the inputs are refused: ``out`` is to
-    be ignored) or 2 (D₀ not positive definite, or a non-finite η̇).  The sizes the solve
-    indexes are checked before it; the values after it (the solve reads ``q`` only for the
-    base's cos/sin, and a NaN there is refused afterwards).  Nine arguments, no tuple."""
-    sizes = ints[_offsets(ints)[5] + ints[Head.NNZ] :]
-    if q.shape[0] != sizes[0] or eta.shape[0] != sizes[1] or tau.shape[0] != sizes[2] or out.shape[0] != sizes[1]:
+    """:func:`_eta_dot` into ``out``, with τ's and ``out``'s sizes tested first (:func:`_sizes`)
+    and, if ``check``, the rest of ``robot.eta_dot``'s boundary checks — for a state that passed
+    them when it was evaluated (:func:`_velocities_into`; ``q`` is that state's, as the caller's
+    memo test ensures): a finite η̇, which a non-finite τ never gives (P₀τ is a dense product
+    and NaN·0 = inf·0 = NaN; the caller's full checks then name τ).  0, 1 (a size is refused:
+    ``out`` is to be ignored) or 2 (D₀ not positive definite, or — checked — a non-finite η̇).
+    Vectors are read by their strides (the entry points' ``'A'`` layout).  One kernel for the
+    checked and the unchecked solve, as :func:`_velocities_into`."""
+    sizes = _sizes(ints)
+    if tau.shape[0] != sizes[2] or out.shape[0] != sizes[1]:
         return 1
     if not _eta_dot(M, hfull, tau, q, ints, fl, w, out):
         return 2
-    if not _inputs_ok(q, eta, tau, sizes):
-        return 1
-    for i in range(out.shape[0]):
-        if not np.isfinite(out[i]):
-            return 2
+    if check:
+        for i in range(out.shape[0]):
+            if not np.isfinite(out[i]):
+                return 2
     return 0
 
 
@@ -313,20 +330,6 @@ def _checked_eta_dot(
 #: for :func:`_project_into` to vouch for C̄η = R_bᵀh₀ - (S₀R_b)ᵀg being finite without
 #: computing it: then |C̄η| ≤ 2·SAFE + 2·Σ|S₀|·SAFE/(2·Σ|S₀| + 1) < 3·SAFE, far below 1.8e308.
 SAFE = 1e300
-
-
-@kernel
-def _checked_velocities(
-    eta: np.ndarray, q: np.ndarray, ints: np.ndarray, fl: np.ndarray, v: np.ndarray, a: np.ndarray
-) -> int:
-    """The input checks of the public ``reduced``/``eta_dot`` for a new state, then
-    :func:`_velocities`, in the one call a new evaluation makes anyway: 0, or 1 (the state
-    is refused: :func:`_inputs_ok` — with the sizes ``[nq, n_η, 0, cos/sin pairs]`` appended
-    to ``ints``, after the layout, and no τ — fails; ``v`` and ``a`` are left as they were)."""
-    if not _inputs_ok(q, eta, eta[:0], ints[_offsets(ints)[5] + ints[Head.NNZ] :]):
-        return 1
-    _velocities(eta, q, ints, fl, v, a)
-    return 0
 
 
 @kernel
@@ -339,18 +342,18 @@ def _project_into(
     :func:`_gravity_bound` appends to ``fl`` (:attr:`Compiled._checked_fl`), else 2 (the
     caller computes C̄η and looks).  The one projection kernel of :meth:`Compiled.terms`,
     :meth:`~Compiled.reduced_terms` and the public ``reduced``'s check (which alone reads the
-    answer): one machine code for all, a few comparisons (≈ 0.03 µs on TIAGo) after the
-    projection's arithmetic (:func:`_project`'s, inlined)."""
+    answer): one machine code for all (separately compiled copies of the projection ran up to
+    0.4 µs apart on TIAGo, by where they landed in memory), its comparisons (≈ 0.03 µs on
+    TIAGo, timed alone) after the projection's arithmetic (:func:`_project`'s, inlined)."""
     D, h, _, _, T = _solver_views(ints, w)
     _project(M, hfull, ints, fl, D, h, T)
+    bad = 0  # counted without a branch (NaN counts: its comparisons are False): 0.03 µs, not 0.06–0.11
     for j in range(h.shape[0]):
-        if not abs(h[j]) < SAFE:
-            return 2
+        bad += not abs(h[j]) < SAFE
     gmax = fl[fl.shape[0] - 1]
     for r in range(g.shape[0]):
-        if not abs(g[r]) < gmax:
-            return 2
-    return 0
+        bad += not abs(g[r]) < gmax
+    return 0 if bad == 0 else 2
 
 
 def _gravity_bound(fl: np.ndarray, nnz: int) -> float:
@@ -380,7 +383,7 @@ def _unit_pairs(model: pin.Model) -> np.ndarray | None:
 
 _F8 = np.dtype(np.float64)
 _ND = np.ndarray
-_NO_TAU = np.zeros(0)
+_NO_G = np.zeros(0)  # no gravity torques to bound (terms())
 
 
 def _strided(x: np.ndarray) -> np.ndarray:
@@ -453,28 +456,23 @@ class Compiled:
         self.right_inverse = self.layout.right_inverse
         self.right_inverse = self.layout.right_inverse  # the compiled closed loop's computed torque
         self._tau = np.zeros(self.B.shape[1])
-        # [nq, n_eta, nu, cos/sin pairs] for _inputs_ok (nu = 0: a state only), or None
+        # [nq, n_eta, nu, cos/sin pair indices] (for _inputs_ok), and the layout's ints with them
+        # appended (the velocity and solve kernels', see _sizes); no pairs (a quaternion joint:
+        # only pinocchio.isNormalized checks such a q): no compiled check, the full checks run
         pairs = _unit_pairs(model)
-        self._sizes = self._sizes_state = None
-        if pairs is not None:
-            self._sizes = np.concatenate([[model.nq, self.n_eta, self.nu], pairs]).astype(np.int64)
-            self._sizes_state = np.concatenate([[model.nq, self.n_eta, 0], pairs]).astype(np.int64)
-        # the layout's ints and the state's sizes for _checked_velocities, or None
-        self._checked_ints = None if pairs is None else np.concatenate([self.layout.ints, self._sizes_state])
-        # ... and with τ's size, for _checked_eta_dot
-        self._eta_ints = None if pairs is None else np.concatenate([self.layout.ints, self._sizes])
-        self._eta_entry: Any = None  # _checked_eta_dot's entry point (see checked_eta_dot), once resolved
-        # ... and the layout's floats with the gravity torques' bound appended
+        self._checkable = pairs is not None
+        self._sizes = np.array([model.nq, self.n_eta, self.nu, *([] if pairs is None else pairs)], dtype=np.int64)
+        self._ints = np.concatenate([self.layout.ints, self._sizes])
+        # the layout's floats with the gravity torques' bound appended (_project_into)
         lay = self.layout
         self._checked_fl = np.append(lay.fl, _gravity_bound(lay.fl, int(lay.ints[Head.NNZ])))
         # the projection of terms()/reduced_terms(): its own work buffer, its views made once
         self._terms_work = np.empty_like(self.layout.work)
         self._terms_views = _solver_views(self.layout.ints, self._terms_work)
         # entry points (see :func:`~.kernel.entry`), each resolved at its first call
-        self._vel_entry: Any = None  # _velocities' (evaluate)
-        self._solve_entry: Any = None  # _eta_dot's (solve)
+        self._vel_entry: Any = None  # _velocities_into's (evaluate, _checked_evaluate)
+        self._solve_entry: Any = None  # _solve's (solve, checked_eta_dot)
         self._into_entry: Any = None  # _project_into's (terms, reduced_terms, checked_reduced)
-        self._checked_vel_entry: Any = None  # _checked_velocities' (_checked_evaluate)
         self._vetted: tuple[bytes, bytes] | None = None  # the memo's key once its state passed the checks
         self._gdata = model.createData()  # the gravity torques' (the memoised crba/rnea stay in self.data)
 
@@ -511,31 +509,33 @@ class Compiled:
         key = (q.tobytes(), eta.tobytes())
         if key == self._key:
             return self._M, self._hfull, self._v, self._a
-        v, a, lay = self._v, self._a, self.layout  # reused: the memo below always describes their content
+        v, a = self._v, self._a  # reused: the memo below always describes their content
         self._key = None
         if q.dtype is _F8 and eta.dtype is _F8 and q.ndim == 1 and eta.ndim == 1:
-            vel = self._vel_entry
-            if vel is None:
-                vel = self._vel_entry = entry(_velocities, _strided(eta), _strided(q), lay.ints, lay.fl, v, a)
-            vel(eta, q, lay.ints, lay.fl, v, a)
+            (self._vel_entry or self._velocity_entry(q, eta))(eta, q, self._ints, self.layout.fl, v, a, False)
         else:
-            _velocities(eta, q, lay.ints, lay.fl, v, a)
+            _velocities(eta, q, self.layout.ints, self.layout.fl, v, a)
         self._M = pin.crba(self.model, self.data, q)
         self._hfull = pin.rnea(self.model, self.data, q, v, a)
         self._key = key
         return self._M, self._hfull, v, a
 
+    def _velocity_entry(self, q: np.ndarray, eta: np.ndarray) -> Any:
+        """:func:`_velocities_into`'s entry point, resolved for fresh (writable, aligned) strided
+        vectors: it reads any float64 vector by its strides."""
+        self._vel_entry = entry(
+            _velocities_into, _strided(eta), _strided(q), self._ints, self.layout.fl, self._v, self._a, False
+        )
+        return self._vel_entry
+
     def _checked_evaluate(self, q: np.ndarray, eta: np.ndarray, key: tuple[bytes, bytes]) -> bool:
         """:meth:`evaluate` of a new state for the public calls, its input checks inside the
-        velocity kernel's call (:func:`_checked_velocities`): False if the state is refused (the
-        memo unchanged), else True, and the memo is marked as checked (``_vetted``).  ``q`` and
-        ``η`` are float64 vectors (the caller's type tests); the entry point reads them by their
-        strides and the kernel refuses a non-contiguous one."""
-        ints, fl, v, a = self._checked_ints, self.layout.fl, self._v, self._a
-        vel = self._checked_vel_entry
-        if vel is None:
-            vel = self._checked_vel_entry = entry(_checked_velocities, _strided(eta), _strided(q), ints, fl, v, a)
-        if vel(eta, q, ints, fl, v, a) != 0:
+        velocity kernel's call (:func:`_velocities_into`, ``check``): False if the state is
+        refused (the memo unchanged), else True, and the memo is marked as checked
+        (``_vetted``).  ``q`` and ``η`` are float64 vectors (the caller's type tests); the entry
+        point reads them by their strides and the kernel refuses a non-contiguous one."""
+        v, a = self._v, self._a
+        if (self._vel_entry or self._velocity_entry(q, eta))(eta, q, self._ints, self.layout.fl, v, a, True) != 0:
             return False
         self._key = None  # v and a are new
         self._M = pin.crba(self.model, self.data, q)
@@ -557,7 +557,7 @@ class Compiled:
         """``(M, D̄, C̄η + Ḡ, P, S, v, Ṡη)`` in the robot's coordinates (no input checks)."""
         M, hfull, v, a = self.evaluate(q, eta)
         v, a = v.copy(), a.copy()
-        self._project(M, hfull, _NO_TAU)
+        self._project(M, hfull, _NO_G)
         D, h, _, _, _ = self._terms_views
         D = D[:, : self.n_eta].copy()
         Rb = self.rotation(q)
@@ -615,11 +615,10 @@ class Compiled:
         (:meth:`_checked_evaluate`), and the memoised state is reused only if it passed them
         (the same bytes: the same values; a strided vector of those bytes reads the same);
         the projection's kernel bounds C̄η (:func:`_project_into`) on every call."""
-        ints = self._checked_ints
         if not (
             q.__class__ is _ND and eta.__class__ is _ND and q.dtype is _F8 and eta.dtype is _F8
             and q.ndim == 1 and eta.ndim == 1
-        ) or ints is None:  # fmt: skip
+        ) or not self._checkable:  # fmt: skip
             return None
         key = (q.tobytes(), eta.tobytes())
         if (self._vetted is not self._key or key != self._key) and not self._checked_evaluate(q, eta, key):
@@ -647,53 +646,59 @@ class Compiled:
         """Whether ``(q, η)`` need no conversion and pass the checks of
         :func:`mmdyn.dynamics.check_configuration` / ``check_vector`` (see
         :meth:`checked_eta_dot`); False means: run those checks, they explain."""
-        if not (q.__class__ is _ND and eta.__class__ is _ND) or self._sizes_state is None:
+        if not (q.__class__ is _ND and eta.__class__ is _ND) or not self._checkable:
             return False
-        return q.dtype is _F8 and eta.dtype is _F8 and bool(_inputs_ok(q, eta, _NO_TAU, self._sizes_state))
+        return q.dtype is _F8 and eta.dtype is _F8 and bool(_inputs_ok(q, eta, self._sizes))
 
     def checked_eta_dot(self, q: Any, eta: Any, tau: Any) -> np.ndarray | None:
-        """η̇ for inputs that need no conversion — C-contiguous float64 vectors of the right
-        sizes, finite, ``q`` on the configuration manifold (as
+        """η̇ for inputs that need no conversion — float64 vectors of the right sizes (a new
+        state's contiguous), finite, ``q`` on the configuration manifold (as
         :func:`mmdyn.dynamics.check_configuration` checks it) — when the result is finite;
         else None, and the caller's full checks explain the problem.  The boundary check of
         the public ``eta_dot``, as :meth:`checked_reduced`'s: a new state is checked inside its
-        evaluation's velocity kernel (:meth:`_checked_evaluate`), and the solve's kernel
-        (:func:`_checked_eta_dot`, through its entry point after Python's type checks; ``q``,
-        ``η`` and ``τ`` strided) checks τ, the state again (a few comparisons) and a finite η̇."""
-        ints = self._eta_ints
+        evaluation's velocity kernel (:meth:`_checked_evaluate`) and the memo reused only once it
+        passed; the solve's kernel (:func:`_solve`, ``check``, through its entry point after
+        Python's type checks; ``q`` and ``τ`` read by their strides) checks τ's size and a
+        finite η̇."""
         if not (
             q.__class__ is _ND and eta.__class__ is _ND and tau.__class__ is _ND
             and q.dtype is _F8 and eta.dtype is _F8 and tau.dtype is _F8
             and q.ndim == 1 and eta.ndim == 1 and tau.ndim == 1
-        ) or ints is None:  # fmt: skip
+        ) or not self._checkable:  # fmt: skip
             return None
         key = (q.tobytes(), eta.tobytes())
         if (self._vetted is not self._key or key != self._key) and not self._checked_evaluate(q, eta, key):
             return None
-        M, hfull = self._M, self._hfull
+        M, hfull, lay = self._M, self._hfull, self.layout
         out = np.empty(self.n_eta)
-        lay = self.layout
-        solve = self._eta_entry
-        if solve is None:  # resolved for fresh (writable, aligned) copies: the cached signature
-            solve = self._eta_entry = entry(
-                _checked_eta_dot, M, hfull, _strided(tau), _strided(q), _strided(eta), ints, lay.fl, lay.work, out
-            )
-        if solve(M, hfull, tau, q, eta, ints, lay.fl, lay.work, out) != 0:
+        solve = self._solve_entry or self._solver_entry(M, hfull, tau, q, out)
+        if solve(M, hfull, tau, q, self._ints, lay.fl, lay.work, out, True) != 0:
             return None
         return out
+
+    def _solver_entry(self, M: np.ndarray, hfull: np.ndarray, tau: np.ndarray, q: np.ndarray, out: np.ndarray) -> Any:
+        """:func:`_solve`'s entry point, resolved for fresh (writable, aligned) strided ``τ`` and
+        ``q``: it reads any float64 vectors by their strides."""
+        lay = self.layout
+        self._solve_entry = entry(
+            _solve, M, hfull, _strided(tau), _strided(q), self._ints, lay.fl, lay.work, out, False
+        )
+        return self._solve_entry
 
     def solve(self, M: np.ndarray, hfull: np.ndarray, tau: np.ndarray, q: np.ndarray, out: np.ndarray) -> None:
         """η̇ from an evaluation, into ``out`` (float64 ``τ`` and ``q`` vectors take the kernel's
         entry point, read by their strides; anything else numba's dispatcher)."""
         lay = self.layout
-        fn: Any = _eta_dot
+        fn: Any = _solve
         if tau.dtype is _F8 and q.dtype is _F8 and tau.ndim == 1 and q.ndim == 1:
-            fn = self._solve_entry
-            if fn is None:
-                fn = self._solve_entry = entry(
-                    _eta_dot, M, hfull, _strided(tau), _strided(q), lay.ints, lay.fl, lay.work, out
-                )
-        if not fn(M, hfull, tau, q, lay.ints, lay.fl, lay.work, out):
+            fn = self._solve_entry or self._solver_entry(M, hfull, tau, q, out)
+        code = fn(M, hfull, tau, q, self._ints, lay.fl, lay.work, out, False)
+        if code == 1:
+            raise MmdynError(
+                f"the solve got τ of {tau.shape[0]} entries into η̇ of {out.shape[0]}: the robot has {self.nu} "
+                f"actuators and {self.n_eta} reduced velocities"
+            )
+        if code == 2:
             m = self.n_eta
             w = np.linalg.eigvalsh(lay.work[:m, :m])
             raise MmdynError(
