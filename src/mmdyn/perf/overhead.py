@@ -99,8 +99,8 @@ def overhead(robots: Sequence[str] = ROBOTS, **kwargs: Any) -> list[dict[str, An
 def format_overhead(rows: Sequence[dict[str, Any]]) -> str:
     """:func:`overhead`'s rows as lines: each public call, its compiled evaluation, the
     difference — at one state (memoised) and over new states."""
-    lines = ["public call over its compiled evaluation (CPU µs, best of paired rounds, (+ median difference); "
-             "same state each call / a new state each call):"]  # fmt: skip
+    lines = ["public call over its compiled evaluation (CPU µs: each side's best round, in brackets the "
+             "median per-round difference; the same state each call / a new state each call):"]  # fmt: skip
     for r in rows:
         if not r["compiled"]:
             lines.append(f"  {r['robot']}: no compiled path")
@@ -110,8 +110,8 @@ def format_overhead(rows: Sequence[dict[str, Any]]) -> str:
                 continue
             lines.append(
                 f"  {r['robot']} ({label}): eta_dot {r[prefix + 'eta_dot_us']:.2f} µs vs "
-                f"{r[prefix + 'eta_dot_compiled_us']:.2f} µs (+{r[prefix + 'eta_dot_over_us']:.2f} µs); reduced "
+                f"{r[prefix + 'eta_dot_compiled_us']:.2f} µs ({r[prefix + 'eta_dot_over_us']:+.2f} µs); reduced "
                 f"{r[prefix + 'reduced_us']:.2f} µs vs {r[prefix + 'reduced_compiled_us']:.2f} µs "
-                f"(+{r[prefix + 'reduced_over_us']:.2f} µs)"
+                f"({r[prefix + 'reduced_over_us']:+.2f} µs)"
             )
     return "\n".join(lines)
