@@ -147,7 +147,7 @@ MUTANTS: tuple[Mutant, ...] = (
     M(
         "generic-sdot-sign",
         "reduction/reduced.py",
-        ("h = S.T @ pin.rnea(model, data, q, v, Sd_eta)", "h = S.T @ pin.rnea(model, data, q, v, -Sd_eta)"),
+        ("h = S.T @ pin.rnea(model, data, q, v, Sdot_eta)", "h = S.T @ pin.rnea(model, data, q, v, -Sdot_eta)"),
         ("test_safety_nets.py", "test_reduction.py"),
         "Ṡη's sign in the generic (numpy) reduction",
     ),
@@ -155,14 +155,48 @@ MUTANTS: tuple[Mutant, ...] = (
     M(
         "cache-key-eta",
         "fast/reduced.py",
-        ("key = (q.tobytes(), eta.tobytes())\n        if", "key = (q.tobytes(),)\n        if"),
+        (
+            (
+                "key = (q.tobytes(), eta.tobytes())\n        if key == self._key:",
+                "key = (q.tobytes(),)\n        if key == self._key:",
+            ),
+            (
+                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) and not "
+                "self._checked_evaluate(q, eta, key):\n            return None\n        g =",
+                "key = (q.tobytes(),)\n        if (self._vetted is not self._key or key != self._key) and not "
+                "self._checked_evaluate(q, eta, key):\n            return None\n        g =",
+            ),
+            (
+                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) and not "
+                "self._checked_evaluate(q, eta, key):\n            return None\n        M, hfull",
+                "key = (q.tobytes(),)\n        if (self._vetted is not self._key or key != self._key) and not "
+                "self._checked_evaluate(q, eta, key):\n            return None\n        M, hfull",
+            ),
+        ),
         ("test_safety_nets.py",),
         "the compiled model's memo key ignores η",
     ),
     M(
         "cache-key-q",
         "fast/reduced.py",
-        ("key = (q.tobytes(), eta.tobytes())\n        if", "key = (eta.tobytes(),)\n        if"),
+        (
+            (
+                "key = (q.tobytes(), eta.tobytes())\n        if key == self._key:",
+                "key = (eta.tobytes(),)\n        if key == self._key:",
+            ),
+            (
+                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) and not "
+                "self._checked_evaluate(q, eta, key):\n            return None\n        g =",
+                "key = (eta.tobytes(),)\n        if (self._vetted is not self._key or key != self._key) and not "
+                "self._checked_evaluate(q, eta, key):\n            return None\n        g =",
+            ),
+            (
+                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) and not "
+                "self._checked_evaluate(q, eta, key):\n            return None\n        M, hfull",
+                "key = (eta.tobytes(),)\n        if (self._vetted is not self._key or key != self._key) and not "
+                "self._checked_evaluate(q, eta, key):\n            return None\n        M, hfull",
+            ),
+        ),
         ("test_safety_nets.py",),
         "the compiled model's memo key ignores q",
     ),
@@ -219,7 +253,7 @@ MUTANTS: tuple[Mutant, ...] = (
     M(
         "diff-swap-k1-k2",
         "fast/laws.py",
-        (("u0 = k[0] * erx", "u0 = k[1] * erx"), ("u1 = k[1] * reta[0]", "u1 = k[0] * reta[0]")),
+        (("+ pf[2] * erx", "+ pf[3] * erx"), ("u2 = pf[3] * reta[0]", "u2 = pf[2] * reta[0]")),
         CL,
         "the diff law with k1 and k2 swapped",
     ),
@@ -227,8 +261,8 @@ MUTANTS: tuple[Mutant, ...] = (
         "diff-swap-kp1-kp2",
         "fast/laws.py",
         (
-            ("out[0] = retad[0] + kp[0]", "out[0] = retad[0] + kp[1]"),
-            ("out[1] = retad[1] + kp[1]", "out[1] = retad[1] + kp[0]"),
+            ("out[0] = retad[0] + pf[0] *", "out[0] = retad[0] + pf[1] *"),
+            ("out[1] = retad[1] + pf[1] *", "out[1] = retad[1] + pf[0] *"),
         ),
         CL,
         "the diff law with k_p1 and k_p2 swapped",
@@ -236,10 +270,7 @@ MUTANTS: tuple[Mutant, ...] = (
     M(
         "diff-swap-k4-k5",
         "fast/laws.py",
-        (
-            ("u2 = k[3] * (rq[3] - phi1)", "u2 = k[4] * (rq[3] - phi1)"),
-            ("u3 = k[4] * (rq[4] - phi2)", "u3 = k[3] * (rq[4] - phi2)"),
-        ),
+        ("+ pf[5 + j] * (rq[k] - phi)", "+ pf[5 + na - 1 - j] * (rq[k] - phi)"),  # arm_kp reversed: k4 ↔ k5
         CL,
         "the diff arm gains k4 and k5 swapped",
     ),
@@ -253,10 +284,7 @@ MUTANTS: tuple[Mutant, ...] = (
     M(
         "omni-gain-order",
         "fast/laws.py",
-        (
-            "out[i] = rqdd[i] + kp[i] * e + kd[i] * (rqd[i] - xid)",
-            "out[i] = rqdd[i] + kp[n - 1 - i] * e + kd[i] * (rqd[i] - xid)",
-        ),
+        ("kp, kd = pf[i], pf[n + i]", "kp, kd = pf[n - 1 - i], pf[n + i]"),
         CL,
         "the omni law applies the k_p gains in reverse coordinate order",
     ),
@@ -295,6 +323,32 @@ MUTANTS: tuple[Mutant, ...] = (
         ("if abs(acc) > mon[1]:", "if abs(acc) > 1e3 * mon[1]:"),
         NETS,
         "the compiled loop-closure drift check 1000× too loose",
+    ),
+    # --- the public calls' boundary (robot.reduced / robot.eta_dot)
+    M(
+        "memo-unvetted",
+        "fast/reduced.py",
+        (
+            "if (self._vetted is not self._key or key != self._key) and not self._checked_evaluate(q, eta, key):\n"
+            "            return None\n        g =",
+            "if key != self._key and not self._checked_evaluate(q, eta, key):\n            return None\n        g =",
+        ),
+        ("test_fast_boundary_reduced.py",),
+        "robot.reduced reuses a memoised state that an unchecked call evaluated",
+    ),
+    M(
+        "state-check-off",
+        "fast/reduced.py",
+        ("if check and not _inputs_ok(q, eta, _sizes(ints)):", "if False and not _inputs_ok(q, eta, _sizes(ints)):"),
+        ("test_fast_boundary.py", "test_fast_boundary_reduced.py"),
+        "a new state's checks in the velocity kernel switched off",
+    ),
+    M(
+        "overflow-bound-off",
+        "fast/reduced.py",
+        ("bad += not abs(h[j]) < SAFE", "bad += 0"),
+        ("test_fast_boundary_reduced.py",),
+        "robot.reduced vouches for C̄η without bounding h₀",
     ),
     # --- metrics
     M(
