@@ -161,14 +161,14 @@ MUTANTS: tuple[Mutant, ...] = (
                 "key = (q.tobytes(),)\n        if key == self._key:",
             ),
             (
-                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) and not "
-                "self._checked_evaluate(q, eta, key):\n            return None\n        g =",
+                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) "
+                "and not self._checked_evaluate(q, eta, key):\n            return None\n        g =",
                 "key = (q.tobytes(),)\n        if (self._vetted is not self._key or key != self._key) and not "
                 "self._checked_evaluate(q, eta, key):\n            return None\n        g =",
             ),
             (
-                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) and not "
-                "self._checked_evaluate(q, eta, key):\n            return None\n        M, hfull",
+                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) "
+                "and not self._checked_evaluate(q, eta, key):\n            return None\n        M, hfull",
                 "key = (q.tobytes(),)\n        if (self._vetted is not self._key or key != self._key) and not "
                 "self._checked_evaluate(q, eta, key):\n            return None\n        M, hfull",
             ),
@@ -185,14 +185,14 @@ MUTANTS: tuple[Mutant, ...] = (
                 "key = (eta.tobytes(),)\n        if key == self._key:",
             ),
             (
-                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) and not "
-                "self._checked_evaluate(q, eta, key):\n            return None\n        g =",
+                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) "
+                "and not self._checked_evaluate(q, eta, key):\n            return None\n        g =",
                 "key = (eta.tobytes(),)\n        if (self._vetted is not self._key or key != self._key) and not "
                 "self._checked_evaluate(q, eta, key):\n            return None\n        g =",
             ),
             (
-                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) and not "
-                "self._checked_evaluate(q, eta, key):\n            return None\n        M, hfull",
+                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) "
+                "and not self._checked_evaluate(q, eta, key):\n            return None\n        M, hfull",
                 "key = (eta.tobytes(),)\n        if (self._vetted is not self._key or key != self._key) and not "
                 "self._checked_evaluate(q, eta, key):\n            return None\n        M, hfull",
             ),
