@@ -190,3 +190,49 @@ def test_holonomic_law_with_body_frame_velocities_matches_the_omni_papers_contro
     np.testing.assert_allclose((hr(1.7 + h).eta - hr(1.7 - h).eta) / (2 * h), s.eta_dot, atol=1e-7)
     c, sn = np.cos(s.q[2]), np.sin(s.q[2])
     np.testing.assert_allclose(s.eta[:2], [c * s.qdot[0] + sn * s.qdot[1], -sn * s.qdot[0] + c * s.qdot[1]])
+
+
+def test_mmdyn_track_saturate_clips_at_the_effort_limits(tmp_path, capsys):
+    """--saturate: the applied torques stay within the effort limits while the commanded ones
+    may not; the summary counts the clipped steps per actuator and the report says the run was
+    saturated.  Without it (the default) the torques are applied as commanded."""
+    import json
+
+    from mmdyn.cli import main
+    from mmdyn.reproduce.track import track
+
+    robot = mmdyn.load("omni")
+    robot.effort_limits = 0.05 * np.asarray(robot.effort_limits, dtype=float)  # the offset start asks for more
+    limits = robot.effort_limits
+    runs = {sat: track(robot, t_final=0.5, dt=0.01, out=tmp_path / f"s{sat}", saturate=sat) for sat in (False, True)}
+    plain, sat = runs[False], runs[True]
+    assert plain["saturated"] is False and sat["saturated"] is True
+    assert "clipped_fraction" not in plain["actuators"][0] and plain["over_limit"]
+    data = np.load(tmp_path / "sTrue" / "track.npz")
+    applied, commanded = data["tau_applied"], data["tau"]
+    assert np.all(np.abs(applied) <= limits) and np.abs(commanded).max(axis=0).max() > limits.max()
+    assert np.array_equal(applied, np.clip(commanded, -limits, limits))
+    fractions = {a["name"]: a["clipped_fraction"] for a in sat["actuators"]}
+    for i, name in enumerate(robot.actuator_names):
+        assert fractions[name] == pytest.approx(float(np.mean(np.abs(commanded[:, i]) > limits[i])))
+    assert max(fractions.values()) > 0
+    assert json.loads((tmp_path / "sTrue" / "summary.json").read_text())["saturated"] is True
+    report = (tmp_path / "sTrue" / "report.md").read_text()
+    assert "**saturated**" in report and "steps clipped" in report
+    assert "`--saturate` clips them" in (tmp_path / "sFalse" / "report.md").read_text()
+    assert "tau_applied" not in np.load(tmp_path / "sFalse" / "track.npz").files
+    # the command line passes the flag through
+    out = tmp_path / "cli"
+    assert main(["track", "omni", "--quick", "--no-progress", "--saturate", "--out", str(out)]) == 0
+    capsys.readouterr()
+    assert json.loads((out / "summary.json").read_text())["saturated"] is True
+
+
+def test_track_saturate_without_any_effort_limit_is_refused_before_writing(tmp_path):
+    from mmdyn.reproduce.track import track
+
+    robot = mmdyn.load("omni")
+    robot.effort_limits = np.full(robot.nu, np.inf)
+    with pytest.raises(MmdynError, match="no effort limit"):
+        track(robot, t_final=0.1, dt=0.01, out=tmp_path / "x", saturate=True)
+    assert not (tmp_path / "x").exists()

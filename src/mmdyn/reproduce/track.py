@@ -11,15 +11,17 @@ r"""``mmdyn track``: the kind's controller on any robot — a base path plus har
   differential and skid bases — the diff paper's leader-follower (14)-(18), base
   k_p = [50, 50], k1 = 200, k3 = 200, k2 = 2 k3 / v̄_d² (the lateral error's slow pole at
   ≈ 2 1/s for the path's mean speed v̄_d), arm position/rate gains 100 / 20 per joint;
-* a run (RK4, no saturation: the commanded torques are compared with the effort limits)
-  from an offset start (5 cm, 0.05 rad on the base, 0.02 on each joint), on the compiled
+* a run (RK4; by default no saturation: the commanded torques are compared with the effort
+  limits; ``saturate=True`` / ``--saturate`` clips them at the limits first) from an offset
+  start (5 cm, 0.05 rad on the base, 0.02 on each joint), on the compiled
   closed loop where it applies (the laws' kernels, :mod:`mmdyn.fast.laws`, on a
   compiled reduction whose P₀ has full row rank: TIAGo, TIAGo Pro, the skid URDF), else the
   general Python loop (rolling casters: TIAGo Dual); ``summary["loop"]`` says which,
 * the end effector's trace — the robot's ``ee_frame`` (``--ee-frame``, else the guess of
   :mod:`mmdyn.description.end_effector`) — actual and at ξ_d(t) (thinned to 3000 points);
-* and writes, through :class:`~mmdyn.io.OutputFolder`: ``track.npz`` (t, q, η, τ, errors,
-  the end-effector traces ``ee_rows``, ``ee``, ``ee_d``), ``errors.png``, ``torques.png``,
+* and writes, through :class:`~mmdyn.io.OutputFolder`: ``track.npz`` (t, q, η, τ as
+  commanded — saturated: ``tau_applied`` too —, errors, the end-effector traces
+  ``ee_rows``, ``ee``, ``ee_d``), ``errors.png``, ``torques.png``,
   ``path.png`` (base and end effector from above), ``replay.html`` (if meshcat is installed),
   ``summary.json`` and ``report.md`` (band after convergence per coordinate, peak |τ| vs
   limits, wall time, µs/step).
@@ -109,19 +111,27 @@ def arm_references(robot: MobileManipulator) -> list[Harmonic]:
     return out
 
 
-def _controller(robot: MobileManipulator, path: PlanarPath, arm: Sequence[Harmonic]
+def _controller(robot: MobileManipulator, path: PlanarPath, arm: Sequence[Harmonic], limits: np.ndarray | None = None
                 ) -> tuple[Controller, holonomic_reference | leader_follower_reference, str]:  # fmt: skip
+    """The kind's law with its gains (see the module doc), saturated at ``limits`` if given."""
     kind = robot.base_kind
     if kind in HOLONOMIC_KINDS:
         frame = getattr(robot.base_map, "frame", "world")
         ref = holonomic_reference(path, arm, theta=Harmonic.sin(0.2, 0.3), eta_frame=frame)
-        return HolonomicComputedTorque(robot, ref, kp=25.0, kd=10.0), ref, "holonomic computed torque (omni paper (33))"
+        law = HolonomicComputedTorque(robot, ref, kp=25.0, kd=10.0, limits=limits)
+        return law, ref, "holonomic computed torque (omni paper (33))"
     if kind in LEADER_FOLLOWER_KINDS:
         ref = leader_follower_reference(path, arm)
         v = float(np.mean(heading(path, np.linspace(0.0, 20.0, 401)).v))
         k3 = 200.0
         law = ArmLeaderFollower(
-            robot, ref, base_kp=(50.0, 50.0), base_k=(200.0, 2.0 * k3 / v**2, k3), arm_kp=100.0, arm_kd=20.0
+            robot,
+            ref,
+            base_kp=(50.0, 50.0),
+            base_k=(200.0, 2.0 * k3 / v**2, k3),
+            arm_kp=100.0,
+            arm_kd=20.0,
+            limits=limits,
         )
         return law, ref, "leader-follower (diff paper (14)-(18))"
     kinds = ", ".join(HOLONOMIC_KINDS + LEADER_FOLLOWER_KINDS)
@@ -230,8 +240,14 @@ def track(
     progress: bool = False,
     force: bool = False,
     command: str | None = None,
+    saturate: bool = False,
 ) -> dict[str, Any]:
     """Run the kind's law on ``robot`` along ``path`` and write the folder ``out``.
+
+    ``saturate``: clip the commanded torques at the robot's effort limits (``robot.effort_limits``;
+    an actuator without one in the URDF is left unclipped) before they reach the robot — the
+    summary then gives, per actuator, the fraction of steps it was clipped.  Without it the
+    commanded torques are applied as they are and only compared with the limits.
 
     Returns the summary (also ``out/summary.json``): per coordinate the initial error and
     the band after convergence, per actuator the peak |τ| and its limit, wall time,
@@ -243,7 +259,14 @@ def track(
 
     base = base_path(path)
     arm = arm_references(robot)
-    law, ref, law_name = _controller(robot, base, arm)
+    limits = np.asarray(robot.effort_limits, dtype=float)
+    limits = np.where(np.isfinite(limits) & (limits > 0), limits, np.inf)
+    if saturate and not np.isfinite(limits).any():
+        raise MmdynError(
+            f"--saturate: the description gives {robot.name}'s actuators no effort limit (URDF <limit effort=...>), "
+            f"so there is nothing to clip at; add the limits to the URDF or run without --saturate"
+        )
+    law, ref, law_name = _controller(robot, base, arm, limits if saturate else None)
     s0 = ref(0.0)
     rest = _passive_rest(robot)
     offset = np.array([0.0 if n in rest else 0.02 for n in robot.independent_joints])
@@ -266,8 +289,7 @@ def track(
         e_init = np.abs(e[0])
         band = np.abs(e[late]).max(axis=0)
         tau = np.asarray(res.tau_cmd if getattr(res, "tau_cmd", None) is not None else res.tau)
-        limits = np.asarray(robot.effort_limits, dtype=float)
-        limits = np.where(np.isfinite(limits) & (limits > 0), limits, np.inf)
+        clipped = (np.abs(tau) > limits).mean(axis=0) if saturate else None
         peak = np.abs(tau).max(axis=0)
         peak_late = np.abs(tau[late]).max(axis=0)
         converged = bool(np.all(band <= 0.1 * e_init.max()) and np.isfinite(e).all())
@@ -288,9 +310,11 @@ def track(
             "max_band": float(band.max()),
             "worst_coordinate": names[int(np.argmax(band))],
             "coordinates": [{"name": n, "initial": float(a), "band": float(b)} for n, a, b in zip(names, e_init, band)],
+            "saturated": saturate,
             "actuators": [
                 {"name": n, "peak_abs_tau": float(p), "peak_abs_tau_late": float(pl), "limit": float(lim)}
-                for n, p, pl, lim in zip(robot.actuator_names, peak, peak_late, limits)
+                | ({} if clipped is None else {"clipped_fraction": float(clipped[i])})
+                for i, (n, p, pl, lim) in enumerate(zip(robot.actuator_names, peak, peak_late, limits))
             ],
             "over_limit": [n for n, p, lim in zip(robot.actuator_names, peak, limits) if p > lim],
             "over_limit_late": [n for n, p, lim in zip(robot.actuator_names, peak_late, limits) if p > lim],
@@ -304,6 +328,8 @@ def track(
             late_rows = ee_rows >= np.flatnonzero(late)[0]
             summary["ee_error_late_m"] = float(np.linalg.norm(ee[late_rows] - ee_d[late_rows], axis=1).max())
         extra = {} if ee is None else {"ee_rows": ee_rows, "ee": ee, "ee_d": ee_d}
+        if saturate:  # what reached the robot, beside the commanded tau
+            extra["tau_applied"] = np.asarray(res.tau)
         io.write_npz(folder.path / "track.npz", t=t, q=res.q, eta=res.eta, tau=tau, e=e, xi=xi, xi_d=r.q, **extra)
         title = f"{robot.name} ({robot.base_kind}), {path}"
         _figures(
@@ -394,22 +420,30 @@ def _report(s: dict[str, Any]) -> str:
         "|---|---|---|",
     ]
     lines += [f"| {c['name']} | {c['initial']:.3g} | {c['band']:.3g} |" for c in s["coordinates"]]
+    sat = bool(s.get("saturated"))
     lines += [
         "",
-        "Commanded torques (no saturation applied) vs the effort limits:",
+        (
+            "Commanded torques vs the effort limits — **saturated** (`--saturate`): clipped at the limits before "
+            "they reach the robot (track.npz: `tau` commanded, `tau_applied` applied):"
+            if sat
+            else "Commanded torques (no saturation applied; `--saturate` clips them) vs the effort limits:"
+        ),
         "",
-        "| actuator | peak abs(τ) (N·m or N) | limit | peak / limit | peak / limit, last half |",
-        "|---|---|---|---|---|",
+        "| actuator | peak abs(τ) (N·m or N) | limit | peak / limit | peak / limit, last half |"
+        + (" steps clipped |" if sat else ""),
+        "|---|---|---|---|---|" + ("---|" if sat else ""),
     ]
     for a in s["actuators"]:
+        tail = f" {100 * a['clipped_fraction']:.1f} % |" if sat else ""
         if math.isfinite(a["limit"]):
             lim = a["limit"]
             lines.append(
                 f"| {a['name']} | {a['peak_abs_tau']:.3g} | {lim:.3g} | {a['peak_abs_tau'] / lim:.2f} | "
-                f"{a['peak_abs_tau_late'] / lim:.2f} |"
+                f"{a['peak_abs_tau_late'] / lim:.2f} |{tail}"
             )
         else:  # the URDF gives no effort limit
-            lines.append(f"| {a['name']} | {a['peak_abs_tau']:.3g} | none in the URDF | – | – |")
+            lines.append(f"| {a['name']} | {a['peak_abs_tau']:.3g} | none in the URDF | – | – |{tail}")
     over, late = s["over_limit"], s["over_limit_late"]
     lines += [
         "",

@@ -1,4 +1,4 @@
-"""``mmdyn track ROBOT_OR_PATH [--base KIND] [--path P] [--t-final S] [--dt S] [--out DIR] [--quick]``."""
+"""``mmdyn track ROBOT_OR_PATH [--base KIND] [--path P] [--t-final S] [--dt S] [--out DIR] [--saturate] [--quick]``."""
 
 from __future__ import annotations
 
@@ -26,6 +26,12 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--t-final", type=float, metavar="S", help="duration (s; default 20, --quick 2)")
     p.add_argument("--dt", type=float, metavar="S", help="step (s; default 0.001, --quick 0.01)")
     p.add_argument("--out", default="track", metavar="DIR", help="output folder (default: ./track)")
+    p.add_argument(
+        "--saturate",
+        action="store_true",
+        help="clip the commanded torques at the URDF's effort limits before they reach the robot (default: "
+        "apply them as commanded and only compare them with the limits)",
+    )
     p.add_argument("--quick", action="store_true", help="a short, coarse run (seconds; for CI)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)")
     p.add_argument(
@@ -52,6 +58,7 @@ def cmd_track(args: argparse.Namespace) -> int:
         force=args.force,
         command=cmd,
         progress=not args.no_progress and sys.stderr.isatty(),
+        saturate=args.saturate,
     )
     print(
         f"mmdyn track: {s['robot']} ({s['base_kind']}, {s['law']}): "
