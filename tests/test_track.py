@@ -236,3 +236,70 @@ def test_track_saturate_without_any_effort_limit_is_refused_before_writing(tmp_p
     with pytest.raises(MmdynError, match="no effort limit"):
         track(robot, t_final=0.1, dt=0.01, out=tmp_path / "x", saturate=True)
     assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize(
+    ("name", "gains", "coords"),
+    [
+        ("omni", {}, ("x", "y", "θ", "q1_joint")),  # the defaults: k_p = 25, k_d = 10 (ω = 5)
+        ("omni", {"kp": 4.0, "kd": 4.0}, ("x", "y", "θ", "q1_joint")),  # ω = 2
+        ("diff", {"arm_kp": 4.0, "arm_kd": 4.0}, ("phi1_joint", "phi2_joint")),  # the arm's loops
+    ],
+)
+def test_track_gains_reach_the_law_closed_form(tmp_path, name, gains, coords):
+    """With k_d² = 4 k_p (critically damped, ω = √k_p) an exact model makes each coordinate's
+    error e'' + k_d e' + k_p e = 0 from e(0) = -offset, e'(0) = 0: e(t) = e(0) (1 + ωt) e^(-ωt).
+    The run's errors follow it (zero-order hold at 1 ms: within 1 % of e(0)) — so the gains
+    of --gain are the ones the law runs with."""
+    from mmdyn.reproduce.track import track
+
+    robot = mmdyn.load(name)
+    s = track(robot, t_final=1.0, dt=0.001, out=tmp_path / "g", gains=gains)
+    kp = s["gains"].get("kp", s["gains"].get("arm_kp"))
+    kd = s["gains"].get("kd", s["gains"].get("arm_kd"))
+    assert kd**2 == pytest.approx(4 * kp)
+    for k, v in gains.items():
+        assert s["gains"][k] == v
+    w = np.sqrt(kp)
+    data = np.load(tmp_path / "g" / "track.npz")
+    names = [c["name"] for c in s["coordinates"]]
+    t = data["t"]
+    for c in coords:
+        e = data["e"][:, names.index(c)]
+        want = e[0] * (1 + w * t) * np.exp(-w * t)
+        assert abs(e[0]) > 0.01, c
+        assert np.abs(e - want).max() < 0.01 * abs(e[0]), (c, np.abs(e - want).max())
+
+
+def test_track_gain_overrides_are_checked_before_anything_is_written(tmp_path, capsys):
+    from mmdyn.cli import main
+    from mmdyn.exceptions import GainError
+    from mmdyn.reproduce.track import GAINS, law_gains, track
+
+    omni, diff = mmdyn.load("omni"), mmdyn.load("diff")
+    with pytest.raises(GainError, match=r"holonomic law \(omni base\) has no gain 'k1'; its gains: kp, kd"):
+        track(omni, t_final=0.1, dt=0.01, out=tmp_path / "a", gains={"k1": 3.0})
+    for bad in (0.0, -1.0, float("nan"), float("inf")):
+        with pytest.raises(GainError, match="finite number > 0"):
+            track(diff, t_final=0.1, dt=0.01, out=tmp_path / "a", gains={"arm_kp": bad})
+    assert not (tmp_path / "a").exists()
+    path = mmdyn.reproduce.track.base_path("circle")
+    lf = law_gains(diff, path)
+    assert set(lf) == set(GAINS["leader-follower"]) and lf["k2"] > 0  # k2 = 2 k3 / v̄²
+    assert law_gains(diff, path, {"k3": 100.0})["k2"] == pytest.approx(lf["k2"] / 2)
+    assert law_gains(diff, path, {"k2": 7.0})["k2"] == 7.0
+    assert main(["track", "omni", "--gain", "bogus=1", "--quick", "--no-progress", "--out", str(tmp_path / "b")]) == 2
+    assert "has no gain 'bogus'; its gains: kp, kd" in capsys.readouterr().err
+    assert not (tmp_path / "b").exists()
+    with pytest.raises(SystemExit) as exc:
+        main(["track", "omni", "--gain", "kp", "--out", str(tmp_path / "c")])
+    assert exc.value.code == 2 and "expected NAME=VALUE" in capsys.readouterr().err
+    out = tmp_path / "d"
+    argv = ["track", "omni", "--gain", "kp=9", "--gain", "kd=6", "--quick", "--no-progress", "--out", str(out)]
+    assert main(argv) == 0
+    capsys.readouterr()
+    import json
+
+    s = json.loads((out / "summary.json").read_text())
+    assert s["gains"] == {"kp": 9.0, "kd": 6.0}
+    assert "Gains: kp = 9, kd = 6" in (out / "report.md").read_text()

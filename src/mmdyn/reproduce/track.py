@@ -48,19 +48,35 @@ from ..control.generic import (
     holonomic_reference,
     leader_follower_reference,
 )
-from ..exceptions import MmdynError
+from ..exceptions import GainError, MmdynError
 from ..trajectories import Harmonic
 from ..trajectories.planar import Lemniscate, circle, heading, lissajous
 from ..trajectories.sample import wrap_angle
 
 if TYPE_CHECKING:
-    from collections.abc import Sequence
+    from collections.abc import Mapping, Sequence
 
     from ..control import Controller
     from ..robot import MobileManipulator
     from ..trajectories.planar import PlanarPath
 
-__all__ = ["PATHS", "track", "base_path", "arm_references"]
+__all__ = ["GAINS", "PATHS", "track", "base_path", "arm_references", "law_gains"]
+
+#: each law's gains in ``mmdyn track`` and their defaults (``--gain NAME=VALUE`` overrides):
+#: the holonomic computed torque's k_p (1/s²), k_d (1/s) per coordinate; the leader-follower's
+#: base k_p1, k_p2, k1, k2, k3 and the arm joints' position/rate gains (None: k2 = 2 k3 / v̄_d²)
+GAINS: dict[str, dict[str, float | None]] = {
+    "holonomic": {"kp": 25.0, "kd": 10.0},
+    "leader-follower": {
+        "kp1": 50.0,
+        "kp2": 50.0,
+        "k1": 200.0,
+        "k2": None,
+        "k3": 200.0,
+        "arm_kp": 100.0,
+        "arm_kd": 20.0,
+    },
+}
 
 #: the base paths of ``--path``
 PATHS = ("circle", "lemniscate", "lissajous")
@@ -111,31 +127,62 @@ def arm_references(robot: MobileManipulator) -> list[Harmonic]:
     return out
 
 
-def _controller(robot: MobileManipulator, path: PlanarPath, arm: Sequence[Harmonic], limits: np.ndarray | None = None
-                ) -> tuple[Controller, holonomic_reference | leader_follower_reference, str]:  # fmt: skip
-    """The kind's law with its gains (see the module doc), saturated at ``limits`` if given."""
+def _law_kind(robot: MobileManipulator) -> str:
+    """``"holonomic"`` or ``"leader-follower"`` (the keys of :data:`GAINS`) for ``robot``'s base."""
     kind = robot.base_kind
     if kind in HOLONOMIC_KINDS:
-        frame = getattr(robot.base_map, "frame", "world")
-        ref = holonomic_reference(path, arm, theta=Harmonic.sin(0.2, 0.3), eta_frame=frame)
-        law = HolonomicComputedTorque(robot, ref, kp=25.0, kd=10.0, limits=limits)
-        return law, ref, "holonomic computed torque (omni paper (33))"
+        return "holonomic"
     if kind in LEADER_FOLLOWER_KINDS:
-        ref = leader_follower_reference(path, arm)
-        v = float(np.mean(heading(path, np.linspace(0.0, 20.0, 401)).v))
-        k3 = 200.0
-        law = ArmLeaderFollower(
-            robot,
-            ref,
-            base_kp=(50.0, 50.0),
-            base_k=(200.0, 2.0 * k3 / v**2, k3),
-            arm_kp=100.0,
-            arm_kd=20.0,
-            limits=limits,
-        )
-        return law, ref, "leader-follower (diff paper (14)-(18))"
+        return "leader-follower"
     kinds = ", ".join(HOLONOMIC_KINDS + LEADER_FOLLOWER_KINDS)
     raise MmdynError(f"mmdyn track has no law for a {kind} base; kinds with a law: {kinds}")
+
+
+def law_gains(
+    robot: MobileManipulator, path: PlanarPath, overrides: Mapping[str, float] | None = None
+) -> dict[str, float]:
+    """The gains ``mmdyn track`` runs ``robot``'s law with on ``path``: :data:`GAINS`' defaults
+    for its kind, ``overrides`` on top.  Raises :class:`~mmdyn.exceptions.GainError` for a
+    name the law does not have (listing those it has) or a value that is not finite and > 0."""
+    law = _law_kind(robot)
+    defaults = GAINS[law]
+    overrides = dict(overrides or {})
+    unknown = sorted(set(overrides) - set(defaults))
+    if unknown:
+        raise GainError(
+            f"--gain: the {law} law ({robot.base_kind} base) has no gain {', '.join(map(repr, unknown))}; "
+            f"its gains: {', '.join(defaults)}"
+        )
+    for name, value in overrides.items():
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise GainError(f"--gain {name}={value!r}: a gain must be a finite number > 0")
+    gains = {k: v for k, v in defaults.items() if v is not None} | {k: float(v) for k, v in overrides.items()}
+    if law == "leader-follower" and "k2" not in gains:  # the lateral error's slow pole at ≈ 2 1/s
+        v = float(np.mean(heading(path, np.linspace(0.0, 20.0, 401)).v))
+        gains["k2"] = 2.0 * gains["k3"] / v**2
+    return gains
+
+
+def _controller(robot: MobileManipulator, path: PlanarPath, arm: Sequence[Harmonic], gains: Mapping[str, float],
+                limits: np.ndarray | None = None
+                ) -> tuple[Controller, holonomic_reference | leader_follower_reference, str]:  # fmt: skip
+    """The kind's law with ``gains`` (:func:`law_gains`), saturated at ``limits`` if given."""
+    if _law_kind(robot) == "holonomic":
+        frame = getattr(robot.base_map, "frame", "world")
+        ref = holonomic_reference(path, arm, theta=Harmonic.sin(0.2, 0.3), eta_frame=frame)
+        law = HolonomicComputedTorque(robot, ref, kp=gains["kp"], kd=gains["kd"], limits=limits)
+        return law, ref, "holonomic computed torque (omni paper (33))"
+    ref = leader_follower_reference(path, arm)
+    lf = ArmLeaderFollower(
+        robot,
+        ref,
+        base_kp=(gains["kp1"], gains["kp2"]),
+        base_k=(gains["k1"], gains["k2"], gains["k3"]),
+        arm_kp=gains["arm_kp"],
+        arm_kd=gains["arm_kd"],
+        limits=limits,
+    )
+    return lf, ref, "leader-follower (diff paper (14)-(18))"
 
 
 def _figures(
@@ -241,6 +288,7 @@ def track(
     force: bool = False,
     command: str | None = None,
     saturate: bool = False,
+    gains: Mapping[str, float] | None = None,
 ) -> dict[str, Any]:
     """Run the kind's law on ``robot`` along ``path`` and write the folder ``out``.
 
@@ -248,6 +296,8 @@ def track(
     an actuator without one in the URDF is left unclipped) before they reach the robot — the
     summary then gives, per actuator, the fraction of steps it was clipped.  Without it the
     commanded torques are applied as they are and only compared with the limits.
+    ``gains``: overrides of the law's gains (:data:`GAINS`, :func:`law_gains`; checked before
+    anything is written); the summary's ``gains`` are those the run used.
 
     Returns the summary (also ``out/summary.json``): per coordinate the initial error and
     the band after convergence, per actuator the peak |τ| and its limit, wall time,
@@ -258,6 +308,7 @@ def track(
     from ..simulation import simulate
 
     base = base_path(path)
+    used = law_gains(robot, base, gains)
     arm = arm_references(robot)
     limits = np.asarray(robot.effort_limits, dtype=float)
     limits = np.where(np.isfinite(limits) & (limits > 0), limits, np.inf)
@@ -266,7 +317,7 @@ def track(
             f"--saturate: the description gives {robot.name}'s actuators no effort limit (URDF <limit effort=...>), "
             f"so there is nothing to clip at; add the limits to the URDF or run without --saturate"
         )
-    law, ref, law_name = _controller(robot, base, arm, limits if saturate else None)
+    law, ref, law_name = _controller(robot, base, arm, used, limits if saturate else None)
     s0 = ref(0.0)
     rest = _passive_rest(robot)
     offset = np.array([0.0 if n in rest else 0.02 for n in robot.independent_joints])
@@ -311,6 +362,7 @@ def track(
             "worst_coordinate": names[int(np.argmax(band))],
             "coordinates": [{"name": n, "initial": float(a), "band": float(b)} for n, a, b in zip(names, e_init, band)],
             "saturated": saturate,
+            "gains": used,
             "actuators": [
                 {"name": n, "peak_abs_tau": float(p), "peak_abs_tau_late": float(pl), "limit": float(lim)}
                 | ({} if clipped is None else {"clipped_fraction": float(clipped[i])})
@@ -397,8 +449,10 @@ def _report(s: dict[str, Any]) -> str:
         else f"P is {ne}×{nu} (rank {s['P_rank']}): more actuators than reduced velocities, the minimum-norm "
         f"torque (null space of dimension {nu - s['P_rank']} left at zero)"
     )
+    gains = ", ".join(f"{k} = {v:.4g}" for k, v in s.get("gains", {}).items())
     lines += [
         f"Law: {s['law']}; {act}.",
+        *([f"Gains: {gains} (`--gain NAME=VALUE` changes one)."] if gains else []),
         f"Run: {s['t_final_s']:g} s at dt = {s['dt_s']:g} s ({s['steps']} RK4 steps, "
         f"{'compiled closed loop' if s.get('loop') == 'compiled' else 'general (Python) loop'}), "
         f"wall {s['wall_s']:.2f} s = {s['us_per_step']:.0f} µs/step.",

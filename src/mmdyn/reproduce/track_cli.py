@@ -1,4 +1,5 @@
-"""``mmdyn track ROBOT_OR_PATH [--base KIND] [--path P] [--t-final S] [--dt S] [--out DIR] [--saturate] [--quick]``."""
+"""``mmdyn track ROBOT_OR_PATH [--base KIND] [--path P] [--t-final S] [--dt S] [--out DIR] [--saturate]
+[--gain NAME=VALUE] [--quick]``."""
 
 from __future__ import annotations
 
@@ -32,12 +33,32 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
         help="clip the commanded torques at the URDF's effort limits before they reach the robot (default: "
         "apply them as commanded and only compare them with the limits)",
     )
+    p.add_argument(
+        "--gain",
+        action="append",
+        type=_gain,
+        metavar="NAME=VALUE",
+        help="override one of the law's gains (repeatable): holonomic kp, kd (defaults 25, 10); leader-follower "
+        "kp1, kp2, k1, k2, k3, arm_kp, arm_kd (50, 50, 200, 2 k3/v̄², 200, 100, 20)",
+    )
     p.add_argument("--quick", action="store_true", help="a short, coarse run (seconds; for CI)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)")
     p.add_argument(
         "--force", action="store_true", help="write into an --out folder that holds files mmdyn did not write there"
     )
     p.set_defaults(func=cmd_track)
+
+
+def _gain(text: str) -> tuple[str, float]:
+    """``NAME=VALUE`` → ``(NAME, VALUE)`` (argparse reports a malformed one in one line)."""
+    name, sep, value = text.partition("=")
+    try:
+        number = float(value)
+    except ValueError:
+        number = None
+    if not sep or not name.strip() or number is None:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected NAME=VALUE, e.g. kp=25")
+    return name.strip(), number
 
 
 def cmd_track(args: argparse.Namespace) -> int:
@@ -59,6 +80,7 @@ def cmd_track(args: argparse.Namespace) -> int:
         command=cmd,
         progress=not args.no_progress and sys.stderr.isatty(),
         saturate=args.saturate,
+        gains=dict(args.gain or ()),
     )
     print(
         f"mmdyn track: {s['robot']} ({s['base_kind']}, {s['law']}): "
