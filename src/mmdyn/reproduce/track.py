@@ -163,10 +163,16 @@ def law_gains(
     return gains
 
 
-def _controller(robot: MobileManipulator, path: PlanarPath, arm: Sequence[Harmonic], gains: Mapping[str, float],
-                limits: np.ndarray | None = None
-                ) -> tuple[Controller, holonomic_reference | leader_follower_reference, str]:  # fmt: skip
-    """The kind's law with ``gains`` (:func:`law_gains`), saturated at ``limits`` if given."""
+def _controller(
+    robot: MobileManipulator,
+    path: PlanarPath,
+    arm: Sequence[Harmonic],
+    gains: Mapping[str, float] | None = None,
+    limits: np.ndarray | None = None,
+) -> tuple[Controller, holonomic_reference | leader_follower_reference, str]:
+    """The kind's law with ``gains`` (:func:`law_gains`: the defaults if None), saturated at
+    ``limits`` if given."""
+    gains = law_gains(robot, path) if gains is None else gains
     if _law_kind(robot) == "holonomic":
         frame = getattr(robot.base_map, "frame", "world")
         ref = holonomic_reference(path, arm, theta=Harmonic.sin(0.2, 0.3), eta_frame=frame)
