@@ -453,7 +453,6 @@ class Compiled:
         self._hfull: Any = None
         self.square = self.layout.square
         #: P₀ has full row rank (square, or wide: the pseudo-inverse in ``fl``): computed torque in a kernel
-        self.right_inverse = self.layout.right_inverse
         self.right_inverse = self.layout.right_inverse  # the compiled closed loop's computed torque
         self._tau = np.zeros(self.B.shape[1])
         # [nq, n_eta, nu, cos/sin pair indices] (for _inputs_ok), and the layout's ints with them
@@ -628,12 +627,6 @@ class Compiled:
             return None
         D, h, _, _, _ = self._terms_views
         return self._finish(q, D, h, g, self._a)
-
-    def velocities(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(v, Ṡη) as new arrays."""
-        v, a = np.empty(self.model.nv), np.empty(self.model.nv)
-        _velocities(eta, q, self.layout.ints, self.layout.fl, v, a)
-        return v, a
 
     def eta_dot(self, q: np.ndarray, eta: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """η̇ in the robot's η coordinates (no input checks: the hot path)."""
