@@ -92,10 +92,16 @@ class RecordingWindow:
         return out + animations
 
     def static_html(
-        self, title: str = "mmdyn", caption: str | None = None, legend: Sequence[tuple[str, str]] = ()
+        self,
+        title: str = "mmdyn",
+        caption: str | None = None,
+        legend: Sequence[tuple[str, str]] = (),
+        embedded: Sequence[str] = (),
     ) -> str:
         """A self-contained HTML page showing the recorded scene (and playing its animation),
-        with ``caption`` at the bottom and a ``legend`` of (label, CSS colour) at the top left."""
+        with ``caption`` at the bottom, a ``legend`` of (label, CSS colour) at the top left and
+        the list of the robot's files whose (rebuilt) content the page carries, ``embedded``
+        (one line each), at the bottom right."""
         script = viewer_script().replace("</script", "<\\/script")
         cmds = json.dumps([base64.b64encode(c).decode("ascii") for c in self.commands()])
         caption_html = f'<div id="mmdyn-caption">{html.escape(caption)}</div>' if caption else ""
@@ -105,6 +111,11 @@ class RecordingWindow:
                 for label, color in legend
             )
             caption_html += f'\n<ul id="mmdyn-legend">{items}</ul>'
+        files = "".join(f"<li>{html.escape(line)}</li>" for line in embedded)
+        caption_html += (
+            f'\n<details id="mmdyn-embedded"><summary>Files of the robot in this page: {len(embedded)}</summary>'
+            f"<ul>{files}</ul></details>"
+        )
         return _PAGE.format(title=html.escape(title), script=script, commands=cmds, caption=caption_html)
 
 
@@ -120,6 +131,8 @@ body {{ margin: 0; }}
   background: rgba(0, 0, 0, 0.55); padding: 2px 6px; border-radius: 3px; pointer-events: none; }}
 #mmdyn-legend {{ position: absolute; left: 8px; top: 6px; margin: 0; padding: 4px 8px; list-style: none;
   font: 12px sans-serif; color: #fff; background: rgba(0, 0, 0, 0.55); border-radius: 3px; pointer-events: none; }}
+#mmdyn-embedded {{ position: absolute; right: 8px; top: 28px; max-height: 40vh; overflow: auto;
+  font: 11px sans-serif; color: #fff; background: rgba(0, 0, 0, 0.55); padding: 2px 6px; border-radius: 3px; }}
 #mmdyn-legend .swatch {{ display: inline-block; width: 18px; height: 3px; margin: 0 6px 3px 0;
   vertical-align: middle; }}
 </style>

@@ -128,7 +128,8 @@ def replay_html(
         f"zoom; Open Controls > Animations to play, pause, scrub or change the speed."
     )
     legend = legend_entries(drawn, [n for n in ("ee_actual", "base_actual") if n in traces and len(traces[n]) >= 2])
-    return window.static_html(title=f"mmdyn replay: {what}", caption=caption, legend=legend)
+    embedded = [a.line() for a in scene.meshes.assets]
+    return window.static_html(title=f"mmdyn replay: {what}", caption=caption, legend=legend, embedded=embedded)
 
 
 def focus_points(scene: RobotScene, frames: np.ndarray, paths: Mapping[str, np.ndarray] | None) -> np.ndarray:
@@ -183,7 +184,9 @@ def save_replay(
         title: what the replay shows (e.g. the case, ``"diff-circle: …"``), in the page's
             title and caption (default: the robot's name).
 
-    The page has a legend of its line colours (desired paths, actual traces).
+    The page has a legend of its line colours (desired paths, actual traces) and lists the
+    robot's files it carries (package, path, bytes): only meshes and textures from inside the
+    robot's own package or folder and its packages, rebuilt (:mod:`mmdyn.viz.assets`).
     Returns the path written.
     """
     return write_text(Path(path), replay_html(robot, times, qs, paths=paths, fps=fps, title=title))

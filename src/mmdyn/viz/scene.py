@@ -4,7 +4,9 @@
 (:mod:`mmdyn.viz.live`) or one recording for a static page (:mod:`mmdyn.viz.recorder`).
 
 * The robot is loaded by Pinocchio's ``MeshcatVisualizer`` from the URDF's **visual**
-  geometry (:func:`mmdyn.description.build_geometry`), under ``/meshcat/mmdyn/robot``.
+  geometry (:func:`mmdyn.description.build_geometry`), under ``/meshcat/mmdyn/robot``;
+  its mesh files are checked and rebuilt first (:mod:`mmdyn.viz.assets`: only files inside
+  the robot's own package or folder and its packages, textures re-encoded).
 * Named paths (``(N, 3)`` world points, e.g. ``"base_desired"``, ``"ee_desired"``) are
   lines under ``/meshcat/mmdyn/paths/<name>``; traces of the actual motion
   (``"ee_actual"``, ``"base_actual"``) under ``/meshcat/mmdyn/traces/<name>/<chunk>``.
@@ -27,6 +29,7 @@ from numpy.typing import ArrayLike
 
 from ..description import build_geometry
 from ..exceptions import DimensionError
+from .assets import MeshAssets
 from .deps import require_meshcat
 
 if TYPE_CHECKING:
@@ -79,7 +82,9 @@ class RobotScene:
         self.vis = visualizer
         self.vis[ROOT].delete()  # a server may still show an earlier scene
         self.geometry = build_geometry(robot.description, robot.model, "visual")
-        self.viz = mc.MeshcatVisualizer(robot.model, None, self.geometry)
+        #: the checked, rebuilt mesh files (:mod:`.assets`): checked here, before meshcat sees any
+        self.meshes = MeshAssets(robot.description, self.geometry)
+        self.viz = _checked_visualizer(mc, self.meshes)(robot.model, None, self.geometry)
         self.viz.initViewer(viewer=visualizer)
         self.viz.loadViewerModel(rootNodeName=f"{ROOT}/robot")
         model = robot.model
@@ -175,6 +180,17 @@ class RobotScene:
         self.vis["/Cameras/default/rotated/<object>"].set_property(
             "position", [float(eye[0]), float(eye[2]), float(-eye[1])]
         )
+
+
+def _checked_visualizer(mc: Any, meshes: MeshAssets) -> type:
+    """Pinocchio's ``MeshcatVisualizer`` whose mesh files come from ``meshes`` (checked and
+    rebuilt), never from the files themselves."""
+
+    class CheckedMeshcatVisualizer(mc.MeshcatVisualizer):  # type: ignore[misc,name-defined]
+        def loadMeshFromFile(self, geometry_object: Any) -> Any:  # noqa: N802 - Pinocchio's name
+            return meshes.meshcat_object(geometry_object)
+
+    return CheckedMeshcatVisualizer
 
 
 def _local_box(geometry_object: Any) -> np.ndarray:
