@@ -546,7 +546,8 @@ def test_wheels_that_do_not_fit_the_kind():
         mmdyn.load(SKID, base="skid", roller_angle_deg=45)
     with pytest.raises(mmdyn.BaseDetectionError, match="base='planar' has no wheels"):
         mmdyn.load(SKID, base="planar", wheel_joints=["front_left_wheel_joint"])
-    with pytest.raises(mmdyn.BaseDetectionError, match="parallel wheel axles: wheel 'wheel2_joint'"):
+    # a wheel named twice (four names for omni's three wheels) is refused before the axles are looked at
+    with pytest.raises(mmdyn.BaseDetectionError, match="'wheel1_joint' named more than once"):
         mmdyn.load("omni", base="skid", wheel_joints=["wheel1_joint", "wheel2_joint", "wheel3_joint", "wheel1_joint"])
 
 

@@ -280,7 +280,7 @@ def test_track_gain_overrides_are_checked_before_anything_is_written(tmp_path, c
     with pytest.raises(GainError, match=r"holonomic law \(omni base\) has no gain 'k1'; its gains: kp, kd"):
         track(omni, t_final=0.1, dt=0.01, out=tmp_path / "a", gains={"k1": 3.0})
     for bad in (0.0, -1.0, float("nan"), float("inf")):
-        with pytest.raises(GainError, match="finite number > 0"):
+        with pytest.raises(GainError, match=r"a number in \(0, 1e\+06\]"):
             track(diff, t_final=0.1, dt=0.01, out=tmp_path / "a", gains={"arm_kp": bad})
     assert not (tmp_path / "a").exists()
     path = mmdyn.reproduce.track.base_path("circle")

@@ -456,6 +456,12 @@ class MobileManipulator:
         for n in names:
             if not model.existJointName(n):
                 raise JointNotFoundError(n, self.joint_names, role="wheel joint")
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise BaseDetectionError(
+                f"wheel joint(s) {', '.join(map(repr, twice))} named more than once in {list(names)}; "
+                f"name each wheel joint once (--wheel-joints A B ...)"
+            )
         if kind is None:
             if len(names) == 2:
                 kind = "differential"

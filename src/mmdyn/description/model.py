@@ -73,8 +73,12 @@ def build_geometry(desc: Description, model: pin.Model, kind: str = "visual") ->
                 + (f" (so that folder/{mesh[len('package://') :]} exists)" if mesh.startswith("package://") else "")
                 + ", or write the mesh's path (relative to the URDF, or absolute) in its filename"
             ) from None
+        details = " | ".join(line.strip() for line in f"{failure}\n{err['text']}".splitlines() if line.strip())
+        if len(details) > 600:
+            details = details[:600] + " ..."
         raise DescriptionError(
-            f"{desc.source}: cannot load its {kind} geometry: {failure} {err['text'].strip()}"
+            f"{desc.source}: cannot load its {kind} geometry (a mesh file that is missing, unreadable or not "
+            f"a mesh?): {details}"
         ) from None
     return geom
 

@@ -33,6 +33,10 @@ from .urdf import CouplingSpec, Description
 __all__ = ["find_suspension", "find_casters", "lock_joints", "lock_position", "mimic_specs"]
 
 
+#: Largest ``lock_joints`` position (m or rad) accepted.
+MAX_LOCK_POSITION = 1e3
+
+
 def _root(desc: Description) -> ET.Element:
     return ET.fromstring(desc.urdf)
 
@@ -108,8 +112,11 @@ def lock_joints(desc: Description, positions: Mapping[str, float]) -> Descriptio
             continue
         jtype = j.get("type")
         value = float(positions[name])
-        if not np.isfinite(value):
-            raise DescriptionError(f"{desc.source}: lock position of joint {name!r} is {value!r}; give a finite number")
+        if not (np.isfinite(value) and abs(value) <= MAX_LOCK_POSITION):
+            raise DescriptionError(
+                f"{desc.source}: lock position of joint {name!r} is {value!r}; give a number in "
+                f"[-{MAX_LOCK_POSITION:g}, {MAX_LOCK_POSITION:g}] (m or rad)"
+            )
         if jtype not in ("prismatic", "revolute", "continuous"):
             raise DescriptionError(
                 f"{desc.source}: joint {name!r} is {jtype!r}; only prismatic, revolute and continuous "

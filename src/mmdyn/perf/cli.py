@@ -43,8 +43,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from ..exceptions import InvalidArgumentError, MmdynError
     from .bench import format_table, run_bench
 
-    if args.repeat < 1:
-        raise InvalidArgumentError(f"--repeat must be >= 1, got {args.repeat}; pass a positive count (default 3)")
+    if not 1 <= args.repeat <= 1000:
+        raise InvalidArgumentError(
+            f"--repeat must be a count in [1, 1000], got {args.repeat}; pass a positive count (default 3)"
+        )
     if args.json:
         io.check_output_file(args.json)  # before the benchmark, not after it
     res = run_bench(tuple(args.cases) or ("omni", "diff", "diff-5ms"), repeat=args.repeat)

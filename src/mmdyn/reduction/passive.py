@@ -61,6 +61,9 @@ G0 = 9.81
 STATIC_DEFLECTION = 1e-3
 #: the default damping ratio when the URDF gives no ``<dynamics damping>``
 DAMPING_RATIO = 0.7
+#: Largest suspension stiffness (N/m) or damping (N·s/m) accepted (a steel spring of a few
+#: tonnes is about 1e7 N/m; beyond 1e9 the simulation's steps cannot follow it).
+MAX_SUSPENSION_COEFFICIENT = 1e9
 
 
 @dataclass(frozen=True)
@@ -124,11 +127,11 @@ def _check_parameter(value: float | Mapping[str, float] | None, joint: str, what
         x = float(value)
     except (TypeError, ValueError):
         x = float("nan")
-    if not (np.isfinite(x) and x >= 0):
+    if not (np.isfinite(x) and 0 <= x <= MAX_SUSPENSION_COEFFICIENT):
         unit = "N/m" if what == "suspension_stiffness" else "N·s/m"
         raise MmdynError(
-            f"{what}={value!r} for suspension joint {joint!r}: give a finite number ≥ 0 ({unit}), "
-            f"one for all joints or {{joint: value}}"
+            f"{what}={value!r} for suspension joint {joint!r}: give a number in [0, "
+            f"{MAX_SUSPENSION_COEFFICIENT:g}] ({unit}), one for all joints or {{joint: value}}"
         )
     return x
 

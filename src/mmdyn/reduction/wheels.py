@@ -137,6 +137,10 @@ def wheel_geometry(
     return wheels
 
 
+#: Largest wheel radius (m) mmdyn accepts: ``wheel_radius=`` / ``--wheel-radius`` are checked against it.
+MAX_WHEEL_RADIUS = 10.0
+
+
 def _radius(
     name: str,
     position: np.ndarray,
@@ -148,8 +152,10 @@ def _radius(
         radius = radius.get(name)
     if radius is not None:
         r = float(radius)
-        if not r > 0:
-            raise BaseDetectionError(f"wheel radius for {name!r} must be > 0, got {radius!r}")
+        if not 0 < r <= MAX_WHEEL_RADIUS:
+            raise BaseDetectionError(
+                f"wheel radius for {name!r} must be a length in (0, {MAX_WHEEL_RADIUS:g}] m, got {radius!r}"
+            )
         return r
     cyl = None
     if cylinder_radii and child_links and name in child_links:
@@ -454,7 +460,7 @@ class SwedishDrive(OmniDrive):
     so Ā's columns are ``[e_i; ẑ·(p_i × e_i)]`` and everything else is :class:`OmniDrive`'s
     (η_b world- or body-frame, ``S = [S_b; R̄⁻¹ Āᵀ S_b]``, constraint rows ``[Āᵀ, -R̄]``).
     γ = 90° (omniwheels) gives exactly :class:`OmniDrive`; γ = ±45° mecanum wheels
-    (:func:`mecanum_roller_angles`).  ``0 < |γ| < 180°``: a roller parallel to the axle
+    (:func:`mecanum_roller_angles`).  ``|γ| < 360°``, no multiple of 180°: a roller parallel to the axle
     (γ = 0) would be a standard wheel.
     """
 
@@ -483,10 +489,11 @@ class SwedishDrive(OmniDrive):
             if len(gam) != len(wheels):
                 raise BaseDetectionError(f"{len(gam)} roller angles for {len(wheels)} wheels {names}")
         for n, g in zip(names, gam):
-            if not np.isfinite(g) or abs(np.sin(np.radians(g))) < 1e-3:
+            if not (np.isfinite(g) and abs(g) < 360.0) or abs(np.sin(np.radians(g))) < 1e-3:
                 raise BaseDetectionError(
                     f"wheel {n!r}: roller angle {g!r}° is not a Swedish wheel's (rollers along the axle, "
-                    f"γ = 0°, make a standard wheel); use 0 < |γ| < 180°, e.g. 90 (omniwheel) or ±45 (mecanum)"
+                    f"γ = 0°, make a standard wheel); use an angle in (-360°, 360°) that is no multiple of 180°, "
+                    f"e.g. 90 (omniwheel) or ±45 (mecanum)"
                 )
         self.roller_angles_deg = tuple(gam)
         self.kind = kind

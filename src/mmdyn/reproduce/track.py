@@ -78,6 +78,9 @@ GAINS: dict[str, dict[str, float | None]] = {
     },
 }
 
+#: Largest gain ``--gain`` accepts (a k_p of 1e6 1/s² is a 160 Hz loop: beyond what any step here resolves).
+MAX_GAIN = 1e6
+
 #: the base paths of ``--path``
 PATHS = ("circle", "lemniscate", "lissajous")
 
@@ -154,8 +157,8 @@ def law_gains(
             f"its gains: {', '.join(defaults)}"
         )
     for name, value in overrides.items():
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-            raise GainError(f"--gain {name}={value!r}: a gain must be a finite number > 0")
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and 0 < value <= MAX_GAIN):
+            raise GainError(f"--gain {name}={value!r}: a gain must be a number in (0, {MAX_GAIN:g}]")
     gains = {k: v for k, v in defaults.items() if v is not None} | {k: float(v) for k, v in overrides.items()}
     if law == "leader-follower" and "k2" not in gains:  # the lateral error's slow pole at ≈ 2 1/s
         v = float(np.mean(heading(path, np.linspace(0.0, 20.0, 401)).v))
