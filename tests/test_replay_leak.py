@@ -237,8 +237,9 @@ def test_a_file_that_is_no_mesh_is_refused(workspace):
     """A text file inside the package given a mesh's name: not copied as one."""
     pkg, _ = workspace
     (pkg / "meshes" / "fake.obj").write_text(f"# {SECRET}\n# only comments\n")
-    with pytest.raises(mmdyn.DescriptionError):  # Pinocchio cannot parse it, or mmdyn refuses it
+    with pytest.raises(mmdyn.DescriptionError) as err:  # Pinocchio cannot parse it, or mmdyn refuses it
         _page(_robot_file(pkg, "../meshes/fake.obj"))
+    assert "\n" not in str(err.value) and SECRET not in str(err.value)  # one line, no content
 
 
 def test_clean_stl_and_obj_keep_the_geometry():
