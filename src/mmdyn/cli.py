@@ -49,10 +49,10 @@ def add_robot_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--params", help="built-in robots: a parameter file to use instead of the default")
     p.add_argument(
         "--base",
-        choices=["differential", "diff", "skid", "omni", "mecanum", "mecanum_o", "swedish", "planar"],
-        help="base kind (found if omitted; needed for 4 or more wheels): differential, skid "
-        "(skid-steer, ICR model), omni, mecanum (X arrangement), mecanum_o, swedish "
-        "(with --roller-angle-deg), planar (no wheels: body-frame forces)",
+        choices=_base_choices(),
+        help="base kind (found if omitted; needed for 4 or more wheels): "
+        + ", ".join(_base_names())
+        + "; swedish needs --roller-angle-deg, skid takes --icr-offset (docs/base-kinds.md)",
     )
     p.add_argument(
         "--roller-angle-deg",
@@ -121,6 +121,19 @@ def add_robot_options(p: argparse.ArgumentParser) -> None:
         "frame named like tcp/grasp/ee/tool/gripper/flange/hand, else the last frame of the "
         "longest chain; `mmdyn info` says which)",
     )
+
+
+def _base_choices() -> list[str]:
+    """``--base`` choices: every registered kind's name and aliases (:mod:`mmdyn.bases`)."""
+    from . import bases
+
+    return [n for k in bases.kinds() for n in (k.name, *k.aliases)]
+
+
+def _base_names() -> tuple[str, ...]:
+    from . import bases
+
+    return bases.names()
 
 
 def _lock_joint(text: str) -> tuple[str, float]:

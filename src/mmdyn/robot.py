@@ -31,26 +31,19 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from . import bases
 from .description import CouplingSpec, Description, build_model, describe
 from .description.robots import builtin_defaults
 from .dynamics import FullTerms, check_configuration, full_terms
 from .exceptions import BaseDetectionError, DimensionError, JointNotFoundError, MmdynError, NumericOverflowError
 from .fast import Compiled, all_finite
 from .reduction import (
-    DifferentialDrive,
     JointIdentity,
     LinearCoupling,
-    OmniDrive,
-    PlanarBase,
     ReducedDynamics,
     ReducedTerms,
     Reduction,
-    SkidSteer,
-    SwedishDrive,
     VelocityMap,
-    Wheel,
-    check_mecanum_angles,
-    mecanum_roller_angles,
     wheel_geometry,
 )
 from .reduction.casters import Caster, CasteredBase, caster_geometry
@@ -58,33 +51,12 @@ from .reduction.casters import Caster, CasteredBase, caster_geometry
 __all__ = ["BASE_KINDS", "MobileManipulator", "load"]
 
 
-_BASE_KINDS = {
-    "diff": "differential",
-    "differential": "differential",
-    "omni": "omni",
-    "omnidirectional": "omni",
-    "swedish": "swedish",
-    "mecanum": "mecanum",
-    "mecanum_x": "mecanum",
-    "mecanum_o": "mecanum_o",
-    "skid": "skid",
-    "skid_steer": "skid",
-    "planar": "planar",
-}
-#: the base kinds (``base=`` / ``--base``), with what each needs
-BASE_KINDS = {
-    "differential": "two coaxial standard wheels; η_b = [v, ω]",
-    "skid": "2k ≥ 4 standard wheels on parallel axles, same-side wheels turn together (ICR model); η_b = [v, ω]",
-    "omni": "N ≥ 3 omniwheels (Swedish, rollers at 90°); η_b = [ẋ, ẏ, θ̇] (or body frame)",
-    "mecanum": "4 mecanum wheels at the corners, X arrangement (rollers at ±45°); η_b as omni",
-    "mecanum_o": "4 mecanum wheels at the corners, O arrangement; η_b as omni",
-    "swedish": "N ≥ 3 Swedish wheels with roller angles roller_angle_deg=...; η_b as omni",
-    "planar": "no wheels: body-frame forces and yaw torque drive the planar base; η_b as omni",
-}
+#: the base kinds (``base=`` / ``--base``), with what each needs (:mod:`mmdyn.bases`' registry)
+BASE_KINDS = bases.summaries()
 
 
 def _kinds_hint() -> str:
-    return ", ".join(f"{k!r}" for k in BASE_KINDS)
+    return bases.hint()
 
 
 def _rate_unit(model: pin.Model, j: int) -> str:
@@ -99,7 +71,7 @@ def load(
     robot: str | Path = "diff",
     *,
     params: str | Path | Mapping[str, Any] | None = None,
-    base: str | None = None,
+    base: str | bases.BaseKind | None = None,
     wheel_joints: Sequence[str] | None = None,
     wheel_radius: float | Mapping[str, float] | None = None,
     base_velocity: str | None = None,
@@ -129,7 +101,9 @@ def load(
             O arrangement.
         params: built-in diff/omni only: a parameter file, or nested overrides such as
             ``{"wheels": {"spin_inertia": 1e-3}}``.
-        base: the base kind (:data:`BASE_KINDS`): ``"differential"`` (``"diff"``), ``"skid"``,
+        base: the base kind (:data:`BASE_KINDS`, :mod:`mmdyn.bases`), by name or as an instance
+            with its options (``base=mmdyn.bases.Skid(icr_offset=0.1)``; its options win over
+            the keywords below): ``"differential"`` (``"diff"``), ``"skid"``,
             ``"omni"``, ``"mecanum"`` (X arrangement; ``"mecanum_o"``), ``"swedish"`` (with
             ``roller_angle_deg``) or ``"planar"``; found from the description if omitted
             (``<mmdyn:base type=...>``; else 2 wheels: differential, 3: omni; 4 or more:
@@ -258,7 +232,7 @@ class MobileManipulator:
         self,
         description: Description,
         *,
-        base: str | None = None,
+        base: str | bases.BaseKind | None = None,
         wheel_joints: Sequence[str] | None = None,
         wheel_radius: float | Mapping[str, float] | None = None,
         base_velocity: str | None = None,
@@ -312,8 +286,12 @@ class MobileManipulator:
         #: and how it was chosen
         self.ee_frame, self.ee_frame_how = choose_end_effector(model, ee_frame)
 
-        kind, wheel_names, how = self._resolve_base(base, wheel_joints)
-        self.base_kind = kind
+        base_type, wheel_names, how = self._resolve_base(
+            base, wheel_joints, velocity_frame=base_velocity, roller_angle_deg=roller_angle_deg, icr_offset=icr_offset
+        )
+        #: the base kind (:mod:`mmdyn.bases`) with its options, and its name
+        self.base_type: bases.BaseKind = base_type
+        self.base_kind = kind = base_type.name
         if locks:  # (the CLI's text view prints this line)
             how += "; locked before building the model: " + ", ".join(
                 f"{n} at {v:g} ({why.split(' (')[0].split(':')[0]})" for n, (v, why) in locks.items()
@@ -327,7 +305,7 @@ class MobileManipulator:
             radius=wheel_radius,
             through=self._through,
         )
-        base_map = self._base_map(kind, wheels, base_velocity, roller_angle_deg, icr_offset)
+        base_map = base_type.velocity_map(wheels, self.description.base)
         self.base_map = base_map
         #: passive casters following the base (casters='rolling'), see :mod:`mmdyn.reduction.casters`
         self.casters: tuple[Caster, ...] = ()
@@ -338,7 +316,7 @@ class MobileManipulator:
         self.unused_wheel_like: tuple[str, ...] = tuple(
             n for n in self._wheel_candidates() if "wheel" in n.lower() and n not in wheel_names
         )
-        if self.unused_wheel_like and kind != "planar":
+        if self.unused_wheel_like and base_type.wheeled:
             from .description.robots import warn_user
 
             warn_user(
@@ -399,12 +377,13 @@ class MobileManipulator:
         gains = {a.joint: a.reduction for a in description.actuators}
         if not act:
             act = list(self.wheel_joints) + [n for n in self.independent_joints if n not in springs]
-        if kind == "planar" and actuators is None:
-            act = [*PlanarBase.ACTUATORS, *(a for a in act if a not in PlanarBase.ACTUATORS)]
+        own = base_type.base_actuators  # the base's own actuators (planar: its body-frame force/torque)
+        if own and actuators is None:
+            act = [*own, *(a for a in act if a not in own)]
         B = np.zeros((model.nv, len(act)))
         for k, name in enumerate(act):
-            if kind == "planar" and name in PlanarBase.ACTUATORS:
-                B[PlanarBase.ACTUATORS.index(name), k] = 1.0  # the planar joint's body-frame force/torque
+            if name in own:
+                B[own.index(name), k] = 1.0  # the planar joint's body-frame force/torque
                 continue
             if not model.existJointName(name):
                 raise JointNotFoundError(name, self.joint_names, role="actuated joint")
@@ -418,24 +397,21 @@ class MobileManipulator:
         self.dynamics = ReducedDynamics(model, self.reduction, B, passive=self.suspension)
 
     # ------------------------------------------------------------------ construction
-    def _resolve_base(self, base: str | None, wheel_joints: Sequence[str] | None) -> tuple[str, tuple[str, ...], str]:
-        """(kind, wheel joints, how they were found) from ``base=``, ``wheel_joints=``, the
-        description's ``<mmdyn:base>`` and, failing those, the model's geometry."""
+    def _resolve_base(
+        self, base: str | bases.BaseKind | None, wheel_joints: Sequence[str] | None, **options: Any
+    ) -> tuple[bases.BaseKind, tuple[str, ...], str]:
+        """(kind with its options, wheel joints, how they were found) from ``base=``,
+        ``wheel_joints=``, the description's ``<mmdyn:base>`` and, failing those, the model's
+        geometry (:func:`mmdyn.bases.detect`)."""
         desc, model = self.description, self.model
-        kind = None
+        kind = bases.make(base, **options)
         how = []
-        if base is not None:
-            if base not in _BASE_KINDS:
-                raise BaseDetectionError(
-                    f"base={base!r} is not a base kind; use one of {_kinds_hint()} (or 'diff'); "
-                    f"on the command line: --base KIND"
-                )
-            kind = _BASE_KINDS[base]
+        if kind is not None:
             how.append(f"kind from base={base!r}")
-        if kind == "planar":
+        if kind is not None and not kind.wheeled:
             if wheel_joints:
                 raise BaseDetectionError(
-                    f"base='planar' has no wheels (the planar joint is driven by body-frame forces), but "
+                    f"base={kind.name!r} has no wheels (the planar joint is driven by body-frame forces), but "
                     f"wheel_joints={list(wheel_joints)} was given; drop one of the two"
                 )
             return kind, (), "; ".join(how)
@@ -445,10 +421,11 @@ class MobileManipulator:
         elif desc.base is not None:
             names = desc.base.wheels
             if kind is None:
-                kind = _BASE_KINDS.get(desc.base.kind, desc.base.kind)
+                kind = bases.make(desc.base.kind, **options)
                 how.append(f"kind from <mmdyn:base type={desc.base.kind!r}>")
             how.append("wheels from <mmdyn:base wheels=...>")
-            if kind == "planar":
+            assert kind is not None
+            if not kind.wheeled:
                 return kind, (), "; ".join(how)
         else:
             names = self._find_wheels()
@@ -463,99 +440,11 @@ class MobileManipulator:
                 f"name each wheel joint once (--wheel-joints A B ...)"
             )
         if kind is None:
-            if len(names) == 2:
-                kind = "differential"
-                how.append("kind: 2 wheels → differential")
-            elif len(names) == 3:
-                kind = "omni"
-                how.append("kind: 3 wheels → omni")
-            elif len(names) >= 4:
-                words = " ".join([*names, *(desc.joint_children.get(n, "") for n in names)]).lower()
-                if "mecanum" in words:
-                    kind = "mecanum"
-                    how.append("kind: 4+ wheels named 'mecanum' → mecanum (X)")
-                elif "omni" in words:
-                    kind = "omni"
-                    how.append("kind: 4+ wheels named 'omni' → omni")
-                else:
-                    raise BaseDetectionError(
-                        f"{desc.source}: {len(names)} wheel joints {list(names)}: the description does not say "
-                        f"which kind of base this is (skid-steer, mecanum, omni ...). Pass base=KIND "
-                        f"(on the command line --base KIND), one of {_kinds_hint()}, or declare "
-                        f"<mmdyn:base type=KIND wheels=...> in the URDF; if some of them are not wheels, "
-                        f"name the wheels with wheel_joints=[...] (--wheel-joints)"
-                    )
-            else:
-                raise BaseDetectionError(
-                    f"cannot tell the base type from {len(names)} wheel(s) {list(names)}; pass base=KIND "
-                    f"(--base KIND), one of {_kinds_hint()}"
-                )
+            words = " ".join([*names, *(desc.joint_children.get(n, "") for n in names)]).lower()
+            cls, why = bases.detect(len(names), words, desc.source, names)
+            kind = cls(**{k: v for k, v in options.items() if v is not None})
+            how.append(why)
         return kind, names, "; ".join(how)
-
-    def _base_map(
-        self,
-        kind: str,
-        wheels: list[Wheel],
-        base_velocity: str | None,
-        roller_angle_deg: float | Mapping[str, float] | None,
-        icr_offset: float | None,
-    ) -> DifferentialDrive | SkidSteer | OmniDrive | PlanarBase | SwedishDrive:
-        """The base's velocity map for ``kind`` (see :data:`BASE_KINDS`)."""
-        spec = self.description.base
-        if roller_angle_deg is None and spec is not None and spec.roller_angles_deg:
-            roller_angle_deg = (
-                dict(zip(spec.wheels, spec.roller_angles_deg))
-                if len(spec.roller_angles_deg) > 1
-                else spec.roller_angles_deg[0]
-            )
-        if icr_offset is None and spec is not None and spec.icr_offset is not None:
-            icr_offset = spec.icr_offset
-        if roller_angle_deg is not None and kind not in ("swedish", "mecanum", "mecanum_o"):
-            raise BaseDetectionError(
-                f"roller_angle_deg applies to Swedish wheels (base='swedish', 'mecanum'); this base is {kind!r}"
-            )
-        if icr_offset is not None and kind != "skid":
-            raise BaseDetectionError(f"icr_offset applies to skid-steered bases (base='skid'); this base is {kind!r}")
-        if kind in ("differential", "skid"):
-            if base_velocity not in (None, "body"):
-                raise MmdynError(
-                    f"base_velocity={base_velocity!r}: a {kind} base's reduced velocities are "
-                    f"[v, ω] (forward speed, yaw rate); base_velocity applies to omni and the other "
-                    f"holonomic bases (mecanum, swedish, planar)"
-                )
-            if kind == "differential":
-                return DifferentialDrive(wheels)
-            return SkidSteer(wheels, icr_offset=0.0 if icr_offset is None else icr_offset)
-        if base_velocity not in (None, "world", "body"):
-            raise MmdynError(f"base_velocity must be 'world' or 'body', got {base_velocity!r}")
-        frame = base_velocity or "world"
-        if kind == "omni":
-            return OmniDrive(wheels, frame=frame)
-        if kind == "planar":
-            return PlanarBase(frame=frame)
-        if kind in ("mecanum", "mecanum_o"):
-            arrangement = "X" if kind == "mecanum" else "O"
-            angles = mecanum_roller_angles(wheels, arrangement)
-            if roller_angle_deg is not None:
-                given = (
-                    roller_angle_deg
-                    if isinstance(roller_angle_deg, Mapping)
-                    else {w.joint: float(roller_angle_deg) for w in wheels}
-                )
-                missing = [w.joint for w in wheels if w.joint not in given]
-                if missing:
-                    raise BaseDetectionError(f"roller_angle_deg gives no angle for wheel(s) {missing}")
-                arrangement = check_mecanum_angles(wheels, given)
-                angles = {w.joint: float(given[w.joint]) for w in wheels}
-            drive = SwedishDrive(wheels, angles, frame=frame, kind="mecanum")
-            drive.arrangement = arrangement  # type: ignore[attr-defined]  # (a mecanum drive's own)
-            return drive
-        if roller_angle_deg is None:
-            raise BaseDetectionError(
-                "base='swedish' needs the wheels' roller angles: pass roller_angle_deg=<degrees> (one number, or "
-                "{joint: degrees}; --roller-angle-deg on the command line), e.g. 90 for omniwheels, ±45 for mecanum"
-            )
-        return SwedishDrive(wheels, roller_angle_deg, frame=frame)
 
     def _casters(self) -> list[Caster]:
         """The passive casters' (swivel, wheel) pairs and their geometry."""
@@ -918,7 +807,6 @@ class MobileManipulator:
         model = self.model
         roles = {}
         bm = self.base_map
-        gam = dict(zip(self.wheel_joints, getattr(bm, "roller_angles_deg", ())))
         cast_roles = {}
         for c in self.casters:
             geo = f"trail d = {c.offset:.4g} m, radius r = {c.radius:.4g} m"
@@ -926,15 +814,7 @@ class MobileManipulator:
             cast_roles[c.wheel] = f"passive caster wheel ({geo}; follows the base: rolling, no lateral slip)"
         for n in self.joint_names:
             if n in self.wheel_joints:
-                if isinstance(bm, SwedishDrive):
-                    roles[n] = f"Swedish wheel, roller angle {gam[n]:g}° (follows η)"
-                elif isinstance(bm, OmniDrive):
-                    roles[n] = "omniwheel, rollers at 90° (follows η)"
-                elif isinstance(bm, SkidSteer):
-                    side = "left" if n in bm.left else "right"
-                    roles[n] = f"skid-steer wheel, {side} side (follows η; slips sideways, ICR model)"
-                else:
-                    roles[n] = "wheel (follows η)"
+                roles[n] = self.base_type.wheel_role(bm, n)
             elif n in cast_roles:
                 roles[n] = cast_roles[n]
             elif self.suspension is not None and n in {e.joint for e in self.suspension.elements}:
@@ -971,23 +851,7 @@ class MobileManipulator:
                 for w in self.wheels
             ],
         }
-        if isinstance(bm, (DifferentialDrive, SkidSteer)):
-            base["half_track_m"] = bm.half_track
-            if isinstance(bm, SkidSteer):
-                base["icr_offset_m"] = bm.icr_offset
-                base["model"] = (
-                    "Kozłowski–Pazderski ICR: no longitudinal slip; the base point "
-                    f"{bm.icr_line:.6g} m ahead of the origin has no lateral velocity"
-                )
-        else:
-            base["velocity_frame"] = bm.frame
-            base["A_bar"] = np.round(bm.A_bar, 12).tolist()
-            if isinstance(bm, SwedishDrive):
-                base["roller_angles_deg"] = list(bm.roller_angles_deg)
-                if hasattr(bm, "arrangement"):
-                    base["arrangement"] = bm.arrangement
-            if isinstance(bm, PlanarBase):
-                base["actuation"] = "body-frame force (F_x, F_y) and yaw torque τ_z: " + ", ".join(bm.ACTUATORS)
+        base.update(self.base_type.describe(bm))
         return {
             "name": self.name,
             "source": self.description.source,

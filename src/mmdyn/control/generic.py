@@ -36,6 +36,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .. import bases
 from ..conventions import rotate_back
 from ..exceptions import MmdynError
 from ..fast.laws import holonomic_law, leader_follower_law
@@ -59,10 +60,10 @@ __all__ = [
     "input_map_rank",
 ]
 
-#: base kinds the holonomic computed torque applies to
-HOLONOMIC_KINDS = ("omni", "swedish", "mecanum", "mecanum_o", "planar")
-#: base kinds the leader-follower law applies to
-LEADER_FOLLOWER_KINDS = ("differential", "skid")
+#: base kinds the holonomic computed torque applies to / the leader-follower law applies to
+#: (each kind's ``law``, :mod:`mmdyn.bases`)
+HOLONOMIC_KINDS = bases.HOLONOMIC_KINDS
+LEADER_FOLLOWER_KINDS = bases.LEADER_FOLLOWER_KINDS
 
 
 def input_map_rank(robot: MobileManipulator, q: np.ndarray | None = None) -> tuple[tuple[int, int], int]:
