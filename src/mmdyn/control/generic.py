@@ -168,7 +168,7 @@ class HolonomicComputedTorque(Controller):
         limits: Sequence[float] | float | None = None,
     ) -> None:
         super().__init__(robot, model=model, limits=limits)
-        if robot.base_kind not in HOLONOMIC_KINDS:
+        if robot.base_type.law != "holonomic":
             raise MmdynError(
                 f"HolonomicComputedTorque needs a holonomic base ({', '.join(HOLONOMIC_KINDS)}); {robot.name} has a "
                 f"{robot.base_kind} base: use ArmLeaderFollower for differential and skid bases"
@@ -246,7 +246,7 @@ class ArmLeaderFollower(Controller):
         limits: Sequence[float] | float | None = None,
     ) -> None:
         super().__init__(robot, model=model, limits=limits)
-        if robot.base_kind not in LEADER_FOLLOWER_KINDS:
+        if robot.base_type.law != "leader-follower":
             raise MmdynError(
                 f"ArmLeaderFollower needs a differential or skid base; {robot.name} has a {robot.base_kind} base: "
                 f"use HolonomicComputedTorque for {', '.join(HOLONOMIC_KINDS)}"

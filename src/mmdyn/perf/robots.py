@@ -64,7 +64,6 @@ def _load(name: str) -> MobileManipulator | None:
 def _kind_law(robot: MobileManipulator) -> tuple[Controller, holonomic_reference | leader_follower_reference]:
     """The kind's law on a circle plus small arm sinusoids (the ``mmdyn track`` set-up, for timing)."""
     from ..control.generic import (
-        HOLONOMIC_KINDS,
         ArmLeaderFollower,
         HolonomicComputedTorque,
         holonomic_reference,
@@ -76,7 +75,7 @@ def _kind_law(robot: MobileManipulator) -> tuple[Controller, holonomic_reference
     xi0 = robot.coordinates(robot.neutral(), check=False)
     arm = [Harmonic.sin(0.05, 0.6 + 0.07 * j, offset=float(c)) for j, c in enumerate(xi0[3:])]
     path = circle((0.0, 0.0), 1.0, 0.5)
-    if robot.base_kind in HOLONOMIC_KINDS:
+    if robot.base_type.holonomic:
         ref = holonomic_reference(path, arm, eta_frame=getattr(robot.base_map, "frame", "world"))
         return HolonomicComputedTorque(robot, ref, kp=25.0, kd=10.0), ref
     ref = leader_follower_reference(path, arm)

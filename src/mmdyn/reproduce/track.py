@@ -132,13 +132,11 @@ def arm_references(robot: MobileManipulator) -> list[Harmonic]:
 
 def _law_kind(robot: MobileManipulator) -> str:
     """``"holonomic"`` or ``"leader-follower"`` (the keys of :data:`GAINS`) for ``robot``'s base."""
-    kind = robot.base_kind
-    if kind in HOLONOMIC_KINDS:
-        return "holonomic"
-    if kind in LEADER_FOLLOWER_KINDS:
-        return "leader-follower"
+    law = robot.base_type.law  # each base kind's law family (mmdyn.bases)
+    if law in GAINS:
+        return law
     kinds = ", ".join(HOLONOMIC_KINDS + LEADER_FOLLOWER_KINDS)
-    raise MmdynError(f"mmdyn track has no law for a {kind} base; kinds with a law: {kinds}")
+    raise MmdynError(f"mmdyn track has no law for a {robot.base_kind} base; kinds with a law: {kinds}")
 
 
 def law_gains(
