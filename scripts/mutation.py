@@ -157,20 +157,20 @@ MUTANTS: tuple[Mutant, ...] = (
         "fast/reduced.py",
         (
             (
-                "key = (q.tobytes(), eta.tobytes())\n        if key == self._key:",
-                "key = (q.tobytes(),)\n        if key == self._key:",
+                "key = (q.tobytes(), eta.tobytes())\n        if key == st.key:",
+                "key = (q.tobytes(),)\n        if key == st.key:",
             ),
             (
-                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) "
-                "and not self._checked_evaluate(q, eta, key):\n            return None\n        g =",
-                "key = (q.tobytes(),)\n        if (self._vetted is not self._key or key != self._key) and not "
-                "self._checked_evaluate(q, eta, key):\n            return None\n        g =",
+                "key = (q.tobytes(), eta.tobytes())\n        if (st.vetted is not st.key or key != st.key) "
+                "and not self._checked_evaluate(st, q, eta, key):\n            return None\n        g =",
+                "key = (q.tobytes(),)\n        if (st.vetted is not st.key or key != st.key) and not "
+                "self._checked_evaluate(st, q, eta, key):\n            return None\n        g =",
             ),
             (
-                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) "
-                "and not self._checked_evaluate(q, eta, key):\n            return None\n        M, hfull",
-                "key = (q.tobytes(),)\n        if (self._vetted is not self._key or key != self._key) and not "
-                "self._checked_evaluate(q, eta, key):\n            return None\n        M, hfull",
+                "key = (q.tobytes(), eta.tobytes())\n        if (st.vetted is not st.key or key != st.key) "
+                "and not self._checked_evaluate(st, q, eta, key):\n            return None\n        M, hfull",
+                "key = (q.tobytes(),)\n        if (st.vetted is not st.key or key != st.key) and not "
+                "self._checked_evaluate(st, q, eta, key):\n            return None\n        M, hfull",
             ),
         ),
         ("test_safety_nets.py",),
@@ -181,20 +181,20 @@ MUTANTS: tuple[Mutant, ...] = (
         "fast/reduced.py",
         (
             (
-                "key = (q.tobytes(), eta.tobytes())\n        if key == self._key:",
-                "key = (eta.tobytes(),)\n        if key == self._key:",
+                "key = (q.tobytes(), eta.tobytes())\n        if key == st.key:",
+                "key = (eta.tobytes(),)\n        if key == st.key:",
             ),
             (
-                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) "
-                "and not self._checked_evaluate(q, eta, key):\n            return None\n        g =",
-                "key = (eta.tobytes(),)\n        if (self._vetted is not self._key or key != self._key) and not "
-                "self._checked_evaluate(q, eta, key):\n            return None\n        g =",
+                "key = (q.tobytes(), eta.tobytes())\n        if (st.vetted is not st.key or key != st.key) "
+                "and not self._checked_evaluate(st, q, eta, key):\n            return None\n        g =",
+                "key = (eta.tobytes(),)\n        if (st.vetted is not st.key or key != st.key) and not "
+                "self._checked_evaluate(st, q, eta, key):\n            return None\n        g =",
             ),
             (
-                "key = (q.tobytes(), eta.tobytes())\n        if (self._vetted is not self._key or key != self._key) "
-                "and not self._checked_evaluate(q, eta, key):\n            return None\n        M, hfull",
-                "key = (eta.tobytes(),)\n        if (self._vetted is not self._key or key != self._key) and not "
-                "self._checked_evaluate(q, eta, key):\n            return None\n        M, hfull",
+                "key = (q.tobytes(), eta.tobytes())\n        if (st.vetted is not st.key or key != st.key) "
+                "and not self._checked_evaluate(st, q, eta, key):\n            return None\n        M, hfull",
+                "key = (eta.tobytes(),)\n        if (st.vetted is not st.key or key != st.key) and not "
+                "self._checked_evaluate(st, q, eta, key):\n            return None\n        M, hfull",
             ),
         ),
         ("test_safety_nets.py",),
@@ -204,8 +204,8 @@ MUTANTS: tuple[Mutant, ...] = (
         "step-memo-eta",
         "fast/step.py",
         (
-            "if fast._key == (q.tobytes(), self._s[self.nx :].tobytes()):",
-            "if fast._key is not None and fast._key[0] == q.tobytes():",
+            "if memo.key == (q.tobytes(), self._s[self.nx :].tobytes()):",
+            "if memo.key is not None and memo.key[0] == q.tobytes():",
         ),
         ("test_safety_nets.py",),
         "the fast step reuses the controller's evaluation whatever η",
@@ -329,9 +329,9 @@ MUTANTS: tuple[Mutant, ...] = (
         "memo-unvetted",
         "fast/reduced.py",
         (
-            "if (self._vetted is not self._key or key != self._key) and not self._checked_evaluate(q, eta, key):\n"
+            "if (st.vetted is not st.key or key != st.key) and not self._checked_evaluate(st, q, eta, key):\n"
             "            return None\n        g =",
-            "if key != self._key and not self._checked_evaluate(q, eta, key):\n            return None\n        g =",
+            "if key != st.key and not self._checked_evaluate(st, q, eta, key):\n            return None\n        g =",
         ),
         ("test_fast_boundary_reduced.py",),
         "robot.reduced reuses a memoised state that an unchecked call evaluated",

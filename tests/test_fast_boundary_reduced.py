@@ -110,7 +110,7 @@ def test_the_kernels_entry_points_take_read_only_and_unaligned_vectors(name):
         # (the checked calls: check=True; fast.evaluate below calls the same kernel unchecked)
         fast._vel_entry = lambda *args, seen=seen, vel=vel: (args[-1] and seen.append(args)) or vel(*args)
         fast._into_entry = lambda *args, rec=projected, project=project: (
-            rec.append((args, fast._M, fast._hfull)) or project(*args)
+            rec.append((args, fast.scratch().M, fast.scratch().hfull)) or project(*args)
         )
         strided_q, strided_eta = np.repeat(q, 2)[::2], np.repeat(eta, 2)[::2]
         assert strided_q.tobytes() == q.tobytes()
@@ -128,7 +128,7 @@ def test_the_kernels_entry_points_take_read_only_and_unaligned_vectors(name):
         for args, M, hfull in projected:  # the memo's crba and rnea, Pinocchio's gravity torques, our buffers
             assert args[0] is M and args[1] is hfull and args[2].shape == (fast.model.nv,)
             assert not any(np.shares_memory(args[2], x) for x in (q, eta, strided_q, strided_eta))
-            assert args[4] is fast._checked_fl and args[5] is fast._terms_work
+            assert args[4] is fast._checked_fl and args[5] is fast.scratch().terms_work
         fast._vel_entry, fast._into_entry = vel, project
         _same(robot.reduced(strided_q, eta, coriolis_matrix=False), want)
 
@@ -165,13 +165,13 @@ def test_the_kernel_refuses_to_vouch_when_the_gravity_torques_pass_their_bound(n
     assert fast._checked_fl[-1] == pytest.approx(gmax, rel=1e-12) and np.array_equal(fast._checked_fl[:-1], lay.fl)
     q, eta = robot.random_state(np.random.default_rng(2), velocity_scale=0.1)
     M, hfull, _, _ = fast.evaluate(q, eta)
-    g = pin.computeGeneralizedGravity(fast.model, fast._gdata, q).copy()
+    g = pin.computeGeneralizedGravity(fast.model, fast.scratch().gdata, q).copy()
     args = (M, hfull)
-    assert _project_into(*args, g, lay.ints, fast._checked_fl, fast._terms_work) == 0
+    assert _project_into(*args, g, lay.ints, fast._checked_fl, fast.scratch().terms_work) == 0
     for value in (fast._checked_fl[-1], -fast._checked_fl[-1], np.inf, np.nan):
         bad = g.copy()
         bad[-1] = value
-        assert _project_into(*args, bad, lay.ints, fast._checked_fl, fast._terms_work) == 2, value
+        assert _project_into(*args, bad, lay.ints, fast._checked_fl, fast.scratch().terms_work) == 2, value
     near = g.copy()
     near[-1] = 0.999 * fast._checked_fl[-1]
-    assert _project_into(*args, near, lay.ints, fast._checked_fl, fast._terms_work) == 0
+    assert _project_into(*args, near, lay.ints, fast._checked_fl, fast.scratch().terms_work) == 0

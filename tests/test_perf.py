@@ -56,7 +56,7 @@ def test_the_controller_and_the_first_stage_share_one_evaluation(omni):
     s = np.concatenate([TreeCoordinates(robot).from_q(scn.q0), scn.eta0])
     q = step.q_of(s)
     tau = ctl(0.0, q, s[step.nx :])
-    key = robot.dynamics.fast._key
+    key = robot.dynamics.fast.scratch().key
     assert key == (q.tobytes(), s[step.nx :].tobytes())
     calls = []
     import pinocchio as pin

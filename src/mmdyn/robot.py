@@ -34,6 +34,7 @@ import pinocchio as pin
 from .description import CouplingSpec, Description, build_model, describe
 from .description.robots import builtin_defaults
 from .dynamics import FullTerms, check_configuration, full_terms
+from .dynamics.threads import PerThread
 from .exceptions import BaseDetectionError, DimensionError, JointNotFoundError, MmdynError, NumericOverflowError
 from .fast import Compiled, all_finite
 from .reduction import (
@@ -252,7 +253,13 @@ def _locks(
 
 
 class MobileManipulator:
-    """Pinocchio model of a wheeled mobile manipulator with its reduced dynamics."""
+    """Pinocchio model of a wheeled mobile manipulator with its reduced dynamics.
+
+    Thread-safe: one robot may be called from many threads at once (each thread has its own
+    Pinocchio ``Data``, work buffers and memoised evaluation), with the serial answers, bit
+    for bit (``tests/test_threads.py``).  Threads do not make the calls faster (they hold the
+    GIL): use processes for parallel work.
+    """
 
     def __init__(
         self,
@@ -294,7 +301,7 @@ class MobileManipulator:
         self.description = description
         self.name = description.name
         self.model = build_model(description)
-        self.data = self.model.createData()
+        self._data = PerThread(self.model.createData)  # each thread's Pinocchio Data (the property data)
         model = self.model
         from .reduction.passive import suspension_springs
 
@@ -416,6 +423,12 @@ class MobileManipulator:
         self.effort_limits = np.array([description.effort_limits.get(n, np.inf) for n in act])
         self.B = B
         self.dynamics = ReducedDynamics(model, self.reduction, B, passive=self.suspension)
+
+    @property
+    def data(self) -> pin.Data:
+        """This thread's Pinocchio ``Data`` of :attr:`model` (one per thread, built at its first
+        use there: the robot's calls are thread-safe)."""
+        return self._data.value
 
     # ------------------------------------------------------------------ construction
     def _resolve_base(self, base: str | None, wheel_joints: Sequence[str] | None) -> tuple[str, tuple[str, ...], str]:
@@ -843,8 +856,9 @@ class MobileManipulator:
         """World placement of a frame (a URDF link or joint name) at ``q``."""
         fid = self.frame_id(frame)
         q = check_configuration(self.model, q)
-        pin.framesForwardKinematics(self.model, self.data, q)
-        return pin.SE3(self.data.oMf[fid])
+        data = self.data  # (this thread's)
+        pin.framesForwardKinematics(self.model, data, q)
+        return pin.SE3(data.oMf[fid])
 
     # ------------------------------------------------------------------ dynamics
     def full(self, q: np.ndarray, v: np.ndarray) -> FullTerms:

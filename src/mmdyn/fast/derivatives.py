@@ -22,11 +22,13 @@ after a successful compiled ``eta_dot`` at the same state).
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
+from ..dynamics.threads import PerThread
 from ..exceptions import MmdynError
 from .kernel import entry, kernel
 from .layout import Head, _offsets, _solver_views
@@ -188,7 +190,10 @@ class CompiledDerivatives:
     ``compiled``: the :class:`~.reduced.Compiled` whose ``eta_dot`` (or ``checked_eta_dot``)
     has just succeeded: its work buffer holds D₀'s Cholesky factor.  ``theta_index``: the
     tangent direction of the base heading θ, needed (and only allowed) with a world-frame base
-    rotation (``compiled.rot``).  No input checks (the ``eta_dot`` call made them)."""
+    rotation (``compiled.rot``).  No input checks (the ``eta_dot`` call made them).
+
+    Thread-safe: Pinocchio's ``Data`` and the tree-rate buffer are per thread, and the factor
+    is read from the calling thread's ``compiled.scratch().work``, where its ``eta_dot`` left it."""
 
     def __init__(self, compiled: Compiled, theta_index: int | None = None) -> None:
         if (compiled.rot is None) != (theta_index is None):
@@ -197,22 +202,30 @@ class CompiledDerivatives:
                 "compiled model has a world-frame base rotation (compiled.rot is not None)"
             )
         self.compiled = compiled
-        self.model, self.data = compiled.model, compiled.model.createData()
+        self.model = compiled.model
         nv, m = compiled.model.nv, compiled.n_eta
         self.width = nv + m + compiled.nu
-        self._va = np.zeros((5, max(nv, m, 5)))
+        # each thread's (Pinocchio Data, the tree-rate buffer va)
+        self._per_thread: PerThread[tuple[pin.Data, np.ndarray]] = PerThread(partial(_buffers, self.model, m))
         lay = compiled.layout
         self._ints = lay.ints if theta_index is None else np.append(lay.ints, np.int64(theta_index))
         self._entry: Any = None  # _derivatives' entry point, once resolved
 
     def __call__(self, q: np.ndarray, eta: np.ndarray, eta_dot: np.ndarray) -> np.ndarray:
         """X at ``(q, η)`` with ``η̇ = f(q, η, τ)`` (a fresh array)."""
-        lay, ints, va = self.compiled.layout, self._ints, self._va
+        lay, ints = self.compiled.layout, self._ints
+        data, va = self._per_thread.value
+        work = self.compiled.scratch().work  # this thread's: its eta_dot's Cholesky factor
         _tree_rates(q, eta, eta_dot, ints, lay.fl, va)
-        dq, dv, _ = pin.computeRNEADerivatives(self.model, self.data, q, va[0], va[1])
+        dq, dv, _ = pin.computeRNEADerivatives(self.model, data, q, va[0], va[1])
         X = np.empty((self.compiled.n_eta, self.width))
         run = self._entry
         if run is None:  # Pinocchio's results (C-contiguous views) and our buffers: fixed types
-            run = self._entry = entry(_derivatives, dq, dv, va, ints, lay.fl, lay.work, X)
-        run(dq, dv, va, ints, lay.fl, lay.work, X)
+            run = self._entry = entry(_derivatives, dq, dv, va, ints, lay.fl, work, X)
+        run(dq, dv, va, ints, lay.fl, work, X)
         return X
+
+
+def _buffers(model: pin.Model, m: int) -> tuple[pin.Data, np.ndarray]:
+    """One thread's Pinocchio ``Data`` and tree-rate buffer of :class:`CompiledDerivatives`."""
+    return model.createData(), np.zeros((5, max(model.nv, m, 5)))

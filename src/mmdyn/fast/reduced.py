@@ -25,16 +25,21 @@ straightforward numpy one.
 returns a :class:`Compiled` or None (no numba, or a velocity map not of the form S₀ R_b(θ)).
 
 The last evaluation is memoised: a computed-torque controller and the first RK4 stage at
-the same ``(q, η)`` share one ``crba`` and one ``rnea``.
+the same ``(q, η)`` share one ``crba`` and one ``rnea``.  The memo, Pinocchio's ``Data`` and
+the work buffers are per thread (:class:`_Scratch`, :class:`mmdyn.dynamics.threads.PerThread`):
+one compiled model serves many threads, each with its own last evaluation.
 """
 
 from __future__ import annotations
 
+import copy
+from functools import partial
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
+from ..dynamics.threads import PerThread, Shared
 from ..exceptions import MmdynError
 from .kernel import HAVE_NUMBA, entry, kernel
 from .layout import Head, Layout, _offsets, _solver_views, tree_indices
@@ -396,6 +401,28 @@ _gravity = pin.computeGeneralizedGravity
 _tuple_new = tuple.__new__  # a named tuple from a tuple, in one call
 
 
+class _Scratch:
+    """One thread's evaluation state of a :class:`Compiled` (its ``scratch()``): the memo —
+    ``key`` (q bytes, η bytes) of the last evaluation, its ``crba`` ``M`` and ``rnea`` ``hfull``
+    (views into ``data``), its ``v`` and ``a = Ṡη``, ``vetted`` (the key once that state passed
+    the public calls' checks) — Pinocchio's ``data`` (``gdata``: the gravity torques'), the
+    solver's ``work`` buffer (D₀, h₀, the Cholesky factor …: :func:`~.layout._solver_views`) and
+    the projection's ``terms_work`` with its views ``terms_views`` (made once)."""
+
+    __slots__ = ("a", "data", "gdata", "hfull", "key", "M", "terms_views", "terms_work", "v", "vetted", "work")
+
+    def __init__(self, model: pin.Model, layout: Layout) -> None:
+        self.data, self.gdata = model.createData(), model.createData()
+        self.v, self.a = np.zeros(model.nv), np.zeros(model.nv)
+        self.key: tuple[bytes, bytes] | None = None
+        self.M: Any = None
+        self.hfull: Any = None
+        self.vetted: tuple[bytes, bytes] | None = None
+        self.work = np.zeros_like(layout.work)
+        self.terms_work = np.empty_like(layout.work)
+        self.terms_views = _solver_views(layout.ints, self.terms_work)
+
+
 def compile(
     model: pin.Model,
     form: tuple[np.ndarray, tuple[int, int, int, int] | None] | None,
@@ -427,6 +454,10 @@ class Compiled:
     row rank, square or wide: computed torque in a kernel, through P₀⁻¹ or the pseudo-inverse P₀⁺),
     ``layout`` (:class:`~.layout.Layout`), ``tree`` (:func:`~.layout.tree_indices`, or None),
     ``terms_type`` (see :func:`compile`).
+
+    Thread-safe: what an evaluation writes — the memo, Pinocchio's ``Data``, the work buffers
+    — is per thread (:meth:`scratch`); the rest is read-only after construction (``layout.work``
+    is not used: each thread's ``scratch().work`` replaces it).
     """
 
     def __init__(
@@ -439,7 +470,7 @@ class Compiled:
     ) -> None:
         self.S0, self.rot = S0, rot
         self.terms_type = terms_type
-        self.model, self.data = model, model.createData()
+        self.model = model
         self.B = np.asarray(B, dtype=float)
         self.layout = Layout(model, self.S0, self.rot, self.B)
         self.P0 = self.layout.P0
@@ -447,10 +478,6 @@ class Compiled:
         self.nq, self.nu = model.nq, self.B.shape[1]
         self.tree = tree_indices(model)
         self._structure: tuple[np.ndarray, np.ndarray] | None = None
-        self._v, self._a = np.zeros(model.nv), np.zeros(model.nv)
-        self._key: tuple[bytes, bytes] | None = None  # (q bytes, η bytes) of the memoised evaluation
-        self._M: Any = None  # crba and rnea of the memoised evaluation
-        self._hfull: Any = None
         self.square = self.layout.square
         #: P₀ has full row rank (square, or wide: the pseudo-inverse in ``fl``): computed torque in a kernel
         self.right_inverse = self.layout.right_inverse  # the compiled closed loop's computed torque
@@ -465,15 +492,26 @@ class Compiled:
         # the layout's floats with the gravity torques' bound appended (_project_into)
         lay = self.layout
         self._checked_fl = np.append(lay.fl, _gravity_bound(lay.fl, int(lay.ints[Head.NNZ])))
-        # the projection of terms()/reduced_terms(): its own work buffer, its views made once
-        self._terms_work = np.empty_like(self.layout.work)
-        self._terms_views = _solver_views(self.layout.ints, self._terms_work)
         # entry points (see :func:`~.kernel.entry`), each resolved at its first call
         self._vel_entry: Any = None  # _velocities_into's (evaluate, _checked_evaluate)
         self._solve_entry: Any = None  # _solve's (solve, checked_eta_dot)
         self._into_entry: Any = None  # _project_into's (terms, reduced_terms, checked_reduced)
-        self._vetted: tuple[bytes, bytes] | None = None  # the memo's key once its state passed the checks
-        self._gdata = model.createData()  # the gravity torques' (the memoised crba/rnea stay in self.data)
+        # each thread's memo, Pinocchio Data and work buffers (_Scratch), built at its first call
+        self._per_thread: PerThread[_Scratch] | Shared[_Scratch] = PerThread(partial(_Scratch, model, self.layout))
+
+    def scratch(self) -> _Scratch:
+        """This thread's evaluation state (:class:`_Scratch`: the memo, Pinocchio's ``Data``, the
+        work buffers), built at the thread's first call."""
+        return self._per_thread.value
+
+    def unshared(self) -> Compiled:
+        """A copy whose evaluation state (:meth:`scratch`) is one for every thread, as it was
+        before the per-thread state: NOT thread-safe — the baseline for what the per-thread
+        state costs (``mmdyn bench``, :mod:`mmdyn.perf.overhead`).  It shares everything else
+        (layout, the kernels' entry points) and runs the same code."""
+        twin = copy.copy(self)
+        twin._per_thread = Shared(self._per_thread.make)
+        return twin
 
     # -------------------------------------------------------------- structure
     def step_layout(self) -> Layout:
@@ -501,45 +539,52 @@ class Compiled:
         return self._structure
 
     # -------------------------------------------------------------- evaluation
-    def evaluate(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(M, rnea(q, v, Ṡη), v, Ṡη)`` at ``(q, η)``, memoised for the last state (no input
-        checks: ``q`` and ``η`` are arrays; float64 vectors take the velocity kernel's entry
-        point, read by their strides, anything else numba's dispatcher)."""
+    def evaluate(
+        self, q: np.ndarray, eta: np.ndarray, st: _Scratch | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(M, rnea(q, v, Ṡη), v, Ṡη)`` at ``(q, η)``, memoised for this thread's last state
+        (in ``st``, default :meth:`scratch`; the arrays are its buffers: valid until this
+        thread's next evaluation).  No input checks: ``q`` and ``η`` are arrays; float64 vectors
+        take the velocity kernel's entry point, read by their strides, anything else numba's
+        dispatcher."""
+        if st is None:
+            st = self._per_thread.value
         key = (q.tobytes(), eta.tobytes())
-        if key == self._key:
-            return self._M, self._hfull, self._v, self._a
-        v, a = self._v, self._a  # reused: the memo below always describes their content
-        self._key = None
+        if key == st.key:
+            return st.M, st.hfull, st.v, st.a
+        v, a = st.v, st.a  # reused: the memo below always describes their content
+        st.key = None
         if q.dtype is _F8 and eta.dtype is _F8 and q.ndim == 1 and eta.ndim == 1:
-            (self._vel_entry or self._velocity_entry(q, eta))(eta, q, self._ints, self.layout.fl, v, a, False)
+            (self._vel_entry or self._velocity_entry(q, eta, st))(eta, q, self._ints, self.layout.fl, v, a, False)
         else:
             _velocities(eta, q, self.layout.ints, self.layout.fl, v, a)
-        self._M = pin.crba(self.model, self.data, q)
-        self._hfull = pin.rnea(self.model, self.data, q, v, a)
-        self._key = key
-        return self._M, self._hfull, v, a
+        st.M = pin.crba(self.model, st.data, q)
+        st.hfull = pin.rnea(self.model, st.data, q, v, a)
+        st.key = key
+        return st.M, st.hfull, v, a
 
-    def _velocity_entry(self, q: np.ndarray, eta: np.ndarray) -> Any:
+    def _velocity_entry(self, q: np.ndarray, eta: np.ndarray, st: _Scratch) -> Any:
         """:func:`_velocities_into`'s entry point, resolved for fresh (writable, aligned) strided
-        vectors: it reads any float64 vector by its strides."""
+        vectors: it reads any float64 vector by its strides (and any thread's buffers ``st``)."""
         self._vel_entry = entry(
-            _velocities_into, _strided(eta), _strided(q), self._ints, self.layout.fl, self._v, self._a, False
+            _velocities_into, _strided(eta), _strided(q), self._ints, self.layout.fl, st.v, st.a, False
         )
         return self._vel_entry
 
-    def _checked_evaluate(self, q: np.ndarray, eta: np.ndarray, key: tuple[bytes, bytes]) -> bool:
-        """:meth:`evaluate` of a new state for the public calls, its input checks inside the
-        velocity kernel's call (:func:`_velocities_into`, ``check``): False if the state is
-        refused (the memo unchanged), else True, and the memo is marked as checked
-        (``_vetted``).  ``q`` and ``η`` are float64 vectors (the caller's type tests); the entry
-        point reads them by their strides and the kernel refuses a non-contiguous one."""
-        v, a = self._v, self._a
-        if (self._vel_entry or self._velocity_entry(q, eta))(eta, q, self._ints, self.layout.fl, v, a, True) != 0:
+    def _checked_evaluate(self, st: _Scratch, q: np.ndarray, eta: np.ndarray, key: tuple[bytes, bytes]) -> bool:
+        """:meth:`evaluate` of a new state for the public calls, into this thread's ``st``, its
+        input checks inside the velocity kernel's call (:func:`_velocities_into`, ``check``):
+        False if the state is refused (the memo unchanged), else True, and the memo is marked
+        as checked (``st.vetted``).  ``q`` and ``η`` are float64 vectors (the caller's type
+        tests); the entry point reads them by their strides and the kernel refuses a
+        non-contiguous one."""
+        v, a = st.v, st.a
+        if (self._vel_entry or self._velocity_entry(q, eta, st))(eta, q, self._ints, self.layout.fl, v, a, True) != 0:
             return False
-        self._key = None  # v and a are new
-        self._M = pin.crba(self.model, self.data, q)
-        self._hfull = pin.rnea(self.model, self.data, q, v, a)
-        self._key = self._vetted = key
+        st.key = None  # v and a are new
+        st.M = pin.crba(self.model, st.data, q)
+        st.hfull = pin.rnea(self.model, st.data, q, v, a)
+        st.key = st.vetted = key
         return True
 
     def rotation(self, q: np.ndarray) -> np.ndarray | None:
@@ -554,10 +599,11 @@ class Compiled:
 
     def terms(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, ...]:
         """``(M, D̄, C̄η + Ḡ, P, S, v, Ṡη)`` in the robot's coordinates (no input checks)."""
-        M, hfull, v, a = self.evaluate(q, eta)
+        st = self._per_thread.value
+        M, hfull, v, a = self.evaluate(q, eta, st)
         v, a = v.copy(), a.copy()
-        self._project(M, hfull, _NO_G)
-        D, h, _, _, _ = self._terms_views
+        self._project(st, M, hfull, _NO_G)
+        D, h, _, _, _ = st.terms_views
         D = D[:, : self.n_eta].copy()
         Rb = self.rotation(q)
         if Rb is None:
@@ -581,24 +627,25 @@ class Compiled:
         G = S.T @ g
         return _tuple_new(self.terms_type, (Rb.T @ D @ Rb, None, Rb.T @ h - G, G, Rb.T @ self.P0, S, a.copy(), None))
 
-    def _project(self, M: np.ndarray, hfull: np.ndarray, g: np.ndarray) -> int:
-        """D₀ and h₀ into :attr:`_terms_views`, and whether C̄η is surely finite with gravity
-        torques ``g`` (:func:`_project_into`, through its entry point: its arguments are
-        Pinocchio's results and this object's buffers, of fixed types)."""
+    def _project(self, st: _Scratch, M: np.ndarray, hfull: np.ndarray, g: np.ndarray) -> int:
+        """D₀ and h₀ into this thread's ``st.terms_views``, and whether C̄η is surely finite with
+        gravity torques ``g`` (:func:`_project_into`, through its entry point: its arguments are
+        Pinocchio's results and the threads' buffers, of fixed types)."""
         ints, fl, project = self.layout.ints, self._checked_fl, self._into_entry
         if project is None:
-            project = self._into_entry = entry(_project_into, M, hfull, g, ints, fl, self._terms_work)
-        return project(M, hfull, g, ints, fl, self._terms_work)  # type: ignore[no-any-return]
+            project = self._into_entry = entry(_project_into, M, hfull, g, ints, fl, st.terms_work)
+        return project(M, hfull, g, ints, fl, st.terms_work)  # type: ignore[no-any-return]
 
     def reduced_terms(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray | None, ...]:
         """``(D̄, None, C̄η, Ḡ, P, S, Ṡη, None)`` as a :attr:`terms_type` (:meth:`_finish`) at
         ``(q, η)``, no checks: the compiled evaluation the public ``robot.reduced(q, η,
         coriolis_matrix=False)`` wraps and returns as it is (``mmdyn bench`` times the two).
         Its kernels are called through entry points, as the checked call's are."""
-        M, hfull, _, a = self.evaluate(q, eta)
-        g = _gravity(self.model, self._gdata, q)
-        self._project(M, hfull, g)  # (its answer is the public call's check)
-        D, h, _, _, _ = self._terms_views
+        st = self._per_thread.value
+        M, hfull, _, a = self.evaluate(q, eta, st)
+        g = _gravity(self.model, st.gdata, q)
+        self._project(st, M, hfull, g)  # (its answer is the public call's check)
+        D, h, _, _, _ = st.terms_views
         return self._finish(q, D, h, g, a)
 
     def checked_reduced(self, q: Any, eta: Any) -> tuple[np.ndarray | None, ...] | None:
@@ -619,20 +666,22 @@ class Compiled:
             and q.ndim == 1 and eta.ndim == 1
         ) or not self._checkable:  # fmt: skip
             return None
+        st = self._per_thread.value  # this thread's memo and buffers
         key = (q.tobytes(), eta.tobytes())
-        if (self._vetted is not self._key or key != self._key) and not self._checked_evaluate(q, eta, key):
+        if (st.vetted is not st.key or key != st.key) and not self._checked_evaluate(st, q, eta, key):
             return None
-        g = _gravity(self.model, self._gdata, q)
-        if self._project(self._M, self._hfull, g) != 0:  # C̄η may not be finite: the full path looks
+        g = _gravity(self.model, st.gdata, q)
+        if self._project(st, st.M, st.hfull, g) != 0:  # C̄η may not be finite: the full path looks
             return None
-        D, h, _, _, _ = self._terms_views
-        return self._finish(q, D, h, g, self._a)
+        D, h, _, _, _ = st.terms_views
+        return self._finish(q, D, h, g, st.a)
 
     def eta_dot(self, q: np.ndarray, eta: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """η̇ in the robot's η coordinates (no input checks: the hot path)."""
-        M, hfull, _, _ = self.evaluate(q, eta)
+        st = self._per_thread.value
+        M, hfull, _, _ = self.evaluate(q, eta, st)
         out = np.empty(self.n_eta)
-        self.solve(M, hfull, tau, q, out)
+        self.solve(M, hfull, tau, q, out, st)
         return out
 
     def inputs_ok(self, q: Any, eta: Any) -> bool:
@@ -659,33 +708,45 @@ class Compiled:
             and q.ndim == 1 and eta.ndim == 1 and tau.ndim == 1
         ) or not self._checkable:  # fmt: skip
             return None
+        st = self._per_thread.value  # this thread's memo and buffers
         key = (q.tobytes(), eta.tobytes())
-        if (self._vetted is not self._key or key != self._key) and not self._checked_evaluate(q, eta, key):
+        if (st.vetted is not st.key or key != st.key) and not self._checked_evaluate(st, q, eta, key):
             return None
-        M, hfull, lay = self._M, self._hfull, self.layout
+        M, hfull = st.M, st.hfull
         out = np.empty(self.n_eta)
-        solve = self._solve_entry or self._solver_entry(M, hfull, tau, q, out)
-        if solve(M, hfull, tau, q, self._ints, lay.fl, lay.work, out, True) != 0:
+        solve = self._solve_entry or self._solver_entry(M, hfull, tau, q, out, st)
+        if solve(M, hfull, tau, q, self._ints, self.layout.fl, st.work, out, True) != 0:
             return None
         return out
 
-    def _solver_entry(self, M: np.ndarray, hfull: np.ndarray, tau: np.ndarray, q: np.ndarray, out: np.ndarray) -> Any:
+    def _solver_entry(
+        self, M: np.ndarray, hfull: np.ndarray, tau: np.ndarray, q: np.ndarray, out: np.ndarray, st: _Scratch
+    ) -> Any:
         """:func:`_solve`'s entry point, resolved for fresh (writable, aligned) strided ``τ`` and
-        ``q``: it reads any float64 vectors by their strides."""
-        lay = self.layout
+        ``q``: it reads any float64 vectors by their strides (and any thread's ``st.work``)."""
         self._solve_entry = entry(
-            _solve, M, hfull, _strided(tau), _strided(q), self._ints, lay.fl, lay.work, out, False
+            _solve, M, hfull, _strided(tau), _strided(q), self._ints, self.layout.fl, st.work, out, False
         )
         return self._solve_entry
 
-    def solve(self, M: np.ndarray, hfull: np.ndarray, tau: np.ndarray, q: np.ndarray, out: np.ndarray) -> None:
-        """η̇ from an evaluation, into ``out`` (float64 ``τ`` and ``q`` vectors take the kernel's
-        entry point, read by their strides; anything else numba's dispatcher)."""
-        lay = self.layout
+    def solve(
+        self,
+        M: np.ndarray,
+        hfull: np.ndarray,
+        tau: np.ndarray,
+        q: np.ndarray,
+        out: np.ndarray,
+        st: _Scratch | None = None,
+    ) -> None:
+        """η̇ from an evaluation, into ``out``, through this thread's work buffer (``st``, default
+        :meth:`scratch`; float64 ``τ`` and ``q`` vectors take the kernel's entry point, read by
+        their strides; anything else numba's dispatcher)."""
+        if st is None:
+            st = self._per_thread.value
         fn: Any = _solve
         if tau.dtype is _F8 and q.dtype is _F8 and tau.ndim == 1 and q.ndim == 1:
-            fn = self._solve_entry or self._solver_entry(M, hfull, tau, q, out)
-        code = fn(M, hfull, tau, q, self._ints, lay.fl, lay.work, out, False)
+            fn = self._solve_entry or self._solver_entry(M, hfull, tau, q, out, st)
+        code = fn(M, hfull, tau, q, self._ints, self.layout.fl, st.work, out, False)
         if code == 1:
             raise MmdynError(
                 f"the solve got τ of {tau.shape[0]} entries into η̇ of {out.shape[0]}: the robot has {self.nu} "
@@ -693,7 +754,7 @@ class Compiled:
             )
         if code == 2:
             m = self.n_eta
-            w = np.linalg.eigvalsh(lay.work[:m, :m])
+            w = np.linalg.eigvalsh(st.work[:m, :m])
             raise MmdynError(
                 f"the reduced inertia D̄ is not positive definite (smallest eigenvalue {w[0]:.3g}): some reduced "
                 f"velocity moves no inertia; check the description's masses and inertias"
@@ -703,8 +764,9 @@ class Compiled:
         """τ with P τ = D̄ a + C̄η + Ḡ (square, invertible P); None if P is not square."""
         if not self.square:
             return None
-        M, hfull, _, _ = self.evaluate(q, eta)
+        st = self._per_thread.value
+        M, hfull, _, _ = self.evaluate(q, eta, st)
         lay = self.layout
         tau = np.empty(self._tau.shape[0])
-        _computed_torque(M, hfull, acc, q, lay.ints, lay.fl, lay.work, tau)
+        _computed_torque(M, hfull, acc, q, lay.ints, lay.fl, st.work, tau)
         return tau

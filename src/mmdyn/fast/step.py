@@ -218,9 +218,9 @@ class FastZOHStep:
 
     def __call__(self, s: np.ndarray, tau: np.ndarray) -> np.ndarray:
         self.prime(s)
-        q, fast = self._q, self.fast
-        if fast._key == (q.tobytes(), self._s[self.nx :].tobytes()):
-            M, hfull = fast._M, fast._hfull  # the controller's evaluation at this very state
+        q, memo = self._q, self.fast.scratch()  # this thread's last evaluation (a controller's)
+        if memo.key == (q.tobytes(), self._s[self.nx :].tobytes()):
+            M, hfull = memo.M, memo.hfull  # the controller's evaluation at this very state
         else:
             M = pin.crba(self.model, self.data, q)
             hfull = pin.rnea(self.model, self.data, q, self._v, self._a)

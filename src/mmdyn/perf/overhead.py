@@ -9,10 +9,15 @@ memoised ``crba``/``rnea`` is shared and the difference is the boundary) and ove
 new states (every call a new evaluation, whose checks a new state costs), interleaved in
 short rounds, and reports the best round of each and the median of the rounds' differences in µs.  Benchmarks are
 not tests: nothing asserts a time.
+
+It also times what the thread safety costs on ``robot.eta_dot`` (``threads_over_us``): the
+public call against the same call on an unprotected twin (:func:`unprotected`: one memo and
+one set of buffers for all threads, as before the per-thread state), paired in the same way.
 """
 
 from __future__ import annotations
 
+import copy
 import time
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
@@ -22,7 +27,7 @@ import numpy as np
 if TYPE_CHECKING:
     from ..robot import MobileManipulator
 
-__all__ = ["ROBOTS", "format_overhead", "overhead", "robot_overhead"]
+__all__ = ["ROBOTS", "format_overhead", "overhead", "robot_overhead", "unprotected"]
 
 #: the robots :func:`overhead` measures by default
 ROBOTS = ("diff", "omni", "tiago")
@@ -55,6 +60,21 @@ def _paired(
     return best_p, best_c, float(np.median(diffs))
 
 
+def unprotected(robot: MobileManipulator) -> MobileManipulator:
+    """A twin of ``robot`` whose compiled path keeps one evaluation state for all threads
+    (:meth:`mmdyn.fast.Compiled.unshared`): the same code as ``robot``'s without the per-thread
+    lookup — NOT thread-safe, only the baseline of the thread safety's cost."""
+    fast = robot.compiled
+    if fast is None:
+        from ..exceptions import MmdynError
+
+        raise MmdynError(f"{robot.name}: no compiled path, so no unprotected twin to time the thread safety against")
+    twin = copy.copy(robot)
+    twin.dynamics = copy.copy(robot.dynamics)
+    twin.dynamics.fast = fast.unshared()
+    return twin
+
+
 def robot_overhead(
     robot: MobileManipulator, *, number: int = 1000, rounds: int = 21, seed: int = 0, new_states: int = 64
 ) -> dict[str, Any]:
@@ -64,7 +84,11 @@ def robot_overhead(
     ``number`` calls a round at one state (keys ``eta_dot_us``, …, ``reduced_over_us``: the
     memoised evaluation, so the difference is the boundary), and ``number`` calls a round
     cycling through ``new_states`` states (keys prefixed ``new_``: every call a new
-    evaluation, as in a loop — its checks included; noisier, on calls 2–3× as long)."""
+    evaluation, as in a loop — its checks included; noisier, on calls 2–3× as long).
+
+    The thread safety's cost on ``robot.eta_dot``: ``threads_over_us`` (and ``new_threads_over_us``),
+    the median per-round difference against the unprotected twin (:func:`unprotected`), whose
+    best round is ``eta_dot_unprotected_us``."""
     fast = robot.compiled
     if fast is None:
         return {"robot": robot.name, "compiled": False}
@@ -78,6 +102,7 @@ def robot_overhead(
         "eta_dot_compiled": fast.eta_dot,
         "reduced": lambda q, eta, tau: robot.reduced(q, eta, coriolis_matrix=False),
         "reduced_compiled": lambda q, eta, tau: fast.reduced_terms(q, eta),
+        "eta_dot_unprotected": unprotected(robot).eta_dot,
     }
     for fn in calls.values():  # compile and warm every path
         fn(*pool[0])
@@ -86,6 +111,8 @@ def robot_overhead(
         for name in ("eta_dot", "reduced"):
             p, c, over = _paired(calls[name], calls[f"{name}_compiled"], states, rounds)
             row[f"{prefix}{name}_us"], row[f"{prefix}{name}_compiled_us"], row[f"{prefix}{name}_over_us"] = p, c, over
+        _, u, over = _paired(calls["eta_dot"], calls["eta_dot_unprotected"], states, rounds)
+        row[f"{prefix}eta_dot_unprotected_us"], row[f"{prefix}threads_over_us"] = u, over
     return row
 
 
@@ -113,5 +140,11 @@ def format_overhead(rows: Sequence[dict[str, Any]]) -> str:
                 f"{r[prefix + 'eta_dot_compiled_us']:.2f} µs ({r[prefix + 'eta_dot_over_us']:+.2f} µs); reduced "
                 f"{r[prefix + 'reduced_us']:.2f} µs vs {r[prefix + 'reduced_compiled_us']:.2f} µs "
                 f"({r[prefix + 'reduced_over_us']:+.2f} µs)"
+            )
+        if "threads_over_us" in r:
+            lines.append(
+                f"  {r['robot']}: thread safety on eta_dot (per-thread state, against the unprotected call; "
+                f"same state / new states): {r['threads_over_us']:+.2f} µs / {r['new_threads_over_us']:+.2f} µs "
+                f"(unprotected {r['eta_dot_unprotected_us']:.2f} µs / {r['new_eta_dot_unprotected_us']:.2f} µs)"
             )
     return "\n".join(lines)

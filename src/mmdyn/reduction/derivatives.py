@@ -71,6 +71,7 @@ except ImportError:  # the core install
     lapack = None
 
 from ..dynamics import check_configuration, check_vector
+from ..dynamics.threads import PerThread
 from ..fast import CompiledDerivatives
 from .form import fast_form
 from .maps import VelocityMap
@@ -113,7 +114,7 @@ class ReducedDerivatives:
     ) -> None:
         self.dynamics = dynamics
         self.model = dynamics.model
-        self.data = self.model.createData()
+        self._data = PerThread(self.model.createData)  # each thread's Pinocchio Data
         self.reduction = dynamics.reduction
         self.B = dynamics.B
         self.fd_eps = float(fd_eps)
@@ -139,6 +140,11 @@ class ReducedDerivatives:
         self._kernel: CompiledDerivatives | None = None
         if compiled and dynamics.fast is not None and self._form is not None:
             self._kernel = CompiledDerivatives(dynamics.fast, None if self._form[1] is None else self._rot[4])
+
+    @property
+    def data(self) -> pin.Data:
+        """This thread's Pinocchio ``Data`` (one per thread: the derivatives are thread-safe)."""
+        return self._data.value
 
     # -------------------------------------------------------------- kinematic terms
     def S_derivatives(self, q: np.ndarray, eta: np.ndarray) -> tuple[dict[int, np.ndarray], np.ndarray, np.ndarray]:
@@ -243,7 +249,7 @@ class ReducedDerivatives:
                 return ForwardDerivatives(eta_dot=eta_dot, dq=X[:, :nv], deta=X[:, nv : nv + ne], dtau=X[:, nv + ne :])
             # the kernel has just projected D₀ = S₀ᵀ M S₀ into its work buffer (rows :nη, see
             # mmdyn.fast.layout): reuse it (for S₀ R_b(θ), D₀ is what the body-frame system needs)
-            D0 = dyn.fast.layout.work[:ne, :ne].copy()
+            D0 = dyn.fast.scratch().work[:ne, :ne].copy()  # (this thread's)
         else:
             q, eta = dyn._check(q, eta)
             tau = check_vector(tau, dyn.nu, "tau")

@@ -36,6 +36,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ..dynamics import check_configuration, check_vector, mass_matrix
+from ..dynamics.threads import PerThread
 from ..exceptions import MmdynError
 from ..fast import Compiled, compile
 from .form import fast_form
@@ -125,6 +126,9 @@ class ReducedDynamics:
         B: (nv, nu) actuator map: tree generalized force = ``B τ``.
         passive: spring–damper joints (:class:`~.passive.PassiveForces`): ``Sᵀ f(q, v)`` joins
             ``P τ`` (numpy path only).
+
+    Thread-safe: Pinocchio's ``Data`` (:attr:`data`) is per thread, as the compiled twin's
+    memo and buffers are (:meth:`mmdyn.fast.Compiled.scratch`).
     """
 
     def __init__(
@@ -137,7 +141,7 @@ class ReducedDynamics:
         passive: PassiveForces | None = None,
     ) -> None:
         self.model = model
-        self.data = model.createData()
+        self._data = PerThread(model.createData)  # each thread's Pinocchio Data
         self.reduction = reduction
         self.B = np.asarray(B, dtype=float)
         if self.B.shape[0] != model.nv:
@@ -148,6 +152,11 @@ class ReducedDynamics:
         self.passive = passive if passive is not None and len(passive) else None  #: spring–dampers, or None
         form = None if generic else fast_form(reduction, self.passive)
         self.fast: Compiled | None = compile(model, form, self.B, ReducedTerms)
+
+    @property
+    def data(self) -> pin.Data:
+        """This thread's Pinocchio ``Data`` (one per thread, built at its first use there)."""
+        return self._data.value
 
     def _check(self, q: ArrayLike, eta: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         q = check_configuration(self.model, q)
