@@ -23,6 +23,7 @@ lazy_exports(__name__, {
     ".description": ("MmdynWarning", "known_robots"),
     ".kinematics": ("IKResult", "forward_kinematics", "inverse_kinematics"),
     ".robot": ("MobileManipulator", "load"),
+    ".options": ("LoadOptions",),
 })  # fmt: skip
 from .exceptions import (
     AddressError,
@@ -100,4 +101,5 @@ __all__ = [
     "inverse_kinematics",
     "known_robots",
     "load",
+    "LoadOptions",
 ]

@@ -38,6 +38,7 @@ from .dynamics import FullTerms, check_configuration, full_terms
 from .dynamics.threads import PerThread
 from .exceptions import BaseDetectionError, DimensionError, JointNotFoundError, MmdynError, NumericOverflowError
 from .fast import Compiled, all_finite
+from .options import LoadOptions
 from .reduction import (
     JointIdentity,
     LinearCoupling,
@@ -68,30 +69,13 @@ def _rate_unit(model: pin.Model, j: int) -> str:
     return "m/s" if model.nvs[j] == 1 and np.linalg.norm(motion[3:, 0]) < 1e-12 else "rad/s"
 
 
-def load(
-    robot: str | Path = "diff",
-    *,
-    params: str | Path | Mapping[str, Any] | None = None,
-    base: str | bases.BaseKind | None = None,
-    wheel_joints: Sequence[str] | None = None,
-    wheel_radius: float | Mapping[str, float] | None = None,
-    base_velocity: str | None = None,
-    couplings: Mapping[str, Mapping[str, float]] | None = None,
-    actuators: Sequence[str] | None = None,
-    strict_inertia: bool | None = None,
-    trusted: bool = False,
-    allow_nonphysical: Mapping[str, str] | None = None,
-    package_dirs: Sequence[str | Path] | None = None,
-    roller_angle_deg: float | Mapping[str, float] | None = None,
-    icr_offset: float | None = None,
-    lock_joints: Mapping[str, float] | None = None,
-    suspension: str = "lock",
-    casters: str = "rolling",
-    ee_frame: str | None = None,
-    suspension_stiffness: float | Mapping[str, float] | None = None,
-    suspension_damping: float | Mapping[str, float] | None = None,
-) -> MobileManipulator:
+def load(robot: str | Path = "diff", options: LoadOptions | None = None, /, **overrides: Any) -> MobileManipulator:
     """Load a mobile manipulator.
+
+    The options are one object, :class:`mmdyn.LoadOptions` (``options``); keyword arguments
+    override its fields: ``mmdyn.load("tiago", casters="lock")`` is
+    ``mmdyn.load("tiago", LoadOptions(casters="lock"))``.  An unknown keyword is an
+    :class:`~mmdyn.exceptions.InvalidArgumentError` naming the options.
 
     Args:
         robot: a built-in name (``mmdyn.known_robots()``: diff, omni, tiago, tiago_pro,
@@ -164,34 +148,10 @@ def load(
             ``robot.ee_frame_how`` how it was chosen; an unknown name raises
             :class:`~mmdyn.exceptions.FrameNotFoundError` with close candidates.
     """
-    desc = describe(
-        robot,
-        params=params,
-        strict_inertia=strict_inertia,
-        trusted=trusted,
-        allow_nonphysical=allow_nonphysical,
-        package_dirs=package_dirs,
-    )
-    options: dict[str, Any] = dict(
-        base=base,
-        wheel_joints=wheel_joints,
-        wheel_radius=wheel_radius,
-        base_velocity=base_velocity,
-        couplings=couplings,
-        actuators=actuators,
-        roller_angle_deg=roller_angle_deg,
-        icr_offset=icr_offset,
-        lock_joints=lock_joints,
-        suspension=suspension,
-        casters=casters,
-        ee_frame=ee_frame,
-        suspension_stiffness=suspension_stiffness,
-        suspension_damping=suspension_damping,
-    )
-    for key, value in builtin_defaults(robot).items():  # the built-in's own options; explicit ones win
-        if options[key] is None:
-            options[key] = value
-    return MobileManipulator(desc, **options)
+    opts = (options or LoadOptions()).replace(**overrides)
+    opts = opts.with_defaults(builtin_defaults(robot))  # the built-in's own options; explicit ones win
+    desc = describe(robot, **opts.description_options())
+    return MobileManipulator(desc, **opts.assembly_options())
 
 
 def _locks(

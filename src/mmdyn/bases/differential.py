@@ -26,4 +26,5 @@ class Differential(BaseKind):
         return DifferentialDrive(wheels)
 
     def describe(self, base_map: Any) -> dict[str, Any]:
+        """The half track (m)."""
         return {"half_track_m": base_map.half_track}

@@ -21,6 +21,7 @@ class HolonomicKind(BaseKind):
         super().__init__(velocity_frame=velocity_frame, **options)
 
     def wheel_role(self, base_map: Any, joint: str) -> str:
+        """An omniwheel, or a Swedish wheel with its roller angle."""
         angles = getattr(base_map, "roller_angles_deg", None)
         if angles is None:
             return "omniwheel, rollers at 90° (follows η)"
@@ -28,6 +29,7 @@ class HolonomicKind(BaseKind):
         return f"Swedish wheel, roller angle {gamma:g}° (follows η)"
 
     def describe(self, base_map: Any) -> dict[str, Any]:
+        """The velocity frame, Ā (wheel force directions and lever arms), roller angles."""
         out: dict[str, Any] = {"velocity_frame": base_map.frame, "A_bar": np.round(base_map.A_bar, 12).tolist()}
         if hasattr(base_map, "roller_angles_deg"):
             out["roller_angles_deg"] = list(base_map.roller_angles_deg)

@@ -120,7 +120,7 @@ class BaseKind:
         return self._map(wheels, roller=roller, icr_offset=icr, frame=frame or "world")
 
     def _map(self, wheels: Sequence[Any], *, roller: Any, icr_offset: float | None, frame: str) -> Any:
-        raise NotImplementedError(f"base kind {self.name!r} defines no velocity map")
+        raise MmdynError(f"base kind {self.name!r} ({type(self).__name__}) defines no velocity map (_map)")
 
     # ------------------------------------------------------------------ presentation
     def describe(self, base_map: Any) -> dict[str, Any]:

@@ -26,6 +26,7 @@ class Planar(HolonomicKind):
         return PlanarBase(frame=frame)
 
     def describe(self, base_map: Any) -> dict[str, Any]:
+        """As the holonomic kinds, and how the planar joint is actuated."""
         out = super().describe(base_map)
         out["actuation"] = "body-frame force (F_x, F_y) and yaw torque τ_z: " + ", ".join(base_map.ACTUATORS)
         return out

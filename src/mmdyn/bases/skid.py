@@ -30,10 +30,12 @@ class Skid(BaseKind):
         return SkidSteer(wheels, icr_offset=0.0 if icr_offset is None else icr_offset)
 
     def wheel_role(self, base_map: Any, joint: str) -> str:
+        """A skid-steer wheel and its side."""
         side = "left" if joint in base_map.left else "right"
         return f"skid-steer wheel, {side} side (follows η; slips sideways, ICR model)"
 
     def describe(self, base_map: Any) -> dict[str, Any]:
+        """The half track, the ICR offset and the slip model."""
         return {
             "half_track_m": base_map.half_track,
             "icr_offset_m": base_map.icr_offset,
