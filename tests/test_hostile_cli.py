@@ -26,6 +26,7 @@ from mmdyn.exceptions import (
     AddressError,
     FolderBusyError,
     ForeignFilesError,
+    OutputLinkError,
     OutputPathError,
     ResourceLimitError,
     SweepError,
@@ -160,23 +161,94 @@ def test_own_folder_is_reopened_and_new_foreign_files_are_seen(tmp_path):
     assert (tmp_path / "o" / "sub" / "user.txt").read_text() == "u"
 
 
-def test_stale_temp_files_removed_only_under_the_lock(tmp_path):
+def _crash_while_writing(out: Path, *rels: str) -> list[Path]:
+    """Kill (``os._exit``) a process in the middle of writing ``rels`` into the output
+    folder ``out`` (each temporary file written, none renamed); returns the temporary files
+    it left, as the manifest recorded them."""
+    code = textwrap.dedent(f"""
+        import os
+        from pathlib import Path
+        from mmdyn import io
+        out = Path({str(out)!r})
+        io.OutputFolder(out).open()
+        writes = [io.atomic_path(out / rel) for rel in {list(rels)!r}]  # (kept: not closed by the GC)
+        for w in writes:
+            w.__enter__().write_text("torn")
+        os._exit(3)
+    """)
+    assert subprocess.run([sys.executable, "-c", code], env=dict(os.environ)).returncode == 3
+    recorded = json.loads((out / io.MANIFEST).read_text())["temporary"]
+    left = [out / t for t in recorded if (out / t).exists()]
+    assert len(left) == len(rels), (recorded, left)
+    return left
+
+
+def test_recorded_temp_files_left_by_a_crash_are_removed_only_under_the_lock(tmp_path):
     out = tmp_path / "o"
     with io.OutputFolder(out):
         io.write_text(out / "results.csv", "x\n")
-    stale = out / ".results.csv.k2_9zq1a.tmp"  # what a crash at the instant of a write leaves
-    stale.write_text("torn")
-    (out / "sub").mkdir()
-    stale2 = out / "sub" / ".fig.png.abcdefgh.tmp"
-    stale2.write_text("torn")
+    stale = _crash_while_writing(out, "results.csv", "sub/fig.png")
+    assert all(io._TMP_NAME.match(p.name) and p.read_text() == "torn" for p in stale)
+    assert (out / "results.csv").read_text() == "x\n" and not (out / "sub" / "fig.png").exists()  # never torn
     with io.FolderLock(out):  # another writer holds the folder: nothing is touched
         with pytest.raises(FolderBusyError):
             io.OutputFolder(out).open()
-        assert stale.exists() and stale2.exists()
+        assert all(p.exists() for p in stale)
     with io.OutputFolder(out) as f:
-        assert not stale.exists() and not stale2.exists()
-        assert sorted(p.name for p in f.removed) == sorted([stale.name, stale2.name])
+        assert not any(p.exists() for p in stale)
+        assert sorted(f.removed) == sorted(stale)
+        assert "sub/fig.png" not in f.files  # it never appeared
     assert (out / "results.csv").read_text() == "x\n"
+
+
+def test_a_user_file_named_like_a_temp_file_is_never_deleted(tmp_path, capsys):
+    out = tmp_path / "o"
+    with io.OutputFolder(out):
+        io.write_text(out / "sub" / "fig.png", "png")
+    theirs = [out / ".results.csv.k2_9zq1a.tmp", out / "sub" / ".fig.png.abcdefgh.tmp"]  # mkstemp's very pattern
+    for t in theirs:
+        t.write_text("user")
+    with pytest.raises(ForeignFilesError, match=r"\.results\.csv\.k2_9zq1a\.tmp.*--force"):
+        io.OutputFolder(out).open()
+    _fails(capsys, ["reproduce", "omni", "--quick", "--out", str(out)], str(out), "k2_9zq1a", "--force")
+    with io.OutputFolder(out, force=True) as f:
+        assert f.removed == []
+    assert all(t.read_text() == "user" for t in theirs)
+    assert not {".results.csv.k2_9zq1a.tmp", "sub/.fig.png.abcdefgh.tmp"} & set(
+        json.loads((out / io.MANIFEST).read_text())["files"]
+    )
+
+
+def test_a_manifest_cannot_get_other_files_deleted(tmp_path):
+    out = tmp_path / "o"
+    with io.OutputFolder(out):
+        pass
+    (tmp_path / ".x.abcdefgh.tmp").write_text("outside")
+    (out / "notes.txt").write_text("mine")
+    (out / "sub").mkdir()
+    (out / "sub" / "data").write_text("mine")
+    manifest = {"files": ["notes.txt", "sub/data"], "temporary": ["notes.txt", "sub/data", "../.x.abcdefgh.tmp"]}
+    (out / io.MANIFEST).write_text(json.dumps(manifest))  # a prepared manifest "recording" other files
+    with io.OutputFolder(out) as f:
+        assert f.removed == []
+    assert (out / "notes.txt").read_text() == "mine" and (out / "sub" / "data").read_text() == "mine"
+    assert (tmp_path / ".x.abcdefgh.tmp").read_text() == "outside"
+
+
+def test_a_recorded_temp_file_replaced_by_a_link_is_refused_not_followed(tmp_path, capsys):
+    out = tmp_path / "o"
+    with io.OutputFolder(out):
+        pass
+    (stale,) = _crash_while_writing(out, "report.md")
+    mine = tmp_path / "mine.txt"
+    mine.write_text("precious")
+    stale.unlink()
+    stale.symlink_to(mine)
+    for force in (False, True):
+        with pytest.raises(OutputLinkError, match=rf"{stale.name} -> {mine}.*remove the link"):
+            io.OutputFolder(out, force=force).open()
+    _fails(capsys, ["reproduce", "omni", "--quick", "--out", str(out)], stale.name, "symbolic link")
+    assert stale.is_symlink() and mine.read_text() == "precious"
 
 
 def test_not_a_temp_name_is_foreign_not_deleted(tmp_path):
@@ -188,6 +260,143 @@ def test_not_a_temp_name_is_foreign_not_deleted(tmp_path):
     with pytest.raises(ForeignFilesError):
         io.OutputFolder(out).open()
     assert all((out / n).exists() for n in (".notes.tmp", ".x.ABCDEFGH.tmp", "y.abcdefgh.tmp"))
+
+
+# ----------------------------------------------------------------------------- the lock file, links
+@pytest.mark.parametrize("kind", ["file", "folder", "dangling"])
+def test_a_lock_file_that_is_a_link_is_refused_never_followed(tmp_path, capsys, kind):
+    out = tmp_path / "o"
+    out.mkdir()
+    target = tmp_path / "target"
+    if kind == "file":
+        target.write_text("precious\n")
+    elif kind == "folder":
+        target.mkdir()
+    (out / io.LOCK).symlink_to(target)
+    lock = out / io.LOCK
+    with pytest.raises(OutputLinkError, match=rf"{lock} is a symbolic link \(to {target}\).*remove"):
+        io.FolderLock(out).acquire()
+    _fails(capsys, ["reproduce", "omni", "--quick", "--out", str(out)], str(lock), "symbolic link", "--out")
+    _fails(capsys, ["sweep", "omni", *OMNI, "--in-process", "--out", str(out)], str(lock), "symbolic link")
+    assert lock.is_symlink() and sorted(p.name for p in out.iterdir()) == [io.LOCK]  # nothing written
+    if kind == "file":
+        assert target.read_text() == "precious\n"  # was: truncated, the pid written into it
+    elif kind == "folder":
+        assert list(target.iterdir()) == []
+    else:
+        assert not target.exists()  # was: created (with the pid) where the link pointed
+
+
+@pytest.mark.parametrize("kind", ["hard link", "fifo", "user data", "folder"])
+def test_a_lock_file_that_is_not_an_mmdyn_lock_is_refused_not_truncated(tmp_path, kind):
+    out = tmp_path / "o"
+    out.mkdir()
+    lock = out / io.LOCK
+    mine = tmp_path / "mine.txt"
+    mine.write_text("precious\n")
+    if kind == "hard link":
+        os.link(mine, lock)
+    elif kind == "fifo":
+        os.mkfifo(lock)
+    elif kind == "user data":
+        lock.write_text("my notes, not a pid\n")
+    else:
+        lock.mkdir()
+    words = {
+        "hard link": "has 2 hard links",
+        "fifo": "is not a regular file",
+        "user data": "holds other data than a process id",
+        "folder": "is a folder",
+    }[kind]
+    with pytest.raises(OutputLinkError, match=rf"{lock} {words}.*not an mmdyn lock file.*remove"):
+        io.OutputFolder(out).open()
+    assert mine.read_text() == "precious\n"
+    if kind == "user data":
+        assert lock.read_text() == "my notes, not a pid\n"
+    if kind == "folder":
+        lock.rmdir()
+    else:
+        lock.unlink()
+    lock.write_text("12345\n")  # a lock an mmdyn process left: taken over
+    with io.OutputFolder(out):
+        assert lock.read_text() == f"{os.getpid()}\n"
+
+
+def _foreign(tmp_path: Path) -> Path:
+    theirs = tmp_path / "foreign"
+    theirs.mkdir()
+    (theirs / "summary.json").write_text("theirs")
+    return theirs
+
+
+@pytest.mark.parametrize("kind", ["subfolder", "file", "inside", "dangling", "manifest"])
+def test_links_in_an_output_folder_are_refused(tmp_path, capsys, kind):
+    out = tmp_path / "o"
+    with io.OutputFolder(out):
+        io.write_text(out / "sub" / "a.txt", "a")
+    theirs = _foreign(tmp_path)
+    name, target = {
+        "subfolder": ("omni", Path("..") / "foreign"),  # `out/omni -> ../foreign`: was not scanned
+        "file": ("report.md", theirs / "summary.json"),
+        "inside": ("alias", Path("sub")),
+        "dangling": ("gone", tmp_path / "nowhere"),
+        "manifest": (io.MANIFEST, theirs / "summary.json"),
+    }[kind]
+    if kind == "manifest":
+        (out / io.MANIFEST).unlink()
+    (out / name).symlink_to(target)
+    with pytest.raises(OutputLinkError, match=rf"holds a symbolic link, {name} -> {target}.*remove the link"):
+        io.OutputFolder(out).open()
+    _fails(capsys, ["reproduce", "omni", "--quick", "--out", str(out)], f"{name} -> {target}", "symbolic link")
+    _fails(capsys, ["sweep", "omni", *OMNI, "--in-process", "--no-plots", "--out", str(out)], f"{name} -> ")
+    assert (theirs / "summary.json").read_text() == "theirs" and sorted(p.name for p in theirs.iterdir()) == [
+        "summary.json"
+    ]
+    assert not (tmp_path / "nowhere").exists()
+
+
+def test_force_never_writes_through_a_link(tmp_path):
+    out = tmp_path / "o"
+    with io.OutputFolder(out):
+        io.write_text(out / "run" / "a.json", "{}")
+    theirs = _foreign(tmp_path)
+    (out / "other").symlink_to(theirs)  # a link mmdyn did not write: --force leaves it alone ...
+    (out / "l.json").symlink_to(theirs / "summary.json")
+    with io.OutputFolder(out, force=True) as f:
+        for rel in ("other/summary.json", "other/new/x.json", "l.json"):  # ... and never writes through it
+            with pytest.raises(OutputLinkError, match=r"cannot write .* is a symbolic link .* remove the link"):
+                io.write_text(out / rel, "mmdyn")
+        assert f.files == {"run/a.json"}
+    assert sorted(p.name for p in theirs.iterdir()) == ["summary.json"] and (theirs / "summary.json").read_text() == (
+        "theirs"
+    )
+    (out / "run").rename(out / "run.old")
+    (out / "run").symlink_to(theirs)  # a folder of the manifest replaced by a link: refused at once, --force too
+    with pytest.raises(OutputLinkError, match=r"holds a symbolic link, run -> "):
+        io.OutputFolder(out, force=True).open()
+
+
+def test_the_results_table_is_never_appended_through_a_link(tmp_path):
+    mine = tmp_path / "mine.csv"
+    mine.write_text("precious\n")
+    (tmp_path / "results.csv").symlink_to(mine)
+    with pytest.raises(OutputLinkError, match=r"results.csv is a symbolic link"):
+        io.open_append(tmp_path / "results.csv")
+    assert mine.read_text() == "precious\n"
+
+
+@pytest.mark.parametrize("command", ["reproduce omni --quick", "sweep omni --in-process", "validate diff --samples 1"])
+def test_out_is_a_dangling_link(tmp_path, capsys, command):
+    out = tmp_path / "o"
+    out.symlink_to(tmp_path / "nowhere")
+    _fails(capsys, [*command.split(), "--out", str(out)], f"{out}: is a link to {tmp_path / 'nowhere'}",
+           "which does not exist")  # fmt: skip
+    _fails(capsys, [*command.split(), "--out", str(out / "sub")], f"{out} is a link to", "which does not exist")
+    assert not (tmp_path / "nowhere").exists()  # (reproduce resolved the link and made its target)
+    (tmp_path / "afile").write_text("x")
+    out.unlink()
+    out.symlink_to(tmp_path / "afile")
+    _fails(capsys, [*command.split(), "--out", str(out)], "is a link to", "which is a file, not a folder")
 
 
 def test_second_writer_fails_fast_naming_the_first(tmp_path, capsys):
@@ -414,11 +623,11 @@ def test_force_does_not_walk_or_touch_foreign_subfolders(tmp_path):
     out = tmp_path / "o"
     with io.OutputFolder(out):
         io.write_text(out / "run" / "a.json", "{}")
+    (ours,) = _crash_while_writing(out, "run/a.json")
     (out / "home" / "deep").mkdir(parents=True)
-    theirs = out / "home" / "deep" / ".draft.abcdefgh.tmp"  # looks like ours, but in a folder mmdyn never wrote
+    theirs = out / "home" / "deep" / ".draft.abcdefgh.tmp"  # looks like ours, but mmdyn never wrote it
     theirs.write_text("user")
-    ours = out / "run" / ".a.json.abcdefgh.tmp"
-    ours.write_text("torn")
+    (out / "home" / "link").symlink_to(tmp_path)  # a link in a foreign subfolder: not walked, left alone
     with io.OutputFolder(out, force=True) as f:
-        assert [p.name for p in f.removed] == [ours.name]
-    assert theirs.read_text() == "user" and not ours.exists()
+        assert f.removed == [ours]
+    assert theirs.read_text() == "user" and not ours.exists() and (out / "home" / "link").is_symlink()

@@ -34,6 +34,8 @@ __all__ = [
     "OutputPathError",
     "ForeignFilesError",
     "FolderBusyError",
+    "OutputLinkError",
+    "OutputWriteError",
     "ResourceLimitError",
     "AddressError",
     "SimulationSetupError",
@@ -258,6 +260,19 @@ class ForeignFilesError(OutputPathError):
 
 class FolderBusyError(OutputPathError):
     """An output folder another mmdyn process is writing (its lock is held): names the pid."""
+
+
+class OutputLinkError(OutputPathError):
+    """A symbolic link (or another file that is not what mmdyn writes) where mmdyn would write:
+    the output folder's lock file, a file or folder inside an output folder, or an output
+    folder that is a dangling link.  mmdyn never writes through a link in an output folder;
+    names the link, where it points, and the fix (remove it, or choose another folder)."""
+
+
+class OutputWriteError(OutputPathError, OSError):
+    """Writing a result file failed (disk full, quota, permission, read-only disk): names the
+    path, the system's reason and the fix.  Also an :class:`OSError` (``errno`` is set), as
+    the failure was before; the destination is left as it was."""
 
 
 class AddressError(MmdynError, ValueError):

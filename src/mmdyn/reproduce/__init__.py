@@ -53,9 +53,10 @@ def reproduce(
     at a time (a second run into it fails at once, naming the first's pid), and a folder
     holding files mmdyn did not write there is refused unless ``force``.
     """
-    from ..io import OutputFolder
+    from ..io import OutputFolder, check_output_dir
 
     names = resolve_cases(cases)
+    check_output_dir(out)  # as given: a dangling link is refused, not resolved into a new folder
     with OutputFolder(Path(out).resolve(), force=force):
         return _reproduce(
             names, cases, Path(out).resolve(), quick, meshcat, progress, command, progress if log is None else log

@@ -462,11 +462,12 @@ def run_mpc(
     """Run the MPC ``cases`` (default: every ``kind="mpc"`` case of the registry) into ``out/``;
     returns the report's path (``mpc.md``).  An unknown name → UnknownCaseError listing the MPC cases."""
     from .. import io
-    from ..io import OutputFolder
+    from ..io import OutputFolder, check_output_dir
 
     names = list(cases) if cases else case_names(kind="mpc")
     for n in names:
         mpc_case(n)  # an unknown name fails here, listing the MPC cases, before anything runs
+    check_output_dir(out)  # as given: a dangling link is refused, not resolved into a new folder
     out = Path(out).resolve()
     t0 = time.perf_counter()
     with OutputFolder(out, force=force):

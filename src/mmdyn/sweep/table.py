@@ -132,7 +132,7 @@ class ResultsTable:
         self.columns = list(columns)
         self.rows = rows
         self.dropped = dropped
-        self._fh = open(self.path, "a", encoding="utf-8", newline="")
+        self._fh = io.open_append(self.path)  # never through a link
 
     @classmethod
     def create(cls, path: str | Path, columns: list[str]) -> ResultsTable:
