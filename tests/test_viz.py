@@ -266,15 +266,15 @@ def test_replay_is_written_atomically(diff, tmp_path, monkeypatch):
     # a failure while building the page leaves the old file and no temporary file
     with pytest.raises(mmdyn.DimensionError):
         save_replay(diff, ts, qs[:, :5], target)
-    # a failure while writing, too
-    real = Path.write_bytes
+    # a failure while writing, too (mmdyn.io writes through the temporary file's descriptor)
+    real = os.write
 
-    def half_then_fail(self, data):
-        real(self, data[: len(data) // 2])
+    def half_then_fail(fd, data):
+        real(fd, bytes(data[: len(data) // 2]))
         raise OSError("disk full")
 
-    monkeypatch.setattr(Path, "write_bytes", half_then_fail)
-    with pytest.raises(OSError, match="disk full"):
+    monkeypatch.setattr(os, "write", half_then_fail)
+    with pytest.raises(OSError, match=rf"cannot write {target} \(disk full\)"):  # (an OutputWriteError)
         save_replay(diff, ts, qs, target)
     monkeypatch.undo()
     assert target.read_text() == "old"
