@@ -396,3 +396,308 @@ def test_missing_package_mesh_names_the_mesh_and_the_fix(tmp_path):
     assert "package_dirs=" in msg and "--package-dir" in msg and str(tmp_path) in msg
     fixed = mmdyn.load(copy, package_dirs=[tiago.package_dirs[0]])
     assert build_geometry(fixed.description, fixed.model).ngeoms > 0
+
+
+# ----------------------------------------------------------------------------- one truth about the model
+# urdfdom (which builds the Pinocchio model) drops an <inertial> it cannot parse and ignores XML
+# namespaces; mmdyn's parse must refuse what urdfdom would read differently, and the model Pinocchio
+# built is compared with mmdyn's parse after the build.
+WHEEL1_AXIS = '<axis xyz="0 0 1"/>\n    <limit effort="3.0" velocity="100.0"/>'
+
+
+@pytest.mark.parametrize("value", [" 1.308 ", "1.308 ", "1_308", "１.308", "0x10", "1,3"])
+def test_mass_that_urdfdom_cannot_parse_is_refused_naming_the_attribute(tmp_path, omni_urdf, value):
+    path = _with(tmp_path, omni_urdf, CHASSIS_MASS, f'<mass value="{value}"/>')
+    with pytest.raises(mmdyn.DescriptionError) as err:
+        mmdyn.load(path)
+    msg = str(err.value)
+    assert f"link 'chassis': <inertial><mass value={value!r}>: not a plain number" in msg
+    assert "write a plain decimal number such as 1.308" in msg and len(msg.splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    "old, new, where",
+    [
+        (CHASSIS_INERTIA, CHASSIS_INERTIA.replace('ixx="0.0127"', 'ixx="0.0127 "'), "<inertia ixx='0.0127 '>"),
+        (CHASSIS_INERTIA, CHASSIS_INERTIA.replace('izz="0.011528125"', 'izz="0.011_528"'), "<inertia izz='0.011_528'>"),
+        ('xyz="0 0 0"/>\n      ' + CHASSIS_MASS, 'xyz="0 0 ０"/>\n      ' + CHASSIS_MASS, "xyz='0 0 ０' is not 3"),
+        (
+            WHEEL1_AXIS,
+            WHEEL1_AXIS.replace('effort="3.0"', 'effort="3_0"'),
+            "joint 'wheel1_joint': <limit effort='3_0'>",
+        ),
+        (WHEEL1_AXIS, WHEEL1_AXIS.replace('velocity="100.0"', 'velocity=" 100"'), "<limit velocity=' 100'>"),
+        (WHEEL1_AXIS, WHEEL1_AXIS.replace('xyz="0 0 1"', 'xyz="0 0 １"'), "joint 'wheel1_joint': <axis xyz='0 0 １'"),
+    ],
+)
+def test_any_number_urdfdom_cannot_parse_is_refused(tmp_path, omni_urdf, old, new, where):
+    with pytest.raises(mmdyn.DescriptionError, match="not a plain number") as err:
+        mmdyn.load(_with(tmp_path, omni_urdf, old, new))
+    assert where in str(err.value)
+
+
+def test_inertial_that_urdfdom_would_drop_is_refused(tmp_path, omni_urdf):
+    cases = [
+        (CHASSIS_MASS, "", "has no <mass value=...>"),
+        (CHASSIS_MASS, "<mass/>", "has no <mass value=...>"),
+        (CHASSIS_INERTIA, "", "has no <inertia>"),
+        (CHASSIS_INERTIA, CHASSIS_INERTIA.replace(' ixy="0"', ""), "<inertia> lacks ixy"),
+    ]
+    for old, new, pattern in cases:
+        with pytest.raises(mmdyn.DescriptionError, match=rf"link 'chassis': <inertial> {re.escape(pattern)}.*drop"):
+            mmdyn.load(_with(tmp_path, omni_urdf, old, new))
+
+
+@pytest.mark.parametrize(
+    "old, new, element",
+    [
+        ("<inertial>\n      <origin", '<inertial xmlns="urn:x">\n      <origin', "inertial"),
+        ('<link name="chassis">', '<link name="chassis" xmlns="urn:x">', "link"),
+        (CHASSIS_MASS, '<mass xmlns="urn:x" value="-5"/>', "mass"),
+        (CHASSIS_MASS, '<x:mass xmlns:x="urn:x" value="-5"/>', "mass"),
+        (
+            '<joint name="wheel1_joint" type="continuous">',
+            '<joint xmlns="urn:x" name="wheel1_joint" type="continuous">',
+            "joint",
+        ),
+    ],
+)
+def test_urdf_elements_in_an_xml_namespace_are_refused(tmp_path, omni_urdf, old, new, element):
+    with pytest.raises(mmdyn.DescriptionError) as err:
+        mmdyn.load(_with(tmp_path, omni_urdf, old, new))
+    msg = str(err.value)
+    assert f"<{element}> is in the XML namespace 'urn:x'" in msg and "urdfdom" in msg and "remove the xmlns" in msg
+
+
+def test_a_default_namespace_on_the_robot_is_refused(tmp_path, omni_urdf):
+    path = _with(tmp_path, omni_urdf, '<robot name="omni"', '<robot xmlns="urn:x" name="omni"')
+    with pytest.raises(mmdyn.DescriptionError, match=r"<robot> is in the XML namespace 'urn:x'"):
+        mmdyn.load(path)
+
+
+def _lenient_parse(monkeypatch):
+    """mmdyn's parse as it was (Python's float(), namespaces skipped): the model check must catch it."""
+    import mmdyn.description.urdf as urdf_module
+
+    class Lenient:
+        @staticmethod
+        def fullmatch(text):
+            try:
+                float(text)
+            except ValueError:
+                return None
+            return True
+
+    monkeypatch.setattr(urdf_module, "_PLAIN_NUMBER", Lenient)
+    monkeypatch.setattr(urdf_module, "_check_namespaces", lambda root, source: None)
+
+
+@pytest.mark.parametrize("value", [" 1.308 ", "1_308", "１.308"])
+def test_model_check_catches_a_mass_urdfdom_dropped(tmp_path, omni_urdf, monkeypatch, value):
+    _lenient_parse(monkeypatch)
+    path = _with(tmp_path, omni_urdf, CHASSIS_MASS, f'<mass value="{value}"/>')
+    with pytest.raises(mmdyn.ModelMismatchError) as err:
+        mmdyn.load(path)
+    msg = str(err.value)
+    assert err.value.element == "link 'chassis'" and err.value.quantity == "mass"  # lumped into base_link's body
+    mass = f"{float(value):.12g}"  # what Python's float() makes of it (1_308: 1308)
+    assert (
+        f"link 'chassis' has mass {mass} kg in the file as mmdyn reads it but 0 kg in the model Pinocchio built" in msg
+    )
+    assert (
+        f"(urdfdom: Inertial: mass [{value}] is not a float; Could not parse inertial element for Link [chassis]" in msg
+    )
+    assert "write plain numbers" in msg and len(msg.splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    "old, new, quantity, file_value, model_value",
+    [
+        ("<inertial>\n      <origin", '<inertial xmlns="urn:x">\n      <origin', "mass", 0.0, 11.8316),
+        # urdfdom keeps the mass it read before the bad entry and drops the tensor
+        (CHASSIS_INERTIA, CHASSIS_INERTIA.replace('ixx="0.0127"', 'ixx="0.0127 "'), "rotational inertia", None, None),
+        ('xyz="0 0 0"/>\n      ' + CHASSIS_MASS, 'xyz="0 0 ０"/>\n      ' + CHASSIS_MASS, "mass", 11.8316, 0.0),
+    ],
+)
+def test_model_check_catches_what_only_one_reader_saw(
+    tmp_path, omni_urdf, monkeypatch, old, new, quantity, file_value, model_value
+):
+    _lenient_parse(monkeypatch)
+    with pytest.raises(mmdyn.ModelMismatchError) as err:
+        mmdyn.load(_with(tmp_path, omni_urdf, old, new))
+    assert err.value.quantity.startswith(quantity) and "chassis" in err.value.element
+    if file_value is not None:
+        assert err.value.file_value == pytest.approx(file_value) and err.value.model_value == pytest.approx(model_value)
+
+
+def test_model_check_compares_inertia_axes_limits_and_tree():
+    from dataclasses import replace
+
+    from mmdyn.description.consistency import check_model
+    from mmdyn.description.urdf import JointLimit, LinkInertial
+
+    robot = mmdyn.load("omni")
+    desc, model = robot.description, robot.model
+    check_model(desc, model)  # agrees
+    link1 = desc.links["link1"]
+    cases = [
+        (
+            {"links": {**desc.links, "link1": LinkInertial(link1.mass * (1 + 1e-6), link1.com, link1.inertia)}},
+            "link 'link1'",
+            "mass",
+        ),
+        (
+            {"links": {**desc.links, "link1": LinkInertial(link1.mass, link1.com + 0.01, link1.inertia)}},
+            "link 'link1'",
+            "first moment",
+        ),
+        (
+            {"links": {**desc.links, "link1": LinkInertial(link1.mass, link1.com, link1.inertia * 1.01)}},
+            "link 'link1'",
+            "rotational inertia",
+        ),
+        (
+            {"joint_axes": {**desc.joint_axes, "q1_joint": np.array([0.0, 1.0, 0.0])}},
+            "joint 'q1_joint'",
+            "the unit axis",
+        ),
+        (
+            {"joint_limits": {**desc.joint_limits, "q1_joint": JointLimit(effort=12345.0)}},
+            "joint 'q1_joint'",
+            "the effort limit",
+        ),
+        (
+            {"joint_limits": {**desc.joint_limits, "q1_joint": JointLimit(velocity=0.5)}},
+            "joint 'q1_joint'",
+            "the velocity limit",
+        ),
+        (
+            {"joint_limits": {**desc.joint_limits, "q1_joint": JointLimit(lower=-0.123)}},
+            "joint 'q1_joint'",
+            "the lower position limit",
+        ),
+        ({"joint_parents": {**desc.joint_parents, "q2_joint": "link1"}}, "joint 'q2_joint'", "the parent joint"),
+        ({"link_names": (*desc.link_names, "ghost")}, "link 'ghost'", "the links"),
+        ({"joint_order": (*desc.joint_order, "ghost_joint")}, "joint 'ghost_joint'", "the movable joints"),
+    ]
+    for change, element, quantity in cases:
+        with pytest.raises(mmdyn.ModelMismatchError) as err:
+            check_model(replace(desc, **change), model)
+        assert err.value.element == element and err.value.quantity.startswith(quantity), (change, str(err.value))
+        assert "in the file as mmdyn reads it but" in str(err.value)
+
+
+def test_model_check_refuses_a_non_physical_body_and_keeps_waivers():
+    from dataclasses import replace
+
+    import pinocchio as pin
+
+    from mmdyn.description.consistency import check_model
+    from mmdyn.description.urdf import LinkInertial
+
+    robot = mmdyn.load("diff")  # link1/link2 waived (Table 1): their bodies are accepted
+    check_model(robot.description, robot.model)
+    omni = mmdyn.load("omni")
+    model = omni.model.copy()
+    j = model.getJointId("q1_joint")
+    params = np.asarray(model.inertias[j].toDynamicParameters()).copy()
+    params[4] = -abs(params[4]) - 1.0  # Ixx < 0
+    model.inertias[j] = pin.Inertia.FromDynamicParameters(params)
+    # the description made to agree with the broken model, so only the physical check can object
+    y = model.frames[model.getFrameId("link1")].placement.actInv(model.inertias[j])
+    desc = replace(
+        omni.description, links={**omni.description.links, "link1": LinkInertial(y.mass, y.lever, y.inertia)}
+    )
+    with pytest.raises(mmdyn.NonPhysicalDescriptionError, match="link1.*pseudo-inertia whose smallest eigenvalue"):
+        check_model(desc, model)
+
+
+@pytest.mark.parametrize("axis", ["0 0 0", "0.0 -0 0e3", "nan 0 1"])
+def test_zero_or_non_finite_joint_axis_is_refused(tmp_path, omni_urdf, axis):
+    path = _with(tmp_path, omni_urdf, WHEEL1_AXIS, WHEEL1_AXIS.replace('xyz="0 0 1"', f'xyz="{axis}"'))
+    with pytest.raises(mmdyn.DescriptionError) as err:
+        mmdyn.load(path)
+    assert f"joint 'wheel1_joint': <axis xyz={axis!r}>: a joint axis must be a finite non-zero vector" in str(err.value)
+
+
+def test_non_unit_axis_is_normalised_as_pinocchio_does(tmp_path, omni_urdf):
+    path = _with(tmp_path, omni_urdf, WHEEL1_AXIS, WHEEL1_AXIS.replace('xyz="0 0 1"', 'xyz="0 0 2.5"'))
+    robot = mmdyn.load(path)  # the model check compares the normalised axis with Pinocchio's
+    assert robot.description.joint_axes["wheel1_joint"].tolist() == [0.0, 0.0, 1.0]
+    ref = mmdyn.load("omni")
+    q, eta = ref.neutral(), np.full(ref.n_eta, 0.3)
+    tau = np.ones(ref.nu)
+    assert np.allclose(robot.eta_dot(q, eta, tau), ref.eta_dot(q, eta, tau), rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("value", ["0", "abc", "nan", "-0.0", "inf", "1_0"])
+def test_bad_mechanical_reduction_names_the_transmission(tmp_path, omni_urdf, value):
+    old = '<actuator name="wheel1_joint_motor">\n      <mechanicalReduction>1</mechanicalReduction>'
+    path = _with(tmp_path, omni_urdf, old, old.replace(">1<", f">{value}<"))
+    with pytest.raises(mmdyn.DescriptionError) as err:
+        mmdyn.load(path)
+    msg = str(err.value)
+    assert f"transmission 'wheel1_joint_transmission': <mechanicalReduction>{value}</mechanicalReduction>" in msg
+    assert len(msg.splitlines()) == 1
+    ok = _with(tmp_path, omni_urdf, old, old.replace(">1<", ">\n  2.5\n  <"), name="ok.urdf")  # element text: spaces ok
+    assert mmdyn.load(ok).description.actuators[0].reduction == 2.5
+
+
+def _chain(n: int, fixed: bool = True, star: bool = False) -> str:
+    inertial = '<inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>'
+    links = "".join(f'<link name="l{i}">{inertial}</link>' for i in range(n + 1))
+    kind = "fixed" if fixed else "revolute"
+    extra = "" if fixed else '<axis xyz="0 0 1"/><limit effort="1" velocity="1" lower="-1" upper="1"/>'
+    joints = "".join(
+        f'<joint name="j{i}" type="{kind}"><parent link="l{0 if star else i}"/><child link="l{i + 1}"/>{extra}</joint>'
+        for i in range(n)
+    )
+    return f'<robot name="chain">{links}{joints}</robot>'
+
+
+def test_descriptions_over_the_size_limits_are_refused_before_pinocchio(tmp_path):
+    import time
+
+    from mmdyn.description import urdf as urdf_module
+
+    big = tmp_path / "chain.urdf"
+    big.write_text(_chain(100_000))
+    t0 = time.perf_counter()
+    with pytest.raises(mmdyn.DescriptionTooLargeError, match=r"100001 links, more than mmdyn's limit of 2000"):
+        mmdyn.load(big)
+    assert time.perf_counter() - t0 < 10
+    deep = tmp_path / "deep.urdf"
+    deep.write_text(_chain(1500))  # within the link count, too deep
+    with pytest.raises(mmdyn.DescriptionTooLargeError, match=r"1501 links deep \(link 'l1500'\), more than .* 500"):
+        mmdyn.load(deep)
+    wide = tmp_path / "wide.urdf"
+    wide.write_text(_chain(250, fixed=False, star=True))  # shallow, but 250 movable joints
+    with pytest.raises(mmdyn.DescriptionTooLargeError, match=r"250 movable \(non-fixed\) joints, more than .* 200"):
+        mmdyn.load(wide)
+    ok = tmp_path / "ok.urdf"
+    ok.write_text(_chain(urdf_module.MAX_DEPTH - 1))  # at the limit: parsed and built
+    with pytest.raises(mmdyn.BaseDetectionError):  # (no wheels: another matter)
+        mmdyn.load(ok)
+    r = subprocess.run([sys.executable, "-m", "mmdyn", "info", str(big)], capture_output=True, text=True)
+    assert r.returncode == 2 and r.stderr.startswith("mmdyn info: error: ") and len(r.stderr.splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    "robot, shown", [(123, "int 123"), (None, "NoneType None"), (b"diff", "bytes b'diff'"), (1.5, "float 1.5")]
+)
+def test_robot_that_is_not_a_name_or_path_is_named(robot, shown):
+    with pytest.raises(mmdyn.RobotArgumentError) as err:
+        mmdyn.load(robot)
+    assert f"robot must be a built-in name or a path to a .urdf/.xacro file, got {shown}" in str(err.value)
+    assert isinstance(err.value, mmdyn.MmdynError) and isinstance(err.value, TypeError)
+
+
+def test_empty_robot_name_is_named(capsys):
+    from mmdyn.cli import main
+
+    for empty in ("", "  "):
+        with pytest.raises(mmdyn.RobotArgumentError, match="empty robot name"):
+            mmdyn.load(empty)
+    assert main(["info", ""]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("mmdyn info: error: empty robot name") and "is a folder" not in err

@@ -420,3 +420,30 @@ class IKError(MmdynError):
 
 
 __all__ += ["IKError"]
+
+
+class ModelMismatchError(DescriptionError):
+    """The model Pinocchio built (through urdfdom) disagrees with the description as mmdyn
+    read and checked it: names the link or joint, the quantity and both values
+    (``.element``, ``.quantity``, ``.file_value``, ``.model_value``)."""
+
+    def __init__(self, message: str, *, element: str, quantity: str, file_value: Any, model_value: Any) -> None:
+        self.element = element
+        self.quantity = quantity
+        self.file_value = file_value
+        self.model_value = model_value
+        super().__init__(message)
+
+
+class DescriptionTooLargeError(DescriptionError):
+    """A description over mmdyn's size limits (links, joints, movable joints, tree depth; see
+    :mod:`mmdyn.description.urdf`), refused before Pinocchio builds it: names the count and
+    the limit."""
+
+
+class RobotArgumentError(InvalidArgumentError, TypeError):
+    """A ``robot`` argument that is neither a built-in name nor a path (``123``, ``None``,
+    ``b"diff"``, ``""``): says what was given and what to give."""
+
+
+__all__ += ["ModelMismatchError", "DescriptionTooLargeError", "RobotArgumentError"]

@@ -24,7 +24,13 @@ __all__ = ["build_model", "build_geometry", "missing_meshes"]
 
 
 def build_model(desc: Description) -> pin.Model:
-    """The Pinocchio model of ``desc`` with a planar root joint; errors name the file."""
+    """The Pinocchio model of ``desc`` with a planar root joint; errors name the file.
+
+    The model is then compared with ``desc`` (:func:`.consistency.check_model`): a model
+    that differs from the description mmdyn read and checked (an ``<inertial>`` urdfdom
+    dropped, a link only urdfdom saw) is refused with a
+    :class:`~mmdyn.exceptions.ModelMismatchError`.
+    """
     failure: Exception | None = None
     with captured_stderr() as err:
         try:
@@ -40,6 +46,9 @@ def build_model(desc: Description) -> pin.Model:
             f"{desc.source}: Pinocchio cannot build a model from this URDF: {failure}"
             + (f" (urdfdom: {details})" if details else "")
         ) from None
+    from .consistency import check_model
+
+    check_model(desc, model, text)  # the model Pinocchio built is the description mmdyn checked
     if text:  # warnings of a successful parse: pass them on
         print(text, file=sys.stderr)
     model.name = desc.name

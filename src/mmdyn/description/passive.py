@@ -28,7 +28,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..exceptions import DescriptionError, JointNotFoundError, MimicError
-from .urdf import CouplingSpec, Description
+from .urdf import CouplingSpec, Description, parse_number, split_vector
 
 __all__ = ["find_suspension", "find_casters", "lock_joints", "lock_position", "mimic_specs"]
 
@@ -72,14 +72,14 @@ def find_casters(desc: Description) -> tuple[str, ...]:
 
 def lock_position(desc: Description, joint: str) -> float:
     """The default lock position of ``joint``: 0 (its URDF zero), clipped into its limits."""
-    for j in _root(desc).findall("joint"):
-        if j.get("name") == joint:
-            lim = j.find("limit")
-            if lim is None or j.get("type") == "continuous":
-                return 0.0
-            lo, hi = float(lim.get("lower", "0")), float(lim.get("upper", "0"))
-            return float(min(max(0.0, lo), hi)) if lo <= hi else 0.0
-    raise JointNotFoundError(joint, desc.joint_order, role="locked joint")
+    if joint not in desc.joint_types:
+        raise JointNotFoundError(joint, desc.joint_order, role="locked joint")
+    lim = desc.joint_limits.get(joint)
+    if lim is None or desc.joint_types[joint] == "continuous":
+        return 0.0
+    lo = 0.0 if lim.lower is None else lim.lower  # urdfdom's defaults
+    hi = 0.0 if lim.upper is None else lim.upper
+    return float(min(max(0.0, lo), hi)) if lo <= hi else 0.0
 
 
 def _rpy_matrix(rpy: np.ndarray) -> np.ndarray:
@@ -118,10 +118,10 @@ def lock_joints(desc: Description, positions: Mapping[str, float]) -> Descriptio
         origin = j.find("origin")
         if origin is None:
             origin = ET.SubElement(j, "origin")
-        xyz = np.array([float(s) for s in (origin.get("xyz") or "0 0 0").split()])
-        rpy = np.array([float(s) for s in (origin.get("rpy") or "0 0 0").split()])
-        axis_el = j.find("axis")
-        axis = np.array([float(s) for s in (axis_el.get("xyz") if axis_el is not None else "1 0 0").split()])  # type: ignore[union-attr]
+        where = f"{desc.source}: joint {name!r}: "
+        xyz = split_vector(origin.get("xyz") or "0 0 0", 3, where + "<origin> xyz=")
+        rpy = split_vector(origin.get("rpy") or "0 0 0", 3, where + "<origin> rpy=")
+        axis = np.asarray(desc.joint_axes.get(name, np.array([1.0, 0.0, 0.0])), float)
         R = _rpy_matrix(rpy)
         if jtype == "prismatic":
             xyz = xyz + R @ (axis / np.linalg.norm(axis)) * value
@@ -164,12 +164,12 @@ def mimic_specs(desc: Description) -> tuple[CouplingSpec, ...]:
         name = j.get("name", "")
         primary = el.get("joint", "")
         try:
-            mult = float(el.get("multiplier", "1"))
-            off = float(el.get("offset", "0"))
-        except ValueError:
+            mult = parse_number(el.get("multiplier", "1"), "multiplier")
+            off = parse_number(el.get("offset", "0"), "offset")
+        except DescriptionError as exc:
             raise MimicError(
                 f"{desc.source}: joint {name!r} <mimic joint={primary!r} multiplier={el.get('multiplier')!r} "
-                f"offset={el.get('offset')!r}>: multiplier and offset must be numbers"
+                f"offset={el.get('offset')!r}>: multiplier and offset must be numbers ({exc})"
             ) from None
         if not (np.isfinite(mult) and np.isfinite(off)):
             raise MimicError(f"{desc.source}: joint {name!r} <mimic>: multiplier and offset must be finite")

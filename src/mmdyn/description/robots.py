@@ -45,6 +45,7 @@ from ..exceptions import (
     NonPhysicalDescriptionError,
     NonPhysicalInertiaError,
     ParameterError,
+    RobotArgumentError,
     UnknownRobotError,
 )
 from .params import check_params, dump_params, load_params, merge_params
@@ -180,12 +181,35 @@ def describe(
     ``package_dirs``: more folders in which to resolve ``package://`` meshes (searched
     before the robot's own).
     """
+    robot = checked_robot_argument(robot)
     allow = _allowances(allow_nonphysical)
     desc = _describe(robot, params, strict_inertia, trusted, allow)
     if package_dirs:
         extra = tuple(str(Path(d).expanduser().resolve()) for d in package_dirs)
         desc = replace(desc, package_dirs=extra + tuple(desc.package_dirs))
     return desc
+
+
+def checked_robot_argument(robot: object) -> str | Path:
+    """``robot`` if it is a built-in name or a path (``str`` or ``os.PathLike`` of str), else a
+    :class:`~mmdyn.exceptions.RobotArgumentError` saying what was given (also for ``""``)."""
+    if isinstance(robot, os.PathLike):
+        fs = os.fspath(robot)
+        if isinstance(fs, str):
+            return robot if isinstance(robot, Path) else Path(fs)
+    elif isinstance(robot, str):
+        if not robot.strip():
+            raise RobotArgumentError(
+                f"empty robot name {robot!r}: give a built-in robot name (`mmdyn robots` lists them: "
+                f"{', '.join(_BUILTIN)}) or the path of a .urdf/.xacro file"
+            )
+        return robot
+    shown = repr(robot)
+    shown = shown if len(shown) <= 60 else shown[:57] + "..."
+    raise RobotArgumentError(
+        f"robot must be a built-in name or a path to a .urdf/.xacro file, got {type(robot).__name__} {shown}"
+        + ("; decode bytes first, e.g. robot.decode()" if isinstance(robot, bytes) else "")
+    )
 
 
 def _describe(

@@ -15,6 +15,28 @@ namespace, which other URDF readers ignore::
 
 Actuators are the joints named by standard ``<transmission>`` elements (in document
 order); their ``<mechanicalReduction>`` scales the actuator torque into joint torque.
+
+One truth about the model: Pinocchio builds the model with urdfdom, which silently drops
+an ``<inertial>`` it cannot parse and ignores XML namespaces.  mmdyn's own parse is
+therefore as strict as urdfdom, or stricter, wherever it reads a number:
+
+* a number is a plain ASCII decimal (``1.308``, ``-2``, ``.5``, ``1e-3``; ``nan``/``inf``
+  are read so that the physical-validity check can name them) — no surrounding spaces,
+  underscores, non-ASCII digits, hexadecimal or thousands separators, which Python's
+  ``float()`` accepts and urdfdom does not (:class:`~mmdyn.exceptions.DescriptionError`
+  naming the attribute and the fix);
+* a vector is such numbers separated by spaces;
+* an ``<inertial>`` needs ``<mass value>`` and ``<inertia>`` with its six attributes (urdfdom
+  drops it otherwise);
+* an XML namespace on a URDF element (``<inertial xmlns="urn:x">``, ``<x:link>``) is
+  refused: urdfdom ignores namespaces and would read the element, mmdyn would not;
+* a joint axis must be a finite non-zero vector; it is normalised, as Pinocchio does;
+* a description over :data:`MAX_LINKS` links, :data:`MAX_JOINTS` joints,
+  :data:`MAX_MOVABLE_JOINTS` movable joints or a tree deeper than :data:`MAX_DEPTH` is
+  refused before Pinocchio sees it (:class:`~mmdyn.exceptions.DescriptionTooLargeError`).
+
+After the build, :func:`mmdyn.description.consistency.check_model` compares the model
+Pinocchio built with this parse (masses, inertias, axes, limits, tree).
 """
 
 from __future__ import annotations
@@ -22,6 +44,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import re
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
@@ -32,7 +55,12 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import DescriptionError, DescriptionFileNotFoundError, UntrustedXacroError
+from ..exceptions import (
+    DescriptionError,
+    DescriptionFileNotFoundError,
+    DescriptionTooLargeError,
+    UntrustedXacroError,
+)
 from .inertia import InertiaViolation, check_inertia
 
 __all__ = [
@@ -42,7 +70,13 @@ __all__ = [
     "ClosureSpec",
     "ActuatorSpec",
     "LinkInertial",
+    "JointLimit",
     "Description",
+    "MAX_LINKS",
+    "MAX_JOINTS",
+    "MAX_MOVABLE_JOINTS",
+    "MAX_DEPTH",
+    "parse_number",
     "render_xacro",
     "read_description_file",
     "parse_description",
@@ -51,6 +85,59 @@ __all__ = [
 
 MMDYN_NS = "urn:mmdyn:urdf"
 _NS = {"mmdyn": MMDYN_NS}
+
+#: Most links a description may have.  Pinocchio's URDF reader looks frames up by name
+#: (quadratic: 2000 links build in 0.08 s, 20 000 in 4 s, 100 000 in more than 2 min).
+MAX_LINKS = 2000
+#: Most joints (fixed ones included) a description may have.
+MAX_JOINTS = 2000
+#: Most movable (non-fixed) joints.  ``pin.Data`` takes about 70·n³ bytes for n joints
+#: (measured with Pinocchio 4.1: 100 joints 75 MB, 200: 0.54 GB, 300: 1.8 GB, 500: 8 GB).
+MAX_MOVABLE_JOINTS = 200
+#: Deepest kinematic tree (links from the root to the farthest leaf).  urdfdom and
+#: Pinocchio recurse along the tree: a chain of 4000 links crashes them (SIGSEGV with
+#: an 8 MB stack; 2000 build), and a thread has less stack than the main one.
+MAX_DEPTH = 500
+
+#: A plain decimal number as urdfdom reads it (C++ ``istream >> double``, whole string),
+#: or ``nan``/``inf`` (refused later by the physical-validity checks, naming the link).
+_PLAIN_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|[+-]?(?:nan|inf|infinity)", re.I)
+#: URDF elements urdfdom reads (by their name alone: it ignores XML namespaces).
+_URDF_TAGS = frozenset(
+    "robot link joint inertial mass inertia origin visual collision geometry box cylinder sphere mesh "
+    "capsule material color texture parent child axis limit dynamics mimic safety_controller calibration "
+    "transmission actuator mechanicalReduction type hardwareInterface".split()
+)
+_FIX_NUMBER = "write a plain decimal number such as 1.308 (ASCII digits, no spaces, underscores or hexadecimal)"
+
+
+def _number_problem(text: str) -> str:
+    """Why ``text`` is not a plain number, in a few words."""
+    if text != text.strip():
+        return "it has surrounding spaces, which urdfdom does not accept"
+    if not text:
+        return "it is empty"
+    if "_" in text:
+        return "it has underscores, which urdfdom does not accept"
+    if not text.isascii():
+        return "it has non-ASCII characters (e.g. full-width digits), which urdfdom does not accept"
+    if text.lower().lstrip("+-").startswith("0x"):
+        return "it is hexadecimal, which urdfdom does not accept"
+    return "it is not a number"
+
+
+def parse_number(text: str, what: str) -> float:
+    """``text`` as a float if it is a plain number as urdfdom reads it (see the module
+    docstring); else a one-line :class:`DescriptionError` naming ``what`` (e.g.
+    ``"file: link 'arm': <mass value=' 1.308 '>"``), why, and the fix.
+
+    Python's ``float()`` accepts ``" 1.308 "``, ``"1_308"`` and full-width digits; urdfdom
+    does not, and drops the element holding them — mmdyn would check one number and
+    Pinocchio simulate another.
+    """
+    if _PLAIN_NUMBER.fullmatch(text) is None:
+        raise DescriptionError(f"{what}: not a plain number ({_number_problem(text)}); {_FIX_NUMBER}")
+    return float(text)
 
 
 @dataclass(frozen=True)
@@ -108,6 +195,16 @@ class LinkInertial:
 
 
 @dataclass(frozen=True)
+class JointLimit:
+    """A joint's ``<limit>`` as written: each value None where the file does not give it."""
+
+    lower: float | None = None
+    upper: float | None = None
+    effort: float | None = None
+    velocity: float | None = None
+
+
+@dataclass(frozen=True)
 class Description:
     """A robot description ready for Pinocchio, with what mmdyn needs on top of the URDF."""
 
@@ -129,6 +226,12 @@ class Description:
     param_file: Path | None = None
     params: Mapping[str, Any] | None = None
     waived: tuple[InertiaViolation, ...] = field(default=())
+    #: every ``<link>`` name, in document order
+    link_names: tuple[str, ...] = ()
+    #: movable joints' unit axes (``<axis xyz>``, default x), in the joint frame
+    joint_axes: Mapping[str, np.ndarray] = field(default_factory=dict)
+    #: joints' ``<limit>`` values as written
+    joint_limits: Mapping[str, JointLimit] = field(default_factory=dict)
 
     def inertia_violations(self) -> list[InertiaViolation]:
         """Every link inertia that is not physically valid (see :mod:`.inertia`)."""
@@ -316,28 +419,110 @@ def read_description_file(
         raise DescriptionError(f"cannot read URDF file {path}: {exc}") from None
 
 
-def _float(el: ET.Element, attr: str, source: str, default: float | None = None) -> float:
+def _tag(el: ET.Element) -> str:
+    tag = str(el.tag)
+    return "mmdyn:" + tag.split("}", 1)[1] if tag.startswith("{" + MMDYN_NS + "}") else tag
+
+
+def _where(el: ET.Element, attr: str, source: str, owner: str) -> str:
+    return f"{source}: {owner}<{_tag(el)} {attr}={el.get(attr)!r}>"
+
+
+def _float(el: ET.Element, attr: str, source: str, default: float | None = None, owner: str = "") -> float:
+    """The attribute ``attr`` of ``el`` as a strict number (:func:`parse_number`)."""
     text = el.get(attr)
     if text is None:
         if default is not None:
             return default
-        raise DescriptionError(f"{source}: <{el.tag}> needs the attribute {attr!r}")
-    try:
-        return float(text)
-    except ValueError:
-        raise DescriptionError(f"{source}: <{el.tag} {attr}={text!r}> is not a number") from None
+        raise DescriptionError(f"{source}: {owner}<{_tag(el)}> needs the attribute {attr!r}")
+    return parse_number(text, _where(el, attr, source, owner))
+
+
+def split_vector(text: str, n: int, where: str) -> np.ndarray:
+    """``n`` strict numbers separated by spaces (urdfdom splits on the space character)."""
+    tokens = [t for t in text.split(" ") if t]
+    if len(tokens) != n:
+        raise DescriptionError(f"{where}{text!r} is not {n} numbers")
+    for t in tokens:
+        if _PLAIN_NUMBER.fullmatch(t) is None:
+            raise DescriptionError(
+                f"{where}{text!r} is not {n} numbers: {t!r} is not a plain number ({_number_problem(t)}); "
+                f"{_FIX_NUMBER}, separated by spaces"
+            )
+    return np.array([float(t) for t in tokens], dtype=float)
 
 
 def _vec(text: str | None, n: int = 3, where: str = "") -> np.ndarray:
-    if not text:
+    if text is None or not text.strip(" "):
         return np.zeros(n)
-    try:
-        out = np.array([float(x) for x in text.split()], dtype=float)
-    except ValueError:
-        out = None
-    if out is None or out.shape != (n,):
-        raise DescriptionError(f"{where}{text!r} is not {n} numbers")
-    return out
+    return split_vector(text, n, where)
+
+
+def _check_namespaces(root: ET.Element, source: str) -> None:
+    """Refuse URDF elements in an XML namespace (see the module docstring)."""
+    stack: list[tuple[ET.Element, str]] = [(root, "")]
+    while stack:  # iterative: a deep document must not exhaust Python's recursion limit
+        el, owner = stack.pop()
+        tag = el.tag if isinstance(el.tag, str) else ""
+        if tag.startswith("{"):
+            uri, _, local = tag[1:].partition("}")
+            if uri == MMDYN_NS or local == "gazebo":
+                continue  # mmdyn's extensions; other readers' extensions
+            if local in _URDF_TAGS:
+                raise DescriptionError(
+                    f"{source}: {owner}<{local}> is in the XML namespace {uri!r} (xmlns={uri!r} or a prefix): "
+                    f"urdfdom, which builds the model, ignores namespaces and reads it as <{local}>, while mmdyn "
+                    f"would skip it, so the model would not be the one mmdyn checks; remove the xmlns "
+                    f"attribute (or the prefix) from the URDF elements"
+                )
+            continue
+        if tag == "gazebo":
+            continue
+        name = el.get("name")
+        here = f"{tag} {name!r}: " if tag in ("link", "joint", "transmission") and name else owner
+        stack.extend((child, here) for child in el)
+
+
+def _check_size(source: str, n_links: int, n_joints: int, n_movable: int) -> None:
+    for count, limit, what in (
+        (n_links, MAX_LINKS, "links"),
+        (n_joints, MAX_JOINTS, "joints"),
+        (n_movable, MAX_MOVABLE_JOINTS, "movable (non-fixed) joints"),
+    ):
+        if count > limit:
+            raise DescriptionTooLargeError(
+                f"{source}: the description has {count} {what}, more than mmdyn's limit of {limit} "
+                f"(mmdyn.description.urdf.MAX_{'MOVABLE_JOINTS' if 'movable' in what else what.upper()}): "
+                f"Pinocchio could not build or simulate it in reasonable time and memory; split or simplify "
+                f"the robot (merge links with fixed joints, remove unused ones)"
+            )
+
+
+def _check_depth(source: str, link_names: set[str], parent_of: Mapping[str, str]) -> None:
+    """Refuse a tree deeper than :data:`MAX_DEPTH` (iterative, linear in the links)."""
+    depth: dict[str, int] = {}
+    for start in link_names:  # each link walked once: linear
+        path: list[str] = []
+        on_path: set[str] = set()
+        link = start
+        while link not in depth and link in parent_of:
+            if link in on_path:  # a loop: urdfdom refuses it with its own message
+                break
+            on_path.add(link)
+            path.append(link)
+            link = parent_of[link]
+        base = depth.get(link, 1)
+        for k, name in enumerate(reversed(path), start=1):
+            depth[name] = base + k
+        depth.setdefault(link, base)
+    deepest = max(depth, key=depth.__getitem__, default="")
+    if deepest and depth[deepest] > MAX_DEPTH:
+        raise DescriptionTooLargeError(
+            f"{source}: the kinematic tree is {depth[deepest]} links deep (link {deepest!r}), more than "
+            f"mmdyn's limit of {MAX_DEPTH} (mmdyn.description.urdf.MAX_DEPTH): urdfdom and Pinocchio "
+            f"recurse along the tree and crash on deep chains; shorten the chain (merge links with fixed "
+            f"joints)"
+        )
 
 
 def parse_description(
@@ -355,28 +540,48 @@ def parse_description(
     except ET.ParseError as exc:
         raise DescriptionError(f"{source}: not well-formed XML: {exc}") from None
     if root.tag != "robot":
+        if isinstance(root.tag, str) and root.tag.endswith("}robot"):
+            _check_namespaces(root, source)
         raise DescriptionError(f"{source}: the root element is <{root.tag}>, a URDF needs <robot>")
+    _check_namespaces(root, source)
+    link_els = root.findall("link")
+    joint_els = root.findall("joint")
+    n_movable = sum(1 for j in joint_els if j.get("type") != "fixed")
+    _check_size(source, len(link_els), len(joint_els), n_movable)
 
     links: dict[str, LinkInertial] = {}
     radii: dict[str, float] = {}
-    link_names = set()
-    for link in root.findall("link"):
+    link_names: dict[str, None] = {}
+    for link in link_els:
         lname = link.get("name")
         if not lname:
             raise DescriptionError(f"{source}: a <link> has no name")
-        link_names.add(lname)
+        link_names[lname] = None
+        owner = f"link {lname!r}: <inertial>"
         inertial = link.find("inertial")
         if inertial is not None:
             mass_el = inertial.find("mass")
             inertia_el = inertial.find("inertia")
             origin = inertial.find("origin")
-            mass = _float(mass_el, "value", source) if mass_el is not None else 0.0
-            if inertia_el is not None:
-                vals = [_float(inertia_el, k, source, 0.0) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")]
-                ixx, iyy, izz, ixy, ixz, iyz = vals
-                tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-            else:
-                tensor = np.zeros((3, 3))
+            # urdfdom drops an <inertial> without <mass value> or without all six inertia entries
+            if mass_el is None or mass_el.get("value") is None:
+                raise DescriptionError(
+                    f"{source}: {owner} has no <mass value=...>; urdfdom, which builds the model, would "
+                    f'drop the whole <inertial>; add <mass value="..."/> (kg), or remove the <inertial>'
+                )
+            mass = _float(mass_el, "value", source, owner=owner)
+            keys = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+            missing = [k for k in keys if inertia_el is None or inertia_el.get(k) is None]
+            if missing:
+                what = "has no <inertia>" if inertia_el is None else f"<inertia> lacks {', '.join(missing)}"
+                raise DescriptionError(
+                    f"{source}: {owner} {what}; urdfdom, which builds the model, would drop the whole "
+                    f"<inertial>; give <inertia ixx=.. ixy=.. ixz=.. iyy=.. iyz=.. izz=../> (kg·m², 0 where zero)"
+                )
+            assert inertia_el is not None
+            vals = [_float(inertia_el, k, source, owner=owner) for k in keys]
+            ixx, iyy, izz, ixy, ixz, iyz = vals
+            tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
             where = f"{source}: link {lname!r}: <inertial><origin> "
             com = _vec(origin.get("xyz") if origin is not None else None, where=where + "xyz=")
             rpy = _vec(origin.get("rpy") if origin is not None else None, where=where + "rpy=")
@@ -390,7 +595,7 @@ def parse_description(
             links[lname] = LinkInertial(mass, com, tensor)
         for tag in ("collision", "visual"):
             for geo in link.findall(f"{tag}/geometry/cylinder"):
-                radius = _float(geo, "radius", source)
+                radius = _float(geo, "radius", source, owner=f"link {lname!r}: <{tag}>")
                 if not (math.isfinite(radius) and radius > 0):
                     raise DescriptionError(
                         f"{source}: link {lname!r}: <{tag}><cylinder radius={geo.get('radius')!r}>: a "
@@ -404,7 +609,9 @@ def parse_description(
     parents: dict[str, str] = {}
     children: dict[str, str] = {}
     efforts: dict[str, float] = {}
-    for joint in root.findall("joint"):
+    axes: dict[str, np.ndarray] = {}
+    limits: dict[str, JointLimit] = {}
+    for joint in joint_els:
         jname = joint.get("name")
         jtype = joint.get("type")
         if not jname or not jtype:
@@ -420,11 +627,25 @@ def parse_description(
         types[jname] = jtype
         parents[jname] = parent.get("link", "")  # checked above: a <link> of the file
         children[jname] = child.get("link", "")
+        owner = f"joint {jname!r}: "
+        origin = joint.find("origin")
+        for attr in ("xyz", "rpy") if origin is not None else ():
+            _vec(origin.get(attr), where=f"{source}: {owner}<origin> {attr}=")  # type: ignore[union-attr]
         limit = joint.find("limit")
-        if limit is not None and limit.get("effort") is not None:
-            efforts[jname] = _float(limit, "effort", source)
+        if limit is not None:
+            lim = {
+                k: (_float(limit, k, source, owner=owner) if limit.get(k) is not None else None)
+                for k in ("lower", "upper", "effort", "velocity")
+            }
+            limits[jname] = JointLimit(**lim)
+            if lim["effort"] is not None:
+                efforts[jname] = lim["effort"]
         if jtype != "fixed":
             joint_order.append(jname)
+        if jtype in ("revolute", "continuous", "prismatic"):
+            axes[jname] = _axis(joint, source, jname)
+
+    _check_depth(source, set(link_names), {c: parents[j] for j, c in children.items()})
 
     actuators = []
     for trans in root.findall("transmission"):
@@ -433,8 +654,8 @@ def parse_description(
             red = 1.0
             if act is not None:
                 red_el = act.find("mechanicalReduction")
-                if red_el is not None and red_el.text:
-                    red = float(red_el.text)
+                if red_el is not None and red_el.text is not None and red_el.text.strip():
+                    red = _reduction(red_el.text, source, trans.get("name"))
             jname = jel.get("name")
             if jname not in types:
                 raise DescriptionError(
@@ -461,10 +682,9 @@ def parse_description(
         wheels_attr = tuple(base_el.get("wheels", "").split())
         gammas = None
         if base_el.get("roller_angles_deg") is not None:
-            try:
-                gammas = tuple(float(g) for g in base_el.get("roller_angles_deg", "").split())
-            except ValueError:
-                gammas = ()
+            text = base_el.get("roller_angles_deg", "")
+            what = f"{source}: <mmdyn:base roller_angles_deg={text!r}>"
+            gammas = tuple(parse_number(g, what) for g in text.split(" ") if g)
             if not gammas or len(gammas) not in (1, len(wheels_attr)) or not all(np.isfinite(gammas)):
                 raise DescriptionError(
                     f"{source}: <mmdyn:base roller_angles_deg={base_el.get('roller_angles_deg')!r}>: give one "
@@ -497,4 +717,36 @@ def parse_description(
         package_dirs=package_dirs,
         param_file=param_file,
         params=params,
+        link_names=tuple(link_names),
+        joint_axes=axes,
+        joint_limits=limits,
     )
+
+
+def _axis(joint: ET.Element, source: str, jname: str) -> np.ndarray:
+    """A movable joint's unit axis: ``<axis xyz>`` normalised (as Pinocchio does), default x."""
+    el = joint.find("axis")
+    text = el.get("xyz") if el is not None else None
+    if text is None:
+        return np.array([1.0, 0.0, 0.0])  # urdfdom's default
+    axis = split_vector(text, 3, f"{source}: joint {jname!r}: <axis xyz=")
+    norm = float(np.linalg.norm(axis))
+    if not (np.all(np.isfinite(axis)) and norm > 0):
+        raise DescriptionError(
+            f"{source}: joint {jname!r}: <axis xyz={text!r}>: a joint axis must be a finite non-zero vector "
+            f'(Pinocchio would build a joint that does not move, or NaN); give its direction, e.g. xyz="0 0 1"'
+        )
+    return axis / norm
+
+
+def _reduction(text: str, source: str, transmission: str | None) -> float:
+    """A ``<mechanicalReduction>``: a finite, non-zero plain number (surrounding whitespace of
+    element text is fine)."""
+    what = f"{source}: transmission {transmission!r}: <mechanicalReduction>{text.strip()}</mechanicalReduction>"
+    value = parse_number(text.strip(), what)
+    if not (math.isfinite(value) and value != 0):
+        raise DescriptionError(
+            f"{what}: the reduction must be a finite non-zero number (joint torque = reduction × actuator "
+            f"torque; 0 would make the actuator do nothing); give the gear ratio, e.g. 1"
+        )
+    return value
