@@ -1,0 +1,417 @@
+"""Assembling a robot from its description: the model, the base, the reduction, the actuators.
+
+:class:`Assembly` turns a :class:`~mmdyn.description.Description` and the assembly options
+of :class:`mmdyn.LoadOptions` into the parts a :class:`~mmdyn.MobileManipulator` is made of:
+
+1. joints to lock (suspension, casters, ``lock_joints``), then the Pinocchio model
+   (:func:`mmdyn.description.build_model`, checked against the description);
+2. the end-effector frame;
+3. the base: its kind (:mod:`mmdyn.bases`: ``base=``, ``<mmdyn:base>``, else detected from
+   the wheels), the wheels' geometry and the base's velocity map; rolling casters;
+4. the couplings (``<mimic>``, ``<mmdyn:coupling>``, ``couplings=``) and the independent
+   joints, hence the reduction q̇ = S(q) η;
+5. the actuators (transmissions, ``actuators=``, else the wheels and the independent
+   joints) and B, and the reduced dynamics.
+
+The robot is a facade over these parts (its attributes of the same names).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from . import bases
+from .description import CouplingSpec, Description, build_model
+from .exceptions import BaseDetectionError, JointNotFoundError, MmdynError
+from .reduction import (
+    JointIdentity,
+    LinearCoupling,
+    ReducedDynamics,
+    Reduction,
+    VelocityMap,
+    wheel_geometry,
+)
+from .reduction.casters import Caster, CasteredBase, caster_geometry
+
+__all__ = ["Assembly"]
+
+
+def _kinds_hint() -> str:
+    return bases.hint()
+
+
+def _rate_unit(model: pin.Model, j: int) -> str:
+    """ "m/s" for a translational 1-DOF joint, else "rad/s" (from its motion subspace)."""
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    motion = np.asarray(data.joints[j].S).reshape(6, -1)
+    return "m/s" if model.nvs[j] == 1 and np.linalg.norm(motion[3:, 0]) < 1e-12 else "rad/s"
+
+
+def _locks(
+    desc: Description, lock_joints: Mapping[str, float] | None, suspension: str, casters: str
+) -> dict[str, tuple[float, str]]:
+    """``{joint: (position, why)}`` of the joints to make fixed."""
+    from .description.passive import find_casters, find_suspension, lock_position
+
+    if suspension not in ("lock", "passive"):
+        raise MmdynError(
+            f"suspension={suspension!r}: use 'lock' (passive suspension joints fixed at a stated position; choose "
+            f"it with lock_joints={{joint: position}}) or 'passive' (kept as unactuated spring–damper joints)"
+        )
+    if casters not in ("lock", "rolling"):
+        raise MmdynError(
+            f"casters={casters!r}: use 'rolling' (passive casters follow the base: rolling, no lateral slip) "
+            f"or 'lock' (caster joints fixed at angle 0)"
+        )
+    out: dict[str, tuple[float, str]] = {}
+    for n in find_suspension(desc) if suspension == "lock" else ():
+        out[n] = (lock_position(desc, n), "passive suspension (suspension='lock')")
+    for n in find_casters(desc) if casters == "lock" else ():
+        out[n] = (
+            lock_position(desc, n),
+            "passive caster (casters='lock'): its mass rides on the base; its "
+            "swivel/spin inertia and rolling constraint are neglected",
+        )
+    for n, value in (lock_joints or {}).items():
+        if n not in desc.joint_types:
+            raise JointNotFoundError(n, desc.joint_order, role="locked joint")
+        out[n] = (float(value), "lock_joints=" if n not in out else out[n][1] + ", position from lock_joints=")
+    return out
+
+
+class Assembly:
+    """The parts of a robot assembled from ``description`` (see the module docstring); the
+    keyword arguments are :meth:`mmdyn.LoadOptions.assembly_options`."""
+
+    def __init__(
+        self,
+        description: Description,
+        *,
+        base: str | bases.BaseKind | None = None,
+        wheel_joints: Sequence[str] | None = None,
+        wheel_radius: float | Mapping[str, float] | None = None,
+        base_velocity: str | None = None,
+        couplings: Mapping[str, Mapping[str, float]] | None = None,
+        actuators: Sequence[str] | None = None,
+        roller_angle_deg: float | Mapping[str, float] | None = None,
+        icr_offset: float | None = None,
+        lock_joints: Mapping[str, float] | None = None,
+        suspension: str = "lock",
+        casters: str = "rolling",
+        ee_frame: str | None = None,
+        suspension_stiffness: float | Mapping[str, float] | None = None,
+        suspension_damping: float | Mapping[str, float] | None = None,
+    ) -> None:
+        from .description.passive import lock_joints as _lock
+        from .description.passive import mimic_specs
+
+        locks = _locks(description, lock_joints, suspension, casters)
+        from .description.passive import find_suspension, lock_position
+
+        springs = (
+            {}
+            if suspension != "passive"
+            else {  # suspension='passive': {joint: q_rest}
+                n: lock_position(description, n) for n in find_suspension(description) if n not in locks
+            }
+        )
+        if suspension == "lock" and (suspension_stiffness is not None or suspension_damping is not None):
+            raise MmdynError("suspension_stiffness/suspension_damping apply to suspension='passive' only")
+        #: joints made fixed before building the model: ``{joint: (position, why)}``
+        self.locked_joints: dict[str, tuple[float, str]] = locks
+        description = _lock(description, {n: v for n, (v, _) in locks.items()})
+        self.description = description
+        self.name = description.name
+        self.model = build_model(description)
+        model = self.model
+        from .reduction.passive import suspension_springs
+
+        #: passive suspension joints kept as spring–dampers (suspension='passive'), or None
+        self.suspension = (
+            suspension_springs(model, springs, stiffness=suspension_stiffness, damping=suspension_damping)
+            if springs
+            else None
+        )
+        self._through = tuple(model.getJointId(n) for n in springs)  # joints a wheel may hang from
+        self.joint_names: tuple[str, ...] = tuple(model.names[j] for j in range(2, model.njoints))
+        from .description.end_effector import choose_end_effector
+
+        #: the end-effector frame (``ee_frame=``, else the guess of :mod:`mmdyn.description.end_effector`)
+        #: and how it was chosen
+        self.ee_frame, self.ee_frame_how = choose_end_effector(model, ee_frame)
+
+        base_type, wheel_names, how = self._resolve_base(
+            base, wheel_joints, velocity_frame=base_velocity, roller_angle_deg=roller_angle_deg, icr_offset=icr_offset
+        )
+        #: the base kind (:mod:`mmdyn.bases`) with its options, and its name
+        self.base_type: bases.BaseKind = base_type
+        self.base_kind = kind = base_type.name
+        if locks:  # (the CLI's text view prints this line)
+            how += "; locked before building the model: " + ", ".join(
+                f"{n} at {v:g} ({why.split(' (')[0].split(':')[0]})" for n, (v, why) in locks.items()
+            )
+        self.base_detection = how
+        wheels = wheel_geometry(
+            model,
+            wheel_names,
+            cylinder_radii=description.cylinder_radii,
+            child_links=description.joint_children,
+            radius=wheel_radius,
+            through=self._through,
+        )
+        base_map = base_type.velocity_map(wheels, self.description.base)
+        self.base_map = base_map
+        #: passive casters following the base (casters='rolling'), see :mod:`mmdyn.reduction.casters`
+        self.casters: tuple[Caster, ...] = ()
+        if casters == "rolling":
+            self.casters = tuple(self._casters())
+        #: joints that look like wheels (continuous, horizontal axle on the base body, named
+        #: *wheel*) but are not the base's: independent driven joints (warned about)
+        self.unused_wheel_like: tuple[str, ...] = tuple(
+            n for n in self._wheel_candidates() if "wheel" in n.lower() and n not in wheel_names
+        )
+        if self.unused_wheel_like and base_type.wheeled:
+            from .description.robots import warn_user
+
+            warn_user(
+                f"{description.source}: joints {list(self.unused_wheel_like)} look like wheels (continuous, "
+                f"horizontal axle on the base body) but the {kind} base uses {list(wheel_names)}; they become "
+                f"independent joints driven by their own actuators, with no rolling constraint. If they are wheels, "
+                f"name them all (wheel_joints=[...]) with the right kind (base='skid', 'mecanum', ...)"
+            )
+        self.wheels = tuple(wheels)
+        self.wheel_joints = tuple(w.joint for w in wheels)
+
+        specs = list(description.couplings)
+        #: ``<mimic>`` joints: ``{joint: (primary, multiplier, offset)}``, couplings on the primary
+        self.mimic_joints: dict[str, tuple[str, float, float]] = {}
+        coupled = {s.joint for s in specs}
+        for s in mimic_specs(description):
+            if s.joint not in coupled:
+                specs.append(s)
+                self.mimic_joints[s.joint] = (s.terms[0][0], s.terms[0][1], s.offset)
+        for dep, terms in (couplings or {}).items():
+            specs.append(CouplingSpec(dep, tuple((j, float(g)) for j, g in terms.items())))
+        maps: list[VelocityMap] = [CasteredBase(base_map, self.casters) if self.casters else base_map]
+        self.coupling = self._coupling(specs) if specs else None
+        if self.coupling is not None:
+            maps.append(self.coupling)
+        taken: set[str | None] = set(self.wheel_joints)
+        taken |= {n for c in self.casters for n in (c.swivel, c.wheel)}
+        if self.coupling is not None:
+            taken |= set(self.coupling.joints) | set(self.coupling.dependent)
+        free = [n for n in self.joint_names if n not in taken]
+        self.independent_joints: tuple[str, ...] = tuple(
+            n
+            for n in (description.joint_order or self.joint_names)
+            if n in free or (self.coupling is not None and n in self.coupling.joints)
+        )
+        if free:
+            v_idx, names, units = [], [], []
+            for n in free:
+                j = model.getJointId(n)
+                unit = _rate_unit(model, j)
+                for k in range(model.nvs[j]):
+                    v_idx.append(model.idx_vs[j] + k)
+                    names.append(n if model.nvs[j] == 1 else f"{n}[{k}]")
+                    units.append(unit)
+            ident = JointIdentity(names, v_idx, units)
+            ident.joints = tuple(nm.split("[")[0] for nm in names)
+            maps.append(ident)
+        self.reduction = Reduction(model.nv, maps, joint_order=description.joint_order or self.joint_names)
+
+        act = list(actuators) if actuators is not None else [a.joint for a in description.actuators]
+        #: transmissions on joints that the URDF makes fixed (erd's PR2: its casters): not actuators
+        self.ignored_transmissions: tuple[str, ...] = ()
+        if actuators is None:
+            self.ignored_transmissions = tuple(
+                n for n in act if not model.existJointName(n) and description.joint_types.get(n) == "fixed"
+            )
+            act = [n for n in act if n not in self.ignored_transmissions]
+        gains = {a.joint: a.reduction for a in description.actuators}
+        if not act:
+            act = list(self.wheel_joints) + [n for n in self.independent_joints if n not in springs]
+        own = base_type.base_actuators  # the base's own actuators (planar: its body-frame force/torque)
+        if own and actuators is None:
+            act = [*own, *(a for a in act if a not in own)]
+        B = np.zeros((model.nv, len(act)))
+        for k, name in enumerate(act):
+            if name in own:
+                B[own.index(name), k] = 1.0  # the planar joint's body-frame force/torque
+                continue
+            if not model.existJointName(name):
+                raise JointNotFoundError(name, self.joint_names, role="actuated joint")
+            j = model.getJointId(name)
+            if model.nvs[j] != 1:
+                raise MmdynError(f"actuated joint {name!r} has {model.nvs[j]} DOF; actuators drive 1-DOF joints")
+            B[model.idx_vs[j], k] = gains.get(name, 1.0) if actuators is None else 1.0
+        self.actuator_names: tuple[str, ...] = tuple(act)
+        self.effort_limits = np.array([description.effort_limits.get(n, np.inf) for n in act])
+        self.B = B
+        self.dynamics = ReducedDynamics(model, self.reduction, B, passive=self.suspension)
+
+    def _resolve_base(
+        self, base: str | bases.BaseKind | None, wheel_joints: Sequence[str] | None, **options: Any
+    ) -> tuple[bases.BaseKind, tuple[str, ...], str]:
+        """(kind with its options, wheel joints, how they were found) from ``base=``,
+        ``wheel_joints=``, the description's ``<mmdyn:base>`` and, failing those, the model's
+        geometry (:func:`mmdyn.bases.detect`)."""
+        desc, model = self.description, self.model
+        kind = bases.make(base, **options)
+        how = []
+        if kind is not None:
+            how.append(f"kind from base={base!r}")
+        if kind is not None and not kind.wheeled:
+            if wheel_joints:
+                raise BaseDetectionError(
+                    f"base={kind.name!r} has no wheels (the planar joint is driven by body-frame forces), but "
+                    f"wheel_joints={list(wheel_joints)} was given; drop one of the two"
+                )
+            return kind, (), "; ".join(how)
+        if wheel_joints is not None:
+            names = tuple(wheel_joints)
+            how.append("wheels from wheel_joints=")
+        elif desc.base is not None:
+            names = desc.base.wheels
+            if kind is None:
+                kind = bases.make(desc.base.kind, **options)
+                how.append(f"kind from <mmdyn:base type={desc.base.kind!r}>")
+            how.append("wheels from <mmdyn:base wheels=...>")
+            assert kind is not None
+            if not kind.wheeled:
+                return kind, (), "; ".join(how)
+        else:
+            names = self._find_wheels()
+            how.append(f"wheels found: {len(names)} continuous joint(s) with a horizontal axle on the base body")
+        for n in names:
+            if not model.existJointName(n):
+                raise JointNotFoundError(n, self.joint_names, role="wheel joint")
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise BaseDetectionError(
+                f"wheel joint(s) {', '.join(map(repr, twice))} named more than once in {list(names)}; "
+                f"name each wheel joint once (--wheel-joints A B ...)"
+            )
+        if kind is None:
+            words = " ".join([*names, *(desc.joint_children.get(n, "") for n in names)]).lower()
+            cls, why = bases.detect(len(names), words, desc.source, names)
+            kind = cls(**{k: v for k, v in options.items() if v is not None})
+            how.append(why)
+        return kind, names, "; ".join(how)
+
+    def _casters(self) -> list[Caster]:
+        """The passive casters' (swivel, wheel) pairs and their geometry."""
+        from .description.passive import find_casters
+
+        model = self.model
+        names = [n for n in find_casters(self.description) if model.existJointName(n)]
+        pairs, paired = [], set()
+        for s in names:
+            js = model.getJointId(s)
+            if model.parents[js] != 1:
+                continue
+            kids = [w for w in names if model.parents[model.getJointId(w)] == js]
+            if len(kids) != 1:
+                raise BaseDetectionError(
+                    f"caster swivel {s!r} carries {len(kids)} caster joints {kids}; a caster is one swivel on the "
+                    f"base and one wheel on it. Lock the casters (casters='lock') or rename the joints"
+                )
+            pairs.append((s, kids[0]))
+            paired |= {s, kids[0]}
+        stray = [n for n in names if n not in paired]
+        if stray:
+            raise BaseDetectionError(
+                f"caster joints {stray} are not part of a swivel (on the base body) + wheel pair; lock the casters "
+                f"(casters='lock') or lock these joints (lock_joints={{...}})"
+            )
+        return caster_geometry(
+            model, pairs, cylinder_radii=self.description.cylinder_radii, child_links=self.description.joint_children
+        )
+
+    def _wheel_candidates(self) -> list[str]:
+        """Continuous (unbounded) joints on the base body with a horizontal axle."""
+        model = self.model
+        data = model.createData()
+        pin.forwardKinematics(model, data, pin.neutral(model))
+        candidates = []
+        for j in range(2, model.njoints):
+            pj = model.parents[j]
+            on_base = pj == 1 or (pj in self._through and model.parents[pj] == 1)
+            if not on_base or model.nvs[j] != 1 or model.nqs[j] != 2:
+                continue  # wheels are continuous (unbounded) joints on the base body (or a passive suspension)
+            motion = np.asarray(data.joints[j].S).reshape(6, -1)[:, 0]
+            axis = (data.oMi[1].inverse() * data.oMi[j]).rotation @ motion[3:]
+            if np.linalg.norm(motion[3:]) > 0.5 and abs(axis[2]) < 1e-6:
+                candidates.append(model.names[j])
+        return candidates
+
+    def _find_wheels(self) -> tuple[str, ...]:
+        candidates = self._wheel_candidates()
+        named = [n for n in candidates if "wheel" in n.lower()]
+        pick = (
+            named
+            if len(named) in (2, 3)
+            else candidates
+            if len(candidates) in (2, 3)
+            else named
+            if len(named) >= 4
+            else candidates
+            if len(candidates) >= 4
+            else None
+        )
+        if pick is None:
+            raise BaseDetectionError(
+                f"{self.description.source}: cannot find the wheel joints (continuous joints with a "
+                f"horizontal axle on the base body: {candidates or 'none'}). Pass "
+                f"wheel_joints=[...] and base=KIND (one of {_kinds_hint()}; base='planar' for a base "
+                f"without wheels); joints of the model: {', '.join(self.joint_names)}"
+            )
+        return tuple(
+            sorted(
+                pick, key=lambda n: self.description.joint_order.index(n) if n in self.description.joint_order else 0
+            )
+        )
+
+    def _coupling(self, specs: list[CouplingSpec]) -> LinearCoupling:
+        model = self.model
+        order = list(self.description.joint_order or self.joint_names)
+        dependent = [s.joint for s in specs]
+        independent: list[str] = []
+        for s in specs:
+            for j, _ in s.terms:
+                if j not in independent:
+                    independent.append(j)
+        independent.sort(key=lambda n: order.index(n) if n in order else len(order))
+        for n in dependent + independent:
+            if not model.existJointName(n):
+                raise JointNotFoundError(n, self.joint_names, role="coupled joint")
+            j = model.getJointId(n)
+            if model.nqs[j] != 1 or model.nvs[j] != 1:
+                raise MmdynError(
+                    f"coupled joint {n!r} is a {model.joints[j].shortname()}; a linear coupling needs "
+                    f"joints with one position and one velocity (revolute with limits, or prismatic)"
+                )
+        clash = set(dependent) & set(independent)
+        if clash:
+            raise MmdynError(f"joints {sorted(clash)} are both dependent and independent in the couplings")
+        G = np.zeros((len(dependent), len(independent)))
+        for i, s in enumerate(specs):
+            for j, g in s.terms:
+                G[i, independent.index(j)] += g
+        jid = [model.getJointId(n) for n in independent]
+        jdep = [model.getJointId(n) for n in dependent]
+        return LinearCoupling(
+            independent,
+            dependent,
+            G,
+            [model.idx_vs[j] for j in jid],
+            [model.idx_vs[j] for j in jdep],
+            offsets=[s.offset for s in specs],
+            q_idx_independent=[model.idx_qs[j] for j in jid],
+            q_idx_dependent=[model.idx_qs[j] for j in jdep],
+        )
