@@ -467,109 +467,11 @@ class MobileManipulator:
 
     # ------------------------------------------------------------------ summary
     def info(self) -> dict[str, Any]:
-        """A JSON-able summary: sizes, joints and their roles, η, actuators, mass."""
-        model = self.model
-        roles = {}
-        bm = self.base_map
-        cast_roles = {}
-        for c in self.casters:
-            geo = f"trail d = {c.offset:.4g} m, radius r = {c.radius:.4g} m"
-            cast_roles[c.swivel] = f"passive caster swivel ({geo}; follows the base: rolling, no lateral slip)"
-            cast_roles[c.wheel] = f"passive caster wheel ({geo}; follows the base: rolling, no lateral slip)"
-        for n in self.joint_names:
-            if n in self.wheel_joints:
-                roles[n] = self.base_type.wheel_role(bm, n)
-            elif n in cast_roles:
-                roles[n] = cast_roles[n]
-            elif self.suspension is not None and n in {e.joint for e in self.suspension.elements}:
-                roles[n] = "passive suspension, kept passive: unactuated η entry with a spring–damper"
-            elif n in self.mimic_joints:
-                p, m, off = self.mimic_joints[n]
-                roles[n] = f"mimic of {p!r}: q = {m:g}·q_{p} + {off:g} (follows η)"
-            elif self.coupling is not None and n in self.coupling.dependent:
-                roles[n] = "passive, closed loop (follows η)"
-            else:
-                roles[n] = "independent"
-        joints = []
-        for n in self.joint_names:
-            j = model.getJointId(n)
-            joints.append(
-                {
-                    "name": n,
-                    "type": model.joints[j].shortname(),
-                    "nq": int(model.nqs[j]),
-                    "nv": int(model.nvs[j]),
-                    "role": roles[n],
-                }
-            )
-        base: dict[str, Any] = {
-            "kind": self.base_kind,
-            "found": self.base_detection,
-            "wheels": [
-                {
-                    "joint": w.joint,
-                    "radius_m": w.radius,
-                    "position_m": np.round(w.position, 9).tolist(),
-                    "axis": np.round(w.axis, 9).tolist(),
-                }
-                for w in self.wheels
-            ],
-        }
-        base.update(self.base_type.describe(bm))
-        return {
-            "name": self.name,
-            "source": self.description.source,
-            "nq": model.nq,
-            "nv": model.nv,
-            "n_eta": self.n_eta,
-            "nu": self.nu,
-            "root_joint": "planar: q = [x, y, cos θ, sin θ] (world), v = [v_x, v_y, ω] (body frame)",
-            "base": base,
-            "joints": joints,
-            "eta": [{"name": n, "unit": u} for n, u in zip(self.eta_names, self.eta_units)],
-            "independent_coordinates": ["x", "y", "theta", *self.independent_joints],
-            "dependent_joints": list(self.dependent_joints),
-            "actuators": [
-                {"joint": n, "effort_limit": (None if not np.isfinite(lim) else float(lim))}
-                for n, lim in zip(self.actuator_names, self.effort_limits)
-            ],
-            "end_effector": {"frame": self.ee_frame, "how": self.ee_frame_how},
-            "frames": [f.name for f in model.frames if f.type in (pin.FrameType.BODY, pin.FrameType.OP_FRAME)],
-            "unused_wheel_like_joints": list(self.unused_wheel_like),
-            "ignored_transmissions": [
-                {"joint": n, "reason": "the URDF makes this joint fixed: its transmission drives nothing"}
-                for n in self.ignored_transmissions
-            ],
-            "casters": [
-                {
-                    "swivel": c.swivel,
-                    "wheel": c.wheel,
-                    "swivel_position_m": np.round(c.position, 9).tolist(),
-                    "trail_m": np.round(c.trail, 9).tolist(),
-                    "radius_m": c.radius,
-                }
-                for c in self.casters
-            ],
-            "locked_joints": [{"joint": n, "position": v, "reason": why} for n, (v, why) in self.locked_joints.items()],
-            "passive_joints": [
-                {
-                    "joint": e.joint,
-                    "stiffness": e.stiffness,
-                    "damping": e.damping,
-                    "rest": e.rest,
-                    "preload": e.preload,
-                    "how": e.how,
-                }
-                for e in (self.suspension.elements if self.suspension else ())
-            ],
-            "mimic_joints": [
-                {"joint": n, "primary": p, "multiplier": m, "offset": c} for n, (p, m, c) in self.mimic_joints.items()
-            ],
-            "total_mass_kg": self.total_mass,
-            "waived_inertia_checks": [
-                {"link": v.link, "condition": v.condition, "detail": v.detail} for v in self.description.waived
-            ],
-        }
+        """A JSON-able summary: sizes, joints and their roles, η, actuators, mass
+        (:func:`mmdyn.summary.robot_info`)."""
+        from .summary import robot_info
+
+        return robot_info(self)
 
     def __repr__(self) -> str:
         return (

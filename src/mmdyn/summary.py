@@ -1,0 +1,120 @@
+"""What ``mmdyn info`` says about a robot: :func:`robot_info`, a JSON-able summary."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pinocchio as pin
+
+if TYPE_CHECKING:
+    from .robot import MobileManipulator
+
+__all__ = ["robot_info"]
+
+
+def robot_info(robot: MobileManipulator) -> dict[str, Any]:
+    """A JSON-able summary of ``robot``: sizes, joints and their roles, the base, η, the
+    actuators and their limits, mass."""
+    model = robot.model
+    roles = {}
+    bm = robot.base_map
+    cast_roles = {}
+    for c in robot.casters:
+        geo = f"trail d = {c.offset:.4g} m, radius r = {c.radius:.4g} m"
+        cast_roles[c.swivel] = f"passive caster swivel ({geo}; follows the base: rolling, no lateral slip)"
+        cast_roles[c.wheel] = f"passive caster wheel ({geo}; follows the base: rolling, no lateral slip)"
+    for n in robot.joint_names:
+        if n in robot.wheel_joints:
+            roles[n] = robot.base_type.wheel_role(bm, n)
+        elif n in cast_roles:
+            roles[n] = cast_roles[n]
+        elif robot.suspension is not None and n in {e.joint for e in robot.suspension.elements}:
+            roles[n] = "passive suspension, kept passive: unactuated η entry with a spring–damper"
+        elif n in robot.mimic_joints:
+            p, m, off = robot.mimic_joints[n]
+            roles[n] = f"mimic of {p!r}: q = {m:g}·q_{p} + {off:g} (follows η)"
+        elif robot.coupling is not None and n in robot.coupling.dependent:
+            roles[n] = "passive, closed loop (follows η)"
+        else:
+            roles[n] = "independent"
+    joints = []
+    for n in robot.joint_names:
+        j = model.getJointId(n)
+        joints.append(
+            {
+                "name": n,
+                "type": model.joints[j].shortname(),
+                "nq": int(model.nqs[j]),
+                "nv": int(model.nvs[j]),
+                "role": roles[n],
+            }
+        )
+    base: dict[str, Any] = {
+        "kind": robot.base_kind,
+        "found": robot.base_detection,
+        "wheels": [
+            {
+                "joint": w.joint,
+                "radius_m": w.radius,
+                "position_m": np.round(w.position, 9).tolist(),
+                "axis": np.round(w.axis, 9).tolist(),
+            }
+            for w in robot.wheels
+        ],
+    }
+    base.update(robot.base_type.describe(bm))
+    return {
+        "name": robot.name,
+        "source": robot.description.source,
+        "nq": model.nq,
+        "nv": model.nv,
+        "n_eta": robot.n_eta,
+        "nu": robot.nu,
+        "root_joint": "planar: q = [x, y, cos θ, sin θ] (world), v = [v_x, v_y, ω] (body frame)",
+        "base": base,
+        "joints": joints,
+        "eta": [{"name": n, "unit": u} for n, u in zip(robot.eta_names, robot.eta_units)],
+        "independent_coordinates": ["x", "y", "theta", *robot.independent_joints],
+        "dependent_joints": list(robot.dependent_joints),
+        "actuators": [
+            {"joint": n, "effort_limit": (None if not np.isfinite(lim) else float(lim))}
+            for n, lim in zip(robot.actuator_names, robot.effort_limits)
+        ],
+        "end_effector": {"frame": robot.ee_frame, "how": robot.ee_frame_how},
+        "frames": [f.name for f in model.frames if f.type in (pin.FrameType.BODY, pin.FrameType.OP_FRAME)],
+        "unused_wheel_like_joints": list(robot.unused_wheel_like),
+        "ignored_transmissions": [
+            {"joint": n, "reason": "the URDF makes this joint fixed: its transmission drives nothing"}
+            for n in robot.ignored_transmissions
+        ],
+        "casters": [
+            {
+                "swivel": c.swivel,
+                "wheel": c.wheel,
+                "swivel_position_m": np.round(c.position, 9).tolist(),
+                "trail_m": np.round(c.trail, 9).tolist(),
+                "radius_m": c.radius,
+            }
+            for c in robot.casters
+        ],
+        "locked_joints": [{"joint": n, "position": v, "reason": why} for n, (v, why) in robot.locked_joints.items()],
+        "passive_joints": [
+            {
+                "joint": e.joint,
+                "stiffness": e.stiffness,
+                "damping": e.damping,
+                "rest": e.rest,
+                "preload": e.preload,
+                "how": e.how,
+            }
+            for e in (robot.suspension.elements if robot.suspension else ())
+        ],
+        "mimic_joints": [
+            {"joint": n, "primary": p, "multiplier": m, "offset": c} for n, (p, m, c) in robot.mimic_joints.items()
+        ],
+        "total_mass_kg": robot.total_mass,
+        "waived_inertia_checks": [
+            {"link": v.link, "condition": v.condition, "detail": v.detail} for v in robot.description.waived
+        ],
+    }
