@@ -23,7 +23,7 @@ def not_compiled(monkeypatch):
     """Make :func:`mmdyn.cli.first_use_note` believe the kernels are not compiled yet."""
     import mmdyn.fast.cache
 
-    monkeypatch.setattr(mmdyn.fast.cache, "compiled_on_disk", lambda root=None: False)
+    monkeypatch.setattr(mmdyn.fast, "compiled_on_disk", lambda root=None: False)  # the interface's name
 
 
 def _fresh_kernel():
@@ -73,11 +73,11 @@ def test_no_note_when_compiled_or_not_simulating(monkeypatch, capsys):
     import mmdyn.cli
     import mmdyn.fast.cache
 
-    monkeypatch.setattr(mmdyn.fast.cache, "compiled_on_disk", lambda root=None: True)
+    monkeypatch.setattr(mmdyn.fast, "compiled_on_disk", lambda root=None: True)
     monkeypatch.setattr(mmdyn.cli, "cmd_info", lambda args: int(_fresh_kernel()(1) != 2))
     monkeypatch.setattr(mmdyn.reproduce.cli, "cmd_reproduce", lambda args: int(_fresh_kernel()(1) != 2))
     assert main(["reproduce", "omni"]) == 0
-    monkeypatch.setattr(mmdyn.fast.cache, "compiled_on_disk", lambda root=None: False)
+    monkeypatch.setattr(mmdyn.fast, "compiled_on_disk", lambda root=None: False)  # the interface's name
     assert main(["info", "diff"]) == 0  # not a simulating command
     assert NOTE not in capsys.readouterr().err
 

@@ -214,3 +214,25 @@ def test_tune_is_small_functions():
     ]
     assert not long, long
     assert not hasattr(tune_module.TuneResult, "best_gains")
+
+
+def test_modules_outside_fast_use_only_its_interface():
+    """Issue 23, item 5: outside ``mmdyn/fast/``, only ``mmdyn.fast`` itself is imported
+    from (never ``mmdyn.fast.<module>``), and only the names of ``fast.INTERFACE``."""
+    from mmdyn import fast
+
+    bad = []
+    for rel, tree in _modules():
+        if rel.startswith("fast/"):
+            continue
+        for mod, names in _imports(tree, rel):
+            if mod.startswith("mmdyn.fast."):
+                bad.append(f"{rel}: imports from {mod}")
+            elif mod == "mmdyn.fast":
+                bad += [f"{rel}: {n} is not in fast.INTERFACE" for n in names if n not in fast.INTERFACE]
+            elif mod == "mmdyn" and "fast" in names:
+                bad.append(f"{rel}: imports the fast package itself")
+    assert not bad, "\n".join(bad)
+    assert set(fast.INTERFACE) <= set(fast.__all__)
+    for name in fast.INTERFACE:
+        assert getattr(fast, name) is not None

@@ -349,7 +349,7 @@ def first_use_note(command: str, compiled: bool | None = None) -> str | None:
     if not available("numba"):  # without mmdyn[fast] nothing compiles (the numpy path runs)
         return None
     if compiled is None:
-        from .fast.cache import compiled_on_disk
+        from .fast import compiled_on_disk
 
         compiled = compiled_on_disk()
     return (
@@ -372,7 +372,7 @@ def note_at_first_compile(note: str | None, file: TextIO | None = None) -> Itera
     if not note:
         yield
         return
-    from .fast.kernel import on_first_compile
+    from .fast import on_first_compile
 
     with on_first_compile(lambda: print(note, file=sys.stderr if file is None else file, flush=True)):
         yield

@@ -39,7 +39,7 @@ from numpy.typing import ArrayLike
 from .. import bases
 from ..conventions import rotate_back
 from ..exceptions import MmdynError
-from ..fast.laws import holonomic_law, leader_follower_law
+from ..fast import holonomic_law, leader_follower_law
 from ..trajectories.harmonic import Harmonic
 from ..trajectories.planar import PlanarPath, heading
 from ..trajectories.sample import ReferenceSample

@@ -30,7 +30,7 @@ if TYPE_CHECKING:  # what the lazy table below gives, for type checkers
     from .cache import KERNEL_MODULES, compiled_on_disk, ensure_fresh, refresh
     from .checks import NO_CHECKS, all_finite, problem
     from .derivatives import CompiledDerivatives
-    from .kernel import HAVE_NUMBA, kernel
+    from .kernel import HAVE_NUMBA, kernel, on_first_compile
     from .laws import LAWS, apply_law, holonomic_law, leader_follower_law
     from .layout import Head, Layout, Row, tree_indices
     from .loop import ClosedLoop, closed_loop
@@ -41,7 +41,7 @@ lazy_exports(__name__, {
     ".cache": ("KERNEL_MODULES", "compiled_on_disk", "ensure_fresh", "refresh"),
     ".checks": ("NO_CHECKS", "all_finite", "problem"),
     ".derivatives": ("CompiledDerivatives",),
-    ".kernel": ("HAVE_NUMBA", "kernel"),
+    ".kernel": ("HAVE_NUMBA", "kernel", "on_first_compile"),
     ".laws": ("LAWS", "apply_law", "holonomic_law", "leader_follower_law"),
     ".layout": ("Head", "Layout", "Row", "tree_indices"),
     ".loop": ("ClosedLoop", "closed_loop"),
@@ -53,5 +53,26 @@ __all__ = [
     "HAVE_NUMBA", "KERNEL_MODULES", "LAWS", "NO_CHECKS", "all_finite", "ClosedLoop", "Compiled", "CompiledDerivatives",
     "FastZOHStep", "Head", "Layout", "Row", "apply_law", "as_step", "closed_loop", "compile", "compiled_of",
     "compiled_on_disk", "ensure_fresh", "holonomic_law", "kernel", "leader_follower_law", "problem", "refresh",
-    "same_structure", "step_for", "tree_indices",
+    "same_structure", "step_for", "tree_indices", "on_first_compile", "INTERFACE",
 ]  # fmt: skip
+
+#: The backend interface: the only names of this package that modules outside it use, and
+#: only from ``mmdyn.fast`` itself, never from its modules (``tests/test_house.py``).  The
+#: decisions "compiled or plain" are its entry points, each taken once where the object is
+#: made: :func:`compile` per robot (``robot.compiled``; :func:`compiled_of` reads it),
+#: :func:`step_for` / :func:`as_step` per simulation step, :func:`closed_loop` per closed
+#: loop, :class:`CompiledDerivatives` per derivative evaluator; None or a plain object means
+#: the caller's numpy path.  A law is written once as a reference (:mod:`mmdyn.control.laws`)
+#: and once here, compiled (``holonomic_law``, ``leader_follower_law``).
+INTERFACE = (
+    # decisions, one per robot / step / loop
+    "compile", "compiled_of", "step_for", "as_step", "closed_loop",
+    # what they return
+    "Compiled", "FastZOHStep", "ClosedLoop", "CompiledDerivatives",
+    # the compiled twins of the reference laws
+    "holonomic_law", "leader_follower_law",
+    # checks shared with the plain path
+    "all_finite", "problem",
+    # the first-use compile note and numba's on-disk cache
+    "on_first_compile", "compiled_on_disk",
+)  # fmt: skip
