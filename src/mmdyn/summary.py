@@ -2,19 +2,17 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-if TYPE_CHECKING:
-    from .robot import MobileManipulator
-
 __all__ = ["robot_info"]
 
 
-def robot_info(robot: MobileManipulator) -> dict[str, Any]:
-    """A JSON-able summary of ``robot``: sizes, joints and their roles, the base, η, the
+def robot_info(robot: Any) -> dict[str, Any]:
+    """A JSON-able summary of ``robot`` (a :class:`~mmdyn.MobileManipulator`; this module sits
+    below it and reads only its attributes): sizes, joints and their roles, the base, η, the
     actuators and their limits, mass."""
     model = robot.model
     roles = {}
