@@ -2,12 +2,18 @@
 
 from __future__ import annotations
 
+import os
 import warnings
 
 import numpy as np
 import pytest
 
 import mmdyn
+
+# The sandbox's invariant, on every sandboxed xacro expansion of the suite (and of the CLI
+# processes the tests start): each file the child's audit hook let it read lies inside the
+# allowed roots, else UntrustedXacroError (mmdyn.description.urdf._audit).
+os.environ["MMDYN_SANDBOX_AUDIT"] = "1"
 
 
 @pytest.fixture(scope="session")

@@ -22,7 +22,7 @@ from typing import Any
 import yaml
 
 from ..exceptions import ParameterError, close_matches
-from .sandbox import RestrictedError, safe_load_yaml
+from .sandbox import RestrictedError, describe_yaml_error, safe_load_yaml
 
 __all__ = ["load_params", "merge_params", "check_params", "dump_params"]
 
@@ -61,6 +61,8 @@ def load_params(path: str | Path) -> dict[str, Any]:
         data = safe_load_yaml(text)
     except yaml.constructor.ConstructorError as exc:
         tag = (exc.problem or "").rsplit(" ", 1)[-1]
+        if not _KNOWN_TAG.match(tag):  # the file's own text: never quoted
+            tag = "(an unknown tag, not quoted)"
         mark = exc.problem_mark
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
         raise ParameterError(
@@ -68,7 +70,9 @@ def load_params(path: str | Path) -> dict[str, Any]:
             f"parameter file is data; write plain numbers, strings, lists and mappings"
         ) from None
     except yaml.YAMLError as exc:
-        raise ParameterError(f"parameter file {path} is not valid YAML: {exc}") from None
+        raise ParameterError(
+            f"parameter file {path} is not valid YAML: {describe_yaml_error(exc)} (the message does not quote the file)"
+        ) from None
     except RestrictedError as exc:
         raise ParameterError(f"parameter file {path}: {exc}") from None
     if not isinstance(data, dict):
@@ -76,6 +80,11 @@ def load_params(path: str | Path) -> dict[str, Any]:
     return _numbers(data)
 
 
+#: Tags a ConstructorError may name: xacro's unit tags and Python's (what an attack uses).
+_KNOWN_TAG = re.compile(
+    r"^'(!(degrees|radians|foot|feet|inches|meters|millimeters|centimeters|kilometers)|"
+    r"tag:yaml\.org,2002:python/[a-z/_]+(:[\w.]+)?)'$"
+)
 _FLOAT = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
 

@@ -181,7 +181,7 @@ def describe(
     before the robot's own).
     """
     allow = _allowances(allow_nonphysical)
-    desc = _describe(robot, params, strict_inertia, trusted, allow)
+    desc = _describe(robot, params, strict_inertia, trusted, allow, package_dirs or ())
     if package_dirs:
         extra = tuple(str(Path(d).expanduser().resolve()) for d in package_dirs)
         desc = replace(desc, package_dirs=extra + tuple(desc.package_dirs))
@@ -194,6 +194,7 @@ def _describe(
     strict_inertia: bool | None,
     trusted: bool,
     allow: Mapping[str, str],
+    package_dirs: Sequence[str | Path] = (),
 ) -> Description:
     key = str(robot)
     if key in _BUILTIN:
@@ -215,7 +216,7 @@ def _describe(
             f"params= applies to the built-in robots diff and omni; for {path}, pass xacro "
             f"arguments in the file or edit its parameters"
         )
-    urdf = read_description_file(path, trusted=True if trusted else None)
+    urdf = read_description_file(path, trusted=True if trusted else None, package_dirs=package_dirs)
     desc = parse_description(urdf, source=str(path), package_dirs=(str(path.resolve().parent),))
     return _checked(desc, bool(strict_inertia), waivers={}, allow=allow)
 

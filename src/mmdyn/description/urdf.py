@@ -25,7 +25,7 @@ import os
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -217,6 +217,7 @@ def render_xacro(
     trusted: bool | None = None,
     max_seconds: float = XACRO_MAX_SECONDS,
     max_mb: int = XACRO_MAX_MB,
+    package_dirs: Sequence[str | Path] = (),
 ) -> str:
     """Expand a xacro file with the ``xacro`` package; errors name the file and the cause.
 
@@ -225,8 +226,11 @@ def render_xacro(
     in this process.  An untrusted file is expanded in a child process by
     :mod:`mmdyn.description.sandbox`'s restricted rules — no Python builtins or
     attributes beyond a whitelist, no ``$(env)``/``$(optenv)``/``$(eval)``, no file outside
-    the xacro's own folder tree — within ``max_seconds`` of CPU (and 2 × that of wall
-    time) and ``max_mb`` MB of address space; whatever breaks a rule or a bound is a
+    the robot's allowed roots (:class:`~.packages.PackageIndex` of the file and
+    ``package_dirs``: its own package or folder and its packages, never a home folder, ``/``
+    or the temporary folder, no dot-files), held by an audit hook in the child — within
+    ``max_seconds`` of CPU (and 2 × that of wall time) and ``max_mb`` MB of address space,
+    its output read with a bound; whatever breaks a rule or a bound is a
     :class:`DescriptionError` (:class:`UntrustedXacroError`) that says which and how to
     opt in (``trusted=True``, ``--trust-xacro``).
     """
@@ -236,7 +240,7 @@ def render_xacro(
     if trusted is None:
         trusted = _is_builtin_file(path)
     if not trusted:
-        return _render_untrusted(path, mappings, max_seconds=max_seconds, max_mb=max_mb)
+        return _render_untrusted(path, mappings, max_seconds=max_seconds, max_mb=max_mb, package_dirs=package_dirs)
     import xacro  # heavy-ish import, only needed here
 
     try:
@@ -248,46 +252,153 @@ def render_xacro(
 
 
 _OPT_IN = "if you trust this file, load it with mmdyn.load(path, trusted=True) or --trust-xacro"
+#: Most bytes of the child's stderr the parent keeps (the rest is read and dropped).
+MAX_CHILD_STDERR = 64 * 1024
+#: Set to 1 (the test suite does) to check every sandboxed expansion's audit list: each file
+#: the child's audit hook let it read must lie inside the allowed roots, else an error.
+AUDIT_ENV = "MMDYN_SANDBOX_AUDIT"
 
 
-def _render_untrusted(path: Path, mappings: Mapping[str, str] | None, *, max_seconds: float, max_mb: int) -> str:
-    import json
+@dataclass
+class _ChildRun:
+    returncode: int | None
+    stdout: bytes
+    stderr: bytes
+    overflow: bool
+    timed_out: bool
+
+
+def _run_bounded(cmd: list[str], data: bytes, *, max_stdout: int, max_stderr: int, wall: float) -> _ChildRun:
+    """Run ``cmd`` with ``data`` on its stdin; read its stdout (killing it past
+    ``max_stdout`` bytes) and its stderr (keeping ``max_stderr`` bytes, dropping the rest)
+    on two threads, so that neither a flood nor a silent hang grows this process."""
     import subprocess
+    import threading
+
+    proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    out, err = bytearray(), bytearray()
+    overflow = threading.Event()
+
+    def read_stdout() -> None:
+        assert proc.stdout is not None
+        fd = proc.stdout.fileno()
+        while chunk := os.read(fd, 1 << 16):
+            if len(out) + len(chunk) > max_stdout:
+                overflow.set()
+                proc.kill()
+                break
+            out.extend(chunk)
+
+    def read_stderr() -> None:
+        assert proc.stderr is not None
+        fd = proc.stderr.fileno()
+        while chunk := os.read(fd, 1 << 16):
+            if len(err) < max_stderr:
+                err.extend(chunk[: max_stderr - len(err)])
+
+    readers = [threading.Thread(target=f, daemon=True) for f in (read_stdout, read_stderr)]
+    for t in readers:
+        t.start()
+    timed_out = False
+    try:
+        assert proc.stdin is not None
+        try:
+            proc.stdin.write(data)
+            proc.stdin.close()
+        except (BrokenPipeError, OSError):
+            pass
+        try:
+            proc.wait(timeout=wall)
+        except subprocess.TimeoutExpired:
+            timed_out = True
+            proc.kill()
+            proc.wait()
+    finally:
+        if proc.poll() is None:  # interrupted (KeyboardInterrupt ...): never leave it running
+            proc.kill()
+            proc.wait()
+        for t in readers:
+            t.join(timeout=10)
+        for stream in (proc.stdout, proc.stderr):
+            if stream is not None:
+                stream.close()
+    return _ChildRun(proc.returncode, bytes(out), bytes(err), overflow.is_set(), timed_out)
+
+
+def _audit(path: Path, answer: dict[str, Any], index: Any, top: str) -> None:
+    """The invariant of every sandboxed expansion (checked when :data:`AUDIT_ENV` is 1): what
+    the child's audit hook let it read lies inside the allowed roots (or is the xacro)."""
+    opened = answer.get("opened")
+    if not isinstance(opened, list) or answer.get("opened_complete") is not True:
+        raise UntrustedXacroError(f"{path}: sandbox audit: the child's answer has no complete list of what it read")
+    for p in opened:
+        if p != top and index.root_of(p) is None:
+            raise UntrustedXacroError(
+                f"{path}: sandbox audit: the expansion read {p}, outside the allowed roots "
+                f"({', '.join(map(str, index.roots())) or 'none'})"
+            )
+
+
+def _render_untrusted(
+    path: Path,
+    mappings: Mapping[str, str] | None,
+    *,
+    max_seconds: float,
+    max_mb: int,
+    package_dirs: Sequence[str | Path] = (),
+) -> str:
+    import json
 
     from . import sandbox
+    from .packages import PackageIndex
 
+    index = PackageIndex.build(path, [Path(d).expanduser() for d in package_dirs])
+    top = os.path.realpath(path)
     request: dict[str, Any] = {
-        "path": str(path),
+        "path": os.path.abspath(path),
         "mappings": dict(mappings or {}),
         "max_seconds": max(1, int(math.ceil(max_seconds))),
         "max_mb": int(max_mb),
+        "roots": [str(r) for r in index.roots()],
+        "files": [top],
+        "own": index.own is not None,
     }
     limits = f"{request['max_seconds']} s / {max_mb} MB"
     wall = 2 * request["max_seconds"] + 5
-    try:
-        proc = subprocess.run(
-            [sys.executable, "-I", sandbox.__file__],
-            input=json.dumps(request),
-            capture_output=True,
-            text=True,
-            timeout=wall,
-        )
-    except subprocess.TimeoutExpired:
+    max_stdout = sandbox.MAX_URDF_CHARS + 8 * 2**20  # the URDF and the answer's line
+    run = _run_bounded(
+        [sys.executable, "-I", sandbox.__file__],
+        json.dumps(request).encode("utf-8"),
+        max_stdout=max_stdout,
+        max_stderr=MAX_CHILD_STDERR,
+        wall=wall,
+    )
+    if run.timed_out:
         raise UntrustedXacroError(
             f"{path}: xacro expansion exceeded {limits} (no result after {wall} s of wall time); "
             f"simplify the file, or {_OPT_IN}"
-        ) from None
+        )
+    if run.overflow:
+        raise UntrustedXacroError(
+            f"{path}: xacro expansion wrote more than {max_stdout} bytes (the expanded URDF may have at most "
+            f"{sandbox.MAX_URDF_CHARS}); the expanding process was stopped; simplify the file, or {_OPT_IN}"
+        )
+    head, _, body = run.stdout.partition(b"\n")
     try:
-        answer = json.loads(proc.stdout) if proc.stdout.strip() else None
+        answer = json.loads(head) if head.strip() else None
     except ValueError:
         answer = None
-    if answer is None:  # killed by RLIMIT_CPU (SIGXCPU/SIGKILL) or out of memory outside Python
+    if not isinstance(answer, dict):  # killed by RLIMIT_CPU (SIGXCPU/SIGKILL) or out of memory outside Python
         how = {-24: "stopped at the CPU-time limit", -9: "killed at the hard limit"}.get(
-            proc.returncode, f"the expanding process ended with status {proc.returncode}"
+            run.returncode or 0, f"the expanding process ended with status {run.returncode}"
         )
         raise UntrustedXacroError(f"{path}: xacro expansion exceeded {limits} ({how}); simplify the file, or {_OPT_IN}")
+    if os.environ.get(AUDIT_ENV) == "1":
+        _audit(path, answer, index, top)
     if answer["ok"]:
-        return answer["urdf"]
+        if len(body) != answer.get("urdf_bytes"):
+            raise UntrustedXacroError(f"{path}: the expanding process's answer is incomplete; {_OPT_IN}")
+        return body.decode("utf-8")
     if answer["kind"] == "memory":
         raise UntrustedXacroError(
             f"{path}: xacro expansion exceeded {limits} (out of memory); simplify the file, or {_OPT_IN}"
@@ -301,13 +412,17 @@ def _render_untrusted(path: Path, mappings: Mapping[str, str] | None, *, max_sec
 
 
 def read_description_file(
-    path: str | Path, mappings: Mapping[str, str] | None = None, *, trusted: bool | None = None
+    path: str | Path,
+    mappings: Mapping[str, str] | None = None,
+    *,
+    trusted: bool | None = None,
+    package_dirs: Sequence[str | Path] = (),
 ) -> str:
     """The URDF text of a ``.urdf`` file, or of a ``.xacro`` file after expansion
-    (``trusted``: see :func:`render_xacro`)."""
+    (``trusted``, ``package_dirs``: see :func:`render_xacro`)."""
     path = Path(path)
     if path.suffix == ".xacro" or path.name.endswith(".urdf.xacro"):
-        return render_xacro(path, mappings, trusted=trusted)
+        return render_xacro(path, mappings, trusted=trusted, package_dirs=package_dirs)
     if not path.is_file():
         raise DescriptionFileNotFoundError(path, "URDF file")
     try:
