@@ -30,6 +30,9 @@ def test_the_registry_lists_the_kinds_in_their_order():
     assert tuple(mmdyn.robot.BASE_KINDS) == bases.names()
     assert set(HOLONOMIC_KINDS) == {"omni", "mecanum", "mecanum_o", "swedish", "planar"}
     assert LEADER_FOLLOWER_KINDS == ("differential", "skid")
+    from mmdyn.reduction.wheels import PlanarBase
+
+    assert bases.Planar.base_actuators == PlanarBase.ACTUATORS
     for k in bases.kinds():
         assert bases.kind_class(k.name) is k and all(bases.kind_class(a) is k for a in k.aliases)
 

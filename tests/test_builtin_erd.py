@@ -16,7 +16,7 @@ TIAGo Dual (102 dof, numpy path) is loaded once per form for the whole module.
 
 from __future__ import annotations
 
-import inspect
+import dataclasses
 import json
 from pathlib import Path
 
@@ -64,13 +64,13 @@ def test_names_are_known_robots(capsys):
 
 
 def test_defaults_are_load_options_left_at_none():
-    params = inspect.signature(mmdyn.load).parameters
+    defaults = {f.name: f.default for f in dataclasses.fields(mmdyn.LoadOptions)}
     assert builtin_defaults("tiago_pro") == {"base": "mecanum"}
     assert builtin_defaults("tiago_dual") == {} and builtin_defaults("tiago") == {}
     assert builtin_defaults("no/such.urdf") == {}
     for name in mmdyn.known_robots():
         for key in builtin_defaults(name):
-            assert key in params and params[key].default is None, (name, key)
+            assert key in defaults and defaults[key] is None, (name, key)
 
 
 @pytest.mark.parametrize("name", list(PATH_FORM))

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from ..reduction.wheels import DifferentialDrive
 from .kind import BaseKind, register
+
+if TYPE_CHECKING:
+    from ..reduction.wheels import DifferentialDrive
 
 __all__ = ["Differential"]
 
@@ -23,6 +25,8 @@ class Differential(BaseKind):
     wheel_count = 2
 
     def _map(self, wheels: Sequence[Any], *, roller: Any, icr_offset: float | None, frame: str) -> DifferentialDrive:
+        from ..reduction.wheels import DifferentialDrive  # (lazily: mmdyn --help stays light)
+
         return DifferentialDrive(wheels)
 
     def describe(self, base_map: Any) -> dict[str, Any]:

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
-
 from .kind import BaseKind
 
 __all__ = ["HolonomicKind"]
@@ -30,6 +28,8 @@ class HolonomicKind(BaseKind):
 
     def describe(self, base_map: Any) -> dict[str, Any]:
         """The velocity frame, Ā (wheel force directions and lever arms), roller angles."""
+        import numpy as np
+
         out: dict[str, Any] = {"velocity_frame": base_map.frame, "A_bar": np.round(base_map.A_bar, 12).tolist()}
         if hasattr(base_map, "roller_angles_deg"):
             out["roller_angles_deg"] = list(base_map.roller_angles_deg)

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from ..exceptions import BaseDetectionError
-from ..reduction.wheels import SwedishDrive, check_mecanum_angles, mecanum_roller_angles
 from .holonomic import HolonomicKind
 from .kind import register
+
+if TYPE_CHECKING:
+    from ..reduction.wheels import SwedishDrive
 
 __all__ = ["Mecanum", "MecanumO"]
 
@@ -31,6 +33,12 @@ class Mecanum(HolonomicKind):
         super().__init__(roller_angle_deg=roller_angle_deg, **options)
 
     def _map(self, wheels: Sequence[Any], *, roller: Any, icr_offset: float | None, frame: str) -> SwedishDrive:
+        from ..reduction.wheels import (  # (lazily: mmdyn --help stays light)
+            SwedishDrive,
+            check_mecanum_angles,
+            mecanum_roller_angles,
+        )
+
         arrangement = self.arrangement
         angles = mecanum_roller_angles(wheels, arrangement)
         if roller is not None:

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from ..reduction.wheels import OmniDrive
 from .holonomic import HolonomicKind
 from .kind import register
+
+if TYPE_CHECKING:
+    from ..reduction.wheels import OmniDrive
 
 __all__ = ["Omni"]
 
@@ -25,4 +27,6 @@ class Omni(HolonomicKind):
     hint_order = 1
 
     def _map(self, wheels: Sequence[Any], *, roller: Any, icr_offset: float | None, frame: str) -> OmniDrive:
+        from ..reduction.wheels import OmniDrive  # (lazily: mmdyn --help stays light)
+
         return OmniDrive(wheels, frame=frame)

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from ..reduction.wheels import PlanarBase
 from .holonomic import HolonomicKind
 from .kind import register
+
+if TYPE_CHECKING:
+    from ..reduction.wheels import PlanarBase
 
 __all__ = ["Planar"]
 
@@ -20,9 +22,11 @@ class Planar(HolonomicKind):
     summary = "no wheels: body-frame forces and yaw torque drive the planar base; η_b as omni"
     order = 6
     wheeled = False
-    base_actuators = PlanarBase.ACTUATORS
+    base_actuators = ("base_force_x", "base_force_y", "base_torque_z")  # PlanarBase.ACTUATORS (tested equal)
 
     def _map(self, wheels: Sequence[Any], *, roller: Any, icr_offset: float | None, frame: str) -> PlanarBase:
+        from ..reduction.wheels import PlanarBase  # (lazily: mmdyn --help stays light)
+
         return PlanarBase(frame=frame)
 
     def describe(self, base_map: Any) -> dict[str, Any]:

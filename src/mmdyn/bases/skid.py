@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from ..reduction.wheels import SkidSteer
 from .kind import BaseKind, register
+
+if TYPE_CHECKING:
+    from ..reduction.wheels import SkidSteer
 
 __all__ = ["Skid"]
 
@@ -27,6 +29,8 @@ class Skid(BaseKind):
         super().__init__(icr_offset=icr_offset, **options)
 
     def _map(self, wheels: Sequence[Any], *, roller: Any, icr_offset: float | None, frame: str) -> SkidSteer:
+        from ..reduction.wheels import SkidSteer  # (lazily: mmdyn --help stays light)
+
         return SkidSteer(wheels, icr_offset=0.0 if icr_offset is None else icr_offset)
 
     def wheel_role(self, base_map: Any, joint: str) -> str:

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..exceptions import BaseDetectionError
-from ..reduction.wheels import SwedishDrive
 from .holonomic import HolonomicKind
 from .kind import register
+
+if TYPE_CHECKING:
+    from ..reduction.wheels import SwedishDrive
 
 __all__ = ["Swedish"]
 
@@ -26,6 +28,8 @@ class Swedish(HolonomicKind):
         super().__init__(roller_angle_deg=roller_angle_deg, **options)
 
     def _map(self, wheels: Sequence[Any], *, roller: Any, icr_offset: float | None, frame: str) -> SwedishDrive:
+        from ..reduction.wheels import SwedishDrive  # (lazily: mmdyn --help stays light)
+
         if roller is None:
             raise BaseDetectionError(
                 "base='swedish' needs the wheels' roller angles: pass roller_angle_deg=<degrees> (one number, or "
