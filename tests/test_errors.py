@@ -129,7 +129,7 @@ def test_malformed_xacro_says_which_file_and_what(tmp_path):
         '<robot name="x" xmlns:xacro="http://www.ros.org/wiki/xacro">'
         '<xacro:include filename="$(find my_pkg)/a.xacro"/></robot>'
     )
-    with pytest.raises(mmdyn.DescriptionError, match=r"\$\(find pkg\) needs ROS"):
+    with pytest.raises(mmdyn.DescriptionError, match=r"package 'my_pkg' .*--package-dir"):
         mmdyn.load(find)
     with pytest.raises(mmdyn.UnknownRobotError):
         mmdyn.load(tmp_path / "missing.xacro")

@@ -114,15 +114,24 @@ def test_memory_bomb_within_the_caps_hits_the_memory_bound(tmp_path):
 @pytest.mark.parametrize(
     "ext, pattern",
     [
-        ("env HOME", r"\$\(env HOME\) reads the environment"),
-        ("optenv HOME nothing", r"\$\(optenv HOME nothing\) reads the environment"),
         ("eval __import__('os').getcwd()", r"runs Python"),
         ("cwd", r"\$\(cwd\) reads the working directory"),
+        ("anon x", r"\$\(anon x\) is not supported"),
     ],
 )
 def test_xacro_cannot_read_the_environment(tmp_path, ext, pattern):
     path = _xacro(tmp_path, f'<link name="$({ext})"/>')
-    _refused(path, pattern, r"only use \$\(arg NAME\) and \$\(dirname\)")
+    _refused(path, pattern, r"only use \$\(arg NAME\), \$\(dirname\), \$\(find PKG\)")
+
+
+def test_env_and_optenv_see_only_what_xacro_env_gives(tmp_path, monkeypatch):
+    monkeypatch.setenv("HOME_SECRET_X", "leaked")
+    path = _xacro(tmp_path, '<link name="$(env HOME_SECRET_X)"/>')
+    with pytest.raises(mmdyn.XacroSubstitutionError, match=r"'HOME_SECRET_X'.*--xacro-env HOME_SECRET_X=VALUE"):
+        render_xacro(path)
+    assert '<link name="given"/>' in render_xacro(path, xacro_env={"HOME_SECRET_X": "given"})
+    opt = _xacro(tmp_path, '<link name="$(optenv HOME_SECRET_X nothing)"/>')
+    assert '<link name="nothing"/>' in render_xacro(opt)  # the default, never the environment
 
 
 def test_arg_still_works_untrusted(tmp_path):
@@ -133,11 +142,12 @@ def test_arg_still_works_untrusted(tmp_path):
 def test_trusted_opt_in_runs_the_file_as_it_is(tmp_path, monkeypatch):
     monkeypatch.setenv("MMDYN_H1_SECRET", "from_env")
     path = _xacro(tmp_path, '<link name="$(env MMDYN_H1_SECRET)"/>')
-    _refused(path, r"reads the environment")
+    with pytest.raises(mmdyn.XacroSubstitutionError, match=r"reads the environment variable 'MMDYN_H1_SECRET'"):
+        render_xacro(path)  # sandboxed: never the environment
     assert '<link name="from_env"/>' in render_xacro(path, trusted=True)
     with pytest.raises(mmdyn.BaseDetectionError):  # expanded (no wheels: that is another matter)
         mmdyn.load(path, trusted=True)
-    with pytest.raises(mmdyn.UntrustedXacroError):
+    with pytest.raises(mmdyn.XacroSubstitutionError):
         mmdyn.load(path)
 
 
@@ -147,7 +157,8 @@ def test_cli_trust_xacro_flag(tmp_path, capsys):
     path = _xacro(tmp_path, '<link name="$(env HOME)"/>')
     assert main(["info", str(path)]) == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "reads the environment" in err and "--trust-xacro" in err
+    assert len(err.splitlines()) == 1 and "reads the environment variable 'HOME'" in err
+    assert "--xacro-env HOME=VALUE" in err
     assert main(["info", str(path), "--trust-xacro"]) == 2
     assert "cannot find the wheel joints" in capsys.readouterr().err
 

@@ -62,6 +62,7 @@ from .exceptions import (
     UnknownRobotError,
     UnreachableTargetError,
     UntrustedXacroError,
+    XacroSubstitutionError,
 )
 
 __version__ = "0.1.0"
@@ -106,6 +107,7 @@ __all__ = [
     "UnknownRobotError",
     "UnreachableTargetError",
     "UntrustedXacroError",
+    "XacroSubstitutionError",
     "__version__",
     "forward_kinematics",
     "inverse_kinematics",

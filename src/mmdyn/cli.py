@@ -112,7 +112,32 @@ def add_robot_options(p: argparse.ArgumentParser) -> None:
         "environment, any file); by default it is expanded under restricted, bounded rules",
     )
     p.add_argument(
-        "--package-dir", action="append", metavar="DIR", help="a folder in which to find package:// meshes (repeatable)"
+        "--package-dir",
+        action="append",
+        metavar="DIR",
+        help="a folder whose sub-folders are ROS packages (a workspace's src/, a share/ folder): $(find PKG) in a "
+        "xacro and package:// meshes resolve from it (repeatable; ROS_PACKAGE_PATH and AMENT_PREFIX_PATH join)",
+    )
+    p.add_argument(
+        "--xacro-arg",
+        action="append",
+        metavar="NAME:=VALUE",
+        type=_xacro_arg,
+        help="a xacro argument, as for the xacro command ($(arg NAME); repeatable)",
+    )
+    p.add_argument(
+        "--xacro-env",
+        action="append",
+        metavar="NAME=VALUE",
+        type=_xacro_env,
+        help="the value $(env NAME) / $(optenv NAME) see in a xacro (the real environment is never read; repeatable)",
+    )
+    p.add_argument(
+        "--stub-package",
+        action="append",
+        metavar="NAME",
+        help="stand an empty package in for NAME, an optional accessory (a sensor) the robot includes but you do "
+        "not use: $(find NAME) resolves, its includes are left out (repeatable)",
     )
     p.add_argument(
         "--ee-frame",
@@ -134,6 +159,22 @@ def _base_names() -> tuple[str, ...]:
     from . import bases
 
     return bases.names()
+
+
+def _xacro_arg(text: str) -> tuple[str, str]:
+    """``--xacro-arg``: "NAME:=VALUE" (the xacro command's form)."""
+    name, sep, value = text.partition(":=")
+    if not sep or not name.strip():
+        raise argparse.ArgumentTypeError(f"{text!r}: give NAME:=VALUE, e.g. arm:=true")
+    return name.strip(), value
+
+
+def _xacro_env(text: str) -> tuple[str, str]:
+    """``--xacro-env``: "NAME=VALUE"."""
+    name, sep, value = text.partition("=")
+    if not sep or not name.strip():
+        raise argparse.ArgumentTypeError(f"{text!r}: give NAME=VALUE, e.g. ROBOT_MODEL=mobile_base")
+    return name.strip(), value
 
 
 def _lock_joint(text: str) -> tuple[str, float]:
@@ -184,6 +225,9 @@ def load_robot(args: argparse.Namespace) -> MobileManipulator:
         lock_joints=dict(getattr(args, "lock_joint", None) or []) or None,
         trusted=bool(getattr(args, "trust_xacro", False)),
         package_dirs=getattr(args, "package_dir", None),
+        xacro_args=dict(getattr(args, "xacro_arg", None) or []) or None,
+        xacro_env=dict(getattr(args, "xacro_env", None) or []) or None,
+        stub_packages=getattr(args, "stub_package", None),
         ee_frame=getattr(args, "ee_frame", None),
     )
 

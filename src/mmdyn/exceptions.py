@@ -334,6 +334,12 @@ class UntrustedXacroError(DescriptionError):
     or memory bound of its expansion; says what, and how to opt in (``trusted=True``)."""
 
 
+class XacroSubstitutionError(DescriptionError):
+    """A ``$(find PKG)`` whose package is not among the robot's packages, or an ``$(env X)``
+    whose variable was not given (``--xacro-env``); names it, the file, and the fix
+    (``--package-dir``, ``--stub-package``, ``--xacro-env``)."""
+
+
 class MeshNotFoundError(DescriptionError):
     """A mesh of the description (``package://...`` or a path) that is not on disk; names
     the mesh, where mmdyn looked, and how to fix it (``package_dirs``, or the path)."""

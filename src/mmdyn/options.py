@@ -9,7 +9,9 @@ its default means "not given": a built-in robot's own defaults
 The fields, by what they decide:
 
 * the description: ``params`` (built-in diff/omni parameter file or overrides),
-  ``strict_inertia``, ``allow_nonphysical``, ``trusted``, ``package_dirs``;
+  ``strict_inertia``, ``allow_nonphysical``, ``trusted``, ``package_dirs``; a xacro's
+  ``xacro_args``, ``xacro_env`` and ``stub_packages``
+  (:func:`mmdyn.description.describe`);
 * the base: ``base`` (a kind's name or a :class:`mmdyn.bases.BaseKind` with its options),
   ``wheel_joints``, ``wheel_radius``, ``base_velocity``, ``roller_angle_deg``, ``icr_offset``;
 * joints: ``lock_joints``, ``suspension``, ``suspension_stiffness``, ``suspension_damping``,
@@ -37,7 +39,16 @@ __all__ = ["LoadOptions", "DESCRIPTION_FIELDS"]
 
 #: the fields that decide the description (:func:`mmdyn.description.describe`); the others
 #: decide how the robot is assembled from it
-DESCRIPTION_FIELDS = ("params", "strict_inertia", "trusted", "allow_nonphysical", "package_dirs")
+DESCRIPTION_FIELDS = (
+    "params",
+    "strict_inertia",
+    "trusted",
+    "allow_nonphysical",
+    "package_dirs",
+    "xacro_args",
+    "xacro_env",
+    "stub_packages",
+)
 
 
 @dataclass(frozen=True)
@@ -63,6 +74,9 @@ class LoadOptions:
     ee_frame: str | None = None
     suspension_stiffness: float | Mapping[str, float] | None = None
     suspension_damping: float | Mapping[str, float] | None = None
+    xacro_args: Mapping[str, str] | None = None
+    xacro_env: Mapping[str, str] | None = None
+    stub_packages: Sequence[str] | None = None
 
     @classmethod
     def names(cls) -> tuple[str, ...]:

@@ -10,6 +10,7 @@ The URDF's root link is attached to the world by a Pinocchio planar joint
 from __future__ import annotations
 
 import os
+import re
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -18,9 +19,10 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import DescriptionError, MeshNotFoundError
+from .packages import PackageIndex, environment_dirs
 from .urdf import Description, captured_stderr
 
-__all__ = ["build_model", "build_geometry", "missing_meshes"]
+__all__ = ["build_model", "build_geometry", "missing_meshes", "package_index", "resolved_package_uris"]
 
 
 def build_model(desc: Description) -> pin.Model:
@@ -58,13 +60,37 @@ def build_model(desc: Description) -> pin.Model:
     return model
 
 
+def package_index(desc: Description) -> PackageIndex:
+    """The package index of ``desc``: its own package or folder, its package folders, then
+    those of a ROS environment (:func:`.packages.environment_dirs`)."""
+    return PackageIndex.build(desc.source, [*desc.package_dirs, *environment_dirs()])
+
+
+_PACKAGE_URI = re.compile(r'(filename\s*=\s*")package://([^/"]+)/([^"]*)(")')
+
+
+def resolved_package_uris(urdf: str, index: PackageIndex) -> str:
+    """``urdf`` with every ``filename="package://PKG/rest"`` whose package the index knows
+    (by its ``package.xml`` name, wherever its folder is and however it is named) written as
+    that folder's absolute path; the others are left to Pinocchio's own search."""
+
+    def repl(m: re.Match[str]) -> str:
+        folder = index.find(m.group(2))
+        return m.group(0) if folder is None else f"{m.group(1)}{folder / m.group(3)}{m.group(4)}"
+
+    return _PACKAGE_URI.sub(repl, urdf)
+
+
 def build_geometry(desc: Description, model: pin.Model, kind: str = "visual") -> pin.GeometryModel:
-    """Visual or collision geometry of ``desc`` (meshes resolved in its package dirs)."""
+    """Visual or collision geometry of ``desc``: ``package://`` meshes resolved from its
+    package index (:func:`package_index`, the same index that resolves a xacro's
+    ``$(find)``), else in its package dirs as Pinocchio searches them."""
     gtype = {"visual": pin.GeometryType.VISUAL, "collision": pin.GeometryType.COLLISION}[kind]
     failure: Exception | None = None
+    urdf = resolved_package_uris(desc.urdf, package_index(desc))
     with captured_stderr() as err:
         try:
-            geom = pin.buildGeomFromUrdfString(model, desc.urdf, gtype, package_dirs=list(desc.package_dirs))
+            geom = pin.buildGeomFromUrdfString(model, urdf, gtype, package_dirs=list(desc.package_dirs))
         except (ValueError, RuntimeError) as exc:
             failure = exc
     if failure is not None:
@@ -104,8 +130,9 @@ def _search_dirs(desc: Description) -> list[str]:
 def missing_meshes(desc: Description) -> list[tuple[str, str, str]]:
     """The meshes of ``desc`` that are not on disk: ``(link, filename, "visual"|"collision")``.
 
-    ``package://pkg/rest`` is looked for as ``dir/pkg/rest`` (and ``dir/rest``) in the
-    description's package dirs and ``ROS_PACKAGE_PATH``; a relative path next to the URDF.
+    ``package://pkg/rest`` is looked for in the package index (:func:`package_index`) and as
+    ``dir/pkg/rest`` (and ``dir/rest``) in the description's package dirs and
+    ``ROS_PACKAGE_PATH``; a relative path next to the URDF.
     """
     try:
         root = ET.fromstring(desc.urdf)
@@ -113,6 +140,7 @@ def missing_meshes(desc: Description) -> list[tuple[str, str, str]]:
         return []
     base = Path(desc.source).parent
     dirs = [Path(d) for d in _search_dirs(desc)]
+    index = package_index(desc)
     out = []
     for link in root.findall("link"):
         for tag in ("visual", "collision"):
@@ -121,7 +149,9 @@ def missing_meshes(desc: Description) -> list[tuple[str, str, str]]:
                 if name.startswith("package://"):
                     rest = name[len("package://") :]
                     tail = rest.split("/", 1)[1] if "/" in rest else rest
+                    found = index.find(rest.split("/", 1)[0])
                     candidates = [d / rest for d in dirs] + [d / tail for d in dirs]
+                    candidates += [found / tail] if found is not None else []
                 elif name.startswith("file://"):
                     candidates = [Path(name[len("file://") :])]
                 else:

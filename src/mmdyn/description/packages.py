@@ -11,6 +11,10 @@ inside an **allowed root**, after resolving symbolic links:
   Pinocchio's meaning: folders whose sub-folders are packages; a package folder that is a
   package itself counts as one).
 
+The package folders also include those a ROS environment names (:func:`environment_dirs`:
+``ROS_PACKAGE_PATH``, ``AMENT_PREFIX_PATH``'s ``share/``).  The same index resolves
+``$(find PKG)`` in a xacro (trusted or sandboxed) and ``package://PKG/...`` meshes.
+
 A root is never the file system's root, a home folder or a folder above one, nor the
 system's temporary folder: a description saved straight into ``~`` or ``/tmp`` has no own
 root (move it into a folder of its own).  Below a root, no part of the path may start with
@@ -26,7 +30,7 @@ from __future__ import annotations
 import os
 import tempfile
 import xml.etree.ElementTree as ET
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -37,6 +41,8 @@ __all__ = [
     "PackageIndex",
     "forbidden_root",
     "own_root",
+    "package_name",
+    "environment_dirs",
     "MAX_SCAN_FOLDERS",
 ]
 
@@ -82,7 +88,7 @@ def forbidden_root(folder: str | Path) -> str | None:
     return None
 
 
-def _package_name(folder: Path) -> str | None:
+def package_name(folder: Path) -> str | None:
     """The ``<name>`` of the package in ``folder`` (its folder name if the manifest has
     none), or None if ``folder`` is not a package."""
     for marker in _MARKERS:
@@ -105,7 +111,7 @@ def own_root(description_file: str | Path) -> Path | None:
     for _ in range(_MAX_UP):
         if forbidden_root(folder) is not None:
             break
-        if _package_name(folder) is not None:
+        if package_name(folder) is not None:
             return folder
         if folder.parent == folder:
             break
@@ -145,7 +151,7 @@ class PackageIndex:
             return
         if not top.is_dir():
             return
-        name = _package_name(top)
+        name = package_name(top)
         if name is not None:
             self._add(name, top)
             return
@@ -154,6 +160,7 @@ class PackageIndex:
             children = sorted(p for p in top.iterdir() if p.is_dir() and not p.name.startswith("."))
         except OSError:
             return
+        children = [c for c in children if not any((c / m).exists() for m in _IGNORE)]
         for child in children:
             self._add(child.name, Path(os.path.realpath(child)))
         # ... and ROS's: packages below, found by their manifest's <name>
@@ -164,7 +171,7 @@ class PackageIndex:
             visited += 1
             if any((folder / m).exists() for m in _IGNORE):
                 continue
-            name = _package_name(folder)
+            name = package_name(folder)
             if name is not None:
                 if name != folder.name:
                     self._add(name, Path(os.path.realpath(folder)))
@@ -222,6 +229,15 @@ class PackageIndex:
         )
 
 
-def dirs_of(package_dirs: Sequence[str | Path]) -> tuple[str, ...]:
-    """``package_dirs`` as resolved strings, in order, without repeats."""
-    return tuple(dict.fromkeys(os.path.realpath(Path(d).expanduser()) for d in package_dirs))
+def environment_dirs() -> list[Path]:
+    """The package folders a ROS environment names, when set: every ``ROS_PACKAGE_PATH``
+    entry (ROS 1) and every ``AMENT_PREFIX_PATH`` prefix's ``share/`` (ROS 2: ``share/<pkg>``),
+    in that order; they join the folders given (after them)."""
+    out: list[Path] = []
+    for d in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep):
+        if d:
+            out.append(Path(d))
+    for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
+        if prefix and (Path(prefix) / "share").is_dir():
+            out.append(Path(prefix) / "share")
+    return out

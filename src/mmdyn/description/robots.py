@@ -159,6 +159,9 @@ def describe(
     trusted: bool = False,
     allow_nonphysical: Mapping[str, str] | None = None,
     package_dirs: Sequence[str | Path] | None = None,
+    xacro_args: Mapping[str, str] | None = None,
+    xacro_env: Mapping[str, str] | None = None,
+    stub_packages: Sequence[str] | None = None,
 ) -> Description:
     """The :class:`Description` of a built-in robot name or of a URDF/xacro path.
 
@@ -178,12 +181,18 @@ def describe(
     restricted rules in a bounded child process unless ``trusted=True`` (see
     :func:`.urdf.render_xacro`).
 
-    ``package_dirs``: more folders in which to resolve ``package://`` meshes (searched
-    before the robot's own).
+    ``package_dirs``: folders whose sub-folders are packages (Pinocchio's meaning; also
+    packages found below them by their ``package.xml`` name): ``$(find PKG)`` in a xacro and
+    ``package://`` meshes resolve from them (searched before the robot's own folder).
+    ``xacro_args``: the xacro's arguments (``$(arg NAME)``; ``--xacro-arg NAME:=VALUE``);
+    ``xacro_env``: the only values ``$(env X)``/``$(optenv X)`` see (``--xacro-env X=VALUE``);
+    ``stub_packages``: packages stood in for by an empty stub (``--stub-package NAME``).
+    See :func:`.urdf.render_xacro`.
     """
     robot = checked_robot_argument(robot)
     allow = _allowances(allow_nonphysical)
-    desc = _describe(robot, params, strict_inertia, trusted, allow, package_dirs or ())
+    xacro = _xacro_options(robot, xacro_args, xacro_env, stub_packages)
+    desc = _describe(robot, params, strict_inertia, trusted, allow, package_dirs or (), xacro)
     if package_dirs:
         extra = tuple(str(Path(d).expanduser().resolve()) for d in package_dirs)
         desc = replace(desc, package_dirs=extra + tuple(desc.package_dirs))
@@ -212,6 +221,35 @@ def checked_robot_argument(robot: object) -> str | Path:
     )
 
 
+def _xacro_options(
+    robot: str | Path,
+    args: Mapping[str, str] | None,
+    env: Mapping[str, str] | None,
+    stubs: Sequence[str] | None,
+) -> dict[str, Any]:
+    """The xacro options, checked: string names and values; only for a ``.xacro`` path."""
+    out: dict[str, Any] = {"mappings": {}, "xacro_env": {}, "stub_packages": ()}
+    for what, given, key in (("xacro_args", args, "mappings"), ("xacro_env", env, "xacro_env")):
+        if given is None:
+            continue
+        if not isinstance(given, Mapping):
+            raise ParameterError(f"{what} must map names to values, e.g. {{'NAME': 'VALUE'}}, not {given!r}")
+        for k, v in given.items():
+            if not isinstance(k, str) or not k.strip() or not isinstance(v, str | int | float | bool):
+                raise ParameterError(
+                    f"{what}: {k!r}: {v!r}: give a name and a value (--{what[:-1].replace('_', '-')} ...)"
+                )
+        out[key] = {str(k): str(v) for k, v in given.items()}
+    if stubs is not None:
+        if isinstance(stubs, str) or not all(isinstance(n, str) and n.strip() for n in stubs):
+            raise ParameterError(f"stub_packages must be a list of package names, not {stubs!r}")
+        out["stub_packages"] = tuple(stubs)
+    given_any = any(out[k] for k in ("mappings", "xacro_env", "stub_packages"))
+    if given_any and not str(robot).endswith(".xacro"):
+        raise ParameterError(f"xacro_args, xacro_env and stub_packages apply to a .xacro file; {robot} is not one")
+    return out
+
+
 def _describe(
     robot: str | Path,
     params: str | Path | Mapping[str, Any] | None,
@@ -219,6 +257,7 @@ def _describe(
     trusted: bool,
     allow: Mapping[str, str],
     package_dirs: Sequence[str | Path] = (),
+    xacro: Mapping[str, Any] | None = None,
 ) -> Description:
     key = str(robot)
     if key in _BUILTIN:
@@ -240,7 +279,15 @@ def _describe(
             f"params= applies to the built-in robots diff and omni; for {path}, pass xacro "
             f"arguments in the file or edit its parameters"
         )
-    urdf = read_description_file(path, trusted=True if trusted else None, package_dirs=package_dirs)
+    x = dict(xacro or {})
+    urdf = read_description_file(
+        path,
+        x.get("mappings") or None,
+        trusted=True if trusted else None,
+        package_dirs=package_dirs,
+        xacro_env=x.get("xacro_env"),
+        stub_packages=x.get("stub_packages", ()),
+    )
     desc = parse_description(urdf, source=str(path), package_dirs=(str(path.resolve().parent),))
     return _checked(desc, bool(strict_inertia), waivers={}, allow=allow)
 

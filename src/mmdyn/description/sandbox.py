@@ -18,8 +18,10 @@ Two things here treat a file from outside mmdyn as *data*, not as a program:
   ``sorted(key=...)``).  ``**``, ``<<`` and big-integer products are capped at
   :data:`MAX_INT_BITS` bits; every string, list or ``%`` format at :data:`MAX_SEQ` items
   (counting a shared item each time it occurs); expressions at :data:`MAX_DEPTH` levels of
-  nesting.  ``$(arg ...)`` and ``$(dirname)`` are the only substitution args (no
-  ``$(env)``, ``$(optenv)``, ``$(eval)``, ``$(find)``, ``$(cwd)``); ``xacro:include`` and
+  nesting.  ``$(arg ...)``, ``$(dirname)``, ``$(find PKG)`` (from the robot's package
+  index) and ``$(env X)``/``$(optenv X d)`` (only what ``--xacro-env`` gives:
+  :func:`resolve_substitution`, shared with trusted expansions) are the substitution args
+  (no ``$(eval)``, ``$(cwd)``, ``$(anon)``); ``xacro:include`` and
   ``xacro.load_yaml`` may only read files the parent allowed (:class:`Allowed`: the
   robot's own package or folder and its packages, links resolved, no dot-files).
 
@@ -62,6 +64,10 @@ __all__ = [
     "MAX_DEPTH",
     "Allowed",
     "RestrictedError",
+    "SubstitutionError",
+    "resolve_substitution",
+    "under_stub",
+    "STUB_ROOT",
     "SandboxRefusal",
     "describe_yaml_error",
     "lock_down",
@@ -99,6 +105,73 @@ except ImportError:
 class RestrictedError(_ErrorBase):
     """An untrusted file asked for something the restricted reader does not allow (an
     :class:`~mmdyn.exceptions.MmdynError` when this module is imported from mmdyn)."""
+
+
+class SubstitutionError(_ErrorBase):
+    """A ``$(find)``/``$(env)`` that mmdyn cannot resolve: a package that is not among the
+    robot's packages, an environment variable that was not given."""
+
+
+#: Where a stub package (``--stub-package NAME``) seems to live: a folder that does not exist;
+#: ``xacro:include``s below it are skipped, so its optional accessory is simply left out.
+STUB_ROOT = "/mmdyn-stub-package"
+
+
+def resolve_substitution(
+    inner: str,
+    *,
+    packages: dict[str, str],
+    stubs: tuple[str, ...] = (),
+    env: dict[str, str] | None = None,
+    current_file: str = "",
+    read_environment: bool = False,
+) -> str | None:
+    """The value of ``$(find PKG)``, ``$(env X)`` or ``$(optenv X [default])`` (``inner`` is
+    what stands between the parentheses) the way mmdyn resolves them, in trusted and
+    sandboxed expansions alike: a package from the robot's package index (``packages``:
+    name → folder; ``stubs``: names that stand in for absent optional packages), a variable
+    from ``env`` (what ``--xacro-env X=VALUE`` gives), then — ``read_environment``, a trusted
+    expansion only — the process's environment; ``$(optenv)`` falls back on its default.  A
+    sandboxed expansion never reads the environment.  None for any other command;
+    :class:`SubstitutionError` naming the package or variable and the fix."""
+    words = inner.split()
+    command = words[0] if words else ""
+    where = f" in {current_file}" if current_file else ""
+    env = {**(dict(os.environ) if read_environment else {}), **(env or {})}
+    if command == "find":
+        if len(words) != 2:
+            raise SubstitutionError(f"$({inner}){where}: $(find PKG) takes one package name")
+        name = words[1]
+        if name in packages:
+            return packages[name]
+        if name in stubs:
+            return f"{STUB_ROOT}/{name}"
+        known = ", ".join(sorted(packages)[:12]) + (" ..." if len(packages) > 12 else "")
+        raise SubstitutionError(
+            f"package {name!r} (wanted by $(find {name}){where}) is not among the robot's packages "
+            f"({known or 'none'}); pass --package-dir DIR (package_dirs=[DIR]) with the folder that holds it "
+            f"(a workspace's src/, or a share/ folder), or --stub-package {name} (stub_packages=[{name!r}]) "
+            f"if it is an optional accessory the robot does not use"
+        )
+    if command == "env":
+        if len(words) != 2:
+            raise SubstitutionError(f"$({inner}){where}: $(env NAME) takes one variable name")
+        if words[1] in env:
+            return env[words[1]]
+        raise SubstitutionError(
+            f"$(env {words[1]}){where} reads the environment variable {words[1]!r}, which mmdyn does not pass "
+            f"on to a xacro; give its value with --xacro-env {words[1]}=VALUE (xacro_env={{{words[1]!r}: '...'}})"
+        )
+    if command == "optenv":
+        if len(words) < 2:
+            raise SubstitutionError(f"$({inner}){where}: $(optenv NAME [default]) needs a variable name")
+        return env.get(words[1], " ".join(words[2:]))
+    return None
+
+
+def under_stub(path: str) -> bool:
+    """Whether ``path`` lies below :data:`STUB_ROOT` (a stub package's file)."""
+    return path == STUB_ROOT or path.startswith(STUB_ROOT + "/")
 
 
 # --------------------------------------------------------------------------- YAML
@@ -892,9 +965,15 @@ def describe_yaml_error(exc: BaseException) -> str:
     return f"{text or type(exc).__name__}{at}"
 
 
-def _install_restrictions(allowed: Allowed) -> None:
-    """Patch the imported xacro module (in the child process only) to the restricted rules."""
+def _install_restrictions(allowed: Allowed, substitutions: dict[str, Any] | None = None) -> None:
+    """Patch the imported xacro module (in the child process only) to the restricted rules;
+    ``substitutions``: the ``packages``, ``stubs`` and ``env`` of :func:`resolve_substitution`."""
     import xacro
+
+    subst = dict(substitutions or {})
+    packages = {str(k): str(v) for k, v in dict(subst.get("packages") or {}).items()}
+    stubs = tuple(str(n) for n in subst.get("stubs") or ())
+    env_given = {str(k): str(v) for k, v in dict(subst.get("env") or {}).items()}
 
     evaluator_allowed = _default_allowed()
 
@@ -951,6 +1030,8 @@ def _install_restrictions(allowed: Allowed) -> None:
 
     def get_include_files(filename_spec: str, symbols: Any) -> Iterator[str]:
         spec = xacro.abs_filename_spec(xacro.eval_text(filename_spec, symbols))
+        if under_stub(spec):
+            return  # a stub package's file: the optional accessory is left out
         folder = os.path.dirname(spec) if re.search("[*[?]+", spec) else spec
         check_file(folder, "xacro:include of")
         for filename in original_includes(filename_spec, symbols):
@@ -977,6 +1058,15 @@ def _install_restrictions(allowed: Allowed) -> None:
             return xacro_arg(words[1])
         if command == "dirname" and len(words) == 1:
             return os.path.dirname(os.path.abspath(xacro.filestack[-1]))
+        value = resolve_substitution(
+            inner,
+            packages=packages,
+            stubs=stubs,
+            env=env_given,
+            current_file=xacro.filestack[-1] if xacro.filestack else "",
+        )
+        if value is not None:
+            return value
         what = {
             "env": "reads the environment",
             "optenv": "reads the environment",
@@ -985,7 +1075,10 @@ def _install_restrictions(allowed: Allowed) -> None:
             "cwd": "reads the working directory",
             "anon": "is not supported",
         }.get(command, "is not supported")
-        raise RestrictedError(f"$({inner}) {what}; an untrusted xacro may only use $(arg NAME) and $(dirname)")
+        raise RestrictedError(
+            f"$({inner}) {what}; an untrusted xacro may only use $(arg NAME), $(dirname), $(find PKG) "
+            f"(the robot's packages) and $(env NAME)/$(optenv NAME) (what --xacro-env gives)"
+        )
 
     xacro.safe_eval = restricted_safe_eval
     xacro.load_yaml = load_yaml
@@ -1019,7 +1112,12 @@ def _preload() -> None:
     xml.dom.minidom.parseString("<r a='1'><!-- c --><b/>t</r>").toprettyxml(indent="  ")
 
 
-def render_restricted(path: str, mappings: dict[str, str] | None = None, allowed: Allowed | None = None) -> str:
+def render_restricted(
+    path: str,
+    mappings: dict[str, str] | None = None,
+    allowed: Allowed | None = None,
+    substitutions: dict[str, Any] | None = None,
+) -> str:
     """Expand the xacro ``path`` under the restricted rules, in this process (reading only what
     ``allowed`` allows; default: the xacro's own folder tree).
 
@@ -1029,7 +1127,7 @@ def render_restricted(path: str, mappings: dict[str, str] | None = None, allowed
 
     if allowed is None:
         allowed = Allowed([os.path.dirname(os.path.abspath(path))], [path])
-    _install_restrictions(allowed)
+    _install_restrictions(allowed, substitutions)
     doc = xacro.process_file(path, mappings=dict(mappings or {}))
     text = doc.toprettyxml(indent="  ")
     if len(text) > MAX_URDF_CHARS:
@@ -1046,7 +1144,7 @@ def _cause(exc: BaseException) -> BaseException | None:
         if e is None or id(e) in seen:
             continue
         seen.add(id(e))
-        if isinstance(e, (RestrictedError, MemoryError)):
+        if isinstance(e, (RestrictedError, SubstitutionError, MemoryError)):
             return e
         todo.extend([getattr(e, "exc", None), e.__cause__, e.__context__])
     return None
@@ -1100,7 +1198,7 @@ def _child_main() -> int:  # pragma: no cover - runs in the child process
 
         _preload()
         lock_down(allowed)
-        text = render_restricted(request["path"], request.get("mappings"), allowed)
+        text = render_restricted(request["path"], request.get("mappings"), allowed, request.get("substitutions"))
         urdf = text.encode("utf-8")
         if len(urdf) > MAX_URDF_CHARS:
             urdf = b""
@@ -1110,6 +1208,8 @@ def _child_main() -> int:  # pragma: no cover - runs in the child process
         answer = {"ok": False, "kind": "memory", "message": ""}
     except RestrictedError as exc:
         answer = {"ok": False, "kind": "refused", "message": str(exc)}
+    except SubstitutionError as exc:
+        answer = {"ok": False, "kind": "substitution", "message": str(exc)}
     except RecursionError:
         answer = {
             "ok": False,
@@ -1121,6 +1221,8 @@ def _child_main() -> int:  # pragma: no cover - runs in the child process
         inner = _cause(exc)
         if isinstance(inner, RestrictedError):
             answer = {"ok": False, "kind": "refused", "message": str(inner)}
+        elif isinstance(inner, SubstitutionError):
+            answer = {"ok": False, "kind": "substitution", "message": str(inner)}
         elif isinstance(inner, MemoryError):
             answer = {"ok": False, "kind": "memory", "message": ""}
         else:

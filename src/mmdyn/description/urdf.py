@@ -60,6 +60,7 @@ from ..exceptions import (
     DescriptionFileNotFoundError,
     DescriptionTooLargeError,
     UntrustedXacroError,
+    XacroSubstitutionError,
 )
 from .inertia import InertiaViolation, check_inertia
 
@@ -297,20 +298,122 @@ def _yaml_safe_loader_restored() -> Iterator[None]:
 
 
 def _find_hint(path: Path, msg: str) -> str:
-    try:
-        text = path.read_text(errors="replace")
-    except OSError:
-        text = ""
-    if "substitution args not supported" in msg or "$(find" in text:
+    if "substitution args not supported" in msg or "ament_index" in msg or "rospkg" in msg:
         return (
-            " Hint: $(find pkg) needs ROS, which mmdyn does not use; replace it with a path relative to the xacro file."
+            " Hint: mmdyn resolves $(find pkg) from its own package index: pass the folder holding the "
+            "package with --package-dir (package_dirs=[...])."
         )
     return ""
 
 
-def _xacro_failure(path: Path, exc_type: str, message: str) -> DescriptionError:
+def _substitution_context(
+    path: Path,
+    package_dirs: Sequence[str | Path],
+    xacro_env: Mapping[str, str] | None,
+    stub_packages: Sequence[str],
+) -> tuple[Any, dict[str, Any]]:
+    """(the package index of ``path``, the ``substitutions`` of
+    :func:`.sandbox.resolve_substitution`) — one index for trusted and sandboxed expansions,
+    for ``$(find)`` and (:func:`.model.build_geometry`) ``package://`` alike."""
+    from .packages import PackageIndex, environment_dirs
+
+    index = PackageIndex.build(path, [*(Path(d).expanduser() for d in package_dirs), *environment_dirs()])
+    if index.duplicates:
+        from .robots import warn_user
+
+        listing = "; ".join(f"{name}: {first} (used), {other} (ignored)" for name, first, other in index.duplicates)
+        warn_user(f"{path}: packages found twice in the package folders, the first wins: {listing}")
+    env = {str(k): str(v) for k, v in (xacro_env or {}).items()}
+    stubs = tuple(str(n) for n in stub_packages)
+    packages = {name: str(folder) for name, folder in index.packages.items()}
+    if index.own is not None:
+        from .packages import package_name
+
+        own_name = package_name(index.own)
+        if own_name is not None:
+            packages.setdefault(own_name, str(index.own))
+    return index, {"packages": packages, "stubs": stubs, "env": env}
+
+
+@contextlib.contextmanager
+def _ros_substitutions(substitutions: Mapping[str, Any]) -> Iterator[None]:
+    """xacro's ``$(find)``, ``$(env)``, ``$(optenv)`` (and their ``$(eval)`` names) resolved by
+    :func:`.sandbox.resolve_substitution` for the ``with`` block (a trusted expansion in this
+    process), includes below a stub package skipped; xacro as it was afterwards."""
+    import xacro
+    import xacro.substitution_args as sa
+
+    from .sandbox import resolve_substitution, under_stub
+
+    def value(inner: str) -> str:
+        current = xacro.filestack[-1] if getattr(xacro, "filestack", None) else ""
+        out = resolve_substitution(
+            inner,
+            packages=dict(substitutions["packages"]),
+            stubs=tuple(substitutions["stubs"]),
+            env=dict(substitutions["env"]),
+            current_file=str(current or ""),
+            read_environment=True,  # a trusted xacro runs as the program it is
+        )
+        assert out is not None
+        return out
+
+    def command(name: str) -> Any:
+        def resolve(resolved: str, a: str, args: list[str], context: Any) -> str:
+            return resolved.replace(f"$({a})", value(" ".join([name, *args])))
+
+        return resolve
+
+    saved = (sa._find, sa._env, sa._optenv, dict(sa._eval_dict), xacro.get_include_files)
+    original_includes = xacro.get_include_files
+
+    def get_include_files(filename_spec: str, symbols: Any) -> Iterator[str]:
+        spec = xacro.abs_filename_spec(xacro.eval_text(filename_spec, symbols))
+        if under_stub(spec):
+            return iter(())
+        return original_includes(filename_spec, symbols)
+
+    sa._find, sa._env, sa._optenv = command("find"), command("env"), command("optenv")
+    sa._eval_dict["find"] = lambda pkg: value(f"find {pkg}")
+    sa._eval_dict["env"] = lambda name: value(f"env {name}")
+    sa._eval_dict["optenv"] = lambda name, default="": value(f"optenv {name} {default}".rstrip())
+    xacro.get_include_files = get_include_files
+    try:
+        yield
+    finally:
+        sa._find, sa._env, sa._optenv = saved[0], saved[1], saved[2]
+        sa._eval_dict.clear()
+        sa._eval_dict.update(saved[3])
+        xacro.get_include_files = saved[4]
+
+
+def _substitution_failure(path: Path, exc: BaseException) -> XacroSubstitutionError | None:
+    """The :class:`XacroSubstitutionError` that xacro wrapped, if any."""
+    from .sandbox import SubstitutionError
+
+    seen = set()
+    todo: list[BaseException | None] = [exc]
+    while todo:
+        e = todo.pop()
+        if e is None or id(e) in seen:
+            continue
+        seen.add(id(e))
+        if isinstance(e, SubstitutionError):
+            return XacroSubstitutionError(f"{path}: {e}")
+        todo.extend([getattr(e, "exc", None), e.__cause__, e.__context__])
+    return None
+
+
+def _xacro_failure(path: Path, exc_type: str, message: str, stubs: Sequence[str] = ()) -> DescriptionError:
     msg = " ".join(message.split())
-    return DescriptionError(f"{path}: xacro could not expand the file: {exc_type}: {msg}.{_find_hint(path, msg)}")
+    hint = _find_hint(path, msg)
+    if stubs and "unknown macro" in msg:
+        hint += (
+            f" Hint: the stub package(s) {', '.join(stubs)} leave their includes out, so their macros are not "
+            f"defined: switch off the accessory that uses it (a xacro argument, --xacro-arg NAME:=false), or "
+            f"give its real package with --package-dir"
+        )
+    return DescriptionError(f"{path}: xacro could not expand the file: {exc_type}: {msg}.{hint}")
 
 
 def render_xacro(
@@ -321,8 +424,20 @@ def render_xacro(
     max_seconds: float = XACRO_MAX_SECONDS,
     max_mb: int = XACRO_MAX_MB,
     package_dirs: Sequence[str | Path] = (),
+    xacro_env: Mapping[str, str] | None = None,
+    stub_packages: Sequence[str] = (),
 ) -> str:
     """Expand a xacro file with the ``xacro`` package; errors name the file and the cause.
+
+    ROS substitutions, the same in trusted and sandboxed expansions
+    (:func:`.sandbox.resolve_substitution`): ``$(find PKG)`` from the robot's package index
+    (:class:`~.packages.PackageIndex`: its own package, the packages under ``package_dirs``,
+    ``ROS_PACKAGE_PATH`` and ``AMENT_PREFIX_PATH``); ``$(env X)``/``$(optenv X d)`` from
+    ``xacro_env`` (a sandboxed expansion never reads the real environment; a trusted one
+    falls back on it); ``stub_packages``: names whose
+    ``$(find)`` is a stub whose includes are left out (an optional accessory the robot does
+    not use); ``mappings``: the xacro arguments.  A package or variable mmdyn cannot
+    resolve is an :class:`~mmdyn.exceptions.XacroSubstitutionError` naming it and the fix.
 
     A xacro is a program (its ``${...}`` are Python expressions).  ``trusted`` (default:
     True for mmdyn's own ``urdf/`` files, False for any other file) runs xacro as it is,
@@ -342,15 +457,21 @@ def render_xacro(
         raise DescriptionFileNotFoundError(path, "xacro file")
     if trusted is None:
         trusted = _is_builtin_file(path)
+    index, substitutions = _substitution_context(path, package_dirs, xacro_env, stub_packages)
     if not trusted:
-        return _render_untrusted(path, mappings, max_seconds=max_seconds, max_mb=max_mb, package_dirs=package_dirs)
+        return _render_untrusted(
+            path, mappings, max_seconds=max_seconds, max_mb=max_mb, index=index, substitutions=substitutions
+        )
     import xacro  # heavy-ish import, only needed here
 
     try:
-        with captured_stderr(), _yaml_safe_loader_restored():
+        with captured_stderr(), _yaml_safe_loader_restored(), _ros_substitutions(substitutions):
             doc = xacro.process_file(str(path), mappings=dict(mappings or {}))
     except Exception as exc:  # xacro raises XacroException, ExpatError, NameError ...
-        raise _xacro_failure(path, type(exc).__name__, str(exc)) from None
+        failure = _substitution_failure(path, exc)
+        if failure is not None:
+            raise failure from None
+        raise _xacro_failure(path, type(exc).__name__, str(exc), stub_packages) from None
     return doc.toprettyxml(indent="  ")
 
 
@@ -448,14 +569,13 @@ def _render_untrusted(
     *,
     max_seconds: float,
     max_mb: int,
-    package_dirs: Sequence[str | Path] = (),
+    index: Any,
+    substitutions: Mapping[str, Any],
 ) -> str:
     import json
 
     from . import sandbox
-    from .packages import PackageIndex
 
-    index = PackageIndex.build(path, [Path(d).expanduser() for d in package_dirs])
     top = os.path.realpath(path)
     request: dict[str, Any] = {
         "path": os.path.abspath(path),
@@ -465,6 +585,7 @@ def _render_untrusted(
         "roots": [str(r) for r in index.roots()],
         "files": [top],
         "own": index.own is not None,
+        "substitutions": {k: (list(v) if isinstance(v, tuple) else v) for k, v in substitutions.items()},
     }
     limits = f"{request['max_seconds']} s / {max_mb} MB"
     wall = 2 * request["max_seconds"] + 5
@@ -506,12 +627,14 @@ def _render_untrusted(
         raise UntrustedXacroError(
             f"{path}: xacro expansion exceeded {limits} (out of memory); simplify the file, or {_OPT_IN}"
         )
+    if answer["kind"] == "substitution":
+        raise XacroSubstitutionError(f"{path}: {answer['message']}")
     if answer["kind"] == "refused":
         raise UntrustedXacroError(
             f"{path}: untrusted xacro refused: {answer['message']}. {_OPT_IN[0].upper()}{_OPT_IN[1:]}."
             + _find_hint(path, answer["message"])
         )
-    raise _xacro_failure(path, answer.get("type", "Error"), answer["message"])
+    raise _xacro_failure(path, answer.get("type", "Error"), answer["message"], tuple(substitutions["stubs"]))
 
 
 def read_description_file(
@@ -520,12 +643,16 @@ def read_description_file(
     *,
     trusted: bool | None = None,
     package_dirs: Sequence[str | Path] = (),
+    xacro_env: Mapping[str, str] | None = None,
+    stub_packages: Sequence[str] = (),
 ) -> str:
     """The URDF text of a ``.urdf`` file, or of a ``.xacro`` file after expansion
-    (``trusted``, ``package_dirs``: see :func:`render_xacro`)."""
+    (``trusted``, ``package_dirs``, ``xacro_env``, ``stub_packages``: see :func:`render_xacro`)."""
     path = Path(path)
     if path.suffix == ".xacro" or path.name.endswith(".urdf.xacro"):
-        return render_xacro(path, mappings, trusted=trusted, package_dirs=package_dirs)
+        return render_xacro(
+            path, mappings, trusted=trusted, package_dirs=package_dirs, xacro_env=xacro_env, stub_packages=stub_packages
+        )
     if not path.is_file():
         raise DescriptionFileNotFoundError(path, "URDF file")
     try:

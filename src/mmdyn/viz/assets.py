@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import base64
 import io
-import os
 import re
 import struct
 import urllib.parse
@@ -259,8 +258,9 @@ class MeshAssets:
     """
 
     def __init__(self, description: Any, geometry: Any) -> None:
-        env = [d for d in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if d]
-        self.index = PackageIndex.build(description.source, [*description.package_dirs, *env])
+        from ..description.model import package_index
+
+        self.index = package_index(description)
         self.assets: list[Asset] = []
         self._objects: dict[str, Any] = {}
         for g in geometry.geometryObjects:

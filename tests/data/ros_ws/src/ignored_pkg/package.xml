@@ -1,0 +1,1 @@
+<package format="3"><name>ignored_pkg</name><version>0.0.1</version><description>skipped: COLCON_IGNORE</description><maintainer email="dev@example.org">m</maintainer><license>BSD-3-Clause</license></package>
