@@ -25,7 +25,17 @@ SKID = Path(__file__).parent / "data" / "skid_arm.urdf"
 
 
 def test_the_registry_lists_the_kinds_in_their_order():
-    assert bases.names() == ("differential", "skid", "omni", "mecanum", "mecanum_o", "swedish", "planar")
+    assert bases.names() == (
+        "differential",
+        "skid",
+        "omni",
+        "mecanum",
+        "mecanum_o",
+        "swedish",
+        "planar",
+        "steered",
+        "swerve",
+    )
     assert bases.names() == BASE_KIND_NAMES  # <mmdyn:base type=...> accepts exactly these
     assert tuple(mmdyn.robot.BASE_KINDS) == bases.names()
     assert set(HOLONOMIC_KINDS) == {"omni", "mecanum", "mecanum_o", "swedish", "planar"}

@@ -164,7 +164,7 @@ class Assembly:
             radius=wheel_radius,
             through=self._through,
         )
-        base_map = base_type.velocity_map(wheels, self.description.base)
+        base_map = base_type.velocity_map(wheels, self.description.base, model=model)
         self.base_map = base_map
         #: passive casters following the base (casters='rolling'), see :mod:`mmdyn.reduction.casters`
         self.casters: tuple[Caster, ...] = ()
@@ -201,7 +201,9 @@ class Assembly:
         self.coupling = self._coupling(specs) if specs else None
         if self.coupling is not None:
             maps.append(self.coupling)
-        taken: set[str | None] = set(self.wheel_joints)
+        #: steer joints driven by the base map (steered kinds, :mod:`mmdyn.bases.steered`)
+        self.steer_joints: tuple[str, ...] = tuple(getattr(base_map, "steer_joints", ()))
+        taken: set[str | None] = {*self.wheel_joints, *self.steer_joints}
         taken |= {n for c in self.casters for n in (c.swivel, c.wheel)}
         if self.coupling is not None:
             taken |= set(self.coupling.joints) | set(self.coupling.dependent)
@@ -235,7 +237,7 @@ class Assembly:
             act = [n for n in act if n not in self.ignored_transmissions]
         gains = {a.joint: a.reduction for a in description.actuators}
         if not act:
-            act = list(self.wheel_joints) + [n for n in self.independent_joints if n not in springs]
+            act = [*self.wheel_joints, *self.steer_joints] + [n for n in self.independent_joints if n not in springs]
         own = base_type.base_actuators  # the base's own actuators (planar: its body-frame force/torque)
         if own and actuators is None:
             act = [*own, *(a for a in act if a not in own)]
@@ -273,6 +275,8 @@ class Assembly:
                     f"wheel_joints={list(wheel_joints)} was given; drop one of the two"
                 )
             return kind, (), "; ".join(how)
+        if kind is not None:  # wheels may hang from the kind's mounts (steer joints)
+            self._through = tuple(dict.fromkeys((*self._through, *kind.wheel_mounts(model))))
         if wheel_joints is not None:
             names = tuple(wheel_joints)
             how.append("wheels from wheel_joints=")
@@ -283,6 +287,7 @@ class Assembly:
                 how.append(f"kind from <mmdyn:base type={desc.base.kind!r}>")
             how.append("wheels from <mmdyn:base wheels=...>")
             assert kind is not None
+            self._through = tuple(dict.fromkeys((*self._through, *kind.wheel_mounts(model))))
             if not kind.wheeled:
                 return kind, (), "; ".join(how)
         else:

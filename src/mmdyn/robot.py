@@ -275,9 +275,12 @@ class MobileManipulator:
         return np.zeros(self.n_eta)
 
     def close(self, q: np.ndarray) -> np.ndarray:
-        """``q`` with closed-loop passive joints set from the independent ones (a copy)."""
+        """``q`` with closed-loop passive joints set from the independent ones and, on a steered
+        base, the steering angles coordinated (:meth:`mmdyn.bases.steered.SteeredBase.close`) (a copy)."""
         q = np.array(q, dtype=float)
-        return self.coupling.close(q) if self.coupling is not None else q
+        q = self.coupling.close(q) if self.coupling is not None else q
+        close = getattr(self.base_map, "close", None)  # steered bases: the steering angles coordinated
+        return close(q) if close is not None else q
 
     def configuration(
         self,

@@ -16,6 +16,7 @@ from .mecanum import Mecanum, MecanumO
 from .omni import Omni
 from .planar import Planar
 from .skid import Skid
+from .steered import Steered, Swerve
 from .swedish import Swedish
 
 __all__ = [
@@ -35,6 +36,8 @@ __all__ = [
     "MecanumO",
     "Swedish",
     "Planar",
+    "Steered",
+    "Swerve",
     "HOLONOMIC_KINDS",
     "LEADER_FOLLOWER_KINDS",
 ]

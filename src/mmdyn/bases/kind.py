@@ -87,9 +87,15 @@ class BaseKind:
         return type(self)(**mine)
 
     # ------------------------------------------------------------------ the velocity map
-    def velocity_map(self, wheels: Sequence[Any], spec: Any = None) -> Any:
+    def wheel_mounts(self, model: Any) -> tuple[int, ...]:
+        """Ids of joints on the base body that this kind's wheels may hang from (steered
+        kinds: their steer joints); none for wheels on the base body itself."""
+        return ()
+
+    def velocity_map(self, wheels: Sequence[Any], spec: Any = None, *, model: Any = None) -> Any:
         """The base's velocity map (:mod:`mmdyn.reduction.wheels`) for ``wheels``; options
-        not given are taken from ``spec`` (the description's ``<mmdyn:base>``), then checked."""
+        not given are taken from ``spec`` (the description's ``<mmdyn:base>``), then checked.
+        ``model`` (the Pinocchio model) is for kinds whose map reads more than the wheels."""
         roller, icr = self.roller_angle_deg, self.icr_offset
         if roller is None and spec is not None and spec.roller_angles_deg:
             roller = (

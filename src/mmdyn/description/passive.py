@@ -3,7 +3,8 @@
 * :func:`find_suspension` names the passive suspension joints of a description: a
   prismatic or bounded revolute joint without a transmission whose child link carries a
   continuous joint named ``*wheel*`` (erd's ``tiago_dual``: ``suspension_left_joint`` /
-  ``suspension_right_joint``, z, ±5 mm), or any such joint named ``*suspension*``.
+  ``suspension_right_joint``, z, ±5 mm), or any such joint named ``*suspension*``; not a
+  revolute joint about its parent's vertical (a steer joint, :mod:`mmdyn.bases.steered`).
 * :func:`find_casters` names passive caster joints: continuous joints named
   ``*caster*``/``*castor*`` without a transmission (swivel and spin).
 * :func:`lock_joints` makes joints fixed at a stated position: the URDF's joint becomes
@@ -45,6 +46,27 @@ def _actuated(root: ET.Element) -> set[str]:
     return {j.get("name", "") for t in root.findall("transmission") for j in t.findall("joint")}
 
 
+def _vertical_revolutes(root: ET.Element) -> set[str]:
+    """Revolute joints turning about their parent link's z axis: steer joints (a suspension
+    moves its wheel up and down, it does not turn it about the vertical)."""
+    out = set()
+    for j in root.findall("joint"):
+        if j.get("type") != "revolute":
+            continue
+        axis_el, origin = j.find("axis"), j.find("origin")
+        try:
+            axis = split_vector(axis_el.get("xyz", "1 0 0"), 3, "axis ") if axis_el is not None else np.eye(3)[0]
+            rpy = split_vector(origin.get("rpy", "0 0 0"), 3, "rpy ") if origin is not None else np.zeros(3)
+        except DescriptionError:  # malformed: the parser reports it elsewhere
+            continue
+        if not np.linalg.norm(axis) > 0:
+            continue
+        z = (_rpy_matrix(rpy) @ (axis / np.linalg.norm(axis)))[2]
+        if abs(abs(z) - 1.0) < 1e-9:
+            out.add(j.get("name", ""))
+    return out
+
+
 def find_suspension(desc: Description) -> tuple[str, ...]:
     """Passive suspension joints of ``desc`` (see the module docstring), in document order."""
     root = _root(desc)
@@ -52,10 +74,11 @@ def find_suspension(desc: Description) -> tuple[str, ...]:
     wheel_parents = {
         desc.joint_parents[n] for n, t in desc.joint_types.items() if t == "continuous" and "wheel" in n.lower()
     }
+    vertical = _vertical_revolutes(root)
     out = []
     for n in desc.joint_order:
         t = desc.joint_types[n]
-        if t not in ("prismatic", "revolute") or n in actuated:
+        if t not in ("prismatic", "revolute") or n in actuated or n in vertical:
             continue
         if desc.joint_children[n] in wheel_parents or "suspension" in n.lower():
             out.append(n)

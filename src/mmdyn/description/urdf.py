@@ -155,7 +155,7 @@ class BaseSpec:
 
 
 #: the ``type`` values of ``<mmdyn:base>`` (see :data:`mmdyn.robot.BASE_KINDS`)
-BASE_KIND_NAMES = ("differential", "skid", "omni", "mecanum", "mecanum_o", "swedish", "planar")
+BASE_KIND_NAMES = ("differential", "skid", "omni", "mecanum", "mecanum_o", "swedish", "planar", "steered", "swerve")
 
 
 @dataclass(frozen=True)
