@@ -2,7 +2,7 @@
 <!-- A (1,2) zero-offset swerve base with three steered wheels, for mmdyn's tests (9 DOF: planar
      base 3, and per wheel a vertical continuous steer joint through the wheel centre and contact
      point, and the wheel's spin joint).  Wheels (radius 0.08 m) 0.35 m from the centre at 0°,
-     120° and 240°; one steer axis points down (mmdyn must not care).  Round inertias, not a model
+     120° and 240°; two steer axes point down (mmdyn must not care).  Round inertias, not a model
      of any product.  Load it with base="swerve". -->
 <robot name="swerve3">
   <link name="base_link">
@@ -14,7 +14,7 @@
   </link>
   <joint name="front_steer_joint" type="continuous">
     <parent link="base_link"/><child link="front_steer_link"/>
-    <origin xyz="0.350000 0.000000 0.08"/><axis xyz="0 0 1"/>
+    <origin xyz="0.350000 0.000000 0.08"/><axis xyz="0 0 -1"/>
   </joint>
   <link name="front_wheel_link">
     <inertial><mass value="0.7"/><inertia ixx="0.0012" ixy="0" ixz="0" iyy="0.00224" iyz="0" izz="0.0012"/></inertial>
