@@ -125,8 +125,10 @@ def test_the_steered_robots_load_and_take_the_plain_path(robots):
     assert {"front_steer_joint", "left_steer_joint", "right_steer_joint"} <= set(sw.actuator_names)
     assert "front_steer_joint" not in tri.locked_joints  # a steer joint is not a suspension
     assert tri.base_kind == "steered" and sw.base_kind == "swerve"
-    info = tri.info()
-    assert "steered" in str(info)
+    roles = {j["name"]: j["role"] for j in sw.info()["joints"]}
+    assert roles["left_steer_joint"].startswith("steer joint") and "coordinated" in roles["left_steer_joint"]
+    assert roles["left_wheel_joint"].startswith("steered wheel under 'left_steer_joint'")
+    assert tri.info()["base"]["campion_type"] == "(1,1)"
 
 
 def test_kinds_that_do_not_fit_say_why():

@@ -206,7 +206,12 @@ def cmd_info(args: argparse.Namespace) -> int:
     extra = (
         f", half track {base['half_track_m']:.6g} m"
         if "half_track_m" in base
-        else (f", base velocities in the {base['velocity_frame']} frame")
+        else f", base velocities in the {base['velocity_frame']} frame"
+        if "velocity_frame" in base
+        else f", Campion {base['campion_type']}, steer joints {', '.join(base['steer_joints'])}; singular: "
+        f"{base['singular']}"
+        if "campion_type" in base
+        else ""
     )
     if "arrangement" in base:
         extra += f", {base['arrangement']} arrangement"

@@ -23,7 +23,7 @@ def robot_info(robot: Any) -> dict[str, Any]:
         cast_roles[c.swivel] = f"passive caster swivel ({geo}; follows the base: rolling, no lateral slip)"
         cast_roles[c.wheel] = f"passive caster wheel ({geo}; follows the base: rolling, no lateral slip)"
     for n in robot.joint_names:
-        if n in robot.wheel_joints:
+        if n in robot.wheel_joints or n in getattr(bm, "steer_joints", ()):
             roles[n] = robot.base_type.wheel_role(bm, n)
         elif n in cast_roles:
             roles[n] = cast_roles[n]

@@ -416,8 +416,12 @@ class _SteeredKind(BaseKind):
         return SteeredBase(fixed, steered)
 
     def wheel_role(self, base_map: Any, joint: str) -> str:
-        """A fixed or a steered wheel."""
+        """A fixed or a steered wheel, or a steer joint."""
         for s in base_map.steered:
+            if s.steer == joint:
+                if base_map.mode == "1,1" or s is base_map.steered[0]:
+                    return "steer joint, driven by its motor (its rate is an η entry)"
+                return "steer joint, driven by its motor (coordinated: its axle through the ICR, follows η)"
             if s.wheel.joint == joint:
                 return f"steered wheel under {s.steer!r} (rolls without slip; zero offset)"
         return "fixed-axle wheel (rolls without slip, no side slip)"
