@@ -10,8 +10,9 @@ of :class:`mmdyn.LoadOptions` into the parts a :class:`~mmdyn.MobileManipulator`
    the wheels), the wheels' geometry and the base's velocity map; rolling casters;
 4. the couplings (``<mimic>``, ``<mmdyn:coupling>``, ``couplings=``) and the independent
    joints, hence the reduction q̇ = S(q) η;
-5. the actuators (transmissions, ``actuators=``, else the wheels and the independent
-   joints) and B, and the reduced dynamics.
+5. the actuators (:mod:`mmdyn.actuation`: ``actuators=``, else the transmissions and
+   ``<ros2_control>`` command interfaces, else the wheels and the independent joints) and
+   B, the armature and joint friction, the reduced dynamics, the undriven reduced velocities.
 
 The robot is a facade over these parts (its attributes of the same names).
 """
@@ -97,7 +98,7 @@ class Assembly:
         wheel_radius: float | Mapping[str, float] | None = None,
         base_velocity: str | None = None,
         couplings: Mapping[str, Mapping[str, float]] | None = None,
-        actuators: Sequence[str] | None = None,
+        actuators: Sequence[str] | str | None = None,
         roller_angle_deg: float | Mapping[str, float] | None = None,
         icr_offset: float | None = None,
         lock_joints: Mapping[str, float] | None = None,
@@ -106,8 +107,14 @@ class Assembly:
         ee_frame: str | None = None,
         suspension_stiffness: float | Mapping[str, float] | None = None,
         suspension_damping: float | Mapping[str, float] | None = None,
+        armature: bool | float | Mapping[str, float] | None = None,
+        joint_damping: bool | None = None,
+        joint_friction: bool | None = None,
+        allow_underactuated: bool = False,
     ) -> None:
         from .description.passive import lock_joints as _lock
+
+        joint_friction_ = joint_friction
         from .description.passive import mimic_specs
 
         locks = _locks(description, lock_joints, suspension, casters)
@@ -225,35 +232,50 @@ class Assembly:
             maps.append(ident)
         self.reduction = Reduction(model.nv, maps, joint_order=description.joint_order or self.joint_names)
 
-        act = list(actuators) if actuators is not None else [a.joint for a in description.actuators]
+        from .actuation import actuator_map, armature_values, joint_friction, undriven_directions
+
+        moving = list(self.wheel_joints) + [n for n in self.independent_joints if n not in springs]
+        amap, ignored = actuator_map(
+            model,
+            description,
+            actuators=actuators,
+            base_actuators=base_type.base_actuators,
+            default_joints=moving,
+            all_joints=moving,
+            mimic=self.mimic_joints,
+            joint_names=self.joint_names,
+        )
         #: transmissions on joints that the URDF makes fixed (erd's PR2: its casters): not actuators
-        self.ignored_transmissions: tuple[str, ...] = ()
-        if actuators is None:
-            self.ignored_transmissions = tuple(
-                n for n in act if not model.existJointName(n) and description.joint_types.get(n) == "fixed"
-            )
-            act = [n for n in act if n not in self.ignored_transmissions]
-        gains = {a.joint: a.reduction for a in description.actuators}
-        if not act:
-            act = list(self.wheel_joints) + [n for n in self.independent_joints if n not in springs]
-        own = base_type.base_actuators  # the base's own actuators (planar: its body-frame force/torque)
-        if own and actuators is None:
-            act = [*own, *(a for a in act if a not in own)]
-        B = np.zeros((model.nv, len(act)))
-        for k, name in enumerate(act):
-            if name in own:
-                B[own.index(name), k] = 1.0  # the planar joint's body-frame force/torque
-                continue
-            if not model.existJointName(name):
-                raise JointNotFoundError(name, self.joint_names, role="actuated joint")
-            j = model.getJointId(name)
-            if model.nvs[j] != 1:
-                raise MmdynError(f"actuated joint {name!r} has {model.nvs[j]} DOF; actuators drive 1-DOF joints")
-            B[model.idx_vs[j], k] = gains.get(name, 1.0) if actuators is None else 1.0
-        self.actuator_names: tuple[str, ...] = tuple(act)
-        self.effort_limits = np.array([description.effort_limits.get(n, np.inf) for n in act])
-        self.B = B
-        self.dynamics = ReducedDynamics(model, self.reduction, B, passive=self.suspension)
+        self.ignored_transmissions: tuple[str, ...] = ignored
+        #: the actuators (τ order), the joints each drives with its reduction, how they were chosen
+        self.actuator_names: tuple[str, ...] = amap.names
+        self.actuator_drives = amap.drives
+        self.actuators_how = amap.how
+        #: per actuator, on the actuator side: min over its joints of effort_j / |n_j|
+        self.effort_limits = amap.effort_limits
+        self.B = B = amap.B
+        #: reflected rotor inertia on the joints (``model.armature``) and where each came from
+        armature_, self.armature_how = armature_values(model, amap.drives, amap.names, description, armature)
+        if np.any(armature_):
+            model.armature = armature_
+        #: joints' viscous damping and Coulomb friction (<dynamics>), a passive generalized force, or None
+        self.joint_friction = joint_friction(
+            model,
+            [n for n in self.joint_names if n not in springs],
+            damping=joint_damping is not False,
+            friction=joint_friction_ is not False,
+        )
+        passive = self.suspension.joined(self.joint_friction) if self.suspension is not None else self.joint_friction
+        self.dynamics = ReducedDynamics(model, self.reduction, B, passive=passive)
+        #: whether trackers, controllers and the MPC accept undriven reduced velocities
+        self.allow_underactuated = bool(allow_underactuated)
+        passive_eta = [
+            k for k, n in enumerate(self.reduction.names) if self.suspension is not None and n in springs
+        ]
+        q0 = pin.neutral(model)
+        P = self.reduction.S(q0).T @ B
+        #: the reduced velocities no actuator moves (names in η's coordinates; passive springs aside)
+        self.undriven, self.undriven_basis = undriven_directions(P, self.reduction.names, passive_eta)
 
     def _resolve_base(
         self, base: str | bases.BaseKind | None, wheel_joints: Sequence[str] | None, **options: Any

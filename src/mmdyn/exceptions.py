@@ -462,3 +462,16 @@ class RobotArgumentError(InvalidArgumentError, TypeError):
 
 
 __all__ += ["ModelMismatchError", "DescriptionTooLargeError", "RobotArgumentError"]
+
+
+class TransmissionError(DescriptionError):
+    """A transmission mmdyn cannot model: an unknown type, a zero or non-numeric
+    reduction, reductions that disagree with the ``<mimic>`` coupling of the joints they drive."""
+
+
+class UnderactuatedError(MmdynError):
+    """A robot whose actuators leave some reduced velocities undriven, given to a tracker,
+    controller or MPC that needs every one driven (``actuators=``, ``allow_underactuated=True``)."""
+
+
+__all__ += ["TransmissionError", "UnderactuatedError"]

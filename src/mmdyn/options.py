@@ -14,7 +14,10 @@ The fields, by what they decide:
   ``wheel_joints``, ``wheel_radius``, ``base_velocity``, ``roller_angle_deg``, ``icr_offset``;
 * joints: ``lock_joints``, ``suspension``, ``suspension_stiffness``, ``suspension_damping``,
   ``casters``, ``couplings``;
-* actuation: ``actuators``;
+* actuation (:mod:`mmdyn.actuation`): ``actuators`` (joint names or ``"all"``),
+  ``armature`` (None/True: the description's ``n² J``; False: none; a number or
+  ``{joint: value}``), ``joint_damping``/``joint_friction`` (the joints' ``<dynamics>``; None:
+  on for a user's description, off for the built-in robots), ``allow_underactuated``;
 * presentation: ``ee_frame``.
 
 Each field's meaning is documented on :func:`mmdyn.load`.
@@ -50,7 +53,7 @@ class LoadOptions:
     wheel_radius: float | Mapping[str, float] | None = None
     base_velocity: str | None = None
     couplings: Mapping[str, Mapping[str, float]] | None = None
-    actuators: Sequence[str] | None = None
+    actuators: Sequence[str] | str | None = None
     strict_inertia: bool | None = None
     trusted: bool = False
     allow_nonphysical: Mapping[str, str] | None = None
@@ -63,6 +66,10 @@ class LoadOptions:
     ee_frame: str | None = None
     suspension_stiffness: float | Mapping[str, float] | None = None
     suspension_damping: float | Mapping[str, float] | None = None
+    armature: bool | float | Mapping[str, float] | None = None
+    joint_damping: bool | None = None
+    joint_friction: bool | None = None
+    allow_underactuated: bool = False
 
     @classmethod
     def names(cls) -> tuple[str, ...]:

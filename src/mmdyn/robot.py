@@ -92,8 +92,20 @@ def load(robot: str | Path = "diff", options: LoadOptions | None = None, /, **ov
             (m, forward of the wheels' centroid; default 0), see
             :class:`~mmdyn.reduction.wheels.SkidSteer`.
         couplings: extra closed-loop couplings ``{dependent: {independent: gain}}``.
-        actuators: actuated joint names, in τ order (default: the URDF transmissions,
-            else the wheels and every independent joint).
+        actuators: actuated joint names (1:1), in τ order, or ``"all"`` (every joint that
+            moves); default: the description's transmissions and ``<ros2_control>``
+            command interfaces (:mod:`mmdyn.actuation`), else the wheels and every
+            independent joint.
+        armature: reflected rotor inertia on the joints (``model.armature``): None/True —
+            the transmissions' ``n² J`` where they state ``J``; False — none; a number
+            (kg·m² or kg) for every actuated joint, or ``{joint: value}``.
+        joint_damping, joint_friction: apply the joints' ``<dynamics damping>`` (viscous,
+            ``−d q̇``) and ``<dynamics friction>`` (Coulomb, ``−f tanh(q̇/0.01)``) as passive
+            generalized forces (numpy path); None: on for a user's description, off for the
+            built-in robots (which keep their published numbers); False: off.
+        allow_underactuated: let trackers, controllers and the MPC take a robot with
+            reduced velocities no actuator moves (``robot.undriven``; otherwise
+            :class:`~mmdyn.exceptions.UnderactuatedError`).
         strict_inertia: see :func:`mmdyn.description.describe`.
         trusted: run a ``.xacro`` from outside mmdyn's own ``urdf/`` as the program it is
             (full Python, environment, any file).  By default such a file is expanded
@@ -158,7 +170,7 @@ class MobileManipulator:
         wheel_radius: float | Mapping[str, float] | None = None,
         base_velocity: str | None = None,
         couplings: Mapping[str, Mapping[str, float]] | None = None,
-        actuators: Sequence[str] | None = None,
+        actuators: Sequence[str] | str | None = None,
         roller_angle_deg: float | Mapping[str, float] | None = None,
         icr_offset: float | None = None,
         lock_joints: Mapping[str, float] | None = None,
@@ -167,6 +179,10 @@ class MobileManipulator:
         ee_frame: str | None = None,
         suspension_stiffness: float | Mapping[str, float] | None = None,
         suspension_damping: float | Mapping[str, float] | None = None,
+        armature: bool | float | Mapping[str, float] | None = None,
+        joint_damping: bool | None = None,
+        joint_friction: bool | None = None,
+        allow_underactuated: bool = False,
     ) -> None:
         asm = Assembly(
             description,
@@ -184,6 +200,10 @@ class MobileManipulator:
             ee_frame=ee_frame,
             suspension_stiffness=suspension_stiffness,
             suspension_damping=suspension_damping,
+            armature=armature,
+            joint_damping=joint_damping,
+            joint_friction=joint_friction,
+            allow_underactuated=allow_underactuated,
         )
         #: how the robot was assembled (:class:`mmdyn.assembly.Assembly`, where each part is
         #: documented); the parts are the robot's attributes
@@ -212,6 +232,13 @@ class MobileManipulator:
         self.actuator_names = asm.actuator_names
         self.effort_limits = asm.effort_limits
         self.B = asm.B
+        self.actuator_drives = asm.actuator_drives
+        self.actuators_how = asm.actuators_how
+        self.armature_how = asm.armature_how
+        self.joint_friction = asm.joint_friction
+        self.undriven = asm.undriven
+        self.undriven_basis = asm.undriven_basis
+        self.allow_underactuated = asm.allow_underactuated
         self.dynamics = asm.dynamics
         self._data = PerThread(self.model.createData)  # each thread's Pinocchio Data (the property data)
 

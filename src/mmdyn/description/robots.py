@@ -123,15 +123,26 @@ def known_robots() -> dict[str, str]:
     return {name: spec.summary for name, spec in _BUILTIN.items()}
 
 
+#: the built-in robots' actuation defaults: the joints' ``<dynamics damping friction>`` off
+BUILTIN_ACTUATION: Mapping[str, Any] = {"joint_damping": False, "joint_friction": False}
+
+
 def builtin_defaults(robot: str | Path) -> dict[str, Any]:
     """The :func:`mmdyn.load` options a built-in robot loads with unless the caller gives them.
 
-    ``{}`` for robots without any and for paths; ``{"base": "mecanum"}`` for ``tiago_pro``.
+    ``{}`` for paths; for every built-in :data:`BUILTIN_ACTUATION` (the joints'
+    ``<dynamics>`` friction off: the built-ins keep the numbers they had), with
+    ``"base": "mecanum"`` for ``tiago_pro``.
     Each key is a :func:`mmdyn.load` keyword whose own default is ``None``; it applies only
     where the caller left that argument at ``None``.
     """
     spec = _BUILTIN.get(str(robot))
-    return dict(spec.defaults) if isinstance(spec, _ExampleRobotData) else {}
+    if spec is None:
+        return {}
+    out: dict[str, Any] = dict(BUILTIN_ACTUATION)  # the built-ins keep their published numbers
+    if isinstance(spec, _ExampleRobotData):
+        out.update(spec.defaults)
+    return out
 
 
 def urdf_dir() -> Path:

@@ -13,8 +13,8 @@ namespace, which other URDF readers ignore::
       <mmdyn:closure frame_a="tip_on_one_side" frame_b="tip_on_the_other"/>
     </robot>
 
-Actuators are the joints named by standard ``<transmission>`` elements (in document
-order); their ``<mechanicalReduction>`` scales the actuator torque into joint torque.
+Actuators come from standard ``<transmission>`` elements (ROS 1) and ``<ros2_control>``
+blocks (ROS 2): :mod:`mmdyn.description.transmissions` reads them into B's entries.
 
 One truth about the model: Pinocchio builds the model with urdfdom, which silently drops
 an ``<inertial>`` it cannot parse and ignores XML namespaces.  mmdyn's own parse is
@@ -106,7 +106,7 @@ _PLAIN_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+
 _URDF_TAGS = frozenset(
     "robot link joint inertial mass inertia origin visual collision geometry box cylinder sphere mesh "
     "capsule material color texture parent child axis limit dynamics mimic safety_controller calibration "
-    "transmission actuator mechanicalReduction type hardwareInterface".split()
+    "transmission actuator mechanicalReduction type hardwareInterface motorInertia".split()
 )
 _FIX_NUMBER = "write a plain decimal number such as 1.308 (ASCII digits, no spaces, underscores or hexadecimal)"
 
@@ -177,12 +177,23 @@ class ClosureSpec:
 
 @dataclass(frozen=True)
 class ActuatorSpec:
-    """An actuated joint: joint torque = ``reduction`` × actuator torque."""
+    """One entry of the actuator map B: actuator ``name`` drives ``joint`` with
+    joint torque = ``reduction`` × actuator torque (an actuator that drives several joints
+    has several entries of the same name; see :mod:`.transmissions`)."""
 
     name: str
     joint: str
     reduction: float = 1.0
+    #: the joint's ``<limit effort>`` (joint side, N or N·m), or None
     effort_limit: float | None = None
+    #: the transmission's name ("" for an actuator not from a transmission)
+    transmission: str = ""
+    #: "simple", "differential", "four-bar", "differential wrist", "command interface"
+    kind: str = "simple"
+    #: the rotor inertia J (kg·m², actuator side) the transmission states, or None
+    motor_inertia: float | None = None
+    #: ROS 2 command interfaces of the joint ("velocity", "position,velocity,effort"), or ""
+    command: str = ""
 
 
 @dataclass(frozen=True)
@@ -232,6 +243,8 @@ class Description:
     joint_axes: Mapping[str, np.ndarray] = field(default_factory=dict)
     #: joints' ``<limit>`` values as written
     joint_limits: Mapping[str, JointLimit] = field(default_factory=dict)
+    #: ``(transmission, type)`` of nonlinear transmissions mmdyn does not model (PR2's gripper)
+    unsupported_transmissions: tuple[tuple[str, str], ...] = ()
 
     def inertia_violations(self) -> list[InertiaViolation]:
         """Every link inertia that is not physically valid (see :mod:`.inertia`)."""
@@ -647,29 +660,11 @@ def parse_description(
 
     _check_depth(source, set(link_names), {c: parents[j] for j, c in children.items()})
 
-    actuators = []
-    for trans in root.findall("transmission"):
-        for jel in trans.findall("joint"):
-            act = trans.find("actuator")
-            red = 1.0
-            if act is not None:
-                red_el = act.find("mechanicalReduction")
-                if red_el is not None and red_el.text is not None and red_el.text.strip():
-                    red = _reduction(red_el.text, source, trans.get("name"))
-            jname = jel.get("name")
-            if jname not in types:
-                raise DescriptionError(
-                    f"{source}: transmission {trans.get('name')!r} names joint {jname!r}, "
-                    f"which is not a <joint> of the file"
-                )
-            actuators.append(
-                ActuatorSpec(
-                    name=(act.get("name") if act is not None else None) or jname,
-                    joint=jname,
-                    reduction=red,
-                    effort_limit=efforts.get(jname),
-                )
-            )
+    from .transmissions import read_actuation
+
+    actuation = read_actuation(
+        root, source=source, joint_types=types, efforts=efforts, parse=parse_number, make=ActuatorSpec
+    )
 
     base = None
     base_el = root.find("mmdyn:base", _NS)
@@ -710,7 +705,8 @@ def parse_description(
         effort_limits=efforts,
         links=links,
         cylinder_radii=radii,
-        actuators=tuple(actuators),
+        actuators=tuple(actuation.entries),  # type: ignore[arg-type]  # ActuatorSpec, built by make=
+        unsupported_transmissions=actuation.unsupported,
         base=base,
         couplings=tuple(couplings),
         closures=closures,
@@ -737,16 +733,3 @@ def _axis(joint: ET.Element, source: str, jname: str) -> np.ndarray:
             f'(Pinocchio would build a joint that does not move, or NaN); give its direction, e.g. xyz="0 0 1"'
         )
     return axis / norm
-
-
-def _reduction(text: str, source: str, transmission: str | None) -> float:
-    """A ``<mechanicalReduction>``: a finite, non-zero plain number (surrounding whitespace of
-    element text is fine)."""
-    what = f"{source}: transmission {transmission!r}: <mechanicalReduction>{text.strip()}</mechanicalReduction>"
-    value = parse_number(text.strip(), what)
-    if not (math.isfinite(value) and value != 0):
-        raise DescriptionError(
-            f"{what}: the reduction must be a finite non-zero number (joint torque = reduction × actuator "
-            f"torque; 0 would make the actuator do nothing); give the gear ratio, e.g. 1"
-        )
-    return value

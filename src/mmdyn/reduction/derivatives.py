@@ -361,8 +361,11 @@ class ReducedDerivatives:
             if self.dynamics.passive is not None:
                 r = r - self.dynamics.passive.force(q, v)
             Gq = dtau_dq + M @ dc_dq
+            pfv = self.dynamics.passive
             for j, dSj in dS.items():
                 Gq[:, j] += dtau_dv @ (dSj @ eta) + M @ (dSj @ eta_dot)
+                if pfv is not None:  # a damper on a joint whose S rows vary: −∂f/∂v · ∂v/∂q
+                    Gq[pfv.vi, j] += pfv.damping(v) * (dSj @ eta)[pfv.vi]
             gq = S.T @ Gq
             for j, dSj in dS.items():
                 gq[:, j] += dSj.T @ r
@@ -376,7 +379,7 @@ class ReducedDerivatives:
         if pf is not None:  # g −= Sᵀ f: ∂f/∂q = −k, ∂f/∂v = −d (diagonal; S's rows there are constant)
             Si = S[pf.vi]
             rhs[:, pf.vi] += Si.T * pf.k
-            rhs[:, nv : nv + ne] += (Si.T * pf.d) @ Si
+            rhs[:, nv : nv + ne] += (Si.T * pf.damping(v)) @ Si
         return rhs, S.T @ (M @ S)
 
 

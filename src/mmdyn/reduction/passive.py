@@ -86,11 +86,25 @@ class PassiveForces:
     Args:
         nv: the tree's velocity dimension.
         elements: the spring–dampers (distinct joints).
+        coulomb: per element, a Coulomb friction ``f`` (N or N·m) adding ``−f tanh(q̇/ε)``
+            (joints' ``<dynamics friction>``, :mod:`mmdyn.actuation`); None: none.
+        smoothing: ε (rad/s or m/s).
     """
 
-    def __init__(self, nv: int, elements: Sequence[SpringDamper]) -> None:
+    def __init__(
+        self,
+        nv: int,
+        elements: Sequence[SpringDamper],
+        *,
+        coulomb: Sequence[float] | None = None,
+        smoothing: float = 1e-2,
+    ) -> None:
         self.nv = int(nv)
         self.elements = tuple(elements)
+        c = np.zeros(len(self.elements)) if coulomb is None else np.asarray(coulomb, dtype=float)
+        #: Coulomb friction per element, or None when there is none (the springs' exact formula)
+        self.coulomb = c if np.any(c) else None
+        self.smoothing = float(smoothing)
         self.qi = np.array([e.q_index for e in self.elements], dtype=int)
         self.vi = np.array([e.v_index for e in self.elements], dtype=int)
         self.k = np.array([e.stiffness for e in self.elements], dtype=float)
@@ -105,7 +119,29 @@ class PassiveForces:
         """``f(q, v)``: the passive joints' generalized force in tree coordinates, (nv,)."""
         out = np.zeros(self.nv)
         out[self.vi] = -self.k * (q[self.qi] - self.rest) - self.d * v[self.vi] + self.preload
+        if self.coulomb is not None:
+            out[self.vi] -= self.coulomb * np.tanh(v[self.vi] / self.smoothing)
         return out
+
+    def damping(self, v: np.ndarray) -> np.ndarray:
+        """``−∂f_i/∂q̇_i`` per element at ``v``: ``d`` (plus the smoothed Coulomb term's slope)."""
+        if self.coulomb is None:
+            return self.d
+        t = np.tanh(v[self.vi] / self.smoothing)
+        return self.d + self.coulomb * (1.0 - t * t) / self.smoothing
+
+    def joined(self, other: PassiveForces | None) -> PassiveForces:
+        """These elements and ``other``'s (distinct joints) as one :class:`PassiveForces`."""
+        if other is None or not len(other):
+            return self
+        mine = self.coulomb if self.coulomb is not None else np.zeros(len(self))
+        theirs = other.coulomb if other.coulomb is not None else np.zeros(len(other))
+        return PassiveForces(
+            self.nv,
+            (*self.elements, *other.elements),
+            coulomb=np.concatenate([mine, theirs]),
+            smoothing=other.smoothing if other.coulomb is not None else self.smoothing,
+        )
 
     def potential(self, q: np.ndarray) -> float:
         """``Σ ½ k (q − rest)² − f_pre (q − rest)`` (J): the springs' and preloads' potential."""
