@@ -16,7 +16,7 @@ TIAGo Dual (102 dof, numpy path) is loaded once per form for the whole module.
 
 from __future__ import annotations
 
-import inspect
+import dataclasses
 import json
 from pathlib import Path
 
@@ -50,7 +50,9 @@ def pairs():
     """name → (built-in, path form), each loaded once for the module."""
     out = {}
     for name, (where, options) in PATH_FORM.items():
-        out[name] = (mmdyn.load(name), mmdyn.load(_erd_urdf(*where), **options))
+        from mmdyn.description.robots import BUILTIN_ACTUATION  # the built-ins keep <dynamics> friction off
+
+        out[name] = (mmdyn.load(name), mmdyn.load(_erd_urdf(*where), **options, **BUILTIN_ACTUATION))
     return out
 
 
@@ -64,13 +66,15 @@ def test_names_are_known_robots(capsys):
 
 
 def test_defaults_are_load_options_left_at_none():
-    params = inspect.signature(mmdyn.load).parameters
-    assert builtin_defaults("tiago_pro") == {"base": "mecanum"}
-    assert builtin_defaults("tiago_dual") == {} and builtin_defaults("tiago") == {}
+    from mmdyn.description.robots import BUILTIN_ACTUATION
+
+    fields = {f.name: f.default for f in dataclasses.fields(mmdyn.LoadOptions)}
+    assert builtin_defaults("tiago_pro") == {"base": "mecanum", **BUILTIN_ACTUATION}
+    assert builtin_defaults("tiago_dual") == dict(BUILTIN_ACTUATION) == builtin_defaults("tiago")
     assert builtin_defaults("no/such.urdf") == {}
     for name in mmdyn.known_robots():
         for key in builtin_defaults(name):
-            assert key in params and params[key].default is None, (name, key)
+            assert key in fields and fields[key] is None, (name, key)
 
 
 @pytest.mark.parametrize("name", list(PATH_FORM))

@@ -115,6 +115,27 @@ def add_robot_options(p: argparse.ArgumentParser) -> None:
         "--package-dir", action="append", metavar="DIR", help="a folder in which to find package:// meshes (repeatable)"
     )
     p.add_argument(
+        "--actuators",
+        nargs="+",
+        metavar="JOINT",
+        help="actuated joints (1:1), in tau order, or 'all' (every joint that moves); default: the "
+        "description's transmissions and <ros2_control> command interfaces",
+    )
+    p.add_argument(
+        "--allow-underactuated",
+        action="store_true",
+        help="let track/controllers/mpc take a robot with reduced velocities no actuator moves (`mmdyn info` lists them)",
+    )
+    p.add_argument(
+        "--no-armature", action="store_true", help="leave out the transmissions' reflected rotor inertia n²·J"
+    )
+    p.add_argument(
+        "--no-joint-damping", action="store_true", help="leave out the joints' <dynamics damping> (viscous)"
+    )
+    p.add_argument(
+        "--no-joint-friction", action="store_true", help="leave out the joints' <dynamics friction> (Coulomb)"
+    )
+    p.add_argument(
         "--ee-frame",
         metavar="FRAME",
         help="the end-effector frame traced and drawn (default: a guess — 'end_effector', else a "
@@ -185,7 +206,17 @@ def load_robot(args: argparse.Namespace) -> MobileManipulator:
         trusted=bool(getattr(args, "trust_xacro", False)),
         package_dirs=getattr(args, "package_dir", None),
         ee_frame=getattr(args, "ee_frame", None),
+        actuators=_actuators_arg(getattr(args, "actuators", None)),
+        allow_underactuated=bool(getattr(args, "allow_underactuated", False)),
+        armature=False if getattr(args, "no_armature", False) else None,
+        joint_damping=False if getattr(args, "no_joint_damping", False) else None,
+        joint_friction=False if getattr(args, "no_joint_friction", False) else None,
     )
+
+
+def _actuators_arg(names: list[str] | None) -> list[str] | str | None:
+    """``--actuators``: joint names, or ``all``."""
+    return "all" if names == ["all"] else names
 
 
 def cmd_info(args: argparse.Namespace) -> int:
@@ -243,10 +274,37 @@ def cmd_info(args: argparse.Namespace) -> int:
     print(
         "  actuators (tau order): "
         + ", ".join(
-            a["joint"] + (f" (|tau| <= {a['effort_limit']:g} N·m)" if a["effort_limit"] is not None else "")
+            a["joint"]
+            + (
+                f" (|tau| <= {a['effort_limit']:g} {a['effort_limit_unit'].split(' (')[0]})"
+                if a["effort_limit"] is not None
+                else ""
+            )
+            + (
+                " -> " + " + ".join(f"{d['reduction']:g}·{d['joint']}" for d in a["drives"])
+                if len(a["drives"]) > 1 or (a["drives"] and (a["drives"][0]["reduction"] != 1.0
+                                                             or a["drives"][0]["joint"] != a["joint"]))
+                else ""
+            )
             for a in info["actuators"]
         )
-    )
+    )  # fmt: skip
+    act = info["actuation"]
+    print(f"  actuators from: {act['how']}; {act['inputs']}")
+    if act["undriven"]:
+        print(
+            f"  undriven reduced velocities ({len(act['undriven'])}; track/controllers/mpc refuse them unless "
+            f"--allow-underactuated, or drive them with --actuators all): " + "; ".join(act["undriven"])
+        )
+    for a in act["armature"]:
+        print(f"  armature {a['joint']}: {a['value']:g} ({a['how']})")
+    if act["joint_friction"]:
+        print(
+            "  joint friction (<dynamics>, switch off with --no-joint-damping/--no-joint-friction): "
+            + ", ".join(f"{f['joint']} d={f['damping']:g} f={f['coulomb']:g}" for f in act["joint_friction"])
+        )
+    for t in act["unsupported_transmissions"]:
+        print(f"  transmission {t['transmission']} ({t['type']}): {t['reason']}")
     if info.get("unused_wheel_like_joints"):
         print(
             "  note: joints that look like wheels but are independent (not the base's): "

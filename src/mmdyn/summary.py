@@ -9,6 +9,54 @@ import pinocchio as pin
 
 __all__ = ["robot_info"]
 
+_UNIT = {"prismatic": "N", "revolute": "N·m", "continuous": "N·m"}
+
+
+def _actuator(robot: Any, k: int) -> dict[str, Any]:
+    """One actuator: its name, the joints it drives (reduction n: τ_joint = n τ), its limit."""
+    name, lim = robot.actuator_names[k], robot.effort_limits[k]
+    drives = getattr(robot, "actuator_drives", None)
+    entries = drives[k] if drives is not None else ((name, 1.0),)
+    types = robot.description.joint_types
+    units = {_UNIT.get(types.get(j, ""), "N·m") for j, _ in entries} or {"N or N·m (planar base)"}
+    out: dict[str, Any] = {
+        "joint": name,
+        "effort_limit": (None if not np.isfinite(lim) else float(lim)),
+        "effort_limit_unit": " / ".join(sorted(units)) + " (actuator side: min over its joints of effort/|n|)",
+        "drives": [{"joint": j, "reduction": float(n)} for j, n in entries],
+    }
+    return out
+
+
+def _actuation(robot: Any) -> dict[str, Any]:
+    """How τ enters: where B came from, the undriven reduced velocities, armature, friction."""
+    friction = getattr(robot, "joint_friction", None)
+    coulomb = friction.coulomb if friction is not None and friction.coulomb is not None else None
+    arm = np.asarray(robot.model.armature)
+    return {
+        "how": getattr(robot, "actuators_how", ""),
+        "inputs": "every actuator is a torque/force input, also a ROS 2 joint commanded by velocity or position "
+        "(the hardware's inner loops are not modelled)",
+        "undriven": list(getattr(robot, "undriven", ())),
+        "allow_underactuated": bool(getattr(robot, "allow_underactuated", False)),
+        "armature": [
+            {"joint": n, "value": float(arm[robot.model.idx_vs[robot.model.getJointId(n)]]), "how": how}
+            for n, how in getattr(robot, "armature_how", {}).items()
+        ],
+        "joint_friction": [
+            {
+                "joint": e.joint,
+                "damping": e.damping,
+                "coulomb": float(coulomb[i]) if coulomb is not None else 0.0,
+            }
+            for i, e in enumerate(friction.elements if friction is not None else ())
+        ],
+        "unsupported_transmissions": [
+            {"transmission": t, "type": ty, "reason": "nonlinear, not modelled: its joints are undriven"}
+            for t, ty in getattr(robot.description, "unsupported_transmissions", ())
+        ],
+    }
+
 
 def robot_info(robot: Any) -> dict[str, Any]:
     """A JSON-able summary of ``robot`` (a :class:`~mmdyn.MobileManipulator`; this module sits
@@ -75,10 +123,8 @@ def robot_info(robot: Any) -> dict[str, Any]:
         "eta": [{"name": n, "unit": u} for n, u in zip(robot.eta_names, robot.eta_units)],
         "independent_coordinates": ["x", "y", "theta", *robot.independent_joints],
         "dependent_joints": list(robot.dependent_joints),
-        "actuators": [
-            {"joint": n, "effort_limit": (None if not np.isfinite(lim) else float(lim))}
-            for n, lim in zip(robot.actuator_names, robot.effort_limits)
-        ],
+        "actuators": [_actuator(robot, k) for k in range(len(robot.actuator_names))],
+        "actuation": _actuation(robot),
         "end_effector": {"frame": robot.ee_frame, "how": robot.ee_frame_how},
         "frames": [f.name for f in model.frames if f.type in (pin.FrameType.BODY, pin.FrameType.OP_FRAME)],
         "unused_wheel_like_joints": list(robot.unused_wheel_like),

@@ -131,6 +131,9 @@ class Controller(ABC):
     def __init__(
         self, robot: MobileManipulator, *, model: Model | None = None, limits: Sequence[float] | float | None = None
     ) -> None:
+        from ..actuation import require_actuated
+
+        require_actuated(robot, type(self).__name__)  # undriven η: refused unless allow_underactuated
         self.robot = robot
         self.model = robot if model is None else model
         self.nu = robot.nu

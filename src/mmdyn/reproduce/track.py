@@ -311,9 +311,11 @@ def track(
     µs/step, ``converged``.  Raises :class:`~mmdyn.exceptions.MmdynError` for an unknown
     path or a base kind without a law, before anything is written.
     """
+    from ..actuation import require_actuated
     from ..optional import available
     from ..simulation import simulate
 
+    require_actuated(robot, "mmdyn track")  # before anything is written
     base = base_path(path)
     used = law_gains(robot, base, gains)
     arm = arm_references(robot)
