@@ -34,7 +34,13 @@ def _entry(robot, actuator: str, joint: str) -> float:
 @pytest.mark.parametrize("form", ["ros1_pr2_form", "ros1_tiago_form"])
 def test_ros1_reductions_in_both_places_become_B(form):
     r = mmdyn.load(DATA / f"{form}.urdf")
-    expected = {"wheel_left_joint": 2.0, "wheel_right_joint": -2.0, "joint1": 50.0, "joint2": -4.0, "finger_a_joint": 3.0}
+    expected = {
+        "wheel_left_joint": 2.0,
+        "wheel_right_joint": -2.0,
+        "joint1": 50.0,
+        "joint2": -4.0,
+        "finger_a_joint": 3.0,
+    }
     for joint, n in expected.items():
         assert _entry(r, f"{joint}_motor", joint) == n
     assert r.nu == 5 and not r.undriven
@@ -48,7 +54,8 @@ def test_ros1_reductions_in_both_places_become_B(form):
 
 def test_two_places_disagreeing_is_an_error(tmp_path):
     text = (DATA / "ros1_pr2_form.urdf").read_text()
-    text = text.replace('<actuator name="joint1_motor">', '<actuator name="joint1_motor"><mechanicalReduction>7</mechanicalReduction>')
+    act = '<actuator name="joint1_motor">'
+    text = text.replace(act, act + "<mechanicalReduction>7</mechanicalReduction>")
     (tmp_path / "r.urdf").write_text(text)
     with pytest.raises(TransmissionError, match="joint1_trans.*disagree"):
         mmdyn.load(tmp_path / "r.urdf")
@@ -62,7 +69,7 @@ def test_ros2_control_command_interfaces_are_actuators():
         assert _entry(r, j, j) == 1.0
     assert "finger_b_joint" not in r.actuator_names  # state interface only (and a mimic)
     assert r.nu == 5 and not r.undriven
-    assert "velocity- and position" in mmdyn.actuation.__doc__ or "torque/force input" in r.info()["actuation"]["inputs"]
+    assert "torque/force input" in r.info()["actuation"]["inputs"]  # velocity/position commands: torques too
     # the ROS 2 <param name="motor_inertia"> reflects as n² J
     m = r.model
     assert m.armature[m.idx_vs[m.getJointId("joint1")]] == pytest.approx(30.0**2 * 0.002)
@@ -109,9 +116,8 @@ def test_one_actuator_driving_several_joints_and_a_differential():
 
 
 def test_mimic_disagreement_names_both_joints(tmp_path):
-    text = (DATA / "multi_joint.urdf").read_text().replace(
-        '<actuator name="finger_a_joint_motor"><mechanicalReduction>0.5<', '<actuator name="finger_a_joint_motor"><mechanicalReduction>1.5<'
-    )
+    act = '<actuator name="finger_a_joint_motor"><mechanicalReduction>'
+    text = (DATA / "multi_joint.urdf").read_text().replace(act + "0.5<", act + "1.5<")
     (tmp_path / "m.urdf").write_text(text)
     with pytest.raises(TransmissionError, match="finger_b_joint.*finger_a_joint.*multiplier"):
         mmdyn.load(tmp_path / "m.urdf")

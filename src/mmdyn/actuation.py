@@ -125,7 +125,9 @@ def actuator_map(
     return ActuatorMap(B, tuple(names), tuple(drives), limits, how), tuple(ignored)
 
 
-def _check_mimic(name: str, entries: Sequence[tuple[str, float]], mimic: Mapping[str, tuple[str, float, float]]) -> None:
+def _check_mimic(
+    name: str, entries: Sequence[tuple[str, float]], mimic: Mapping[str, tuple[str, float, float]]
+) -> None:
     gains = dict(entries)
     for joint, n in entries:
         if joint not in mimic:
@@ -261,9 +263,7 @@ def armature_values(
     return arm, how
 
 
-def joint_friction(
-    model: pin.Model, joints: Sequence[str], *, damping: bool, friction: bool
-) -> PassiveForces | None:
+def joint_friction(model: pin.Model, joints: Sequence[str], *, damping: bool, friction: bool) -> PassiveForces | None:
     """The joints' ``<dynamics damping friction>`` (Pinocchio's ``model.damping``/``friction``)
     as generalized forces ``−d q̇ − f tanh(q̇/ε)`` (ε = :data:`COULOMB_SMOOTHING`), or None."""
     elements = []

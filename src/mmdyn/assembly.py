@@ -113,8 +113,6 @@ class Assembly:
         allow_underactuated: bool = False,
     ) -> None:
         from .description.passive import lock_joints as _lock
-
-        joint_friction_ = joint_friction
         from .description.passive import mimic_specs
 
         locks = _locks(description, lock_joints, suspension, casters)
@@ -232,7 +230,8 @@ class Assembly:
             maps.append(ident)
         self.reduction = Reduction(model.nv, maps, joint_order=description.joint_order or self.joint_names)
 
-        from .actuation import actuator_map, armature_values, joint_friction, undriven_directions
+        from .actuation import actuator_map, armature_values, undriven_directions
+        from .actuation import joint_friction as friction_forces
 
         moving = list(self.wheel_joints) + [n for n in self.independent_joints if n not in springs]
         amap, ignored = actuator_map(
@@ -259,19 +258,17 @@ class Assembly:
         if np.any(armature_):
             model.armature = armature_
         #: joints' viscous damping and Coulomb friction (<dynamics>), a passive generalized force, or None
-        self.joint_friction = joint_friction(
+        self.joint_friction = friction_forces(
             model,
             [n for n in self.joint_names if n not in springs],
             damping=joint_damping is not False,
-            friction=joint_friction_ is not False,
+            friction=joint_friction is not False,
         )
         passive = self.suspension.joined(self.joint_friction) if self.suspension is not None else self.joint_friction
         self.dynamics = ReducedDynamics(model, self.reduction, B, passive=passive)
         #: whether trackers, controllers and the MPC accept undriven reduced velocities
         self.allow_underactuated = bool(allow_underactuated)
-        passive_eta = [
-            k for k, n in enumerate(self.reduction.names) if self.suspension is not None and n in springs
-        ]
+        passive_eta = [k for k, n in enumerate(self.reduction.names) if self.suspension is not None and n in springs]
         q0 = pin.neutral(model)
         P = self.reduction.S(q0).T @ B
         #: the reduced velocities no actuator moves (names in η's coordinates; passive springs aside)

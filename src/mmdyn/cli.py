@@ -124,14 +124,12 @@ def add_robot_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--allow-underactuated",
         action="store_true",
-        help="let track/controllers/mpc take a robot with reduced velocities no actuator moves (`mmdyn info` lists them)",
+        help="let track/controllers/mpc take a robot with undriven reduced velocities (`mmdyn info` lists them)",
     )
     p.add_argument(
         "--no-armature", action="store_true", help="leave out the transmissions' reflected rotor inertia n²·J"
     )
-    p.add_argument(
-        "--no-joint-damping", action="store_true", help="leave out the joints' <dynamics damping> (viscous)"
-    )
+    p.add_argument("--no-joint-damping", action="store_true", help="leave out the joints' <dynamics damping> (viscous)")
     p.add_argument(
         "--no-joint-friction", action="store_true", help="leave out the joints' <dynamics friction> (Coulomb)"
     )

@@ -88,9 +88,7 @@ def reduction_value(
     return value
 
 
-def _own_reduction(
-    el: ET.Element | None, source: str, tname: str, parse: Callable[[str, str], float]
-) -> float | None:
+def _own_reduction(el: ET.Element | None, source: str, tname: str, parse: Callable[[str, str], float]) -> float | None:
     """The reduction an element states (child text or attribute), or None."""
     if el is None:
         return None
@@ -167,7 +165,9 @@ def read_actuation(
 
     def transmission(trans: ET.Element, commands: Mapping[str, str]) -> None:
         tname = trans.get("name") or "?"
-        ttype = (trans.findtext("type") or trans.findtext("plugin") or trans.get("type") or "SimpleTransmission").strip()
+        ttype = (
+            trans.findtext("type") or trans.findtext("plugin") or trans.get("type") or "SimpleTransmission"
+        ).strip()
         kind = ttype.split("/")[-1].split("::")[-1]
         acts, joints = trans.findall("actuator"), trans.findall("joint")
         top = _own_reduction(trans, source, tname, parse)
@@ -212,12 +212,13 @@ def read_actuation(
             ji = [_motor_inertia(a, source, tname, parse) for a in (a1, a2)]
             jn = [j1.get("name", ""), j2.get("name", "")]
             label = "differential" if kind.startswith("Differential") else "four-bar"
+            table: tuple[tuple[int, int, float], ...]
             if kind.startswith("Differential"):
                 table = ((0, 0, jr[0] * ar[0]), (1, 0, jr[0] * ar[1]), (0, 1, jr[1] * ar[0]), (1, 1, -jr[1] * ar[1]))
             else:
                 table = ((0, 0, jr[0] * ar[0]), (0, 1, -jr[1] * jr[0] * ar[0]), (1, 1, jr[1] * ar[1]))
-            for a, j, n in table:
-                add(names[a], jn[j], n, tname, label, ji[a], commands.get(jn[j], ""))
+            for ia, ij, n in table:
+                add(names[ia], jn[ij], n, tname, label, ji[ia], commands.get(jn[ij], ""))
             return
         if kind == "WristTransmission":
             els = {t: trans.find(t) for t in ("rightActuator", "leftActuator", "flexJoint", "rollJoint")}
@@ -231,8 +232,8 @@ def read_actuation(
             nr, nl, nf, no = (_own_reduction(e, source, tname, parse) or 1.0 for e in (r, left, f, o))
             rn, ln = r.get("name", ""), left.get("name", "")  # type: ignore[union-attr]
             fj, oj = f.get("name", ""), o.get("name", "")  # type: ignore[union-attr]
-            for a, j, n in ((rn, fj, nf * nr), (ln, fj, -nf * nl), (rn, oj, -no * nr), (ln, oj, -no * nl)):
-                add(a, j, n, tname, "differential wrist", None, "")
+            for an, jj, n in ((rn, fj, nf * nr), (ln, fj, -nf * nl), (rn, oj, -no * nr), (ln, oj, -no * nl)):
+                add(an, jj, n, tname, "differential wrist", None, "")
             return
         if kind == "PR2GripperTransmission":
             unsupported.append((tname, ttype))

@@ -96,7 +96,7 @@ class PassiveForces:
         nv: int,
         elements: Sequence[SpringDamper],
         *,
-        coulomb: Sequence[float] | None = None,
+        coulomb: Sequence[float] | np.ndarray | None = None,
         smoothing: float = 1e-2,
     ) -> None:
         self.nv = int(nv)
