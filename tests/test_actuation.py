@@ -42,14 +42,14 @@ def test_ros1_reductions_in_both_places_become_B(form):
         "finger_a_joint": 3.0,
     }
     for joint, n in expected.items():
-        assert _entry(r, f"{joint}_motor", joint) == n
+        assert _entry(r, joint, joint) == n  # an actuator driving one joint is named by it
     assert r.nu == 5 and not r.undriven
     # effort limits on the actuator side: effort / |n|
     lim = dict(zip(r.actuator_names, r.effort_limits))
-    assert lim["joint1_motor"] == pytest.approx(10 / 50) and lim["joint2_motor"] == pytest.approx(100 / 4)
+    assert lim["joint1"] == pytest.approx(10 / 50) and lim["joint2"] == pytest.approx(100 / 4)
     info = r.info()["actuators"]
     units = {a["joint"]: a["effort_limit_unit"].split(" (")[0] for a in info}
-    assert units["joint2_motor"] == "N" and units["joint1_motor"] == "N·m"
+    assert units["joint2"] == "N" and units["joint1"] == "N·m"
 
 
 def test_two_places_disagreeing_is_an_error(tmp_path):
@@ -64,7 +64,7 @@ def test_two_places_disagreeing_is_an_error(tmp_path):
 def test_ros2_control_command_interfaces_are_actuators():
     r = mmdyn.load(DATA / "ros2_control.urdf")
     # joint1 through the ros2 transmission (n = -30), the others 1:1 from their command interface
-    assert _entry(r, "joint1_actuator", "joint1") == -30.0
+    assert _entry(r, "joint1", "joint1") == -30.0
     for j in ("wheel_left_joint", "wheel_right_joint", "joint2", "finger_a_joint"):
         assert _entry(r, j, j) == 1.0
     assert "finger_b_joint" not in r.actuator_names  # state interface only (and a mimic)
@@ -77,7 +77,7 @@ def test_ros2_control_command_interfaces_are_actuators():
 
 def test_partial_transmissions_leave_named_undriven_velocities():
     r = mmdyn.load(DATA / "partial.urdf")
-    assert r.actuator_names == ("wheel_left_joint_motor", "wheel_right_joint_motor")
+    assert r.actuator_names == ("wheel_left_joint", "wheel_right_joint")
     assert r.undriven == ("joint1", "joint2", "finger_a_joint")
     assert r.info()["actuation"]["undriven"] == list(r.undriven)
     with pytest.raises(UnderactuatedError, match="joint1.*actuators='all'"):
@@ -195,12 +195,12 @@ def test_pr2_applies_its_mechanical_reductions():
     for t in root.findall("transmission"):
         if t.get("type") != "SimpleTransmission":
             continue
-        joint, act = t.find("joint").get("name"), t.find("actuator").get("name")
+        joint = t.find("joint").get("name")
         if not r.model.existJointName(joint):
             continue  # erd's PR2 makes its casters fixed
-        assert _entry(r, act, joint) == float(t.findtext("mechanicalReduction"))
+        assert _entry(r, joint, joint) == float(t.findtext("mechanicalReduction"))
         checked += 1
-    assert checked >= 13 and _entry(r, "torso_lift_motor", "torso_lift_joint") == -52143.33
+    assert checked >= 13 and _entry(r, "torso_lift_joint", "torso_lift_joint") == -52143.33
     # the differential wrist: τ_flex = n_f (n_r τ_r − n_l τ_l)
     assert _entry(r, "r_wrist_r_motor", "r_wrist_flex_joint") == pytest.approx(-60.1714285714)
     assert r.info()["actuation"]["unsupported_transmissions"][0]["type"] == "PR2GripperTransmission"

@@ -36,6 +36,9 @@ SUSP = ("suspension_left_joint", "suspension_right_joint")
 
 
 def _load(path, **kw):
+    # every moving joint driven 1:1 (erd's TIAGo hand motors drive several joints each: its
+    # fingers would be undriven), the joints' <dynamics> friction off: the springs alone
+    kw = {"actuators": "all", "joint_damping": False, "joint_friction": False, **kw}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # the small URDF's cylinder-radius note
         return mmdyn.load(path, **kw)

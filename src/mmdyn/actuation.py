@@ -53,13 +53,16 @@ COULOMB_SMOOTHING = 1e-2
 
 @dataclass(frozen=True)
 class ActuatorMap:
-    """B with its actuators: names (τ order), the joints each drives ``(joint, n)``, limits."""
+    """B with its actuators: names (τ order: the joint for an actuator driving one joint, else
+    the actuator's own name), the joints each drives ``(joint, n)``, limits."""
 
     B: np.ndarray
     names: tuple[str, ...]
     drives: tuple[tuple[tuple[str, float], ...], ...]
     effort_limits: np.ndarray
     how: str
+    #: the description's name of each actuator (its transmission's ``<actuator name>``)
+    motors: tuple[str, ...] = ()
 
 
 def actuator_map(
@@ -100,6 +103,17 @@ def actuator_map(
         if not columns:
             columns = {n: [(n, 1.0)] for n in default_joints}
             how = "none declared: the wheels and every independent joint, 1:1"
+    # an actuator driving one joint is named by its joint (as the joints it drives were named
+    # before transmissions were read as Jacobians); one driving several, by its own name
+    renamed: dict[str, list[tuple[str, float]]] = {}
+    motors: dict[str, str] = {}
+    for motor, entries in columns.items():
+        label = entries[0][0] if len(entries) == 1 and entries[0][0] not in columns else motor
+        if label in renamed:
+            label = motor
+        renamed[label] = entries
+        motors[label] = motor
+    columns = renamed
     own = list(base_actuators)
     names = [*own, *(n for n in columns if n not in own)]
     B = np.zeros((model.nv, len(names)))
@@ -122,7 +136,9 @@ def actuator_map(
                 limits[k] = min(limits[k], effort / abs(n))
         drives.append(tuple(columns[name]))
         _check_mimic(name, columns[name], mimic)
-    return ActuatorMap(B, tuple(names), tuple(drives), limits, how), tuple(ignored)
+    return ActuatorMap(B, tuple(names), tuple(drives), limits, how, tuple(motors.get(n, n) for n in names)), tuple(
+        ignored
+    )
 
 
 def _check_mimic(

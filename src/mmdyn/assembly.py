@@ -254,7 +254,7 @@ class Assembly:
         self.effort_limits = amap.effort_limits
         self.B = B = amap.B
         #: reflected rotor inertia on the joints (``model.armature``) and where each came from
-        armature_, self.armature_how = armature_values(model, amap.drives, amap.names, description, armature)
+        armature_, self.armature_how = armature_values(model, amap.drives, amap.motors, description, armature)
         if np.any(armature_):
             model.armature = armature_
         #: joints' viscous damping and Coulomb friction (<dynamics>), a passive generalized force, or None
