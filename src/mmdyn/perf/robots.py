@@ -31,13 +31,15 @@ if TYPE_CHECKING:
 
 __all__ = ["ROBOTS", "bench_robot_steps", "format_robot_steps"]
 
+_AS_BUILTIN = {"joint_damping": False, "joint_friction": False}
 #: name → (how to load it: built-in name, or (erd package, file in it) / test file, load options)
 ROBOTS: dict[str, tuple[object, dict]] = {
     "diff": ("diff", {}),
     "omni": ("omni", {}),
-    "tiago": ("tiago", {}),
-    "tiago_dual": (("tiago_description", "robots/tiago_dual.urdf"), {}),
-    "tiago_pro": (("tiago_pro_description", "robots/tiago_pro.urdf"), {"base": "mecanum"}),
+    "tiago": ("tiago", {"actuators": "all"}),  # every moving joint driven (its hand: 15 motors for 48 joints)
+    # the path forms as the built-ins load: the joints' <dynamics> friction off (the numbers they had)
+    "tiago_dual": (("tiago_description", "robots/tiago_dual.urdf"), {"actuators": "all", **_AS_BUILTIN}),
+    "tiago_pro": (("tiago_pro_description", "robots/tiago_pro.urdf"), {"base": "mecanum", **_AS_BUILTIN}),
     "skid_arm": ("tests/data/skid_arm.urdf", {"base": "skid"}),
 }
 
