@@ -14,7 +14,10 @@ compiled path does not apply (the caller then takes its plain numpy path):
 * :func:`closed_loop` ``(step, law) -> ClosedLoop | None`` — the whole closed loop with a
   compiled control law (:mod:`.loop`, the laws in :mod:`.laws`);
 * :class:`CompiledDerivatives` ``(compiled, theta_index)`` — the reduced derivatives
-  ∂f/∂(q, η, τ) (:mod:`.derivatives`; ``mmdyn.reduction.ReducedDerivatives`` decides when).
+  ∂f/∂(q, η, τ) (:mod:`.derivatives`; ``mmdyn.reduction.ReducedDerivatives`` decides when);
+* :func:`omni_paper_twin` ``(symbols) -> OmniPaperTwin | None`` — the omni paper's printed
+  appendix M, C, G compiled (:mod:`.omni_paper`, a twin of ``mmdyn.papers.omni``, tested
+  equal), for the printed model as a plant.
 
 :mod:`.layout` is the packed layout the kernels exchange (:class:`Head`, :class:`Row`,
 :class:`Layout`); :mod:`.checks` the compiled divergence checks; :mod:`.cache` keeps numba's
@@ -34,6 +37,7 @@ if TYPE_CHECKING:  # what the lazy table below gives, for type checkers
     from .laws import LAWS, apply_law, holonomic_law, leader_follower_law
     from .layout import Head, Layout, Row, tree_indices
     from .loop import ClosedLoop, closed_loop
+    from .omni_paper import OMNI_PAPER_SYMBOLS, OmniPaperTwin, omni_paper_twin
     from .reduced import Compiled, compile
     from .step import FastZOHStep, as_step, compiled_of, same_structure, step_for
 
@@ -45,6 +49,7 @@ lazy_exports(__name__, {
     ".laws": ("LAWS", "apply_law", "holonomic_law", "leader_follower_law"),
     ".layout": ("Head", "Layout", "Row", "tree_indices"),
     ".loop": ("ClosedLoop", "closed_loop"),
+    ".omni_paper": ("OMNI_PAPER_SYMBOLS", "OmniPaperTwin", "omni_paper_twin"),
     ".reduced": ("Compiled", "compile"),
     ".step": ("FastZOHStep", "as_step", "compiled_of", "same_structure", "step_for"),
 })  # fmt: skip
@@ -53,5 +58,5 @@ __all__ = [
     "HAVE_NUMBA", "KERNEL_MODULES", "LAWS", "NO_CHECKS", "all_finite", "ClosedLoop", "Compiled", "CompiledDerivatives",
     "FastZOHStep", "Head", "Layout", "Row", "apply_law", "as_step", "closed_loop", "compile", "compiled_of",
     "compiled_on_disk", "ensure_fresh", "holonomic_law", "kernel", "leader_follower_law", "problem", "refresh",
-    "same_structure", "step_for", "tree_indices",
+    "same_structure", "step_for", "tree_indices", "OMNI_PAPER_SYMBOLS", "OmniPaperTwin", "omni_paper_twin",
 ]  # fmt: skip

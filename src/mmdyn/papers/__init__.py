@@ -27,13 +27,19 @@ __all__ = ["diff", "omni", "PaperDiffModel", "PaperOmniModel", "paper_model"]
 _MODELS = {"diff": PaperDiffModel, "omni": PaperOmniModel}
 
 
-def paper_model(robot: MobileManipulator) -> PaperDiffModel | PaperOmniModel:
-    """The printed model matching ``robot`` (diff or omni), in the robot's η coordinates."""
+def paper_model(robot: MobileManipulator, *, compiled: bool = False) -> PaperDiffModel | PaperOmniModel:
+    """The printed model matching ``robot`` (diff or omni), in the robot's η coordinates.
+
+    ``compiled=True``: the omni appendix's M, C, G from their compiled twin (the same numbers,
+    ~10× faster: :class:`PaperOmniModel`); the diff appendix is cheap and has none.
+    """
     from ..exceptions import MmdynError
 
     params = robot.description.params
     name = (params or {}).get("robot")
     model = _MODELS.get(name)
+    if model is PaperOmniModel:
+        return PaperOmniModel(robot, compiled=compiled)
     if model is not None:
         return model(robot)
     raise MmdynError(

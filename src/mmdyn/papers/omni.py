@@ -39,11 +39,14 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..exceptions import RobotMismatchError
+from ..fast import OMNI_PAPER_SYMBOLS, omni_paper_twin
 
 if TYPE_CHECKING:
     from ..robot import MobileManipulator
 
-__all__ = ["OmniParams", "M", "C", "G", "A_bar", "R_bar", "H", "input_map", "coupled_world", "PaperOmniModel"]
+__all__ = [
+    "OmniParams", "M", "C", "G", "A_bar", "R_bar", "H", "input_map", "coupled_world", "symbols", "PaperOmniModel",
+]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -97,6 +100,17 @@ def _unpack(p: OmniParams) -> tuple[Any, ...]:
         for k, name in enumerate(("xx", "yy", "zz", "xy", "xz", "yz")):
             Isym[f"I{i}{name}"] = p.inertia[i][k]
     return m0, m1, m2, m3, m4, m5, Isym
+
+
+def symbols(p: OmniParams) -> dict[str, float]:
+    """The paper's symbols by name (m0 … m5, I0zz, I1xx … I5yz, l1, l2, l4, lmx, pc1x … pc5z, g),
+    the values the printed functions use: what :func:`mmdyn.fast.omni_paper_twin` takes."""
+    m0, m1, m2, m3, m4, m5, Isym = _unpack(p)
+    out = dict(m0=m0, m1=m1, m2=m2, m3=m3, m4=m4, m5=m5, I0zz=p.I0zz, l1=p.l1, l2=p.l2, l4=p.l4, lmx=p.lmx, g=p.g)
+    out.update(Isym)
+    for i in range(1, 6):
+        out[f"pc{i}x"], out[f"pc{i}z"] = p.pcx[i], p.pcz[i]
+    return {name: out[name] for name in OMNI_PAPER_SYMBOLS}
 
 
 def M(p: OmniParams, q: np.ndarray | Sequence[Any], xp: ModuleType = np) -> np.ndarray:
@@ -399,9 +413,15 @@ class PaperOmniModel:
 
     World-frame robots (η = [ẋ, ẏ, φ̇, q̇1, q̇2, q̇3]) use (26); body-frame robots
     (``base_velocity="body"``) use (23) with H.  τ = [τ_4, τ_5, τ_6, τ_1, τ_2, τ_3].
+
+    ``compiled=True``: the entries of M, C, G come from their compiled twin
+    (:func:`mmdyn.fast.omni_paper_twin`, the same printed formulas, bit-identical — tested),
+    the algebra of (23)/(26) from the same numpy operations as :func:`coupled_world` with
+    H and the input map computed once: the same numbers, ~20× faster, for the paper's model as
+    a simulation plant.  Without numba it stays the printed module (``self.compiled`` is False).
     """
 
-    def __init__(self, robot: MobileManipulator, params: OmniParams | None = None) -> None:
+    def __init__(self, robot: MobileManipulator, params: OmniParams | None = None, *, compiled: bool = False) -> None:
         if robot.base_kind != "omni" or robot.n_eta != 6:
             raise RobotMismatchError(
                 "PaperOmniModel needs the omni robot (omni base, 3 arm joints): pass mmdyn.load('omni')"
@@ -409,12 +429,22 @@ class PaperOmniModel:
         self.robot = robot
         self.params = params or OmniParams.from_params(robot.description.params)
         self.frame = robot.base_map.frame
+        self._twin = omni_paper_twin(symbols(self.params)) if compiled else None
+        if self._twin is not None:  # parameter-only terms, once (deterministic: the same bits every call)
+            self._H, self._U = H(self.params), input_map(self.params)
+
+    @property
+    def compiled(self) -> bool:
+        """Whether M, C, G come from the compiled twin (else from the printed functions)."""
+        return self._twin is not None
 
     def reduced(self, q: np.ndarray, eta: ArrayLike, *, coriolis_matrix: bool = False) -> PaperReduced:
         """The paper's reduced terms at mmdyn's Pinocchio ``q`` and η (``coriolis_matrix`` is ignored)."""
         p = self.params
         qm = self.robot.coordinates(q)
         eta = np.asarray(eta, dtype=float)
+        if self._twin is not None:
+            return self._reduced_compiled(qm, eta)
         if self.frame == "body":
             Mq = M(p, qm)
             Mq[:3, :3] += H(p)
@@ -423,6 +453,29 @@ class PaperOmniModel:
         W = np.eye(6)
         W[:3, :3] = _rot_T(qm[2])[0].T  # O_wR
         return PaperReduced(D=W @ A26, Ceta=W @ b26, G=W @ G26, P=W @ U)
+
+    def _reduced_compiled(self, qm: np.ndarray, eta: np.ndarray) -> PaperReduced:
+        """:meth:`reduced` with the twin's M, C, G: operation for operation the printed path
+        (:func:`coupled_world`'s blocks, products and sums, in its order), so the same bits."""
+        assert self._twin is not None
+        if self.frame == "body":
+            Mq, Cq, Gq = self._twin.terms(qm, eta)
+            Mq[:3, :3] += self._H
+            return PaperReduced(D=Mq, Ceta=Cq @ eta, G=Gq, P=self._U.copy())
+        RT, RTdot = _rot_T(qm[2], eta[2])
+        eta_m = np.concatenate([RT @ eta[:3], eta[3:]])
+        Mq, Cq, G26 = self._twin.terms(qm, eta_m)
+        Hm = self._H
+        Ma, Mb, Mc, Md = Mq[:3, :3], Mq[:3, 3:], Mq[3:, :3], Mq[3:, 3:]
+        Ca, Cb, Cc, Cd = Cq[:3, :3], Cq[:3, 3:], Cq[3:, :3], Cq[3:, 3:]
+        A26, V26 = np.empty((6, 6)), np.empty((6, 6))  # np.block of coupled_world, filled in place
+        A26[:3, :3], A26[:3, 3:], A26[3:, :3], A26[3:, 3:] = (Ma + Hm) @ RT, Mb, Mc @ RT, Md
+        V26[:3, :3], V26[:3, 3:] = Ca @ RT + (Ma + Hm) @ RTdot, Cb
+        V26[3:, :3], V26[3:, 3:] = Cc @ RT + Mc @ RTdot, Cd
+        b26 = V26 @ eta
+        W = np.eye(6)
+        W[:3, :3] = RT.T  # O_wR
+        return PaperReduced(D=W @ A26, Ceta=W @ b26, G=W @ G26, P=W @ self._U)
 
     def eta_dot(self, q: np.ndarray, eta: ArrayLike, tau: ArrayLike) -> np.ndarray:
         """η̇ = D̄⁻¹(P τ - C̄η - Ḡ) of the paper's model."""

@@ -205,14 +205,16 @@ class Reduction:
         self.names = tuple(names)
         self.units = tuple(units)
         self.n_eta = len(names)
+        #: each map's block of S as an ``np.ix_`` index, made once (S is assembled at every step)
+        self._blocks = [np.ix_(m.v_idx, cols) for m, cols in zip(self.maps, self._eta_idx)]
         self.constant = all(m.constant for m in self.maps)
         self._S_const = self._assemble(lambda m, cols: m.S(None)) if self.constant else None  # type: ignore[arg-type]
 
     def _assemble(self, block: Callable[[VelocityMap, np.ndarray], np.ndarray]) -> np.ndarray:
         """Scatter ``block(map, its η columns)`` of every map into an (nv, n_eta) array."""
         out = np.zeros((self.nv, self.n_eta))
-        for m, cols in zip(self.maps, self._eta_idx):
-            out[np.ix_(m.v_idx, cols)] = block(m, cols)
+        for m, cols, where in zip(self.maps, self._eta_idx, self._blocks):
+            out[where] = block(m, cols)
         return out
 
     def eta_slice(self, vmap: VelocityMap) -> np.ndarray:

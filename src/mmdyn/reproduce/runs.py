@@ -136,7 +136,8 @@ class Context:
                 self._paper[robot.name] = (None, f"paper model not available (mmdyn.papers: {exc})")
             else:
                 try:
-                    self._paper[robot.name] = (paper_model(robot), None)
+                    # the omni appendix through its compiled twin: the same numbers, ~10× faster
+                    self._paper[robot.name] = (paper_model(robot, compiled=True), None)
                 except (MmdynError, NotImplementedError) as exc:
                     self._paper[robot.name] = (None, f"paper model not available: {exc}")
             why = self._paper[robot.name][1]
