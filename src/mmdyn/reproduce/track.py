@@ -315,7 +315,7 @@ def track(
     from ..optional import available
     from ..simulation import simulate
 
-    require_actuated(robot, "mmdyn track")  # before anything is written
+    require_actuated(robot, "tracking")  # before anything is written
     base = base_path(path)
     used = law_gains(robot, base, gains)
     arm = arm_references(robot)
