@@ -28,14 +28,10 @@ the ``package://`` meshes resolved in erd's ``share/`` folder.  A built-in's loa
 from __future__ import annotations
 
 import os
-import sys
 import tempfile
-import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from importlib import resources
 from pathlib import Path
-from types import FrameType
 from typing import Any
 
 from ..exceptions import (
@@ -48,27 +44,11 @@ from ..exceptions import (
     RobotArgumentError,
     UnknownRobotError,
 )
+from .notices import MmdynWarning, urdf_dir, warn_user
 from .params import check_params, dump_params, load_params, merge_params
 from .urdf import Description, parse_description, read_description_file
 
 __all__ = ["MmdynWarning", "urdf_dir", "known_robots", "builtin_defaults", "describe", "warn_user"]
-
-
-class MmdynWarning(UserWarning):
-    """Something the user should know, that does not stop the computation."""
-
-
-_PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def warn_user(message: str, category: type[Warning] = MmdynWarning) -> None:
-    """``warnings.warn`` pointing at the first caller outside mmdyn (the user's line)."""
-    level = 2
-    frame: FrameType | None = sys._getframe(1)
-    while frame is not None and frame.f_code.co_filename.startswith(_PACKAGE_DIR + os.sep):
-        frame = frame.f_back
-        level += 1
-    warnings.warn(message, category, stacklevel=level)
 
 
 #: Conditions a ``waive_physicality`` entry of a parameter file covers (the papers' tables).
@@ -143,23 +123,6 @@ def builtin_defaults(robot: str | Path) -> dict[str, Any]:
     if isinstance(spec, _ExampleRobotData):
         out.update(spec.defaults)
     return out
-
-
-def urdf_dir() -> Path:
-    """The folder holding the built-in xacro and parameter files.
-
-    Installed wheels carry it as ``mmdyn/urdf``; a source checkout has it at the top level.
-    """
-    packaged = Path(str(resources.files("mmdyn"))) / "urdf"
-    if (packaged / "diff.urdf.xacro").is_file():
-        return packaged
-    checkout = Path(__file__).resolve().parents[3] / "urdf"
-    if (checkout / "diff.urdf.xacro").is_file():
-        return checkout
-    raise DescriptionError(
-        f"cannot find mmdyn's urdf/ folder (looked in {packaged} and {checkout}); "
-        f"reinstall mmdyn with 'pip install .' from the repository root"
-    )
 
 
 def describe(

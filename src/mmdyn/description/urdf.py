@@ -284,7 +284,7 @@ XACRO_MAX_MB = 1024
 
 def _is_builtin_file(path: Path) -> bool:
     """Whether ``path`` lies in mmdyn's own ``urdf/`` folder (our files: trusted)."""
-    from .robots import urdf_dir  # same layer; lazily, robots imports this module
+    from .notices import urdf_dir
 
     try:
         folder = urdf_dir().resolve()
@@ -332,7 +332,7 @@ def _substitution_context(
 
     index = PackageIndex.build(path, [*(Path(d).expanduser() for d in package_dirs), *environment_dirs()])
     if index.duplicates:
-        from .robots import warn_user
+        from .notices import warn_user
 
         listing = "; ".join(f"{name}: {first} (used), {other} (ignored)" for name, first, other in index.duplicates)
         warn_user(f"{path}: packages found twice in the package folders, the first wins: {listing}")
