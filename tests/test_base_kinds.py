@@ -554,7 +554,10 @@ def test_wheels_that_do_not_fit_the_kind():
 def test_erd_pr2_loads_as_a_planar_base():
     """erd's PR2 has its casters fixed (their transmissions drive nothing): base="planar"."""
     with pytest.warns(mmdyn.MmdynWarning, match="sensor_mount_link: triangle inequality"):  # erd's own inertias
-        robot = mmdyn.load(_erd_urdf("pr2_description", "urdf/pr2.urdf"), base="planar")
+        # the joints' <dynamics> friction off, as the built-ins load (it is a passive force the compiled path lacks)
+        robot = mmdyn.load(
+            _erd_urdf("pr2_description", "urdf/pr2.urdf"), base="planar", joint_damping=False, joint_friction=False
+        )
     assert robot.base_kind == "planar" and robot.wheels == ()
     assert "fl_caster_rotation_joint" in robot.ignored_transmissions
     assert robot.actuator_names[:3] == PlanarBase.ACTUATORS

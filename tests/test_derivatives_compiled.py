@@ -37,7 +37,8 @@ def _tiago_pro(**kw):
     from example_robot_data.robots_loader import getModelPath
 
     sub = "tiago_pro_description"
-    return mmdyn.load(Path(getModelPath(sub)).resolve() / sub / "robots/tiago_pro.urdf", base="mecanum", **kw)
+    path = Path(getModelPath(sub)).resolve() / sub / "robots/tiago_pro.urdf"
+    return mmdyn.load(path, base="mecanum", joint_damping=False, joint_friction=False, **kw)  # as the built-in
 
 
 CASES = {

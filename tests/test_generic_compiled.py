@@ -27,7 +27,7 @@ SKID = Path(__file__).parent / "data" / "skid_arm.urdf"
 
 def _load(name: str):
     where = {
-        "tiago": ("tiago", {"allow_underactuated": True}),  # its hand: 15 motors for 48 joints
+        "tiago": ("tiago", {"actuators": "all"}),  # every moving joint driven (its hand: 15 motors for 48 joints)
         "tiago_pro": ("tiago_pro", {"base": "mecanum"}),
         "tiago_pro_body": ("tiago_pro", {"base": "mecanum", "base_velocity": "body"}),
         "skid": (SKID, {"base": "skid"}),
@@ -143,4 +143,4 @@ def test_casters_stay_on_the_general_loop():
 def _load_dual():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", mmdyn.MmdynWarning)
-        return mmdyn.load("tiago_dual", allow_underactuated=True)
+        return mmdyn.load("tiago_dual", actuators="all")

@@ -38,7 +38,7 @@ def robots(tmp_path_factory):
     shifted = tmp_path_factory.mktemp("rest") / "caster_mimic_rest.urdf"
     shifted.write_text(text.replace(old, f'<limit lower="{REST}" upper="0.005"'))
     return {
-        "tiago_dual": _load("tiago_dual", suspension="passive"),
+        "tiago_dual": _load("tiago_dual", suspension="passive", actuators="all"),  # its hands: every joint driven
         "shifted": _load(shifted, suspension="passive"),
     }
 

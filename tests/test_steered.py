@@ -18,7 +18,7 @@ import pinocchio as pin
 import pytest
 
 import mmdyn
-from mmdyn.bases.steered import SteeredBase
+from mmdyn.reduction.steered import SteeredBase
 
 from .helpers import energy_drift, random_states, rel_err
 

@@ -89,7 +89,8 @@ def _plain(robot: mmdyn.MobileManipulator) -> mmdyn.MobileManipulator:
 def robot(request: pytest.FixtureRequest) -> mmdyn.MobileManipulator:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", mmdyn.MmdynWarning)  # (TIAGo's antenna inertias, see conftest)
-        return mmdyn.load(request.param)  # a fresh robot: no other test's memo or buffers
+        # a fresh robot: no other test's memo or buffers; TIAGo with every moving joint driven (computed torque)
+        return mmdyn.load(request.param, **({"actuators": "all"} if request.param == "tiago" else {}))
 
 
 def _mismatches(robot: mmdyn.MobileManipulator) -> tuple[int, int, dict[str, int]]:

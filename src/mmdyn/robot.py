@@ -303,7 +303,7 @@ class MobileManipulator:
 
     def close(self, q: np.ndarray) -> np.ndarray:
         """``q`` with closed-loop passive joints set from the independent ones and, on a steered
-        base, the steering angles coordinated (:meth:`mmdyn.bases.steered.SteeredBase.close`) (a copy)."""
+        base, the steering angles coordinated (:meth:`mmdyn.reduction.steered.SteeredBase.close`) (a copy)."""
         q = np.array(q, dtype=float)
         q = self.coupling.close(q) if self.coupling is not None else q
         close = getattr(self.base_map, "close", None)  # steered bases: the steering angles coordinated
