@@ -161,50 +161,11 @@ class MobileManipulator:
     GIL): use processes for parallel work.
     """
 
-    def __init__(
-        self,
-        description: Description,
-        *,
-        base: str | bases.BaseKind | None = None,
-        wheel_joints: Sequence[str] | None = None,
-        wheel_radius: float | Mapping[str, float] | None = None,
-        base_velocity: str | None = None,
-        couplings: Mapping[str, Mapping[str, float]] | None = None,
-        actuators: Sequence[str] | str | None = None,
-        roller_angle_deg: float | Mapping[str, float] | None = None,
-        icr_offset: float | None = None,
-        lock_joints: Mapping[str, float] | None = None,
-        suspension: str = "lock",
-        casters: str = "rolling",
-        ee_frame: str | None = None,
-        suspension_stiffness: float | Mapping[str, float] | None = None,
-        suspension_damping: float | Mapping[str, float] | None = None,
-        armature: bool | float | Mapping[str, float] | None = None,
-        joint_damping: bool | None = None,
-        joint_friction: bool | None = None,
-        allow_underactuated: bool = False,
-    ) -> None:
-        asm = Assembly(
-            description,
-            base=base,
-            wheel_joints=wheel_joints,
-            wheel_radius=wheel_radius,
-            base_velocity=base_velocity,
-            couplings=couplings,
-            actuators=actuators,
-            roller_angle_deg=roller_angle_deg,
-            icr_offset=icr_offset,
-            lock_joints=lock_joints,
-            suspension=suspension,
-            casters=casters,
-            ee_frame=ee_frame,
-            suspension_stiffness=suspension_stiffness,
-            suspension_damping=suspension_damping,
-            armature=armature,
-            joint_damping=joint_damping,
-            joint_friction=joint_friction,
-            allow_underactuated=allow_underactuated,
-        )
+    def __init__(self, description: Description, **options: Any) -> None:
+        """A robot assembled from ``description``; ``options`` are the assembly options of
+        :class:`mmdyn.LoadOptions` (:class:`mmdyn.assembly.Assembly` checks them; usually
+        through :func:`mmdyn.load`)."""
+        asm = Assembly(description, **options)
         #: how the robot was assembled (:class:`mmdyn.assembly.Assembly`, where each part is
         #: documented); the parts are the robot's attributes
         self.assembly = asm

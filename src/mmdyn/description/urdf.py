@@ -401,20 +401,11 @@ def _ros_substitutions(substitutions: Mapping[str, Any]) -> Iterator[None]:
 
 
 def _substitution_failure(path: Path, exc: BaseException) -> XacroSubstitutionError | None:
-    """The :class:`XacroSubstitutionError` that xacro wrapped, if any."""
-    from .sandbox import SubstitutionError
+    """The :class:`XacroSubstitutionError` of the ``SubstitutionError`` that xacro wrapped, if any."""
+    from .sandbox import SubstitutionError, _cause
 
-    seen = set()
-    todo: list[BaseException | None] = [exc]
-    while todo:
-        e = todo.pop()
-        if e is None or id(e) in seen:
-            continue
-        seen.add(id(e))
-        if isinstance(e, SubstitutionError):
-            return XacroSubstitutionError(f"{path}: {e}")
-        todo.extend([getattr(e, "exc", None), e.__cause__, e.__context__])
-    return None
+    inner = _cause(exc)
+    return XacroSubstitutionError(f"{path}: {inner}") if isinstance(inner, SubstitutionError) else None
 
 
 def _xacro_failure(path: Path, exc_type: str, message: str, stubs: Sequence[str] = ()) -> DescriptionError:
