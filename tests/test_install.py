@@ -366,3 +366,26 @@ def test_readme_commands_use_the_constraints():
     for marker in ("<!-- main job -->", "<!-- .ci/run runs the next command verbatim -->"):
         block = readme.split(marker, 1)[1].split("```sh\n", 1)[1].splitlines()[0]
         assert "-c constraints.txt" in block, block
+
+
+def test_the_wheel_ships_py_typed_and_the_license(tmp_path):
+    """Issue 27: downstream type checkers see mmdyn's types (``py.typed`` in the wheel), and
+    the wheel carries the LICENSE that pyproject.toml names."""
+    import zipfile
+
+    root = Path(__file__).resolve().parents[1]
+    assert (root / "src" / "mmdyn" / "py.typed").is_file() and (root / "LICENSE").is_file()
+    out = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(root)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    if out.returncode != 0 and "hatchling" in out.stderr and "No matching distribution" in out.stderr:
+        pytest.skip("the build backend (hatchling) cannot be installed here")
+    assert out.returncode == 0, out.stderr[-2000:]
+    (wheel,) = tmp_path.glob("mmdyn-*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    assert "mmdyn/py.typed" in names
+    assert any(n.endswith("licenses/LICENSE") or n.endswith("/LICENSE") for n in names), names[-10:]
+    assert "mmdyn/urdf/diff.urdf.xacro" in names
