@@ -358,24 +358,56 @@ class Assembly:
         )
 
     def _wheel_candidates(self) -> list[str]:
-        """Continuous (unbounded) joints on the base body with a horizontal axle."""
+        """Continuous (unbounded) joints on the base body with a horizontal axle (within
+        :data:`~mmdyn.reduction.wheels.AXLE_TILT_TOLERANCE`)."""
+        return self._wheel_survey()[0]
+
+    def _wheel_survey(self) -> tuple[list[str], dict[str, str]]:
+        """(the wheel candidates, ``{joint: why it is not one}`` for the joints that look a little
+        like wheels: continuous joints anywhere, joints named *wheel*, revolute joints on the base
+        body with a horizontal axle)."""
+        from .reduction.wheels import AXLE_TILT_TOLERANCE, axle_tilt
+
         model = self.model
         data = model.createData()
         pin.forwardKinematics(model, data, pin.neutral(model))
-        candidates = []
+        candidates: list[str] = []
+        dropped: dict[str, str] = {}
         for j in range(2, model.njoints):
+            name = model.names[j]
             pj = model.parents[j]
             on_base = pj == 1 or (pj in self._through and model.parents[pj] == 1)
-            if not on_base or model.nvs[j] != 1 or model.nqs[j] != 2:
-                continue  # wheels are continuous (unbounded) joints on the base body (or a passive suspension)
-            motion = np.asarray(data.joints[j].S).reshape(6, -1)[:, 0]
-            axis = (data.oMi[1].inverse() * data.oMi[j]).rotation @ motion[3:]
-            if np.linalg.norm(motion[3:]) > 0.5 and abs(axis[2]) < 1e-6:
-                candidates.append(model.names[j])
-        return candidates
+            continuous = model.nvs[j] == 1 and model.nqs[j] == 2
+            motion = np.asarray(data.joints[j].S).reshape(6, -1)[:, 0] if model.nvs[j] == 1 else None
+            rotation = motion is not None and np.linalg.norm(motion[3:]) > 0.5
+            tilt = None
+            if motion is not None and rotation:
+                tilt = axle_tilt((data.oMi[1].inverse() * data.oMi[j]).rotation @ motion[3:])
+            if continuous and on_base and tilt is not None and tilt <= AXLE_TILT_TOLERANCE:
+                candidates.append(name)  # wheels: continuous joints on the base body (or a passive suspension)
+                continue
+            if not (
+                continuous or "wheel" in name.lower() or (on_base and tilt is not None and tilt <= AXLE_TILT_TOLERANCE)
+            ):
+                continue
+            why = []
+            if not on_base:
+                why.append(f"not on the base body (hangs from {model.names[pj]!r})")
+            if not continuous:
+                kind = "revolute with limits" if rotation and model.nvs[j] == 1 else model.joints[j].shortname()
+                why.append(f"not continuous ({kind})")
+            if tilt is None and continuous:
+                why.append("not a rotation")
+            elif tilt is not None and tilt > AXLE_TILT_TOLERANCE:
+                why.append(
+                    f"axle tilted {tilt:.3g} rad ({np.degrees(tilt):.3g}°) from horizontal "
+                    f"(> {AXLE_TILT_TOLERANCE:g} rad)"
+                )
+            dropped[name] = ", ".join(why)
+        return candidates, dropped
 
     def _find_wheels(self) -> tuple[str, ...]:
-        candidates = self._wheel_candidates()
+        candidates, dropped = self._wheel_survey()
         named = [n for n in candidates if "wheel" in n.lower()]
         pick = (
             named
@@ -389,11 +421,12 @@ class Assembly:
             else None
         )
         if pick is None:
+            not_wheels = "; ".join(f"{n}: {why}" for n, why in dropped.items()) or "none"
             raise BaseDetectionError(
                 f"{self.description.source}: cannot find the wheel joints (continuous joints with a "
-                f"horizontal axle on the base body: {candidates or 'none'}). Pass "
-                f"wheel_joints=[...] and base=KIND (one of {_kinds_hint()}; base='planar' for a base "
-                f"without wheels); joints of the model: {', '.join(self.joint_names)}"
+                f"horizontal axle on the base body: {candidates or 'none'}; joints that are not wheels: "
+                f"{not_wheels}). Pass wheel_joints=[...] and base=KIND (one of {_kinds_hint()}; base='planar' "
+                f"for a base without wheels); joints of the model: {', '.join(self.joint_names)}"
             )
         return tuple(
             sorted(

@@ -37,6 +37,9 @@ from ..exceptions import BaseDetectionError, InvalidArgumentError, JointNotFound
 from .maps import VelocityMap
 
 __all__ = [
+    "AXLE_TILT_TOLERANCE",
+    "axle_tilt",
+    "horizontal_axle",
     "Wheel",
     "wheel_geometry",
     "DifferentialDrive",
@@ -49,6 +52,28 @@ __all__ = [
 ]
 
 _TOL = 1e-9
+
+#: Largest tilt (rad) of a wheel's axle out of the base's ground plane that mmdyn accepts as
+#: rounding: URDFs write ``rpy="-1.57 0 0"`` (8e-4 rad off) or ``rpy="3.14 0 0"`` (1.6e-3 off).
+#: A wheel tilted by more than 1e-6 rad and at most this is used with its exact horizontal
+#: axle (:func:`horizontal_axle`) and warned about; a larger tilt is refused.
+AXLE_TILT_TOLERANCE = 5e-3
+
+#: tilts (rad) up to this are taken as exact, silently
+_SILENT_TILT = 1e-6
+
+
+def axle_tilt(axis: np.ndarray) -> float:
+    """The angle (rad) between the axle ``axis`` (base frame) and the base's ground (xy) plane."""
+    a = np.asarray(axis, dtype=float)
+    return float(np.arcsin(min(1.0, abs(a[2]) / np.linalg.norm(a))))
+
+
+def horizontal_axle(axis: np.ndarray) -> np.ndarray:
+    """The exact horizontal axle of ``axis`` (base frame): its projection onto the ground
+    (xy) plane, normalised to a unit vector (z = 0 exactly)."""
+    a = np.array([axis[0], axis[1], 0.0], dtype=float)
+    return a / np.linalg.norm(a)
 
 
 @dataclass(frozen=True)
@@ -97,6 +122,11 @@ def wheel_geometry(
     ``through``: ids of joints on the base body a wheel may hang from (passive vertical
     suspension joints, :mod:`.passive`); otherwise a wheel's parent must be the base.
 
+    The axle is the joint axis in the base frame; one tilted out of the ground plane by at
+    most :data:`AXLE_TILT_TOLERANCE` (rounded ``rpy`` in the URDF) is replaced by its exact
+    horizontal axle: the axle projected onto the ground (xy) plane, normalised
+    (:func:`horizontal_axle`), with a warning above 1e-6 rad; a larger tilt is refused.
+
     The radius is, in order of preference: ``radius`` (a number, or a mapping joint →
     number); the radius of a cylinder in the wheel link's collision/visual geometry; the
     height of the wheel centre above the root frame (taken as the ground plane).
@@ -126,11 +156,22 @@ def wheel_geometry(
             raise BaseDetectionError(f"wheel joint {name!r} is not a rotation about a fixed axis")
         axis = placement.rotation @ motion[3:]
         axis = axis / np.linalg.norm(axis)
-        if abs(axis[2]) > 1e-6:
+        tilt = axle_tilt(axis)
+        if tilt > AXLE_TILT_TOLERANCE:
             raise BaseDetectionError(
-                f"wheel joint {name!r} spins about {np.round(axis, 6).tolist()} in the base frame; "
-                f"a wheel axle must be horizontal"
+                f"wheel joint {name!r} spins about {np.round(axis, 6).tolist()} in the base frame, "
+                f"its axle tilted {tilt:.3g} rad ({np.degrees(tilt):.3g}°) from horizontal, more than the "
+                f"{AXLE_TILT_TOLERANCE:g} rad mmdyn takes as rounding; make the axle horizontal in the URDF "
+                f"(its joint <origin rpy> and <axis>)"
             )
+        if tilt > _SILENT_TILT:
+            warn_user(
+                f"wheel {name!r}: its axle is tilted {tilt:.3g} rad ({np.degrees(tilt):.3g}°) from horizontal "
+                f'(rounding in the URDF, e.g. rpy="-1.57 0 0"); using the horizontal axle '
+                f"{np.round(horizontal_axle(axis), 6).tolist()}"
+            )
+        if tilt > 0.0:
+            axis = horizontal_axle(axis)
         position = placement.translation.copy()
         r = _radius(name, position, radius, cylinder_radii, child_links)
         wheels.append(Wheel(name, int(model.idx_vs[j]), position, axis, r))
