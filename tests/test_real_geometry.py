@@ -116,3 +116,31 @@ def test_cannot_find_the_wheels_names_each_dropped_candidate_and_why(tmp_path):
     assert "roller_joint: not on the base body (hangs from 'arm_joint')" in msg
     assert "arm_joint:" not in msg.split("joints of the model")[0]  # a vertical revolute joint is no candidate
     assert "Pass wheel_joints=[...] and base=KIND" in msg
+
+
+# ---------------------------------------------------------------------------- item 3: kinds that fit the wheels
+
+
+def test_four_unnamed_wheels_suggest_the_kinds_their_geometry_fits(tmp_path):
+    from pathlib import Path
+
+    skid = Path(__file__).parent / "data" / "skid_arm.urdf"
+    with pytest.raises(mmdyn.BaseDetectionError) as err:
+        mmdyn.load(skid)
+    msg = str(err.value)
+    assert len(msg.splitlines()) == 1
+    assert "their axles are parallel with 2 wheels on each side: base='skid' (standard wheels) or base='mecanum'" in msg
+    # an X-drive: four omniwheels at the corners, axles radial (at ±45° to x)
+    corners = [("fl", 0.2, 0.2, -45), ("fr", 0.2, -0.2, 45), ("rl", -0.2, 0.2, 45), ("rr", -0.2, -0.2, -45)]
+    body = _arm() + "".join(
+        _wheel(f"{n}_joint", f"{x} {y} 0.1", f"0 0 {float(np.radians(yaw))!r}", axis="0 1 0")
+        for n, x, y, yaw in corners
+    )
+    with pytest.raises(mmdyn.BaseDetectionError) as err:
+        mmdyn.load(_urdf(tmp_path, body, "xdrive"))
+    msg = str(err.value)
+    assert "4 wheel joints ['fl_joint', 'fr_joint', 'rl_joint', 'rr_joint']" in msg
+    assert "their axles are not parallel (at 45°, 135°, 135°, 45° to the base x axis): omniwheels, base='omni'" in msg
+    assert "base='swedish' with roller_angle_deg" in msg and "'planar'" in msg
+    robot = mmdyn.load(_urdf(tmp_path, body, "xdrive"), base="omni")
+    assert robot.base_kind == "omni"

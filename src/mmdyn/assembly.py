@@ -323,7 +323,7 @@ class Assembly:
             )
         if kind is None:
             words = " ".join([*names, *(desc.joint_children.get(n, "") for n in names)]).lower()
-            cls, why = bases.detect(len(names), words, desc.source, names)
+            cls, why = bases.detect(len(names), words, desc.source, names, self._axles(names))
             kind = cls(**{k: v for k, v in options.items() if v is not None})
             how.append(why)
         return kind, names, "; ".join(how)
@@ -356,6 +356,19 @@ class Assembly:
         return caster_geometry(
             model, pairs, cylinder_radii=self.description.cylinder_radii, child_links=self.description.joint_children
         )
+
+    def _axles(self, names: Sequence[str]) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Each joint's (centre, axis) in the base frame at the neutral configuration."""
+        model = self.model
+        data = model.createData()
+        pin.forwardKinematics(model, data, pin.neutral(model))
+        out = []
+        for n in names:
+            j = model.getJointId(n)
+            placement = data.oMi[1].inverse() * data.oMi[j]
+            motion = np.asarray(data.joints[j].S).reshape(6, -1)[:, 0]
+            out.append((placement.translation.copy(), placement.rotation @ motion[3:]))
+        return out
 
     def _wheel_candidates(self) -> list[str]:
         """Continuous (unbounded) joints on the base body with a horizontal axle (within

@@ -210,9 +210,44 @@ def make(base: str | BaseKind | None, **options: Any) -> BaseKind | None:
     return cls(**{k: v for k, v in options.items() if v is not None})
 
 
-def detect(n_wheels: int, words: str, source: str, wheel_names: Sequence[str]) -> tuple[type[BaseKind], str]:
+def geometry_hint(axles: Sequence[tuple[Any, Any]]) -> str:
+    """The kinds that fit wheels at these ``(centre, axle)`` (base frame; axles horizontal),
+    as a sentence for messages ("" when there is nothing to say): parallel axles with k
+    wheels on each side → 'skid' (or 'mecanum', whose wheels look the same), axles that are
+    not parallel → 'omni' / 'swedish' (omniwheels, X-drives)."""
+    import numpy as np
+
+    if len(axles) < 3:
+        return ""
+    pos = np.array([[float(p[0]), float(p[1])] for p, _ in axles])
+    ax = np.array([[float(a[0]), float(a[1])] for _, a in axles])
+    ax /= np.linalg.norm(ax, axis=1)[:, None]
+    a0 = ax[0]
+    if all(abs(a0[0] * a[1] - a0[1] * a[0]) < 1e-3 for a in ax):
+        side = (pos - pos.mean(axis=0)) @ a0
+        left, right = int(np.sum(side > 1e-6)), int(np.sum(side < -1e-6))
+        if left == right and left + right == len(axles):
+            mecanum = " or base='mecanum' (mecanum wheels: their axles look the same)" if len(axles) % 2 == 0 else ""
+            return f"their axles are parallel with {left} wheels on each side: base='skid' (standard wheels){mecanum}"
+        return f"their axles are parallel but the wheels are not as many on each side ({left} and {right})"
+    angles = ", ".join(f"{np.degrees(np.arctan2(a[1], a[0])):.0f}°" for a in ax)
+    return (
+        f"their axles are not parallel (at {angles} to the base x axis): omniwheels, base='omni' (rollers at 90°) "
+        f"or base='swedish' with roller_angle_deg=..."
+    )
+
+
+def detect(
+    n_wheels: int,
+    words: str,
+    source: str,
+    wheel_names: Sequence[str],
+    axles: Sequence[tuple[Any, Any]] = (),
+) -> tuple[type[BaseKind], str]:
     """The kind of a base with ``n_wheels`` wheels whose joint and link names are ``words``
-    (lower case), and how it was decided; :class:`BaseDetectionError` if nothing says."""
+    (lower case), and how it was decided; :class:`BaseDetectionError` if nothing says
+    (suggesting, from the wheels' ``(centre, axle)`` ``axles``, the kinds that fit them:
+    :func:`geometry_hint`)."""
     for k in _KINDS:
         if k.wheel_count is not None and k.wheel_count == n_wheels:
             return k, f"kind: {n_wheels} wheels → {k.name}"
@@ -221,9 +256,10 @@ def detect(n_wheels: int, words: str, source: str, wheel_names: Sequence[str]) -
             for word in k.name_hints:
                 if word in words:
                     return k, f"kind: 4+ wheels named {word!r} → {k.name}" + (" (X)" if k.name == "mecanum" else "")
+        fits = geometry_hint(axles)
         raise BaseDetectionError(
             f"{source}: {n_wheels} wheel joints {list(wheel_names)}: the description does not say "
-            f"which kind of base this is (skid-steer, mecanum, omni ...). Pass base=KIND "
+            f"which kind of base this is (skid-steer, mecanum, omni ...){'; ' + fits if fits else ''}. Pass base=KIND "
             f"(on the command line --base KIND), one of {hint()}, or declare "
             f"<mmdyn:base type=KIND wheels=...> in the URDF; if some of them are not wheels, "
             f"name the wheels with wheel_joints=[...] (--wheel-joints)"
