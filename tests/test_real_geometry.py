@@ -144,3 +144,34 @@ def test_four_unnamed_wheels_suggest_the_kinds_their_geometry_fits(tmp_path):
     assert "base='swedish' with roller_angle_deg" in msg and "'planar'" in msg
     robot = mmdyn.load(_urdf(tmp_path, body, "xdrive"), base="omni")
     assert robot.base_kind == "omni"
+
+
+# ---------------------------------------------------------------------------- item 4: the end-effector guess
+
+
+def test_the_end_effector_guess_skips_collision_helpers_wheels_and_casters(tmp_path):
+    helpers = (
+        _link("arm_link_sc")
+        + '<joint name="arm_sc_joint" type="fixed"><parent link="arm_link"/><child link="arm_link_sc"/></joint>'
+        + _link("arm_collision_box")
+        + '<joint name="arm_box_joint" type="fixed"><parent link="arm_link"/><child link="arm_collision_box"/></joint>'
+    )
+    caster = (
+        _link("caster_swivel_link") + '<joint name="caster_swivel_joint" type="continuous"><parent link="base_link"/>'
+        '<child link="caster_swivel_link"/><origin xyz="-0.3 0 0.1"/><axis xyz="0 0 1"/></joint>'
+        + _link(
+            "caster_wheel_link",
+            extra='<collision><geometry><cylinder radius="0.05" length="0.02"/></geometry></collision>',
+        )
+        + '<joint name="caster_wheel_joint" type="continuous"><parent link="caster_swivel_link"/>'
+        '<child link="caster_wheel_link"/><origin xyz="-0.04 0 -0.05"/><axis xyz="0 1 0"/></joint>'
+    )
+    wheels = _wheel("left_wheel_joint", "0 0.2 0.1", "-1.5707963267948966 0 0")
+    wheels += _wheel("right_wheel_joint", "0 -0.2 0.1", "-1.5707963267948966 0 0")
+    robot = mmdyn.load(_urdf(tmp_path, _arm(helpers) + wheels + caster, "ee_guess"))
+    assert robot.base_kind == "differential" and len(robot.casters) == 1
+    assert robot.ee_frame == "arm_link"
+    assert "longest chain (2 joints) (collision helpers, wheels and casters skipped)" in robot.ee_frame_how
+    from mmdyn.description.end_effector import is_helper_frame
+
+    assert is_helper_frame("arm_link_sc") and is_helper_frame("Arm_Collision_Box") and not is_helper_frame("sc_arm")

@@ -144,12 +144,6 @@ class Assembly:
         )
         self._through = tuple(model.getJointId(n) for n in springs)  # joints a wheel may hang from
         self.joint_names: tuple[str, ...] = tuple(model.names[j] for j in range(2, model.njoints))
-        from .description.end_effector import choose_end_effector
-
-        #: the end-effector frame (``ee_frame=``, else the guess of :mod:`mmdyn.description.end_effector`)
-        #: and how it was chosen
-        self.ee_frame, self.ee_frame_how = choose_end_effector(model, ee_frame)
-
         base_type, wheel_names, how = self._resolve_base(
             base, wheel_joints, velocity_frame=base_velocity, roller_angle_deg=roller_angle_deg, icr_offset=icr_offset
         )
@@ -191,6 +185,22 @@ class Assembly:
             )
         self.wheels = tuple(wheels)
         self.wheel_joints = tuple(w.joint for w in wheels)
+        from .description.end_effector import choose_end_effector
+        from .description.passive import find_casters
+
+        #: the end-effector frame (``ee_frame=``, else the guess of :mod:`mmdyn.description.end_effector`,
+        #: which passes over the wheels and casters) and how it was chosen
+        self.ee_frame, self.ee_frame_how = choose_end_effector(
+            model,
+            ee_frame,
+            skip_joints={
+                *self.wheel_joints,
+                *getattr(base_map, "steer_joints", ()),
+                *self.unused_wheel_like,
+                *(n for c in self.casters for n in (c.swivel, c.wheel)),
+                *find_casters(description),
+            },
+        )
 
         specs = list(description.couplings)
         #: ``<mimic>`` joints: ``{joint: (primary, multiplier, offset)}``, couplings on the primary

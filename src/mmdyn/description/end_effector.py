@@ -19,7 +19,10 @@ the papers' figures) and that inverse kinematics aims.  :func:`choose_end_effect
       that group's frames the deepest (most joints between it and the root), ties broken
       by name (so of two arms, ``*left*`` before ``*right*``);
    c. else the last frame of the longest chain: the deepest link frame (ties: the last in
-      the model's frame order).
+      the model's frame order), skipping collision helpers (names ending ``_sc`` or
+      containing ``collision``) and the frames carried by ``skip_joints`` (the base's
+      wheels and casters, given by :class:`mmdyn.assembly.Assembly`); if that skips every
+      frame, the deepest of all.
 
    A model with only the root (no link frame) has no end effector: ``None``.
 """
@@ -27,12 +30,13 @@ the papers' figures) and that inverse kinematics aims.  :func:`choose_end_effect
 from __future__ import annotations
 
 import re
+from collections.abc import Collection
 
 import pinocchio as pin
 
 from ..exceptions import FrameNotFoundError
 
-__all__ = ["KEYWORD_GROUPS", "choose_end_effector", "frame_depth"]
+__all__ = ["KEYWORD_GROUPS", "choose_end_effector", "frame_depth", "is_helper_frame"]
 
 #: the keyword groups of the guess (2b), in order of preference
 KEYWORD_GROUPS: tuple[tuple[str, ...], ...] = (
@@ -72,8 +76,26 @@ def _matches(name: str, group: tuple[str, ...]) -> bool:
     return False
 
 
-def choose_end_effector(model: pin.Model, ee_frame: str | None = None) -> tuple[str | None, str]:
+def is_helper_frame(name: str) -> bool:
+    """Whether a frame is a collision helper (a name ending ``_sc`` or containing ``collision``)."""
+    low = name.lower()
+    return low.endswith("_sc") or "collision" in low
+
+
+def _carried_by(model: pin.Model, frame_id: int, joints: Collection[int]) -> bool:
+    j = int(model.frames[frame_id].parentJoint)
+    while j > 0:
+        if j in joints:
+            return True
+        j = int(model.parents[j])
+    return False
+
+
+def choose_end_effector(
+    model: pin.Model, ee_frame: str | None = None, *, skip_joints: Collection[str] = ()
+) -> tuple[str | None, str]:
     """``(frame name, how it was chosen)`` (see the module docstring); None if there is no link frame.
+    ``skip_joints``: joints (wheels, casters) whose frames the fallback guess (2c) passes over.
 
     Raises :class:`~mmdyn.exceptions.FrameNotFoundError` for an ``ee_frame`` the model lacks.
     """
@@ -98,6 +120,12 @@ def choose_end_effector(model: pin.Model, ee_frame: str | None = None) -> tuple[
                 f" ({others} other frame{'s' if others != 1 else ''} match; deepest, then name order)" if others else ""
             )
             return n, f"guessed: the deepest frame named like {'/'.join(group)!r}{more}"
-    depth = max(frame_depth(model, i) for i, _ in cand)
-    i, n = [(i, n) for i, n in cand if frame_depth(model, i) == depth][-1]
-    return n, f"guessed: no frame named like an end effector; the last frame of the longest chain ({depth} joints)"
+    skip = {model.getJointId(n) for n in skip_joints if model.existJointName(n)}
+    kept = [(i, n) for i, n in cand if not is_helper_frame(n) and not _carried_by(model, i, skip)]
+    skipped = " (collision helpers, wheels and casters skipped)" if kept and len(kept) < len(cand) else ""
+    pool = kept or cand
+    depth = max(frame_depth(model, i) for i, _ in pool)
+    i, n = [(i, n) for i, n in pool if frame_depth(model, i) == depth][-1]
+    return n, (
+        f"guessed: no frame named like an end effector; the last frame of the longest chain ({depth} joints){skipped}"
+    )
