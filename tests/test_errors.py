@@ -45,7 +45,10 @@ def test_wheels_that_cannot_be_found_ask_for_their_names(tmp_path):
           <origin xyz="0.1 0 0" rpy="-1.5707963267948966 0 0"/><axis xyz="0 0 1"/></joint>
         <joint name="extra2_joint" type="continuous"><parent link="chassis"/><child link="extra2"/>
           <origin xyz="-0.1 0 0" rpy="-1.5707963267948966 0 0"/><axis xyz="0 0 1"/></joint>
-        <link name="extra"/><link name="extra2"/></robot>"""),
+        <link name="extra"><inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0"
+          izz="1e-4"/></inertial></link>
+        <link name="extra2"><inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0"
+          izz="1e-4"/></inertial></link></robot>"""),
     )
     path.write_text(text3)
     with pytest.raises(mmdyn.BaseDetectionError, match="wheel_joints="), pytest.warns(mmdyn.MmdynWarning):

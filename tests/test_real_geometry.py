@@ -175,3 +175,31 @@ def test_the_end_effector_guess_skips_collision_helpers_wheels_and_casters(tmp_p
     from mmdyn.description.end_effector import is_helper_frame
 
     assert is_helper_frame("arm_link_sc") and is_helper_frame("Arm_Collision_Box") and not is_helper_frame("sc_arm")
+
+
+# ---------------------------------------------------------------------------- item 5: a massless arm
+
+
+def test_a_massless_arm_is_a_singular_reduced_inertia_naming_its_joints(tmp_path):
+    arm = (
+        '<link name="upper_arm"/><joint name="shoulder_joint" type="revolute"><parent link="base_link"/>'
+        '<child link="upper_arm"/><origin xyz="0 0 0.3"/><axis xyz="0 1 0"/>'
+        '<limit lower="-2" upper="2" effort="10" velocity="1"/></joint>'
+        '<link name="fore_arm"/><joint name="elbow_joint" type="revolute"><parent link="upper_arm"/>'
+        '<child link="fore_arm"/><origin xyz="0.3 0 0"/><axis xyz="0 1 0"/>'
+        '<limit lower="-2" upper="2" effort="10" velocity="1"/></joint>'
+    )
+    wheels = _wheel("left_wheel_joint", "0 0.2 0.1", "-1.5707963267948966 0 0")
+    wheels += _wheel("right_wheel_joint", "0 -0.2 0.1", "-1.5707963267948966 0 0")
+    path = _urdf(tmp_path, arm + wheels, "massless_arm")
+    with pytest.raises(mmdyn.SingularInertiaError) as err:
+        mmdyn.load(path)
+    msg = str(err.value)
+    assert isinstance(err.value, mmdyn.DescriptionError) and len(msg.splitlines()) == 1
+    assert "the reduced inertia D̄ at the neutral configuration is singular" in msg
+    assert "shoulder_joint (subtree mass 0 kg, largest inertia 0 kg·m²)" in msg
+    assert "elbow_joint (subtree mass 0 kg" in msg and "left_wheel_joint" not in msg.split("carry")[0]
+    assert "<inertial>" in msg and "lock_joints=" in msg
+    # the fix: lock the massless joints
+    robot = mmdyn.load(path, lock_joints={"shoulder_joint": 0.0, "elbow_joint": 0.0})
+    assert robot.base_kind == "differential"

@@ -27,7 +27,7 @@ import pinocchio as pin
 
 from . import bases
 from .description import CouplingSpec, Description, build_model
-from .exceptions import BaseDetectionError, JointNotFoundError, MmdynError
+from .exceptions import BaseDetectionError, JointNotFoundError, MmdynError, SingularInertiaError
 from .reduction import (
     JointIdentity,
     LinearCoupling,
@@ -38,7 +38,12 @@ from .reduction import (
 )
 from .reduction.casters import Caster, CasteredBase, caster_geometry
 
-__all__ = ["Assembly"]
+__all__ = ["Assembly", "INERTIA_RATIO_FLOOR"]
+
+#: Smallest ratio of D̄'s smallest to largest eigenvalue at the neutral configuration that
+#: mmdyn accepts when loading (the built-in and test robots are above 1e-6); below it the
+#: reduced inertia is taken as singular: some reduced velocity moves (almost) no inertia.
+INERTIA_RATIO_FLOOR = 1e-12
 
 
 def _kinds_hint() -> str:
@@ -282,9 +287,43 @@ class Assembly:
         self.allow_underactuated = bool(allow_underactuated)
         passive_eta = [k for k, n in enumerate(self.reduction.names) if self.suspension is not None and n in springs]
         q0 = pin.neutral(model)
+        self._check_inertia(q0)
         P = self.reduction.S(q0).T @ B
         #: the reduced velocities no actuator moves (names in η's coordinates; passive springs aside)
         self.undriven, self.undriven_basis = undriven_directions(P, self.reduction.names, passive_eta)
+
+    def _check_inertia(self, q0: np.ndarray) -> None:
+        """:class:`SingularInertiaError` if D̄(q0) is singular or ill-conditioned (smallest over
+        largest eigenvalue below :data:`INERTIA_RATIO_FLOOR`), naming the reduced velocities of
+        its (near) null directions and the mass and inertia their joints' subtrees carry."""
+        n = len(self.reduction.names)
+        if n == 0:
+            return
+        D = self.dynamics.terms(q0, np.zeros(n), coriolis_matrix=False).D
+        w, V = np.linalg.eigh(0.5 * (D + D.T))
+        top = float(w[-1])
+        if top > 0 and w[0] > INERTIA_RATIO_FLOOR * top:
+            return
+        null = V[:, w <= INERTIA_RATIO_FLOOR * max(top, 0.0)]
+        names = [self.reduction.names[k] for k in range(n) if np.abs(null[k]).max() > 0.1]
+        model = self.model
+        parts = []
+        for name in names:
+            joint = name.split("[")[0]
+            if not model.existJointName(joint):
+                parts.append(name)
+                continue
+            sub = model.subtrees[model.getJointId(joint)]
+            mass = sum(model.inertias[k].mass for k in sub)
+            rot = max(float(np.abs(model.inertias[k].inertia).max()) for k in sub)
+            parts.append(f"{name} (subtree mass {mass:.3g} kg, largest inertia {rot:.3g} kg·m²)")
+        ratio = float(w[0]) / top if top > 0 else 0.0
+        raise SingularInertiaError(
+            f"{self.description.source}: the reduced inertia D̄ at the neutral configuration is singular "
+            f"(smallest/largest eigenvalue {ratio:.3g}, below {INERTIA_RATIO_FLOOR:g}): the bodies moved by "
+            f"{', '.join(parts)} carry (almost) no mass and inertia. Give their links an <inertial> with a mass "
+            f"and an inertia in the URDF, or make the joints fixed (lock_joints={{joint: position}})"
+        )
 
     def _resolve_base(
         self, base: str | bases.BaseKind | None, wheel_joints: Sequence[str] | None, **options: Any

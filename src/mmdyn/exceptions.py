@@ -481,3 +481,12 @@ class UnderactuatedError(MmdynError):
 
 
 __all__ += ["TransmissionError", "UnderactuatedError"]
+
+
+class SingularInertiaError(DescriptionError):
+    """A robot whose reduced inertia D̄ is singular or ill-conditioned at the neutral
+    configuration because moving bodies carry (almost) no mass and inertia (a massless arm):
+    names the joints and the fix (give the links an ``<inertial>``, or lock the joints)."""
+
+
+__all__ += ["SingularInertiaError"]
