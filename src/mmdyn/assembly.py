@@ -27,7 +27,7 @@ import pinocchio as pin
 
 from . import bases
 from .description import CouplingSpec, Description, build_model
-from .exceptions import BaseDetectionError, JointNotFoundError, MmdynError
+from .exceptions import BaseDetectionError, JointNotFoundError, MmdynError, SingularInertiaError
 from .reduction import (
     JointIdentity,
     LinearCoupling,
@@ -38,7 +38,12 @@ from .reduction import (
 )
 from .reduction.casters import Caster, CasteredBase, caster_geometry
 
-__all__ = ["Assembly"]
+__all__ = ["Assembly", "INERTIA_RATIO_FLOOR"]
+
+#: Smallest ratio of D̄'s smallest to largest eigenvalue at the neutral configuration that
+#: mmdyn accepts when loading (the built-in and test robots are above 1e-6); below it the
+#: reduced inertia is taken as singular: some reduced velocity moves (almost) no inertia.
+INERTIA_RATIO_FLOOR = 1e-12
 
 
 def _kinds_hint() -> str:
@@ -144,12 +149,6 @@ class Assembly:
         )
         self._through = tuple(model.getJointId(n) for n in springs)  # joints a wheel may hang from
         self.joint_names: tuple[str, ...] = tuple(model.names[j] for j in range(2, model.njoints))
-        from .description.end_effector import choose_end_effector
-
-        #: the end-effector frame (``ee_frame=``, else the guess of :mod:`mmdyn.description.end_effector`)
-        #: and how it was chosen
-        self.ee_frame, self.ee_frame_how = choose_end_effector(model, ee_frame)
-
         base_type, wheel_names, how = self._resolve_base(
             base, wheel_joints, velocity_frame=base_velocity, roller_angle_deg=roller_angle_deg, icr_offset=icr_offset
         )
@@ -191,6 +190,22 @@ class Assembly:
             )
         self.wheels = tuple(wheels)
         self.wheel_joints = tuple(w.joint for w in wheels)
+        from .description.end_effector import choose_end_effector
+        from .description.passive import find_casters
+
+        #: the end-effector frame (``ee_frame=``, else the guess of :mod:`mmdyn.description.end_effector`,
+        #: which passes over the wheels and casters) and how it was chosen
+        self.ee_frame, self.ee_frame_how = choose_end_effector(
+            model,
+            ee_frame,
+            skip_joints={
+                *self.wheel_joints,
+                *getattr(base_map, "steer_joints", ()),
+                *self.unused_wheel_like,
+                *(n for c in self.casters for n in (c.swivel, c.wheel)),
+                *find_casters(description),
+            },
+        )
 
         specs = list(description.couplings)
         #: ``<mimic>`` joints: ``{joint: (primary, multiplier, offset)}``, couplings on the primary
@@ -272,9 +287,43 @@ class Assembly:
         self.allow_underactuated = bool(allow_underactuated)
         passive_eta = [k for k, n in enumerate(self.reduction.names) if self.suspension is not None and n in springs]
         q0 = pin.neutral(model)
+        self._check_inertia(q0)
         P = self.reduction.S(q0).T @ B
         #: the reduced velocities no actuator moves (names in η's coordinates; passive springs aside)
         self.undriven, self.undriven_basis = undriven_directions(P, self.reduction.names, passive_eta)
+
+    def _check_inertia(self, q0: np.ndarray) -> None:
+        """:class:`SingularInertiaError` if D̄(q0) is singular or ill-conditioned (smallest over
+        largest eigenvalue below :data:`INERTIA_RATIO_FLOOR`), naming the reduced velocities of
+        its (near) null directions and the mass and inertia their joints' subtrees carry."""
+        n = len(self.reduction.names)
+        if n == 0:
+            return
+        D = self.dynamics.terms(q0, np.zeros(n), coriolis_matrix=False).D
+        w, V = np.linalg.eigh(0.5 * (D + D.T))
+        top = float(w[-1])
+        if top > 0 and w[0] > INERTIA_RATIO_FLOOR * top:
+            return
+        null = V[:, w <= INERTIA_RATIO_FLOOR * max(top, 0.0)]
+        names = [self.reduction.names[k] for k in range(n) if np.abs(null[k]).max() > 0.1]
+        model = self.model
+        parts = []
+        for name in names:
+            joint = name.split("[")[0]
+            if not model.existJointName(joint):
+                parts.append(name)
+                continue
+            sub = model.subtrees[model.getJointId(joint)]
+            mass = sum(model.inertias[k].mass for k in sub)
+            rot = max(float(np.abs(model.inertias[k].inertia).max()) for k in sub)
+            parts.append(f"{name} (subtree mass {mass:.3g} kg, largest inertia {rot:.3g} kg·m²)")
+        ratio = float(w[0]) / top if top > 0 else 0.0
+        raise SingularInertiaError(
+            f"{self.description.source}: the reduced inertia D̄ at the neutral configuration is singular "
+            f"(smallest/largest eigenvalue {ratio:.3g}, below {INERTIA_RATIO_FLOOR:g}): the bodies moved by "
+            f"{', '.join(parts)} carry (almost) no mass and inertia. Give their links an <inertial> with a mass "
+            f"and an inertia in the URDF, or make the joints fixed (lock_joints={{joint: position}})"
+        )
 
     def _resolve_base(
         self, base: str | bases.BaseKind | None, wheel_joints: Sequence[str] | None, **options: Any
@@ -323,7 +372,7 @@ class Assembly:
             )
         if kind is None:
             words = " ".join([*names, *(desc.joint_children.get(n, "") for n in names)]).lower()
-            cls, why = bases.detect(len(names), words, desc.source, names)
+            cls, why = bases.detect(len(names), words, desc.source, names, self._axles(names))
             kind = cls(**{k: v for k, v in options.items() if v is not None})
             how.append(why)
         return kind, names, "; ".join(how)
@@ -357,25 +406,70 @@ class Assembly:
             model, pairs, cylinder_radii=self.description.cylinder_radii, child_links=self.description.joint_children
         )
 
-    def _wheel_candidates(self) -> list[str]:
-        """Continuous (unbounded) joints on the base body with a horizontal axle."""
+    def _axles(self, names: Sequence[str]) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Each joint's (centre, axis) in the base frame at the neutral configuration."""
         model = self.model
         data = model.createData()
         pin.forwardKinematics(model, data, pin.neutral(model))
-        candidates = []
+        out = []
+        for n in names:
+            j = model.getJointId(n)
+            placement = data.oMi[1].inverse() * data.oMi[j]
+            motion = np.asarray(data.joints[j].S).reshape(6, -1)[:, 0]
+            out.append((placement.translation.copy(), placement.rotation @ motion[3:]))
+        return out
+
+    def _wheel_candidates(self) -> list[str]:
+        """Continuous (unbounded) joints on the base body with a horizontal axle (within
+        :data:`~mmdyn.reduction.wheels.AXLE_TILT_TOLERANCE`)."""
+        return self._wheel_survey()[0]
+
+    def _wheel_survey(self) -> tuple[list[str], dict[str, str]]:
+        """(the wheel candidates, ``{joint: why it is not one}`` for the joints that look a little
+        like wheels: continuous joints anywhere, joints named *wheel*, revolute joints on the base
+        body with a horizontal axle)."""
+        from .reduction.wheels import AXLE_TILT_TOLERANCE, axle_tilt
+
+        model = self.model
+        data = model.createData()
+        pin.forwardKinematics(model, data, pin.neutral(model))
+        candidates: list[str] = []
+        dropped: dict[str, str] = {}
         for j in range(2, model.njoints):
+            name = model.names[j]
             pj = model.parents[j]
             on_base = pj == 1 or (pj in self._through and model.parents[pj] == 1)
-            if not on_base or model.nvs[j] != 1 or model.nqs[j] != 2:
-                continue  # wheels are continuous (unbounded) joints on the base body (or a passive suspension)
-            motion = np.asarray(data.joints[j].S).reshape(6, -1)[:, 0]
-            axis = (data.oMi[1].inverse() * data.oMi[j]).rotation @ motion[3:]
-            if np.linalg.norm(motion[3:]) > 0.5 and abs(axis[2]) < 1e-6:
-                candidates.append(model.names[j])
-        return candidates
+            continuous = model.nvs[j] == 1 and model.nqs[j] == 2
+            motion = np.asarray(data.joints[j].S).reshape(6, -1)[:, 0] if model.nvs[j] == 1 else None
+            rotation = motion is not None and np.linalg.norm(motion[3:]) > 0.5
+            tilt = None
+            if motion is not None and rotation:
+                tilt = axle_tilt((data.oMi[1].inverse() * data.oMi[j]).rotation @ motion[3:])
+            if continuous and on_base and tilt is not None and tilt <= AXLE_TILT_TOLERANCE:
+                candidates.append(name)  # wheels: continuous joints on the base body (or a passive suspension)
+                continue
+            if not (
+                continuous or "wheel" in name.lower() or (on_base and tilt is not None and tilt <= AXLE_TILT_TOLERANCE)
+            ):
+                continue
+            why = []
+            if not on_base:
+                why.append(f"not on the base body (hangs from {model.names[pj]!r})")
+            if not continuous:
+                kind = "revolute with limits" if rotation and model.nvs[j] == 1 else model.joints[j].shortname()
+                why.append(f"not continuous ({kind})")
+            if tilt is None and continuous:
+                why.append("not a rotation")
+            elif tilt is not None and tilt > AXLE_TILT_TOLERANCE:
+                why.append(
+                    f"axle tilted {tilt:.3g} rad ({np.degrees(tilt):.3g}°) from horizontal "
+                    f"(> {AXLE_TILT_TOLERANCE:g} rad)"
+                )
+            dropped[name] = ", ".join(why)
+        return candidates, dropped
 
     def _find_wheels(self) -> tuple[str, ...]:
-        candidates = self._wheel_candidates()
+        candidates, dropped = self._wheel_survey()
         named = [n for n in candidates if "wheel" in n.lower()]
         pick = (
             named
@@ -389,11 +483,12 @@ class Assembly:
             else None
         )
         if pick is None:
+            not_wheels = "; ".join(f"{n}: {why}" for n, why in dropped.items()) or "none"
             raise BaseDetectionError(
                 f"{self.description.source}: cannot find the wheel joints (continuous joints with a "
-                f"horizontal axle on the base body: {candidates or 'none'}). Pass "
-                f"wheel_joints=[...] and base=KIND (one of {_kinds_hint()}; base='planar' for a base "
-                f"without wheels); joints of the model: {', '.join(self.joint_names)}"
+                f"horizontal axle on the base body: {candidates or 'none'}; joints that are not wheels: "
+                f"{not_wheels}). Pass wheel_joints=[...] and base=KIND (one of {_kinds_hint()}; base='planar' "
+                f"for a base without wheels); joints of the model: {', '.join(self.joint_names)}"
             )
         return tuple(
             sorted(
