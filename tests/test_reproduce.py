@@ -118,6 +118,7 @@ def test_reproduce_quick_end_to_end(tmp_path, capsys):
     assert str(out / "report.md") in capsys.readouterr().out
     report = (out / "report.md").read_text()
     assert "## Claims" in report and "Quick mode" in report
+    assert "Villarreal-Cervantes" in report and "Pérez-Fuentevilla" in report  # the papers cited
     for case in CASES:
         assert f"## {case}:" in report
         pngs = list((out / case).glob("*.png"))

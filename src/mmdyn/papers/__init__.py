@@ -20,7 +20,20 @@ from .omni import PaperOmniModel
 if TYPE_CHECKING:
     from ..robot import MobileManipulator
 
-__all__ = ["diff", "omni", "PaperDiffModel", "PaperOmniModel", "paper_model"]
+__all__ = ["diff", "omni", "PaperDiffModel", "PaperOmniModel", "paper_model", "CITATIONS"]
+
+#: The two papers, as their own texts name them (authors and title; the texts give no
+#: venue, year or DOI): cited in the README, ``CITATION.cff`` and the reproduction report.
+CITATIONS = {
+    "omni": (
+        'M. G. Villarreal-Cervantes, C. A. Cruz-Villar, S. Saldívar, L. García: "Modelo dinámico '
+        'acoplado y control de un manipulador paralelo móvil omnidireccional" (IPN)'
+    ),
+    "diff": (
+        'J. G. Pérez-Fuentevilla, A. B. Morales-Díaz, A. Rodríguez-Ángeles: "Control de un robot '
+        'manipulador móvil de dos grados de libertad" (CINVESTAV)'
+    ),
+}
 
 
 #: built-in robot name → its paper's printed model
