@@ -121,7 +121,11 @@ def test_cli_info_tiago_pro(capsys):
 
 def test_cli_track_tiago_pro_quick(tmp_path, capsys):
     out = tmp_path / "track"
-    assert cli.main(["track", "tiago_pro", "--quick", "--out", str(out), "--no-progress"]) == 0
+    # --quick's 10 ms step leaves a steady 0.03 rad error on the arms (held torque: it scales with dt,
+    # and track's criterion is 0.01 rad): exit status 1, the report says why; at 2 ms it converges
+    assert cli.main(["track", "tiago_pro", "--quick", "--out", str(tmp_path / "coarse"), "--no-progress"]) == 1
+    assert "a finer --dt (e.g. 0.002)" in (tmp_path / "coarse" / "report.md").read_text()
+    assert cli.main(["track", "tiago_pro", "--quick", "--dt", "0.002", "--out", str(out), "--no-progress"]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["robot"] == "tiago_pro" and summary["base_kind"] == "mecanum"
     assert (out / "track.npz").is_file() and (out / "report.md").is_file()

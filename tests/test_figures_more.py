@@ -98,3 +98,26 @@ def test_figure_size_dpi_legends_titles_units(rendered, name):
             if lab:
                 assert UNIT.search(lab) or DIMENSIONLESS.search(lab), f"{name}: axis label {lab!r} names no unit"
         assert ax.get_ylabel(), f"{name}: an axes without a y label"
+
+
+@pytest.mark.parametrize("robot", ["omni", "diff"])
+def test_track_path_draws_the_end_effectors_world_paths(rendered, robot):
+    """path.png: the curves it draws for the end effector are its actual and desired world
+    positions (track.npz ``ee``, ``ee_d``: x, y in m) — not the tracking errors — on axes in
+    metres with equal aspect; the base's curves are the base path."""
+    import numpy as np
+
+    out, captured = rendered
+    fig = captured[f"track-{robot}/path"]
+    (ax,) = fig.axes
+    lines = {ln.get_label(): ln.get_xydata() for ln in ax.lines}
+    data = np.load(out / f"track-{robot}" / "track.npz")
+    actual = [k for k in lines if k != "actual" and k.endswith("actual")]  # "<frame>, actual" and the like
+    desired = [k for k in lines if k != "desired" and k.endswith("desired")]
+    assert len(actual) == len(desired) == 1, sorted(lines)
+    np.testing.assert_array_equal(lines[actual[0]], data["ee"][:, :2])
+    np.testing.assert_array_equal(lines[desired[0]], data["ee_d"][:, :2])
+    np.testing.assert_array_equal(lines["actual"], data["xi"][:, :2])
+    np.testing.assert_array_equal(lines["desired"], data["xi_d"][:, :2])
+    assert ax.get_xlabel() == "x (m)" and ax.get_ylabel() == "y (m)" and ax.get_aspect() == 1.0
+    assert "end-effector" in fig._suptitle.get_text()

@@ -104,13 +104,13 @@ def test_mmdyn_track_end_to_end_quick(tmp_path, capsys):
     for name in ("track.npz", "errors.png", "torques.png", "path.png", "summary.json", "report.md"):
         assert (out / name).stat().st_size > 0, name
     s = json.loads((out / "summary.json").read_text())
-    assert s["steps"] == 200 and s["P_shape"] == [5, 7] and s["P_rank"] == 5
+    assert s["steps"] == 400 and s["P_shape"] == [5, 7] and s["P_rank"] == 5
     coords = {c["name"]: c for c in s["coordinates"]}
     assert coords["x"]["initial"] == pytest.approx(0.05) and coords["elbow_joint"]["initial"] == pytest.approx(0.02)
-    # the arm joints' linear loops (ω_n = 10 rad/s) settle within the 2 s quick run
+    # the arm joints' linear loops (ω_n = 10 rad/s) settle within the 4 s quick run
     assert all(coords[j]["band"] < 2e-3 for j in ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint"))
     data = np.load(out / "track.npz")
-    assert data["e"].shape == (201, 6) and np.isfinite(data["tau"]).all()
+    assert data["e"].shape == (401, 6) and np.isfinite(data["tau"]).all()
     assert "band after convergence" in (out / "report.md").read_text()
     # the skid URDF (wide P, full row rank) runs the compiled closed loop, and the report says so
     assert s["loop"] == "compiled" and "compiled closed loop" in (out / "report.md").read_text()
@@ -303,3 +303,130 @@ def test_track_gain_overrides_are_checked_before_anything_is_written(tmp_path, c
     s = json.loads((out / "summary.json").read_text())
     assert s["gains"] == {"kp": 9.0, "kd": 6.0}
     assert "Gains: kp = 9, kd = 6" in (out / "report.md").read_text()
+
+
+def test_converged_is_defined_by_tolerances_and_a_run_that_does_not_exits_1(tmp_path, capsys):
+    """Converged means: over the last half every base position error ≤ 1 cm, heading ≤ 0.01 rad,
+    every joint ≤ 0.01 — stated in summary.json and the report; a run that does not converge
+    still writes its folder, its report's last line says so, and the CLI returns 1."""
+    import json
+
+    from mmdyn.cli import main
+    from mmdyn.reproduce import track as tr
+
+    assert (tr.POSITION_TOL, tr.HEADING_TOL, tr.JOINT_TOL, tr.LATE_FRACTION) == (0.01, 0.01, 0.01, 0.5)
+    t = np.linspace(0.0, 4.0, 401)
+    tol = np.array([0.01, 0.01, 0.01, 0.01])
+    e = np.zeros((401, 4))
+    e[:, 2] = 0.05 * np.exp(-2.0 * t)  # 0.05 e^(-2t): ≤ 0.01 from t = ln 5 / 2 ≈ 0.80 s on
+    assert tr.convergence(t, e, tol)["verdict"] == "converged"
+    e[t >= 3.5, 1] = 0.0101  # one coordinate just over its tolerance, late: not converged (not decaying)
+    v = tr.convergence(t, e, tol)
+    assert v["converged"] is False and v["verdict"] == "not converged" and v["worst_ratio"] == pytest.approx(1.01)
+    short = tr.convergence(t[:101], np.c_[0.05 * np.exp(-2.0 * t[:101]), np.zeros((101, 3))], tol)
+    assert short["verdict"] == "too short" and short["needs_s"] == 2.0  # 2 × 0.80 s, rounded up
+    e[:, 3] = np.inf
+    assert tr.convergence(t, e, tol)["verdict"] == "diverged"
+    # a run the criterion refuses (a joint gain this low leaves 2 cm … after 1 s): status 1, report written
+    out = tmp_path / "slow"
+    argv = ["track", "diff", "--quick", "--t-final", "1", "--gain", "arm_kp=1", "--gain", "arm_kd=2", "--no-progress"]
+    assert main([*argv, "--out", str(out)]) == 1
+    printed = capsys.readouterr().out
+    assert printed.strip().splitlines()[-1] == f"mmdyn track: not converged (see {out}/report.md): exit status 1"
+    s = json.loads((out / "summary.json").read_text())
+    assert s["converged"] is False and s["convergence"] in ("too short", "not converged")
+    assert s["criterion"] == {
+        "position_m": 0.01,
+        "heading_rad": 0.01,
+        "joint_rad_or_m": 0.01,
+        "over_last_fraction": 0.5,
+    }
+    report = (out / "report.md").read_text()
+    assert report.rstrip().splitlines()[-1].endswith("(exit status 1).")
+    assert "every base position error ≤ 0.01 m, heading ≤ 0.01 rad and every driven joint ≤ 0.01 rad" in report
+    # the same robot over the quick run: converged, status 0, the criterion's numbers in the summary
+    ok = tmp_path / "ok"
+    assert main(["track", "diff", "--quick", "--no-progress", "--out", str(ok)]) == 0
+    capsys.readouterr()
+    s = json.loads((ok / "summary.json").read_text())
+    assert s["converged"] is True and s["convergence"] == "converged" and s["worst_ratio"] <= 1.0
+    assert all(c["band"] <= c["tolerance"] for c in s["coordinates"])
+    assert (ok / "report.md").read_text().rstrip().splitlines()[-1] == "Result: converged (exit status 0)."
+
+
+@pytest.mark.parametrize(
+    ("robot", "extra"), [("diff", []), ("omni", []), (str(SKID), ["--base", "skid"])], ids=["diff", "omni", "skid"]
+)
+def test_quick_run_converges_on_differential_skid_and_omni(tmp_path, capsys, robot, extra):
+    """--quick (4 s at 10 ms: well under a second of stepping) is long enough for the default
+    gains to converge by the criterion on each kind; a run too short by construction says so
+    and gives the length it takes."""
+    import json
+
+    from mmdyn.cli import main
+
+    out = tmp_path / "q"
+    assert main(["track", robot, *extra, "--quick", "--no-progress", "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    capsys.readouterr()
+    assert s["t_final_s"] == 4.0 and s["dt_s"] == 0.01 and s["converged"] and s["worst_ratio"] < 0.6
+    assert "**Converged**" in (out / "report.md").read_text()
+    short = tmp_path / "short"
+    assert main(["track", robot, *extra, "--quick", "--t-final", "1", "--no-progress", "--out", str(short)]) == 1
+    assert "too short to converge (about" in capsys.readouterr().out
+    s = json.loads((short / "summary.json").read_text())
+    assert s["convergence"] == "too short" and 1.0 < s["needs_s"] <= 4.0
+    report = (short / "report.md").read_text()
+    want = f"(1 s; converging takes about {s['needs_s']:g} s for these gains: run without --quick)"
+    assert f"**Too short to converge** {want}" in report
+    assert "Did not converge" not in report
+
+
+def test_the_actuator_sentence_says_fewer_more_or_as_many():
+    from mmdyn.reproduce.track import _actuation_sentence
+
+    assert "as many actuators as reduced velocities" in _actuation_sentence(6, 6, 6)
+    assert "more actuators (7) than reduced velocities (5)" in _actuation_sentence(5, 7, 5)
+    few = _actuation_sentence(8, 6, 6, 2)
+    assert "fewer actuators (6) than reduced velocities (8)" in few and "more" not in few
+    assert "the 2 reduced velocities no actuator reaches" in few
+
+
+def test_report_of_an_underactuated_robot_says_fewer_actuators(tmp_path):
+    """A passive suspension (η entries no actuator reaches): P has fewer columns than rows, and
+    the report says so (it used to say "more actuators than reduced velocities")."""
+    from mmdyn.reproduce.track import track
+
+    from .test_passive_joints import SMALL
+
+    robot = mmdyn.load(SMALL, suspension="passive")
+    s = track(robot, t_final=0.1, dt=0.01, out=tmp_path / "p")
+    ne, nu = s["P_shape"]
+    report = (tmp_path / "p" / "report.md").read_text()
+    assert nu < ne and "more actuators" not in report
+    assert f"fewer actuators ({nu}) than reduced velocities ({ne})" in report
+    assert s["P_unactuated_rows"] == ne - nu
+
+
+def test_us_per_step_leaves_the_compile_out(tmp_path, monkeypatch):
+    """The timed run follows a 2-step warm-up: a compile on the first call (here a 0.3 s sleep
+    in the first simulate call) shows in warmup_s and on its own report line, not in µs/step."""
+    import time
+
+    import mmdyn.simulation as sim
+    from mmdyn.reproduce.track import track
+
+    real, calls = sim.simulate, []
+
+    def slow_first(*args, **kwargs):
+        calls.append(kwargs.get("t_final"))
+        if len(calls) == 1:
+            time.sleep(0.3)  # the "compile"
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(sim, "simulate", slow_first)
+    s = track(mmdyn.load("omni"), t_final=0.5, dt=0.01, out=tmp_path / "w")
+    assert calls == [0.02, 0.5]  # warm-up (2 steps), then the run
+    assert s["warmup_s"] >= 0.3 and s["wall_s"] < 0.3 and s["us_per_step"] == pytest.approx(1e6 * s["wall_s"] / 50)
+    lines = (tmp_path / "w" / "report.md").read_text().splitlines()
+    assert any(ln.startswith("Warm-up before the timed run") and "not in the µs/step" in ln for ln in lines)

@@ -26,8 +26,14 @@ r"""``mmdyn track``: the kind's controller on any robot — a base path plus har
   ``summary.json`` and ``report.md`` (band after convergence per coordinate, peak |τ| vs
   limits, wall time, µs/step).
 
-"Converged": every coordinate's band (max |e| over the last half of the run) is at most a
-tenth of the largest initial error.
+"Converged" (:func:`convergence`): over the last half of the run (:data:`LATE_FRACTION`) every
+base position error |x_d − x|, |y_d − y| ≤ :data:`POSITION_TOL` (1 cm), the heading error
+≤ :data:`HEADING_TOL` (0.01 rad) and every driven joint's error ≤ :data:`JOINT_TOL` (0.01 rad,
+or 0.01 m for a prismatic joint); a passive spring–damper joint (``suspension="passive"``) is
+not tracked and not in the criterion.  A run that does not converge while its errors still
+decay is "too short to converge": the report gives the length it would take (the decay over
+the last half extrapolated, :func:`convergence`).  ``mmdyn track`` exits with status 1 when a
+run does not converge (the folder is written all the same).
 """
 
 from __future__ import annotations
@@ -60,7 +66,28 @@ if TYPE_CHECKING:
     from ..robot import MobileManipulator
     from ..trajectories.planar import PlanarPath
 
-__all__ = ["GAINS", "PATHS", "track", "base_path", "arm_references", "law_gains"]
+__all__ = [
+    "GAINS",
+    "PATHS",
+    "POSITION_TOL",
+    "HEADING_TOL",
+    "JOINT_TOL",
+    "LATE_FRACTION",
+    "track",
+    "base_path",
+    "arm_references",
+    "law_gains",
+    "convergence",
+]
+
+#: "converged": the base position errors (x, y) over the last half of the run at most this (m)
+POSITION_TOL = 0.01
+#: "converged": the heading error over the last half of the run at most this (rad)
+HEADING_TOL = 0.01
+#: "converged": each driven joint's error over the last half of the run at most this (rad, or m if prismatic)
+JOINT_TOL = 0.01
+#: the end of the run the bands and the convergence criterion look at (a fraction of its length)
+LATE_FRACTION = 0.5
 
 #: each law's gains in ``mmdyn track`` and their defaults (``--gain NAME=VALUE`` overrides):
 #: the holonomic computed torque's k_p (1/s²), k_d (1/s) per coordinate; the leader-follower's
@@ -127,6 +154,50 @@ def arm_references(robot: MobileManipulator) -> list[Harmonic]:
                 center = min(max(0.0, lo + margin), hi - margin)
                 amp = min(amp, 0.4 * min(center - lo, hi - center))
         out.append(Harmonic.sin(amp, 0.6 + 0.07 * (j % 10), 0.3 * j, offset=center))
+    return out
+
+
+def tolerances(robot: MobileManipulator) -> np.ndarray:
+    """Per coordinate ξ = [x, y, θ, independent joints…] the convergence tolerance: :data:`POSITION_TOL`,
+    :data:`HEADING_TOL`, :data:`JOINT_TOL` per joint (inf for a passive spring–damper joint: not tracked)."""
+    rest = _passive_rest(robot)
+    joints = [math.inf if n in rest else JOINT_TOL for n in robot.independent_joints]
+    return np.array([POSITION_TOL, POSITION_TOL, HEADING_TOL, *joints])
+
+
+def convergence(t: np.ndarray, e: np.ndarray, tol: np.ndarray) -> dict[str, Any]:
+    """Whether the errors ``e`` (rows at times ``t``, columns the coordinates) converged, by the tolerances ``tol``.
+
+    Returns ``{"verdict", "converged", "worst_ratio", "needs_s"}``: ``verdict`` is ``"converged"`` (over
+    the last :data:`LATE_FRACTION` of the run every |e_i| ≤ tol_i), ``"too short"`` (not yet, but the
+    errors decay: ``needs_s`` is the run length, whole seconds, at which they would — the worst
+    ratio |e_i| / tol_i over the two halves of that last part extrapolated as an exponential),
+    ``"not converged"`` (they do not decay) or ``"diverged"`` (not finite); ``worst_ratio`` is
+    the largest |e_i| / tol_i over the last part (≤ 1: converged).
+    """
+    t, e, tol = np.asarray(t, dtype=float), np.abs(np.asarray(e, dtype=float)), np.asarray(tol, dtype=float)
+    if not np.isfinite(e).all():
+        return {"verdict": "diverged", "converged": False, "worst_ratio": math.inf, "needs_s": None}
+    tracked = np.isfinite(tol)
+    ratio = (e[:, tracked] / tol[tracked]).max(axis=1) if tracked.any() else np.zeros(len(t))
+    t_end = float(t[-1])
+    t_late = t[0] + (1.0 - LATE_FRACTION) * (t_end - t[0])
+    late = t >= t_late
+    worst = float(ratio[late].max())
+    out: dict[str, Any] = {"verdict": "converged", "converged": True, "worst_ratio": worst, "needs_s": None}
+    if worst <= 1.0:
+        return out
+    out.update(verdict="not converged", converged=False)
+    t_mid = 0.5 * (t_late + t_end)
+    first, second = late & (t < t_mid), t >= t_mid
+    if not (first.any() and second.any()):
+        return out
+    b1, b2 = float(ratio[first].max()), float(ratio[second].max())
+    if not b2 < b1:  # not decaying over the last part
+        return out
+    rate = math.log(b1 / b2) / (t_mid - t_late)  # 1/s
+    t_in = t_late + math.log(max(b1, 1.0)) / rate  # the worst ratio reaches 1 (b1 > 1 here)
+    out.update(verdict="too short", needs_s=float(max(math.ceil(t_in / LATE_FRACTION), math.floor(t_end) + 1)))
     return out
 
 
@@ -211,11 +282,11 @@ def _figures(
 
     fig = _figure(11, 7)
     ax = fig.subplots(2, 1)
-    tt, ee = _thin(t, np.abs(e))
+    tt, abs_e = _thin(t, np.abs(e))  # (not ``ee``: that is the end effector's trace, drawn in path.png)
     floor = 1e-12
     for i in range(3):
-        ax[0].semilogy(tt, np.maximum(ee[:, i], floor), color=_COLORS[i], lw=0.9, label=f"|e_{names[i]}|")
-    arm = ee[:, 3:]
+        ax[0].semilogy(tt, np.maximum(abs_e[:, i], floor), color=_COLORS[i], lw=0.9, label=f"|e_{names[i]}|")
+    arm = abs_e[:, 3:]
     if arm.shape[1] <= 8:
         for i in range(arm.shape[1]):
             ax[1].semilogy(tt, np.maximum(arm[:, i], floor), color=_COLORS[i], lw=0.9, label=f"|e| {names[3 + i]}")
@@ -258,15 +329,16 @@ def _figures(
     a.plot(xy_d[:, 0], xy_d[:, 1], "k--", lw=0.9, label="desired")
     a.plot(xy[:, 0], xy[:, 1], color="tab:blue", lw=0.9, label="actual")
     a.plot(xy[0, 0], xy[0, 1], "o", color="tab:blue", ms=4, label="start")
-    if ee is not None:  # the end effector seen from above
-        a.plot(ee_d[:, 0], ee_d[:, 1], ls="--", color="tab:red", lw=0.8, label=f"{ee_name}, desired")
-        a.plot(ee[:, 0], ee[:, 1], color="tab:orange", lw=0.8, label=f"{ee_name}, actual")
+    if ee is not None and ee_d is not None:  # the end effector's world positions seen from above
+        a.plot(ee_d[:, 0], ee_d[:, 1], ls="--", color="tab:red", lw=0.8, label=f"end effector {ee_name}, desired")
+        a.plot(ee[:, 0], ee[:, 1], color="tab:orange", lw=0.8, label=f"end effector {ee_name}, actual")
     a.set_xlabel("x (m)")
     a.set_ylabel("y (m)")
     a.set_aspect("equal")
     a.grid(True, alpha=0.3)
     _legend(a)
-    fig.suptitle(f"{title}: base path", fontsize=11)
+    what = "base and end-effector paths" if ee is not None else "base path"
+    fig.suptitle(f"{title}: {what} (world frame, from above)", fontsize=11)
     _save(fig, folder / "path.png")
 
 
@@ -292,6 +364,7 @@ def track(
     dt: float = 0.001,
     out: str | Path = "track",
     progress: bool = False,
+    quick: bool = False,
     force: bool = False,
     command: str | None = None,
     saturate: bool = False,
@@ -305,11 +378,17 @@ def track(
     commanded torques are applied as they are and only compared with the limits.
     ``gains``: overrides of the law's gains (:data:`GAINS`, :func:`law_gains`; checked before
     anything is written); the summary's ``gains`` are those the run used.
+    ``quick``: the run is ``--quick``'s (only the report's advice for a run too short to
+    converge changes: "run without --quick").
+
+    The timed run follows a 2-step warm-up of the same loop (numba compiles the kernels on first
+    use): ``us_per_step`` leaves the compile out, ``warmup_s`` gives it.
 
     Returns the summary (also ``out/summary.json``): per coordinate the initial error and
     the band after convergence, per actuator the peak |τ| and its limit, wall time,
-    µs/step, ``converged``.  Raises :class:`~mmdyn.exceptions.MmdynError` for an unknown
-    path or a base kind without a law, before anything is written.
+    µs/step (the warm-up's ``warmup_s`` apart), ``converged`` (:func:`convergence`;
+    ``convergence`` the verdict, ``needs_s``).  Raises :class:`~mmdyn.exceptions.MmdynError`
+    for an unknown path or a base kind without a law, before anything is written.
     """
     from ..actuation import require_actuated
     from ..optional import available
@@ -333,6 +412,10 @@ def track(
     q0 = robot.configuration(s0.q[0] + 0.05, s0.q[1] - 0.05, s0.q[2] + 0.05, s0.q[3:] + offset)
     folder = io.OutputFolder(out, force=force)
     with folder:
+        t0 = time.perf_counter()  # warm-up: a fresh law (laws may keep state), 2 steps, same loop
+        warm_law = _controller(robot, base, arm, used, limits if saturate else None)[0]
+        simulate(robot, warm_law, t_final=2 * dt, dt=dt, q0=q0, eta0=s0.eta)
+        warmup = time.perf_counter() - t0
         t0 = time.perf_counter()
         res = simulate(
             robot, law, t_final=t_final, dt=dt, q0=q0, eta0=s0.eta, progress=progress, desc=f"mmdyn track {robot.name}"
@@ -345,15 +428,16 @@ def track(
         e = r.q - xi
         e[:, 2] = wrap_angle(e[:, 2])
         names = ["x", "y", "θ", *robot.independent_joints]
-        late = t >= 0.5 * t[-1]
+        late = t >= (1.0 - LATE_FRACTION) * t[-1]
         e_init = np.abs(e[0])
         band = np.abs(e[late]).max(axis=0)
         tau = np.asarray(res.tau_cmd if getattr(res, "tau_cmd", None) is not None else res.tau)
         clipped = (np.abs(tau) > limits).mean(axis=0) if saturate else None
         peak = np.abs(tau).max(axis=0)
         peak_late = np.abs(tau[late]).max(axis=0)
-        converged = bool(np.all(band <= 0.1 * e_init.max()) and np.isfinite(e).all())
-        P_shape, P_rank = _p_info(robot, q0)
+        tol = tolerances(robot)
+        verdict = convergence(t, e, tol)
+        P_shape, P_rank, P_unactuated = _p_info(robot, q0)
         summary = {
             "robot": robot.name,
             "base_kind": robot.base_kind,
@@ -365,11 +449,30 @@ def track(
             "wall_s": wall,
             "loop": "compiled" if res.meta.get("loop") == "compiled" else "python",
             "us_per_step": 1e6 * wall / max(n_steps, 1),
-            "converged": converged,
+            "warmup_s": warmup,
+            "quick": quick,
+            "converged": verdict["converged"],
+            "convergence": verdict["verdict"],
+            "needs_s": verdict["needs_s"],
+            "worst_ratio": verdict["worst_ratio"],
+            "criterion": {
+                "position_m": POSITION_TOL,
+                "heading_rad": HEADING_TOL,
+                "joint_rad_or_m": JOINT_TOL,
+                "over_last_fraction": LATE_FRACTION,
+            },
             "max_initial_error": float(e_init.max()),
             "max_band": float(band.max()),
             "worst_coordinate": names[int(np.argmax(band))],
-            "coordinates": [{"name": n, "initial": float(a), "band": float(b)} for n, a, b in zip(names, e_init, band)],
+            "coordinates": [
+                {
+                    "name": n,
+                    "initial": float(a),
+                    "band": float(b),
+                    "tolerance": float(tl) if math.isfinite(tl) else None,
+                }
+                for n, a, b, tl in zip(names, e_init, band, tol)
+            ],
             "saturated": saturate,
             "gains": used,
             "actuators": [
@@ -381,6 +484,7 @@ def track(
             "over_limit_late": [n for n, p, lim in zip(robot.actuator_names, peak_late, limits) if p > lim],
             "P_shape": list(P_shape),
             "P_rank": P_rank,
+            "P_unactuated_rows": P_unactuated,
             "command": command,
         }
         ee_rows, ee, ee_d = _ee_trace(robot, np.asarray(res.q), r.q)
@@ -441,30 +545,30 @@ def _ee_trace(robot: MobileManipulator, qs: np.ndarray, xi_d: np.ndarray, max_po
     return rows, ee, ee_positions(robot, qd, robot.ee_frame, max_points=len(rows))[1]
 
 
-def _p_info(robot: MobileManipulator, q: np.ndarray) -> tuple[tuple[int, int], int]:
+def _p_info(robot: MobileManipulator, q: np.ndarray) -> tuple[tuple[int, int], int, int]:
+    """(shape of P = SᵀB, its rank, its zero rows: passive joints kept as reduced velocities) at ``q``."""
     from ..control.generic import input_map_rank
+    from ..control.underactuated import unactuated_rows
 
-    return input_map_rank(robot, q)
+    shape, rank = input_map_rank(robot, q)
+    P = np.asarray(robot.reduced(q, robot.zero_velocity(), coriolis_matrix=False).P, dtype=float)
+    return shape, rank, int(np.count_nonzero(unactuated_rows(P)))
 
 
 def _report(s: dict[str, Any]) -> str:
     lines = [f"# mmdyn track: {s['robot']} ({s['base_kind']} base), path {s['path']}", ""]
     if s.get("command"):
         lines += [f"Command: `{s['command']}`", ""]
-    nu, ne = s["P_shape"][1], s["P_shape"][0]
-    act = (
-        "P square: τ solves P τ = D̄ a + C̄η + Ḡ"
-        if nu == ne
-        else f"P is {ne}×{nu} (rank {s['P_rank']}): more actuators than reduced velocities, the minimum-norm "
-        f"torque (null space of dimension {nu - s['P_rank']} left at zero)"
-    )
+    act = _actuation_sentence(s["P_shape"][0], s["P_shape"][1], s["P_rank"], s.get("P_unactuated_rows", 0))
     gains = ", ".join(f"{k} = {v:.4g}" for k, v in s.get("gains", {}).items())
     lines += [
         f"Law: {s['law']}; {act}.",
         *([f"Gains: {gains} (`--gain NAME=VALUE` changes one)."] if gains else []),
         f"Run: {s['t_final_s']:g} s at dt = {s['dt_s']:g} s ({s['steps']} RK4 steps, "
         f"{'compiled closed loop' if s.get('loop') == 'compiled' else 'general (Python) loop'}), "
-        f"wall {s['wall_s']:.2f} s = {s['us_per_step']:.0f} µs/step.",
+        f"wall {s['wall_s']:.2f} s = {s['us_per_step']:.0f} µs/step (timed after the warm-up).",
+        f"Warm-up before the timed run (2 steps; numba compiles the kernels on first use, cached "
+        f"afterwards): {s['warmup_s']:.2f} s, not in the µs/step.",
         "",
         *(
             [
@@ -475,14 +579,16 @@ def _report(s: dict[str, Any]) -> str:
             else []
         ),
         "",
-        f"**{'Converged' if s['converged'] else 'Did not converge'}**: largest band after convergence "
-        f"(max |e| over the last half) {s['max_band']:.3g} ({s['worst_coordinate']}), largest initial error "
-        f"{s['max_initial_error']:.3g} (criterion: every band ≤ a tenth of it).",
+        _verdict_sentence(s),
         "",
-        "| coordinate | initial abs(e) | band after convergence |",
-        "|---|---|---|",
+        "| coordinate | initial abs(e) | band after convergence | tolerance |",
+        "|---|---|---|---|",
     ]
-    lines += [f"| {c['name']} | {c['initial']:.3g} | {c['band']:.3g} |" for c in s["coordinates"]]
+    lines += [
+        f"| {c['name']} | {c['initial']:.3g} | {c['band']:.3g} | "
+        f"{'not tracked (passive)' if c.get('tolerance') is None else format(c['tolerance'], 'g')} |"
+        for c in s["coordinates"]
+    ]
     sat = bool(s.get("saturated"))
     lines += [
         "",
@@ -522,4 +628,56 @@ def _report(s: dict[str, Any]) -> str:
     ]
     if s.get("replay_skipped"):
         lines += [f"Replay skipped: {s['replay_skipped']}", ""]
+    lines += [_last_line(s), ""]
     return "\n".join(lines)
+
+
+def _actuation_sentence(ne: int, nu: int, rank: int, unactuated: int = 0) -> str:
+    """How the law's torque comes out of P (``ne`` reduced velocities × ``nu`` actuators, ``rank``,
+    ``unactuated`` zero rows), in the report's words."""
+    if nu == ne:
+        return f"P square ({ne}×{nu}, as many actuators as reduced velocities): τ solves P τ = D̄ a + C̄η + Ḡ"
+    if nu > ne:
+        return (
+            f"P is {ne}×{nu} (rank {rank}): more actuators ({nu}) than reduced velocities ({ne}), the "
+            f"minimum-norm torque (null space of dimension {nu - rank} left at zero)"
+        )
+    return (
+        f"P is {ne}×{nu} (rank {rank}): fewer actuators ({nu}) than reduced velocities ({ne}); "
+        f"the {unactuated} reduced velocit{'y' if unactuated == 1 else 'ies'} no actuator reaches "
+        f"(passive joints) follow their own dynamics, τ prescribes the others' accelerations"
+    )
+
+
+def _criterion_text() -> str:
+    return (
+        f"every base position error ≤ {POSITION_TOL:g} m, heading ≤ {HEADING_TOL:g} rad and every driven joint "
+        f"≤ {JOINT_TOL:g} rad (or m, prismatic) over the last {LATE_FRACTION:.0%} of the run"
+    )
+
+
+def _verdict_sentence(s: dict[str, Any]) -> str:
+    worst = f"largest band {s['max_band']:.3g} ({s['worst_coordinate']}), worst band / tolerance {s['worst_ratio']:.3g}"
+    verdict = s.get("convergence", "converged" if s["converged"] else "not converged")
+    if verdict == "converged":
+        return f"**Converged** ({_criterion_text()}): {worst}."
+    if verdict == "too short":
+        advice = "run without --quick" if s.get("quick") else f"run with --t-final {s['needs_s']:g} or longer"
+        return (
+            f"**Too short to converge** ({s['t_final_s']:g} s; converging takes about {s['needs_s']:g} s for these "
+            f"gains: {advice}): the errors still decay, {worst} (criterion: {_criterion_text()})."
+        )
+    if verdict == "diverged":
+        why = "errors not finite"
+    else:  # a steady error: with an exact model, the zero-order hold of the step (it shrinks with dt) or the gains
+        finer = f"; at dt = {s['dt_s']:g} s the held torque may cause it: a finer --dt (e.g. {s['dt_s'] / 5:g}) shows"
+        why = f"the errors do not decay over the last half{finer if s['dt_s'] > 0.002 else ''}"
+    return f"**Did not converge** ({why}): {worst} (criterion: {_criterion_text()})."
+
+
+def _last_line(s: dict[str, Any]) -> str:
+    """The report's last line: the verdict and the exit status ``mmdyn track`` ends with."""
+    if s["converged"]:
+        return "Result: converged (exit status 0)."
+    what = "too short to converge" if s.get("convergence") == "too short" else "did not converge"
+    return f"Result: {what} (exit status 1)."

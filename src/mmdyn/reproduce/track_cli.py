@@ -10,6 +10,12 @@ __all__ = ["add_parsers", "cmd_track"]
 
 _PATHS = ("circle", "lemniscate", "lissajous")  # = track.PATHS (kept light for --help)
 
+#: ``--quick``'s run: long enough for the default gains to converge (track's criterion) on the
+#: differential (``diff``), skid and omni robots — they take about 2.5 s, 2.5 s and 1.5 s — at a
+#: coarse step (400 RK4 steps: well under a second of CPU on the compiled loop)
+QUICK_T_FINAL = 4.0
+QUICK_DT = 0.01
+
 
 def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``track`` command to the CLI's sub-parsers."""
@@ -24,8 +30,8 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     )
     add_robot_options(p)
     p.add_argument("--path", choices=_PATHS, default="circle", help="the base path (default: circle)")
-    p.add_argument("--t-final", type=float, metavar="S", help="duration (s; default 20, --quick 2)")
-    p.add_argument("--dt", type=float, metavar="S", help="step (s; default 0.001, --quick 0.01)")
+    p.add_argument("--t-final", type=float, metavar="S", help=f"duration (s; default 20, --quick {QUICK_T_FINAL:g})")
+    p.add_argument("--dt", type=float, metavar="S", help=f"step (s; default 0.001, --quick {QUICK_DT:g})")
     p.add_argument("--out", default="track", metavar="DIR", help="output folder (default: ./track)")
     p.add_argument(
         "--saturate",
@@ -41,7 +47,12 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
         help="override one of the law's gains (repeatable): holonomic kp, kd (defaults 25, 10); leader-follower "
         "kp1, kp2, k1, k2, k3, arm_kp, arm_kd (50, 50, 200, 2 k3/v̄², 200, 100, 20)",
     )
-    p.add_argument("--quick", action="store_true", help="a short, coarse run (seconds; for CI)")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help=f"a short, coarse run ({QUICK_T_FINAL:g} s at {QUICK_DT:g} s: seconds of CPU; enough to converge with "
+        "the default gains on the built-in robots)",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar (it shows on a terminal only)")
     p.add_argument(
         "--force", action="store_true", help="write into an --out folder that holds files mmdyn did not write there"
@@ -62,12 +73,15 @@ def _gain(text: str) -> tuple[str, float]:
 
 
 def cmd_track(args: argparse.Namespace) -> int:
-    """``mmdyn track``: track a path on the robot, write the report, print a one-line summary."""
+    """``mmdyn track``: track a path on the robot, write the report, print a one-line summary.
+
+    Returns 0 if the run converged (:func:`mmdyn.reproduce.track.convergence`), else 1 (the
+    folder and its report are written all the same)."""
     from ..cli import load_robot
     from .track import track
 
-    t_final = args.t_final if args.t_final is not None else (2.0 if args.quick else 20.0)
-    dt = args.dt if args.dt is not None else (0.01 if args.quick else 0.001)
+    t_final = args.t_final if args.t_final is not None else (QUICK_T_FINAL if args.quick else 20.0)
+    dt = args.dt if args.dt is not None else (QUICK_DT if args.quick else 0.001)
     cmd = " ".join(["mmdyn", "track", *sys.argv[2:]]) if len(sys.argv) > 2 else None
     robot = load_robot(args)
     s = track(
@@ -79,12 +93,21 @@ def cmd_track(args: argparse.Namespace) -> int:
         force=args.force,
         command=cmd,
         progress=not args.no_progress and sys.stderr.isatty(),
+        quick=args.quick,
         saturate=args.saturate,
         gains=dict(args.gain or ()),
     )
+    if s["convergence"] == "too short":
+        verdict = f"too short to converge (about {s['needs_s']:g} s needed)"
+    else:
+        verdict = "converged" if s["converged"] else "NOT converged"
     print(
         f"mmdyn track: {s['robot']} ({s['base_kind']}, {s['law']}): "
-        f"{'converged' if s['converged'] else 'NOT converged'}, band {s['max_band']:.3g} "
-        f"({s['worst_coordinate']}), {s['us_per_step']:.0f} µs/step; report written to {args.out}/report.md"
+        f"{verdict}, band {s['max_band']:.3g} "
+        f"({s['worst_coordinate']}), {s['us_per_step']:.0f} µs/step (compile {s['warmup_s']:.2f} s apart); "
+        f"report written to {args.out}/report.md"
     )
+    if not s["converged"]:
+        print(f"mmdyn track: not converged (see {args.out}/report.md): exit status 1")
+        return 1
     return 0
