@@ -121,3 +121,65 @@ def test_track_path_draws_the_end_effectors_world_paths(rendered, robot):
     np.testing.assert_array_equal(lines["desired"], data["xi_d"][:, :2])
     assert ax.get_xlabel() == "x (m)" and ax.get_ylabel() == "y (m)" and ax.get_aspect() == 1.0
     assert "end-effector" in fig._suptitle.get_text()
+
+
+def test_track_figures_with_many_joints_show_the_worst_five_and_groups(tmp_path, monkeypatch):
+    """More than 8 actuators / arm joints: torques.png draws the 5 worst by peak / limit on their
+    own (labelled with it), errors.png the 5 worst by band / tolerance, and each draws the others
+    as one curve per joint-name group (base, torso, arm, head, hand): the group's max at each time."""
+    import numpy as np
+
+    from mmdyn.reproduce import figures
+    from mmdyn.reproduce import track as tr
+
+    from .test_figures import check_legends
+
+    captured = {}
+    monkeypatch.setattr(figures, "_save", lambda fig, path: captured.setdefault(path.stem, fig))
+    joints = ["torso_lift_joint", "head_1_joint", "head_2_joint", *(f"arm_{k}_joint" for k in range(1, 8))]
+    joints += ["gripper_left_finger_joint", "gripper_right_finger_joint"]
+    act = ["wheel_left_joint", "wheel_right_joint", *joints]
+    n = len(act)
+    t = np.linspace(0.0, 2.0, 201)
+    peaks = np.linspace(1.0, 3.0, n)[::-1].copy()
+    peaks[[3, 8, 12, 0, 6]] = [50.0, 40.0, 30.0, 20.0, 10.0]  # the 5 worst, in this order
+    limits = np.full(n, 10.0)
+    tau = np.sin(t)[:, None] * peaks / np.sin(2.0) * np.sign(np.arange(n) % 2 - 0.5)
+    e = np.exp(-t)[:, None] * np.r_[0.05, 0.05, 0.05, 0.02 * np.linspace(1.0, 2.0, len(joints))]
+    e[:, 3 + np.array([5, 1, 9, 0, 3])] *= [9.0, 8.0, 7.0, 6.0, 5.0]  # the 5 worst arm errors
+    names = ["x", "y", "θ", *joints]
+    xy = np.c_[np.cos(t), np.sin(t)]
+    tol = np.full(len(names), 0.01)
+    tr._figures(tmp_path, t, e, names, tau, act, limits, xy, xy, "many", tol=tol)
+
+    ax = captured["torques"].axes[0]
+    lines = {ln.get_label(): ln.get_ydata() for ln in ax.lines if not ln.get_label().startswith("_")}
+    ratio = np.abs(tau).max(axis=0) / limits
+    worst = [3, 8, 12, 0, 6]
+    for i in worst:
+        np.testing.assert_allclose(lines[f"{act[i]} (peak / limit {ratio[i]:.2f})"], tau[:, i] / limits[i])
+    groups = {}
+    for i in set(range(n)) - set(worst):
+        groups.setdefault(tr.joint_group(act[i]), []).append(i)
+    assert set(groups) == {"base", "torso", "head", "arm", "hand"}
+    for g, idx in groups.items():
+        want = np.abs(tau[:, idx] / limits[idx]).max(axis=1)
+        np.testing.assert_allclose(lines[f"{g}: max |τ| / limit over the other {len(idx)}"], want)
+    assert len(lines) == 5 + len(groups) + 1  # + the effort limit
+    check_legends(captured["torques"], "torques")
+
+    arm_ax = captured["errors"].axes[1]
+    lines = {ln.get_label().split(" — ")[0]: ln.get_ydata() for ln in arm_ax.lines}
+    late = t >= 1.0
+    band = np.abs(e[late, 3:]).max(axis=0) / 0.01
+    arm_worst = [5, 1, 9, 0, 3]
+    for i in arm_worst:
+        np.testing.assert_allclose(lines[f"|e| {joints[i]} (band / tolerance {band[i]:.2g})"], np.abs(e[:, 3 + i]))
+    rest = {}
+    for i in set(range(len(joints))) - set(arm_worst):
+        rest.setdefault(tr.joint_group(joints[i]), []).append(i)
+    for g, idx in rest.items():
+        want = np.abs(e[:, 3 + np.array(idx)]).max(axis=1)
+        np.testing.assert_allclose(lines[f"{g}: max |e| over the other {len(idx)}"], want)
+    assert len(lines) == 5 + len(rest)
+    check_legends(captured["errors"], "errors")

@@ -263,6 +263,42 @@ def _controller(
     return lf, ref, "leader-follower (diff paper (14)-(18))"
 
 
+#: a figure draws each curve of up to this many actuators / arm joints with its own legend entry;
+#: beyond it, the :data:`WORST_SHOWN` worst on their own and the rest as one curve per :data:`JOINT_GROUPS` group
+MAX_SEPARATE_CURVES = 8
+#: how many of the worst actuators (peak |τ| / limit) or arm joints (band / tolerance) keep their own curve
+WORST_SHOWN = 5
+#: the groups of a robot with many joints, by joint-name prefix (a "_"-separated word of the name
+#: starting with one of them; the first group that matches; none: "other")
+JOINT_GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("hand", ("hand", "gripper", "finger", "thumb")),
+    ("head", ("head", "neck")),
+    ("torso", ("torso",)),
+    ("base", ("wheel", "caster", "base", "steer", "suspension")),
+    ("arm", ("arm", "shoulder", "elbow", "wrist", "forearm")),
+)
+
+
+def joint_group(name: str) -> str:
+    """The :data:`JOINT_GROUPS` group of the joint or actuator ``name`` (``"other"`` if none)."""
+    words = name.lower().split("_")
+    for group, prefixes in JOINT_GROUPS:
+        if any(w.startswith(p) for w in words for p in prefixes):
+            return group
+    return "other"
+
+
+def _worst_and_groups(names: Sequence[str], score: np.ndarray) -> tuple[list[int], dict[str, list[int]]]:
+    """(indices of the :data:`WORST_SHOWN` highest ``score``, highest first; {group: the other indices})."""
+    order = np.argsort(-np.nan_to_num(np.asarray(score, dtype=float), nan=-np.inf), kind="stable")
+    worst = [int(i) for i in order[:WORST_SHOWN]]
+    groups: dict[str, list[int]] = {}
+    for i in range(len(names)):
+        if i not in worst:
+            groups.setdefault(joint_group(names[i]), []).append(i)
+    return worst, groups
+
+
 def _figures(
     folder: Path,
     t: np.ndarray,
@@ -277,7 +313,12 @@ def _figures(
     ee: np.ndarray | None = None,
     ee_d: np.ndarray | None = None,
     ee_name: str | None = None,
+    tol: np.ndarray | None = None,
 ) -> None:
+    """errors.png, torques.png, path.png.  With more than :data:`MAX_SEPARATE_CURVES` arm joints
+    (actuators) the :data:`WORST_SHOWN` worst by band / tolerance over the last half (peak |τ| /
+    limit) keep their own curve, the others one curve per :func:`joint_group`: the group's max |e|
+    (max |τ| / limit) at each time."""
     from .figures import _COLORS, _figure, _legend, _save, _thin
 
     fig = _figure(11, 7)
@@ -287,13 +328,29 @@ def _figures(
     for i in range(3):
         ax[0].semilogy(tt, np.maximum(abs_e[:, i], floor), color=_COLORS[i], lw=0.9, label=f"|e_{names[i]}|")
     arm = abs_e[:, 3:]
-    if arm.shape[1] <= 8:
+    if arm.shape[1] <= MAX_SEPARATE_CURVES:
         for i in range(arm.shape[1]):
             ax[1].semilogy(tt, np.maximum(arm[:, i], floor), color=_COLORS[i], lw=0.9, label=f"|e| {names[3 + i]}")
-    elif arm.shape[1]:
-        ax[1].semilogy(
-            tt, np.maximum(arm.max(axis=1), floor), color="k", lw=0.9, label=f"max over {arm.shape[1]} joints"
-        )
+    else:
+        late = t >= (1.0 - LATE_FRACTION) * t[-1]
+        arm_tol = np.full(arm.shape[1], JOINT_TOL) if tol is None else np.asarray(tol, dtype=float)[3:]
+        band = np.abs(e[late, 3:]).max(axis=0)
+        score = np.where(np.isfinite(arm_tol), band / arm_tol, -np.inf)  # passive joints: last
+        worst, groups = _worst_and_groups(names[3:], score)
+        for k, i in enumerate(worst):
+            why = f"band / tolerance {score[i]:.2g}" if np.isfinite(score[i]) else "passive"
+            ax[1].semilogy(
+                tt, np.maximum(arm[:, i], floor), color=_COLORS[k], lw=0.9, label=f"|e| {names[3 + i]} ({why})"
+            )
+        for k, (group, idx) in enumerate(groups.items()):
+            ax[1].semilogy(
+                tt,
+                np.maximum(arm[:, idx].max(axis=1), floor),
+                color=_COLORS[(WORST_SHOWN + k) % len(_COLORS)],
+                lw=0.8,
+                ls=":",
+                label=f"{group}: max |e| over the other {len(idx)}",
+            )
     ax[0].set_title("(a) base: x, y (m), θ (rad)", fontsize=9)
     ax[1].set_title("(b) arm joints (rad or m)", fontsize=9)
     for a, unit in zip(ax, ("m or rad", "rad or m")):
@@ -312,9 +369,25 @@ def _figures(
     free = ~np.isfinite(limits)
     scale = np.where(free, np.maximum(np.abs(tau).max(axis=0), 1e-300), limits)
     tt, uu = _thin(t, tau / scale)
-    for i in range(uu.shape[1]):
-        label = (f"{act[i]} (no limit: τ / peak)" if free[i] else act[i]) if uu.shape[1] <= 8 else None
-        a.plot(tt, uu[:, i], lw=0.8, ls=":" if free[i] else "-", color=_COLORS[i % len(_COLORS)], label=label)
+    if uu.shape[1] <= MAX_SEPARATE_CURVES:
+        for i in range(uu.shape[1]):
+            label = f"{act[i]} (no limit: τ / peak)" if free[i] else act[i]
+            a.plot(tt, uu[:, i], lw=0.8, ls=":" if free[i] else "-", color=_COLORS[i % len(_COLORS)], label=label)
+    else:  # the worst by peak / limit on their own (signed), the others as each group's max |τ| / limit
+        ratio = np.where(free, -np.inf, np.abs(tau).max(axis=0) / scale)  # no limit: ranked last
+        worst, groups = _worst_and_groups(act, ratio)
+        for k, i in enumerate(worst):
+            label = f"{act[i]} (no limit: τ / peak)" if free[i] else f"{act[i]} (peak / limit {ratio[i]:.2f})"
+            a.plot(tt, uu[:, i], lw=0.9, ls=":" if free[i] else "-", color=_COLORS[k], label=label)
+        for k, (group, idx) in enumerate(groups.items()):
+            a.plot(
+                tt,
+                np.abs(uu[:, idx]).max(axis=1),
+                lw=0.8,
+                ls="-.",
+                color=_COLORS[(WORST_SHOWN + k) % len(_COLORS)],
+                label=f"{group}: max |τ| / limit over the other {len(idx)}",
+            )
     a.axhline(1.0, color="k", ls="--", lw=0.7, label="± effort limit")
     a.axhline(-1.0, color="k", ls="--", lw=0.7)
     a.set_xlabel("time t (s)")
@@ -511,6 +584,7 @@ def track(
             ee,
             ee_d,
             robot.ee_frame,
+            tol,
         )
         if available("meshcat"):
             from ..viz import save_replay
