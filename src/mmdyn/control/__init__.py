@@ -10,6 +10,8 @@
 * :mod:`.generic` — the papers' laws for any robot of their kind: (33) on any holonomic base
   with any arm (:class:`HolonomicComputedTorque`), (14)-(18) on any differential or skid base
   with per-joint arm gains (:class:`ArmLeaderFollower`), and their reference builders.
+* :mod:`.steered` — the (1,1) steered base (tricycle) with any arm: flatness feed-forward,
+  a Kanayama kinematic loop, computed torque (:class:`SteeredTracking`, :class:`steered_reference`).
 """
 
 from .base import Controller, Model, check_gains, computed_torque, coordinate_indices
@@ -29,6 +31,7 @@ from .laws import (
     world_rates,
 )
 from .omni import OmniComputedTorque, OmniGains, closed_loop_matrix
+from .steered import SteeredTracking, steered_reference
 
 __all__ = [
     "ArmLeaderFollower",
@@ -41,6 +44,7 @@ __all__ = [
     "OmniGains",
     "PAPER_DIFF_GAINS",
     "StabilityConditions",
+    "SteeredTracking",
     "check_gains",
     "closed_loop_matrix",
     "computed_torque",
@@ -52,5 +56,6 @@ __all__ = [
     "leader_follower_reference",
     "leader_follower_errors",
     "stability_conditions",
+    "steered_reference",
     "world_rates",
 ]

@@ -48,6 +48,7 @@ from ..control.generic import (
     holonomic_reference,
     leader_follower_reference,
 )
+from ..control.steered import SteeredTracking, steered_geometry, steered_reference
 from ..exceptions import GainError, MmdynError
 from ..trajectories import Harmonic
 from ..trajectories.planar import Lemniscate, circle, heading, lissajous
@@ -73,6 +74,16 @@ GAINS: dict[str, dict[str, float | None]] = {
         "k1": 200.0,
         "k2": None,
         "k3": 200.0,
+        "arm_kp": 100.0,
+        "arm_kd": 20.0,
+    },
+    "steered": {
+        "k1": 3.0,
+        "k2": 16.0,
+        "k3": 8.0,
+        "ku": 20.0,
+        "kp_beta": 400.0,
+        "kd_beta": 40.0,
         "arm_kp": 100.0,
         "arm_kd": 20.0,
     },
@@ -135,7 +146,7 @@ def _law_kind(robot: MobileManipulator) -> str:
     law = robot.base_type.law  # each base kind's law family (mmdyn.bases)
     if law in GAINS:
         return law
-    kinds = ", ".join(HOLONOMIC_KINDS + LEADER_FOLLOWER_KINDS)
+    kinds = ", ".join((*HOLONOMIC_KINDS, *LEADER_FOLLOWER_KINDS, "steered"))
     raise MmdynError(f"mmdyn track has no law for a {robot.base_kind} base; kinds with a law: {kinds}")
 
 
@@ -170,7 +181,7 @@ def _controller(
     arm: Sequence[Harmonic],
     gains: Mapping[str, float] | None = None,
     limits: np.ndarray | None = None,
-) -> tuple[Controller, holonomic_reference | leader_follower_reference, str]:
+) -> tuple[Controller, holonomic_reference | leader_follower_reference | steered_reference, str]:
     """The kind's law with ``gains`` (:func:`law_gains`: the defaults if None), saturated at
     ``limits`` if given."""
     gains = law_gains(robot, path) if gains is None else gains
@@ -179,6 +190,20 @@ def _controller(
         ref = holonomic_reference(path, arm, theta=Harmonic.sin(0.2, 0.3), eta_frame=frame)
         law = HolonomicComputedTorque(robot, ref, kp=gains["kp"], kd=gains["kd"], limits=limits)
         return law, ref, "holonomic computed torque (omni paper (33))"
+    if _law_kind(robot) == "steered":
+        sref = steered_reference(path, arm, steered_geometry(robot))
+        st = SteeredTracking(
+            robot,
+            sref,
+            base_k=(gains["k1"], gains["k2"], gains["k3"]),
+            ku=gains["ku"],
+            kp_beta=gains["kp_beta"],
+            kd_beta=gains["kd_beta"],
+            arm_kp=gains["arm_kp"],
+            arm_kd=gains["arm_kd"],
+            limits=limits,
+        )
+        return st, sref, "steered (1,1): flatness + Kanayama kinematic loop + computed torque"
     ref = leader_follower_reference(path, arm)
     lf = ArmLeaderFollower(
         robot,
