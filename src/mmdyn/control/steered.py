@@ -52,7 +52,15 @@ if TYPE_CHECKING:
     from ..robot import MobileManipulator
     from ..trajectories.harmonic import Harmonic
 
-__all__ = ["SteeredTracking", "steered_reference", "SteeredGeometry", "steered_geometry"]
+__all__ = [
+    "SteeredTracking",
+    "SwerveTracking",
+    "steered_reference",
+    "swerve_reference",
+    "SteeredGeometry",
+    "steered_geometry",
+    "swerve_geometry",
+]
 
 #: the step (s) of the central difference giving β̈_d from β̇_d
 BETA_DDOT_STEP = 1e-4
@@ -68,11 +76,32 @@ class SteeredGeometry:
     def wheel(
         self, v: ArrayLike, w: ArrayLike, v_dot: ArrayLike, w_dot: ArrayLike, near: ArrayLike = 0.0
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(u, β, u̇, β̇) of the steered wheel for the origin's body speed v, yaw rate ω and
-        their rates; β on the branch (forward or reversed wheel) nearest ``near``."""
-        v, w, v_dot, w_dot = (np.asarray(a, dtype=float) for a in (v, w, v_dot, w_dot))
-        gx, gy = v - w * self.b, w * self.L
-        hx, hy = v_dot - w_dot * self.b, w_dot * self.L  # ġ
+        """(u, β, u̇, β̇) of the steered wheel for the origin's body speed v, yaw rate ω
+        (``v_y = 0``) and their rates; β on the branch (forward or reversed wheel) nearest ``near``."""
+        zero = np.zeros_like(np.asarray(v, dtype=float))
+        return self.wheel_of_twist(v, zero, w, v_dot, zero, w_dot, near)
+
+    def wheel_of_twist(
+        self,
+        vx: ArrayLike,
+        vy: ArrayLike,
+        w: ArrayLike,
+        vx_dot: ArrayLike,
+        vy_dot: ArrayLike,
+        w_dot: ArrayLike,
+        near: ArrayLike = 0.0,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(u, β, u̇, β̇) of the wheel for the body twist (v_x, v_y, ω) and its rate: the wheel
+        moves at ``g = (v_x − ω b, v_y + ω L)``, β is the direction of g (branch nearest
+        ``near``), ``u = d(β)·g``, ``u̇ = d(β)·ġ``, ``β̇ = σ (g × ġ)/|g|²``."""
+        vx, vy, w, vx_dot, vy_dot, w_dot = (np.asarray(a, dtype=float) for a in (vx, vy, w, vx_dot, vy_dot, w_dot))
+        gx, gy = vx - w * self.b, vy + w * self.L
+        hx, hy = vx_dot - w_dot * self.b, vy_dot + w_dot * self.L  # ġ
+        g2 = gx * gx + gy * gy
+        if np.any(g2 < 1e-12):
+            raise MmdynError(
+                "steered law: the steered wheel's commanded velocity is zero, its steering angle undefined"
+            )
         d0x, d0y = self.d0
         psi = np.arctan2(d0x * gy - d0y * gx, d0x * gx + d0y * gy)
         beta = self.sigma * psi
@@ -81,11 +110,6 @@ class SteeredGeometry:
         dx, dy = c * d0x - s * d0y, s * d0x + c * d0y  # d(β)
         u = dx * gx + dy * gy
         u_dot = dx * hx + dy * hy  # ḋ ⟂ g: only ġ counts
-        g2 = gx * gx + gy * gy
-        if np.any(g2 < 1e-12):
-            raise MmdynError(
-                "steered law: the steered wheel's commanded velocity is zero, its steering angle undefined"
-            )
         beta_dot = self.sigma * (gx * hy - gy * hx) / g2
         return u, beta, u_dot, beta_dot
 
@@ -223,6 +247,175 @@ class SteeredTracking(Controller):
         a[0] = uc_dot + ku * (uc - eta[0])
         a[1] = float(retad[1]) + kdb * (bc_dot - eta[1]) + kpb * (bc - beta)
         a[2:] = rqdd[3:] + self.arm_kd * (rqd[3:] - eta[2:]) + self.arm_kp * (rq[3:] - xi[3:])
+        return a
+
+    acceleration = reference_acceleration  # the general loop runs the plain law
+
+    def command(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """τ solving P τ = D̄ a + C̄η + Ḡ (minimum norm for a wide P; N·m, unsaturated)."""
+        return computed_torque(self.model, q, eta, self.acceleration(t, q, eta))
+
+
+# ---------------------------------------------------------------------- (1,2): the swerve
+
+
+def swerve_geometry(robot: MobileManipulator) -> SteeredGeometry:
+    """The :class:`SteeredGeometry` of the reference wheel of ``robot``'s (1,2) swerve base."""
+    bm = robot.base_map
+    if getattr(bm, "mode", None) != "1,2":
+        raise MmdynError(f"the swerve law needs a (1,2) 'swerve' base; {robot.name} has a {robot.base_kind} base")
+    s = bm.steered[0]
+    return SteeredGeometry(s.position[0], s.position[1], s.wheel.direction[:2], s.sigma)
+
+
+def _body_twist(
+    theta: ArrayLike, theta_dot: ArrayLike, p1: np.ndarray, p2: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Body-frame velocity ``b = R(θ)ᵀ ṗ`` and its rate ``ḃ = R(θ)ᵀ p̈ + θ̇ (b_y, −b_x)``."""
+    th, w = np.asarray(theta, dtype=float), np.asarray(theta_dot, dtype=float)
+    c, s = np.cos(th), np.sin(th)
+    bx, by = c * p1[..., 0] + s * p1[..., 1], -s * p1[..., 0] + c * p1[..., 1]
+    ax, ay = c * p2[..., 0] + s * p2[..., 1], -s * p2[..., 0] + c * p2[..., 1]
+    return bx, by, ax + w * by, ay - w * bx
+
+
+class swerve_reference:  # noqa: N801 - a callable reference, named like the other builders
+    """q_d = [x_d, y_d, θ_d, arm…], η_d = [u_d, β̇_ad, κ̇_d, arm rates…] and η̇_d for a (1,2)
+    swerve base whose origin follows ``path`` with the heading ``theta`` (a Harmonic, default
+    constant 0: the base's own heading, not the path's, so the base moves sideways), one
+    Harmonic per arm joint.  The reference wheel's (u_d, β_ad) from its velocity
+    ``g = b + ω perp(p_a)`` (b the origin's body-frame velocity), κ_d = ω_d / u_d; the second
+    rates by a central difference of the first (on the same wheel branch)."""
+
+    def __init__(
+        self, path: PlanarPath, arm: Sequence[Harmonic], geometry: SteeredGeometry, *, theta: Harmonic | None = None
+    ) -> None:
+        from ..trajectories.harmonic import Harmonic
+
+        self.path = path
+        self.geometry = geometry
+        self.theta = Harmonic.constant(0.0) if theta is None else theta
+        self._arm = _HarmonicArm(arm, len(tuple(arm)))
+
+    def wheel(self, t: ArrayLike, near: ArrayLike = 0.0) -> tuple[np.ndarray, ...]:
+        """(u, β_a, u̇, β̇_a, κ, κ̇) of the reference wheel at ``t`` (branch nearest ``near``)."""
+        t = np.asarray(t, dtype=float)
+        _, p1, p2 = self.path.derivatives(t, 2)
+        th, w, w_dot = (self.theta(t, k) * np.ones_like(t) for k in range(3))
+        bx, by, bx_dot, by_dot = _body_twist(th, w, p1, p2)
+        u, beta, u_dot, beta_dot = self.geometry.wheel_of_twist(bx, by, w, bx_dot, by_dot, w_dot, near)
+        return u, beta, u_dot, beta_dot, w / u, (w_dot * u - w * u_dot) / (u * u)
+
+    def __call__(self, t: ArrayLike) -> ReferenceSample:
+        """The reference at ``t`` (s; a time or an array of times)."""
+        t = np.asarray(t, dtype=float)
+        p = self.path.derivatives(t, 2)
+        u, beta, u_dot, beta_dot, _, kappa_dot = self.wheel(t)
+        step = BETA_DDOT_STEP
+        hi, lo = self.wheel(t + step, beta), self.wheel(t - step, beta)
+        beta_ddot = (hi[3] - lo[3]) / (2.0 * step)
+        kappa_ddot = (hi[5] - lo[5]) / (2.0 * step)
+        a = [self._arm.eval(t, k) for k in range(3)]
+        th = [(self.theta(t, k) * np.ones_like(t))[..., None] for k in range(3)]
+        q = np.concatenate([p[0], th[0], a[0]], axis=-1)
+        qd = np.concatenate([p[1], th[1], a[1]], axis=-1)
+        qdd = np.concatenate([p[2], th[2], a[2]], axis=-1)
+        eta = np.concatenate([np.stack([u, beta_dot, kappa_dot], axis=-1), a[1]], axis=-1)
+        eta_dot = np.concatenate([np.stack([u_dot, beta_ddot, kappa_ddot], axis=-1), a[2]], axis=-1)
+        return ReferenceSample(t, q, qd, qdd, eta, eta_dot)
+
+
+class SwerveTracking(Controller):
+    r"""A tracking law for the (1,2) swerve base with any arm: a holonomic kinematic loop on
+    the pose, the reference wheel's (u, β_a, κ) from the commanded twist, computed torque.
+
+    The commanded world velocity and yaw rate are ``V_c = ṗ_d + k_pos (p_d − p)``,
+    ``ω_c = θ̇_d + k_theta e_θ`` (so the pose errors decay at k_pos, k_theta); in the body
+    frame ``b_c = R(θ)ᵀ V_c``.  The reference wheel must move at ``g = b_c + ω_c perp(p_a)``:
+    its steering angle β_c is the direction of g (the branch nearest the measured β_a), its
+    speed ``u_c = d(β_c)·g`` and the curvature ``κ_c = ω_c / u_c``; their rates follow exactly
+    from the errors' rates (the measured η).  The reduced acceleration:
+    ``u̇ = u̇_c + k_u (u_c − u)``, ``β̈_a = β̈_d + k_dβ (β̇_c − β̇_a) + k_pβ (β_c − β_a)``,
+    ``κ̈ = κ̈_d + k_dκ (κ̇_c − κ̇) + k_pκ (κ_c − κ)``, the arm joints' PD; τ = P⁺(D̄ a + C̄η + Ḡ).
+    Singular where u_c = 0 (κ = ∞: the ICR at the reference wheel), as the base.
+
+    Args:
+        robot: a robot with a ``swerve`` base (η = [u, β̇_a, κ̇, arm…]).
+        reference: e.g. :class:`swerve_reference` (``q``, ``qdot``, ``qddot``, ``eta``, ``eta_dot``).
+        k_pos, k_theta: the pose loop (1/s); ku (1/s), kp_beta/kp_kappa (1/s²),
+            kd_beta/kd_kappa (1/s): the inner loops; arm_kp, arm_kd: per arm joint.
+        model, limits: as :class:`~.base.Controller`.
+    """
+
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        reference: Callable[..., ReferenceSample],
+        *,
+        k_pos: float = 2.0,
+        k_theta: float = 2.0,
+        ku: float = 20.0,
+        kp_beta: float = 400.0,
+        kd_beta: float = 40.0,
+        kp_kappa: float = 400.0,
+        kd_kappa: float = 40.0,
+        arm_kp: ArrayLike = 100.0,
+        arm_kd: ArrayLike = 20.0,
+        model: Model | None = None,
+        limits: Sequence[float] | float | None = None,
+    ) -> None:
+        super().__init__(robot, model=model, limits=limits)
+        if robot.base_type.law != "steered" or getattr(robot.base_map, "mode", None) != "1,2":
+            raise MmdynError(f"SwerveTracking needs a (1,2) 'swerve' base; {robot.name} has a {robot.base_kind} base")
+        self.geometry = swerve_geometry(robot)
+        n_arm = robot.n_eta - 3
+        self.outer = check_gains([k_pos, k_theta], 2, "swerve law pose gains [k_pos, k_theta]")
+        self.inner = check_gains(
+            [ku, kp_beta, kd_beta, kp_kappa, kd_kappa],
+            5,
+            "swerve law inner gains [ku, kp_beta, kd_beta, kp_kappa, kd_kappa]",
+        )
+        self.arm_kp = check_gains(arm_kp, n_arm, "swerve law arm position gains") if n_arm else np.zeros(0)
+        self.arm_kd = check_gains(arm_kd, n_arm, "swerve law arm rate gains") if n_arm else np.zeros(0)
+        self.reference = reference
+
+    def errors(self, t: float, q: np.ndarray, eta: np.ndarray) -> dict[str, np.ndarray]:
+        """The world-frame pose error [e_x, e_y, e_θ] and the arm errors e_φ at (t, q, η)."""
+        (rq,) = self.ref_fields(t, ("q",))
+        xi = self.robot.coordinates(q, check=False)
+        e = np.asarray(rq - xi, dtype=float)
+        e[2] = wrap_angle(float(e[2]))
+        return {"e_r": e[:3], "e_phi": e[3:]}
+
+    def reference_acceleration(self, t: float, q: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        """The reduced acceleration [u̇, β̈_a, κ̈, φ̈…] of the law (class docstring)."""
+        rq, rqd, rqdd, reta, retad = self.ref_fields(t, ("q", "qdot", "qddot", "eta", "eta_dot"))
+        eta = np.asarray(eta, dtype=float)
+        xi = self.robot.coordinates(q, check=False)
+        bm = self.robot.base_map
+        angles = bm.angles(q)
+        beta, kappa = float(angles[0]), float(bm.kappa(angles))
+        twist = bm.S(q)[0:3] @ eta[:3]  # body frame [v_x, v_y, ω]
+        c, s = math.cos(xi[2]), math.sin(xi[2])
+        w = float(twist[2])
+        V = np.array([c * twist[0] - s * twist[1], s * twist[0] + c * twist[1]])  # world velocity
+        k_pos, k_th = self.outer
+        Vc = rqd[:2] + k_pos * (rq[:2] - xi[:2])
+        Vc_dot = rqdd[:2] + k_pos * (rqd[:2] - V)
+        wc = float(rqd[2]) + k_th * wrap_angle(float(rq[2] - xi[2]))
+        wc_dot = float(rqdd[2]) + k_th * (float(rqd[2]) - w)
+        bx, by, bx_dot, by_dot = _body_twist(xi[2], w, Vc[None], Vc_dot[None])
+        uc, bc, uc_dot, bc_dot = (
+            float(x[0]) for x in self.geometry.wheel_of_twist(bx, by, wc, bx_dot, by_dot, wc_dot, near=beta)
+        )
+        kc, kc_dot = wc / uc, (wc_dot * uc - wc * uc_dot) / (uc * uc)
+        flip = 1.0 if uc * float(reta[0]) >= 0.0 else -1.0  # κ changes sign with the wheel's branch
+        ku, kpb, kdb, kpk, kdk = self.inner
+        a = np.empty(self.robot.n_eta)
+        a[0] = uc_dot + ku * (uc - eta[0])
+        a[1] = float(retad[1]) + kdb * (bc_dot - eta[1]) + kpb * (bc - beta)
+        a[2] = flip * float(retad[2]) + kdk * (kc_dot - eta[2]) + kpk * (kc - kappa)
+        a[3:] = rqdd[3:] + self.arm_kd * (rqd[3:] - eta[3:]) + self.arm_kp * (rq[3:] - xi[3:])
         return a
 
     acceleration = reference_acceleration  # the general loop runs the plain law

@@ -48,7 +48,14 @@ from ..control.generic import (
     holonomic_reference,
     leader_follower_reference,
 )
-from ..control.steered import SteeredTracking, steered_geometry, steered_reference
+from ..control.steered import (
+    SteeredTracking,
+    SwerveTracking,
+    steered_geometry,
+    steered_reference,
+    swerve_geometry,
+    swerve_reference,
+)
 from ..exceptions import GainError, MmdynError
 from ..trajectories import Harmonic
 from ..trajectories.planar import Lemniscate, circle, heading, lissajous
@@ -84,6 +91,17 @@ GAINS: dict[str, dict[str, float | None]] = {
         "ku": 20.0,
         "kp_beta": 400.0,
         "kd_beta": 40.0,
+        "arm_kp": 100.0,
+        "arm_kd": 20.0,
+    },
+    "swerve": {
+        "k_pos": 2.0,
+        "k_theta": 2.0,
+        "ku": 20.0,
+        "kp_beta": 400.0,
+        "kd_beta": 40.0,
+        "kp_kappa": 400.0,
+        "kd_kappa": 40.0,
         "arm_kp": 100.0,
         "arm_kd": 20.0,
     },
@@ -144,9 +162,11 @@ def arm_references(robot: MobileManipulator) -> list[Harmonic]:
 def _law_kind(robot: MobileManipulator) -> str:
     """``"holonomic"`` or ``"leader-follower"`` (the keys of :data:`GAINS`) for ``robot``'s base."""
     law = robot.base_type.law  # each base kind's law family (mmdyn.bases)
+    if law == "steered" and getattr(robot.base_map, "mode", None) == "1,2":
+        law = "swerve"
     if law in GAINS:
         return law
-    kinds = ", ".join((*HOLONOMIC_KINDS, *LEADER_FOLLOWER_KINDS, "steered"))
+    kinds = ", ".join((*HOLONOMIC_KINDS, *LEADER_FOLLOWER_KINDS, "steered", "swerve"))
     raise MmdynError(f"mmdyn track has no law for a {robot.base_kind} base; kinds with a law: {kinds}")
 
 
@@ -181,7 +201,7 @@ def _controller(
     arm: Sequence[Harmonic],
     gains: Mapping[str, float] | None = None,
     limits: np.ndarray | None = None,
-) -> tuple[Controller, holonomic_reference | leader_follower_reference | steered_reference, str]:
+) -> tuple[Controller, holonomic_reference | leader_follower_reference | steered_reference | swerve_reference, str]:
     """The kind's law with ``gains`` (:func:`law_gains`: the defaults if None), saturated at
     ``limits`` if given."""
     gains = law_gains(robot, path) if gains is None else gains
@@ -204,6 +224,17 @@ def _controller(
             limits=limits,
         )
         return st, sref, "steered (1,1): flatness + Kanayama kinematic loop + computed torque"
+    if _law_kind(robot) == "swerve":
+        wref = swerve_reference(path, arm, swerve_geometry(robot), theta=Harmonic.sin(0.2, 0.3))
+        sw = SwerveTracking(
+            robot,
+            wref,
+            **{k: gains[k] for k in ("k_pos", "k_theta", "ku", "kp_beta", "kd_beta", "kp_kappa", "kd_kappa")},
+            arm_kp=gains["arm_kp"],
+            arm_kd=gains["arm_kd"],
+            limits=limits,
+        )
+        return sw, wref, "swerve (1,2): pose loop + reference wheel (u, β, κ) + computed torque"
     ref = leader_follower_reference(path, arm)
     lf = ArmLeaderFollower(
         robot,
