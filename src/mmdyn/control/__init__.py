@@ -11,7 +11,8 @@
   with any arm (:class:`HolonomicComputedTorque`), (14)-(18) on any differential or skid base
   with per-joint arm gains (:class:`ArmLeaderFollower`), and their reference builders.
 * :mod:`.steered` — the (1,1) steered base (tricycle) with any arm: flatness feed-forward,
-  a Kanayama kinematic loop, computed torque (:class:`SteeredTracking`, :class:`steered_reference`).
+  a Kanayama kinematic loop, computed torque (:class:`SteeredTracking`, :class:`steered_reference`);
+  the (1,2) swerve: a pose loop through the reference wheel (:class:`SwerveTracking`, :class:`swerve_reference`).
 """
 
 from .base import Controller, Model, check_gains, computed_torque, coordinate_indices
@@ -31,7 +32,7 @@ from .laws import (
     world_rates,
 )
 from .omni import OmniComputedTorque, OmniGains, closed_loop_matrix
-from .steered import SteeredTracking, steered_reference
+from .steered import SteeredTracking, SwerveTracking, steered_reference, swerve_reference
 
 __all__ = [
     "ArmLeaderFollower",
@@ -45,6 +46,7 @@ __all__ = [
     "PAPER_DIFF_GAINS",
     "StabilityConditions",
     "SteeredTracking",
+    "SwerveTracking",
     "check_gains",
     "closed_loop_matrix",
     "computed_torque",
@@ -57,5 +59,6 @@ __all__ = [
     "leader_follower_errors",
     "stability_conditions",
     "steered_reference",
+    "swerve_reference",
     "world_rates",
 ]
