@@ -4,7 +4,7 @@ lemniscate, whose curvature changes sign, and the (1,2) swerve's
 (:class:`~mmdyn.control.SwerveTracking`) on the lissajous with its own heading (sideways
 motion).  Runs of RUN_S = 8 s at dt = 0.01 s from track's offset start (5 cm, 0.05 rad, 0.02
 rad per arm joint); over the last half the base must stay within 1 cm and 0.01 rad (measured:
-≈ 1e-4 m / 4e-4 rad on the tricycle, ≈ 1e-5 m / 1e-6 rad on the swerve), and with the pose
+1.1e-4 m / 2.0e-4 rad on the tricycle, 1.8e-5 m / 1.8e-6 rad on the swerve), and with the pose
 feedback gains at 1e-9 (the feed-forward alone) it must not.
 """
 
