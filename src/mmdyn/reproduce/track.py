@@ -11,6 +11,10 @@ r"""``mmdyn track``: the kind's controller on any robot — a base path plus har
   differential and skid bases — the diff paper's leader-follower (14)-(18), base
   k_p = [50, 50], k1 = 200, k3 = 200, k2 = 2 k3 / v̄_d² (the lateral error's slow pole at
   ≈ 2 1/s for the path's mean speed v̄_d), arm position/rate gains 100 / 20 per joint;
+  steered bases (:mod:`mmdyn.control.steered`, the general Python loop) — ``steered``
+  (Campion (1,1)): a flat reference (β_d = atan(L κ_d), u_d = v_d / cos β_d), a Kanayama loop
+  through the wheel map, PD inner loops; ``swerve`` (Campion (1,2)): a holonomic pose loop
+  turned into the reference wheel's (β_a, u, κ), with sideways motion; computed torque;
 * a run (RK4; by default no saturation: the commanded torques are compared with the effort
   limits; ``saturate=True`` / ``--saturate`` clips them at the limits first) from an offset
   start (5 cm, 0.05 rad on the base, 0.02 on each joint), on the compiled
