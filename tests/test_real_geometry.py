@@ -4,6 +4,8 @@ collision helpers, casters and wheels."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -203,3 +205,20 @@ def test_a_massless_arm_is_a_singular_reduced_inertia_naming_its_joints(tmp_path
     # the fix: lock the massless joints
     robot = mmdyn.load(path, lock_joints={"shoulder_joint": 0.0, "elbow_joint": 0.0})
     assert robot.base_kind == "differential"
+
+
+def test_omni_named_wheels_on_parallel_axles_suggest_mecanum(tmp_path):
+    """Issue 24: four ``*_omni_wheel_joint``s (Robotnik's word for its mecanum wheels) are
+    detected as an omni base by their names; the rank error says to pass base='mecanum'."""
+    import re
+
+    src = Path(mmdyn.load("tiago_pro").description.source)
+    text = src.read_text()
+    renamed = re.sub(r"wheel_(front|rear)_(left|right)_joint", r"\1_\2_omni_wheel_joint", text)
+    path = tmp_path / "robotnik_like.urdf"
+    path.write_text(renamed)
+    with pytest.raises(mmdyn.BaseDetectionError, match=r"likely mecanum wheels.*base='mecanum'"):
+        mmdyn.load(path)
+    with pytest.raises(mmdyn.BaseDetectionError) as err:  # omniwheels on a triangle: no such hint
+        mmdyn.load("omni", base="omni", wheel_joints=["wheel1_joint", "wheel2_joint"])
+    assert "likely mecanum" not in str(err.value)

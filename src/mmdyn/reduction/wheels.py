@@ -298,6 +298,12 @@ class DifferentialDrive(VelocityMap):
         return float(abs((w1.position[:2] - w2.position[:2]) @ self.lateral)) / 2
 
 
+def _parallel_axles(wheels: Sequence[Wheel]) -> bool:
+    """Whether every wheel's axle is parallel to the first's (mecanum wheels' are; omniwheels' are not)."""
+    a0 = wheels[0].axis if wheels else None
+    return a0 is not None and all(abs(np.cross(a0, w.axis)).max() < 1e-6 for w in wheels[1:])
+
+
 class OmniDrive(VelocityMap):
     r"""A holonomic base on three (or more) omniwheels, each rolling freely sideways.
 
@@ -346,6 +352,12 @@ class OmniDrive(VelocityMap):
         return (
             f"the omniwheels {[w.joint for w in self.wheels]} cannot move the base in every direction "
             f"(Ā = {np.round(self.A_bar, 6).tolist()} has rank < 3)"
+            + (
+                "; with parallel axles these are likely mecanum wheels (some vendors name them *omni_wheel*): "
+                "pass base='mecanum' (X arrangement) or 'mecanum_o' (--base mecanum)"
+                if _parallel_axles(self.wheels)
+                else ""
+            )
         )
 
     def base_S(self, q: np.ndarray) -> np.ndarray:
