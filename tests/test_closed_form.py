@@ -24,9 +24,9 @@ import scipy.linalg
 from scipy.integrate import solve_ivp
 
 import mmdyn
-from mmdyn.control import DiffGains, DiffLeaderFollower, OmniComputedTorque, OmniGains
+from mmdyn.papers.diff import ArmGeometry, DiffGains, DiffLeaderFollower, diff_paper_reference
+from mmdyn.papers.omni import OmniComputedTorque, OmniGains, omni_paper_reference
 from mmdyn.simulation import simulate, simulate_continuous
-from mmdyn.trajectories import ArmGeometry, diff_paper_reference, omni_paper_reference
 
 OMNI_KP = np.array([2.1, 3.7, 1.3, 5.3, 0.9, 7.1])
 OMNI_KD = np.array([2.9, 1.1, 3.3, 4.7, 2.3, 6.1])  # under- and over-damped coordinates
@@ -229,7 +229,7 @@ def test_computed_torque_on_a_numpy_model_is_inverse_dynamics():
     """computed_torque on a model without the compiled form (the diff paper's printed model,
     which agrees with Pinocchio): the same torque as Pinocchio's RNEA, gravity included."""
     from mmdyn.control import computed_torque
-    from mmdyn.papers import PaperDiffModel
+    from mmdyn.papers.diff import PaperDiffModel
 
     robot = mmdyn.load("diff")
     paper = PaperDiffModel(robot)

@@ -7,19 +7,17 @@ import numpy as np
 import pytest
 
 import mmdyn
-from mmdyn.control import (
+from mmdyn.control import computed_torque, leader_follower_errors
+from mmdyn.exceptions import GainError
+from mmdyn.papers.diff import (
     PAPER_DIFF_GAINS,
+    ArmGeometry,
     DiffGains,
     DiffLeaderFollower,
-    OmniComputedTorque,
-    OmniGains,
-    closed_loop_matrix,
-    computed_torque,
-    leader_follower_errors,
+    diff_paper_reference,
     stability_conditions,
 )
-from mmdyn.exceptions import GainError
-from mmdyn.trajectories import ArmGeometry, diff_paper_reference, omni_paper_reference
+from mmdyn.papers.omni import OmniComputedTorque, OmniGains, closed_loop_matrix, omni_paper_reference
 
 from .helpers import random_states
 
@@ -186,8 +184,8 @@ def test_controllers_refuse_the_wrong_robot(diff, omni):
 
 def test_diff_scalar_acceleration_matches_the_vectorised_errors():
     """DiffLeaderFollower.acceleration (scalar fast path) = the law written with leader_follower_errors."""
-    from mmdyn.cases.scenarios import scenario
-    from mmdyn.control.diff import _sinc, leader_follower_errors
+    from mmdyn.cases.registry import scenario
+    from mmdyn.papers.diff.control import _sinc, leader_follower_errors
 
     scn = scenario("diff-circle")
     ctl = scn.controller()
@@ -209,8 +207,7 @@ def test_diff_scalar_acceleration_matches_the_vectorised_errors():
 def test_omni_compiled_law_matches_the_formula(frame):
     """OmniComputedTorque.acceleration (compiled) = ξ̈_d + K_p e + K_d ė, converted for body η."""
     import mmdyn
-    from mmdyn.control import OmniComputedTorque, OmniGains
-    from mmdyn.trajectories import omni_paper_reference
+    from mmdyn.papers.omni import OmniComputedTorque, OmniGains, omni_paper_reference
     from mmdyn.trajectories.sample import wrap_angle
 
     robot = mmdyn.load("omni", base_velocity=frame)

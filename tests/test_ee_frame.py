@@ -11,9 +11,9 @@ import pinocchio as pin
 import pytest
 
 import mmdyn
+from mmdyn.cases.runs import ee_positions
 from mmdyn.description.end_effector import choose_end_effector
 from mmdyn.exceptions import FrameNotFoundError, MmdynError
-from mmdyn.reproduce.runs import ee_positions
 
 SKID = Path(__file__).parent / "data" / "skid_arm.urdf"
 
@@ -63,7 +63,7 @@ def test_fallback_is_the_last_frame_of_the_longest_chain():
 
 
 def test_chosen_frame_is_the_one_traced_by_track(tmp_path):
-    from mmdyn.reproduce.track import track
+    from mmdyn.apps.track.track import track
 
     robot = mmdyn.load(SKID, base="skid", ee_frame="forearm_link")
     s = track(robot, path="circle", t_final=0.3, dt=0.01, out=tmp_path / "t")

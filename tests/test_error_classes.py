@@ -18,8 +18,8 @@ from mmdyn.exceptions import (
 
 
 def test_trajectory_requests():
+    from mmdyn.papers.diff.reference import ArmGeometry, diff_paper_reference
     from mmdyn.trajectories import Harmonic, Lemniscate
-    from mmdyn.trajectories.diff import ArmGeometry, diff_paper_reference
 
     with pytest.raises(TrajectoryError, match="order=0"):
         Harmonic.sin(1.0, 1.0)(0.0, order=-1)
@@ -38,7 +38,7 @@ def test_base_frame_argument():
 
 
 def test_paper_model_of_the_wrong_robot():
-    from mmdyn.papers import PaperDiffModel
+    from mmdyn.papers.diff import PaperDiffModel
 
     omni = mmdyn.load("omni")
     with pytest.raises(RobotMismatchError, match=r"mmdyn.load\('diff'\)") as err:

@@ -24,7 +24,8 @@ import shutil
 import numpy as np
 import pytest
 
-from mmdyn.reproduce import CASE_TITLES, CASES, figures, reproduce
+from mmdyn.cases import figures
+from mmdyn.reproduce import CASE_TITLES, CASES, reproduce
 
 CASES_RUN = ["omni", "diff-circle", "robustness-omni", "robustness-diff"]
 #: PNG stem → the paper figure it reproduces (None: not a paper figure).

@@ -36,9 +36,9 @@ def rendered(tmp_path_factory):
     """(out folder, {"folder/stem": Figure}) of quick mpc, track and tune runs."""
     import mmdyn
     import mmdyn.sweep.plots as plots
-    from mmdyn.reproduce import figures
-    from mmdyn.reproduce.mpc import run_mpc
-    from mmdyn.reproduce.track import track
+    from mmdyn.apps.mpc.mpc import run_mpc
+    from mmdyn.apps.track.track import track
+    from mmdyn.cases import figures
     from mmdyn.sweep import InProcessExecutor, tune
 
     out = tmp_path_factory.mktemp("more")
@@ -129,8 +129,8 @@ def test_track_figures_with_many_joints_show_the_worst_five_and_groups(tmp_path,
     as one curve per joint-name group (base, torso, arm, head, hand): the group's max at each time."""
     import numpy as np
 
-    from mmdyn.reproduce import figures
-    from mmdyn.reproduce import track as tr
+    from mmdyn.apps.track import track as tr
+    from mmdyn.cases import figures
 
     from .test_figures import check_legends
 

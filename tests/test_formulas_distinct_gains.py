@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import mmdyn
-from mmdyn.cases.stability import lyapunov_values, omni_lyapunov
-from mmdyn.control import DiffGains, DiffLeaderFollower, OmniGains, closed_loop_matrix, stability_conditions
-from mmdyn.trajectories import ArmGeometry, diff_paper_reference
+from mmdyn.papers.diff import ArmGeometry, DiffGains, DiffLeaderFollower, diff_paper_reference, stability_conditions
+from mmdyn.papers.omni import OmniGains, closed_loop_matrix
+from mmdyn.papers.omni.stability import lyapunov_values, omni_lyapunov
 
 KP = [43.7, 38.3, 51.1, 47.9]
 K = [29.3, 17.9, 123.7, 311.3, 271.9]

@@ -14,13 +14,14 @@ import numpy as np
 import pytest
 
 import mmdyn
-from mmdyn.control import Controller, DiffGains, DiffLeaderFollower, OmniComputedTorque
+from mmdyn.apps.track.track import _controller, arm_references, base_path
+from mmdyn.control import Controller
 from mmdyn.control.generic import ArmLeaderFollower, HolonomicComputedTorque
 from mmdyn.fast.laws import LAWS, holonomic_law, leader_follower_law
-from mmdyn.reproduce.track import _controller, arm_references, base_path
+from mmdyn.papers.diff import DiffGains, DiffLeaderFollower, diff_paper_reference
+from mmdyn.papers.diff.reference import ArmGeometry
+from mmdyn.papers.omni import OmniComputedTorque, omni_paper_reference
 from mmdyn.simulation import simulate
-from mmdyn.trajectories import diff_paper_reference, omni_paper_reference
-from mmdyn.trajectories.diff import ArmGeometry
 
 SKID = Path(__file__).parent / "data" / "skid_arm.urdf"
 

@@ -15,7 +15,6 @@ import pinocchio as pin
 import pytest
 
 import mmdyn
-from mmdyn.control import DiffGains, DiffLeaderFollower
 from mmdyn.exceptions import (
     DimensionError,
     NumericOverflowError,
@@ -25,18 +24,9 @@ from mmdyn.exceptions import (
     TrajectoryError,
     UndefinedHeadingError,
 )
+from mmdyn.papers.diff import ArmGeometry, DiffGains, DiffLeaderFollower, DiffReference, diff_paper_reference
 from mmdyn.simulation import StateRate, ZOHStep, simulate, simulate_continuous
-from mmdyn.trajectories import (
-    ArmGeometry,
-    DiffReference,
-    Harmonic,
-    HarmonicPath,
-    Lemniscate,
-    circle,
-    diff_paper_reference,
-    heading,
-    lissajous,
-)
+from mmdyn.trajectories import Harmonic, HarmonicPath, Lemniscate, circle, heading, lissajous
 from mmdyn.trajectories.planar import grid_speed_minimum
 
 

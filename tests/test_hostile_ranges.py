@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import pytest
 
+from mmdyn.apps.track.track import MAX_GAIN
 from mmdyn.cli import main
 from mmdyn.description.passive import MAX_LOCK_POSITION
 from mmdyn.reduction.passive import MAX_SUSPENSION_COEFFICIENT
 from mmdyn.reduction.wheels import MAX_WHEEL_RADIUS
-from mmdyn.reproduce.track import MAX_GAIN
 
 
 def _one_line(capsys, argv: list[str], *words: str) -> str:

@@ -16,10 +16,9 @@ import math
 
 import numpy as np
 
-from mmdyn.control import DiffGains, DiffLeaderFollower
 from mmdyn.fast.laws import leader_follower_law
-from mmdyn.trajectories import diff_paper_reference
-from mmdyn.trajectories.diff import ArmGeometry
+from mmdyn.papers.diff import DiffGains, DiffLeaderFollower, diff_paper_reference
+from mmdyn.papers.diff.reference import ArmGeometry
 
 from .helpers import random_states
 

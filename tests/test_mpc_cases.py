@@ -9,8 +9,10 @@ import pytest
 
 from mmdyn import cases
 from mmdyn.cases import registry
-from mmdyn.cases.mpc import DiffMPC, MPCCase, OmniMPC, mpc_case
+from mmdyn.cases.mpc import MPCCase, mpc_case
 from mmdyn.exceptions import MmdynError, UnknownCaseError
+from mmdyn.papers.diff import DiffMPC
+from mmdyn.papers.omni import OmniMPC
 
 MPC_NAMES = ["mpc-omni", "mpc-diff-circle", "mpc-diff-lemniscate"]
 
@@ -45,7 +47,7 @@ def test_reproduce_sweep_and_tune_do_not_see_the_mpc_cases():
 
 
 def test_mpc_unknown_case_lists_the_mpc_cases(tmp_path):
-    from mmdyn.reproduce.mpc import run_mpc
+    from mmdyn.apps.mpc.mpc import run_mpc
 
     for bad in ("nosuch", "omni"):  # a paper case is not an MPC case
         with pytest.raises(UnknownCaseError) as info:
@@ -56,7 +58,7 @@ def test_mpc_unknown_case_lists_the_mpc_cases(tmp_path):
 
 
 def test_the_mpc_settings_are_the_cases(monkeypatch):
-    from mmdyn.reproduce.mpc import case_settings
+    from mmdyn.apps.mpc.mpc import case_settings
 
     omni, diff = case_settings("mpc-omni"), case_settings("mpc-diff-circle", quick=True)
     assert (omni.t_final, omni.band_after, omni.settings.horizon) == (25.0, 20.0, 6)
@@ -74,8 +76,8 @@ def _register_new(monkeypatch: pytest.MonkeyPatch) -> MPCCase:
 
 
 def test_a_new_mpc_case_is_one_registered_instance(monkeypatch, tmp_path):
-    from mmdyn.reproduce import mpc_cli
-    from mmdyn.reproduce.mpc import run_mpc
+    from mmdyn.apps.mpc import cli as mpc_cli
+    from mmdyn.apps.mpc.mpc import run_mpc
 
     new = _register_new(monkeypatch)
     assert cases.names(kind="mpc") == [*MPC_NAMES, "mpc-diff-lissajous"]
@@ -109,7 +111,7 @@ def test_a_kind_mpc_case_that_is_no_mpc_case_is_a_clear_error(monkeypatch):
 def test_a_new_mpc_case_runs_quick_with_its_class_figures(monkeypatch, tmp_path):
     import json
 
-    from mmdyn.reproduce.mpc import run_mpc
+    from mmdyn.apps.mpc.mpc import run_mpc
 
     _register_new(monkeypatch)
     out = tmp_path / "mpc"

@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 import mmdyn
-from mmdyn.papers import PaperOmniModel
-from mmdyn.papers import diff as PD
-from mmdyn.papers import omni as PO
+from mmdyn.papers.diff import model as PD
+from mmdyn.papers.omni import PaperOmniModel
+from mmdyn.papers.omni import model as PO
 from mmdyn.validation import DIAGNOSES, mismatches, validate_diff, validate_omni
 from mmdyn.validation.reference import quadratic_terms
 from mmdyn.validation.sampling import random_diff_params, random_omni_params

@@ -189,7 +189,7 @@ def test_infeasible_box_is_refused_before_solving(omni, diff):
     with pytest.raises(InfeasibleBoxError, match=r"q3_joint needs \|τ\| = 0\.0245"):
         check_box(omni, q0, 0.01)
     assert np.allclose(check_box(omni, q0, 3.0)[:3], 0, atol=1e-12)
-    from mmdyn.cases.scenarios import DiffScenario
+    from mmdyn.papers.diff import DiffScenario
 
     scn = DiffScenario("circle", diff, quick=True)
     mpc = MPCController(diff, scn.reference, dt=0.005, limits=[20, 20, 5, 5], settings=MPCSettings(horizon=2))
@@ -200,7 +200,7 @@ def test_infeasible_box_is_refused_before_solving(omni, diff):
 
 
 def test_non_convergence_is_a_counted_event(omni):
-    from mmdyn.cases.scenarios import OmniScenario
+    from mmdyn.papers.omni import OmniScenario
 
     scn = OmniScenario(omni, quick=True)
     st = MPCSettings(horizon=3, max_iter=1, th_stop=1e-12)
@@ -224,7 +224,7 @@ def test_non_convergence_is_a_counted_event(omni):
 
 
 def test_mpc_closed_loop_converges_on_diff(diff):
-    from mmdyn.cases.scenarios import DiffScenario
+    from mmdyn.papers.diff import DiffScenario
 
     scn = DiffScenario("circle", diff, quick=True)
     mpc = MPCController(
@@ -243,7 +243,7 @@ def test_mpc_closed_loop_converges_on_diff(diff):
 
 
 def test_mpc_closed_loop_converges_on_omni(omni):
-    from mmdyn.cases.scenarios import OmniScenario
+    from mmdyn.papers.omni import OmniScenario
 
     scn = OmniScenario(omni, quick=True)
     mpc = MPCController(

@@ -14,7 +14,9 @@ import pytest
 
 import mmdyn
 from mmdyn.fast import HAVE_NUMBA, omni_paper_twin
-from mmdyn.papers import PaperOmniModel, omni, paper_model
+from mmdyn.papers import paper_model
+from mmdyn.papers.omni import PaperOmniModel
+from mmdyn.papers.omni import model as omni
 from mmdyn.validation.sampling import random_omni_params
 
 pytestmark = pytest.mark.skipif(not HAVE_NUMBA, reason="the twin is compiled (numba)")
@@ -120,7 +122,7 @@ def test_the_compiled_paper_model_gives_the_printed_reduced_terms(frame):
 
 
 def test_the_reproduction_runs_the_twin_and_the_default_stays_printed(omni, tmp_path):
-    from mmdyn.reproduce.runs import Context
+    from mmdyn.cases.runs import Context
 
     assert not paper_model(omni).compiled
     assert paper_model(omni, compiled=True).compiled

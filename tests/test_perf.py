@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mmdyn.cases.scenarios import scenario
+from mmdyn.cases.registry import scenario
 from mmdyn.fast import FastZOHStep
 from mmdyn.perf import StraightModel, reference_run
 from mmdyn.simulation import TreeCoordinates, simulate
@@ -97,8 +97,7 @@ def test_compiled_closed_loop_equals_the_general_loop(case, t_final, limits):
 
 def test_compiled_closed_loop_reports_divergence():
     import mmdyn
-    from mmdyn.control import OmniComputedTorque, OmniGains
-    from mmdyn.trajectories import omni_paper_reference
+    from mmdyn.papers.omni import OmniComputedTorque, OmniGains, omni_paper_reference
 
     scn = scenario("omni")
     ctl = OmniComputedTorque(scn.robot, omni_paper_reference(), gains=OmniGains(kp=1e7, kd=1e4))

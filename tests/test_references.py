@@ -23,22 +23,16 @@ import numpy as np
 import pytest
 
 import mmdyn
-from mmdyn.control import (
-    ArmLeaderFollower,
-    Controller,
-    DiffGains,
-    DiffLeaderFollower,
-    HolonomicComputedTorque,
-    OmniComputedTorque,
-    computed_torque,
-)
+from mmdyn.control import ArmLeaderFollower, Controller, HolonomicComputedTorque, computed_torque
 from mmdyn.control.generic import holonomic_reference, leader_follower_reference
 from mmdyn.conventions import rotate, rotate_back, rotation
 from mmdyn.fast.laws import LAWS, holonomic_law, leader_follower_law
+from mmdyn.papers.diff import DiffGains, DiffLeaderFollower, diff_paper_reference
+from mmdyn.papers.diff.reference import ArmGeometry
+from mmdyn.papers.omni import OmniComputedTorque, omni_paper_reference
 from mmdyn.perf import StraightModel
 from mmdyn.reduction.reduced import plain_eta_dot, plain_terms
-from mmdyn.trajectories import Harmonic, diff_paper_reference, omni_paper_reference
-from mmdyn.trajectories.diff import ArmGeometry
+from mmdyn.trajectories import Harmonic
 from mmdyn.trajectories.planar import Lemniscate
 
 from .helpers import random_states, rel_err

@@ -16,11 +16,11 @@ import pytest
 
 import mmdyn
 from mmdyn.cases.perturb import perturbed_params
-from mmdyn.cases.scenarios import DiffScenario, OmniScenario
-from mmdyn.cases.stability import linear_closed_loop, lyapunov_values, omni_lyapunov
 from mmdyn.cli import main
-from mmdyn.control import stability_conditions
 from mmdyn.exceptions import UnknownCaseError
+from mmdyn.papers.diff import DiffScenario, stability_conditions
+from mmdyn.papers.omni import OmniScenario
+from mmdyn.papers.omni.stability import linear_closed_loop, lyapunov_values, omni_lyapunov
 from mmdyn.reproduce import CASES, resolve_cases
 from mmdyn.simulation import simulate, simulate_continuous
 

@@ -15,13 +15,13 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from mmdyn.cases.metrics import diff_metrics, omni_metrics, torque_metrics
-from mmdyn.control import DiffGains, OmniComputedTorque, OmniGains
+from mmdyn.cases.metrics import torque_metrics
 from mmdyn.exceptions import SimulationDivergedError
 from mmdyn.fast import FastZOHStep
+from mmdyn.papers.diff import DiffGains, diff_metrics
+from mmdyn.papers.omni import OmniComputedTorque, OmniGains, omni_metrics, omni_paper_reference
 from mmdyn.reduction import ReducedDynamics
 from mmdyn.simulation import DivergenceMonitor, StateRate, TreeCoordinates, ZOHStep, simulate
-from mmdyn.trajectories import omni_paper_reference
 
 
 @pytest.fixture(scope="module")

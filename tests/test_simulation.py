@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import mmdyn
-from mmdyn.control import OmniComputedTorque
 from mmdyn.exceptions import SimulationDivergedError
+from mmdyn.papers.omni import OmniComputedTorque, omni_paper_reference
 from mmdyn.simulation import (
     MeasurementNoise,
     SimulationResult,
@@ -19,7 +19,6 @@ from mmdyn.simulation import (
     simulate,
     simulate_continuous,
 )
-from mmdyn.trajectories import omni_paper_reference
 
 
 class Recorder:

@@ -17,11 +17,11 @@ import numpy as np
 import pytest
 
 import mmdyn
+from mmdyn.apps.track.track import arm_references, base_path, track
 from mmdyn.cli import main
 from mmdyn.control import SteeredTracking, SwerveTracking, steered_reference, swerve_reference
 from mmdyn.control.steered import steered_geometry, swerve_geometry
 from mmdyn.exceptions import MmdynError
-from mmdyn.reproduce.track import arm_references, base_path, track
 
 DATA = Path(__file__).parent / "data"
 TRICYCLE = DATA / "tricycle_arm.urdf"

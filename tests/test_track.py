@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 import mmdyn
-from mmdyn.control import DiffGains, DiffLeaderFollower, OmniComputedTorque
 from mmdyn.control.generic import (
     ArmLeaderFollower,
     HolonomicComputedTorque,
@@ -16,9 +15,11 @@ from mmdyn.control.generic import (
     leader_follower_reference,
 )
 from mmdyn.exceptions import MmdynError
+from mmdyn.papers.diff import DiffGains, DiffLeaderFollower, diff_paper_reference
+from mmdyn.papers.diff.reference import ArmGeometry
+from mmdyn.papers.omni import OmniComputedTorque, omni_paper_reference
 from mmdyn.simulation import simulate
-from mmdyn.trajectories import Harmonic, circle, diff_paper_reference, omni_paper_reference
-from mmdyn.trajectories.diff import ArmGeometry
+from mmdyn.trajectories import Harmonic, circle
 
 SKID = Path(__file__).parent / "data" / "skid_arm.urdf"
 
@@ -117,8 +118,8 @@ def test_mmdyn_track_end_to_end_quick(tmp_path, capsys):
 
 
 def test_mmdyn_track_bad_path_writes_nothing(tmp_path, capsys):
+    from mmdyn.apps.track.track import track
     from mmdyn.cli import main
-    from mmdyn.reproduce.track import track
 
     with pytest.raises(MmdynError, match="unknown path 'spiral'"):
         track(mmdyn.load("omni"), path="spiral", out=tmp_path / "x")
@@ -132,7 +133,7 @@ def test_mmdyn_track_bad_path_writes_nothing(tmp_path, capsys):
 def test_mmdyn_track_without_meshcat_says_why_there_is_no_replay(tmp_path, monkeypatch):
     import sys
 
-    from mmdyn.reproduce.track import track
+    from mmdyn.apps.track.track import track
 
     monkeypatch.setitem(sys.modules, "meshcat", None)
     s = track(mmdyn.load("omni"), path="lissajous", t_final=0.5, dt=0.01, out=tmp_path / "o")
@@ -198,8 +199,8 @@ def test_mmdyn_track_saturate_clips_at_the_effort_limits(tmp_path, capsys):
     saturated.  Without it (the default) the torques are applied as commanded."""
     import json
 
+    from mmdyn.apps.track.track import track
     from mmdyn.cli import main
-    from mmdyn.reproduce.track import track
 
     robot = mmdyn.load("omni")
     robot.effort_limits = 0.05 * np.asarray(robot.effort_limits, dtype=float)  # the offset start asks for more
@@ -229,7 +230,7 @@ def test_mmdyn_track_saturate_clips_at_the_effort_limits(tmp_path, capsys):
 
 
 def test_track_saturate_without_any_effort_limit_is_refused_before_writing(tmp_path):
-    from mmdyn.reproduce.track import track
+    from mmdyn.apps.track.track import track
 
     robot = mmdyn.load("omni")
     robot.effort_limits = np.full(robot.nu, np.inf)
@@ -251,7 +252,7 @@ def test_track_gains_reach_the_law_closed_form(tmp_path, name, gains, coords):
     error e'' + k_d e' + k_p e = 0 from e(0) = -offset, e'(0) = 0: e(t) = e(0) (1 + ωt) e^(-ωt).
     The run's errors follow it (zero-order hold at 1 ms: within 1 % of e(0)) — so the gains
     of --gain are the ones the law runs with."""
-    from mmdyn.reproduce.track import track
+    from mmdyn.apps.track.track import track
 
     robot = mmdyn.load(name)
     s = track(robot, t_final=1.0, dt=0.001, out=tmp_path / "g", gains=gains)
@@ -272,9 +273,9 @@ def test_track_gains_reach_the_law_closed_form(tmp_path, name, gains, coords):
 
 
 def test_track_gain_overrides_are_checked_before_anything_is_written(tmp_path, capsys):
+    from mmdyn.apps.track.track import GAINS, law_gains, track
     from mmdyn.cli import main
     from mmdyn.exceptions import GainError
-    from mmdyn.reproduce.track import GAINS, law_gains, track
 
     omni, diff = mmdyn.load("omni"), mmdyn.load("diff")
     with pytest.raises(GainError, match=r"holonomic law \(omni base\) has no gain 'k1'; its gains: kp, kd"):
@@ -283,7 +284,7 @@ def test_track_gain_overrides_are_checked_before_anything_is_written(tmp_path, c
         with pytest.raises(GainError, match=r"a number in \(0, 1e\+06\]"):
             track(diff, t_final=0.1, dt=0.01, out=tmp_path / "a", gains={"arm_kp": bad})
     assert not (tmp_path / "a").exists()
-    path = mmdyn.reproduce.track.base_path("circle")
+    path = mmdyn.apps.track.track.base_path("circle")
     lf = law_gains(diff, path)
     assert set(lf) == set(GAINS["leader-follower"]) and lf["k2"] > 0  # k2 = 2 k3 / v̄²
     assert law_gains(diff, path, {"k3": 100.0})["k2"] == pytest.approx(lf["k2"] / 2)
@@ -311,8 +312,8 @@ def test_converged_is_defined_by_tolerances_and_a_run_that_does_not_exits_1(tmp_
     still writes its folder, its report's last line says so, and the CLI returns 1."""
     import json
 
+    from mmdyn.apps.track import track as tr
     from mmdyn.cli import main
-    from mmdyn.reproduce import track as tr
 
     assert (tr.POSITION_TOL, tr.HEADING_TOL, tr.JOINT_TOL, tr.LATE_FRACTION) == (0.01, 0.01, 0.01, 0.5)
     t = np.linspace(0.0, 4.0, 401)
@@ -383,7 +384,7 @@ def test_quick_run_converges_on_differential_skid_and_omni(tmp_path, capsys, rob
 
 
 def test_the_actuator_sentence_says_fewer_more_or_as_many():
-    from mmdyn.reproduce.track import _actuation_sentence
+    from mmdyn.apps.track.track import _actuation_sentence
 
     assert "as many actuators as reduced velocities" in _actuation_sentence(6, 6, 6)
     assert "more actuators (7) than reduced velocities (5)" in _actuation_sentence(5, 7, 5)
@@ -395,7 +396,7 @@ def test_the_actuator_sentence_says_fewer_more_or_as_many():
 def test_report_of_an_underactuated_robot_says_fewer_actuators(tmp_path):
     """A passive suspension (η entries no actuator reaches): P has fewer columns than rows, and
     the report says so (it used to say "more actuators than reduced velocities")."""
-    from mmdyn.reproduce.track import track
+    from mmdyn.apps.track.track import track
 
     from .test_passive_joints import SMALL
 
@@ -414,7 +415,7 @@ def test_us_per_step_leaves_the_compile_out(tmp_path, monkeypatch):
     import time
 
     import mmdyn.simulation as sim
-    from mmdyn.reproduce.track import track
+    from mmdyn.apps.track.track import track
 
     real, calls = sim.simulate, []
 

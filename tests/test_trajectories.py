@@ -7,19 +7,9 @@ import numpy as np
 import pytest
 
 from mmdyn.exceptions import UndefinedHeadingError, UnreachableTargetError
-from mmdyn.trajectories import (
-    DIFF_TRAJECTORIES,
-    ArmGeometry,
-    Harmonic,
-    HarmonicPath,
-    Lemniscate,
-    circle,
-    diff_paper_reference,
-    heading,
-    lissajous,
-    omni_paper_reference,
-    wrap_angle,
-)
+from mmdyn.papers.diff import DIFF_TRAJECTORIES, ArmGeometry, diff_paper_reference
+from mmdyn.papers.omni import omni_paper_reference
+from mmdyn.trajectories import Harmonic, HarmonicPath, Lemniscate, circle, heading, lissajous, wrap_angle
 
 H = 1e-5  # central differences: error ~ H² f''' ~ 1e-10 · O(10)
 T = np.linspace(0.1, 9.0, 37)
@@ -160,7 +150,7 @@ def test_ik_5_reaches_the_targets(name, arm, diff):
 
 
 def test_unreachable_target_names_time_and_excess(arm):
-    from mmdyn.trajectories import DiffReference
+    from mmdyn.papers.diff import DiffReference
 
     # z_ef,d rising through the top of the reach: R + h/2 + L1 + L2 sin 0 = 0.465 m
     ref = DiffReference(circle(), Harmonic.sin(0.2, 1.0, offset=0.4), Harmonic.constant(0.0), arm)

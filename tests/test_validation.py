@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 
 import mmdyn
-from mmdyn.papers import PaperDiffModel, PaperOmniModel, paper_model
+from mmdyn.papers import paper_model
+from mmdyn.papers.diff import PaperDiffModel
+from mmdyn.papers.omni import PaperOmniModel
 from mmdyn.validation import DIAGNOSES, mismatches, validate_diff, validate_omni
 from mmdyn.validation.compare import term_name
 from mmdyn.validation.engines import compare_with_mujoco
@@ -68,7 +70,7 @@ def test_whole_model_26_differs_only_through_C(omni_result):
 
 def test_the_check_can_fail(monkeypatch):
     # a sign error slipped into a printed M entry must be found, and be undiagnosed
-    from mmdyn.papers import omni as P
+    from mmdyn.papers.omni import model as P
 
     original = P.M
 

@@ -35,8 +35,8 @@ PLUGINS = (
     "mmdyn.viz.cli",
     "mmdyn.perf.cli",
     "mmdyn.sweep.cli",
-    "mmdyn.reproduce.mpc_cli",
-    "mmdyn.reproduce.track_cli",
+    "mmdyn.apps.mpc.cli",
+    "mmdyn.apps.track.cli",
 )
 
 

@@ -1,15 +1,18 @@
-"""The cases: one class per reproducible, sweepable run, and one registry.
+"""The cases: one class per reproducible, sweepable run — what it is, how it runs, what it
+claims, which figures it draws — and one registry.  Names no paper: the papers' cases are
+classes of :mod:`mmdyn.papers`, loaded by the registry by module name.
 
-* :mod:`.base` — :class:`Case` and its subclasses :class:`OmniCase`, :class:`DiffCase`
-  (circle, lemniscate, lissajous), :class:`RobustnessCase`;
-* :mod:`.mpc` — the ``mmdyn mpc`` cases (kind ``"mpc"``): :class:`MPCCase`, :class:`OmniMPC`,
-  :class:`DiffMPC`;
+* :mod:`.base` — :class:`Case` (and :class:`GainParameter`, one sweepable gain name);
+* :mod:`.robustness` — :class:`RobustnessCase`: a case re-run with model error, saturation, noise;
+* :mod:`.mpc` — the ``mmdyn mpc`` cases (kind ``"mpc"``): :class:`MPCCase`;
 * :mod:`.registry` — :func:`get`, :func:`names`, :func:`resolve`, :func:`register`;
-* :mod:`.scenarios` — the papers' runs (robot, reference, gains, step, duration, start);
-* :mod:`.gains` — the gain space (names, units, the papers' values);
-* :mod:`.metrics`, :mod:`.stability` — the measured numbers, Lyapunov P and V(z(t));
-* :mod:`.perturb` — model error, saturation, measurement noise of the robustness runs;
-* :mod:`.plotting` — the figure / atomic-PNG helper every plot uses.
+* :mod:`.scenarios` — :class:`Scenario`, what every run has (robot, reference, step, start);
+* :mod:`.gains` — the gain space by case name (sweep's and tune's view);
+* :mod:`.metrics` — :func:`~.metrics.torque_metrics`; :mod:`.perturb` — the robustness perturbations;
+* :mod:`.runs`, :mod:`.outcome` — what a run is (:class:`~.runs.RunRecord`, :class:`~.runs.Context`)
+  and what a case produces (:class:`~.outcome.CaseOutcome`, :class:`~.outcome.Claim`), with
+  the helpers every :meth:`Case.run` uses;
+* :mod:`.figures` — the figure toolkit; :mod:`.plotting` — the figure / atomic-PNG helper every plot uses.
 
 ``reproduce`` and ``sweep`` (with ``tune``) sit side by side on this package::
 
@@ -23,24 +26,24 @@ from __future__ import annotations
 from .._lazy import lazy_exports
 
 lazy_exports(__name__, {
-    ".base": ("Case", "DiffCase", "OmniCase", "RobustnessCase"),
-    ".mpc": ("DiffMPC", "MPCCase", "OmniMPC"),
-    ".registry": ("get", "groups", "names", "register", "resolve", "titles"),
-    ".scenarios": ("DiffScenario", "OmniScenario", "Scenario", "scenario"),
-    ".gains": ("GainParameter",),
+    ".base": ("Case", "GainParameter"),
+    ".robustness": ("RobustnessCase",),
+    ".mpc": ("MPCCase",),
+    ".registry": ("get", "groups", "names", "register", "resolve", "scenario", "titles"),
+    ".scenarios": ("Scenario",),
+    ".outcome": ("CaseOutcome", "Claim"),
+    ".runs": ("Context", "RunRecord"),
 })  # fmt: skip
 
 __all__ = [
     "Case",
-    "DiffCase",
-    "DiffMPC",
-    "DiffScenario",
+    "CaseOutcome",
+    "Claim",
+    "Context",
     "GainParameter",
     "MPCCase",
-    "OmniCase",
-    "OmniMPC",
-    "OmniScenario",
     "RobustnessCase",
+    "RunRecord",
     "Scenario",
     "get",
     "groups",

@@ -5,11 +5,11 @@ An :class:`MPCCase` is a :class:`~mmdyn.cases.Case` of kind ``"mpc"`` (registere
 registry, :mod:`mmdyn.cases.registry`, but outside ``reproduce``/``sweep``/``tune``'s lists):
 it runs its ``base`` paper case's scenario and knows its MPC settings, run length and band
 start (:meth:`~MPCCase.plan`), the runs beside MPC (:meth:`~MPCCase.comparisons`) and what
-the report concludes (:meth:`~MPCCase.verdict`).  Its subclasses, one per paper:
-
-* :class:`OmniMPC` — the omni paper's task, beside computed torque with tuned gains
-  (:data:`OMNI_TUNED`) and with Table I's gains;
-* :class:`DiffMPC` — a diff paper path, beside the paper's law with its table's gains.
+the report concludes (:meth:`~MPCCase.verdict`) and the figures it draws
+(:meth:`~MPCCase.figures`).  Its subclasses, one per paper, live in the papers' packages:
+:class:`mmdyn.papers.omni.OmniMPC` (beside computed torque, tuned and Table I) and
+:class:`mmdyn.papers.diff.DiffMPC` (beside the paper's law).  :func:`mpc_settings` are
+both papers' MPC settings, with the base pose weight as a parameter.
 
 A new MPC case is one instance passed to :func:`~mmdyn.cases.register` (``mmdyn mpc`` and
 its ``--help`` list it from the registry).  numpy, the controllers and :mod:`mmdyn.ocp` are
@@ -18,8 +18,9 @@ imported inside the methods only, so that listing the cases stays light.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple, Protocol
 
 from .base import Case
 
@@ -30,10 +31,7 @@ if TYPE_CHECKING:
     from ..simulation import SimulationResult
     from .scenarios import Scenario
 
-__all__ = ["MPCCase", "OmniMPC", "DiffMPC", "MPCPlan", "OMNI_TUNED", "mpc_case"]
-
-#: ``mmdyn tune omni``'s gains (README, "Sweeps and tuning"): band 0.037 rad on q3, 2.97 N·m over 150 s.
-OMNI_TUNED = (4.017, 1.715)
+__all__ = ["MPCCase", "MPCPlan", "MPCRun", "mpc_case", "mpc_settings", "short"]
 
 
 class MPCPlan(NamedTuple):
@@ -44,6 +42,13 @@ class MPCPlan(NamedTuple):
     t_final: float
     band_after: float
     why: str
+
+
+class MPCRun(Protocol):
+    """What :meth:`MPCCase.figures` reads of one run of ``mmdyn mpc``: its ``label`` and ``result``."""
+
+    label: str
+    result: Any
 
 
 class MPCCase(Case):
@@ -107,8 +112,13 @@ class MPCCase(Case):
         dict: ``runs`` in order MPC, then :meth:`comparisons`); none by default."""
         return []
 
+    def figures(self, scn: Scenario, runs: Sequence[MPCRun], directory: Path, box: Any, after: float) -> dict[str, str]:
+        """This case's figures of ``runs`` (MPC first, then :meth:`comparisons`) in
+        ``directory``, besides the solve-time figure every MPC case has: caption → file name."""
+        self._undefined("figures")
 
-def _settings(quick: bool, w_base: float | list[float]) -> MPCSettings:
+
+def mpc_settings(quick: bool, w_base: float | list[float]) -> MPCSettings:
     """The MPC settings of both papers' tasks — horizon 6 nodes (4 with ``quick``) of 40 ms
     after the first 5 ms, 100 on the arm joints, 1 on η, 1e-2 on u − τ_ff, the terminal node
     ×10, at most 2 Box-FDDP iterations per step (``th_stop`` 1e-4) — with the base pose
@@ -119,73 +129,10 @@ def _settings(quick: bool, w_base: float | list[float]) -> MPCSettings:
                        w_tau=1e-2, terminal_scale=10.0, max_iter=2, th_stop=1e-4)  # fmt: skip
 
 
-def _g(x: float) -> str:
+def short(x: float) -> str:
     """``x`` to 3 significant digits (0 as ``0``), as the report prints numbers."""
     x = float(x)
     return f"{x:.3g}" if x != 0 else "0"
-
-
-class OmniMPC(MPCCase):
-    """MPC on the omni paper's task, |u| ≤ 3 N·m, beside computed torque (tuned, Table I)."""
-
-    def plan(self, quick: bool = False) -> MPCPlan:
-        """Horizon 6 (4 with ``quick``) nodes of 40 ms, every pose coordinate weighted 100; 25 s,
-        band after 20 s (``quick``: 2 s, after 1.5 s)."""
-        st = _settings(quick, w_base=100.0)
-        why = (
-            f"horizon {st.horizon} nodes (5 ms, then {st.horizon - 1} × 40 ms: "
-            f"{0.005 + 0.04 * (st.horizon - 1):.3g} s look-ahead;"
-            " 40 ms is below the RK4 stability "
-            "limit of the light arm's fastest mode — 50 ms nodes diverge); weights 100 on every pose "
-            "coordinate (1 cm or 0.01 rad costs like 0.1 N·m of torque beyond the feed-forward), 1 on η, "
-            "1e-2 on u − τ_ff; terminal ×10; at most 2 Box-FDDP iterations per 5 ms step"
-        )
-        return MPCPlan(st, 2.0 if quick else 25.0, 1.5 if quick else 20.0, why)
-
-    def comparisons(self, scn: Scenario, box: Any) -> list[tuple[str, str, Controller]]:
-        """Computed torque with :data:`OMNI_TUNED` gains (``ct_tuned``) and Table I's (``ct_table1``)."""
-        from ..control import OmniComputedTorque, OmniGains
-
-        return [
-            (
-                "ct_tuned",
-                f"computed torque, tuned gains k_p = {OMNI_TUNED[0]}, k_d = {OMNI_TUNED[1]}",
-                OmniComputedTorque(scn.robot, scn.reference, gains=OmniGains(*OMNI_TUNED), limits=box),
-            ),
-            ("ct_table1", "computed torque, Table I gains", scn.controller(limits=box)),
-        ]
-
-    def verdict(self, summary: Mapping[str, Any]) -> list[str]:
-        """MPC's q3 band against tuned computed torque's, within the box."""
-        mpc, ct = summary["runs"][0], summary["runs"][1]
-        a, b = mpc["band"]["q3"], ct["band"]["q3"]
-        verdict = (
-            f"MPC's q3 band {_g(a)} rad is {b / a:.3g}× smaller than tuned computed torque's {_g(b)} rad"
-            if a < b
-            else f"MPC's q3 band {_g(a)} rad does **not** beat tuned computed torque's {_g(b)} rad (by {_g(a - b)} rad)"
-        )
-        return [
-            f"q3: {verdict}, within |u| ≤ {_g(max(summary['box_Nm']))} N·m (MPC peak {_g(mpc['peak_abs_u'])} N·m).",
-            "",
-        ]
-
-
-class DiffMPC(MPCCase):
-    """MPC on a diff paper path, the box at the robot's effort limits, beside the paper's law."""
-
-    def plan(self, quick: bool = False) -> MPCPlan:
-        """As :class:`OmniMPC`, the base position weighted 1000; 10 s, band after 5 s (``quick``:
-        1 s, after 0.75 s)."""
-        st = _settings(quick, w_base=[1000.0, 1000.0, 100.0])
-        why = (
-            "as omni, with the base position weighted 1000 (the nonholonomic base corrects a lateral error "
-            "only by turning: a heavier position weight makes the horizon plan that turn)"
-        )
-        return MPCPlan(st, 1.0 if quick else 10.0, 0.75 if quick else 5.0, why)
-
-    def comparisons(self, scn: Scenario, box: Any) -> list[tuple[str, str, Controller]]:
-        """The paper's law with its table's gains (``ct_paper``)."""
-        return [("ct_paper", f"the paper's law, {self.gains_table} gains", scn.controller(limits=box))]
 
 
 def mpc_case(name: str) -> MPCCase:
@@ -201,6 +148,6 @@ def mpc_case(name: str) -> MPCCase:
     if not isinstance(case, MPCCase):
         raise MmdynError(
             f"case {name!r} has kind 'mpc' but is a {type(case).__name__}, not an MPCCase; "
-            "make it an instance of mmdyn.cases.mpc.MPCCase (OmniMPC, DiffMPC)"
+            "make it an instance of mmdyn.cases.mpc.MPCCase (as mmdyn.papers.omni.OmniMPC is)"
         )
     return case

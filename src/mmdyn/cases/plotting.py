@@ -2,7 +2,7 @@
 (:func:`new_figure`), written as PNG atomically (:func:`save_png`) at the resolution of
 the enclosing :func:`resolution` block (default :data:`DPI`).
 
-Shared by the papers' figures (:mod:`mmdyn.reproduce.figures`) and the sweep and tuning
+Shared by the cases' figures (:mod:`mmdyn.cases.figures`) and the sweep and tuning
 plots (:mod:`mmdyn.sweep.plots`), which sit side by side on :mod:`mmdyn.cases`.
 """
 

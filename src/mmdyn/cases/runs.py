@@ -127,19 +127,16 @@ class Context:
             self._robots[name] = mmdyn.load(name)
         return self._robots[name]
 
-    def paper_model(self, robot: MobileManipulator) -> tuple[Any, str | None]:
-        """(the paper's printed model, None) or (None, why it is not available)."""
+    def paper_model(self, robot: MobileManipulator, make: Callable[[MobileManipulator], Any]) -> tuple[Any, str | None]:
+        """(``make(robot)``: a case's printed model of ``robot``, made once per robot, None) or
+        (None, why it is not available: ``make`` raised an MmdynError or ImportError)."""
         if robot.name not in self._paper:
             try:
-                from ..papers import paper_model
+                self._paper[robot.name] = (make(robot), None)
             except ImportError as exc:
-                self._paper[robot.name] = (None, f"paper model not available (mmdyn.papers: {exc})")
-            else:
-                try:
-                    # the omni appendix through its compiled twin: the same numbers, ~10× faster
-                    self._paper[robot.name] = (paper_model(robot, compiled=True), None)
-                except (MmdynError, NotImplementedError) as exc:
-                    self._paper[robot.name] = (None, f"paper model not available: {exc}")
+                self._paper[robot.name] = (None, f"paper model not available ({exc})")
+            except (MmdynError, NotImplementedError) as exc:
+                self._paper[robot.name] = (None, f"paper model not available: {exc}")
             why = self._paper[robot.name][1]
             if why:
                 self.note(f"{robot.name}: {why}")

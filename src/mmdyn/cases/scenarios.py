@@ -1,25 +1,10 @@
-r"""The papers' simulation scenarios: robot, reference, gains, step, duration, start state.
+r"""A case's simulation scenario: robot, reference, gains, step, duration, start state.
 
-**omni** (Villarreal-Cervantes et al., Sec. IV): classical RK4, step 5 ms, t_f = 150 s,
-χ(0) = [0, 0, 0, π/2, π, 0, 0, …, 0] (base at the origin at rest, q1 = π/2, q2 = π,
-q3 = 0), reference (39)-(44), k_p = 1.5791 and k_d = 2.5133 for every coordinate
-(Table I).  The reference starts at ξ_d(0) = [0, -1.5 m, 0, 0, 0, 0] moving at
-ẋ_d(0) = 1.414 m/s, so the run starts 1.5 m, π/2 and π rad off and converges.
-The error band is measured after ``t_conv`` = 20 s (the critically damped closed loop
-(34) has ω_n = 1.2566 rad/s: (1 + ω_n t) e^{-ω_n t} < 2e-10 at 20 s, so what is left is
-the steady band, not the transient).
-
-**diff** (Pérez-Fuentevilla et al., Sec. 4): the paper gives no step, duration or initial
-state.  mmdyn uses RK4 with a step of 1 ms (a 1 kHz digital controller; the fastest
-closed-loop pole, ≈ -70 1/s, gives dt·|λ| = 0.07), t_f = 20 s (about three laps of each
-2π-periodic path) and starts the robot **at rest, offset from the reference** by
-Δξ = [-0.3 m, +0.2 m, +0.3 rad, -0.2 rad, +0.2 rad] (x, y, θ, φ1, φ2), so convergence
-shows.  Error bands are measured after ``t_conv`` = 10 s.  Gains: Tables 2, 3, 4.
-
-``quick=True`` shortens every run (omni 6 s, band after 4 s; diff 1 s, band after 0.75 s)
-for CI; the numbers are then not the paper's.  ``gains``, ``t_final``, ``t_conv`` and ``dt``
-replace the paper's (a sweep point, a robustness run): a scenario is built with them, never
-changed afterwards.
+:class:`Scenario` holds the fields every case's run has; each paper's package subclasses
+it (:class:`mmdyn.papers.omni.scenario.OmniScenario`,
+:class:`mmdyn.papers.diff.scenario.DiffScenario`) with its controller, its errors and its
+desired paths.  A scenario is built with its gains and horizon, never changed afterwards.
+:func:`mmdyn.cases.scenario` (:mod:`.registry`) is the scenario of a registered case, by name.
 """
 
 from __future__ import annotations
@@ -29,26 +14,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..control import (
-    DiffGains,
-    DiffLeaderFollower,
-    OmniComputedTorque,
-    OmniGains,
-    holonomic_errors,
-    leader_follower_errors,
-)
-from ..trajectories import ArmGeometry, diff_paper_reference, omni_paper_reference
+from ..exceptions import UnsupportedOperationError
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
-    from ..robot import MobileManipulator
+    from ..control import Controller
     from ..simulation import SimulationResult
 
-__all__ = ["Scenario", "OmniScenario", "DiffScenario", "DIFF_OFFSET", "scenario"]
-
-#: The diff runs' initial offset from the reference, Δξ = [x, y, θ, φ1, φ2] (m, m, rad, rad, rad).
-DIFF_OFFSET = (-0.3, 0.2, 0.3, -0.2, 0.2)
+__all__ = ["Scenario"]
 
 
 @dataclass
@@ -70,130 +44,15 @@ class Scenario:
         """``n`` evenly spaced times from 0 to ``t_final`` (s), for the desired paths and figures."""
         return np.linspace(0.0, self.t_final, n)
 
-
-class OmniScenario(Scenario):
-    """The omni paper's run (see the module docstring)."""
-
-    def __init__(
-        self,
-        robot: MobileManipulator | None = None,
-        *,
-        quick: bool = False,
-        gains: OmniGains | None = None,
-        t_final: float | None = None,
-        t_conv: float | None = None,
-        dt: float | None = None,
-    ) -> None:
-        import mmdyn
-
-        robot = mmdyn.load("omni") if robot is None else robot
-        frame = getattr(robot.base_map, "frame", "world")
-        super().__init__(
-            name="omni", robot=robot, reference=omni_paper_reference(eta_frame=frame),
-            dt=0.005 if dt is None else float(dt),
-            t_final=(6.0 if quick else 150.0) if t_final is None else float(t_final),
-            t_conv=(4.0 if quick else 20.0) if t_conv is None else float(t_conv),
-            q0=robot.configuration(0.0, 0.0, 0.0, joints=[np.pi / 2, np.pi, 0.0]), eta0=np.zeros(robot.n_eta),
-            quick=quick,
-        )  # fmt: skip
-        self.gains = OmniGains.paper() if gains is None else gains
-        self.settings = {
-            "integrator": "classical RK4, control held over each step (zero-order hold)", "dt_s": self.dt,
-            "t_final_s": self.t_final, "band_after_s": self.t_conv,
-            "chi0": "[0, 0, 0, pi/2, pi, 0, 0, 0, 0, 0, 0, 0]", "kp": self.gains.kp.tolist(),
-            "kd": self.gains.kd.tolist(), "reference": "(39)-(44)",
-        }  # fmt: skip
-
-    def controller(self, *, model: Any = None, limits: ArrayLike | None = None) -> OmniComputedTorque:
-        """The computed-torque law (33) of this run; ``model``: the controller's own dynamics model
-        (default: the robot's), ``limits``: |τ| saturation per actuator (N·m; default none)."""
-        return OmniComputedTorque(self.robot, self.reference, gains=self.gains, model=model, limits=limits)
+    def controller(self, *, model: Any = None, limits: ArrayLike | None = None) -> Controller:
+        """The run's controller; ``model``: the controller's own dynamics model (default: the
+        robot's), ``limits``: |τ| saturation per actuator (N·m; default none).  A subclass defines it."""
+        raise UnsupportedOperationError(f"scenario {self.name!r} ({type(self).__name__}) defines no controller()")
 
     def errors(self, result: SimulationResult) -> dict[str, np.ndarray]:
-        """e = ξ_d - ξ (θ wrapped), ė = ξ̇_d - ξ̇, z = [e, ė] (34) along a run."""
-        robot = self.robot
-        ref = self.reference(result.t)
-        err = holonomic_errors(
-            result.coordinates(robot),
-            result.eta,
-            ref.q,
-            ref.qdot,
-            body=getattr(robot.base_map, "frame", "world") == "body",
-        )
-        e, edot = err["e"], err["edot"]
-        return {"e": e, "edot": edot, "z": np.hstack([e, edot])}
+        """The tracking errors along a run (the subclass's names).  A subclass defines it."""
+        raise UnsupportedOperationError(f"scenario {self.name!r} ({type(self).__name__}) defines no errors()")
 
     def desired_paths(self, n: int = 1500) -> dict[str, np.ndarray]:
-        """World points of the desired base path and end-effector path (FK at ξ_d(t))."""
-        t = self.times(n)
-        q = self.reference(t).q
-        base = np.column_stack([q[:, 0], q[:, 1], np.zeros(len(t))])
-        ee = np.array([self.robot.frame_placement(self.robot.configuration(*c[:3], joints=c[3:]), "end_effector")
-                       .translation for c in q])  # fmt: skip
-        return {"base_desired": base, "ee_desired": ee}
-
-
-class DiffScenario(Scenario):
-    """One of the diff paper's runs: ``trajectory`` in circle, lemniscate, lissajous."""
-
-    def __init__(
-        self,
-        trajectory: str,
-        robot: MobileManipulator | None = None,
-        *,
-        quick: bool = False,
-        gains: DiffGains | None = None,
-        t_final: float | None = None,
-        t_conv: float | None = None,
-        dt: float | None = None,
-    ) -> None:
-        import mmdyn
-
-        robot = mmdyn.load("diff") if robot is None else robot
-        arm = ArmGeometry.from_robot(robot)
-        ref = diff_paper_reference(trajectory, arm)
-        start = ref(0.0).q + np.array(DIFF_OFFSET)
-        super().__init__(
-            name=f"diff-{trajectory}", robot=robot, reference=ref, dt=0.001 if dt is None else float(dt),
-            t_final=(1.0 if quick else 20.0) if t_final is None else float(t_final),
-            t_conv=(0.75 if quick else 10.0) if t_conv is None else float(t_conv),
-            q0=robot.configuration(*start[:3], joints=start[3:]),
-            eta0=np.zeros(robot.n_eta), quick=quick,
-        )  # fmt: skip
-        self.trajectory = trajectory
-        self.arm = arm
-        self.gains = DiffGains.paper(trajectory) if gains is None else gains
-        self.settings = {
-            "integrator": "classical RK4, control held over each step (zero-order hold)", "dt_s": self.dt,
-            "t_final_s": self.t_final, "band_after_s": self.t_conv,
-            "initial_offset": dict(zip(["x_m", "y_m", "theta_rad", "phi1_rad", "phi2_rad"], DIFF_OFFSET)),
-            "initial_eta": "0 (at rest)", "kp": self.gains.kp.tolist(), "k": self.gains.k.tolist(),
-        }  # fmt: skip
-
-    def controller(self, *, model: Any = None, limits: ArrayLike | None = None) -> DiffLeaderFollower:
-        """The leader-follower law (14)-(18) of this run; ``model``: the controller's own dynamics
-        model (default: the robot's), ``limits``: |τ| saturation per actuator (N·m; default none)."""
-        return DiffLeaderFollower(self.robot, self.reference, self.gains, model=model, limits=limits)
-
-    def errors(self, result: SimulationResult) -> dict[str, np.ndarray]:
-        """(12), (13), e_η, e_φ, e_Γ (20) along a run (see :func:`leader_follower_errors`)."""
-        return leader_follower_errors(result.coordinates(self.robot), result.eta, self.reference(result.t))
-
-    def desired_paths(self, n: int = 1500) -> dict[str, np.ndarray]:
-        """World points of the desired base path and end-effector path (the arm's FK at ξ_d(t))."""
-        t = self.times(n)
-        q = self.reference(t).q
-        return {
-            "base_desired": np.column_stack([q[:, 0], q[:, 1], np.zeros(len(t))]),
-            "ee_desired": self.arm.end_effector(q),
-        }
-
-
-def scenario(
-    name: str, robot: MobileManipulator | None = None, *, quick: bool = False, dt: float | None = None
-) -> Scenario:
-    """The scenario of case ``name`` (:func:`mmdyn.cases.get`; unknown → UnknownCaseError),
-    with step ``dt`` (s; default the scenario's)."""
-    from .registry import get
-
-    return get(name).scenario(robot, quick=quick, dt=dt)
+        """World points of the desired base and end-effector paths.  A subclass defines it."""
+        raise UnsupportedOperationError(f"scenario {self.name!r} ({type(self).__name__}) defines no desired_paths()")

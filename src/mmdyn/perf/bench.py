@@ -44,7 +44,7 @@ CASES = {
 
 
 def _scenario(name: str, dt: float | None = None) -> Any:
-    from ..cases.scenarios import scenario
+    from ..cases.registry import scenario
 
     return scenario(name, dt=dt)
 

@@ -1,10 +1,10 @@
 """Reproduce both papers: ``mmdyn reproduce [CASE…] [--out DIR] [--quick]``.
 
-* :mod:`mmdyn.cases` — the cases themselves (scenarios, gains, metrics, stability,
-  perturbations) and their registry, shared with :mod:`mmdyn.sweep`.
-* :mod:`.cases` — what each case runs, writes and claims (:data:`CASES`).
-* :mod:`.figures` — the papers' figures (PNG); :mod:`.report` — the Markdown report.
-* :mod:`.cli` — the ``reproduce`` subcommand.
+* :mod:`mmdyn.cases` — what a case is and its registry, shared with :mod:`mmdyn.sweep`;
+  each case is one class that also says how it runs, what it claims and which figures it
+  draws (:meth:`mmdyn.cases.Case.run`); the papers' cases live in :mod:`mmdyn.papers`.
+* this package runs the cases in order (:func:`reproduce`, :func:`run_case`; :data:`CASES`:
+  name → case), :mod:`.report` writes the Markdown report, :mod:`.cli` the subcommand.
 
 From Python::
 
@@ -18,14 +18,33 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .._lazy import lazy_exports
-from ..cases.registry import resolve
+from ..cases.registry import get, names, resolve
 from .titles import CASE_TITLES
 
-lazy_exports(__name__, {".cases": ("CASES", "CaseOutcome", "Claim", "run_case"), ".runs": ("Context",)})
+if TYPE_CHECKING:
+    from ..cases import Case
+    from ..cases.outcome import CaseOutcome
+    from ..cases.runs import Context
 
-__all__ = ["CASES", "CASE_TITLES", "CaseOutcome", "Claim", "Context", "reproduce", "resolve_cases"]
+lazy_exports(__name__, {"..cases.outcome": ("CaseOutcome", "Claim"), "..cases.runs": ("Context",)})
+
+__all__ = ["CASES", "CASE_TITLES", "CaseOutcome", "Claim", "Context", "reproduce", "resolve_cases", "run_case"]
+
+#: name → case, every case ``mmdyn reproduce`` runs (:func:`mmdyn.cases.names`), in order.
+CASES: dict[str, Case] = {n: get(n) for n in names()}
+
+
+def run_case(ctx: Context, name: str) -> CaseOutcome:
+    """Run case ``name`` (:data:`CASES`) in ``ctx``: its :meth:`~mmdyn.cases.Case.run`;
+    unknown → UnknownCaseError."""
+    from ..exceptions import UnknownCaseError
+
+    if name not in CASES:
+        raise UnknownCaseError(name, CASES)
+    return CASES[name].run(ctx)
 
 
 def resolve_cases(names: Sequence[str] | None) -> list[str]:
@@ -74,9 +93,8 @@ def _reproduce(
     log: bool,
 ) -> Path:
     from ..cases.plotting import DPI, resolution
-    from .cases import CaseOutcome, run_case
+    from ..cases.runs import Context
     from .report import write_report
-    from .runs import Context
 
     ctx = Context(out=out, quick=quick, progress=progress, meshcat=meshcat)
     t0 = time.perf_counter()

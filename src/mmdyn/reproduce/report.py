@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .. import io
-from .cases import CaseOutcome, g
+from ..cases.outcome import CaseOutcome, g
 
 __all__ = ["write_report", "render_report"]
 

@@ -7,5 +7,5 @@ from ..cases.registry import titles
 
 __all__ = ["CASE_TITLES"]
 
-#: case name → one-line title (the order of :data:`mmdyn.reproduce.cases.CASES`).
+#: case name → one-line title (the order of :data:`mmdyn.reproduce.CASES`).
 CASE_TITLES = titles()

@@ -47,7 +47,6 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..cases.gains import check_case, gain_columns
-from ..cases.metrics import omni_stability_margin
 from ..cases.registry import get
 from ..exceptions import SimulationDivergedError
 from .space import _robot
@@ -60,7 +59,7 @@ if TYPE_CHECKING:
     from ..simulation import SimulationResult
     from .space import SweepSpec
 
-__all__ = ["run_point", "row_columns", "metric_columns", "omni_stability_margin", "perturbed_model"]
+__all__ = ["run_point", "row_columns", "metric_columns", "perturbed_model"]
 
 
 def metric_columns(case: str, actuators: Sequence[str]) -> list[str]:

@@ -172,7 +172,7 @@ def validate_diff(
     """Compare the diff paper's (A.1)-(A.3), (9), (10), (11) with mmdyn; see the module doc."""
     import mmdyn
 
-    from ..papers import diff as P
+    from ..papers.diff import model as P
     from .reference import christoffel, mdot_skew_violation, quadratic_terms
     from .sampling import random_diff_params
 
@@ -263,7 +263,7 @@ def validate_omni(
     """Compare the omni paper's appendix M, C, G, Ā, H and (26) with mmdyn; see the module doc."""
     import mmdyn
 
-    from ..papers import omni as P
+    from ..papers.omni import model as P
     from .reference import euler_poincare_se2, mdot_skew_violation, quadratic_terms
     from .sampling import random_omni_params
 
@@ -340,7 +340,7 @@ def _eta_dot_26_corrected(
     world: MobileManipulator, p: Any, q: np.ndarray, eta_w: np.ndarray, tau: np.ndarray
 ) -> np.ndarray:
     """(26) with the paper's M, G, H, Ā but C q̇ replaced by the Euler–Poincaré terms of M."""
-    from ..papers import omni as P
+    from ..papers.omni import model as P
     from .reference import euler_poincare_se2
 
     qm = world.coordinates(q)

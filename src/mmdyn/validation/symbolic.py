@@ -69,7 +69,7 @@ def omni_term_differences() -> dict:
     """
     sp = _sympy()
 
-    from ..papers import omni as P
+    from ..papers.omni import model as P
 
     m = sp.symbols("m0:6", positive=True)
     inert = [(0,) * 6] + [tuple(sp.symbols(f"I{i}xx I{i}yy I{i}zz I{i}xy I{i}xz I{i}yz")) for i in range(1, 6)]
@@ -103,7 +103,7 @@ def diff_term_differences() -> dict:
     """Same for the diff paper: Christoffel terms of its printed D (A.1) against (A.2)."""
     sp = _sympy()
 
-    from ..papers import diff as P
+    from ..papers.diff import model as P
 
     syms = sp.symbols("m1 m2 m3 I1zz I2xx I2yy I2zz I3xx I3yy I3zz p_x p_y L_x L_y L1 L2 Lc1 Lc2 R L h g")
     p = P.DiffParams(*syms)

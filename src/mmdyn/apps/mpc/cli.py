@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..cases.registry import names
+from ...cases.registry import names
 
 __all__ = ["add_parsers", "cmd_mpc"]
 

@@ -16,9 +16,9 @@ Every run: RK4 with the torque held over each 5 ms step (zero-order hold), the p
 robot's Pinocchio dynamics.  ``quick=True``: 2 s (omni, band after 1.5 s) and 1 s (diff,
 after 0.75 s), a shorter horizon — for CI; the numbers are then not the comparison's.
 
-A new MPC case is one :class:`~mmdyn.cases.mpc.OmniMPC`/:class:`~mmdyn.cases.mpc.DiffMPC`
-instance registered (:func:`mmdyn.cases.register`); a new MPCCase subclass also names its
-figures in :data:`MPC_FIGURES`.
+A new MPC case is one :class:`~mmdyn.cases.mpc.MPCCase` instance registered
+(:func:`mmdyn.cases.register`): its class says its plan, comparisons, verdict and figures
+(:meth:`~mmdyn.cases.mpc.MPCCase.figures`); this application runs it and writes the report.
 
 Files: ``DIR/<case>/<run>.npz`` + ``.json``, figures (errors, torques with the limit,
 solve time per step, MPC vs CT errors), ``replay.html``; ``DIR/mpc.md`` and ``DIR/mpc.json``.
@@ -35,21 +35,19 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..cases.mpc import OMNI_TUNED, DiffMPC, MPCCase, MPCPlan, OmniMPC, mpc_case
-from ..cases.registry import names as case_names
+from ...cases.mpc import MPCCase, MPCPlan, mpc_case
+from ...cases.registry import names as case_names
 
 if TYPE_CHECKING:
-    from collections.abc import Callable
-
     from numpy.typing import ArrayLike
 
-    from ..cases import Case
-    from ..cases.scenarios import Scenario
-    from ..control import Controller
-    from ..ocp import MPCController
-    from ..simulation import SimulationResult
+    from ...cases import Case
+    from ...cases.scenarios import Scenario
+    from ...control import Controller
+    from ...ocp import MPCController
+    from ...simulation import SimulationResult
 
-__all__ = ["OMNI_TUNED", "run_mpc", "run_mpc_case", "case_settings", "MPC_FIGURES"]
+__all__ = ["run_mpc", "run_mpc_case", "case_settings"]
 
 DT = 0.005
 
@@ -95,7 +93,7 @@ def _bands(case: Case, scn: Scenario, res: SimulationResult, after: float) -> di
 
 def _simulate(scn: Scenario, controller: Controller, t_final: float, progress: bool, desc: str
               ) -> tuple[SimulationResult, float]:  # fmt: skip
-    from ..simulation import simulate
+    from ...simulation import simulate
 
     t0 = time.perf_counter()
     res = simulate(
@@ -116,7 +114,7 @@ def run_mpc_case(
     name: str, out: Path, *, quick: bool = False, progress: bool = False, limit: float | None = None
 ) -> dict[str, Any]:
     """Run MPC case ``name`` (:func:`~mmdyn.cases.mpc.mpc_case`) into ``out/<name>/``; returns its summary dict."""
-    from ..ocp import MPCController, check_box
+    from ...ocp import MPCController, check_box
 
     case = mpc_case(name)
     directory = Path(out) / name
@@ -168,7 +166,7 @@ def run_mpc_case(
         "figures": figs,
     }
     try:
-        from ..viz import save_replay
+        from ...viz import save_replay
 
         p = save_replay(
             robot,
@@ -183,7 +181,7 @@ def run_mpc_case(
     except ImportError as exc:
         summary["replay"] = None
         summary["replay_note"] = f"no replay.html: {exc}"
-    from .. import io
+    from ... import io
 
     io.write_json(directory / "summary.json", summary)
     return summary
@@ -200,9 +198,9 @@ def solve_time_plot(
     title: str | None = None,
 ) -> Path:
     """Solve time per control step (ms) with the control period, and iterations per step."""
-    from .figures import PANEL_PT, _figure, _legend, _save, _title
+    from ...cases.figures import PANEL_PT, figure, legend, save, suptitle
 
-    fig = _figure(11, 5.5)
+    fig = figure(11, 5.5)
     ax = fig.subplots(2, 1, sharex=True)
     ms = 1e3 * np.asarray(solve_s)
     ax[0].plot(t, ms, lw=0.6, color="tab:blue", label="solve time per step")
@@ -217,139 +215,15 @@ def solve_time_plot(
     for a, what in zip(ax, ("(a) wall-clock solve time per 5 ms control step", "(b) iterations per step")):
         a.grid(True, alpha=0.3)
         a.set_title(what, fontsize=PANEL_PT, loc="left")
-        _legend(a, outside=True)
-    _title(fig, title)
-    return _save(fig, Path(path))
-
-
-def comparison_plot(
-    path: str | Path,
-    curves: dict[str, tuple[np.ndarray, np.ndarray]],
-    *,
-    ylabel: str,
-    after: float,
-    title: str | None = None,
-) -> Path:
-    """|error| of one quantity for several runs, log scale (``curves``: label → (t, |e|))."""
-    from .figures import _envelope, _figure, _legend, _save, _title, log_floor
-
-    fig = _figure(11, 4.5)
-    ax = fig.subplots(1, 1)
-    colors = ["tab:blue", "tab:red", "tab:gray"]
-    floor = min(log_floor(t, e) for t, e in curves.values())
-    for (label, (t, e)), c in zip(curves.items(), colors):
-        tc, _, hi = _envelope(t, e)
-        ax.semilogy(tc, np.maximum(hi, floor), lw=0.9, color=c, label=label)
-    ax.axvline(after, color="0.5", ls=":", lw=1, label=f"band measured after {after:g} s")
-    ax.set_ylim(bottom=floor)
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel(ylabel)
-    ax.grid(True, alpha=0.3)
-    _legend(ax, outside=True)
-    _title(fig, title)
-    return _save(fig, Path(path))
-
-
-def _omni_figures(case: MPCCase, scn: Scenario, runs: Sequence[_Run], directory: Path, box: np.ndarray, after: float
-                  ) -> dict:  # fmt: skip
-    """The omni task's figures: errors and torques as the omni paper's Figs. 3-4, |e_q3| per run."""
-    from . import figures
-
-    res = runs[0].result
-    out = {}
-    e = scn.errors(res)["e"]
-    p = figures.omni_errors(
-        directory / "errors.png",
-        res.t,
-        e,
-        t_conv=after,
-        title="MPC: position error, omni paper task (cf. omni paper Fig. 3)",
-    )
-    out["MPC tracking errors"] = p.name
-    p = figures.omni_controls(
-        directory / "torques.png",
-        res.t,
-        res.tau,
-        list(res.actuator_names),
-        limit=float(box.max()),
-        title="MPC: torques within the 3 N·m box (cf. omni paper Fig. 4)",
-    )
-    out["MPC torques, ±3 N·m box"] = p.name
-    curves = {r.label: (r.result.t, np.abs(scn.errors(r.result)["e"][:, 5])) for r in runs}
-    p = comparison_plot(
-        directory / "compare_q3.png",
-        curves,
-        ylabel="|e_q3| (rad)",
-        after=after,
-        title="Last link q3: MPC vs computed torque, |u| ≤ 3 N·m",
-    )
-    out["|e_q3|: MPC vs computed torque"] = p.name
-    return out
-
-
-def _diff_figures(case: MPCCase, scn: Scenario, runs: Sequence[_Run], directory: Path, box: np.ndarray, after: float
-                  ) -> dict:  # fmt: skip
-    """A diff path's figures: errors with a zoom, torques with the box, ‖e_xy‖ per run."""
-    from . import figures
-
-    name = case.name
-    res = runs[0].result
-    out = {}
-    err = scn.errors(res)
-    e = np.hstack([err["e"], err["e_phi"]])
-    p = figures.errors_with_zoom(
-        directory / "errors.png",
-        res.t,
-        e,
-        ["e_x (m)", "e_y (m)", "e_θ (rad)", "e_φ1 (rad)", "e_φ2 (rad)"],
-        ylabel="error (m or rad)",
-        t_zoom=after,
-        title=f"MPC: tracking errors, {name}",
-    )
-    out["MPC tracking errors"] = p.name
-    p = figures.torques_plot(
-        directory / "torques.png",
-        res.t,
-        res.tau,
-        list(res.actuator_names),
-        limits=box,
-        title=f"MPC: torques within the box, {name}",
-    )
-    out["MPC torques with the box"] = p.name
-    curves = {}
-    for r in runs:
-        er = scn.errors(r.result)
-        curves[r.label] = (r.result.t, np.linalg.norm(er["e"][:, :2], axis=1))
-    p = comparison_plot(
-        directory / "compare_position.png",
-        curves,
-        ylabel="base position error ‖e_xy‖ (m)",
-        after=after,
-        title=f"Base position error: MPC vs the paper's law, {name}",
-    )
-    out["‖e_xy‖: MPC vs the paper's law"] = p.name
-    return out
-
-
-#: The figures of an MPC case of each class (beside the solve-time figure every case has);
-#: looked up along the case's class's MRO, as :data:`mmdyn.reproduce.cases.RUNNERS`.
-MPC_FIGURES: dict[type[MPCCase], Callable[[MPCCase, Scenario, Sequence[_Run], Path, np.ndarray, float], dict]] = {
-    OmniMPC: _omni_figures,
-    DiffMPC: _diff_figures,
-}
+        legend(a, outside=True)
+    suptitle(fig, title)
+    return save(fig, Path(path))
 
 
 def _figures(case: MPCCase, scn: Scenario, runs: Sequence[_Run], directory: Path, box: np.ndarray, after: float
              ) -> dict:  # fmt: skip
-    draw = next((MPC_FIGURES[k] for k in type(case).__mro__ if k in MPC_FIGURES), None)
-    if draw is None:
-        from ..exceptions import MmdynError
-
-        raise MmdynError(
-            f"no MPC figures for {case!r}: make it an OmniMPC or DiffMPC, or add its class to "
-            "mmdyn.reproduce.mpc.MPC_FIGURES"
-        )
-    out = draw(case, scn, runs, directory, box, after)
+    """The case's own figures (:meth:`~mmdyn.cases.mpc.MPCCase.figures`) and the solve-time figure."""
+    out = case.figures(scn, runs, directory, box, after)
     log = runs[0].log
     p = solve_time_plot(
         directory / "solve_time.png",
@@ -461,8 +335,8 @@ def run_mpc(
 ) -> Path:
     """Run the MPC ``cases`` (default: every ``kind="mpc"`` case of the registry) into ``out/``;
     returns the report's path (``mpc.md``).  An unknown name → UnknownCaseError listing the MPC cases."""
-    from .. import io
-    from ..io import OutputFolder, check_output_dir
+    from ... import io
+    from ...io import OutputFolder, check_output_dir
 
     names = list(cases) if cases else case_names(kind="mpc")
     for n in names:

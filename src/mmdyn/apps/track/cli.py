@@ -19,7 +19,7 @@ QUICK_DT = 0.01
 
 def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``track`` command to the CLI's sub-parsers."""
-    from ..cli import add_robot_options
+    from ...cli import add_robot_options
 
     p = subparsers.add_parser(
         "track",
@@ -75,9 +75,9 @@ def _gain(text: str) -> tuple[str, float]:
 def cmd_track(args: argparse.Namespace) -> int:
     """``mmdyn track``: track a path on the robot, write the report, print a one-line summary.
 
-    Returns 0 if the run converged (:func:`mmdyn.reproduce.track.convergence`), else 1 (the
+    Returns 0 if the run converged (:func:`mmdyn.apps.track.track.convergence`), else 1 (the
     folder and its report are written all the same)."""
-    from ..cli import load_robot
+    from ...cli import load_robot
     from .track import track
 
     t_final = args.t_final if args.t_final is not None else (QUICK_T_FINAL if args.quick else 20.0)

@@ -49,8 +49,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .. import io
-from ..control.generic import (
+from ... import io
+from ...control.generic import (
     HOLONOMIC_KINDS,
     LEADER_FOLLOWER_KINDS,
     ArmLeaderFollower,
@@ -58,7 +58,7 @@ from ..control.generic import (
     holonomic_reference,
     leader_follower_reference,
 )
-from ..control.steered import (
+from ...control.steered import (
     SteeredTracking,
     SwerveTracking,
     steered_geometry,
@@ -66,17 +66,17 @@ from ..control.steered import (
     swerve_geometry,
     swerve_reference,
 )
-from ..exceptions import GainError, MmdynError
-from ..trajectories import Harmonic
-from ..trajectories.planar import Lemniscate, circle, heading, lissajous
-from ..trajectories.sample import wrap_angle
+from ...exceptions import GainError, MmdynError
+from ...trajectories import Harmonic
+from ...trajectories.planar import Lemniscate, circle, heading, lissajous
+from ...trajectories.sample import wrap_angle
 
 if TYPE_CHECKING:
     from collections.abc import Mapping, Sequence
 
-    from ..control import Controller
-    from ..robot import MobileManipulator
-    from ..trajectories.planar import PlanarPath
+    from ...control import Controller
+    from ...robot import MobileManipulator
+    from ...trajectories.planar import PlanarPath
 
 __all__ = [
     "GAINS",
@@ -379,18 +379,18 @@ def _figures(
     (actuators) the :data:`WORST_SHOWN` worst by band / tolerance over the last half (peak |τ| /
     limit) keep their own curve, the others one curve per :func:`joint_group`: the group's max |e|
     (max |τ| / limit) at each time."""
-    from .figures import _COLORS, _figure, _legend, _save, _thin
+    from ...cases.figures import COLORS, figure, legend, save, thin
 
-    fig = _figure(11, 7)
+    fig = figure(11, 7)
     ax = fig.subplots(2, 1)
-    tt, abs_e = _thin(t, np.abs(e))  # (not ``ee``: that is the end effector's trace, drawn in path.png)
+    tt, abs_e = thin(t, np.abs(e))  # (not ``ee``: that is the end effector's trace, drawn in path.png)
     floor = 1e-12
     for i in range(3):
-        ax[0].semilogy(tt, np.maximum(abs_e[:, i], floor), color=_COLORS[i], lw=0.9, label=f"|e_{names[i]}|")
+        ax[0].semilogy(tt, np.maximum(abs_e[:, i], floor), color=COLORS[i], lw=0.9, label=f"|e_{names[i]}|")
     arm = abs_e[:, 3:]
     if arm.shape[1] <= MAX_SEPARATE_CURVES:
         for i in range(arm.shape[1]):
-            ax[1].semilogy(tt, np.maximum(arm[:, i], floor), color=_COLORS[i], lw=0.9, label=f"|e| {names[3 + i]}")
+            ax[1].semilogy(tt, np.maximum(arm[:, i], floor), color=COLORS[i], lw=0.9, label=f"|e| {names[3 + i]}")
     else:
         late = t >= (1.0 - LATE_FRACTION) * t[-1]
         arm_tol = np.full(arm.shape[1], JOINT_TOL) if tol is None else np.asarray(tol, dtype=float)[3:]
@@ -400,13 +400,13 @@ def _figures(
         for k, i in enumerate(worst):
             why = f"band / tolerance {score[i]:.2g}" if np.isfinite(score[i]) else "passive"
             ax[1].semilogy(
-                tt, np.maximum(arm[:, i], floor), color=_COLORS[k], lw=0.9, label=f"|e| {names[3 + i]} ({why})"
+                tt, np.maximum(arm[:, i], floor), color=COLORS[k], lw=0.9, label=f"|e| {names[3 + i]} ({why})"
             )
         for k, (group, idx) in enumerate(groups.items()):
             ax[1].semilogy(
                 tt,
                 np.maximum(arm[:, idx].max(axis=1), floor),
-                color=_COLORS[(WORST_SHOWN + k) % len(_COLORS)],
+                color=COLORS[(WORST_SHOWN + k) % len(COLORS)],
                 lw=0.8,
                 ls=":",
                 label=f"{group}: max |e| over the other {len(idx)}",
@@ -419,33 +419,33 @@ def _figures(
         a.grid(True, alpha=0.3)
         if a.lines:
             _mark_coinciding(a)
-            _legend(a, outside=True)
+            legend(a, outside=True)
     fig.suptitle(f"{title}: tracking errors per coordinate", fontsize=11)
-    _save(fig, folder / "errors.png")
+    save(fig, folder / "errors.png")
 
-    fig = _figure(11, 5)
+    fig = figure(11, 5)
     a = fig.subplots(1, 1)
     # actuators without an effort limit: τ over their own peak, dotted (else they would show as 0)
     free = ~np.isfinite(limits)
     scale = np.where(free, np.maximum(np.abs(tau).max(axis=0), 1e-300), limits)
-    tt, uu = _thin(t, tau / scale)
+    tt, uu = thin(t, tau / scale)
     if uu.shape[1] <= MAX_SEPARATE_CURVES:
         for i in range(uu.shape[1]):
             label = f"{act[i]} (no limit: τ / peak)" if free[i] else act[i]
-            a.plot(tt, uu[:, i], lw=0.8, ls=":" if free[i] else "-", color=_COLORS[i % len(_COLORS)], label=label)
+            a.plot(tt, uu[:, i], lw=0.8, ls=":" if free[i] else "-", color=COLORS[i % len(COLORS)], label=label)
     else:  # the worst by peak / limit on their own (signed), the others as each group's max |τ| / limit
         ratio = np.where(free, -np.inf, np.abs(tau).max(axis=0) / scale)  # no limit: ranked last
         worst, groups = _worst_and_groups(act, ratio)
         for k, i in enumerate(worst):
             label = f"{act[i]} (no limit: τ / peak)" if free[i] else f"{act[i]} (peak / limit {ratio[i]:.2f})"
-            a.plot(tt, uu[:, i], lw=0.9, ls=":" if free[i] else "-", color=_COLORS[k], label=label)
+            a.plot(tt, uu[:, i], lw=0.9, ls=":" if free[i] else "-", color=COLORS[k], label=label)
         for k, (group, idx) in enumerate(groups.items()):
             a.plot(
                 tt,
                 np.abs(uu[:, idx]).max(axis=1),
                 lw=0.8,
                 ls="-.",
-                color=_COLORS[(WORST_SHOWN + k) % len(_COLORS)],
+                color=COLORS[(WORST_SHOWN + k) % len(COLORS)],
                 label=f"{group}: max |τ| / limit over the other {len(idx)}",
             )
     a.axhline(1.0, color="k", ls="--", lw=0.7, label="± effort limit")
@@ -453,11 +453,11 @@ def _figures(
     a.set_xlabel("time t (s)")
     a.set_ylabel("τ / effort limit (ratio; dotted: τ / peak)" if free.any() else "τ / effort limit (ratio)")
     a.grid(True, alpha=0.3)
-    _legend(a, outside=True)
+    legend(a, outside=True)
     fig.suptitle(f"{title}: commanded torques relative to the effort limits ({uu.shape[1]} actuators)", fontsize=11)
-    _save(fig, folder / "torques.png")
+    save(fig, folder / "torques.png")
 
-    fig = _figure(6, 6)
+    fig = figure(6, 6)
     a = fig.subplots(1, 1)
     a.plot(xy_d[:, 0], xy_d[:, 1], "k--", lw=0.9, label="desired")
     a.plot(xy[:, 0], xy[:, 1], color="tab:blue", lw=0.9, label="actual")
@@ -469,24 +469,24 @@ def _figures(
     a.set_ylabel("y (m)")
     a.set_aspect("equal")
     a.grid(True, alpha=0.3)
-    _legend(a)
+    legend(a)
     what = "base and end-effector paths" if ee is not None else "base path"
     fig.suptitle(f"{title}: {what} (world frame, from above)", fontsize=11)
-    _save(fig, folder / "path.png")
+    save(fig, folder / "path.png")
 
 
 def _mark_coinciding(ax: Any) -> None:
-    """Curves of ``ax`` a reader could not tell apart (:func:`~mmdyn.reproduce.figures.coinciding`,
+    """Curves of ``ax`` a reader could not tell apart (:func:`~mmdyn.cases.figures.coinciding`,
     e.g. the base errors of equal gains from equal offsets): drawn dashed or dotted, and the
     legend says which curve each lies on."""
-    from .figures import _percent, coinciding
+    from ...cases.figures import coinciding, percent
 
     lines = {ln.get_label(): ln for ln in ax.lines if not ln.get_label().startswith("_")}
     same = coinciding({k: (np.asarray(ln.get_xdata()), np.asarray(ln.get_ydata())) for k, ln in lines.items()})
     for k, (label, (other, rel)) in enumerate(same.items()):
         lines[label].set_linestyle(("--", ":", "-.")[k % 3])
         lines[label].set_linewidth(0.9 + 0.5 * (k // 3 + 1))  # wider than the solid curves, and per round of 3
-        lines[label].set_label(f"{label} — on top of {other} (≤ {_percent(rel)} apart)")
+        lines[label].set_label(f"{label} — on top of {other} (≤ {percent(rel)} apart)")
 
 
 def track(
@@ -523,9 +523,9 @@ def track(
     ``convergence`` the verdict, ``needs_s``).  Raises :class:`~mmdyn.exceptions.MmdynError`
     for an unknown path or a base kind without a law, before anything is written.
     """
-    from ..actuation import require_actuated
-    from ..optional import available
-    from ..simulation import simulate
+    from ...actuation import require_actuated
+    from ...optional import available
+    from ...simulation import simulate
 
     require_actuated(robot, "tracking")  # before anything is written
     base = base_path(path)
@@ -647,7 +647,7 @@ def track(
             tol,
         )
         if available("meshcat"):
-            from ..viz import save_replay
+            from ...viz import save_replay
 
             z = np.zeros((len(t), 1))
             paths = {"base_desired": np.hstack([r.q[:, :2], z])}
@@ -670,7 +670,7 @@ def _ee_trace(robot: MobileManipulator, qs: np.ndarray, xi_d: np.ndarray, max_po
     """(rows, actual, desired) world positions (m) of ``robot.ee_frame`` along the run, thinned to
     ``max_points``; the desired one is the frame at ξ_d(t) (dependent joints closed); all None
     without an end-effector frame."""
-    from .runs import ee_positions
+    from ...cases.runs import ee_positions
 
     if robot.ee_frame is None:
         return None, None, None
@@ -681,8 +681,8 @@ def _ee_trace(robot: MobileManipulator, qs: np.ndarray, xi_d: np.ndarray, max_po
 
 def _p_info(robot: MobileManipulator, q: np.ndarray) -> tuple[tuple[int, int], int, int]:
     """(shape of P = SᵀB, its rank, its zero rows: passive joints kept as reduced velocities) at ``q``."""
-    from ..control.generic import input_map_rank
-    from ..control.underactuated import unactuated_rows
+    from ...control.generic import input_map_rank
+    from ...control.underactuated import unactuated_rows
 
     shape, rank = input_map_rank(robot, q)
     P = np.asarray(robot.reduced(q, robot.zero_velocity(), coriolis_matrix=False).P, dtype=float)

@@ -26,21 +26,18 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..exceptions import GainError, InvalidArgumentError, RobotMismatchError
-from .base import Controller, Model, check_gains
-from .generic import ArmLeaderFollower
-from .laws import leader_follower_errors
+from ...control import ArmLeaderFollower, Controller, Model, check_gains
+from ...exceptions import GainError, InvalidArgumentError, RobotMismatchError
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
 
-    from ..robot import MobileManipulator
-    from ..trajectories.sample import ReferenceSample
+    from ...robot import MobileManipulator
+    from ...trajectories import ReferenceSample
 
 __all__ = [
     "DiffGains",
     "DiffLeaderFollower",
-    "leader_follower_errors",
     "stability_conditions",
     "StabilityConditions",
     "PAPER_DIFF_GAINS",

@@ -26,10 +26,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..exceptions import RobotMismatchError
+from ...exceptions import RobotMismatchError
 
 if TYPE_CHECKING:
-    from ..robot import MobileManipulator
+    from ...robot import MobileManipulator
 
 __all__ = ["DiffParams", "D", "C", "G", "S", "Sdot", "B", "A", "reduced", "PaperDiffModel"]
 

@@ -33,13 +33,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..exceptions import TrajectoryError, UnreachableTargetError
-from .harmonic import Harmonic
-from .planar import Heading, Lemniscate, PlanarPath, circle, heading, lissajous
-from .sample import ReferenceSample
+from ...exceptions import TrajectoryError, UnreachableTargetError
+from ...trajectories import Heading, Lemniscate, PlanarPath, ReferenceSample, circle, heading, lissajous
+from ...trajectories.harmonic import Harmonic
 
 if TYPE_CHECKING:
-    from ..robot import MobileManipulator
+    from ...robot import MobileManipulator
 
 __all__ = [
     "ArmGeometry",

@@ -29,15 +29,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..exceptions import DimensionError, RobotMismatchError
-from .base import Controller, Model, check_gains
-from .generic import HolonomicComputedTorque
+from ...control import Controller, HolonomicComputedTorque, Model, check_gains
+from ...exceptions import DimensionError, RobotMismatchError
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
 
-    from ..robot import MobileManipulator
-    from ..trajectories.sample import ReferenceSample
+    from ...robot import MobileManipulator
+    from ...trajectories import ReferenceSample
 
 __all__ = ["OmniGains", "OmniComputedTorque", "closed_loop_matrix"]
 

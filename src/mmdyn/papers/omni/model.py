@@ -38,11 +38,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..exceptions import RobotMismatchError
-from ..fast import OMNI_PAPER_SYMBOLS, omni_paper_twin
+from ...exceptions import RobotMismatchError
+from ...fast import OMNI_PAPER_SYMBOLS, omni_paper_twin
 
 if TYPE_CHECKING:
-    from ..robot import MobileManipulator
+    from ...robot import MobileManipulator
 
 __all__ = [
     "OmniParams", "M", "C", "G", "A_bar", "R_bar", "H", "input_map", "coupled_world", "symbols", "PaperOmniModel",

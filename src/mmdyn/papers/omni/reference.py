@@ -22,10 +22,10 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..conventions import rotate_back
-from ..exceptions import TrajectoryError
-from .harmonic import Harmonic, HarmonicBank
-from .sample import ReferenceSample
+from ...conventions import rotate_back
+from ...exceptions import TrajectoryError
+from ...trajectories import ReferenceSample
+from ...trajectories.harmonic import Harmonic, HarmonicBank
 
 __all__ = ["JointSpaceReference", "omni_paper_reference"]
 

@@ -17,11 +17,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 import scipy.linalg
 
-from ..control import closed_loop_matrix
-from ..exceptions import MmdynError
+from ...exceptions import MmdynError
+from .control import closed_loop_matrix
 
 if TYPE_CHECKING:
-    from ..control import OmniGains
+    from .control import OmniGains
 
 __all__ = ["omni_lyapunov", "lyapunov_values", "linear_closed_loop"]
 
