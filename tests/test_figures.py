@@ -25,6 +25,7 @@ import numpy as np
 import pytest
 
 from mmdyn.cases import figures
+from mmdyn.papers.omni import figures as omni_figures
 from mmdyn.reproduce import CASE_TITLES, CASES, reproduce
 
 CASES_RUN = ["omni", "diff-circle", "robustness-omni", "robustness-diff"]
@@ -46,19 +47,19 @@ def written(tmp_path_factory):
     """(out folder, {"case/stem": Figure}, stderr text) of a quick reproduction."""
     out = tmp_path_factory.mktemp("figs") / "reproduction"
     captured = {}
-    original = figures._save
+    original = figures.save
 
     def capture(fig, path):
         captured[f"{path.parent.name}/{path.stem}"] = fig
         return original(fig, path)
 
     err = _io.StringIO()
-    figures._save = capture
+    figures.save = capture
     try:
         with contextlib.redirect_stderr(err):
             reproduce(CASES_RUN, out=out, quick=True, progress=True)
     finally:
-        figures._save = original
+        figures.save = original
     return out, captured, err.getvalue()
 
 
@@ -164,7 +165,7 @@ def test_torque_legends_use_the_axis_symbols(written):
             for _, lab in _legend_artists(ax):
                 if lab.startswith("τ"):
                     assert lab.split()[0] in ax.get_ylabel(), (name, lab, ax.get_ylabel())
-    assert figures.torque_symbols(["wheel_left", "wheel_right", "a"], "diff") == ["τ_i", "τ_d", "τ_1"]
+    assert figures.torque_symbols(["wheel_left", "wheel_right", "a"]) == ["τ_i", "τ_d", "τ_1"]
 
 
 def test_omni_fig3_log_panel_starts_at_a_floor_from_the_data(written):
@@ -187,13 +188,13 @@ def test_coinciding_curves_get_their_own_style_and_a_note(tmp_path):
     assert list(same) == ["printed model"] and same["printed model"][0] == "exact"
     assert same["printed model"][1] == pytest.approx(0.001, rel=1e-6)
     captured = {}
-    original = figures._save
-    figures._save = lambda fig, path: captured.setdefault("fig", fig) and original(fig, path)
+    original = figures.save
+    figures.save = lambda fig, path: captured.setdefault("fig", fig) and original(fig, path)
     try:
-        figures.lyapunov_plot(tmp_path / "v.png", runs)
+        omni_figures.lyapunov_plot(tmp_path / "v.png", runs)
         figures.error_norms(tmp_path / "n.png", {k: (tt, y, y) for k, (tt, y) in runs.items()})
     finally:
-        figures._save = original
+        figures.save = original
     fig = captured["fig"]
     labels = [lab for _, lab in _legend_artists(fig.axes[0])]
     assert labels[1] == "[2] printed model — on top of [1] (≤ 0.1 % apart)", labels

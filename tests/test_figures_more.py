@@ -44,14 +44,14 @@ def rendered(tmp_path_factory):
     out = tmp_path_factory.mktemp("more")
     captured = {}
     mp = pytest.MonkeyPatch()
-    for module in (figures, plots):
-        original = module._save
+    for module, name in ((figures, "save"), (plots, "_save")):
+        original = getattr(module, name)
 
         def capture(fig, path, original=original):
             captured[path.relative_to(out).with_suffix("").as_posix()] = fig
             return original(fig, path)
 
-        mp.setattr(module, "_save", capture)
+        mp.setattr(module, name, capture)
     try:
         run_mpc(out=out / "mpc", quick=True)
         for robot in ("omni", "diff"):
@@ -135,7 +135,7 @@ def test_track_figures_with_many_joints_show_the_worst_five_and_groups(tmp_path,
     from .test_figures import check_legends
 
     captured = {}
-    monkeypatch.setattr(figures, "_save", lambda fig, path: captured.setdefault(path.stem, fig))
+    monkeypatch.setattr(figures, "save", lambda fig, path: captured.setdefault(path.stem, fig))
     joints = ["torso_lift_joint", "head_1_joint", "head_2_joint", *(f"arm_{k}_joint" for k in range(1, 8))]
     joints += ["gripper_left_finger_joint", "gripper_right_finger_joint"]
     act = ["wheel_left_joint", "wheel_right_joint", *joints]

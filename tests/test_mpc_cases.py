@@ -1,4 +1,5 @@
-"""The MPC cases live in the one registry (:mod:`mmdyn.cases.mpc`, kind ``"mpc"``): ``mmdyn mpc``
+"""The MPC cases live in the one registry (:mod:`mmdyn.cases.mpc`, kind ``"mpc"``; the papers'
+in :mod:`mmdyn.papers`): ``mmdyn mpc``
 finds them there, a new one is one instance, and ``reproduce``/``sweep``/``tune`` never see them."""
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from mmdyn.cases import registry
 from mmdyn.cases.mpc import MPCCase, mpc_case
 from mmdyn.exceptions import MmdynError, UnknownCaseError
 from mmdyn.papers.diff import DiffMPC
-from mmdyn.papers.omni import OmniMPC
+from mmdyn.papers.omni import OmniCase, OmniMPC
 
 MPC_NAMES = ["mpc-omni", "mpc-diff-circle", "mpc-diff-lemniscate"]
 
@@ -69,6 +70,7 @@ def test_the_mpc_settings_are_the_cases(monkeypatch):
 
 def _register_new(monkeypatch: pytest.MonkeyPatch) -> MPCCase:
     """A new MPC case (the lissajous path) registered for this test only."""
+    registry.names()  # the registry loads its providers first: the copy holds every case
     monkeypatch.setattr(registry, "_CASES", dict(registry._CASES))
     return cases.register(
         DiffMPC("mpc-diff-lissajous", "diff paper Lissajous: MPC vs the paper's law", cases.get("diff-lissajous"))
@@ -97,9 +99,10 @@ def test_a_new_mpc_case_is_one_registered_instance(monkeypatch, tmp_path):
 
 
 def test_a_kind_mpc_case_that_is_no_mpc_case_is_a_clear_error(monkeypatch):
-    class Odd(cases.OmniCase):
+    class Odd(OmniCase):
         kind = "mpc"
 
+    registry.names()  # the registry loads its providers first: the copy holds every case
     monkeypatch.setattr(registry, "_CASES", dict(registry._CASES))
     odd = Odd()
     odd.name = "mpc-odd"

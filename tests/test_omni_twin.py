@@ -122,10 +122,11 @@ def test_the_compiled_paper_model_gives_the_printed_reduced_terms(frame):
 
 
 def test_the_reproduction_runs_the_twin_and_the_default_stays_printed(omni, tmp_path):
+    from mmdyn import cases
     from mmdyn.cases.runs import Context
 
     assert not paper_model(omni).compiled
     assert paper_model(omni, compiled=True).compiled
     ctx = Context(out=tmp_path)
-    pm, why = ctx.paper_model(omni)
+    pm, why = ctx.paper_model(omni, cases.get("omni").printed_model)
     assert why is None and pm.compiled

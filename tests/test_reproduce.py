@@ -140,9 +140,10 @@ def test_reproduce_quick_end_to_end(tmp_path, capsys):
 
 
 def test_missing_paper_model_is_a_note_not_a_failure(tmp_path, tiago):
+    from mmdyn import cases
     from mmdyn.reproduce import Context
 
     ctx = Context(out=tmp_path)
-    pm, why = ctx.paper_model(tiago)
+    pm, why = ctx.paper_model(tiago, cases.get("omni").printed_model)
     assert pm is None and "paper model not available" in why
     assert any("tiago" in n for n in ctx.notes)

@@ -1,8 +1,9 @@
 r"""The papers' laws for any robot of their kind (numpy references; compiled twins in
 :mod:`mmdyn.fast.laws` run the compiled closed loop).
 
-:mod:`.omni` and :mod:`.diff` hold the papers' controllers for the papers' robots (a 3-joint
-arm on an omni base; a 2-joint arm on a (2,0) base) with the papers' gain tables; they run
+The papers' packages (:mod:`mmdyn.papers.omni.control`, :mod:`mmdyn.papers.diff.control`)
+hold their controllers for the papers' robots (a 3-joint arm on an omni base; a 2-joint arm
+on a (2,0) base) with the papers' gain tables; they run
 the same two compiled kernels as this module, which states the laws for any base of the
 kind and any number of arm joints:
 

@@ -89,7 +89,7 @@ class DiffLeaderFollower(ArmLeaderFollower):
 
     Args:
         robot: the diff robot (η = [v, ω, φ̇1, φ̇2]).
-        reference: a :class:`mmdyn.trajectories.DiffReference` (or anything giving ``q``,
+        reference: a :class:`mmdyn.papers.diff.DiffReference` (or anything giving ``q``,
             ``eta``, ``eta_dot`` in those coordinates).
         gains: :class:`DiffGains` (Tables 2-4 via ``DiffGains.paper(name)``).
         model: the controller's model (default: the robot); limits: saturation (N·m).

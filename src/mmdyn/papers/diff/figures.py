@@ -10,7 +10,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...cases.figures import PANEL_PT, envelope, figure, legend, log_floor, save, suptitle, thin
+from ...cases import figures as shared
+from ...cases.figures import PANEL_PT, envelope, figure, legend, log_floor, suptitle, thin
 
 if TYPE_CHECKING:
     from .control import StabilityConditions
@@ -72,7 +73,7 @@ def workspace_map(
         legend(a2)
         a2.set_title("(b) target height inside the reachable interval", fontsize=PANEL_PT)
     suptitle(fig, title)
-    return save(fig, Path(path))
+    return shared.save(fig, Path(path))
 
 
 def trajectory_space(
@@ -102,7 +103,7 @@ def trajectory_space(
     a.set_zlabel("z (m)")
     legend(a)
     suptitle(fig, title)
-    return save(fig, Path(path))
+    return shared.save(fig, Path(path))
 
 
 def trajectory_plane(
@@ -131,7 +132,7 @@ def trajectory_plane(
     a.grid(True, alpha=0.3)
     legend(a)
     suptitle(fig, title)
-    return save(fig, Path(path))
+    return shared.save(fig, Path(path))
 
 
 def diff_stability(path: str | Path, t: np.ndarray, sc: StabilityConditions, *, title: str | None = None) -> Path:
@@ -161,4 +162,4 @@ def diff_stability(path: str | Path, t: np.ndarray, sc: StabilityConditions, *, 
         a.grid(True, alpha=0.3)
         legend(a, outside=True)
     suptitle(fig, title)
-    return save(fig, Path(path))
+    return shared.save(fig, Path(path))

@@ -77,7 +77,7 @@ class OmniComputedTorque(HolonomicComputedTorque):
     Args:
         robot: the omni robot (its ``coordinates(q)`` give ξ; η world or body frame).
         reference: ``ref(t) -> ReferenceSample`` with ``q``, ``qdot``, ``qddot`` = ξ_d, ξ̇_d, ξ̈_d
-            (world frame), e.g. :func:`mmdyn.trajectories.omni_paper_reference`.
+            (world frame), e.g. :func:`mmdyn.papers.omni.omni_paper_reference`.
         gains: :class:`OmniGains` (default: Table I).
         model: the controller's model (default: the robot); limits: saturation (N·m).
     """

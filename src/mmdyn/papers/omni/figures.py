@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ...cases import figures as shared
 from ...cases.figures import (
     COLORS,
     PANEL_PT,
@@ -19,7 +20,6 @@ from ...cases.figures import (
     legend,
     log_floor,
     numbered_labels,
-    save,
     suptitle,
     thin,
     torque_panels,
@@ -55,7 +55,7 @@ def omni_errors(
         a.set_title(what, fontsize=PANEL_PT, loc="left")
         legend(a, outside=True)
     suptitle(fig, title or "Position error in trajectory tracking (omni paper, Fig. 3)")
-    return save(fig, Path(path))
+    return shared.save(fig, Path(path))
 
 
 def omni_controls(
@@ -77,7 +77,7 @@ def omni_controls(
         legend(a, outside=True)
     ax[1].set_xlabel("time t (s)")
     suptitle(fig, title or "Control signal in trajectory tracking (omni paper, Fig. 4)")
-    return save(fig, Path(path))
+    return shared.save(fig, Path(path))
 
 
 def lyapunov_plot(
@@ -100,4 +100,4 @@ def lyapunov_plot(
     ax.grid(True, alpha=0.3)
     legend(ax, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2)
     suptitle(fig, title or "Lyapunov function (36) with P from (38), Q = I (omni paper; no figure there)")
-    return save(fig, Path(path))
+    return shared.save(fig, Path(path))
