@@ -185,7 +185,8 @@ def test_controllers_refuse_the_wrong_robot(diff, omni):
 def test_diff_scalar_acceleration_matches_the_vectorised_errors():
     """DiffLeaderFollower.acceleration (scalar fast path) = the law written with leader_follower_errors."""
     from mmdyn.cases.registry import scenario
-    from mmdyn.papers.diff.control import _sinc, leader_follower_errors
+    from mmdyn.control import leader_follower_errors
+    from mmdyn.papers.diff.control import _sinc
 
     scn = scenario("diff-circle")
     ctl = scn.controller()
