@@ -186,8 +186,7 @@ def test_simulation_without_numba_matches_the_compiled_run(tmp_path):
     pytest.importorskip("tqdm")
     code = """
         import numpy as np, mmdyn
-        from mmdyn.trajectories import omni_paper_reference
-        from mmdyn.control import OmniComputedTorque
+        from mmdyn.papers.omni import OmniComputedTorque, omni_paper_reference
         from mmdyn.simulation import simulate
         robot = mmdyn.load("omni")
         ctl = OmniComputedTorque(robot, omni_paper_reference(), limits=robot.effort_limits)
