@@ -75,28 +75,28 @@ MUTANTS: tuple[Mutant, ...] = (
     ),
     M(
         "val-factor-C31",
-        "papers/omni.py",
+        "papers/omni/model.py",
         ("2 * lmx * m1 + 2 * lmx * m2", "3 * lmx * m1 + 2 * lmx * m2"),
         V,
         "one factor changed inside the already-mismatching printed C_31",
     ),
     M(
         "val-drop-H-26",
-        "papers/omni.py",
+        "papers/omni/model.py",
         ("Mq, Cq, Hm = M(p, q), C(p, q, eta_m), H(p)", "Mq, Cq, Hm = M(p, q), C(p, q, eta_m), 0 * H(p)"),
         V,
         "H dropped from the printed coupled model (26)",
     ),
     M(
         "val-drop-H-23",
-        "papers/omni.py",
+        "papers/omni/model.py",
         ("            Mq[:3, :3] += H(p)\n            return PaperReduced", "            return PaperReduced"),
         V,
         "H dropped from the printed body-frame model (23) as a plant",
     ),
     M(
         "val-sign-M16",
-        "papers/omni.py",
+        "papers/omni/model.py",
         ("out[0, 5] = out[5, 0] = m5 * pc5x * s(q2 + q3)", "out[0, 5] = out[5, 0] = -m5 * pc5x * s(q2 + q3)"),
         V,
         "a sign error in a printed M entry",
@@ -276,7 +276,7 @@ MUTANTS: tuple[Mutant, ...] = (
     ),
     M(
         "stability-k1-k2",
-        "control/diff.py",
+        "papers/diff/control.py",
         ("b = np.where(den > 0, 3 * k1 * vd / den", "b = np.where(den > 0, 3 * k2 * vd / den"),
         CL,
         "(31)'s bound with k2 for k1",
@@ -290,7 +290,7 @@ MUTANTS: tuple[Mutant, ...] = (
     ),
     M(
         "omni-A-swap",
-        "control/omni.py",
+        "papers/omni/control.py",
         ("[-np.diag(gains.kp), -np.diag(gains.kd)]", "[-np.diag(gains.kd), -np.diag(gains.kp)]"),
         CL,
         "A of (34) with K_p and K_d swapped",
@@ -353,14 +353,14 @@ MUTANTS: tuple[Mutant, ...] = (
     # --- metrics
     M(
         "band-window-omni",
-        "cases/metrics.py",
+        "papers/omni/case.py",
         ("late = result.t >= scn.t_conv\n    band", "late = result.t > scn.t_conv\n    band"),
         ("test_safety_nets.py", "test_reproduce.py"),
         "the omni band window drops its first sample",
     ),
     M(
         "band-window-diff",
-        "cases/metrics.py",
+        "papers/diff/case.py",
         ("late = result.t >= scn.t_conv\n    defined", "late = result.t >= 0.0\n    defined"),
         ("test_safety_nets.py", "test_reproduce.py"),
         "the diff bands taken over the whole run",
