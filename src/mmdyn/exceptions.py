@@ -490,3 +490,11 @@ class SingularInertiaError(DescriptionError):
 
 
 __all__ += ["SingularInertiaError"]
+
+
+class ModelInputError(DescriptionError, ValueError):
+    """A Pinocchio model or RobotWrapper given to :func:`mmdyn.load` that mmdyn cannot take (a
+    free-flyer or fixed root, a joint type outside a URDF's) or options that do not fit it."""
+
+
+__all__ += ["ModelInputError"]

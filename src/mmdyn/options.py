@@ -20,7 +20,11 @@ The fields, by what they decide:
   ``armature`` (None/True: the description's ``n² J``; False: none; a number or
   ``{joint: value}``), ``joint_damping``/``joint_friction`` (the joints' ``<dynamics>``; None:
   on for a user's description, off for the built-in robots), ``allow_underactuated``;
-* presentation: ``ee_frame``.
+* presentation: ``ee_frame``;
+* a Pinocchio model given to ``load`` (:mod:`mmdyn.description.frommodel`): its
+  ``visual_model`` and ``collision_model``; ``transmissions`` (``{actuator: {joint:
+  reduction}}``, what a bare model lacks; for a file, it replaces the description's) and
+  ``joint_order`` (the joints' order in η and the default τ: a file's is its document order).
 
 Each field's meaning is documented on :func:`mmdyn.load`.
 """
@@ -38,7 +42,7 @@ from .exceptions import InvalidArgumentError
 if TYPE_CHECKING:
     from .bases import BaseKind
 
-__all__ = ["LoadOptions", "DESCRIPTION_FIELDS"]
+__all__ = ["LoadOptions", "DESCRIPTION_FIELDS", "INPUT_FIELDS"]
 
 #: the fields that decide the description (:func:`mmdyn.description.describe`); the others
 #: decide how the robot is assembled from it
@@ -52,6 +56,10 @@ DESCRIPTION_FIELDS = (
     "xacro_env",
     "stub_packages",
 )
+
+#: the fields :func:`mmdyn.load` itself applies (the geometry of a Pinocchio model given to it,
+#: the transmissions): neither the description's nor the assembly's
+INPUT_FIELDS = ("visual_model", "collision_model", "transmissions", "joint_order")
 
 
 @dataclass(frozen=True)
@@ -84,6 +92,10 @@ class LoadOptions:
     joint_damping: bool | None = None
     joint_friction: bool | None = None
     allow_underactuated: bool = False
+    visual_model: Any = None
+    collision_model: Any = None
+    transmissions: Mapping[str, Mapping[str, float]] | None = None
+    joint_order: Sequence[str] | None = None
 
     @classmethod
     def names(cls) -> tuple[str, ...]:
@@ -116,7 +128,8 @@ class LoadOptions:
     def assembly_options(self) -> dict[str, Any]:
         """The keyword arguments of the robot's assembly (every field but the description's),
         with the documented defaults for suspension (``"lock"``) and casters (``"rolling"``)."""
-        out = {k: getattr(self, k) for k in self.names() if k not in DESCRIPTION_FIELDS}
+        skip = DESCRIPTION_FIELDS + INPUT_FIELDS
+        out = {k: getattr(self, k) for k in self.names() if k not in skip}
         out["suspension"] = out["suspension"] or "lock"
         out["casters"] = out["casters"] or "rolling"
         return out

@@ -55,7 +55,9 @@ def _kinds_hint() -> str:
     return bases.hint()
 
 
-def load(robot: str | Path = "diff", options: LoadOptions | None = None, /, **overrides: Any) -> MobileManipulator:
+def load(
+    robot: str | Path | pin.Model | pin.RobotWrapper = "diff", options: LoadOptions | None = None, /, **overrides: Any
+) -> MobileManipulator:
     """Load a mobile manipulator.
 
     The options are one object, :class:`mmdyn.LoadOptions` (``options``); keyword arguments
@@ -69,7 +71,13 @@ def load(robot: str | Path = "diff", options: LoadOptions | None = None, /, **ov
             carry load options of its own (:func:`mmdyn.description.robots.builtin_defaults`:
             ``tiago_pro`` loads with ``base="mecanum"``); they fill only the arguments
             below left at ``None``, so ``mmdyn.load("tiago_pro", base="mecanum_o")`` is the
-            O arrangement.
+            O arrangement.  Or a ``pinocchio.RobotWrapper`` or ``pinocchio.Model`` the user
+            built with a planar root joint
+            (``RobotWrapper.BuildFromURDF(path, package_dirs, pin.JointModelPlanar())``):
+            what a bare model lacks comes from the options below (``base``,
+            ``wheel_joints``, ``wheel_radius``, ``couplings``, ``actuators`` or
+            ``transmissions``, ``ee_frame``); see :mod:`mmdyn.description.frommodel` and
+            ``docs/pinocchio.md``.
         params: built-in diff/omni only: a parameter file, or nested overrides such as
             ``{"wheels": {"spin_inertia": 1e-3}}``.
         base: the base kind (:data:`BASE_KINDS`, :mod:`mmdyn.bases`), by name or as an instance
@@ -145,11 +153,78 @@ def load(robot: str | Path = "diff", options: LoadOptions | None = None, /, **ov
             chain; :mod:`mmdyn.description.end_effector`).  ``robot.ee_frame`` holds it and
             ``robot.ee_frame_how`` how it was chosen; an unknown name raises
             :class:`~mmdyn.exceptions.FrameNotFoundError` with close candidates.
+        visual_model, collision_model: with a ``pinocchio.Model``: its geometry models
+            (a ``RobotWrapper``'s own are used if omitted); they give ``robot.wrapper`` its
+            geometry and the wheels' radii (cylinders).
+        transmissions: ``{actuator: {joint: reduction}}`` in τ order (joint torque =
+            reduction × actuator torque): the actuators of a model given to ``load`` (which
+            has none), or in place of a description's transmissions.
+        joint_order: the joints in the order η (and the default τ) lists them: by default a
+            file's document order, a Pinocchio model's joint order; give a file's order
+            (``[j.get("name") for j in ElementTree.parse(path).iter("joint")]``) to load a
+            model with the η of ``mmdyn.load(path)``.  Every moving joint once (fixed ones
+            may be listed).
     """
     opts = (options or LoadOptions()).replace(**overrides)
-    opts = opts.with_defaults(builtin_defaults(robot))  # the built-in's own options; explicit ones win
-    desc = describe(robot, **opts.description_options())
-    return MobileManipulator(desc, **opts.assembly_options())
+    from .description.frommodel import model_input
+
+    given = model_input(robot, opts.visual_model, opts.collision_model)
+    if given is not None:
+        desc = _describe_model(given, opts)
+        arm = np.asarray(given.model.armature, dtype=float)
+        if opts.armature is None and np.any(arm):  # the user's model.armature, joint by joint
+            m = given.model
+            opts = opts.replace(armature={m.names[j]: float(arm[m.idx_vs[j]]) for j in range(2, m.njoints)})
+    else:
+        opts = opts.with_defaults(builtin_defaults(robot))  # type: ignore[arg-type]  # the built-in's own options
+        desc = describe(robot, **opts.description_options())  # type: ignore[arg-type]
+    from dataclasses import replace
+
+    if opts.joint_order is not None:
+        desc = replace(desc, joint_order=_joint_order(opts.joint_order, desc))
+    if opts.transmissions is not None:
+        from .description.frommodel import transmission_specs
+
+        desc = replace(desc, actuators=transmission_specs(opts.transmissions, desc))
+    out = MobileManipulator(desc, **opts.assembly_options())
+    out._given = given
+    return out
+
+
+def _joint_order(order: Sequence[str], desc: Description) -> tuple[str, ...]:
+    """``joint_order=`` checked against the description: every moving joint once."""
+    from .exceptions import InvalidArgumentError
+
+    if isinstance(order, str) or not all(isinstance(n, str) for n in order):
+        raise InvalidArgumentError(f"joint_order must be a list of joint names, not {order!r}")
+    moving = [n for n in desc.joint_order if desc.joint_types.get(n) != "fixed"]
+    unknown = [n for n in order if n not in desc.joint_types]
+    if unknown:
+        raise JointNotFoundError(unknown[0], moving, role="joint in joint_order")
+    missing = [n for n in moving if n not in order]
+    twice = sorted({n for n in order if list(order).count(n) > 1})
+    if missing or twice:
+        raise InvalidArgumentError(
+            "joint_order must list every moving joint once: "
+            + (f"missing {missing}" if missing else f"listed twice {twice}")
+        )
+    return tuple(order)
+
+
+def _describe_model(given: Any, opts: LoadOptions) -> Description:
+    """The description of a user's Pinocchio model, inertias checked as a file's are."""
+    from .description.frommodel import describe_model
+    from .description.robots import _allowances, _checked
+    from .exceptions import ModelInputError
+
+    for name in ("params", "xacro_args", "xacro_env", "stub_packages", "package_dirs"):
+        if getattr(opts, name) is not None:
+            raise ModelInputError(
+                f"{name}= applies to a robot loaded from a name or a file; a Pinocchio model given to mmdyn.load "
+                f"is already built (drop {name}=)"
+            )
+    desc = describe_model(given)
+    return _checked(desc, bool(opts.strict_inertia), waivers={}, allow=_allowances(opts.allow_nonphysical))
 
 
 class MobileManipulator:
@@ -160,6 +235,9 @@ class MobileManipulator:
     for bit (``tests/test_threads.py``).  Threads do not make the calls faster (they hold the
     GIL): use processes for parallel work.
     """
+
+    #: the Pinocchio model (and geometry) the robot was loaded from (``mmdyn.load(model)``), or None
+    _given: Any = None
 
     def __init__(self, description: Description, **options: Any) -> None:
         """A robot assembled from ``description``; ``options`` are the assembly options of
@@ -208,6 +286,39 @@ class MobileManipulator:
         """This thread's Pinocchio ``Data`` of :attr:`model` (one per thread, built at its first
         use there: the robot's calls are thread-safe)."""
         return self._data.value
+
+    # ------------------------------------------------------------------ Pinocchio interoperability
+    @property
+    def q0(self) -> np.ndarray:
+        """The neutral configuration (:meth:`neutral`), as ``pinocchio.RobotWrapper.q0`` names it."""
+        return self.neutral()
+
+    @property
+    def wrapper(self) -> pin.RobotWrapper:
+        """A ``pinocchio.RobotWrapper`` of this robot: :attr:`model` (the same object) with its
+        visual and collision models and ``q0`` = :meth:`neutral`.
+
+        Built once, at first use.  From a description, the geometry comes from the same URDF,
+        its meshes resolved through the robot's package index (its own package or folder and
+        its ``package_dirs``; :mod:`mmdyn.description.packages`): a mesh outside them is a
+        :class:`~mmdyn.description.packages.FileOutsideRobotError` before any file is read,
+        a missing one a :class:`~mmdyn.exceptions.MeshNotFoundError`.  From a Pinocchio model
+        (``mmdyn.load(model)``), the user's geometry models, re-attached to :attr:`model`'s
+        joints and frames by name (none are read again)."""
+        cached = self.__dict__.get("_wrapper")
+        if cached is None:
+            from .description.model import checked_geometry, reattached_geometry
+
+            if self._given is not None:
+                visual = reattached_geometry(self._given.visual_model, self._given.model, self.model)
+                collision = reattached_geometry(self._given.collision_model, self._given.model, self.model)
+            else:
+                visual = checked_geometry(self.description, self.model, "visual")
+                collision = checked_geometry(self.description, self.model, "collision")
+            cached = pin.RobotWrapper(self.model, collision, visual)
+            cached.q0 = self.neutral()
+            self.__dict__["_wrapper"] = cached
+        return cached
 
     # ------------------------------------------------------------------ sizes & names
     @property

@@ -22,7 +22,15 @@ from ..exceptions import DescriptionError, MeshNotFoundError
 from .packages import PackageIndex, environment_dirs
 from .urdf import Description, captured_stderr
 
-__all__ = ["build_model", "build_geometry", "missing_meshes", "package_index", "resolved_package_uris"]
+__all__ = [
+    "build_model",
+    "build_geometry",
+    "checked_geometry",
+    "missing_meshes",
+    "package_index",
+    "reattached_geometry",
+    "resolved_package_uris",
+]
 
 
 def build_model(desc: Description) -> pin.Model:
@@ -158,4 +166,80 @@ def missing_meshes(desc: Description) -> list[tuple[str, str, str]]:
                     candidates = [Path(name)] if os.path.isabs(name) else [base / name, *(d / name for d in dirs)]
                 if not any(c.is_file() for c in candidates):
                     out.append((link.get("name", "?"), name, tag))
+    return out
+
+
+_MESH_FILENAME = re.compile(r'(<mesh\b[^>]*?\bfilename\s*=\s*")([^"]*)(")')
+
+
+def _mesh_candidates(desc: Description, name: str, index: PackageIndex) -> list[Path]:
+    """Where ``name`` (a ``<mesh filename>``) may be, in the order :func:`missing_meshes` looks."""
+    dirs = [Path(d) for d in _search_dirs(desc)]
+    if name.startswith("package://"):
+        rest = name[len("package://") :]
+        tail = rest.split("/", 1)[1] if "/" in rest else rest
+        found = index.find(rest.split("/", 1)[0])
+        return ([found / tail] if found is not None else []) + [d / rest for d in dirs] + [d / tail for d in dirs]
+    if name.startswith("file://"):
+        return [Path(name[len("file://") :])]
+    if os.path.isabs(name):
+        return [Path(name)]
+    return [Path(desc.source).parent / name, *(d / name for d in dirs)]
+
+
+def checked_geometry(desc: Description, model: pin.Model, kind: str = "visual") -> pin.GeometryModel:
+    """:func:`build_geometry` after every mesh of ``kind`` is found and checked against the
+    robot's package index (:meth:`.packages.PackageIndex.check`): a mesh that leads outside
+    the robot's own package or folder and its packages (an absolute path, ``../``, a link out,
+    a dot-file) is a :class:`~.packages.FileOutsideRobotError` before Pinocchio reads any file;
+    the URDF Pinocchio reads names each mesh by its checked path."""
+    try:
+        root = ET.fromstring(desc.urdf)
+    except ET.ParseError:
+        return build_geometry(desc, model, kind)
+    index = package_index(desc)
+    checked: dict[str, str] = {}
+    for link in root.findall("link"):
+        for mesh in link.findall(f"{kind}/geometry/mesh"):
+            name = mesh.get("filename", "")
+            if name in checked:
+                continue
+            found = next((c for c in _mesh_candidates(desc, name, index) if c.is_file()), None)
+            if found is None:
+                continue  # not on disk: build_geometry's MeshNotFoundError names it
+            what = f"the {kind} mesh {name!r} of link {link.get('name', '?')!r}"
+            checked[name] = str(index.check(found, what))
+
+    def repl(m: re.Match[str]) -> str:
+        name = m.group(2).replace("&amp;", "&")
+        return m.group(0) if name not in checked else f"{m.group(1)}{checked[name]}{m.group(3)}"
+
+    from dataclasses import replace
+
+    return build_geometry(replace(desc, urdf=_MESH_FILENAME.sub(repl, desc.urdf)), model, kind)
+
+
+def reattached_geometry(geometry: pin.GeometryModel | None, source: pin.Model, model: pin.Model) -> pin.GeometryModel:
+    """Copies of ``geometry``'s objects (built on ``source``) attached to ``model``'s joints and
+    frames by their frames' names (a joint of ``source`` locked in ``model`` carries its
+    objects on the joint it became fixed to); an empty model for None."""
+    out = pin.GeometryModel()
+    if geometry is None:
+        return out
+    for g in geometry.geometryObjects:
+        frame = source.frames[g.parentFrame] if 0 <= g.parentFrame < len(source.frames) else None
+        if frame is None or frame.parentJoint != g.parentJoint:  # attached to a joint only
+            frame_name = source.names[g.parentJoint]
+            src_placement = pin.SE3.Identity()
+        else:
+            frame_name, src_placement = frame.name, frame.placement
+        if not model.existFrame(frame_name):
+            continue  # a frame the robot does not have (a joint merged away): not shown
+        fid = model.getFrameId(frame_name)
+        dst = model.frames[fid]
+        h = g.copy()
+        h.parentJoint = dst.parentJoint
+        h.parentFrame = fid
+        h.placement = dst.placement * src_placement.inverse() * g.placement
+        out.addGeometryObject(h)
     return out
