@@ -48,4 +48,6 @@ def test_the_options_split_into_description_and_assembly():
     assert assembly["casters"] == "lock" and assembly["icr_offset"] == 0.1 and "trusted" not in assembly
     assert LoadOptions().assembly_options()["suspension"] == "lock"  # the documented defaults
     assert LoadOptions().assembly_options()["casters"] == "rolling"
-    assert set(opts.description_options()) | set(assembly) == set(LoadOptions.names())
+    from mmdyn.options import INPUT_FIELDS  # what load() applies itself (a Pinocchio model's geometry, ...)
+
+    assert set(opts.description_options()) | set(assembly) | set(INPUT_FIELDS) == set(LoadOptions.names())

@@ -161,7 +161,7 @@ def load(
             has none), or in place of a description's transmissions.
         joint_order: the joints in the order η (and the default τ) lists them: by default a
             file's document order, a Pinocchio model's joint order; give a file's order
-            (``[j.get("name") for j in ElementTree.parse(path).iter("joint")]``) to load a
+            (``[j.get("name") for j in ElementTree.parse(path).getroot().findall("joint")]``) to load a
             model with the η of ``mmdyn.load(path)``.  Every moving joint once (fixed ones
             may be listed).
     """
@@ -214,7 +214,6 @@ def _joint_order(order: Sequence[str], desc: Description) -> tuple[str, ...]:
 def _describe_model(given: Any, opts: LoadOptions) -> Description:
     """The description of a user's Pinocchio model, inertias checked as a file's are."""
     from .description.frommodel import describe_model
-    from .description.robots import _allowances, _checked
     from .exceptions import ModelInputError
 
     for name in ("params", "xacro_args", "xacro_env", "stub_packages", "package_dirs"):
@@ -223,8 +222,7 @@ def _describe_model(given: Any, opts: LoadOptions) -> Description:
                 f"{name}= applies to a robot loaded from a name or a file; a Pinocchio model given to mmdyn.load "
                 f"is already built (drop {name}=)"
             )
-    desc = describe_model(given)
-    return _checked(desc, bool(opts.strict_inertia), waivers={}, allow=_allowances(opts.allow_nonphysical))
+    return describe_model(given, strict_inertia=bool(opts.strict_inertia), allow_nonphysical=opts.allow_nonphysical)
 
 
 class MobileManipulator:

@@ -104,20 +104,21 @@ def _joint_kind(model: pin.Model, data: pin.Data, j: int) -> tuple[str, np.ndarr
 
 
 def _check_root(model: pin.Model) -> None:
-    if model.njoints < 2:
+    fix = (
+        "build it with a planar root joint: pin.RobotWrapper.BuildFromURDF(path, package_dirs, "
+        "pin.JointModelPlanar()) (or pin.buildModelFromUrdf(path, pin.JointModelPlanar()))"
+    )
+    short = model.joints[1].shortname() if model.njoints > 1 else ""
+    if short == "JointModelFreeFlyer":
         raise ModelInputError(
-            f"the Pinocchio model {model.name!r} has no root joint (a fixed base); a mobile manipulator's base "
-            f"moves in the plane: build it with a planar root joint, e.g. "
-            f"pin.RobotWrapper.BuildFromURDF(path, package_dirs, pin.JointModelPlanar())"
+            f"the Pinocchio model {model.name!r} has a free-flyer root joint {model.names[1]!r}; mmdyn needs a "
+            f"planar root joint (the base moves in the plane, its wheels on the ground): {fix}"
         )
-    short = model.joints[1].shortname()
     if short != "JointModelPlanar" or model.parents[1] != 0:
-        what = "a free-flyer" if short == "JointModelFreeFlyer" else f"a {short}"
+        first = f" ({model.names[1]!r} hangs from the world)" if model.njoints > 1 else ""
         raise ModelInputError(
-            f"the Pinocchio model {model.name!r} has {what} root joint {model.names[1]!r}; mmdyn needs a planar "
-            f"root joint (the base moves in the plane, its wheels on the ground): build it with "
-            f"pin.RobotWrapper.BuildFromURDF(path, package_dirs, pin.JointModelPlanar()) "
-            f"(pin.buildModel(path, pin.JointModelPlanar()))"
+            f"the Pinocchio model {model.name!r} has no root joint: its base is fixed to the world{first}; a "
+            f"mobile manipulator's base moves in the plane: {fix}"
         )
     for j in range(2, model.njoints):
         if model.joints[j].shortname() == "JointModelPlanar":
@@ -300,9 +301,14 @@ def transmission_specs(transmissions: Mapping[str, Mapping[str, float]], desc: D
     return tuple(out)
 
 
-def describe_model(given: ModelInput) -> Description:
+def describe_model(
+    given: ModelInput, *, strict_inertia: bool = False, allow_nonphysical: Mapping[str, str] | None = None
+) -> Description:
     """The :class:`~mmdyn.description.Description` of a user's Pinocchio model (see the module
-    docstring); its ``source`` names the model."""
+    docstring); its ``source`` names the model.  Its inertias are checked as a file's are
+    (:func:`mmdyn.description.describe`'s ``strict_inertia`` and ``allow_nonphysical``)."""
+    from .robots import _allowances, _checked
+
     model = given.model
     urdf = model_urdf(model, given.visual_model, given.collision_model)
     g = np.asarray(model.gravity.linear, dtype=float)
@@ -316,4 +322,5 @@ def describe_model(given: ModelInput) -> Description:
         params = {"gravity": -float(g[2])}
     source = f"<pinocchio model {model.name or 'robot'!r}>"
     desc = parse_description(urdf, source=source, name=model.name or "robot", params=params)
-    return replace(desc, params=params)
+    desc = replace(desc, params=params)
+    return _checked(desc, strict_inertia, waivers={}, allow=_allowances(allow_nonphysical))
