@@ -367,6 +367,8 @@ def cmd_info(args: argparse.Namespace) -> int:
             f"  note: link {w['link']!r} violates the {w['condition']} ({w['detail']}); "
             f"kept deliberately (waived by the parameter file's waive_physicality or by allow_nonphysical)"
         )
+    print("joint table (robot.joint_table(); docs/pinocchio.md):")
+    print("\n".join("  " + line for line in robot.joint_table().text().splitlines()))
     return 0
 
 

@@ -573,6 +573,14 @@ class MobileManipulator:
 
         return robot_info(self)
 
+    def joint_table(self) -> Any:
+        """Every joint with its q, v, η and τ indices, status and limit, and every actuator with
+        its joints, reductions and limits on both sides, with units
+        (:class:`mmdyn.jointtable.JointTable`; ``print(robot.joint_table().text())``)."""
+        from .jointtable import joint_table
+
+        return joint_table(self)
+
     def __repr__(self) -> str:
         return (
             f"MobileManipulator({self.name!r}: {self.base_kind} base, nq={self.nq}, nv={self.nv}, "

@@ -158,6 +158,7 @@ def robot_info(robot: Any) -> dict[str, Any]:
             {"joint": n, "primary": p, "multiplier": m, "offset": c} for n, (p, m, c) in robot.mimic_joints.items()
         ],
         "total_mass_kg": robot.total_mass,
+        "joint_table": robot.joint_table().to_dict(),
         "waived_inertia_checks": [
             {"link": v.link, "condition": v.condition, "detail": v.detail} for v in robot.description.waived
         ],
