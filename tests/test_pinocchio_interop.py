@@ -45,11 +45,14 @@ def _what_a_model_lacks(ref: mmdyn.MobileManipulator, path: Path) -> dict:
         "joint_friction": ref.joint_friction is not None,
         "ee_frame": ref.ee_frame,
     }
+    if ref.mimic_joints:  # BuildFromURDF reads <mimic> joints as plain ones: say which
+        kw["mimic"] = dict(ref.mimic_joints)
     c = ref.coupling
-    if c is not None:
+    if c is not None:  # the file's own couplings (<mmdyn:coupling>), not the mimic joints
         kw["couplings"] = {
             dep: {ind: float(c.G[i, k]) for k, ind in enumerate(c.joints) if c.G[i, k]}
             for i, dep in enumerate(c.dependent)
+            if dep not in ref.mimic_joints
         }
     return kw
 
@@ -90,6 +93,10 @@ def test_a_user_built_robot_wrapper_has_the_files_reduced_dynamics(name, options
     assert robot.base_kind == ref.base_kind and robot.wheel_joints == ref.wheel_joints
     assert robot.ee_frame == ref.ee_frame and robot.locked_joints.keys() == ref.locked_joints.keys()
     assert _same_dynamics(ref, robot, seed) <= TOL
+    np.testing.assert_array_equal(robot.neutral(), ref.neutral())  # offsets of the mimic joints too
+    assert robot.mimic_joints == ref.mimic_joints
+    assert np.array_equal(robot.effort_limits, ref.effort_limits)
+    assert robot.joint_table().to_dict() == ref.joint_table().to_dict()  # q, v, η, τ, limits, statuses
     # the wrapper's geometry came along: as many visual objects as the file's own
     assert len(robot.wrapper.visual_model.geometryObjects) == len(ref.wrapper.visual_model.geometryObjects)
 
@@ -177,5 +184,9 @@ def test_options_that_do_not_fit_a_model_are_refused():
         mmdyn.load(model, base="skid", transmissions={"m": {"nope": 1.0}})
     with pytest.raises(ModelInputError, match="finite non-zero"):
         mmdyn.load(model, base="skid", transmissions={"m": {"elbow_joint": 0.0}})
+    with pytest.raises(ModelInputError, match=r"give \(primary joint, multiplier, offset\)"):
+        mmdyn.load(model, base="skid", mimic={"elbow_joint": "shoulder_lift_joint"})
+    with pytest.raises(ModelInputError, match="mimic= goes with a Pinocchio model"):
+        mmdyn.load("diff", mimic={"phi2_joint": ("phi1_joint", 1.0, 0.0)})
     with pytest.raises(MmdynError, match="joint_order must list every moving joint once"):
         mmdyn.load(model, base="skid", joint_order=["elbow_joint"])

@@ -24,7 +24,8 @@ The fields, by what they decide:
 * a Pinocchio model given to ``load`` (:mod:`mmdyn.description.frommodel`): its
   ``visual_model`` and ``collision_model``; ``transmissions`` (``{actuator: {joint:
   reduction}}``, what a bare model lacks; for a file, it replaces the description's) and
-  ``joint_order`` (the joints' order in η and the default τ: a file's is its document order).
+  ``joint_order`` (the joints' order in η and the default τ: a file's is its document order),
+  ``mimic`` (a model's ``<mimic>`` joints: ``{joint: (primary, multiplier, offset)}``).
 
 Each field's meaning is documented on :func:`mmdyn.load`.
 """
@@ -59,7 +60,7 @@ DESCRIPTION_FIELDS = (
 
 #: the fields :func:`mmdyn.load` itself applies (the geometry of a Pinocchio model given to it,
 #: the transmissions): neither the description's nor the assembly's
-INPUT_FIELDS = ("visual_model", "collision_model", "transmissions", "joint_order")
+INPUT_FIELDS = ("visual_model", "collision_model", "transmissions", "joint_order", "mimic")
 
 
 @dataclass(frozen=True)
@@ -96,6 +97,7 @@ class LoadOptions:
     collision_model: Any = None
     transmissions: Mapping[str, Mapping[str, float]] | None = None
     joint_order: Sequence[str] | None = None
+    mimic: Mapping[str, tuple[str, float, float]] | None = None
 
     @classmethod
     def names(cls) -> tuple[str, ...]:

@@ -164,6 +164,9 @@ def load(
             (``[j.get("name") for j in ElementTree.parse(path).getroot().findall("joint")]``) to load a
             model with the η of ``mmdyn.load(path)``.  Every moving joint once (fixed ones
             may be listed).
+        mimic: with a Pinocchio model: its ``<mimic>`` joints (``RobotWrapper.BuildFromURDF``
+            reads them as plain joints), ``{joint: (primary, multiplier, offset)}`` with
+            ``q = multiplier · q_primary + offset`` — the form of ``robot.mimic_joints``.
     """
     opts = (options or LoadOptions()).replace(**overrides)
     from .description.frommodel import model_input
@@ -176,6 +179,12 @@ def load(
             m = given.model
             opts = opts.replace(armature={m.names[j]: float(arm[m.idx_vs[j]]) for j in range(2, m.njoints)})
     else:
+        if opts.mimic is not None:
+            from .exceptions import ModelInputError
+
+            raise ModelInputError(
+                "mimic= goes with a Pinocchio model given to mmdyn.load; a file's <mimic> elements apply as written"
+            )
         opts = opts.with_defaults(builtin_defaults(robot))  # type: ignore[arg-type]  # the built-in's own options
         desc = describe(robot, **opts.description_options())  # type: ignore[arg-type]
     from dataclasses import replace
@@ -222,7 +231,9 @@ def _describe_model(given: Any, opts: LoadOptions) -> Description:
                 f"{name}= applies to a robot loaded from a name or a file; a Pinocchio model given to mmdyn.load "
                 f"is already built (drop {name}=)"
             )
-    return describe_model(given, strict_inertia=bool(opts.strict_inertia), allow_nonphysical=opts.allow_nonphysical)
+    return describe_model(
+        given, strict_inertia=bool(opts.strict_inertia), allow_nonphysical=opts.allow_nonphysical, mimic=opts.mimic
+    )
 
 
 class MobileManipulator:

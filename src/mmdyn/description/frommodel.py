@@ -10,10 +10,12 @@ fixed link as a massless link on a fixed joint, the joints with their axes, limi
 robot is assembled exactly as ``mmdyn.load(path)`` assembles the file the model came from.
 
 What a model lacks is given to :func:`mmdyn.load` (:class:`mmdyn.LoadOptions`): ``base``,
-``wheel_joints``, ``wheel_radius``, ``couplings`` (Pinocchio's ``<mimic>`` joints are read
-as plain joints by ``RobotWrapper.BuildFromURDF``), ``actuators`` or ``transmissions`` and
-``ee_frame``.  Only a planar root joint (``pin.JointModelPlanar()`` as the root joint of
-``BuildFromURDF``) is accepted; a free-flyer or fixed root is an
+``wheel_joints``, ``wheel_radius``, ``mimic`` (``RobotWrapper.BuildFromURDF`` reads a
+``<mimic>`` joint as a plain joint: ``mimic={joint: (primary, multiplier, offset)}`` writes
+it back) or ``couplings``, ``actuators`` or ``transmissions`` and ``ee_frame``; and
+``joint_order`` for the file's η order (a model's joints are in Pinocchio's order).  Only a
+planar root joint (``pin.JointModelPlanar()`` as the root joint of ``BuildFromURDF``) is
+accepted; a free-flyer or fixed root is an
 :class:`~mmdyn.exceptions.ModelInputError` that says so.  No file is read: meshes of the
 geometry models stay where the user's Pinocchio loaded them (:attr:`ModelInput.visual_model`,
 :attr:`ModelInput.collision_model`).
@@ -200,10 +202,37 @@ def _shapes(
     return out
 
 
-def model_urdf(model: pin.Model, visual_model: Any = None, collision_model: Any = None) -> str:
-    """The URDF text of ``model`` (see the module docstring); an
+def _mimic_elements(model: pin.Model, mimic: Mapping[str, Any] | None) -> dict[str, str]:
+    """``{joint: '<mimic .../>'}`` from ``mimic={joint: (primary, multiplier, offset)}``, checked."""
+    out: dict[str, str] = {}
+    for joint, spec in (mimic or {}).items():
+        ok = isinstance(spec, tuple | list) and len(spec) == 3 and isinstance(spec[0], str)
+        nums = ok and all(isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x) for x in spec[1:])
+        if not nums:
+            raise ModelInputError(
+                f"mimic[{joint!r}] = {spec!r}: give (primary joint, multiplier, offset), e.g. "
+                f"mimic={{{joint!r}: ('finger_a_joint', -1.0, 0.1)}} (q = multiplier · q_primary + offset)"
+            )
+        for name in (joint, spec[0]):
+            if not model.existJointName(name) or model.getJointId(name) < 2:
+                raise ModelInputError(
+                    f"mimic: {name!r} is not a joint of the model; its joints: {', '.join(list(model.names)[2:])}"
+                )
+        out[joint] = f'<mimic joint={quoteattr(spec[0])} multiplier="{_num(spec[1])}" offset="{_num(spec[2])}"/>'
+    return out
+
+
+def model_urdf(
+    model: pin.Model,
+    visual_model: Any = None,
+    collision_model: Any = None,
+    mimic: Mapping[str, Any] | None = None,
+) -> str:
+    """The URDF text of ``model`` (see the module docstring), with ``<mimic>`` elements from
+    ``mimic={joint: (primary, multiplier, offset)}``; an
     :class:`~mmdyn.exceptions.ModelInputError` for what mmdyn does not take."""
     _check_root(model)
+    mimics = _mimic_elements(model, mimic)
     data = model.createData()
     pin.forwardKinematics(model, data, pin.neutral(model))
     body = _body_frames(model)
@@ -240,7 +269,11 @@ def model_urdf(model: pin.Model, visual_model: Any = None, collision_model: Any 
             joints.append(
                 f"<joint name={quoteattr(model.names[j])} type={quoteattr(kind)}>{_origin(origin)}"
                 f"<parent link={quoteattr(model.frames[parent].name)}/><child link={quoteattr(f.name)}/>"
-                f'<axis xyz="{_vec(axis)}"/>' + (f"<limit {' '.join(lim)}/>" if lim else "") + dyn + "</joint>"
+                f'<axis xyz="{_vec(axis)}"/>'
+                + (f"<limit {' '.join(lim)}/>" if lim else "")
+                + dyn
+                + mimics.get(model.names[j], "")
+                + "</joint>"
             )
         else:  # a fixed link: on a fixed joint named by its FIXED_JOINT frame
             prev = model.frames[f.parentFrame]
@@ -302,7 +335,11 @@ def transmission_specs(transmissions: Mapping[str, Mapping[str, float]], desc: D
 
 
 def describe_model(
-    given: ModelInput, *, strict_inertia: bool = False, allow_nonphysical: Mapping[str, str] | None = None
+    given: ModelInput,
+    *,
+    strict_inertia: bool = False,
+    allow_nonphysical: Mapping[str, str] | None = None,
+    mimic: Mapping[str, Any] | None = None,
 ) -> Description:
     """The :class:`~mmdyn.description.Description` of a user's Pinocchio model (see the module
     docstring); its ``source`` names the model.  Its inertias are checked as a file's are
@@ -310,7 +347,7 @@ def describe_model(
     from .robots import _allowances, _checked
 
     model = given.model
-    urdf = model_urdf(model, given.visual_model, given.collision_model)
+    urdf = model_urdf(model, given.visual_model, given.collision_model, mimic)
     g = np.asarray(model.gravity.linear, dtype=float)
     params = None
     if not np.array_equal(g, _DEFAULT_GRAVITY):
