@@ -190,3 +190,23 @@ def test_options_that_do_not_fit_a_model_are_refused():
         mmdyn.load("diff", mimic={"phi2_joint": ("phi1_joint", 1.0, 0.0)})
     with pytest.raises(MmdynError, match="joint_order must list every moving joint once"):
         mmdyn.load(model, base="skid", joint_order=["elbow_joint"])
+
+
+def test_the_docs_page_examples_run():
+    """docs/pinocchio.md's Python blocks run as written (from the checkout's root)."""
+    import os
+    import re
+
+    root = Path(__file__).parent.parent
+    text = (root / "docs" / "pinocchio.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    assert len(blocks) == 3
+    here = os.getcwd()
+    os.chdir(root)
+    try:
+        scope: dict = {}
+        for code in blocks:
+            exec(compile(code, "docs/pinocchio.md", "exec"), scope)
+    finally:
+        os.chdir(here)
+    assert scope["row"].tau == ((8, 1.0),) and scope["bare"].wheels[0].radius == 0.1651
