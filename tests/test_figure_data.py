@@ -1,6 +1,6 @@
 """Figures tested by their data: every labelled curve of the figures ``mmdyn track`` writes
-(path.png, errors.png, torques.png) and of the main reproduce figures (omni Fig. 4, 5; diff
-Fig. 6, 10) is compared with the quantity its legend names, computed here from the logged
+(path.png, errors.png, torques.png) and of the main reproduce figures (omni Fig. 3 (a, b), 4,
+5; the diff circle's trajectory-plane and torque figures) is compared with the quantity its legend names, computed here from the logged
 run (``track.npz`` / ``nominal.npz``: t, q, τ) — not from the arrays the code plotted:
 
 * an end-effector path is the forward kinematics (Pinocchio, in this test) of the logged q,
@@ -264,3 +264,25 @@ def test_diff_plane_and_torque_figures_are_the_logged_run(reproduced):
             np.testing.assert_array_equal(curve[:, 1], nom.tau[rows, i])
             checked += 1
     assert checked == len(nom.actuator_names)
+
+
+def test_omni_fig3_errors_are_the_reference_minus_the_logged_coordinates(reproduced):
+    """Fig. 3 (a), (b): e = ξ_d − ξ per coordinate, ξ_d the case's reference at the logged
+    times, ξ the minimal coordinates of the logged q (θ wrapped)."""
+    from mmdyn.cases import scenario
+
+    out, figs = reproduced
+    robot = mmdyn.load("omni")
+    nom = _nominal(out, "omni")
+    xi_d = scenario("omni", robot, quick=True).reference(nom.t).q
+    e = xi_d - np.array([robot.coordinates(q) for q in nom.q])
+    e[:, 2] = _wrap(e[:, 2])
+    column = {"$e_x$": 0, "$e_y$": 1, r"$e_\phi$": 2, "$e_{q1}$": 3, "$e_{q2}$": 4, "$e_{q3}$": 5}
+    fig = _fig(figs, "omni", "fig3")
+    checked = set()
+    for ax in fig.axes[:2]:
+        for label, curve in _lines(ax).items():
+            rows = _at_times(curve, nom.t)
+            np.testing.assert_allclose(curve[:, 1], e[rows, column[label]], rtol=0, atol=TOL)
+            checked.add(label)
+    assert checked == set(column)

@@ -80,6 +80,7 @@ CASES = [
     ("tiago", {}, 3),
     (str(DATA / "skid_arm.urdf"), {"base": "skid"}, 4),
     (str(DATA / "caster_mimic.urdf"), {}, 5),
+    (str(DATA / "tricycle_arm.urdf"), {}, 6),  # a steered base
 ]
 
 
