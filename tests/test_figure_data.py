@@ -1,7 +1,8 @@
 """Figures tested by their data: every labelled curve of the figures ``mmdyn track`` writes
-(path.png, errors.png, torques.png) and of the main reproduce figures (omni Fig. 3 (a, b), 4,
-5; the diff circle's trajectory-plane and torque figures) is compared with the quantity its legend names, computed here from the logged
-run (``track.npz`` / ``nominal.npz``: t, q, τ) — not from the arrays the code plotted:
+(path.png, errors.png, torques.png) and of the main reproduce figures (omni Fig. 3 (a, b),
+4, 5; the diff circle's trajectory-plane and torque figures) is compared with the quantity
+its legend names, computed here from the logged run (``track.npz`` / ``nominal.npz``: t, q,
+τ) — not from the arrays the code plotted:
 
 * an end-effector path is the forward kinematics (Pinocchio, in this test) of the logged q,
   at the logged rows, in order (so path.png's old bug — the tracking errors drawn as the
