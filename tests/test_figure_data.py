@@ -162,7 +162,7 @@ def _check_track_figures(robot: mmdyn.MobileManipulator, figs: dict, folder: Pat
 
 @pytest.mark.parametrize("name, options", [("diff", {}), ("omni", {})])
 def test_track_figures_plot_what_their_legends_name(capture, tmp_path, name, options):
-    from mmdyn.reproduce.track import track
+    from mmdyn.apps.track.track import track
 
     robot = mmdyn.load(name, **options)
     track(robot, path="circle", t_final=0.5, dt=0.01, out=tmp_path / f"track-{name}")
@@ -172,7 +172,7 @@ def test_track_figures_plot_what_their_legends_name(capture, tmp_path, name, opt
 def test_the_old_path_bug_fails_this_test(capture, tmp_path, monkeypatch):
     """path.png's old bug, put back: the end effector's curves drawn from the tracking errors
     |e| (columns x, y) instead of its world positions.  The check above must fail on it."""
-    from mmdyn.reproduce import track as tr
+    from mmdyn.apps.track import track as tr
 
     original = tr._figures
 
