@@ -16,11 +16,11 @@ import pytest
 
 import mmdyn
 from mmdyn.cases.perturb import perturbed_params
-from mmdyn.cases.scenarios import DiffScenario, OmniScenario
-from mmdyn.cases.stability import linear_closed_loop, lyapunov_values, omni_lyapunov
 from mmdyn.cli import main
-from mmdyn.control import stability_conditions
 from mmdyn.exceptions import UnknownCaseError
+from mmdyn.papers.diff import DiffScenario, stability_conditions
+from mmdyn.papers.omni import OmniScenario
+from mmdyn.papers.omni.stability import linear_closed_loop, lyapunov_values, omni_lyapunov
 from mmdyn.reproduce import CASES, resolve_cases
 from mmdyn.simulation import simulate, simulate_continuous
 
@@ -140,9 +140,10 @@ def test_reproduce_quick_end_to_end(tmp_path, capsys):
 
 
 def test_missing_paper_model_is_a_note_not_a_failure(tmp_path, tiago):
+    from mmdyn import cases
     from mmdyn.reproduce import Context
 
     ctx = Context(out=tmp_path)
-    pm, why = ctx.paper_model(tiago)
+    pm, why = ctx.paper_model(tiago, cases.get("omni").printed_model)
     assert pm is None and "paper model not available" in why
     assert any("tiago" in n for n in ctx.notes)

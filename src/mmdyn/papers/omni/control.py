@@ -29,15 +29,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..exceptions import DimensionError, RobotMismatchError
-from .base import Controller, Model, check_gains
-from .generic import HolonomicComputedTorque
+from ...control import Controller, HolonomicComputedTorque, Model, check_gains
+from ...exceptions import DimensionError, RobotMismatchError
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
 
-    from ..robot import MobileManipulator
-    from ..trajectories.sample import ReferenceSample
+    from ...robot import MobileManipulator
+    from ...trajectories import ReferenceSample
 
 __all__ = ["OmniGains", "OmniComputedTorque", "closed_loop_matrix"]
 
@@ -78,7 +77,7 @@ class OmniComputedTorque(HolonomicComputedTorque):
     Args:
         robot: the omni robot (its ``coordinates(q)`` give ξ; η world or body frame).
         reference: ``ref(t) -> ReferenceSample`` with ``q``, ``qdot``, ``qddot`` = ξ_d, ξ̇_d, ξ̈_d
-            (world frame), e.g. :func:`mmdyn.trajectories.omni_paper_reference`.
+            (world frame), e.g. :func:`mmdyn.papers.omni.omni_paper_reference`.
         gains: :class:`OmniGains` (default: Table I).
         model: the controller's model (default: the robot); limits: saturation (N·m).
     """
