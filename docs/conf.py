@@ -1,0 +1,77 @@
+"""Sphinx configuration of mmdyn's documentation site (MyST pages, furo, sphinx-gallery).
+
+Build: ``python -m sphinx -W -b html docs build/docs`` (offline: no intersphinx, no CDN).
+The gallery (``examples/``) is executed at every build; ``tests/test_docs.py`` builds the
+site into a temporary folder and checks it, also in a real browser.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+DOCS = Path(__file__).resolve().parent
+ROOT = DOCS.parent
+# the sources of this checkout first, so that the docs describe the code beside them
+sys.path.insert(0, str(ROOT / "src"))
+os.environ.setdefault("MPLBACKEND", "agg")
+
+import mmdyn  # noqa: E402
+from mmdyn.papers import CITATIONS  # noqa: E402
+
+project = "mmdyn"
+author = "mmdyn developers"
+copyright = "mmdyn developers, BSD-3-Clause"
+release = version = mmdyn.__version__
+
+extensions = [
+    "myst_parser",
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "sphinx.ext.napoleon",
+    "sphinx_gallery.gen_gallery",
+]
+
+source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
+root_doc = "index"
+exclude_patterns = ["_build", "Thumbs.db", ".DS_Store", "auto_examples/*.ipynb", "auto_examples/*.py"]
+templates_path: list[str] = []
+
+# MyST: `#anchor` links to headings (the README's and the pages' links use them), {{ }}
+# substitutions (the papers' references come from mmdyn.papers.CITATIONS, one source).
+myst_enable_extensions = ["colon_fence", "deflist", "substitution"]
+myst_heading_anchors = 3
+myst_substitutions = {"cite_omni": CITATIONS["omni"], "cite_diff": CITATIONS["diff"]}
+
+# The API reference: the public packages' __all__, from the docstrings.
+autodoc_default_options = {"members": True, "show-inheritance": True}
+autodoc_member_order = "bysource"
+autodoc_typehints = "description"
+autodoc_preserve_defaults = True
+autosummary_generate = False
+
+# Offline: no intersphinx, no external fonts or scripts (furo ships its own assets).
+html_theme = "furo"
+html_title = f"mmdyn {release}"
+html_static_path: list[str] = []
+html_show_sourcelink = False
+
+sphinx_gallery_conf = {
+    "examples_dirs": str(ROOT / "examples"),
+    "gallery_dirs": "auto_examples",
+    "filename_pattern": r"/plot_",  # every plot_*.py is executed at each build
+    "abort_on_example_error": True,
+    "only_warn_on_example_error": False,
+    "download_all_examples": False,
+    "remove_config_comments": True,
+    "within_subsection_order": "FileNameSortKey",
+    "matplotlib_animations": False,
+    "image_scrapers": ("matplotlib",),
+    "reset_modules": ("matplotlib",),
+    "show_memory": False,
+    "min_reported_time": 0,
+    "plot_gallery": "True",
+    "backreferences_dir": None,
+    "doc_module": (),
+}
