@@ -75,3 +75,29 @@ sphinx_gallery_conf = {
     "backreferences_dir": None,
     "doc_module": (),
 }
+
+# Math without MathJax (a CDN script): the docstrings' :math: and the pages' math are shown
+# as their source text, so the site stays offline.
+math_renderer = "plain"
+
+
+def _visit_math(self, node):  # inline math: its TeX source, monospaced
+    from docutils import nodes
+
+    self.body.append(self.starttag(node, "code", "", CLASS="math notranslate"))
+    self.body.append(self.encode(node.astext()))
+    self.body.append("</code>")
+    raise nodes.SkipNode
+
+
+def _visit_displaymath(self, node):  # display math: its TeX source as a block
+    from docutils import nodes
+
+    self.body.append(self.starttag(node, "div", CLASS="math notranslate"))
+    self.body.append("<pre>" + self.encode(node.astext()) + "</pre></div>\n")
+    raise nodes.SkipNode
+
+
+def setup(app):
+    """Register the offline math renderer."""
+    app.add_html_math_renderer("plain", (_visit_math, None), (_visit_displaymath, None))
