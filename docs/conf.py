@@ -35,7 +35,15 @@ extensions = [
 
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
 root_doc = "index"
-exclude_patterns = ["_build", "Thumbs.db", ".DS_Store", "auto_examples/*.ipynb", "auto_examples/*.py"]
+# sphinx-gallery's execution-time tables load DataTables from a CDN: kept as sources (the
+# docs test reads them), not built into the offline site
+exclude_patterns = [
+    "_build",
+    "auto_examples/*.ipynb",
+    "auto_examples/*.py",
+    "sg_execution_times.rst",
+    "auto_examples/sg_execution_times.rst",
+]
 templates_path: list[str] = []
 
 # MyST: `#anchor` links to headings (the README's and the pages' links use them), {{ }}
