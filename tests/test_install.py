@@ -358,7 +358,8 @@ def test_every_requirement_is_pinned_in_constraints():
     assert "mmdyn" not in pins
     # [all] is every feature extra, [test] is [all] plus the tools (and the docs' tools, [docs])
     assert set(extras["all"][0][len("mmdyn[") : -1].split(",")) == set(extras) - {"all", "test", "docs"}
-    assert {"mmdyn[all]", "mmdyn[docs]"} <= set(extras["test"]) and {"pytest", "ruff", "mypy"} <= {_name(r) for r in extras["test"]}
+    assert {"mmdyn[all]", "mmdyn[docs]"} <= set(extras["test"])
+    assert {"pytest", "ruff", "mypy"} <= {_name(r) for r in extras["test"]}
 
 
 def test_readme_commands_use_the_constraints():

@@ -8,7 +8,7 @@ to install — one line and exit status 2 on the command line::
 
     mmdyn validate needs sympy and mujoco: pip install 'mmdyn[validate]'
 
-The extras themselves are defined in ``pyproject.toml`` (README, "Install").
+The extras themselves are defined in ``pyproject.toml`` (docs/getting-started.md, "Install").
 """
 
 from __future__ import annotations

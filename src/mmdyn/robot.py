@@ -476,7 +476,7 @@ class MobileManipulator:
 
         Returns a :class:`mmdyn.reduction.derivatives.ForwardDerivatives` with fields
         ``eta_dot``, ``dq``, ``deta``, ``dtau`` (see that module for the chain rule and
-        ``README.md``'s Derivatives section for the conventions).
+        ``docs/derivatives.md`` for the conventions).
         """
         deriv = self.__dict__.get("_derivatives")
         if deriv is None or deriv.dynamics is not self.dynamics:  # (a copy with new dynamics)

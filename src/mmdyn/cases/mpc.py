@@ -32,7 +32,7 @@ if TYPE_CHECKING:
 
 __all__ = ["MPCCase", "OmniMPC", "DiffMPC", "MPCPlan", "OMNI_TUNED", "mpc_case"]
 
-#: ``mmdyn tune omni``'s gains (README, "Sweeps and tuning"): band 0.037 rad on q3, 2.97 N·m over 150 s.
+#: ``mmdyn tune omni``'s gains (docs/sweeps.md): band 0.037 rad on q3, 2.97 N·m over 150 s.
 OMNI_TUNED = (4.017, 1.715)
 
 

@@ -23,7 +23,8 @@ if TYPE_CHECKING:
 __all__ = ["diff", "omni", "PaperDiffModel", "PaperOmniModel", "paper_model", "CITATIONS"]
 
 #: The two papers, as their own texts name them (authors and title; the texts give no
-#: venue, year or DOI): cited in the README, ``CITATION.cff`` and the reproduction report.
+#: venue, year or DOI): cited in the README, the docs' theory page (``docs/conf.py`` reads
+#: them), ``CITATION.cff`` and the reproduction report.
 CITATIONS = {
     "omni": (
         'M. G. Villarreal-Cervantes, C. A. Cruz-Villar, S. Saldívar, L. García: "Modelo dinámico '
