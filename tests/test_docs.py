@@ -89,6 +89,32 @@ def test_every_page_is_built(site):
         assert f'href="{page}.html"' in index, page
 
 
+API_PACKAGES = sorted(p.stem for p in (ROOT / "docs" / "api").glob("*.md") if p.stem not in ("index", "mmdyn"))
+
+
+@pytest.mark.parametrize("package", API_PACKAGES)
+def test_the_api_reference_documents_every_public_class_and_function(site, package):
+    """Each package page has an entry for every class and function of the package's __all__
+    (an automodule that documents nothing builds without a warning: this is the check)."""
+    import importlib
+    import inspect
+
+    module = importlib.import_module(f"mmdyn.{package}")
+    page = _html(site["out"], f"api/{package}.html")
+    public = [
+        n for n in module.__all__ if inspect.isclass(getattr(module, n)) or inspect.isfunction(getattr(module, n))
+    ]
+    assert public, package
+    missing = [n for n in public if f'id="mmdyn.{package}.{n}"' not in page]
+    assert not missing, f"api/{package}.html documents none of {missing}"
+
+
+def test_the_api_front_page_documents_load_and_the_robot(site):
+    page = _html(site["out"], "api/mmdyn.html")
+    for name in ("load", "LoadOptions", "MobileManipulator", "MobileManipulator.reduced", "inverse_kinematics"):
+        assert f'id="mmdyn.{name}"' in page, name
+
+
 @pytest.mark.parametrize("name", EXAMPLES)
 def test_every_gallery_example_ran_and_drew_its_figure(site, name):
     out = site["out"]

@@ -83,7 +83,7 @@ class DivergenceMonitor:
         return bool(self._closures)
 
     def coupling_drift(self, x: np.ndarray) -> float:
-        """max |θ_dep - (G θ_ind + c)| (rad); 0 without closed chains."""
+        """``max |θ_dep - (G θ_ind + c)|`` (rad); 0 without closed chains."""
         if self._dep is None:
             return 0.0
         return float(np.max(np.abs(x[self._dep] - self._G @ x[self._ind] - self._c)))

@@ -3,7 +3,7 @@ r"""Gain tuning and Monte Carlo sweeps, on one core or a Dask cluster.
 * :mod:`.params` — the gains a case can vary (names, units, the papers' values);
 * :mod:`.space` — :class:`SweepSpec`: grids, seeded random draws, ±x % mass/inertia
   perturbations, run horizon; the command-line parsers;
-* :mod:`.run` — :func:`run_point`: one point → one row of metrics (band, peak |τ|,
+* :mod:`.run` — :func:`run_point`: one point → one row of metrics (band, peak ``|τ|``,
   stability margin, diverged, wall time); a bad point is a row, not an exception;
 * :mod:`.table` — the results CSV, appended and fsync'ed row by row, and its JSON sidecar;
 * :mod:`.execute` — in-process or Dask distributed (embedded LocalCluster or an existing
