@@ -18,10 +18,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import mmdyn
-from mmdyn.control import OmniComputedTorque
 from mmdyn.ocp import MPCController, MPCSettings
+from mmdyn.papers.omni import OmniComputedTorque, omni_paper_reference
 from mmdyn.simulation import simulate
-from mmdyn.trajectories import omni_paper_reference
 
 robot = mmdyn.load("omni")
 reference = omni_paper_reference()

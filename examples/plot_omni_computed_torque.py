@@ -17,9 +17,8 @@ import numpy as np
 from scipy.linalg import expm
 
 import mmdyn
-from mmdyn.control import OmniComputedTorque, OmniGains, closed_loop_matrix
+from mmdyn.papers.omni import OmniComputedTorque, OmniGains, closed_loop_matrix, omni_paper_reference
 from mmdyn.simulation import simulate
-from mmdyn.trajectories import omni_paper_reference
 
 robot = mmdyn.load("omni")
 reference = omni_paper_reference()

@@ -20,9 +20,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import mmdyn
-from mmdyn.control import DiffGains, DiffLeaderFollower
+from mmdyn.papers.diff import ArmGeometry, DiffGains, DiffLeaderFollower, diff_paper_reference
 from mmdyn.simulation import simulate
-from mmdyn.trajectories import ArmGeometry, diff_paper_reference
 from mmdyn.viz import save_replay
 
 robot = mmdyn.load("diff")
