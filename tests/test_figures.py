@@ -231,9 +231,16 @@ def test_report_links_the_numbered_figures(written):
     out, _, _ = written
     report = (out / "report.md").read_text()
     for n in range(5, 12):
-        m = re.search(rf"\*\*Diff paper, Fig\. {n} — [^*]+\*\*\n\n!\[[^]]+\]\((diff-circle/fig{n}_\w+\.png)\)", report)
+        m = re.search(
+            rf"\*\*Pérez-Fuentevilla et al\. \(diff\), Fig\. {n} — [^*]+\*\*\n\n"
+            rf"!\[[^]]+\]\((diff-circle/fig{n}_\w+\.png)\)",
+            report,
+        )
         assert m and (out / m.group(1)).is_file(), n
-    assert "**Omni paper, Fig. 3 — position errors" in report and "](omni/fig3_position_errors.png)" in report
+    assert (
+        "**Villarreal-Cervantes et al. (omni), Fig. 3 — position errors" in report
+        and "](omni/fig3_position_errors.png)" in report
+    )
 
 
 def test_case_titles_list_every_case():

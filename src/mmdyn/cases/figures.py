@@ -250,7 +250,7 @@ def end_effector_paths(
     a2.grid(True, alpha=0.3)
     legend(a2)
     a2.set_title("(b) from above", fontsize=PANEL_PT)
-    suptitle(fig, title or "End-effector trajectory in Cartesian space (omni paper, Fig. 5)")
+    suptitle(fig, title or "End-effector trajectory in Cartesian space (Villarreal-Cervantes et al., Fig. 5)")
     return save(fig, Path(path))
 
 

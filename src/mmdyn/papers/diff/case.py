@@ -29,6 +29,9 @@ if TYPE_CHECKING:
     from ...simulation import SimulationResult
     from .scenario import DiffScenario
 
+#: the paper, as figure titles cite it (authors; :data:`mmdyn.papers.CITATIONS` has the title)
+CITE = "Pérez-Fuentevilla et al."
+
 __all__ = ["DiffCase", "DIFF_BAND", "diff_parameters", "diff_metrics"]
 
 #: The diff error coordinates of a band (e_x, e_y, e_θ (12), e_φ1, e_φ2).
@@ -287,7 +290,7 @@ class DiffCase(Case):
         rw = scn.reference(tw)
         F.append(
             (
-                f"Diff paper, Fig. {fig_no[0]} — reachable workspace of the end effector",
+                f"Pérez-Fuentevilla et al. (diff), Fig. {fig_no[0]} — reachable workspace of the end effector",
                 figures.workspace_map(
                     d / f"fig{fig_no[0]}_workspace.png",
                     rw.q[:, :2],
@@ -297,7 +300,7 @@ class DiffCase(Case):
                     scn.arm,
                     ee_desired=scn.arm.end_effector(rw.q),
                     t=tw,
-                    title=f"{trajectory}: reachable space of the end effector (diff paper, Fig. {fig_no[0]})",
+                    title=f"{trajectory}: reachable space of the end effector ({CITE}, Fig. {fig_no[0]})",
                 ),
             )
         )
@@ -305,27 +308,27 @@ class DiffCase(Case):
         base = np.column_stack([nom.x[idx, 0], nom.x[idx, 1], np.zeros(len(idx))])
         F.append(
             (
-                f"Diff paper, Fig. {fig_no[1]} — trajectory in space",
+                f"Pérez-Fuentevilla et al. (diff), Fig. {fig_no[1]} — trajectory in space",
                 figures.trajectory_space(
                     d / f"fig{fig_no[1]}_trajectory_space.png",
                     base,
                     paths["base_desired"],
                     ee,
                     paths["ee_desired"],
-                    title=f"{trajectory}: trajectory in space (diff paper, Fig. {fig_no[1]})",
+                    title=f"{trajectory}: trajectory in space (Pérez-Fuentevilla et al., Fig. {fig_no[1]})",
                 ),
             )
         )
         F.append(
             (
-                f"Diff paper, Fig. {fig_no[2]} — trajectory in the plane",
+                f"Pérez-Fuentevilla et al. (diff), Fig. {fig_no[2]} — trajectory in the plane",
                 figures.trajectory_plane(
                     d / f"fig{fig_no[2]}_trajectory_plane.png",
                     base,
                     paths["base_desired"],
                     ee,
                     paths["ee_desired"],
-                    title=f"{trajectory}: trajectory in the plane (diff paper, Fig. {fig_no[2]})",
+                    title=f"{trajectory}: trajectory in the plane (Pérez-Fuentevilla et al., Fig. {fig_no[2]})",
                 ),
             )
         )
@@ -333,7 +336,7 @@ class DiffCase(Case):
         tz = min(scn.t_conv / 2, scn.t_final / 2) if not ctx.quick else scn.t_final / 2
         F.append(
             (
-                f"Diff paper, Fig. {fig_no[3]} — errors in q",
+                f"Pérez-Fuentevilla et al. (diff), Fig. {fig_no[3]} — errors in q",
                 shared.errors_with_zoom(
                     d / f"fig{fig_no[3]}_errors_q.png",
                     nom.t,
@@ -341,13 +344,13 @@ class DiffCase(Case):
                     ["e_x (m)", "e_y (m)", "e_θ (rad)", "e_φ1 (rad)", "e_φ2 (rad)"],
                     ylabel="e_q = q_d - q (m, rad)",
                     t_zoom=tz,
-                    title=f"{trajectory}: errors in q = [x, y, θ, φ1, φ2] (diff paper, Fig. {fig_no[3]})",
+                    title=f"{trajectory}: errors in q = [x, y, θ, φ1, φ2] (Pérez-Fuentevilla et al., Fig. {fig_no[3]})",
                 ),
             )
         )
         F.append(
             (
-                f"Diff paper, Fig. {fig_no[4]} — errors in η",
+                f"Pérez-Fuentevilla et al. (diff), Fig. {fig_no[4]} — errors in η",
                 shared.errors_with_zoom(
                     d / f"fig{fig_no[4]}_errors_eta.png",
                     nom.t,
@@ -355,32 +358,32 @@ class DiffCase(Case):
                     ["e_v (m/s)", "e_θ̇ (rad/s)", "e_φ̇1 (rad/s)", "e_φ̇2 (rad/s)"],
                     ylabel="e_η = η_d - η (m/s, rad/s)",
                     t_zoom=tz,
-                    title=f"{trajectory}: errors in η = [v, θ̇, φ̇1, φ̇2] (diff paper, Fig. {fig_no[4]})",
+                    title=f"{trajectory}: errors in η = [v, θ̇, φ̇1, φ̇2] (Pérez-Fuentevilla et al., Fig. {fig_no[4]})",
                 ),
             )
         )
         F.append(
             (
-                f"Diff paper, Fig. {fig_no[5]} — control τ_red",
+                f"Pérez-Fuentevilla et al. (diff), Fig. {fig_no[5]} — control τ_red",
                 shared.torques_plot(
                     d / f"fig{fig_no[5]}_torques.png",
                     nom.t,
                     nom.tau,
                     nom.actuator_names,
                     limits=robot.effort_limits,
-                    title=f"{trajectory}: control τ_red = [τ_d, τ_i, τ_1, τ_2] (diff paper, Fig. {fig_no[5]})",
+                    title=f"{trajectory}: control τ_red = [τ_d, τ_i, τ_1, τ_2] ({CITE}, Fig. {fig_no[5]})",
                 ),
             )
         )
         sc = stability_conditions(scn.gains, ref.eta, err["e_gamma"], err["e_r"])
         F.append(
             (
-                f"Diff paper, Fig. {fig_no[6]} — stability conditions (30), (31)",
+                f"Pérez-Fuentevilla et al. (diff), Fig. {fig_no[6]} — stability conditions (30), (31)",
                 figures.diff_stability(
                     d / f"fig{fig_no[6]}_stability.png",
                     nom.t,
                     sc,
-                    title=f"{trajectory}: stability conditions (30), (31) (diff paper, Fig. {fig_no[6]})",
+                    title=f"{trajectory}: stability conditions (30), (31) (Pérez-Fuentevilla et al., Fig. {fig_no[6]})",
                 ),
             )
         )

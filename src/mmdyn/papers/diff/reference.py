@@ -1,6 +1,6 @@
 r"""The diff paper's references: base path + end-effector height and pitch → q_d, η_d, η̇_d.
 
-The robot (diff paper, Fig. 1) is a (2,0) differential base carrying a 2-link arm whose
+The robot (Pérez-Fuentevilla et al., Fig. 1) is a (2,0) differential base carrying a 2-link arm whose
 links move in the vertical plane through the base's x axis.  Given
 
 * a base path ``(x_d, y_d)(t)`` (:mod:`.planar`): the heading θ_d, speed v_d and yaw rate

@@ -277,13 +277,13 @@ class OmniCase(Case):
         e = errors["nominal"]["e"]
         F.append(
             (
-                "Omni paper, Fig. 3 — position errors (exact model, RK4 + ZOH, 5 ms)",
+                "Villarreal-Cervantes et al. (omni), Fig. 3 — position errors (exact model, RK4 + ZOH, 5 ms)",
                 figures.omni_errors(d / "fig3_position_errors.png", nom.t, e, t_conv=scn.t_conv),
             )
         )
         F.append(
             (
-                "Omni paper, Fig. 4 — control signals",
+                "Villarreal-Cervantes et al. (omni), Fig. 4 — control signals",
                 figures.omni_controls(d / "fig4_controls.png", nom.t, nom.tau, nom.actuator_names, limit=3.0),
             )
         )
@@ -291,7 +291,7 @@ class OmniCase(Case):
         base = np.column_stack([nom.x[idx, 0], nom.x[idx, 1], np.zeros(len(idx))])
         F.append(
             (
-                "Omni paper, Fig. 5 — end-effector path",
+                "Villarreal-Cervantes et al. (omni), Fig. 5 — end-effector path",
                 shared.end_effector_paths(
                     d / "fig5_end_effector.png", ee, paths["ee_desired"], base=base, base_desired=paths["base_desired"]
                 ),

@@ -54,7 +54,7 @@ def omni_errors(
         a.grid(True, alpha=0.3)
         a.set_title(what, fontsize=PANEL_PT, loc="left")
         legend(a, outside=True)
-    suptitle(fig, title or "Position error in trajectory tracking (omni paper, Fig. 3)")
+    suptitle(fig, title or "Position error in trajectory tracking (Villarreal-Cervantes et al., Fig. 3)")
     return shared.save(fig, Path(path))
 
 
@@ -76,7 +76,7 @@ def omni_controls(
         a.grid(True, alpha=0.3)
         legend(a, outside=True)
     ax[1].set_xlabel("time t (s)")
-    suptitle(fig, title or "Control signal in trajectory tracking (omni paper, Fig. 4)")
+    suptitle(fig, title or "Control signal in trajectory tracking (Villarreal-Cervantes et al., Fig. 4)")
     return shared.save(fig, Path(path))
 
 

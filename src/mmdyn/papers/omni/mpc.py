@@ -82,7 +82,7 @@ class OmniMPC(MPCCase):
             res.t,
             e,
             t_conv=after,
-            title="MPC: position error, omni paper task (cf. omni paper Fig. 3)",
+            title="MPC: position error, omni paper task (cf. Villarreal-Cervantes et al., Fig. 3)",
         )
         out["MPC tracking errors"] = p.name
         p = omni_controls(
@@ -91,7 +91,7 @@ class OmniMPC(MPCCase):
             res.tau,
             list(res.actuator_names),
             limit=float(box.max()),
-            title="MPC: torques within the 3 N·m box (cf. omni paper Fig. 4)",
+            title="MPC: torques within the 3 N·m box (cf. Villarreal-Cervantes et al., Fig. 4)",
         )
         out["MPC torques, ±3 N·m box"] = p.name
         curves = {r.label: (r.result.t, np.abs(scn.errors(r.result)["e"][:, 5])) for r in runs}
