@@ -13,6 +13,9 @@ compiled path does not apply (the caller then takes its plain numpy path):
   step (:mod:`.step`);
 * :func:`closed_loop` ``(step, law) -> ClosedLoop | None`` — the whole closed loop with a
   compiled control law (:mod:`.loop`, the laws in :mod:`.laws`);
+* :func:`node_for` ``(robot, dt) -> FastNode | None`` — an optimal-control node: the RK4 +
+  zero-order-hold step, its Jacobians and a packed least-squares cost, for crocoddyl's
+  ``calc``/``calcDiff`` (:mod:`.node`);
 * :class:`CompiledDerivatives` ``(compiled, theta_index)`` — the reduced derivatives
   ∂f/∂(q, η, τ) (:mod:`.derivatives`; ``mmdyn.reduction.ReducedDerivatives`` decides when);
 * :func:`omni_paper_twin` ``(symbols) -> OmniPaperTwin | None`` — the omni paper's printed
@@ -37,6 +40,7 @@ if TYPE_CHECKING:  # what the lazy table below gives, for type checkers
     from .laws import LAWS, apply_law, holonomic_law, leader_follower_law
     from .layout import Head, Layout, Row, tree_indices
     from .loop import ClosedLoop, closed_loop
+    from .node import FastNode, NodeBuffers, node_for, pack_cost
     from .omni_paper import OMNI_PAPER_SYMBOLS, OmniPaperTwin, omni_paper_twin
     from .reduced import Compiled, compile
     from .step import FastZOHStep, as_step, compiled_of, same_structure, step_for
@@ -49,6 +53,7 @@ lazy_exports(__name__, {
     ".laws": ("LAWS", "apply_law", "holonomic_law", "leader_follower_law"),
     ".layout": ("Head", "Layout", "Row", "tree_indices"),
     ".loop": ("ClosedLoop", "closed_loop"),
+    ".node": ("FastNode", "NodeBuffers", "node_for", "pack_cost"),
     ".omni_paper": ("OMNI_PAPER_SYMBOLS", "OmniPaperTwin", "omni_paper_twin"),
     ".reduced": ("Compiled", "compile"),
     ".step": ("FastZOHStep", "as_step", "compiled_of", "same_structure", "step_for"),
@@ -59,7 +64,7 @@ __all__ = [
     "FastZOHStep", "Head", "Layout", "Row", "apply_law", "as_step", "closed_loop", "compile", "compiled_of",
     "compiled_on_disk", "ensure_fresh", "holonomic_law", "kernel", "leader_follower_law", "problem", "refresh",
     "same_structure", "step_for", "tree_indices", "on_first_compile", "INTERFACE",
-    "OMNI_PAPER_SYMBOLS", "OmniPaperTwin", "omni_paper_twin",
+    "OMNI_PAPER_SYMBOLS", "OmniPaperTwin", "omni_paper_twin", "FastNode", "NodeBuffers", "node_for", "pack_cost",
 ]  # fmt: skip
 
 #: The backend interface: the only names of this package that modules outside it use, and
@@ -72,9 +77,11 @@ __all__ = [
 #: and once here, compiled (``holonomic_law``, ``leader_follower_law``).
 INTERFACE = (
     # decisions, one per robot / step / loop
-    "compile", "compiled_of", "step_for", "as_step", "closed_loop",
+    "compile", "compiled_of", "step_for", "as_step", "closed_loop", "node_for",
     # what they return
-    "Compiled", "FastZOHStep", "ClosedLoop", "CompiledDerivatives",
+    "Compiled", "FastZOHStep", "ClosedLoop", "CompiledDerivatives", "FastNode", "NodeBuffers",
+    # the packed least-squares cost of a FastNode
+    "pack_cost",
     # the compiled twins of the reference laws
     "holonomic_law", "leader_follower_law",
     # checks shared with the plain path

@@ -32,6 +32,7 @@ KERNEL_MODULES = (
     "laws.py",
     "layout.py",
     "loop.py",
+    "node.py",
     "omni_paper.py",
     "reduced.py",
     "step.py",

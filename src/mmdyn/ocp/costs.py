@@ -96,6 +96,13 @@ class Cost:
         r = self.residual(s, u, ref)[0]
         return 0.5 * float(np.dot(self.w * r, r))
 
+    def packed(self, ref: NodeReference) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+        """The cost as rows ``r_k = z[c_k] - t_k`` of ``z = [s, u]`` for the compiled node
+        (:func:`mmdyn.fast.pack_cost`): ``(columns c, wrap flags, weights, targets t)`` with
+        ``ref``'s targets; None (the default) for a cost that is not such a selection (it is
+        then evaluated by :meth:`residual`)."""
+        return None
+
 
 class _Selection(Cost):
     """Residual ``s[idx] - target`` (angular entries wrapped)."""
@@ -120,6 +127,18 @@ class _Selection(Cost):
             r -= np.asarray(target, dtype=float)[self.lo : self.lo + len(self.idx)]
         r[self.ang] = _wrap(r[self.ang])
         return r, self.Rs, None
+
+    def packed(self, ref: NodeReference) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+        """``s[idx] - target`` as packed rows (see :meth:`Cost.packed`); None if a subclass
+        redefines the residual."""
+        if type(self).residual is not _Selection.residual:
+            return None
+        target = getattr(ref, self.field)
+        n = len(self.idx)
+        t = np.zeros(n) if target is None else np.asarray(target, dtype=float)[self.lo : self.lo + n]
+        if t.shape != (n,):
+            raise OCPError(f"{type(self).__name__}: the reference's {self.field} has too few entries for {n} rows")
+        return self.idx, self.ang.astype(np.int64), self.w, t
 
 
 class BasePathCost(_Selection):
@@ -183,6 +202,17 @@ class TorqueRegularisation(Cost):
         if ref.tau is not None:
             r -= ref.tau
         return r, self.Rs, self.Ru
+
+    def packed(self, ref: NodeReference) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+        """``u - ref.tau`` as packed rows (see :meth:`Cost.packed`); None if a subclass
+        redefines the residual."""
+        if type(self).residual is not TorqueRegularisation.residual:
+            return None
+        nu = len(self.w)
+        t = np.zeros(nu) if ref.tau is None else np.asarray(ref.tau, dtype=float)
+        if t.shape != (nu,):
+            raise OCPError(f"TorqueRegularisation: the reference torque needs {nu} entries, got shape {t.shape}")
+        return self.n + np.arange(nu), np.zeros(nu, dtype=np.int64), self.w, t
 
 
 class EndEffectorCost(Cost):
