@@ -12,7 +12,8 @@ The problem (crocoddyl ``ShootingProblem``, solved by ``SolverBoxFDDP``):
   same work), and a terminal node; node ``k`` at time ``t + t_k`` tracks the reference
   there (:class:`~.costs.NodeReference`: ``ξ_d``, ``η_d`` and the feed-forward torque
   ``τ_ff``, the computed torque along the reference, clipped to the box);
-* transition: :class:`~.action.ReducedStepAction` (RK4 + ZOH, analytic Jacobians);
+* transition: :class:`~.action.ReducedStepAction` (RK4 + ZOH, analytic Jacobians; the
+  compiled node :class:`mmdyn.fast.FastNode` when the robot has one);
 * costs: :class:`~.costs.BasePathCost`, :class:`~.costs.JointTrackingCost`,
   :class:`~.costs.VelocityTrackingCost`, :class:`~.costs.TorqueRegularisation` (about τ_ff),
   each node's weighted by its duration / ``node_dt``, the terminal node by ``terminal_scale``;
@@ -121,6 +122,8 @@ class MPCController(Controller):
         limits: the torque box (N·m, per actuator or one for all).
         settings: :class:`MPCSettings`.
         costs: replace the default running costs (a list of :class:`~.costs.Cost`).
+        compiled: the nodes' compiled path (:class:`mmdyn.fast.FastNode`, default) or, False,
+            their plain path — the same numbers to 1e-12 per node (see :class:`~.action.ReducedStepAction`).
     """
 
     def __init__(
@@ -132,6 +135,7 @@ class MPCController(Controller):
         limits: ArrayLike,
         settings: MPCSettings | None = None,
         costs: Sequence[Cost] | None = None,
+        compiled: bool = True,
     ) -> None:
         super().__init__(robot, limits=limits)
         if self.limits is None:
@@ -159,13 +163,20 @@ class MPCController(Controller):
         self.offsets = np.concatenate([[0.0], self.dt + st.node_dt * np.arange(n)])  # node start times, + terminal
         self.running = [
             ReducedStepAction(
-                robot, self.dt if k == 0 else st.node_dt, self.cost_terms, limits=self.limits, state=self.state
+                robot,
+                self.dt if k == 0 else st.node_dt,
+                self.cost_terms,
+                limits=self.limits,
+                state=self.state,
+                compiled=compiled,
             )
             for k in range(n)
         ]
         for m in self.running:
             m.scale = m.dt / st.node_dt
-        self.terminal = ReducedStepAction(robot, st.node_dt, self.cost_terms, terminal=True, state=self.state)
+        self.terminal = ReducedStepAction(
+            robot, st.node_dt, self.cost_terms, terminal=True, state=self.state, compiled=compiled
+        )
         self.terminal.scale = float(st.terminal_scale)
         self._croc = croc
         self.reset()

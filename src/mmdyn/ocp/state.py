@@ -63,6 +63,7 @@ class TreeState(croc.StateAbstract):
         self.n_x = self.coords.nx
         self.mask = angular_mask(robot)
         self._ang = np.flatnonzero(self.mask)
+        self._ang_list = self._ang.tolist()
 
     def zero(self) -> np.ndarray:
         """The zero state (crocoddyl's interface)."""
@@ -77,7 +78,10 @@ class TreeState(croc.StateAbstract):
     def diff(self, x0: np.ndarray, x1: np.ndarray) -> np.ndarray:
         """``x1 ⊖ x0``: the difference with angles wrapped to (-π, π]."""
         d = np.asarray(x1, dtype=float) - np.asarray(x0, dtype=float)
-        d[self._ang] = wrap(d[self._ang])
+        for i in self._ang_list:  # (a few entries: scalar tests beat fancy indexing)
+            a = float(d[i])
+            if not -np.pi < a <= np.pi:
+                d[i] = np.pi - np.mod(np.pi - a, 2.0 * np.pi)
         return d
 
     def integrate(self, x: np.ndarray, dx: np.ndarray) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""``mmdyn bench [CASE ...] [--repeat N] [--json FILE] [--no-observer] [--no-derivatives] [--no-robots]``."""
+"""``mmdyn bench [CASE ...] [--repeat N] [--json FILE] [--no-observer] [--no-derivatives] [--no-robots] [--no-ocp]``."""
 
 from __future__ import annotations
 
@@ -33,6 +33,11 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
         "--no-robots",
         action="store_true",
         help="skip the µs per simulation step of each robot (papers', TIAGo family, skid-steer)",
+    )
+    p.add_argument(
+        "--no-ocp",
+        action="store_true",
+        help="skip the optimal-control node and Box-FDDP solve against crocoddyl's native model built on the spot",
     )
     p.set_defaults(func=cmd_bench)
 
@@ -69,6 +74,16 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
         res["robots"] = bench_robot_steps(repeat=max(3, args.repeat))
         print(format_robot_steps(res["robots"]))
+    if not args.no_ocp:
+        from ..optional import available
+
+        if available("crocoddyl"):
+            from .ocp import bench_ocp, format_ocp
+
+            res["ocp"] = bench_ocp(repeat=max(3, args.repeat))
+            print(format_ocp(res["ocp"]))
+        else:
+            print('optimal control: not measured (crocoddyl is not installed: pip install "mmdyn[ocp]")')
     if args.json:
         io.write_json(args.json, res)
     return 0
