@@ -15,7 +15,7 @@ def test_the_ocp_bench_reports_node_and_solve_against_native(robots):
     res = bench_ocp(("diff",), repeat=1, calls=5, solves=1, plain=True)
     (r,) = res["robots"]
     for key in ("node_mmdyn_us", "node_native_us", "node_ratio", "solve_mmdyn_ms", "solve_native_ms", "solve_ratio",
-                "node_plain_us", "node_plain_ratio"):  # fmt: skip
+                "node_plain_us", "node_plain_ratio", "node_native_base_arm_us", "node_ratio_base_arm"):  # fmt: skip
         assert np.isfinite(r[key]) and r[key] > 0, key
     for side in ("mmdyn", "native"):
         c = r["calls_per_solve"][side]
@@ -41,3 +41,11 @@ def test_bench_command_has_the_ocp_switch():
     add_parsers(parser.add_subparsers())
     assert parser.parse_args(["bench", "--no-ocp"]).no_ocp is True
     assert parser.parse_args(["bench", "diff"]).no_ocp is False
+
+
+def test_the_base_and_arm_tree_locks_the_wheels(robots):
+    omni = robots["omni"]
+    q, eta = omni.random_state(np.random.default_rng(0))
+    model, x0, locked = native_tree(omni, q, omni.v(q, eta), lock_wheels=True)
+    assert locked == list(omni.wheel_joints) and model.nv == omni.model.nv - len(omni.wheel_joints)
+    assert x0.size == model.nq + model.nv

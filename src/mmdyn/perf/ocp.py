@@ -11,7 +11,8 @@ For a robot (default: the omni and diff papers' robots) it builds, on the spot:
   ``DifferentialActionModelFreeFwdDynamics`` (every joint actuated, ``ActuationModelFull``)
   in an ``IntegratedActionModelRK`` (RK4), the same horizon and node steps, the same cost
   structure (a weighted state residual — positions 100, velocities 1 — and a control
-  residual, weight 1e-2; terminal ×10) and a box on every joint.
+  residual, weight 1e-2; terminal ×10) and a box on every joint; for the node also the
+  **base + arm** tree (every wheel joint locked too: 8 DOF for omni, whose arm's parallelogram adds two joints);
 
 and measures, interleaved in each repetition (so each ratio compares numbers taken under the
 same load), medians over repetitions:
@@ -67,16 +68,22 @@ def mmdyn_problem(
     return croc.ShootingProblem(s0, running, terminal), running, terminal
 
 
-def native_tree(robot: Any, q: np.ndarray, v: np.ndarray) -> tuple[Any, np.ndarray, list[str]]:
+def native_tree(robot: Any, q: np.ndarray, v: np.ndarray, *, lock_wheels: bool = False
+                ) -> tuple[Any, np.ndarray, list[str]]:  # fmt: skip
     """``(Pinocchio model, x0 = [q, v], locked joint names)``: the robot's full tree with its
     massless leaf joints locked at ``q`` (the diff robot's wheels: free forward dynamics is
-    singular with them), and the state ``(q, v)`` on it."""
+    singular with them) — and with ``lock_wheels`` every wheel joint (the base + arm tree:
+    8 DOF for omni, whose arm's parallelogram adds two joints) — and the state ``(q, v)`` on it."""
     import pinocchio as pin
 
     model = robot.model
     parents = {model.parents[j] for j in range(1, model.njoints)}
-    locked = [j for j in range(2, model.njoints) if j not in parents and model.inertias[j].mass == 0.0
-              and not np.any(model.inertias[j].inertia)]  # fmt: skip
+    wheels = set(robot.wheel_joints) if lock_wheels else set()
+
+    def massless_leaf(j: int) -> bool:
+        return j not in parents and model.inertias[j].mass == 0.0 and not np.any(model.inertias[j].inertia)
+
+    locked = [j for j in range(2, model.njoints) if model.names[j] in wheels or massless_leaf(j)]
     if not locked:
         return model, np.concatenate([q, v]), []
     reduced = pin.buildReducedModel(model, locked, q)
@@ -191,6 +198,11 @@ def bench_robot_ocp(
     s0 = np.array(prob.x0)
     tree, x0, locked = native_tree(robot, q, robot.v(q, eta))
     nprob, nrunning, _ = native_problem(tree, x0, horizon=horizon, node_dt=node_dt, limit=limit)
+    small, x0s, _ = native_tree(robot, q, robot.v(q, eta), lock_wheels=True)
+    _, srunning, _ = native_problem(small, x0s, horizon=horizon, node_dt=node_dt, limit=limit)
+    us_small = 0.1 * rng.standard_normal(srunning[1].nu)
+    xs_small = srunning[1].createData()
+    srunning[1].calc(xs_small, x0s, us_small)
     plain_node = running[1]
     if plain:
         from ..ocp import ReducedStepAction
@@ -217,6 +229,7 @@ def bench_robot_ocp(
         r = {
             "node_mmdyn": _node_time(running[1], xs[1], u, calls),
             "node_native": _node_time(nrunning[1], xns[1], un, calls),
+            "node_native_base_arm": _node_time(srunning[1], x0s, us_small, calls),
             "solve_mmdyn": _solve_time(prob, xs, us, max_iter, solves),
             "solve_native": _solve_time(nprob, xns, uns, max_iter, solves),
         }
@@ -238,6 +251,9 @@ def bench_robot_ocp(
         "node_mmdyn_us": med["node_mmdyn"] * 1e6,
         "node_native_us": med["node_native"] * 1e6,
         "node_ratio": med["node_mmdyn"] / med["node_native"],
+        "native_base_arm_nv": int(small.nv),
+        "node_native_base_arm_us": med["node_native_base_arm"] * 1e6,
+        "node_ratio_base_arm": med["node_mmdyn"] / med["node_native_base_arm"],
         "solve_mmdyn_ms": med["solve_mmdyn"] * 1e3,
         "solve_native_ms": med["solve_native"] * 1e3,
         "solve_ratio": med["solve_mmdyn"] / med["solve_native"],
@@ -267,16 +283,18 @@ def format_ocp(res: dict) -> str:
     """:func:`bench_ocp`'s result as a Markdown table."""
     lines = ["optimal control: mmdyn's node (compiled; plain) and Box-FDDP solve against crocoddyl's native RK4 "
              "model of the full tree, built on the spot (ratios of medians, one run)", "",
-             "| robot | node µs: mmdyn / native | ratio | plain node µs (ratio) | solve ms: mmdyn / native | ratio "
-             "| calc, calcDiff per solve: mmdyn / native |",
-             "|---|---|---|---|---|---|---|"]  # fmt: skip
+             "| robot | node µs: mmdyn / native | ratio | native base + arm tree: µs (ratio) | plain node µs (ratio) "
+             "| solve ms: mmdyn / native | ratio | calc, calcDiff per solve: mmdyn / native |",
+             "|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for r in res["robots"]:
         c = r["calls_per_solve"]
         plain = f"{r['node_plain_us']:.0f} ({r['node_plain_ratio']:.1f}×)" if "node_plain_us" in r else "–"
         locked = f", locked {', '.join(r['native_locked'])}" if r["native_locked"] else ""
         lines.append(
             f"| {r['robot']} (nv {r['nv']}, nη {r['n_eta']}; native nu {r['native_nu']}{locked}) | "
-            f"{r['node_mmdyn_us']:.1f} / {r['node_native_us']:.1f} | {r['node_ratio']:.2f}× | {plain} | "
+            f"{r['node_mmdyn_us']:.1f} / {r['node_native_us']:.1f} | {r['node_ratio']:.2f}× | "
+            f"{r['native_base_arm_nv']} DOF: {r['node_native_base_arm_us']:.1f} ({r['node_ratio_base_arm']:.2f}×) | "
+            f"{plain} | "
             f"{r['solve_mmdyn_ms']:.2f} / {r['solve_native_ms']:.2f} | {r['solve_ratio']:.2f}× | "
             f"{c['mmdyn']['calc']}, {c['mmdyn']['calcDiff']} / {c['native']['calc']}, {c['native']['calcDiff']} |"
         )
