@@ -194,3 +194,19 @@ def test_a_solve_with_compiled_nodes_equals_the_plain_one(robots, name):
     (ua, xa, ca), (ub, xb, cb) = results
     assert _rel(ua, ub) < 1e-9 and _rel(xa, xb) < 1e-9 and abs(ca - cb) <= 1e-9 * abs(cb)
     assert np.abs(ua).max() > 1e-3  # the solver moved
+
+
+def test_another_nodes_data_takes_the_plain_path(omni):
+    """A data made by a node of another step (its buffers hold that dt) is not reused."""
+    rng = np.random.default_rng(6)
+    a, plain = _pair(omni, 0.04, _costs(omni))
+    b = ReducedStepAction(omni, 0.005, _costs(omni), limits=50.0)
+    a.ref = plain.ref = b.ref = _ref(omni, rng)
+    q, eta = omni.random_state(rng)
+    s, u = a.tree_state.state_of(q, eta), rng.uniform(-2, 2, omni.nu)
+    d = b.createData()
+    a.calc(d, s, u)
+    a.calcDiff(d, s, u)
+    want = _evaluate(plain, s, u)
+    for k in ("xnext", "Fx", "Fu", "Lx"):
+        assert _rel(np.array(getattr(d, k)), want[k]) <= EXACT, k

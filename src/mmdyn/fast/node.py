@@ -401,9 +401,11 @@ def pack_cost(
 class NodeBuffers:
     """One node data's buffers: the step's work buffer ``W`` (:class:`~.layout.Row`), the four
     stages' blocks ``G`` (solver rows, tree rates, q), the Jacobians' ``J``, Pinocchio ``Data``,
-    the persistent views Pinocchio reads, and ``ok`` (the buffers hold a successful step)."""
+    the persistent views Pinocchio reads, ``ok`` (the buffers hold a successful step) and
+    ``node`` (the :class:`FastNode` they belong to: its node step and sizes)."""
 
     def __init__(self, node: FastNode, residuals: int) -> None:
+        self.node = node
         ints, fl = node.ints, node.layout.fl
         m, nv, nq, n, nu = node.m, node.nv, node.nq, node.n, node.nu
         shape = step_shape(ints, fl, node.layout.work.shape, 1)

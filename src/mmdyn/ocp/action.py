@@ -186,6 +186,8 @@ class ReducedStepAction(croc.ActionModelAbstract):
         """Next state and cost at ``(x, u)`` into ``data`` (the terminal node: cost only; crocoddyl's interface)."""
         s = np.asarray(x, dtype=float)
         node, b = self.node, getattr(data, "buffers", None)
+        if b is not None and b.node is not node:  # another node's data (another dt): the plain path
+            b = None
         if u is None or self.terminal:
             if node is None or b is None:
                 data.xnext = s
@@ -217,6 +219,8 @@ class ReducedStepAction(croc.ActionModelAbstract):
         """The step's and the cost's derivatives at ``(x, u)`` into ``data`` (crocoddyl's interface)."""
         s = np.asarray(x, dtype=float)
         node, b = self.node, getattr(data, "buffers", None)
+        if b is not None and b.node is not node:  # another node's data (another dt): the plain path
+            b = None
         if u is None or self.terminal:
             if node is None or b is None:
                 Lx, _, Lxx, _, _ = self._cost_derivatives(s, None)
