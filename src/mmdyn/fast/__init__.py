@@ -79,7 +79,7 @@ INTERFACE = (
     # decisions, one per robot / step / loop
     "compile", "compiled_of", "step_for", "as_step", "closed_loop", "node_for",
     # what they return
-    "Compiled", "FastZOHStep", "ClosedLoop", "CompiledDerivatives", "FastNode", "NodeBuffers",
+    "Compiled", "FastZOHStep", "ClosedLoop", "CompiledDerivatives", "FastNode",
     # the packed least-squares cost of a FastNode
     "pack_cost",
     # the compiled twins of the reference laws
