@@ -32,6 +32,8 @@ croc = crocoddyl()
 
 __all__ = ["TreeState", "angular_mask", "wrap"]
 
+_PI, _MINUS_PI, _TAU = float(np.pi), -float(np.pi), 2.0 * float(np.pi)
+
 
 def wrap(a: np.ndarray) -> np.ndarray:
     """Angles wrapped to (-π, π]."""
@@ -77,11 +79,15 @@ class TreeState(croc.StateAbstract):
 
     def diff(self, x0: np.ndarray, x1: np.ndarray) -> np.ndarray:
         """``x1 ⊖ x0``: the difference with angles wrapped to (-π, π]."""
-        d = np.asarray(x1, dtype=float) - np.asarray(x0, dtype=float)
-        for i in self._ang_list:  # (a few entries: scalar tests beat fancy indexing)
-            a = float(d[i])
-            if not -np.pi < a <= np.pi:
-                d[i] = np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+        if x0.__class__ is np.ndarray and x1.__class__ is np.ndarray and x0.dtype == x1.dtype == np.float64:
+            d = x1 - x0  # (crocoddyl's arrays: called per node per line-search trial)
+        else:
+            d = np.asarray(x1, dtype=float) - np.asarray(x0, dtype=float)
+        item = d.item
+        for i in self._ang_list:  # a few entries: scalar tests beat fancy indexing
+            a = item(i)
+            if not _MINUS_PI < a <= _PI:
+                d[i] = _PI - np.mod(_PI - a, _TAU)
         return d
 
     def integrate(self, x: np.ndarray, dx: np.ndarray) -> np.ndarray:
