@@ -67,14 +67,18 @@ def _evaluate(m, s, u):
     return {k: np.array(getattr(d, k), dtype=float) for k in FIELDS}
 
 
-@pytest.mark.parametrize("name", ["omni", "diff"])
-@pytest.mark.parametrize("ee", [False, True])
+@pytest.mark.parametrize(
+    "name, ee", [("omni", False), ("omni", True), ("diff", False), ("diff", True), ("omni_body", False),
+                 ("tiago", False)]
+)  # fmt: skip
 def test_compiled_node_equals_the_plain_path(robots, name, ee):
+    """omni_body: the omni base in body-frame velocities (constant S₀); tiago: 51 tree
+    velocities, 48 reduced ones (two trials: its plain node takes tens of ms)."""
     robot = robots[name]
     rng = np.random.default_rng(2025 + ee)
     fast, plain = _pair(robot, 0.04, _costs(robot, ee))
     worst = dict.fromkeys(FIELDS, 0.0)
-    for trial in range(6):
+    for trial in range(2 if name == "tiago" else 6):
         q, eta = robot.random_state(rng)
         s = fast.tree_state.state_of(q, eta)
         u = rng.uniform(-3.0, 3.0, robot.nu)
