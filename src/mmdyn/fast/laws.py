@@ -6,8 +6,8 @@ reduced velocity ``η``, the three reference fields at the time (the controller'
 it writes ``a`` (robot's η coordinates, ``out.shape[0] = n_η``) into ``out``.  The plain
 references a reader reads are in :mod:`mmdyn.control.laws` (``tests/test_references.py``:
 equal ≤ 1e-12).  One kernel per law kind, for any robot of that kind — the papers'
-controllers (:class:`~mmdyn.control.OmniComputedTorque`,
-:class:`~mmdyn.control.DiffLeaderFollower`) and the generic ones
+controllers (:class:`~mmdyn.papers.omni.OmniComputedTorque`,
+:class:`~mmdyn.papers.diff.DiffLeaderFollower`) and the generic ones
 (:mod:`mmdyn.control.generic`) hand them their gains in the same layout:
 
 * :func:`holonomic_law` — the omni paper's (33) on any holonomic base;

@@ -116,8 +116,8 @@ class MPCController(Controller):
     Args:
         robot: the robot (its Pinocchio dynamics are the prediction model).
         reference: ``ref(t)`` (vectorised) giving ``q`` = ξ_d (robot.coordinates order),
-            ``eta`` = η_d and ``eta_dot`` = η̇_d, as :func:`mmdyn.trajectories.omni_paper_reference`
-            and :class:`mmdyn.trajectories.DiffReference` do.
+            ``eta`` = η_d and ``eta_dot`` = η̇_d, as :func:`mmdyn.papers.omni.omni_paper_reference`
+            and :class:`mmdyn.papers.diff.DiffReference` do.
         dt: the control period (s): the simulation's step.
         limits: the torque box (N·m, per actuator or one for all).
         settings: :class:`MPCSettings`.
