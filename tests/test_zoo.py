@@ -16,7 +16,7 @@ For each entry, at seeded random states:
 * analytic derivatives of η̇ equal manifold finite differences (1e-6, the stencil of
   ``tests/test_derivatives.py``);
 * unforced RK4 motion conserves T + V (drift ≤ 1e-8 of T(0) over 0.1 s at dt = 1e-3; the
-  passive-suspension entry with its damping off).
+  passive-suspension entry with its damping off, at dt = 2.5e-4 for its stiff springs).
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from mmdyn.trajectories import Harmonic
 from mmdyn.trajectories.planar import Lemniscate
 
 from .helpers import energy_drift, random_states, rel_err
-from .zoo import BY_KEY, FEATURES, ZOO_ROBOTS
+from .zoo import BY_KEY, FEATURES, ZOO_ROBOTS, ZooRobot
 
 KEYS = [z.key for z in ZOO_ROBOTS]
 _LOADED: dict[str, mmdyn.MobileManipulator] = {}
@@ -157,3 +157,140 @@ def test_A_S_vanishes_Dbar_is_spd_and_contact_points_do_not_slip(key):
                 assert abs(u @ vc) < 1e-12 * speed, (key, robot.model.names[j])
     if robot.wheels:
         assert moved > 1e-3  # the wheel centres move: the check is not of a robot at rest
+
+
+# ---------------------------------------------------------------------- compiled = plain
+#: the terms' tolerance: C̄ of mecanum_bare differs by 1.1e-12 (round-off of two summation orders)
+TERMS_TOL = 5e-12
+
+
+@pytest.mark.parametrize("key", KEYS)
+def test_compiled_reduction_equals_the_plain_numpy_paths(key, monkeypatch):
+    """The compiled terms = the generic numpy projection (``TERMS_TOL``), η̇ = it and the numba-less
+    plain path (1e-12)."""
+    from mmdyn.fast import reduced as compiled
+
+    robot = robot_of(key)
+    if not BY_KEY[key].compiled:
+        assert robot.dynamics.fast is None and robot.compiled is None  # the numpy path is the only one
+        return
+    generic = ReducedDynamics(robot.model, robot.reduction, robot.B, generic=True)
+    monkeypatch.setattr(compiled, "HAVE_NUMBA", False)  # what mmdyn.fast.compile reads
+    plain = ReducedDynamics(robot.model, robot.reduction, robot.B)
+    assert generic.fast is None and plain.fast is None
+    rng = np.random.default_rng(_seed(key))
+    for q, eta in random_states(robot, 3, seed=_seed(key) + 1):
+        tau = rng.standard_normal(robot.nu)
+        a, b = robot.dynamics.terms(q, eta), generic.terms(q, eta)
+        for f in ("D", "C", "Ceta", "G", "P", "S", "Sdot_eta"):
+            assert rel_err(getattr(a, f), getattr(b, f)) <= TERMS_TOL, f
+        ref = robot.eta_dot(q, eta, tau)
+        assert rel_err(ref, generic.eta_dot(q, eta, tau)) <= 1e-12
+        assert rel_err(ref, plain.eta_dot(q, eta, tau)) <= 1e-12
+
+
+# ---------------------------------------------------------------------- laws = references
+PATH = Lemniscate((0.0, 0.0), 1.5, 0.4)
+
+
+def _arm(n: int) -> list[Harmonic]:
+    return [Harmonic.sin(0.3 + 0.1 * j, 0.5 + 0.2 * j, 0.1 * j) for j in range(n)]
+
+
+def _law(robot):
+    """The generic law of the robot's base kind, a distinct gain per coordinate and per name."""
+    n = robot.n_eta
+    if robot.base_type.law == "holonomic":
+        frame = getattr(robot.base_map, "frame", "world")
+        ref = holonomic_reference(PATH, _arm(n - 3), theta=Harmonic.sin(0.4, 0.6), eta_frame=frame)
+        return HolonomicComputedTorque(robot, ref, kp=np.linspace(1.0, 3.0, n), kd=np.linspace(3.5, 6.0, n))
+    ref = leader_follower_reference(PATH, _arm(n - 2))
+    return ArmLeaderFollower(
+        robot,
+        ref,
+        base_kp=(40.0, 60.0),
+        base_k=(30.0, 20.0, 150.0),
+        arm_kp=np.linspace(100.0, 400.0, n - 2),
+        arm_kd=np.linspace(20.0, 50.0, n - 2),
+    )
+
+
+LAW_KEYS = [z.key for z in ZOO_ROBOTS if z.law in ("holonomic", "leader-follower")]
+
+
+@pytest.mark.parametrize("key", LAW_KEYS)
+def test_compiled_law_equals_its_plain_reference(key):
+    robot = robot_of(key)
+    law = _law(robot)
+    assert law.law_kernel is not None  # ξ and η one-to-one: the compiled law runs
+    rng = np.random.default_rng(_seed(key))
+    worst = 0.0
+    for q, eta in random_states(robot, 8, seed=_seed(key) + 2, velocity_scale=0.7):
+        t = float(rng.uniform(0.0, 12.0))
+        plain = law.reference_acceleration(t, q, eta)
+        kernel = Controller.acceleration(law, t, q, eta)
+        assert plain.shape == kernel.shape == (robot.n_eta,) and np.all(np.isfinite(plain))
+        worst = max(worst, rel_err(kernel, plain))
+    assert worst <= 1e-12, worst
+
+
+@pytest.mark.parametrize("key", ["omni_turret", "omni_turret-body", "diff_two_arms"])
+def test_compiled_closed_loop_equals_the_general_loop(key):
+    """The continuous-arm robots' closed loops (the laws' continuous-joint branches), 40 steps."""
+    robot = robot_of(key)
+    law = _law(robot)
+    s0 = law.reference(0.0)
+    q0 = robot.configuration(s0.q[0] + 0.05, s0.q[1] - 0.04, s0.q[2] + 0.03, s0.q[3:] + 0.02)
+    kw = dict(t_final=0.04, dt=1e-3, q0=q0, eta0=s0.eta)
+    fast = simulate(robot, law, **kw)
+    slow = simulate(robot, law, closed_loop=False, **kw)
+    assert fast.meta.get("loop") == "compiled" and "loop" not in slow.meta
+    for f in ("x", "q", "eta", "tau"):
+        a, b = np.asarray(getattr(fast, f)), np.asarray(getattr(slow, f))
+        assert np.max(np.abs(a - b) / np.maximum(1.0, np.abs(b))) <= 1e-12, f
+    assert float(np.abs(np.asarray(fast.eta)[-1] - np.asarray(fast.eta)[0]).max()) > 1e-3
+
+
+# ---------------------------------------------------------------------- derivatives = FD
+EPS_Q, EPS_ETA, EPS_TAU = 1e-3, 1e-1, 1e-2
+
+
+def _fd(robot, q, eta, tau):
+    f = robot.dynamics.eta_dot if robot.dynamics.fast is None else robot.dynamics.fast.eta_dot
+
+    def dq(e):  # fourth-order central difference along the tangent direction e
+        fq = [f(pin.integrate(robot.model, q, k * EPS_Q * e), eta, tau) for k in (2, 1, -1, -2)]
+        return (8.0 * (fq[1] - fq[2]) - (fq[0] - fq[3])) / (12.0 * EPS_Q)
+
+    def central(g, x, h):
+        return np.column_stack([(g(x + h * e) - g(x - h * e)) / (2 * h) for e in np.eye(x.size)])
+
+    return (
+        np.column_stack([dq(e) for e in np.eye(robot.model.nv)]),
+        central(lambda x: f(q, x, tau), eta, EPS_ETA),
+        central(lambda x: f(q, eta, x), tau, EPS_TAU),
+    )
+
+
+@pytest.mark.parametrize("key", KEYS)
+def test_forward_derivatives_equal_manifold_fd(key):
+    robot = robot_of(key)
+    rng = np.random.default_rng(_seed(key))
+    for q, eta in random_states(robot, 2, seed=_seed(key) + 3):
+        tau = rng.uniform(-5, 5, robot.nu)
+        d = robot.eta_dot_derivatives(q, eta, tau)
+        for name, J, J_fd in zip(("dq", "deta", "dtau"), (d.dq, d.deta, d.dtau), _fd(robot, q, eta, tau)):
+            err = float(np.abs(J - J_fd).max() / max(1.0, np.abs(J_fd).max()))
+            assert err <= 1e-6, (name, err)
+
+
+# ---------------------------------------------------------------------- energy
+@pytest.mark.parametrize("key", KEYS)
+def test_unforced_motion_conserves_energy(key):
+    z = BY_KEY[key]
+    robot, dt = robot_of(key), 1e-3
+    if z.options.get("suspension") == "passive":  # its springs' damping dissipates: off here; stiff (ω ≈ 100/s):
+        robot = ZooRobot(key, z.path, {**z.options, "suspension_damping": 0.0}).load()
+        dt = 2.5e-4  # a step that resolves them
+    ((q0, eta0),) = random_states(robot, 1, seed=_seed(key) + 4, velocity_scale=0.5)
+    assert energy_drift(robot, q0, eta0, 0.1, dt) < 1e-8
