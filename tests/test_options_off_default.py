@@ -191,3 +191,112 @@ def test_a_package_sibling_sharing_the_prefix_is_outside(tmp_path):
     allowed = sandbox.Allowed([str(pkg)])
     assert allowed.allows(str(pkg / "urdf" / "r.urdf"))
     assert not allowed.allows(str(evil / "secret.yaml")) and not allowed.allows(str(tmp_path / "pkg-evil"))
+
+
+# ---------------------------------------------------------------------------- mmdyn.load's options
+def _load(key, **options):
+    from .zoo import BY_KEY, ZooRobot
+
+    z = BY_KEY[key]
+    return ZooRobot(key, z.path, {**z.options, **options}).load()
+
+
+def test_wheel_radius_per_wheel_scales_only_that_wheels_row():
+    robot = robot_of("diff_two_arms")  # radius 0.08 m from the collision cylinders
+    small = _load("diff_two_arms", wheel_radius={"left_wheel_joint": 0.05})
+    q = robot.neutral()
+    S0, S1 = robot.S(q), small.S(q)
+    m = robot.model
+    left, right = (m.idx_vs[m.getJointId(f"{s}_wheel_joint")] for s in ("left", "right"))
+    np.testing.assert_allclose(S1[left], S0[left] * 0.08 / 0.05, rtol=1e-14)
+    np.testing.assert_array_equal(S1[right], S0[right])
+    both = _load("diff_two_arms", wheel_radius=0.05)
+    np.testing.assert_allclose(both.S(q)[right], S0[right] * 0.08 / 0.05, rtol=1e-14)
+
+
+def test_icr_offset_moves_the_skid_bases_lateral_velocity():
+    robot = robot_of("skid_arm")  # icr_offset=0.07
+    zero = _load("skid_arm", icr_offset=0.0)
+    S, S0 = robot.S(robot.neutral()), zero.S(zero.neutral())
+    np.testing.assert_allclose(S[:3, :2], [[1, 0], [0, -0.07], [0, 1]], atol=1e-15)
+    assert S0[1, 1] == 0.0
+
+
+def test_armature_per_joint_adds_to_that_joints_inertia_only():
+    robot = _load("omni_turret", armature=False)
+    arm = _load("omni_turret", armature={"elbow_joint": 0.31, "lift_joint": 0.07})
+    ((q, eta),) = random_states(robot, 1, seed=2803)
+    d = arm.reduced(q, eta).D - robot.reduced(q, eta).D
+    want = np.zeros_like(d)
+    names = list(robot.independent_joints)
+    want[3 + names.index("elbow_joint"), 3 + names.index("elbow_joint")] = 0.31
+    want[3 + names.index("lift_joint"), 3 + names.index("lift_joint")] = 0.07
+    np.testing.assert_allclose(d, want, rtol=0, atol=1e-12)
+
+
+def test_suspension_stiffness_and_damping_per_joint_land_on_their_joints():
+    robot = _load(
+        "caster_mimic-passive",
+        suspension_stiffness={"suspension_left_joint": 12000.0, "suspension_right_joint": 23000.0},
+        suspension_damping={"suspension_left_joint": 110.0, "suspension_right_joint": 170.0},
+    )
+    got = {p["joint"]: (p["stiffness"], p["damping"]) for p in robot.info()["passive_joints"]}
+    assert got == {"suspension_left_joint": (12000.0, 110.0), "suspension_right_joint": (23000.0, 170.0)}
+
+
+def test_ee_frame_and_casters_lock_change_what_they_name():
+    assert _load("diff_two_arms", ee_frame="left_tool_link").ee_frame == "left_tool_link"
+    rolling, locked = robot_of("caster_mimic"), _load("caster_mimic", casters="lock")
+    assert rolling.casters and not locked.casters
+    assert "caster_swivel_joint" in {j["joint"] for j in locked.info()["locked_joints"]}
+
+
+# ---------------------------------------------------------------------------- the MPC's box and memo
+def _holonomic_ref(robot):
+    return holonomic_reference(PATH, _arm(robot.n_eta - 3), theta=Harmonic.sin(0.4, 0.6))
+
+
+def test_the_box_check_takes_a_negative_gravity_torque_by_its_size():
+    from mmdyn.ocp import InfeasibleBoxError, check_box, gravity_torque
+
+    robot = robot_of("omni_turret")
+    i = list(robot.actuator_names).index("elbow_joint")
+    signs = set()
+    for elbow in (0.6, 1.9):  # the forearm below or above the horizontal: τ_g = -m g l cos(elbow), both signs
+        q = robot.configuration(0.1, -0.2, 0.3, [0.4, 0.05, elbow])
+        tau_g = gravity_torque(robot, q)
+        need = abs(tau_g[i])
+        assert need > 0.1
+        signs.add(float(np.sign(tau_g[i])))
+        lim = np.full(robot.nu, 1e3)
+        lim[i] = 0.9 * need
+        with pytest.raises(InfeasibleBoxError, match="elbow_joint needs"):
+            check_box(robot, q, lim)
+        lim[i] = 1.1 * need
+        np.testing.assert_array_equal(check_box(robot, q, lim), tau_g)
+    assert signs == {-1.0, 1.0}  # one of the two had a negative gravity torque
+
+
+def test_the_feedforward_memo_gives_each_node_its_own_time():
+    """Node by node, at control times between the memo's points: each node's τ_ff is the clipped
+    computed torque along the reference at that node's own time."""
+    pytest.importorskip("crocoddyl")
+    from mmdyn.control import computed_torque
+    from mmdyn.ocp import MPCController, MPCSettings
+
+    robot = robot_of("omni_turret")
+    ref = _holonomic_ref(robot)
+    limits = np.full(robot.nu, 400.0)
+    mpc = MPCController(robot, ref, dt=0.005, limits=limits, settings=MPCSettings(horizon=4, node_dt=0.0125))
+    checked = 0
+    for t in (0.0, 0.005, 0.0075, 0.0125, 0.0133, 0.02, 0.0251):
+        tau = mpc._set_references(t)
+        times = t + mpc.offsets[:-1]
+        s = ref(times)
+        for k, tk in enumerate(times):
+            q = robot.configuration(*s.q[k][:3], joints=s.q[k][3:])
+            want = np.clip(computed_torque(robot, q, s.eta[k], s.eta_dot[k]), -limits, limits)
+            np.testing.assert_allclose(tau[k], want, rtol=0, atol=1e-9, err_msg=f"t={t}, node {k} ({tk} s)")
+            np.testing.assert_array_equal(mpc.running[k].ref.tau, tau[k])
+            checked += 1
+    assert checked == 7 * 4 and len(mpc._tau_ff) > 20  # the memo was used and refilled
