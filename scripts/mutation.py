@@ -6,6 +6,7 @@
     python scripts/mutation.py --only rk4-weight --only cache-key-eta
     python scripts/mutation.py --jobs 2        # mutants in parallel (each in its own copy)
     python scripts/mutation.py --only sdot-sign --tests tests/test_control.py   # other tests
+    python scripts/mutation.py --sample 5 --seed 3    # a random sample of 5 (the same 5 for a seed)
 
 Each mutant is a source-text replacement (file, old, new: ``old`` must occur exactly once)
 applied to a scratch copy of the repository (``src``, ``tests``, ``urdf``, ``pyproject.toml``,
@@ -56,6 +57,8 @@ V = ("test_negative_controls.py", "test_validation.py")  # the fast new tests fi
 CL = ("test_formulas_distinct_gains.py", "test_closed_form.py", "test_control.py")
 SIM = ("test_integrator_exact.py", "test_simulation.py")
 NETS = ("test_safety_nets.py", "test_simulation.py")
+ZOO = ("test_zoo.py",)
+OFF = ("test_options_off_default.py",)
 
 MUTANTS: tuple[Mutant, ...] = (
     # --- validation: the cross-checks themselves
@@ -380,6 +383,107 @@ MUTANTS: tuple[Mutant, ...] = (
         CL,
         "computed torque (numpy path, e.g. the paper models) forgets Ḡ",
     ),
+    # --- branches only the zoo's robots run (tests/zoo.py) and options off their defaults
+    M(
+        "law-continuous-holonomic",
+        "fast/laws.py",
+        ("xi, xid = math.atan2(q[j + 1], q[j]), eta[i]", "xi, xid = math.atan2(q[j], q[j + 1]), eta[i]"),
+        ZOO,
+        "the compiled holonomic law reads a continuous arm joint's angle with cos and sin swapped",
+    ),
+    M(
+        "law-continuous-lf",
+        "fast/laws.py",
+        ("phi = math.atan2(q[iq + 1], q[iq]) if pi[nc + k] != 0 else q[iq]", "phi = q[iq]"),
+        ZOO,
+        "the compiled leader-follower law takes a continuous arm joint's cos θ for its angle",
+    ),
+    M(
+        "ee-depth-order",
+        "description/end_effector.py",
+        ("key=lambda h: (-frame_depth(model, h[0]), h[1])", "key=lambda h: h[1]"),
+        ZOO,
+        "the end-effector guess takes the first name, not the deepest frame, of two matches",
+    ),
+    M(
+        "gain-slot-base-kp",
+        "control/generic.py",
+        (
+            'check_gains(base_kp, 2, "leader-follower base gains [k_p1, k_p2]")',
+            'check_gains(np.atleast_1d(base_kp)[::-1], 2, "leader-follower base gains [k_p1, k_p2]")',
+        ),
+        OFF,
+        "ArmLeaderFollower writes k_p1 into k_p2's slot and back (equal by default)",
+    ),
+    M(
+        "gain-slot-arm-kd",
+        "control/generic.py",
+        (
+            'check_gains(arm_kd, n_arm, "leader-follower arm rate gains")',
+            'check_gains(arm_kp, n_arm, "leader-follower arm rate gains")',
+        ),
+        OFF,
+        "ArmLeaderFollower's arm rate gains take the position gains' values",
+    ),
+    M(
+        "tmp-name-pattern",
+        "io.py",
+        (
+            r'_TMP_NAME = re.compile(r"^\..+\.[a-z0-9_]{8}\.tmp$")',
+            r'_TMP_NAME = re.compile(r"^\..+\.[A-Za-z0-9_-]{7,9}\.tmp$")',
+        ),
+        OFF,
+        "a stale temporary file's name pattern loosened: a user's file of a near name is deleted",
+    ),
+    M(
+        "sandbox-underscore",
+        "description/sandbox.py",
+        ('if name.startswith("_") or name == "python":', 'if name.startswith("__") or name == "python":'),
+        OFF,
+        "the sandbox refuses dunder names only: a single '_' name or attribute gets through",
+    ),
+    M(
+        "sandbox-exponent",
+        "description/sandbox.py",
+        ("if b * math.log2(abs(a)) > MAX_INT_BITS:", "if b > MAX_INT_BITS:"),
+        OFF,
+        "the sandbox caps the exponent, not the result's size (3 ** 4000 gets through)",
+    ),
+    M(
+        "sandbox-stub-prefix",
+        "description/sandbox.py",
+        ('return path == STUB_ROOT or path.startswith(STUB_ROOT + "/")', "return path.startswith(STUB_ROOT)"),
+        OFF,
+        "the stub package root matched as a string prefix (/pkg-evil is inside /pkg)",
+    ),
+    M(
+        "sandbox-allowed-prefix",
+        "description/sandbox.py",
+        ("if os.path.commonpath([real, root]) == root:", "if real.startswith(root):"),
+        OFF,
+        "the child's allowed roots matched as a string prefix (a sibling folder is inside)",
+    ),
+    M(
+        "package-prefix",
+        "description/packages.py",
+        ("if real.is_relative_to(root):", "if str(real).startswith(str(root)):"),
+        OFF,
+        "the package index matches its roots as a string prefix (a sibling folder is inside)",
+    ),
+    M(
+        "mpc-box-sign",
+        "ocp/solver.py",
+        ("bad = np.flatnonzero(np.abs(tau_g) > lim)", "bad = np.flatnonzero(tau_g > lim)"),
+        OFF,
+        "the MPC box check misses a negative gravity torque beyond the limit",
+    ),
+    M(
+        "mpc-memo-coarse",
+        "ocp/mpc.py",
+        ("key = round(float(t), 9)", "key = round(float(t), 2)"),
+        OFF,
+        "the feed-forward memo keyed on a coarse time: nodes between its points get a neighbour's torque",
+    ),
 )
 
 
@@ -430,6 +534,17 @@ def run(m: Mutant, tests: tuple[str, ...] | None, timeout: float, python: str) -
     return {"name": m.name, "status": status, "seconds": time.perf_counter() - t0, "note": note, "what": m.what}
 
 
+def sample(mutants: tuple[Mutant, ...], n: int, seed: int) -> tuple[Mutant, ...]:
+    """``n`` of ``mutants`` drawn without replacement by ``random.Random(seed)`` (all of them if
+    ``n`` is at least their number), in their listed order."""
+    import random
+
+    if n >= len(mutants):
+        return mutants
+    chosen = set(random.Random(seed).sample(range(len(mutants)), n))
+    return tuple(m for i, m in enumerate(mutants) if i in chosen)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--list", action="store_true", help="list the mutants and exit")
@@ -437,6 +552,8 @@ def main(argv=None) -> int:
     ap.add_argument("--tests", action="append", metavar="FILE", help="run these test files instead of each mutant's")
     ap.add_argument("--jobs", type=int, default=1, help="mutants run in parallel (default 1)")
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds per mutant before it counts as caught")
+    ap.add_argument("--sample", type=int, metavar="N", help="run a random sample of N of the (selected) mutants")
+    ap.add_argument("--seed", type=int, default=0, help="the sample's seed (default 0; the same seed, the same sample)")
     args = ap.parse_args(argv)
     mutants = MUTANTS
     if args.only:
@@ -444,6 +561,10 @@ def main(argv=None) -> int:
         if unknown:
             ap.error(f"unknown mutant(s) {sorted(unknown)}; --list shows them")
         mutants = tuple(m for m in MUTANTS if m.name in args.only)
+    if args.sample is not None:
+        if args.sample < 1:
+            ap.error(f"--sample must be a positive number of mutants, got {args.sample}")
+        mutants = sample(mutants, args.sample, args.seed)
     for m in mutants:
         check(m)
     if args.list:

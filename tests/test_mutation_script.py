@@ -37,3 +37,15 @@ def test_a_stale_mutant_is_refused(tmp_path):
     stale = script.Mutant("stale", "fast/reduced.py", (("no such source text", "x"),), ("test_perf.py",), "stale")
     with pytest.raises(SystemExit, match="stale.*occurs 0 times"):
         script.check(stale)
+
+
+def test_a_sample_is_seeded_and_of_the_size_asked(capsys):
+    script = _script()
+    a, b = script.sample(script.MUTANTS, 5, 3), script.sample(script.MUTANTS, 5, 3)
+    assert [m.name for m in a] == [m.name for m in b] and len(a) == 5
+    assert [m.name for m in script.sample(script.MUTANTS, 5, 4)] != [m.name for m in a]
+    assert script.sample(script.MUTANTS, 10_000, 0) == script.MUTANTS
+    assert script.main(["--list", "--sample", "3", "--seed", "1"]) == 0
+    assert capsys.readouterr().out.strip().endswith("3 mutants")
+    with pytest.raises(SystemExit):
+        script.main(["--list", "--sample", "0"])
