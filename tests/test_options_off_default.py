@@ -11,7 +11,12 @@
 * the sandbox's rules against the less obvious attacks: a single ``_`` (name and attribute),
   an exponent under the cap whose result is over it, a negative base, a shift, a sibling folder
   sharing the package's prefix (``/pkg`` vs ``/pkg-evil``) for the stub root, the package index
-  and the child's allowed roots.
+  and the child's allowed roots;
+* ``mmdyn.load``'s options: ``wheel_radius`` per wheel, ``icr_offset``, ``armature`` and the
+  suspension's stiffness and damping per joint, ``ee_frame``, ``casters="lock"``,
+  ``joint_order``, ``actuators`` with ``allow_underactuated``, ``lock_joints`` at a value;
+* the MPC's torque-box check on a NEGATIVE gravity torque (both signs, limits just under and
+  over), and its feed-forward memo node by node at control times between the memo's points.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ import json
 import math
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from mmdyn import io
@@ -300,3 +306,39 @@ def test_the_feedforward_memo_gives_each_node_its_own_time():
             np.testing.assert_array_equal(mpc.running[k].ref.tau, tau[k])
             checked += 1
     assert checked == 7 * 4 and len(mpc._tau_ff) > 20  # the memo was used and refilled
+
+
+def test_joint_order_permutes_eta_and_the_reduced_inertia():
+    robot = robot_of("omni_turret")
+    order = ["elbow_joint", "turret_joint", "lift_joint", "wheel3_joint", "wheel1_joint", "wheel2_joint"]
+    moved = _load("omni_turret", joint_order=order)
+    assert moved.independent_joints == ("elbow_joint", "turret_joint", "lift_joint")
+    assert moved.actuator_names == ("wheel3_joint", "wheel1_joint", "wheel2_joint", *order[:3])
+    ((q, eta),) = random_states(robot, 1, seed=2804)
+    perm = [0, 1, 2] + [3 + list(robot.independent_joints).index(n) for n in moved.independent_joints]
+    D0, D1 = robot.reduced(q, eta).D, moved.reduced(q, eta[perm]).D
+    np.testing.assert_allclose(D1, D0[np.ix_(perm, perm)], rtol=1e-13, atol=1e-13)
+
+
+def test_actuators_subset_leaves_the_rest_undriven():
+    robot = _load(
+        "omni_turret",
+        actuators=["wheel1_joint", "wheel2_joint", "wheel3_joint", "turret_joint", "elbow_joint"],
+        allow_underactuated=True,
+    )
+    assert robot.nu == 5 and "lift_joint" not in robot.actuator_names
+    P = robot.reduced(robot.neutral(), robot.zero_velocity()).P
+    row = 3 + list(robot.independent_joints).index("lift_joint")
+    assert np.abs(P[row]).max() == 0.0 and np.abs(np.delete(P, row, axis=0)).max() > 0
+
+
+def test_lock_joints_holds_the_joint_at_the_value_given():
+    at0 = _load("diff_two_arms", lock_joints={"right_slide_joint": 0.0})
+    up = _load("diff_two_arms", lock_joints={"right_slide_joint": 0.123})
+    assert "right_slide_joint" not in up.independent_joints
+    z = []
+    for r in (at0, up):
+        data = r.model.createData()
+        pin.framesForwardKinematics(r.model, data, r.neutral())
+        z.append(data.oMf[r.model.getFrameId("right_tool_link")].translation[2])
+    assert z[1] - z[0] == pytest.approx(0.123, abs=1e-12)
