@@ -21,6 +21,7 @@
 
 from __future__ import annotations
 
+import ast
 import json
 import math
 
@@ -160,12 +161,27 @@ def test_a_single_underscore_is_refused_as_a_name_and_an_attribute(expression):
         "(-3) ** 4000",  # a negative base
         "2 ** 4097",
         "1 << 4096",
-        "3 ** (4000)",
+        "(2 ** 4000) ** 4000",  # each exponent under the cap
     ],
 )
-def test_a_result_over_the_cap_is_refused_whatever_the_exponent(expression):
-    with pytest.raises(RestrictedError, match=f"{MAX_INT_BITS}"):
+def test_a_result_over_the_cap_is_refused_before_it_is_computed(expression, monkeypatch):
+    """Refused by the size of the result, known before computing it (not by the exponent alone,
+    and not only once the number exists: ``(2**4000) ** 4000`` would take 16 million bits)."""
+    computed = []
+
+    def spy(op):
+        def run(a, b):
+            computed.append((a, b))
+            return op(a, b)
+
+        return run
+
+    for node in (ast.Pow, ast.LShift):
+        monkeypatch.setitem(sandbox._BINOPS, node, spy(sandbox._BINOPS[node]))
+    with pytest.raises(RestrictedError, match=f"more than {MAX_INT_BITS} bits"):
         restricted_eval(expression, {})
+    # only results within the cap were computed (a ** b has ≈ b log2|a| bits, a << b |a|'s bits + b)
+    assert all(b * math.log2(max(abs(a), 2)) <= MAX_INT_BITS + 1 for a, b in computed), computed
 
 
 @pytest.mark.parametrize(
