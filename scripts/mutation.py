@@ -459,7 +459,10 @@ MUTANTS: tuple[Mutant, ...] = (
     M(
         "sandbox-allowed-prefix",
         "description/sandbox.py",
-        ("if os.path.commonpath([real, root]) == root:", "if real.startswith(root):"),
+        (
+            "if os.path.commonpath([real, root]) == root:\n                rel = os.path.relpath(real, root)",
+            "if real.startswith(root):\n                rel = real[len(root) + 1 :]",
+        ),
         OFF,
         "the child's allowed roots matched as a string prefix (a sibling folder is inside)",
     ),
