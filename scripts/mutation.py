@@ -18,7 +18,10 @@ kernel recompiles the kernels in its copy (~10-25 s).
 The mutants are plausible physics and plumbing bugs: sign flips, swapped gains, loosened
 tolerances, dropped terms, the validation comparing a matrix with itself, H left out of the
 printed model, a wrong RK4 weight, a shifted zero-order-hold sample, cache keys that ignore
-an input, safety nets switched off, a shifted metrics window.
+an input, safety nets switched off, a shifted metrics window; and (issue 28) branches only the
+test zoo's robots run (continuous arm joints, two arms of different depths) and options off
+their defaults (gains in each other's slots, the temp-file name pattern, the sandbox's prefix,
+underscore and exponent rules, the MPC box on a negative torque, a coarse feed-forward memo).
 """
 
 from __future__ import annotations
