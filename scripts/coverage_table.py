@@ -61,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--markdown", action="store_true", help="a Markdown table (for the README)")
     p.add_argument("--min", type=float, default=None, help="exit 1 if the total branch figure is below this")
     args = p.parse_args(argv)
-    data = Path(args.data)
+    data = Path(args.data).resolve()
     if not data.is_file():
         print(f"coverage_table: no coverage data at {data}: run `python -m pytest --cov` first", file=sys.stderr)
         return 2
