@@ -39,6 +39,7 @@ OPTIONAL = (
     "example_robot_data",
     "crocoddyl",
     "yourdfpy",
+    "cvxpy",
 )
 
 

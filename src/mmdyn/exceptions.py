@@ -490,3 +490,12 @@ class SingularInertiaError(DescriptionError):
 
 
 __all__ += ["SingularInertiaError"]
+
+
+class IdentificationError(MmdynError):
+    """Identification that cannot be done as asked (:mod:`mmdyn.identification`): a base whose
+    constraint forces do work (skid steering: the tyres slip), a log with missing or
+    inconsistent columns, too little excitation: says what, and what to do."""
+
+
+__all__ += ["IdentificationError"]

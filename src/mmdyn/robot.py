@@ -452,6 +452,33 @@ class MobileManipulator:
             raise eta_dot_overflow(self, q, eta, np.asarray(tau, dtype=float)) from None
         return out
 
+    def reduced_regressor(
+        self,
+        q: np.ndarray,
+        eta: np.ndarray,
+        eta_dot: np.ndarray,
+        *,
+        friction: bool = False,
+        armature: bool = False,
+        offsets: bool = False,
+        springs: bool = False,
+    ) -> np.ndarray:
+        """The reduced regressor W(q, η, η̇), shape ``(n_eta, n_params)``: ``W π = D̄η̇ + C̄η + Ḡ``
+        for the 10 standard parameters of every body of the tree (Pinocchio's joint order,
+        :meth:`pinocchio.Inertia.toDynamicParameters`), ``W = Sᵀ Y(q, Sη, Sη̇ + Ṡη)``, then
+        the optional columns asked for (friction, armature, torque offsets, passive springs).
+
+        The columns' names and the loaded model's π:
+        ``mmdyn.identification.regressor_for(robot, **options).names`` / ``.nominal``; the
+        model terms without a column: its ``.known``.  Raises
+        :class:`~mmdyn.exceptions.IdentificationError` for a skid-steered base (its tyres
+        slip: the constraint forces do work).  See :mod:`mmdyn.identification.regressor`.
+        """
+        from .identification import regressor_for
+
+        reg = regressor_for(self, friction=friction, armature=armature, offsets=offsets, springs=springs)
+        return reg(q, eta, eta_dot)
+
     def energy(self, q: np.ndarray, eta: np.ndarray) -> tuple[float, float]:
         """(kinetic, potential) energy in J."""
         return self.dynamics.kinetic_energy(q, eta), self.dynamics.potential_energy(q)

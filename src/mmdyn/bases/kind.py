@@ -60,6 +60,12 @@ class BaseKind:
     takes_icr_offset: ClassVar[bool] = False
     #: actuators of the base itself (planar: its body-frame force and torque), before the joints'
     base_actuators: ClassVar[tuple[str, ...]] = ()
+    #: the constraint forces do no work along the admissible motions S (d'Alembert: rolling
+    #: without slipping), so ``P τ = Sᵀ Y(q, Sη, Sη̇ + Ṡη) π`` holds and the inertial
+    #: parameters can be identified from joint encoders and torques
+    #: (:mod:`mmdyn.identification`); False where the model's constraint forces do work
+    #: (skid steering: the turning torque is tyre slip)
+    workless_constraints: ClassVar[bool] = True
 
     def __init__(
         self,

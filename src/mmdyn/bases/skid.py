@@ -24,6 +24,9 @@ class Skid(BaseKind):
     order = 1
     law = "leader-follower"
     takes_icr_offset = True
+    #: the wheels slip sideways when the base turns: the tyres' friction does work, which
+    #: the reduced model does not see (identification refuses the base)
+    workless_constraints = False
 
     def __init__(self, *, icr_offset: float | None = None, **options: Any) -> None:
         super().__init__(icr_offset=icr_offset, **options)
