@@ -31,7 +31,14 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["INERTIAL_SYMBOLS", "INERTIAL_UNITS", "ParameterLayout", "body_links", "pseudo_inertia"]
+__all__ = [
+    "INERTIAL_SYMBOLS",
+    "INERTIAL_UNITS",
+    "ParameterLayout",
+    "body_links",
+    "inertia_from_parameters",
+    "pseudo_inertia",
+]
 
 #: the 10 standard parameters' symbols, in ``toDynamicParameters`` order
 INERTIAL_SYMBOLS = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
@@ -59,6 +66,20 @@ def pseudo_inertia(p: np.ndarray) -> np.ndarray:
     J[:3, 3] = J[3, :3] = (hx, hy, hz)
     J[3, 3] = m
     return J
+
+
+def inertia_from_parameters(p: np.ndarray) -> pin.Inertia:
+    """A :class:`pinocchio.Inertia` from 10 standard parameters, a massless body included
+    (``Inertia.FromDynamicParameters`` divides by the mass: a massless wheel with a spin
+    inertia would be NaN): the centre of mass is ``h/m`` (0 if m = 0), the inertia about it
+    ``I − m S(c)ᵀ S(c)``."""
+    p = np.asarray(p, dtype=float)
+    m, h = float(p[0]), p[1:4]
+    ixx, ixy, iyy, ixz, iyz, izz = p[4:10]
+    inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    c = h / m if m != 0.0 else np.zeros(3)
+    Sc = pin.skew(c)
+    return pin.Inertia(m, c, inertia - m * Sc.T @ Sc)
 
 
 @dataclass(frozen=True)
