@@ -37,6 +37,7 @@ PLUGINS = (
     "mmdyn.sweep.cli",
     "mmdyn.reproduce.mpc_cli",
     "mmdyn.reproduce.track_cli",
+    "mmdyn.identification.cli",
 )
 
 

@@ -95,6 +95,8 @@ def command_needs(command: str, args: object = None) -> tuple[str, list[str], st
         return "mmdyn mpc", ["crocoddyl", "matplotlib", "scipy", "tqdm", "meshcat"], "ocp,reproduce"
     if command == "track":  # figures, the progress bar; the replay only if meshcat is there
         return "mmdyn track", ["matplotlib"] + ([] if flag("no_progress") else ["tqdm"]), "reproduce"
+    if command in ("excite", "identify"):  # filters, pivoted QR, figures; the SDP (realisability, --consistent)
+        return f"mmdyn {command}", ["scipy", "matplotlib"] + (["cvxpy"] if command == "identify" else []), "identify"
     return None
 
 

@@ -30,7 +30,7 @@ from .base import BaseParameters
 from .regressor import ReducedRegressor
 from .samples import Samples
 
-__all__ = ["Fit", "fit", "whitened_system", "torque_error"]
+__all__ = ["Fit", "fit", "predicted_torques", "whitened_system", "torque_error"]
 
 
 @dataclass(frozen=True)
@@ -134,17 +134,22 @@ def fit(reg: ReducedRegressor, bp: BaseParameters, samples: Samples) -> Fit:
     )
 
 
-def torque_error(
-    reg: ReducedRegressor, bp: BaseParameters, beta: np.ndarray, samples: Samples
-) -> tuple[float, np.ndarray]:
-    """The rms of ``τ_measured − τ_predicted`` on ``samples`` with base parameters ``beta``
-    (τ_predicted = P⁺(W₁β + known): the torques the model needs for the logged motion), overall
-    and per actuator (N·m)."""
-    errs = []
+def predicted_torques(reg: ReducedRegressor, bp: BaseParameters, beta: np.ndarray, samples: Samples) -> np.ndarray:
+    """The torques (K, nu) the model with base parameters ``beta`` needs for the logged motion:
+    ``τ̂ = τ − P⁺(y − W₁β)`` (``y = Pτ − known``), i.e. the least-squares ``P τ̂ = W₁β + known``
+    nearest the measured τ where P has a null space (more actuators than η)."""
+    out = []
     for q, eta, ed, tau in zip(samples.q, samples.eta, samples.eta_dot, samples.tau):
         W, y = reg.evaluate(q, eta, ed, tau)
         P = reg.reduction.S(q).T @ reg.B
-        # y = P τ − known; predicted P τ̂ = W₁β + known  ⇒  P (τ − τ̂) = y − W₁β
-        errs.append(np.linalg.lstsq(P, y - bp.reduce(W) @ beta, rcond=None)[0])
-    e = np.array(errs)
+        out.append(tau - np.linalg.lstsq(P, y - bp.reduce(W) @ beta, rcond=None)[0])
+    return np.array(out)
+
+
+def torque_error(
+    reg: ReducedRegressor, bp: BaseParameters, beta: np.ndarray, samples: Samples
+) -> tuple[float, np.ndarray]:
+    """The rms of ``τ_measured − τ_predicted`` (:func:`predicted_torques`) on ``samples``,
+    overall and per actuator (N·m)."""
+    e = samples.tau - predicted_torques(reg, bp, beta, samples)
     return float(np.sqrt(np.mean(e * e))), np.sqrt(np.mean(e * e, axis=0))
