@@ -474,7 +474,7 @@ class MobileManipulator:
         :class:`~mmdyn.exceptions.IdentificationError` for a skid-steered base (its tyres
         slip: the constraint forces do work).  See :mod:`mmdyn.identification.regressor`.
         """
-        from .identification import regressor_for
+        from .identification.regressor import regressor_for
 
         reg = regressor_for(self, friction=friction, armature=armature, offsets=offsets, springs=springs)
         return reg(q, eta, eta_dot)
