@@ -50,7 +50,9 @@ class Filter:
 
     def _samples(self, dt: float) -> int:
         n = int(round(self.window / dt))
-        return max(n + (1 - n % 2), self.order + 2 + (self.order % 2))
+        n += 1 - n % 2  # odd: a symmetric window, zero phase
+        least = self.order + 2 if self.order % 2 else self.order + 1  # the smallest odd window above the order
+        return max(n, least)
 
     def reach(self, dt: float) -> int:
         """Samples at either end where the output is unreliable (dropped)."""
@@ -190,22 +192,27 @@ def samples_from_log(robot: Any, log: MotionLog, *, filter: Filter | None = None
     keep = set(range(lo, hi, step))
     out_q, out_eta, out_ed, out_t, out_tau = [], [], [], [], []
     resid = []
-    q = set_measured(q0, 0)
-    for k in range(n):
-        q = set_measured(q, k)
-        vm = pd[k]
-        am = pdd[k]
+
+    def measured_rates(k: int) -> tuple[np.ndarray, np.ndarray]:
+        vm, am = pd[k], pdd[k]
         if pose is not None:
-            c, s = np.cos(b[k, 2]), np.sin(b[k, 2])
+            c, s_ = np.cos(b[k, 2]), np.sin(b[k, 2])
             xd, yd, th_d = bd[k]
             xdd, ydd, th_dd = bdd[k]
-            vb = [c * xd + s * yd, -s * xd + c * yd, th_d]
-            ab = [c * xdd + s * ydd + th_d * vb[1], -s * xdd + c * ydd - th_d * vb[0], th_dd]
-            vm = np.concatenate([vb, vm])
-            am = np.concatenate([ab, am])
+            vb = [c * xd + s_ * yd, -s_ * xd + c * yd, th_d]
+            ab = [c * xdd + s_ * ydd + th_d * vb[1], -s_ * xdd + c * ydd - th_d * vb[0], th_dd]
+            vm, am = np.concatenate([vb, vm]), np.concatenate([ab, am])
+        return vm, am
+
+    def solve_eta(q: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         S = robot.S(q)
+        vm, am = measured_rates(k)
+        return S, np.linalg.lstsq(S[rows], vm, rcond=None)[0], vm, am
+
+    q = set_measured(q0, 0)
+    for k in range(n):
+        S, eta, vm, am = solve_eta(q, k)
         Sm = S[rows]
-        eta = np.linalg.lstsq(Sm, vm, rcond=None)[0]
         if k in keep:
             sd = robot.Sdot_eta(q, eta)[rows]
             ed = np.linalg.lstsq(Sm, am - sd, rcond=None)[0]
@@ -215,8 +222,11 @@ def samples_from_log(robot: Any, log: MotionLog, *, filter: Filter | None = None
             out_t.append(log.t[k])
             out_tau.append(tau[k])
             resid.append(Sm @ eta - vm)
-        if k + 1 < n:
-            q = pin.integrate(robot.model, q, S @ eta * dt)
+        if k + 1 < n:  # odometry: the trapezoidal rule along v = S η (a predictor, then the mean rate)
+            v = S @ eta
+            qp = set_measured(pin.integrate(robot.model, q, v * dt), k + 1)
+            Sp, etap, _, _ = solve_eta(qp, k + 1)
+            q = set_measured(pin.integrate(robot.model, q, 0.5 * (v + Sp @ etap) * dt), k + 1)
     if not out_q:
         raise IdentificationError(f"log {log.source or ''}: no sample left after the filter's edges; log longer")
     r = np.concatenate(resid)
