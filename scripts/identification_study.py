@@ -1,0 +1,62 @@
+#!/usr/bin/env python3
+"""Issue 26's done-when study: identification of the omni and diff robots on a perturbed plant.
+
+    python scripts/identification_study.py [--seeds 50] [--robots diff omni] [--json out.json]
+
+For each robot (:func:`mmdyn.identification.study.noise_study`): the plant's bodies scaled
+±30 % (mass, first moment and inertia together; seeded, known), a 20 s excitation (the best
+of 12 candidates by condition number) logged at 5 ms with 2¹⁶-count encoders, 0.05 N·m
+Gaussian torque noise redrawn for each of ``--seeds`` seeds, a different held-out
+excitation; prints per robot the 95 % interval coverage, the base parameters with relative
+standard deviation ≤ 5 %, the held-out torque error over the noise floor, and the SDP's
+(physically consistent) estimate on the first seeds.  ``docs/identification.md`` quotes
+its numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+
+def main() -> int:
+    """Run the study and print (and optionally write) its numbers."""
+    import mmdyn
+    from mmdyn.identification.study import noise_study
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=int, default=50)
+    ap.add_argument("--sdp-seeds", type=int, default=5)
+    ap.add_argument("--robots", nargs="+", default=["diff", "omni"])
+    ap.add_argument("--t-final", type=float, default=20.0)
+    ap.add_argument("--json", type=Path)
+    args = ap.parse_args()
+    out = {}
+    for name in args.robots:
+        t0 = time.perf_counter()
+        res = noise_study(mmdyn.load(name), seeds=args.seeds, sdp_seeds=args.sdp_seeds, t_final=args.t_final)
+        s = res.summary()
+        s["wall_s"] = time.perf_counter() - t0
+        out[name] = s
+        print(f"## {name}: {s['rank']} base parameters, condition number {s['condition_number']:.3g}")
+        print(f"- 95 % coverage: mean {s['coverage_mean']:.3f}, lowest {s['coverage_min']:.2f} ({args.seeds} seeds)")
+        print(f"- rel. std <= 5 %: {len(s['rel_std_le_5pct'])} of {sum(1 for t in res.truth if t != 0)} nonzero")
+        for n, r in s["rel_std"].items():
+            print(f"    {r:8.4f}  {n}")
+        print(
+            f"- held-out torque error / floor: median {s['held_out_ratio_median']:.4f}, max "
+            f"{s['held_out_ratio_max']:.4f} (URDF model: {s['held_out_ratio_urdf']:.3g})"
+        )
+        print(
+            f"- consistent (SDP): median ratio {s['consistent_ratio_median']}, least squares unphysical in "
+            f"{s['least_squares_unphysical']} seeds; {s['wall_s']:.0f} s"
+        )
+    if args.json:
+        args.json.write_text(json.dumps(out, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
