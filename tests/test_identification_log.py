@@ -219,3 +219,16 @@ def test_cli_excite_then_identify(tmp_path, capsys):
     assert "30 base parameters" in capsys.readouterr().out
     assert main(["identify", "diff", str(tmp_path / "nope.npz"), "--out", str(ident)]) == 2
     assert "no such file" in capsys.readouterr().err
+
+
+def test_identify_without_cvxpy_names_the_extra(monkeypatch, capsys, tmp_path):
+    import sys
+
+    from mmdyn.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setitem(sys.modules, "cvxpy", None)
+    assert main(["identify", "diff", "log.npz"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "needs cvxpy: pip install 'mmdyn[identify]'" in err, err
+    assert list(tmp_path.iterdir()) == []  # checked before any work
