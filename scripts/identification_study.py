@@ -23,8 +23,10 @@ from pathlib import Path
 
 def main() -> int:
     """Run the study and print (and optionally write) its numbers."""
+    import numpy as np
+
     import mmdyn
-    from mmdyn.identification.study import noise_study
+    from mmdyn.identification.study import ZERO, noise_study
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seeds", type=int, default=50)
@@ -42,7 +44,8 @@ def main() -> int:
         out[name] = s
         print(f"## {name}: {s['rank']} base parameters, condition number {s['condition_number']:.3g}")
         print(f"- 95 % coverage: mean {s['coverage_mean']:.3f}, lowest {s['coverage_min']:.2f} ({args.seeds} seeds)")
-        print(f"- rel. std <= 5 %: {len(s['rel_std_le_5pct'])} of {sum(1 for t in res.truth if t != 0)} nonzero")
+        nonzero = int(np.sum(np.abs(res.truth) > ZERO * np.abs(res.truth).max()))
+        print(f"- rel. std <= 5 %: {len(s['rel_std_le_5pct'])} of {nonzero} nonzero")
         for n, r in s["rel_std"].items():
             print(f"    {r:8.4f}  {n}")
         print(

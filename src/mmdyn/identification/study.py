@@ -30,7 +30,10 @@ from .log import MotionLog
 from .regressor import regressor_for
 from .samples import Filter, Samples, samples_from_log
 
-__all__ = ["StudyResult", "noise_study"]
+__all__ = ["StudyResult", "noise_study", "ZERO"]
+
+#: a base parameter below this fraction of the largest is zero (its relative std is undefined)
+ZERO = 1e-12
 
 
 @dataclass(frozen=True)
@@ -115,8 +118,8 @@ def noise_study(
         hv = _with_tau(robot, s_held, held, held.tau + torque_noise * rng.standard_normal(held.tau.shape), filt)
         f = fit(reg, bp, tr)
         cover += np.abs(f.beta - truth) <= 1.96 * f.std
-        with np.errstate(divide="ignore"):
-            rel.append(np.where(truth != 0, f.std / np.abs(truth), np.inf))
+        with np.errstate(divide="ignore"):  # a β that is zero (to rounding) has no relative std
+            rel.append(np.where(np.abs(truth) > ZERO * np.abs(truth).max(), f.std / np.abs(truth), np.inf))
         floor, _ = torque_error(reg, bp, truth, hv)
         err, _ = torque_error(reg, bp, f.beta, hv)
         ratios.append(err / floor)
