@@ -3,7 +3,7 @@
 * ``W(q, η, η̇) π = D̄η̇ + C̄η + Ḡ`` (π: the loaded model's standard parameters, Pinocchio's
   joint order) to 1e-12 relative at seeded random states for every base kind — differential,
   omni (world and body frame), mecanum, Swedish, planar, steered, swerve — with passive
-  casters and ``<mimic>`` chains (``tests/data/caster_mimic.urdf``, erd's ``tiago_dual``);
+  casters and ``<mimic>`` chains (``tests/data/caster_mimic.urdf``, erd's ``tiago_dual``), TIAGo without its hand;
   skid steering is refused (its tyres slip: the constraint forces do work);
 * the optional columns: armature, viscous and Coulomb friction, torque offsets, passive
   suspension springs: ``W π + known = D̄η̇ + C̄η + Ḡ − Sᵀf = P τ`` with each term on or off;
@@ -44,6 +44,7 @@ CASES = {
     "steered": (DATA / "tricycle_arm.urdf", dict(base="steered")),
     "swerve": (DATA / "swerve3.urdf", dict(base="swerve")),
     "casters-mimic": (SMALL, {}),
+    "tiago": ("tiago_no_hand", {}),
 }
 
 TOL = 1e-12
@@ -222,7 +223,7 @@ def test_each_optional_column_matters(damped):
 # ---------------------------------------------------------------------------- base parameters
 
 
-@pytest.mark.parametrize("key, rank", [("diff", 30), ("omni", 49)])
+@pytest.mark.parametrize("key, rank", [("diff", 30), ("omni", 49), ("tiago", 72)])
 def test_base_parameters(kinds, key, rank):
     robot = kinds[key]
     bp = base_parameters(robot, seed=0)
