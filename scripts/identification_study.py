@@ -34,6 +34,7 @@ def main() -> int:
     ap.add_argument("--robots", nargs="+", default=["diff", "omni"])
     ap.add_argument("--t-final", type=float, default=20.0)
     ap.add_argument("--json", type=Path)
+    ap.add_argument("--no-tracking", action="store_true", help="skip the computed-torque comparison (omni)")
     args = ap.parse_args()
     out = {}
     for name in args.robots:
@@ -56,9 +57,28 @@ def main() -> int:
             f"- consistent (SDP): median ratio {s['consistent_ratio_median']}, least squares unphysical in "
             f"{s['least_squares_unphysical']} seeds; {s['wall_s']:.0f} s"
         )
+        if not args.no_tracking and name == "omni":  # holonomic: the omni paper's computed torque
+            band = tracking(mmdyn.load(name))
+            s["tracking_band"] = {k: v.tolist() for k, v in band.items()}
+            for k, v in band.items():
+                print(f"- tracking band after convergence, {k} model: base {v[:3].max():.3g}, arm {v[3:].max():.3g}")
     if args.json:
         args.json.write_text(json.dumps(out, indent=2) + "\n")
     return 0
+
+
+def tracking(robot):  # noqa: ANN001, ANN201 - a script helper
+    """The computed-torque bands on the study's perturbed plant, with the URDF's and the identified model."""
+    import numpy as np
+
+    from mmdyn.identification import excitation, identify, perturbed_parameters, simulate_log
+    from mmdyn.identification.tracking import tracking_comparison
+
+    truth = perturbed_parameters(robot, np.random.default_rng(7))
+    exc, _ = excitation(robot, t_final=20.0, seed=0)
+    log = simulate_log(robot, exc, dt=0.005, plant_pi=truth, torque_noise=0.05, rng=np.random.default_rng(1))
+    res = identify(robot, log, consistent=True)
+    return tracking_comparison(robot, truth, res.pi)
 
 
 if __name__ == "__main__":

@@ -232,3 +232,18 @@ def test_identify_without_cvxpy_names_the_extra(monkeypatch, capsys, tmp_path):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "needs cvxpy: pip install 'mmdyn[identify]'" in err, err
     assert list(tmp_path.iterdir()) == []  # checked before any work
+
+
+def test_the_identified_model_tracks_better_than_the_urdf():
+    """The omni paper's computed torque on a perturbed omni plant: with the identified model
+    (a 20 s log) the arm's band after convergence is a fraction of the URDF model's."""
+    from mmdyn.identification.tracking import tracking_comparison
+
+    omni = mmdyn.load("omni")
+    truth = perturbed_parameters(omni, np.random.default_rng(7))
+    exc, _ = excitation(omni, t_final=20.0, seed=0, candidates=3)
+    log = simulate_log(omni, exc, dt=0.005, plant_pi=truth, torque_noise=0.05, rng=np.random.default_rng(1))
+    res = identify(omni, log, consistent=True)
+    band = tracking_comparison(omni, truth, res.pi, t_final=6.0, dt=0.005)
+    assert band["exact"][3:].max() < band["identified"][3:].max() < 0.25 * band["urdf"][3:].max()
+    assert band["identified"][:2].max() < band["urdf"][:2].max()

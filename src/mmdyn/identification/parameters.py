@@ -79,7 +79,8 @@ def inertia_from_parameters(p: np.ndarray) -> pin.Inertia:
     inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     c = h / m if m != 0.0 else np.zeros(3)
     Sc = pin.skew(c)
-    return pin.Inertia(m, c, inertia - m * Sc.T @ Sc)
+    Ic = inertia - m * Sc.T @ Sc
+    return pin.Inertia(m, c, 0.5 * (Ic + Ic.T))  # symmetric to the last bit (Pinocchio checks)
 
 
 @dataclass(frozen=True)
