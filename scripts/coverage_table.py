@@ -67,17 +67,17 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     rows = table(_json_report(data))
     tb, nb, tl, nl = (sum(r[i] for r in rows) for i in range(1, 5))
-    combined = lambda b, n, l, m: _pct(b + l, n + m)  # noqa: E731  coverage.py's own figure
+    combined = lambda b, n, s, ns: _pct(b + s, n + ns)  # noqa: E731  coverage.py's own figure
     if args.markdown:
         print("| package | branches taken | branch coverage | statements and branches |")
         print("| --- | ---: | ---: | ---: |")
-        for pkg, b, n, l, m in rows:
-            print(f"| `{pkg}` | {b} / {n} | {_pct(b, n):.1f} % | {combined(b, n, l, m):.1f} % |")
+        for pkg, b, n, s, ns in rows:
+            print(f"| `{pkg}` | {b} / {n} | {_pct(b, n):.1f} % | {combined(b, n, s, ns):.1f} % |")
         print(f"| **all of `src/mmdyn`** | {tb} / {nb} | **{_pct(tb, nb):.1f} %** | {combined(tb, nb, tl, nl):.1f} % |")
     else:
         print(f"{'package':14s} {'branches':>13s} {'branch %':>9s} {'stmt+branch %':>14s}")
-        for pkg, b, n, l, m in rows:
-            print(f"{pkg:14s} {b:6d}/{n:6d} {_pct(b, n):8.1f}% {combined(b, n, l, m):13.1f}%")
+        for pkg, b, n, s, ns in rows:
+            print(f"{pkg:14s} {b:6d}/{n:6d} {_pct(b, n):8.1f}% {combined(b, n, s, ns):13.1f}%")
         print(f"{'all':14s} {tb:6d}/{nb:6d} {_pct(tb, nb):8.1f}% {combined(tb, nb, tl, nl):13.1f}%")
     if args.min is not None and _pct(tb, nb) < args.min:
         print(f"coverage_table: branch coverage {_pct(tb, nb):.1f} % is below {args.min:.1f} %", file=sys.stderr)

@@ -37,6 +37,7 @@ PLUGINS = (
     "mmdyn.sweep.cli",
     "mmdyn.apps.mpc.cli",
     "mmdyn.apps.track.cli",
+    "mmdyn.identification.cli",
 )
 
 

@@ -498,3 +498,12 @@ class ModelInputError(DescriptionError, ValueError):
 
 
 __all__ += ["ModelInputError"]
+
+
+class IdentificationError(MmdynError):
+    """Identification that cannot be done as asked (:mod:`mmdyn.identification`): a base whose
+    constraint forces do work (skid steering: the tyres slip), a log with missing or
+    inconsistent columns, too little excitation: says what, and what to do."""
+
+
+__all__ += ["IdentificationError"]
