@@ -237,3 +237,31 @@ def test_papers_robots_have_no_new_terms():
         r = mmdyn.load(name)
         assert not np.any(r.model.armature) and r.dynamics.passive is None and not r.undriven
         assert r.dynamics.fast is not None
+
+
+def test_ros1_transmission_beside_ros2_control_is_one_actuator(tmp_path):
+    """TurtleBot3's OpenMANIPULATOR-X: a ROS 1 ``<transmission>`` (for Gazebo) and a
+    ``<ros2_control>`` command interface on the same joint are one actuator, and a
+    ``<ros2_control>`` joint declared a mimic (``<param name="mimic">``) is none."""
+    text = (DATA / "ros2_control.urdf").read_text()
+    ros1 = (
+        '<transmission name="joint2_gazebo_trans"><type>transmission_interface/SimpleTransmission</type>'
+        '<joint name="joint2"><hardwareInterface>PositionJointInterface</hardwareInterface></joint>'
+        '<actuator name="joint2_motor"><mechanicalReduction>1</mechanicalReduction></actuator></transmission>'
+    )
+    text = text.replace("<ros2_control ", ros1 + "<ros2_control ")
+    b = '<joint name="finger_b_joint"><state_interface name="position"/></joint>'
+    assert b in text
+    text = text.replace(
+        b,
+        '<joint name="finger_b_joint"><param name="mimic">finger_a_joint</param><param name="multiplier">2</param>'
+        '<command_interface name="position"/><state_interface name="position"/></joint>',
+    )
+    (tmp_path / "r.urdf").write_text(text)
+    r = mmdyn.load(tmp_path / "r.urdf")
+    assert r.nu == 5 and not r.undriven
+    assert sorted(r.actuator_names) == sorted(
+        ["wheel_left_joint", "wheel_right_joint", "joint1", "joint2", "finger_a_joint"]
+    )
+    assert np.count_nonzero(_col(r, "joint2")) == 1 and _entry(r, "joint2", "joint2") == 1.0
+    assert not np.any(_col(r, "finger_b_joint"))

@@ -22,7 +22,11 @@ several joints has several entries with its name):
 * any other type is a :class:`~mmdyn.exceptions.DescriptionError` naming it.
 
 ``<ros2_control>``: every ``<joint>`` with a ``<command_interface>`` is an actuator (1:1, or
-through the ``<transmission>`` of the same block that names it).  Velocity- and
+through the ``<transmission>`` of the same block that names it), except a joint that a
+transmission already drives (a ROS 1 ``<transmission>`` for Gazebo beside the ROS 2 block, as
+TurtleBot3's OpenMANIPULATOR-X has: the command interface is that actuator's, not a second
+one) and a joint the block declares a mimic (``<param name="mimic">``: its command follows its
+primary's).  Velocity- and
 position-commanded joints are modelled as torque inputs all the same (mmdyn's dynamics
 take efforts; the hardware's inner loops are not modelled).
 
@@ -116,6 +120,12 @@ def _motor_inertia(act: ET.Element | None, source: str, tname: str, parse: Calla
     if not (math.isfinite(value) and value >= 0):
         raise TransmissionError(f"{what}: a rotor inertia must be a finite number ≥ 0 (kg·m²); fix or remove it")
     return value
+
+
+def _ros2_mimic(joint: ET.Element) -> bool:
+    """Whether a ``<ros2_control>`` ``<joint>`` is a mimic (``<param name="mimic">``): its command
+    follows its primary's, so it is no actuator of its own."""
+    return any(p.get("name") == "mimic" and (p.text or "").strip() for p in joint.findall("param"))
 
 
 def _by_role(els: list[ET.Element], prefix: str) -> list[ET.Element]:
@@ -250,13 +260,12 @@ def read_actuation(
         commands = {
             j.get("name", ""): ",".join(c.get("name", "?") for c in j.findall("command_interface"))
             for j in block.findall("joint")
-            if j.findall("command_interface")
+            if j.findall("command_interface") and not _ros2_mimic(j)
         }
-        before = set(covered)
         for trans in block.findall("transmission"):
             transmission(trans, commands)
         for jname, cmd in commands.items():
-            if jname in covered and jname not in before:
+            if jname in covered:  # its transmission's actuator (here, a ROS 1 one, or an earlier block)
                 continue
             if jname not in joint_types:
                 raise TransmissionError(
