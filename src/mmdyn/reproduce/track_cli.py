@@ -72,6 +72,28 @@ def _gain(text: str) -> tuple[str, float]:
     return name.strip(), number
 
 
+def _step(robot: object, given: float | None, default: float) -> float:
+    """The step: ``--dt`` as given (a note if the joints' damping makes it unstable for RK4),
+    else ``default`` divided as :func:`mmdyn.simulation.stiffness.stable_step` says (a note)."""
+    from ..simulation.stiffness import RK4_REAL_LIMIT, stable_step
+
+    step, rate, name = stable_step(robot, default if given is None else given)
+    why = f"the joints' <dynamics damping> decay at up to {rate:.4g} /s (mostly {name})"
+    if given is None and step < default:
+        print(
+            f"mmdyn track: step {step:.4g} s instead of {default:g} s: {why}; RK4 needs |λ| dt ≤ {RK4_REAL_LIMIT}",
+            file=sys.stderr,
+        )
+        return step
+    if given is not None and step < given:
+        print(
+            f"mmdyn track: warning: --dt {given:g} is likely unstable: {why}, |λ| dt = {rate * given:.3g} > "
+            f"{RK4_REAL_LIMIT} (RK4); use --dt {step:.4g} or less, or --no-joint-damping",
+            file=sys.stderr,
+        )
+    return step if given is None else given
+
+
 def cmd_track(args: argparse.Namespace) -> int:
     """``mmdyn track``: track a path on the robot, write the report, print a one-line summary.
 
@@ -81,9 +103,9 @@ def cmd_track(args: argparse.Namespace) -> int:
     from .track import track
 
     t_final = args.t_final if args.t_final is not None else (QUICK_T_FINAL if args.quick else 20.0)
-    dt = args.dt if args.dt is not None else (QUICK_DT if args.quick else 0.001)
     cmd = " ".join(["mmdyn", "track", *sys.argv[2:]]) if len(sys.argv) > 2 else None
     robot = load_robot(args)
+    dt = _step(robot, args.dt, QUICK_DT if args.quick else 0.001)
     s = track(
         robot,
         path=args.path,
