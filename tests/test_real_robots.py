@@ -3,7 +3,10 @@ test packages in ``tests/data/real_robots/`` that have what the real files have:
 
 * ``stiff_wrist.urdf``: a wrist roll with little inertia behind a large Gazebo-style damping
   (Fetch's: ``d = 5`` on about 1e-3 kg·m²) decays at 5000 /s, and RK4 at 1 ms diverges:
-  ``mmdyn track`` divides its step (:func:`mmdyn.simulation.stiffness.stable_step`).
+  ``mmdyn track`` divides its step (:func:`mmdyn.simulation.stiffness.stable_step`);
+* ``swivel_mecanum.urdf``: youBot's form — each mecanum wheel hangs under a zero-trail
+  vertical continuous swivel (``pivot_*_joint``): locked with a note unless a steered kind
+  claims it (:func:`mmdyn.assembly._swivel_locks`).
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import numpy as np
 import pytest
 
 import mmdyn
+from mmdyn.exceptions import BaseDetectionError, MmdynError
 from mmdyn.simulation.stiffness import RK4_REAL_LIMIT, STEP_MARGIN, passive_rate, stable_step
 
 DATA = Path(__file__).parent / "data" / "real_robots"
@@ -54,3 +58,85 @@ def test_track_takes_a_stable_step_where_1ms_diverges(tmp_path, capsys):
     assert s["dt_s"] == pytest.approx(1e-3 / 3, rel=1e-15)
     bands = {c["name"]: c["band"] for c in s["coordinates"]}
     assert np.isfinite(s["max_band"]) and bands["wrist_roll_joint"] < 0.02  # started 0.02 off, no blow-up
+
+
+SWIVELS = ("pivot_fl_joint", "pivot_fr_joint", "pivot_bl_joint", "pivot_br_joint")
+WHEELS = tuple(s.replace("pivot", "wheel") for s in SWIVELS)
+
+
+def _with_swivel_motors(tmp_path: Path, trail: float = 0.0) -> Path:
+    """The test package with a transmission on every swivel (youBot's Gazebo form), and the
+    wheels moved ``trail`` m off the swivel axes."""
+    text = (DATA / "swivel_mecanum.urdf").read_text()
+    motors = "".join(
+        f'<transmission name="{s}_trans"><type>transmission_interface/SimpleTransmission</type>'
+        f'<joint name="{s}"><hardwareInterface>VelocityJointInterface</hardwareInterface></joint>'
+        f'<actuator name="{s}_motor"><mechanicalReduction>20</mechanicalReduction></actuator></transmission>'
+        for s in SWIVELS
+    )
+    text = text.replace("</robot>", motors + "</robot>")
+    if trail:
+        text = text.replace(
+            '<origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 1 0"/>',
+            f'<origin xyz="{-trail} 0 0" rpy="0 0 0"/><axis xyz="0 1 0"/>',
+        )
+    out = tmp_path / "swivels.urdf"
+    out.write_text(text)
+    return out
+
+
+def test_unactuated_zero_trail_swivels_are_locked_with_a_note():
+    r = mmdyn.load(DATA / "swivel_mecanum.urdf", base="mecanum")
+    assert set(r.locked_joints) == set(SWIVELS) and r.wheel_joints == WHEELS
+    for s, w in zip(SWIVELS, WHEELS):
+        position, why = r.locked_joints[s]
+        assert position == 0.0 and f"zero-trail swivel above the driven wheel {w!r}" in why and "no actuator" in why
+    assert r.actuator_names == (*WHEELS, "arm_joint") and r.n_eta == 4 and not r.undriven
+    info = r.info()
+    assert {lk["joint"] for lk in info["locked_joints"]} == set(SWIVELS)
+    assert "pivot_fl_joint at 0 (zero-trail swivel above the driven wheel" in info["base"]["found"]
+    # without base=, the wheels are found all the same and only the kind is asked for
+    with pytest.raises(BaseDetectionError, match="4 wheel joints.*base='mecanum'"):
+        mmdyn.load(DATA / "swivel_mecanum.urdf")
+    # lock_joints= wins for its joint
+    r2 = mmdyn.load(DATA / "swivel_mecanum.urdf", base="mecanum", lock_joints={"pivot_fl_joint": 0.0})
+    assert r2.locked_joints["pivot_fl_joint"][1] == "lock_joints="
+
+
+def test_swivels_with_motors_and_a_kind_that_does_not_steer_are_locked(tmp_path):
+    path = _with_swivel_motors(tmp_path)
+    r = mmdyn.load(path, base="mecanum")
+    assert set(r.locked_joints) == set(SWIVELS)
+    assert "base='mecanum' does not steer" in r.locked_joints["pivot_fl_joint"][1]
+    assert set(r.ignored_transmissions) == set(SWIVELS)  # their motors drive fixed joints
+    assert r.actuator_names == (*WHEELS, "arm_joint") and not r.undriven
+    # a steered kind claims them: steer joints, nothing locked
+    sw = mmdyn.load(path, base="swerve")
+    assert not sw.locked_joints and set(sw.base_map.steer_joints) == set(SWIVELS)
+    # no kind given: an actuated swivel may be a steer motor, left to the base detection
+    with pytest.raises(BaseDetectionError, match="cannot find the wheel joints"):
+        mmdyn.load(path)
+
+
+def test_a_swivel_with_trail_is_not_locked(tmp_path):
+    with pytest.raises(MmdynError, match="cannot find the wheel joints"):
+        mmdyn.load(_with_swivel_motors(tmp_path, trail=0.02), base="mecanum")
+
+
+def test_coulomb_friction_counts_where_the_joint_crosses_zero(tmp_path):
+    """The smoothed Coulomb term's slope f/ε is the stiffness at rest (youBot's arm: 1e4 /s) and
+    vanishes on a joint that keeps moving (a base's wheels on a circle)."""
+    text = (DATA / "stiff_wrist.urdf").read_text().replace('<dynamics damping="5.0"/>', '<dynamics friction="0.5"/>')
+    (tmp_path / "f.urdf").write_text(text)
+    r = mmdyn.load(tmp_path / "f.urdf")
+    from mmdyn.actuation import COULOMB_SMOOTHING
+
+    at_rest, name = passive_rate(r)
+    assert name == "wrist_roll_joint" and at_rest == pytest.approx(0.5 / COULOMB_SMOOTHING / 0.001, rel=1e-9)
+    iv = r.model.idx_vs[r.model.getJointId("wrist_roll_joint")]
+    moving = np.zeros((2, r.nv))
+    moving[:, iv] = [1.0, -2.0]  # 100 ε and more: tanh flat
+    assert passive_rate(r, velocities=moving)[0] < 20.0  # the shoulder's d = 1 only
+    crossing = np.vstack([moving, np.zeros(r.nv)])
+    assert passive_rate(r, velocities=crossing)[0] == pytest.approx(at_rest, rel=1e-9)
+    assert stable_step(r, 1e-3, velocities=moving)[0] == 1e-3 and stable_step(r, 1e-3)[0] < 1e-4

@@ -90,6 +90,73 @@ def _locks(
     return out
 
 
+#: a swivel's trail (m: the horizontal distance from its vertical axis to its wheel's centre)
+#: at or below which it is a zero-trail swivel (:func:`_swivel_locks`)
+SWIVEL_TRAIL_TOLERANCE = 1e-4
+
+
+def _swivel_locks(
+    desc: Description, base: str | bases.BaseKind | None, locks: Mapping[str, tuple[float, str]]
+) -> dict[str, tuple[float, str]]:
+    """``{swivel: (position, why)}``: the zero-trail swivels above driven wheels that no base
+    kind claims, to lock.
+
+    A zero-trail swivel is a 1-DOF joint on the base body turning about the vertical, whose
+    child is one wheel (a continuous joint with a horizontal axle) with its centre on the
+    swivel's axis (trail ≤ :data:`SWIVEL_TRAIL_TOLERANCE`); its wheel is driven (it has an
+    actuator, or the description declares none and it is no passive caster wheel).  youBot
+    hangs each mecanum wheel so (for Gazebo).  It is locked at
+    :func:`~mmdyn.description.passive.lock_position` when the swivel has no actuator and
+    the base kind (``base=``, ``<mmdyn:base>``) does not steer, or when ``base=`` names a
+    kind that does not steer (the swivel's actuator then drives a fixed joint: ignored).  A
+    steered kind (``'steered'``, ``'swerve'``) claims it; an actuated swivel with no kind
+    given is left to the base detection.  ``lock_joints=`` wins."""
+    from .description.passive import find_casters, lock_position
+    from .description.passive import lock_joints as _lock
+    from .reduction.steered import steer_mounts
+
+    parents = {desc.joint_parents[n] for n, t in desc.joint_types.items() if t == "continuous"}
+    if not any(t != "fixed" and desc.joint_children[n] in parents for n, t in desc.joint_types.items()):
+        return {}  # no joint carries a continuous joint: no swivel (and no model to build)
+    model = build_model(_lock(desc, {n: v for n, (v, _) in locks.items()}))
+    mounts = steer_mounts(model)
+    if not mounts:
+        return {}
+    kind = bases.make(base) if base is not None else None
+    if kind is None and desc.base is not None:
+        kind = bases.make(desc.base.kind)
+    if kind is not None and (not kind.wheeled or kind.wheel_mounts(model)):
+        return {}  # a steered kind claims its swivels; a wheel-less base has no wheels under them
+    actuated = {a.joint for a in desc.actuators}
+    casters = set(find_casters(desc))
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    out: dict[str, tuple[float, str]] = {}
+    for j in mounts:
+        swivel = model.names[j]
+        kids = [k for k in range(j + 1, model.njoints) if model.parents[k] == j and model.nqs[k] == 2]
+        if swivel in locks or len(kids) != 1:
+            continue
+        wheel = model.names[kids[0]]
+        trail = float(np.linalg.norm((data.oMi[j].inverse() * data.oMi[kids[0]]).translation[:2]))
+        driven = wheel in actuated if actuated else wheel not in casters  # none declared: all but casters
+        if trail > SWIVEL_TRAIL_TOLERANCE or not driven:
+            continue
+        if swivel in actuated and kind is None:
+            continue  # a steer motor, perhaps: base='swerve' / 'steered' would claim it
+        why = (
+            f"base={kind.name!r} does not steer; its transmission drives nothing"
+            if swivel in actuated and kind is not None
+            else "no actuator, and no base kind steers it"
+        )
+        out[swivel] = (
+            lock_position(desc, swivel),
+            f"zero-trail swivel above the driven wheel {wheel!r} (trail {trail:.2g} m; {why}): locked; "
+            f"lock_joints={{{swivel!r}: angle}} for another angle, base='swerve' or 'steered' to steer it",
+        )
+    return out
+
+
 class Assembly:
     """The parts of a robot assembled from ``description`` (see the module docstring); the
     keyword arguments are :meth:`mmdyn.LoadOptions.assembly_options`."""
@@ -121,6 +188,8 @@ class Assembly:
         from .description.passive import mimic_specs
 
         locks = _locks(description, lock_joints, suspension, casters)
+        for n, lock in _swivel_locks(description, base, locks).items():
+            locks.setdefault(n, lock)
         from .description.passive import find_suspension, lock_position
 
         springs = (

@@ -5,6 +5,10 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = ["add_parsers", "cmd_track"]
 
@@ -72,13 +76,26 @@ def _gain(text: str) -> tuple[str, float]:
     return name.strip(), number
 
 
-def _step(robot: object, given: float | None, default: float) -> float:
-    """The step: ``--dt`` as given (a note if the joints' damping makes it unstable for RK4),
-    else ``default`` divided as :func:`mmdyn.simulation.stiffness.stable_step` says (a note)."""
+def _reference_velocities(robot: Any, path: str, gains: dict[str, float], t_final: float) -> np.ndarray:
+    """Tree velocities v = S(q_d) η_d at 401 times of the run's reference (k × nv)."""
+    import numpy as np
+
+    from .track import _controller, arm_references, base_path, law_gains
+
+    base = base_path(path)
+    ref = _controller(robot, base, arm_references(robot), law_gains(robot, base, gains), None)[1]
+    s = ref(np.linspace(0.0, t_final, 401))
+    return np.array([robot.S(robot.configuration(*q[:3], q[3:])) @ eta for q, eta in zip(s.q, s.eta)])
+
+
+def _step(robot: Any, given: float | None, default: float, velocities: np.ndarray | None = None) -> float:
+    """The step: ``--dt`` as given (a note if the joints' damping and friction make it unstable
+    for RK4), else ``default`` divided as :func:`mmdyn.simulation.stiffness.stable_step` says
+    at the reference's ``velocities`` (a note)."""
     from ..simulation.stiffness import RK4_REAL_LIMIT, stable_step
 
-    step, rate, name = stable_step(robot, default if given is None else given)
-    why = f"the joints' <dynamics damping> decay at up to {rate:.4g} /s (mostly {name})"
+    step, rate, name = stable_step(robot, default if given is None else given, velocities=velocities)
+    why = f"the joints' <dynamics damping friction> act at up to {rate:.4g} /s (mostly {name})"
     if given is None and step < default:
         print(
             f"mmdyn track: step {step:.4g} s instead of {default:g} s: {why}; RK4 needs |λ| dt ≤ {RK4_REAL_LIMIT}",
@@ -105,7 +122,9 @@ def cmd_track(args: argparse.Namespace) -> int:
     t_final = args.t_final if args.t_final is not None else (QUICK_T_FINAL if args.quick else 20.0)
     cmd = " ".join(["mmdyn", "track", *sys.argv[2:]]) if len(sys.argv) > 2 else None
     robot = load_robot(args)
-    dt = _step(robot, args.dt, QUICK_DT if args.quick else 0.001)
+    passive = getattr(robot.dynamics, "passive", None) is not None
+    v_ref = _reference_velocities(robot, args.path, dict(args.gain or ()), t_final) if passive else None
+    dt = _step(robot, args.dt, QUICK_DT if args.quick else 0.001, v_ref)
     s = track(
         robot,
         path=args.path,

@@ -1,22 +1,25 @@
 r"""How fast the passive joint forces act, and the RK4 step they allow.
 
 A description's ``<dynamics damping friction>`` (and a passive suspension's springs) act
-through the reduced inertia: linearized about rest, the passive part of the dynamics is
+through the reduced inertia: linearized at a state, the passive part of the dynamics is
 
 .. math::
 
     \bar D\,\ddot\xi + \bar D_d\,\dot\xi + \bar K\,\xi = 0, \qquad
-    \bar D_d = S^T \operatorname{diag}(d_i)\,S, \quad \bar K = S^T \operatorname{diag}(k_i)\,S.
+    \bar D_d = S^T \operatorname{diag}(c_i)\,S, \quad \bar K = S^T \operatorname{diag}(k_i)\,S,
 
-Its eigenvalues λ are the rates the integrator must follow.  The smoothed Coulomb friction
-``f tanh(q̇/ε)`` is left out: its force is bounded by ``f``, so however steep its slope at
-rest (``f/ε``) it cannot make the step diverge (Stretch's wheels: ``f = 10.5`` N·m would
-count as 10⁵ /s, and 1 ms tracks it).  A link with little inertia behind
-a large damping is stiff: Fetch's wrist roll (``d = 5`` N·m·s/rad on 0.005 kg·m²) decays at
-about 4000 /s, and the classical RK4 step is stable on the negative real axis only for
-``|λ| dt ≤`` :data:`RK4_REAL_LIMIT` (2.785): at 1 ms it diverges.
-:func:`stable_step` divides a step by the smallest integer that brings ``|λ|max dt`` under
-:data:`STEP_MARGIN` times that limit (``mmdyn track`` uses it when ``--dt`` is not given).
+with ``c_i = d_i + f_i (1 − tanh²(q̇_i/ε))/ε`` the slope of the joint's damping and smoothed
+Coulomb friction ``−d q̇ − f tanh(q̇/ε)`` at its velocity.  Its eigenvalues λ are the rates
+the integrator must follow.  A link with little inertia behind a large damping is stiff:
+Fetch's wrist roll (``d = 5`` N·m·s/rad on 5e-3 kg·m²) decays at about 4000 /s, and the
+classical RK4 step is stable on the negative real axis only for ``|λ| dt ≤``
+:data:`RK4_REAL_LIMIT` (2.785): at 1 ms it diverges.  The Coulomb slope is steep where a
+joint's velocity crosses zero (youBot's arm: ``f = 0.5`` N·m, ε = 0.01 rad/s, 10⁴ /s; at 1 ms
+the arm chatters by tenths of a radian) and flat where it keeps moving (a base's wheels on a
+circle), so the rate is taken at the velocities the run meets (``velocities=``: samples of
+the reference), else at rest.  :func:`stable_step` divides a step by the smallest integer
+that brings ``|λ|max dt`` under :data:`STEP_MARGIN` times that limit (``mmdyn track`` uses it
+when ``--dt`` is not given).
 """
 
 from __future__ import annotations
@@ -34,10 +37,12 @@ RK4_REAL_LIMIT = 2.785
 STEP_MARGIN = 0.8
 
 
-def passive_rate(robot: Any, q: np.ndarray | None = None) -> tuple[float, str]:
-    """The largest |λ| (1/s) of the passive forces' linearized dynamics at ``q`` (default:
-    the neutral configuration) at rest, and the reduced velocity (η name) its mode moves most;
-    ``(0.0, "")`` for a robot without passive forces."""
+def passive_rate(robot: Any, q: np.ndarray | None = None, velocities: np.ndarray | None = None) -> tuple[float, str]:
+    """The largest |λ| (1/s) of the passive forces' linearized dynamics, and the reduced
+    velocity (η name) its mode moves most; ``(0.0, "")`` for a robot without passive forces.
+
+    D̄ is taken at ``q`` (default: the neutral configuration); each joint's slope ``c_i`` is
+    its largest over the rows of ``velocities`` (tree velocities v, k × nv), else at rest."""
     dyn = getattr(robot, "dynamics", None)
     passive = getattr(dyn, "passive", None)
     if passive is None or not len(passive):
@@ -48,7 +53,8 @@ def passive_rate(robot: Any, q: np.ndarray | None = None) -> tuple[float, str]:
     D = np.asarray(robot.reduced(q, np.zeros(n), coriolis_matrix=False).D)
     d_tree = np.zeros(robot.nv)
     k_tree = np.zeros(robot.nv)
-    d_tree[passive.vi] = passive.d
+    rows = np.zeros((1, robot.nv)) if velocities is None else np.atleast_2d(np.asarray(velocities, dtype=float))
+    d_tree[passive.vi] = np.max([passive.damping(v) for v in rows], axis=0)
     k_tree[passive.vi] = passive.k
     Dd = S.T @ (d_tree[:, None] * S)
     K = S.T @ (k_tree[:, None] * S)
@@ -65,11 +71,14 @@ def passive_rate(robot: Any, q: np.ndarray | None = None) -> tuple[float, str]:
     return float(abs(w[k])), str(names[int(np.argmax(mode))]) if names else ""
 
 
-def stable_step(robot: Any, dt: float, q: np.ndarray | None = None) -> tuple[float, float, str]:
+def stable_step(
+    robot: Any, dt: float, q: np.ndarray | None = None, velocities: np.ndarray | None = None
+) -> tuple[float, float, str]:
     """``(step, rate, eta_name)``: ``dt`` divided by the smallest integer k ≥ 1 with
-    ``rate · dt / k ≤ STEP_MARGIN · RK4_REAL_LIMIT`` (:func:`passive_rate`), the rate and the
-    reduced velocity of its mode.  ``step == dt`` when the passive forces are slow enough."""
-    rate, name = passive_rate(robot, q)
+    ``rate · dt / k ≤ STEP_MARGIN · RK4_REAL_LIMIT`` (:func:`passive_rate` at ``q`` and
+    ``velocities``), the rate and the reduced velocity of its mode.  ``step == dt`` when the
+    passive forces are slow enough."""
+    rate, name = passive_rate(robot, q, velocities)
     bound = STEP_MARGIN * RK4_REAL_LIMIT
     if not math.isfinite(rate) or rate * dt <= bound:
         return float(dt), rate, name
