@@ -58,6 +58,18 @@ def test_track_takes_a_stable_step_where_1ms_diverges(tmp_path, capsys):
     assert s["dt_s"] == pytest.approx(1e-3 / 3, rel=1e-15)
     bands = {c["name"]: c["band"] for c in s["coordinates"]}
     assert np.isfinite(s["max_band"]) and bands["wrist_roll_joint"] < 0.02  # started 0.02 off, no blow-up
+    # units by joint type in the report's torque table (a revolute joint: N·m)
+    report = (tmp_path / "auto" / "report.md").read_text()
+    assert "| wrist_roll_joint | " in report and " | 10 N·m | " in report
+
+
+def test_track_units_by_joint_type():
+    """A prismatic joint's actuator is in N, a revolute one's in N·m (``mmdyn track``'s table)."""
+    from mmdyn.reproduce.track import _units
+
+    r = mmdyn.load(Path(__file__).parent / "data" / "actuation" / "ros2_control.urdf")
+    units = dict(zip(r.actuator_names, _units(r)))
+    assert units["joint2"] == "N" and units["joint1"] == "N·m" and units["wheel_left_joint"] == "N·m"
 
 
 SWIVELS = ("pivot_fl_joint", "pivot_fr_joint", "pivot_bl_joint", "pivot_br_joint")

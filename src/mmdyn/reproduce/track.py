@@ -610,8 +610,11 @@ def track(
             "gains": used,
             "actuators": [
                 {"name": n, "peak_abs_tau": float(p), "peak_abs_tau_late": float(pl), "limit": float(lim)}
+                | {"unit": u}
                 | ({} if clipped is None else {"clipped_fraction": float(clipped[i])})
-                for i, (n, p, pl, lim) in enumerate(zip(robot.actuator_names, peak, peak_late, limits))
+                for i, (n, p, pl, lim, u) in enumerate(
+                    zip(robot.actuator_names, peak, peak_late, limits, _units(robot))
+                )
             ],
             "over_limit": [n for n, p, lim in zip(robot.actuator_names, peak, limits) if p > lim],
             "over_limit_late": [n for n, p, lim in zip(robot.actuator_names, peak_late, limits) if p > lim],
@@ -663,6 +666,11 @@ def track(
         io.write_json(folder.path / "summary.json", summary)
         io.write_text(folder.path / "report.md", _report(summary))
     return summary
+
+
+def _units(robot: MobileManipulator) -> list[str]:
+    """Each actuator's unit, by the type of the joints it drives (``mmdyn info``'s): N, N·m."""
+    return [a["effort_limit_unit"].split(" (")[0] for a in robot.info()["actuators"]]
 
 
 def _ee_trace(robot: MobileManipulator, qs: np.ndarray, xi_d: np.ndarray, max_points: int = 3000
@@ -733,20 +741,21 @@ def _report(s: dict[str, Any]) -> str:
             else "Commanded torques (no saturation applied; `--saturate` clips them) vs the effort limits:"
         ),
         "",
-        "| actuator | peak abs(τ) (N·m or N) | limit | peak / limit | peak / limit, last half |"
+        "| actuator | peak abs(τ) | limit | peak / limit | peak / limit, last half |"
         + (" steps clipped |" if sat else ""),
         "|---|---|---|---|---|" + ("---|" if sat else ""),
     ]
     for a in s["actuators"]:
         tail = f" {100 * a['clipped_fraction']:.1f} % |" if sat else ""
+        unit = a.get("unit", "N·m or N")  # by joint type: N for a prismatic joint, N·m for a revolute one
         if math.isfinite(a["limit"]):
             lim = a["limit"]
             lines.append(
-                f"| {a['name']} | {a['peak_abs_tau']:.3g} | {lim:.3g} | {a['peak_abs_tau'] / lim:.2f} | "
+                f"| {a['name']} | {a['peak_abs_tau']:.3g} {unit} | {lim:.3g} {unit} | {a['peak_abs_tau'] / lim:.2f} | "
                 f"{a['peak_abs_tau_late'] / lim:.2f} |{tail}"
             )
         else:  # the URDF gives no effort limit
-            lines.append(f"| {a['name']} | {a['peak_abs_tau']:.3g} | none in the URDF | – | – |{tail}")
+            lines.append(f"| {a['name']} | {a['peak_abs_tau']:.3g} {unit} | none in the URDF | – | – |{tail}")
     over, late = s["over_limit"], s["over_limit_late"]
     lines += [
         "",
