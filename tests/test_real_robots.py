@@ -152,3 +152,36 @@ def test_coulomb_friction_counts_where_the_joint_crosses_zero(tmp_path):
     crossing = np.vstack([moving, np.zeros(r.nv)])
     assert passive_rate(r, velocities=crossing)[0] == pytest.approx(at_rest, rel=1e-9)
     assert stable_step(r, 1e-3, velocities=moving)[0] == 1e-3 and stable_step(r, 1e-3)[0] < 1e-4
+
+
+def _contact_velocities(robot, q: np.ndarray, eta: np.ndarray) -> list[np.ndarray]:
+    """Each wheel's contact-point velocity (the wheel body's point r below its centre, world)."""
+    import pinocchio as pin
+
+    m, d = robot.model, robot.model.createData()
+    pin.forwardKinematics(m, d, q, robot.S(q) @ eta)
+    out = []
+    for w in robot.wheels:
+        tw = pin.getVelocity(m, d, m.getJointId(w.joint), pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        out.append(tw.linear + np.cross(tw.angular, [0.0, 0.0, -w.radius]))
+    return out
+
+
+def test_a_rounded_axle_rolls_without_slip_in_the_tree(tmp_path):
+    """TurtleBot3's wheels: ``rpy="-1.57 0 0"`` tilts the axle 8e-4 rad; the base map uses the
+    horizontal axle, and the tree's wheel joint is turned onto it too, so the contact points do
+    not slip (before: 2.6e-7 m/s on TurtleBot3's run, second order in the tilt)."""
+    text = (DATA / "stiff_wrist.urdf").read_text()
+    for side in ("0.2", "-0.2"):
+        old = f'<origin xyz="0 {side} 0.08" rpy="0 0 0"/><axis xyz="0 1 0"/>'
+        assert old in text
+        text = text.replace(old, f'<origin xyz="0 {side} 0.08" rpy="-1.57 0 0"/><axis xyz="0 0 1"/>')
+    (tmp_path / "tilted.urdf").write_text(text)
+    with pytest.warns(mmdyn.MmdynWarning, match="tilted 0.000796 rad"):
+        r = mmdyn.load(tmp_path / "tilted.urdf", joint_damping=False)
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q, eta = r.random_state(rng)
+        eta = 10.0 * eta  # a few m/s: a second-order slip would show (≈ 3e-7 · v)
+        for vc in _contact_velocities(r, q, eta):
+            assert np.linalg.norm(vc) < 1e-13

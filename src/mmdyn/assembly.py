@@ -90,6 +90,32 @@ def _locks(
     return out
 
 
+def _straighten_axles(model: pin.Model, wheels: Sequence[Any]) -> None:
+    """Turn each wheel joint's placement in ``model`` so that it spins about its exact
+    horizontal axle (``wheel.axis``, base frame), where the URDF's rounding tilted it (at most
+    :data:`~mmdyn.reduction.wheels.AXLE_TILT_TOLERANCE`): the tree's wheel then rolls as the
+    base map says, its contact point without slip (TurtleBot3's ``rpy="-1.57 0 0"``, 8e-4 rad,
+    left 2.6e-7 m/s of slip).  The joint's position is kept; its child turns with it (by the
+    tilt).  Wheels already horizontal are left as they are."""
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    base_inv = data.oMi[1].inverse()
+    for w in wheels:
+        j = model.getJointId(w.joint)
+        R_par = (base_inv * data.oMi[model.parents[j]]).rotation
+        motion = np.asarray(data.joints[j].S).reshape(6, -1)[3:, 0]
+        a = (base_inv * data.oMi[j]).rotation @ motion
+        a = a / np.linalg.norm(a)
+        h = np.asarray(w.axis, dtype=float)
+        k = np.cross(a, h)
+        s = float(np.linalg.norm(k))
+        if s == 0.0:
+            continue
+        R_fix = pin.AngleAxis(float(np.arctan2(s, float(a @ h))), k / s).matrix()
+        M = model.jointPlacements[j]
+        model.jointPlacements[j] = pin.SE3(R_par.T @ R_fix @ R_par @ M.rotation, M.translation)
+
+
 #: a swivel's trail (m: the horizontal distance from its vertical axis to its wheel's centre)
 #: at or below which it is a zero-trail swivel (:func:`_swivel_locks`)
 SWIVEL_TRAIL_TOLERANCE = 1e-4
@@ -237,6 +263,7 @@ class Assembly:
             radius=wheel_radius,
             through=self._through,
         )
+        _straighten_axles(model, wheels)
         base_map = base_type.velocity_map(wheels, self.description.base, model=model)
         self.base_map = base_map
         #: passive casters following the base (casters='rolling'), see :mod:`mmdyn.reduction.casters`
