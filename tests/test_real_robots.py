@@ -185,3 +185,40 @@ def test_a_rounded_axle_rolls_without_slip_in_the_tree(tmp_path):
         eta = 10.0 * eta  # a few m/s: a second-order slip would show (≈ 3e-7 · v)
         for vc in _contact_velocities(r, q, eta):
             assert np.linalg.norm(vc) < 1e-13
+
+
+def _footprint_robot(tmp_path: Path, wheel_geometry: str) -> Path:
+    """Husky's layout: the root ``base_link`` 0.13 m above a ``base_footprint`` on the ground,
+    two wheels of radius 0.165 m whose centres are 0.035 m above the root."""
+    wheels = "".join(
+        f'<link name="{s}_wheel_link"><inertial><mass value="2"/><inertia ixx="0.03" ixy="0" ixz="0" iyy="0.04" '
+        f'iyz="0" izz="0.03"/></inertial><collision><origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>'
+        f"<geometry>{wheel_geometry}</geometry></collision></link>"
+        f'<joint name="{s}_wheel_joint" type="continuous"><parent link="base_link"/><child link="{s}_wheel_link"/>'
+        f'<origin xyz="0 {y} 0.035"/><axis xyz="0 1 0"/></joint>'
+        for s, y in (("left", 0.28), ("right", -0.28))
+    )
+    text = (
+        '<?xml version="1.0"?><robot name="footprint">'
+        '<link name="base_link"><inertial><mass value="40"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" '
+        'izz="1"/></inertial></link><link name="base_footprint"/>'
+        '<joint name="base_footprint_joint" type="fixed"><parent link="base_link"/><child link="base_footprint"/>'
+        '<origin xyz="0 0 -0.13"/></joint>' + wheels + "</robot>"
+    )
+    path = tmp_path / "footprint.urdf"
+    path.write_text(text)
+    return path
+
+
+def test_a_root_above_its_footprint_takes_the_ground_at_the_footprint(tmp_path, recwarn):
+    """Husky: without a cylinder (mesh wheels) the radius came from the height above the root
+    frame, 0.035 m for 0.165 m; with one, a false warning.  The ground is the footprint's."""
+    mesh = _footprint_robot(tmp_path, '<mesh filename="wheel.stl"/>')
+    r = mmdyn.load(mesh)
+    assert [w.radius for w in r.wheels] == pytest.approx([0.165, 0.165], abs=1e-12)
+    cyl = mmdyn.load(_footprint_robot(tmp_path, '<cylinder radius="0.165" length="0.1"/>'))
+    assert [w.radius for w in cyl.wheels] == pytest.approx([0.165, 0.165], abs=1e-15)
+    assert not [w for w in recwarn if "differs from its height" in str(w.message)]
+    # a cylinder that disagrees with the footprint's ground is still told
+    with pytest.warns(mmdyn.MmdynWarning, match="cylinder radius 0.1 m differs from its height above 'base_footprint'"):
+        mmdyn.load(_footprint_robot(tmp_path, '<cylinder radius="0.1" length="0.1"/>'))

@@ -129,12 +129,14 @@ def wheel_geometry(
 
     The radius is, in order of preference: ``radius`` (a number, or a mapping joint →
     number); the radius of a cylinder in the wheel link's collision/visual geometry; the
-    height of the wheel centre above the root frame (taken as the ground plane).
+    height of the wheel centre above the ground: the root frame, or a ``base_footprint`` link
+    below it on the base body (:func:`ground_height`).
     """
     data = model.createData()
     q0 = pin.neutral(model)
     pin.forwardKinematics(model, data, q0)
     base_inv = data.oMi[1].inverse()
+    ground = ground_height(model)
     wheels = []
     for name in joints:
         if not model.existJointName(name):
@@ -173,7 +175,7 @@ def wheel_geometry(
         if tilt > 0.0:
             axis = horizontal_axle(axis)
         position = placement.translation.copy()
-        r = _radius(name, position, radius, cylinder_radii, child_links)
+        r = _radius(name, position, radius, cylinder_radii, child_links, ground)
         wheels.append(Wheel(name, int(model.idx_vs[j]), position, axis, r))
     return wheels
 
@@ -182,12 +184,28 @@ def wheel_geometry(
 MAX_WHEEL_RADIUS = 10.0
 
 
+#: the link that marks the ground under a robot whose root link is above it (ROS REP 120)
+FOOTPRINT_LINK = "base_footprint"
+
+
+def ground_height(model: pin.Model) -> float:
+    """The ground's height in the root frame (m): 0, or the height of a ``base_footprint``
+    link fixed to the base body below its root (REP 120: Husky's root ``base_link`` is 0.132 m
+    above its ``base_footprint``, on the ground)."""
+    if not model.existFrame(FOOTPRINT_LINK):
+        return 0.0
+    frame = model.frames[model.getFrameId(FOOTPRINT_LINK)]
+    z = float(frame.placement.translation[2])
+    return z if frame.parentJoint == 1 and z < 0.0 else 0.0
+
+
 def _radius(
     name: str,
     position: np.ndarray,
     radius: float | Mapping[str, float] | None,
     cylinder_radii: Mapping[str, float] | None,
     child_links: Mapping[str, str] | None,
+    ground: float = 0.0,
 ) -> float:
     if isinstance(radius, Mapping):
         radius = radius.get(name)
@@ -201,12 +219,13 @@ def _radius(
     cyl = None
     if cylinder_radii and child_links and name in child_links:
         cyl = cylinder_radii.get(child_links[name])
-    height = float(position[2])
+    height = float(position[2]) - ground
+    above = f"{FOOTPRINT_LINK!r}" if ground else "the root frame"
     if cyl is not None:
         if height > 0 and abs(height - cyl) > 0.02 * cyl:
             warn_user(
-                f"wheel {name!r}: its cylinder radius {cyl} m differs from its height above the root "
-                f"frame {height:.6g} m; using the cylinder radius (pass wheel_radius= to choose)"
+                f"wheel {name!r}: its cylinder radius {cyl} m differs from its height above {above} "
+                f"{height:.6g} m; using the cylinder radius (pass wheel_radius= to choose)"
             )
         return float(cyl)
     if height > 0:
