@@ -125,9 +125,12 @@ def test_swivels_with_motors_and_a_kind_that_does_not_steer_are_locked(tmp_path)
     # a steered kind claims them: steer joints, nothing locked
     sw = mmdyn.load(path, base="swerve")
     assert not sw.locked_joints and set(sw.base_map.steer_joints) == set(SWIVELS)
-    # no kind given: an actuated swivel may be a steer motor, left to the base detection
-    with pytest.raises(BaseDetectionError, match="cannot find the wheel joints"):
+    # no kind given: an actuated swivel may be a steer motor, left to the base detection, whose
+    # error names both ways
+    with pytest.raises(BaseDetectionError, match="cannot find the wheel joints") as exc:
         mmdyn.load(path)
+    assert "hang from vertical joints" in str(exc.value) and "base='swerve'" in str(exc.value)
+    assert "base='mecanum'" in str(exc.value) and "locks the zero-trail ones" in str(exc.value)
 
 
 def test_a_swivel_with_trail_is_not_locked(tmp_path):

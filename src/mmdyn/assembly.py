@@ -579,12 +579,22 @@ class Assembly:
             else None
         )
         if pick is None:
+            from .reduction.steered import steer_mounts
+
             not_wheels = "; ".join(f"{n}: {why}" for n, why in dropped.items()) or "none"
+            mounts = [self.model.names[j] for j in steer_mounts(self.model)]
+            steer = (
+                f" The wheels hang from vertical joints {mounts}: base='swerve' or 'steered' steers them with "
+                f"their motors; a kind that does not steer (base='mecanum', 'skid', 'differential', ...) locks "
+                f"the zero-trail ones (the wheel on the joint's axis) at 0."
+                if mounts
+                else ""
+            )
             raise BaseDetectionError(
                 f"{self.description.source}: cannot find the wheel joints (continuous joints with a "
                 f"horizontal axle on the base body: {candidates or 'none'}; joints that are not wheels: "
-                f"{not_wheels}). Pass wheel_joints=[...] and base=KIND (one of {_kinds_hint()}; base='planar' "
-                f"for a base without wheels); joints of the model: {', '.join(self.joint_names)}"
+                f"{not_wheels}).{steer} Pass wheel_joints=[...] and base=KIND (one of {_kinds_hint()}; "
+                f"base='planar' for a base without wheels); joints of the model: {', '.join(self.joint_names)}"
             )
         return tuple(
             sorted(
