@@ -122,7 +122,8 @@ def cmd_track(args: argparse.Namespace) -> int:
     t_final = args.t_final if args.t_final is not None else (QUICK_T_FINAL if args.quick else 20.0)
     cmd = " ".join(["mmdyn", "track", *sys.argv[2:]]) if len(sys.argv) > 2 else None
     robot = load_robot(args)
-    passive = getattr(robot.dynamics, "passive", None) is not None
+    driven = not robot.undriven or robot.allow_underactuated  # else track refuses it, with its own error
+    passive = getattr(robot.dynamics, "passive", None) is not None and driven
     v_ref = _reference_velocities(robot, args.path, dict(args.gain or ()), t_final) if passive else None
     dt = _step(robot, args.dt, QUICK_DT if args.quick else 0.001, v_ref)
     s = track(
