@@ -186,8 +186,7 @@ def test_simulation_without_numba_matches_the_compiled_run(tmp_path):
     pytest.importorskip("tqdm")
     code = """
         import numpy as np, mmdyn
-        from mmdyn.trajectories import omni_paper_reference
-        from mmdyn.control import OmniComputedTorque
+        from mmdyn.papers.omni import OmniComputedTorque, omni_paper_reference
         from mmdyn.simulation import simulate
         robot = mmdyn.load("omni")
         ctl = OmniComputedTorque(robot, omni_paper_reference(), limits=robot.effort_limits)
@@ -356,9 +355,10 @@ def test_every_requirement_is_pinned_in_constraints():
         req = Requirement(r)
         assert req.specifier.contains(pins[_name(r)], prereleases=True), (r, pins[_name(r)])
     assert "mmdyn" not in pins
-    # [all] is every feature extra, [test] is [all] plus the tools
-    assert set(extras["all"][0][len("mmdyn[") : -1].split(",")) == set(extras) - {"all", "test"}
-    assert "mmdyn[all]" in extras["test"] and {"pytest", "ruff", "mypy"} <= {_name(r) for r in extras["test"]}
+    # [all] is every feature extra, [test] is [all] plus the tools (and the docs' tools, [docs])
+    assert set(extras["all"][0][len("mmdyn[") : -1].split(",")) == set(extras) - {"all", "test", "docs"}
+    assert {"mmdyn[all]", "mmdyn[docs]"} <= set(extras["test"])
+    assert {"pytest", "ruff", "mypy"} <= {_name(r) for r in extras["test"]}
 
 
 def test_readme_commands_use_the_constraints():
