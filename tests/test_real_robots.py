@@ -65,7 +65,7 @@ def test_track_takes_a_stable_step_where_1ms_diverges(tmp_path, capsys):
 
 def test_track_units_by_joint_type():
     """A prismatic joint's actuator is in N, a revolute one's in N·m (``mmdyn track``'s table)."""
-    from mmdyn.reproduce.track import _units
+    from mmdyn.apps.track.track import _units
 
     r = mmdyn.load(Path(__file__).parent / "data" / "actuation" / "ros2_control.urdf")
     units = dict(zip(r.actuator_names, _units(r)))

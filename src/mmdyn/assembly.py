@@ -122,7 +122,10 @@ SWIVEL_TRAIL_TOLERANCE = 1e-4
 
 
 def _swivel_locks(
-    desc: Description, base: str | bases.BaseKind | None, locks: Mapping[str, tuple[float, str]]
+    desc: Description,
+    base: str | bases.BaseKind | None,
+    locks: Mapping[str, tuple[float, str]],
+    wheel_joints: Sequence[str] | None = None,
 ) -> dict[str, tuple[float, str]]:
     """``{swivel: (position, why)}``: the zero-trail swivels above driven wheels that no base
     kind claims, to lock.
@@ -132,11 +135,13 @@ def _swivel_locks(
     swivel's axis (trail ≤ :data:`SWIVEL_TRAIL_TOLERANCE`); its wheel is driven (it has an
     actuator, or the description declares none and it is no passive caster wheel).  youBot
     hangs each mecanum wheel so (for Gazebo).  It is locked at
-    :func:`~mmdyn.description.passive.lock_position` when the swivel has no actuator and
-    the base kind (``base=``, ``<mmdyn:base>``) does not steer, or when ``base=`` names a
-    kind that does not steer (the swivel's actuator then drives a fixed joint: ignored).  A
-    steered kind (``'steered'``, ``'swerve'``) claims it; an actuated swivel with no kind
-    given is left to the base detection.  ``lock_joints=`` wins."""
+    :func:`~mmdyn.description.passive.lock_position` when the swivel has no actuator (the
+    description declares actuators, none for it) and the base kind (``base=``,
+    ``<mmdyn:base>``) does not steer, or when ``base=`` names a kind that does not steer (the
+    swivel's actuator then drives a fixed joint: ignored).  A steered kind (``'steered'``,
+    ``'swerve'``) claims it; a swivel with an actuator (declared, or by default when none is)
+    and no kind given is left to the base detection, and so is a wheel ``wheel_joints=``
+    does not name.  ``lock_joints=`` wins."""
     from .description.passive import find_casters, lock_position
     from .description.passive import lock_joints as _lock
     from .reduction.steered import steer_mounts
@@ -168,13 +173,17 @@ def _swivel_locks(
         driven = wheel in actuated if actuated else wheel not in casters  # none declared: all but casters
         if trail > SWIVEL_TRAIL_TOLERANCE or not driven:
             continue
-        if swivel in actuated and kind is None:
+        if wheel_joints is not None and wheel not in wheel_joints:
+            continue  # not one of the base's wheels (wheel_joints= names them)
+        motor = swivel in actuated if actuated else True  # none declared: every joint that moves is driven
+        if not motor:
+            why = "no actuator, and no base kind steers it"
+        elif kind is None:
             continue  # a steer motor, perhaps: base='swerve' / 'steered' would claim it
-        why = (
-            f"base={kind.name!r} does not steer; its transmission drives nothing"
-            if swivel in actuated and kind is not None
-            else "no actuator, and no base kind steers it"
-        )
+        else:
+            why = f"base={kind.name!r} does not steer" + (
+                "; its transmission drives nothing" if swivel in actuated else ""
+            )
         out[swivel] = (
             lock_position(desc, swivel),
             f"zero-trail swivel above the driven wheel {wheel!r} (trail {trail:.2g} m; {why}): locked; "
@@ -214,7 +223,7 @@ class Assembly:
         from .description.passive import mimic_specs
 
         locks = _locks(description, lock_joints, suspension, casters)
-        for n, lock in _swivel_locks(description, base, locks).items():
+        for n, lock in _swivel_locks(description, base, locks, wheel_joints).items():
             locks.setdefault(n, lock)
         from .description.passive import find_suspension, lock_position
 

@@ -92,7 +92,7 @@ def _step(robot: Any, given: float | None, default: float, velocities: np.ndarra
     """The step: ``--dt`` as given (a note if the joints' damping and friction make it unstable
     for RK4), else ``default`` divided as :func:`mmdyn.simulation.stiffness.stable_step` says
     at the reference's ``velocities`` (a note)."""
-    from ..simulation.stiffness import RK4_REAL_LIMIT, stable_step
+    from ...simulation.stiffness import RK4_REAL_LIMIT, stable_step
 
     step, rate, name = stable_step(robot, default if given is None else given, velocities=velocities)
     why = f"the joints' <dynamics damping friction> act at up to {rate:.4g} /s (mostly {name})"
