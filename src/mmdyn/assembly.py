@@ -90,6 +90,108 @@ def _locks(
     return out
 
 
+def _straighten_axles(model: pin.Model, wheels: Sequence[Any]) -> None:
+    """Turn each wheel joint's placement in ``model`` so that it spins about its exact
+    horizontal axle (``wheel.axis``, base frame), where the URDF's rounding tilted it (at most
+    :data:`~mmdyn.reduction.wheels.AXLE_TILT_TOLERANCE`): the tree's wheel then rolls as the
+    base map says, its contact point without slip (TurtleBot3's ``rpy="-1.57 0 0"``, 8e-4 rad,
+    left 2.6e-7 m/s of slip).  The joint's position is kept; its child turns with it (by the
+    tilt).  Wheels already horizontal are left as they are."""
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    base_inv = data.oMi[1].inverse()
+    for w in wheels:
+        j = model.getJointId(w.joint)
+        R_par = (base_inv * data.oMi[model.parents[j]]).rotation
+        motion = np.asarray(data.joints[j].S).reshape(6, -1)[3:, 0]
+        a = (base_inv * data.oMi[j]).rotation @ motion
+        a = a / np.linalg.norm(a)
+        h = np.asarray(w.axis, dtype=float)
+        k = np.cross(a, h)
+        s = float(np.linalg.norm(k))
+        if s == 0.0:
+            continue
+        R_fix = pin.AngleAxis(float(np.arctan2(s, float(a @ h))), k / s).matrix()
+        M = model.jointPlacements[j]
+        model.jointPlacements[j] = pin.SE3(R_par.T @ R_fix @ R_par @ M.rotation, M.translation)
+
+
+#: a swivel's trail (m: the horizontal distance from its vertical axis to its wheel's centre)
+#: at or below which it is a zero-trail swivel (:func:`_swivel_locks`)
+SWIVEL_TRAIL_TOLERANCE = 1e-4
+
+
+def _swivel_locks(
+    desc: Description,
+    base: str | bases.BaseKind | None,
+    locks: Mapping[str, tuple[float, str]],
+    wheel_joints: Sequence[str] | None = None,
+) -> dict[str, tuple[float, str]]:
+    """``{swivel: (position, why)}``: the zero-trail swivels above driven wheels that no base
+    kind claims, to lock.
+
+    A zero-trail swivel is a 1-DOF joint on the base body turning about the vertical, whose
+    child is one wheel (a continuous joint with a horizontal axle) with its centre on the
+    swivel's axis (trail ≤ :data:`SWIVEL_TRAIL_TOLERANCE`); its wheel is driven (it has an
+    actuator, or the description declares none and it is no passive caster wheel).  youBot
+    hangs each mecanum wheel so (for Gazebo).  It is locked at
+    :func:`~mmdyn.description.passive.lock_position` when the swivel has no actuator (the
+    description declares actuators, none for it) and the base kind (``base=``,
+    ``<mmdyn:base>``) does not steer, or when ``base=`` names a kind that does not steer (the
+    swivel's actuator then drives a fixed joint: ignored).  A steered kind (``'steered'``,
+    ``'swerve'``) claims it; a swivel with an actuator (declared, or by default when none is)
+    and no kind given is left to the base detection, and so is a wheel ``wheel_joints=``
+    does not name.  ``lock_joints=`` wins."""
+    from .description.passive import find_casters, lock_position
+    from .description.passive import lock_joints as _lock
+    from .reduction.steered import steer_mounts
+
+    parents = {desc.joint_parents[n] for n, t in desc.joint_types.items() if t == "continuous"}
+    if not any(t != "fixed" and desc.joint_children[n] in parents for n, t in desc.joint_types.items()):
+        return {}  # no joint carries a continuous joint: no swivel (and no model to build)
+    model = build_model(_lock(desc, {n: v for n, (v, _) in locks.items()}))
+    mounts = steer_mounts(model)
+    if not mounts:
+        return {}
+    kind = bases.make(base) if base is not None else None
+    if kind is None and desc.base is not None:
+        kind = bases.make(desc.base.kind)
+    if kind is not None and (not kind.wheeled or kind.wheel_mounts(model)):
+        return {}  # a steered kind claims its swivels; a wheel-less base has no wheels under them
+    actuated = {a.joint for a in desc.actuators}
+    casters = set(find_casters(desc))
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    out: dict[str, tuple[float, str]] = {}
+    for j in mounts:
+        swivel = model.names[j]
+        kids = [k for k in range(j + 1, model.njoints) if model.parents[k] == j and model.nqs[k] == 2]
+        if swivel in locks or len(kids) != 1:
+            continue
+        wheel = model.names[kids[0]]
+        trail = float(np.linalg.norm((data.oMi[j].inverse() * data.oMi[kids[0]]).translation[:2]))
+        driven = wheel in actuated if actuated else wheel not in casters  # none declared: all but casters
+        if trail > SWIVEL_TRAIL_TOLERANCE or not driven:
+            continue
+        if wheel_joints is not None and wheel not in wheel_joints:
+            continue  # not one of the base's wheels (wheel_joints= names them)
+        motor = swivel in actuated if actuated else True  # none declared: every joint that moves is driven
+        if not motor:
+            why = "no actuator, and no base kind steers it"
+        elif kind is None:
+            continue  # a steer motor, perhaps: base='swerve' / 'steered' would claim it
+        else:
+            why = f"base={kind.name!r} does not steer" + (
+                "; its transmission drives nothing" if swivel in actuated else ""
+            )
+        out[swivel] = (
+            lock_position(desc, swivel),
+            f"zero-trail swivel above the driven wheel {wheel!r} (trail {trail:.2g} m; {why}): locked; "
+            f"lock_joints={{{swivel!r}: angle}} for another angle, base='swerve' or 'steered' to steer it",
+        )
+    return out
+
+
 class Assembly:
     """The parts of a robot assembled from ``description`` (see the module docstring); the
     keyword arguments are :meth:`mmdyn.LoadOptions.assembly_options`."""
@@ -121,6 +223,8 @@ class Assembly:
         from .description.passive import mimic_specs
 
         locks = _locks(description, lock_joints, suspension, casters)
+        for n, lock in _swivel_locks(description, base, locks, wheel_joints).items():
+            locks.setdefault(n, lock)
         from .description.passive import find_suspension, lock_position
 
         springs = (
@@ -168,6 +272,7 @@ class Assembly:
             radius=wheel_radius,
             through=self._through,
         )
+        _straighten_axles(model, wheels)
         base_map = base_type.velocity_map(wheels, self.description.base, model=model)
         self.base_map = base_map
         #: passive casters following the base (casters='rolling'), see :mod:`mmdyn.reduction.casters`
@@ -483,12 +588,22 @@ class Assembly:
             else None
         )
         if pick is None:
+            from .reduction.steered import steer_mounts
+
             not_wheels = "; ".join(f"{n}: {why}" for n, why in dropped.items()) or "none"
+            mounts = [self.model.names[j] for j in steer_mounts(self.model)]
+            steer = (
+                f" The wheels hang from vertical joints {mounts}: base='swerve' or 'steered' steers them with "
+                f"their motors; a kind that does not steer (base='mecanum', 'skid', 'differential', ...) locks "
+                f"the zero-trail ones (the wheel on the joint's axis) at 0."
+                if mounts
+                else ""
+            )
             raise BaseDetectionError(
                 f"{self.description.source}: cannot find the wheel joints (continuous joints with a "
                 f"horizontal axle on the base body: {candidates or 'none'}; joints that are not wheels: "
-                f"{not_wheels}). Pass wheel_joints=[...] and base=KIND (one of {_kinds_hint()}; base='planar' "
-                f"for a base without wheels); joints of the model: {', '.join(self.joint_names)}"
+                f"{not_wheels}).{steer} Pass wheel_joints=[...] and base=KIND (one of {_kinds_hint()}; "
+                f"base='planar' for a base without wheels); joints of the model: {', '.join(self.joint_names)}"
             )
         return tuple(
             sorted(
