@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Mutation check: do the tests catch the bugs we would make?  (On demand, not in CI.)
+"""Mutation check: do the tests catch the bugs we would make?  (On demand; CI runs a sample as a gate.)
 
     python scripts/mutation.py                 # every mutant, one at a time
     python scripts/mutation.py --list          # the mutants and the tests each runs
@@ -7,6 +7,7 @@
     python scripts/mutation.py --jobs 2        # mutants in parallel (each in its own copy)
     python scripts/mutation.py --only sdot-sign --tests tests/test_control.py   # other tests
     python scripts/mutation.py --sample 5 --seed 3    # a random sample of 5 (the same 5 for a seed)
+    python scripts/mutation.py --sample 3 --gate      # exit 1 if one is missed (what .ci/run does)
 
 Each mutant is a source-text replacement (file, old, new: ``old`` must occur exactly once)
 applied to a scratch copy of the repository (``src``, ``tests``, ``urdf``, ``pyproject.toml``,
@@ -560,6 +561,7 @@ def main(argv=None) -> int:
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds per mutant before it counts as caught")
     ap.add_argument("--sample", type=int, metavar="N", help="run a random sample of N of the (selected) mutants")
     ap.add_argument("--seed", type=int, default=0, help="the sample's seed (default 0; the same seed, the same sample)")
+    ap.add_argument("--gate", action="store_true", help="exit 1 when a mutant is missed (CI's gate)")
     args = ap.parse_args(argv)
     mutants = MUTANTS
     if args.only:
@@ -589,6 +591,9 @@ def main(argv=None) -> int:
     missed = [r["name"] for r in results if r["status"] == "missed"]
     if missed:
         print("missed: " + ", ".join(missed))
+        if args.gate:
+            print("mutation.py --gate: the tests let a bug through; add a test that catches it", file=sys.stderr)
+            return 1
     return 0
 
 

@@ -666,17 +666,19 @@ def _chain(n: int, fixed: bool = True, star: bool = False) -> str:
     return f'<robot name="chain">{links}{joints}</robot>'
 
 
-def test_descriptions_over_the_size_limits_are_refused_before_pinocchio(tmp_path):
-    import time
+def test_descriptions_over_the_size_limits_are_refused_before_pinocchio(tmp_path, monkeypatch):
+    import pinocchio as pin
 
     from mmdyn.description import urdf as urdf_module
 
     big = tmp_path / "chain.urdf"
     big.write_text(_chain(100_000))
-    t0 = time.perf_counter()
+    built = []  # refused before Pinocchio: its model builder is never called (not a timing)
+    real_build = pin.buildModelFromXML
+    monkeypatch.setattr(pin, "buildModelFromXML", lambda *a, **k: built.append(1) or real_build(*a, **k))
     with pytest.raises(mmdyn.DescriptionTooLargeError, match=r"100001 links, more than mmdyn's limit of 2000"):
         mmdyn.load(big)
-    assert time.perf_counter() - t0 < 10
+    assert built == []
     deep = tmp_path / "deep.urdf"
     deep.write_text(_chain(1500))  # within the link count, too deep
     with pytest.raises(mmdyn.DescriptionTooLargeError, match=r"1501 links deep \(link 'l1500'\), more than .* 500"):
@@ -689,6 +691,7 @@ def test_descriptions_over_the_size_limits_are_refused_before_pinocchio(tmp_path
     ok.write_text(_chain(urdf_module.MAX_DEPTH - 1))  # at the limit: parsed and built
     with pytest.raises(mmdyn.BaseDetectionError):  # (no wheels: another matter)
         mmdyn.load(ok)
+    assert built, "the patched builder is the one mmdyn calls"
     r = subprocess.run([sys.executable, "-m", "mmdyn", "info", str(big)], capture_output=True, text=True)
     assert r.returncode == 2 and r.stderr.startswith("mmdyn info: error: ") and len(r.stderr.splitlines()) == 1
 

@@ -25,8 +25,9 @@ import pytest
 
 import mmdyn
 from mmdyn.exceptions import IdentificationError, MmdynError
-from mmdyn.identification import base_parameters, regressor_for
+from mmdyn.identification import base_parameters
 from mmdyn.identification.base import random_sample
+from mmdyn.inertial import regressor_for
 
 DATA = Path(__file__).parent / "data"
 SMALL = DATA / "caster_mimic.urdf"
