@@ -62,7 +62,9 @@ BUDGET: tuple[tuple[str, float, tuple[str, ...]], ...] = (
     ("robot zoo", 60.0, ("test_zoo",)),
     ("fuzzing and hostile input", 60.0, ("test_sandbox_hardening", "test_hostile_", "test_replay_leak")),
     ("install, wheel, startup", 45.0, ("test_install", "test_startup")),
-    ("tests", 240.0, ("",)),
+    ("identification", 45.0, ("test_identification",)),
+    ("figures and reproduce", 90.0, ("test_figure", "test_reproduce")),
+    ("tests", 200.0, ("",)),
 )
 _SPENT: dict[str, float] = {}
 

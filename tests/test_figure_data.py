@@ -287,3 +287,23 @@ def test_omni_fig3_errors_are_the_reference_minus_the_logged_coordinates(reprodu
             np.testing.assert_allclose(curve[:, 1], e[rows, column[label]], rtol=0, atol=TOL)
             checked.add(label)
     assert checked == set(column)
+
+
+@pytest.mark.parametrize("median_ms", [5.0, 5.02, 2.0])
+def test_mpc_solve_time_figure_says_when_the_median_is_on_the_control_period(capture, tmp_path, median_ms):
+    """solve_time.png: the median line is the logged median, and when it lies on the control
+    period's line (within 0.5 %) its legend says so (a load-dependent coincidence that hid one
+    line behind the other without a word)."""
+    from mmdyn.apps.mpc.mpc import solve_time_plot
+
+    t = np.arange(200) * 0.005
+    solve = 1e-3 * median_ms * (1.0 + 0.2 * np.sin(np.arange(200)))  # median ≈ median_ms
+    solve_time_plot(tmp_path / "solve_time.png", t, solve, [2] * 200, dt=0.005)
+    ax = capture[f"{tmp_path.name}/solve_time"].axes[0]
+    labels = [ln.get_label() for ln in ax.get_lines() if not ln.get_label().startswith("_")]
+    median = next(lab for lab in labels if lab.startswith("median"))
+    med = 1e3 * float(np.median(solve))
+    assert f"median {med:.1f} ms" in median
+    line = next(ln for ln in ax.get_lines() if ln.get_label() == median)
+    assert np.allclose(line.get_ydata(), med, rtol=0, atol=1e-12)
+    assert ("on top of the control period" in median) == (abs(med - 5.0) <= 0.025), median

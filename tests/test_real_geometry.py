@@ -75,7 +75,10 @@ def test_rounded_axles_load_with_the_exact_horizontal_axle_and_a_warning(tmp_pat
 
 def test_explicit_wheel_joints_accept_a_rounded_axle(tmp_path):
     path = _diff(tmp_path)
-    with pytest.warns(mmdyn.MmdynWarning, match="'left_wheel_joint': its axle is tilted 0.000796 rad"):
+    with (
+        pytest.warns(mmdyn.MmdynWarning, match="'left_wheel_joint': its axle is tilted 0.000796 rad"),
+        pytest.warns(mmdyn.MmdynWarning, match="'right_wheel_joint': its axle is tilted 0.000796 rad"),
+    ):
         robot = mmdyn.load(path, base="differential", wheel_joints=["left_wheel_joint", "right_wheel_joint"])
     assert robot.wheel_joints == ("left_wheel_joint", "right_wheel_joint")
 

@@ -205,7 +205,9 @@ def solve_time_plot(
     ms = 1e3 * np.asarray(solve_s)
     ax[0].plot(t, ms, lw=0.6, color="tab:blue", label="solve time per step")
     ax[0].axhline(1e3 * dt, color="k", ls="--", lw=0.8, label=f"control period {1e3 * dt:g} ms (real time)")
-    ax[0].axhline(float(np.median(ms)), color="tab:orange", lw=0.8, label=f"median {np.median(ms):.1f} ms")
+    med, period = float(np.median(ms)), 1e3 * dt
+    on_top = " — on top of the control period" if abs(med - period) <= 0.005 * period else ""
+    ax[0].axhline(med, color="tab:orange", lw=0.8, label=f"median {med:.1f} ms{on_top}")
     ax[0].set_ylabel("solve time (ms)")
     ax[0].set_yscale("log")
     ax[1].step(t, iterations, where="post", lw=0.6, color="tab:green", label="Box-FDDP iterations")
