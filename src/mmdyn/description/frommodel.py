@@ -277,8 +277,11 @@ def model_urdf(
             )
         else:  # a fixed link: on a fixed joint named by its FIXED_JOINT frame
             prev = model.frames[f.parentFrame]
-            jname = prev.name if prev.type == pin.FrameType.FIXED_JOINT else f"{f.name}_fixed_joint"
-            hang = int(f.parentFrame) if prev.type == pin.FrameType.FIXED_JOINT else fid
+            # its own fixed joint's frame; not the universe frame (parentFrame 0, FIXED_JOINT too), which a
+            # frame added with pin.Frame(name, joint, placement, type) hangs from
+            own = prev.type == pin.FrameType.FIXED_JOINT and prev.parentJoint == f.parentJoint
+            jname = prev.name if own else f"{f.name}_fixed_joint"
+            hang = int(f.parentFrame) if own else fid
             parent = _parent_link(model, hang, body)
             origin = model.frames[parent].placement.inverse() * f.placement
             joints.append(

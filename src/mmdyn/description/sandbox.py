@@ -694,6 +694,7 @@ def _check_method(obj: Any, attr: str, args: list) -> None:
             raise RestrictedError(f"str.replace would make {len(obj) + grow} characters; not allowed")
     if attr == "join" and args:
         items = list(args[0]) if not isinstance(args[0], (str, list, tuple)) else args[0]
+        args[0] = items  # an iterator (reversed, zip ...) is used up by list(): join the list
         if sum(len(x) if isinstance(x, str) else 0 for x in items) + len(obj) * len(items) > MAX_SEQ:
             raise RestrictedError(f"str.join would make more than {MAX_SEQ} characters; not allowed")
 

@@ -189,14 +189,21 @@ class ReducedStepAction(croc.ActionModelAbstract):
         if b is not None and b.node is not node:  # another node's data (another dt): the plain path
             b = None
         if u is None or self.terminal:
-            if node is None or b is None:
-                data.xnext = s
-                data.cost = self._cost(s, None)
-            else:
-                v = data.views
-                cost = node.terminal(s, self._ci, self._cf, v[2], v[4], False)
-                data.xnext_view[:] = s
-                data.cost = cost + self._cost(s, None, self._others) if self._others else cost
+            try:  # (as a running node: never raise through crocoddyl, a NaN cost instead)
+                if node is None or b is None:
+                    data.xnext = s
+                    with np.errstate(all="ignore"):
+                        data.cost = self._cost(s, None)
+                else:
+                    v = data.views
+                    cost = node.terminal(s, self._ci, self._cf, v[2], v[4], False)
+                    data.xnext_view[:] = s
+                    if self._others:
+                        with np.errstate(all="ignore"):
+                            cost += self._cost(s, None, self._others)
+                    data.cost = cost
+            except Exception:  # noqa: BLE001 — a user's cost that raises: the trial is rejected
+                data.cost = np.nan
             return
         u = np.asarray(u, dtype=float)
         try:
@@ -222,17 +229,23 @@ class ReducedStepAction(croc.ActionModelAbstract):
         if b is not None and b.node is not node:  # another node's data (another dt): the plain path
             b = None
         if u is None or self.terminal:
-            if node is None or b is None:
-                Lx, _, Lxx, _, _ = self._cost_derivatives(s, None)
-                data.Lx, data.Lxx = Lx, Lxx
-                data.Fx = np.eye(self.n)
-            else:  # (F_x = I was written once, by the data)
-                v = data.views
-                node.terminal(s, self._ci, self._cf, v[2], v[4], True)
-                if self._others:
-                    Lx, _, Lxx, _, _ = self._cost_derivatives(s, None, self._others)
-                    v[2][:] += Lx
-                    v[4][:] += Lxx
+            try:  # (as a running node: a failing derivative gives NaN, which crocoddyl refuses)
+                if node is None or b is None:
+                    data.Fx = np.eye(self.n)
+                    with np.errstate(all="ignore"):
+                        Lx, _, Lxx, _, _ = self._cost_derivatives(s, None)
+                    data.Lx, data.Lxx = Lx, Lxx
+                else:  # (F_x = I was written once, by the data)
+                    v = data.views
+                    node.terminal(s, self._ci, self._cf, v[2], v[4], True)
+                    if self._others:
+                        with np.errstate(all="ignore"):
+                            Lx, _, Lxx, _, _ = self._cost_derivatives(s, None, self._others)
+                        v[2][:] += Lx
+                        v[4][:] += Lxx
+            except Exception:  # noqa: BLE001 — a user's cost that raises: NaN derivatives
+                data.Lx = np.full(self.n, np.nan)
+                data.Lxx = np.full((self.n, self.n), np.nan)
             return
         u = np.asarray(u, dtype=float)
         try:

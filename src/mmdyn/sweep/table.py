@@ -55,6 +55,7 @@ def _format(value: Any) -> str:
     if isinstance(value, bool):
         return "True" if value else "False"
     if isinstance(value, float):
+        value = float(value)  # numpy's float64 is a float, but its repr is "np.float64(…)"
         return repr(value) if math.isfinite(value) else ("nan" if math.isnan(value) else repr(value))
     if hasattr(value, "item"):  # numpy scalars
         return _format(value.item())
