@@ -89,7 +89,7 @@ class ArmGeometry:
                 Lx=float(arm["L_x"]), Ly=float(arm["L_y"]),
             )  # fmt: skip
         except (KeyError, TypeError) as exc:
-            from ..exceptions import ParameterError
+            from ...exceptions import ParameterError
 
             raise ParameterError(
                 f"{robot.name}: the diff references need the diff paper's parameters (wheels.radius, "
