@@ -90,6 +90,9 @@ def test_write_log_wants_npz_or_csv(tmp_path):
         ("t,a,tau:m\n0,1,2\n0.01,1,2\n", "a header line and at least 3 samples are needed"),
         ("time,a,tau:m\n0,1,2\n0.01,1,2\n0.02,1,2\n", r"the first column must be 't' \(s\); the header is \['time'"),
         ("t,a,tau:m\n0,1\n0.01,1\n0.02,1\n", r"every row must have 3 values \(the header's columns\)"),
+        # one short row among good ones: named by its line before any value is parsed
+        ("t,a,tau:m\n0,1,0\n0.01,1\n0.02,1,0\n0.03,1,0\n", r"every row must have 3 values .*; line 3 has 2"),
+        ("t,a,tau:m\n0,1,0\n\n\n\n", r"a header line and at least 3 samples are needed"),
         ("t,a,tau:m,base_y,base_x\n" + "".join(f"{k / 100},1,2,3,4\n" for k in range(3)), "give all of base_x"),
         ("t,a,b\n" + "".join(f"{k / 100},1,2\n" for k in range(3)), r"no torque column; name them tau:<actuator>"),
     ],

@@ -427,6 +427,11 @@ def test_inverse_kinematics_refuses_bad_arguments(diff):
         inverse_kinematics(diff, [1.0, 0.0, 0.5], joints="legs")
     with pytest.raises(InvalidArgumentError, match=r"tol must be a finite number > 0, got 0"):
         inverse_kinematics(diff, [1.0, 0.0, 0.5], tol=0)
+    # damping: zero is allowed (plain least squares), a negative value is refused as its message says
+    with pytest.raises(InvalidArgumentError, match=r"damping must be a finite number >= 0, got -0.5"):
+        inverse_kinematics(diff, [1.0, 0.0, 0.5], damping=-0.5)
+    with pytest.raises(InvalidArgumentError, match=r"max_step must be a finite number > 0, got 0.0"):
+        inverse_kinematics(diff, [1.0, 0.0, 0.5], max_step=0.0)
 
 
 # ------------------------------------------------------------------------- validation report

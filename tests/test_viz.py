@@ -472,7 +472,11 @@ def test_observer_streams_without_a_browser_and_is_throttled(observer, diff):
     wall = sim.run(observer, steps=1600)  # ≈ 0.8 s of wall time, 16 s of simulated time
     s = observer.stats
     assert s["updates"] == 1600
-    assert 5 <= s["draws"] <= 30 * wall + 2, s  # at most rate_hz draws per second (+ first and last)
+    assert s["draws"] <= 30 * wall + 2, s  # at most rate_hz draws per second (+ first and last)
+    # at least: consecutive draws are at most max(1 / rate_hz, d / max_overhead) apart (d the
+    # slowest draw), plus one update's step — a loaded machine's slow draws space them out
+    gap = max(1 / 30.0, s["max_draw_s"] / observer.max_overhead) + 0.01
+    assert s["draws"] >= max(2, int(wall / gap)), (s, wall, gap)
     # the budget: after a draw of d seconds the next waits d / max_overhead (5 %); the
     # final draw of close() comes on top
     assert s["draw_time_s"] <= observer.max_overhead * s["wall_time_s"] + 2 * s["max_draw_s"], s

@@ -253,9 +253,9 @@ def inverse_kinematics(
     R_star = None if orientation is None else _rotation(orientation)
     if joints not in JOINT_SETS:
         raise InvalidArgumentError(f"joints must be one of {list(JOINT_SETS)}, got {joints!r}")
-    for what, val, low in (("tol", tol, 0.0), ("damping", damping, -1.0), ("max_step", max_step, 0.0)):
-        if not (np.isfinite(val) and val > low):
-            raise InvalidArgumentError(f"{what} must be a finite number {'>= 0' if low < 0 else '> 0'}, got {val!r}")
+    for what, val, zero_ok in (("tol", tol, False), ("damping", damping, True), ("max_step", max_step, False)):
+        if not (np.isfinite(val) and (val >= 0.0 if zero_ok else val > 0.0)):
+            raise InvalidArgumentError(f"{what} must be a finite number {'>= 0' if zero_ok else '> 0'}, got {val!r}")
     if int(max_iter) < 0:
         raise InvalidArgumentError(f"max_iter must be >= 0, got {max_iter!r}")
     q = _configuration(robot, q0, "q0")

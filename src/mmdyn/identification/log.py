@@ -186,12 +186,18 @@ def _read_csv(p: Path) -> MotionLog:
     header = [h.strip() for h in rows[0]]
     if not header or header[0] != "t":
         raise IdentificationError(f"log {p}: the first column must be 't' (s); the header is {header[:4]}…")
+    body = [(line, r) for line, r in enumerate(rows[1:], start=2) if r]
+    if len(body) < 3:
+        raise IdentificationError(f"log {p}: a header line and at least 3 samples are needed")
+    for line, r in body:  # a short or long row is named before any value is parsed
+        if len(r) != len(header):
+            raise IdentificationError(
+                f"log {p}: every row must have {len(header)} values (the header's columns); line {line} has {len(r)}"
+            )
     try:
-        table = np.array([[float(x) for x in r] for r in rows[1:] if r], dtype=float)
+        table = np.array([[float(x) for x in r] for _, r in body], dtype=float)
     except ValueError as exc:
         raise IdentificationError(f"log {p}: a value is not a number ({exc})") from None
-    if table.ndim != 2 or table.shape[1] != len(header):
-        raise IdentificationError(f"log {p}: every row must have {len(header)} values (the header's columns)")
     base = [h for h in header if h in ("base_x", "base_y", "base_theta")]
     if base and base != ["base_x", "base_y", "base_theta"]:
         raise IdentificationError(f"log {p}: give all of base_x, base_y, base_theta (in this order) or none")
