@@ -36,6 +36,7 @@ import pinocchio as pin
 
 from ..exceptions import CasterGeometryError
 from .maps import VelocityMap
+from .wheels import ground_height
 
 __all__ = ["Caster", "CasteredBase", "caster_geometry"]
 
@@ -93,11 +94,13 @@ def caster_geometry(
 ) -> list[Caster]:
     """Read each ``(swivel, wheel)`` caster's geometry from ``model`` at its neutral
     configuration; the radius is the wheel link's cylinder radius, else the wheel
-    centre's height above the root frame (the ground).  Errors name the joints and the
+    centre's height above the ground (the root frame, or a ``base_footprint`` fixed below it:
+    :func:`~mmdyn.reduction.wheels.ground_height`, as for the driven wheels).  Errors name the joints and the
     geometry (a zero trail, a tilted swivel, a spin axis that is not horizontal)."""
     data = model.createData()
     pin.forwardKinematics(model, data, pin.neutral(model))
     base_inv = data.oMi[1].inverse()
+    ground = ground_height(model)
     out = []
     for swivel, wheel in pairs:
         js, jw = model.getJointId(swivel), model.getJointId(wheel)
@@ -112,15 +115,18 @@ def caster_geometry(
         if abs(abs(zs[2]) - 1.0) > 1e-9:
             raise CasterGeometryError(
                 f"caster swivel {swivel!r}: its axis {np.round(zs, 6).tolist()} (base frame) is not vertical; "
-                f"a caster's swivel turns about the base's z axis"
+                f"a caster's swivel turns about the base's z axis: fix the joint's <axis>/<origin rpy> in the URDF, "
+                f"or lock the caster (casters='lock')"
             )
         if abs(aw[2]) > 1e-9:
             raise CasterGeometryError(
-                f"caster wheel {wheel!r}: its spin axis {np.round(aw, 6).tolist()} (base frame) is not horizontal"
+                f"caster wheel {wheel!r}: its spin axis {np.round(aw, 6).tolist()} (base frame) is not horizontal: "
+                f"fix the joint's <axis>/<origin rpy> in the URDF, or lock the caster (casters='lock')"
             )
         trail = (Tw.translation - Ts.translation)[:2]
         link = (child_links or {}).get(wheel)
-        radius = (cylinder_radii or {}).get(link, float(Tw.translation[2])) if link else float(Tw.translation[2])
+        height = float(Tw.translation[2]) - ground
+        radius = (cylinder_radii or {}).get(link, height) if link else height
         d = float(np.linalg.norm(trail))
         if d < 1e-6:
             raise CasterGeometryError(
@@ -130,12 +136,19 @@ def caster_geometry(
                 f"lock the caster (casters='lock')"
             )
         if not radius > 0:
-            raise CasterGeometryError(f"caster wheel {wheel!r}: radius {radius:.4g} m; it must be > 0")
+            cylinder = bool(link) and link in (cylinder_radii or {})
+            where = "its link's cylinder" if cylinder else "its centre's height above the ground"
+            raise CasterGeometryError(
+                f"caster wheel {wheel!r}: radius {radius:.4g} m (from {where}); it must be > 0: give the wheel "
+                f"link a <cylinder> collision or visual of its radius, or lock the caster (casters='lock')"
+            )
         a = aw[:2] / np.linalg.norm(aw[:2])
         if abs(trail[0] * a[1] - trail[1] * a[0]) < 1e-6 * d:
             raise CasterGeometryError(
                 f"caster {swivel!r}/{wheel!r}: the spin axis {np.round(a, 6).tolist()} is parallel to the trail "
-                f"{np.round(trail, 6).tolist()} m: the wheel would roll around the swivel axis"
+                f"{np.round(trail, 6).tolist()} m: the wheel would roll around the swivel axis; fix the wheel "
+                f"joint's <axis> in the URDF (it spins about the axle, across the trail), or lock the caster "
+                f"(casters='lock')"
             )
         out.append(
             Caster(
