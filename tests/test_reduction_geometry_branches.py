@@ -452,3 +452,24 @@ def test_two_maps_depending_on_one_coordinate_both_keep_their_blocks():
     assert list(dS) == [0]
     assert np.array_equal(dS[0], [[1.0, 0.0], [2.0, 0.0], [0.0, 3.0], [0.0, 4.0]])
     assert not dc_dq.any() and not dc_deta.any()
+
+
+def test_the_steered_law_refuses_a_base_origin_off_the_fixed_axle(tmp_path):
+    """mmdyn.control.steered tracks the base origin as the fixed axle's point: a tricycle whose
+    rear axle is 0.1 m behind the base origin loads as a steered base, but its law is refused
+    naming the offset."""
+    from mmdyn.control.steered import steered_geometry
+    from mmdyn.exceptions import MmdynError
+
+    text = (DATA / "tricycle_arm.urdf").read_text()
+    for y in ("0.25", "-0.25"):
+        old = f'<origin xyz="0 {y} 0.12"/>'
+        assert text.count(old) == 1
+        text = text.replace(old, f'<origin xyz="-0.1 {y} 0.12"/>')
+    path = tmp_path / "axle_behind.urdf"
+    path.write_text(text)
+    robot = mmdyn.load(path, base="steered")
+    steered_geometry(mmdyn.load(DATA / "tricycle_arm.urdf", base="steered"))  # the control: accepted
+    with pytest.raises(MmdynError, match=r"must roll along the base x axis with the origin on its line \(it rolls "
+                       r"along \[1\.0, 0\.0\], -0\.1 m ahead of the origin\)"):  # fmt: skip
+        steered_geometry(robot)
